@@ -1,0 +1,398 @@
+"""The event-driven engine: hard spheres with the hysteretic square well, exact.
+
+Roles follow DynamO's: free flight (`flight`), interaction outcomes (`collisions`),
+boundaries (elastic walls in z, periodic faces), a cell list, and a scheduler.
+
+Scheduler: one entry per particle in a `heapq`, its earliest predicted event
+(pair event, wall, or cell crossing). Every velocity change of a particle bumps
+its event counter; an entry whose counters no longer match is stale and, when it
+surfaces, its particle is predicted anew (lazy invalidation). Particles keep their
+own time stamp and are streamed to the present only when touched ("delayed
+states"). Sampling is the caller's `advance_to(t)`: events up to t are processed,
+then every particle is streamed to t.
+
+Bookkeeping is exact: ``E_kin + dE * ruptures + core losses = E_kin(0)`` to
+rounding, checked by `energy_error` and `validate`.
+"""
+
+from __future__ import annotations
+
+import heapq
+import math
+import time as wallclock
+
+import numpy as np
+
+from ..box import Box
+from ..scene import DIAMETER, MASS, Scene
+from ..state import State, normalise_pairs
+from .collisions import REDUCED_MASS, core_collision, well_edge
+from .flight import INF, time_to_reach_inward, time_to_reach_outward
+
+CORE, EDGE, FORM, WALL, CELL = range(5)
+"""Event kinds: core contact at d; bridged pair at d_c going out; unbridged pair at
+d_c coming in (thick film: the bridge forms); wall; cell crossing."""
+
+OVERLAP_TOLERANCE = 1e-9
+"""Relative tolerance [d] on r >= d and r <= d_c in `validate` (rounding only)."""
+
+
+class EventDrivenEngine:
+    """Exact event-driven simulation of the scene's wet granular gas.
+
+    Args:
+        scene: validated parameters (film model, d_c, dE, restitution, boundaries).
+        state: initial state; its bridges are taken as given (thick film: pairs
+            inside d_c are bridged on start).
+    """
+
+    name = "ed"
+
+    def __init__(self, scene: Scene, state: State):
+        self.scene = scene
+        self.box = Box.of(scene)
+        if not np.isclose(state.box_length, self.box.length, rtol=1e-12):
+            raise ValueError(f"state box {state.box_length} differs from the scene's {self.box.length}")
+        self.n = state.n_particles
+        self.length = self.box.length
+        self.half = 0.5 * self.length
+        self.dc = scene.rupture_distance
+        self.dc2 = self.dc**2
+        self.d2 = DIAMETER**2
+        self.rupture_energy = scene.rupture_energy
+        self.restitution = scene["contact"]["restitution"]
+        self.thick = scene["capillary"]["film"] == "thick"
+        self.walls = not self.box.periodic_z
+
+        positions, images = self.box.wrap(state.positions, state.images)
+        self.x = positions.tolist()
+        self.v = state.velocities.tolist()
+        self.images = images.tolist()
+        self.t_last = [state.time] * self.n
+        self.time = state.time
+        self.events = state.step
+        self.ruptures = state.ruptures
+        self.core_losses = state.dissipated - state.ruptures * self.rupture_energy
+        self.counter = [0] * self.n
+        self.partners: list[set[int]] = [set() for _ in range(self.n)]
+        for i, j in normalise_pairs(state.bridges).tolist():
+            self._bond(i, j)
+        if self.thick:
+            for i, j in self.box.pairs_within(positions, self.dc).tolist():
+                self._bond(i, j)
+        self.initial_energy = state.kinetic_energy() + state.dissipated
+        self.wall_time = 0.0
+
+        cell = scene["ed"]["cell_size"] or self.dc
+        self.n_cells = max(1, int(self.length // cell))
+        self.cell_width = self.length / self.n_cells
+        self.cells: dict[tuple[int, int, int], set[int]] = {}
+        self._stencils: dict[tuple[int, int, int], tuple] = {}
+        self.cell_of: list[list[int]] = []
+        for i, p in enumerate(self.x):
+            c = [min(int(p[k] // self.cell_width), self.n_cells - 1) for k in range(3)]
+            self.cell_of.append(c)
+            self.cells.setdefault(tuple(c), set()).add(i)
+        self.heap: list = []
+        for i in range(self.n):
+            self._predict(i)
+
+    # ------------------------------------------------------------------ bonds
+    def _bond(self, i: int, j: int) -> None:
+        self.partners[i].add(j)
+        self.partners[j].add(i)
+
+    def _unbond(self, i: int, j: int) -> None:
+        self.partners[i].discard(j)
+        self.partners[j].discard(i)
+
+    # ------------------------------------------------------------------ motion
+    def _stream(self, i: int) -> None:
+        """Move particle i along its free flight to the present time."""
+        dt = self.time - self.t_last[i]
+        if dt != 0.0:
+            p, v = self.x[i], self.v[i]
+            p[0] += v[0] * dt
+            p[1] += v[1] * dt
+            p[2] += v[2] * dt
+            self.t_last[i] = self.time
+
+    def _relative(self, i: int, j: int, now: float):
+        """Minimum-image dr = r_j - r_i and dv = v_j - v_i at time `now`."""
+        pi, pj, vi, vj = self.x[i], self.x[j], self.v[i], self.v[j]
+        ti, tj = now - self.t_last[i], now - self.t_last[j]
+        dvx, dvy, dvz = vj[0] - vi[0], vj[1] - vi[1], vj[2] - vi[2]
+        dx = pj[0] + vj[0] * tj - pi[0] - vi[0] * ti
+        dy = pj[1] + vj[1] * tj - pi[1] - vi[1] * ti
+        dz = pj[2] + vj[2] * tj - pi[2] - vi[2] * ti
+        half, length = self.half, self.length
+        if dx > half:
+            dx -= length
+        elif dx < -half:
+            dx += length
+        if dy > half:
+            dy -= length
+        elif dy < -half:
+            dy += length
+        if not self.walls:
+            if dz > half:
+                dz -= length
+            elif dz < -half:
+                dz += length
+        return dx, dy, dz, dvx, dvy, dvz
+
+    # ------------------------------------------------------------------ prediction
+    def _pair_event(self, i: int, j: int, now: float) -> tuple[float, int]:
+        """Earliest event of pair (i, j) after `now`: (time from now, kind)."""
+        dx, dy, dz, dvx, dvy, dvz = self._relative(i, j, now)
+        b = dx * dvx + dy * dvy + dz * dvz
+        a = dvx * dvx + dvy * dvy + dvz * dvz
+        r2 = dx * dx + dy * dy + dz * dz
+        core = time_to_reach_inward(b, a, r2 - self.d2)
+        if j in self.partners[i]:
+            edge = time_to_reach_outward(b, a, r2 - self.dc2)
+            return (core, CORE) if core < edge else (edge, EDGE)
+        if self.thick:
+            form = time_to_reach_inward(b, a, r2 - self.dc2)
+            return (form, FORM) if form <= core else (core, CORE)
+        return core, CORE
+
+    def _stencil(self, cell: tuple[int, int, int]) -> tuple:
+        """The distinct cells within one cell of `cell` (periodic wrap; walls cut in z), cached."""
+        keys = self._stencils.get(cell)
+        if keys is None:
+            cx, cy, cz = cell
+            n = self.n_cells
+            found = []
+            for ox in (-1, 0, 1):
+                for oy in (-1, 0, 1):
+                    for oz in (-1, 0, 1):
+                        z = cz + oz
+                        if self.walls and not 0 <= z < n:
+                            continue
+                        key = ((cx + ox) % n, (cy + oy) % n, z % n)
+                        if key not in found:
+                            found.append(key)
+            keys = self._stencils[cell] = tuple(found)
+        return keys
+
+    def _neighbours(self, i: int):
+        """Particles in the cells around particle i's (i itself included)."""
+        cells = self.cells
+        for key in self._stencil(tuple(self.cell_of[i])):
+            members = cells.get(key)
+            if members:
+                yield from members
+
+    def _boundary_event(self, i: int) -> tuple[float, int, int]:
+        """(time from the particle's own time stamp, kind, code) of its next wall or cell crossing."""
+        p, v, c = self.x[i], self.v[i], self.cell_of[i]
+        w = self.cell_width
+        best, kind, code = INF, CELL, 0
+        for k in range(3):
+            vk = v[k]
+            if vk > 0.0:
+                t = ((c[k] + 1) * w - p[k]) / vk
+                axis_code = 2 * k + 1
+            elif vk < 0.0:
+                t = (c[k] * w - p[k]) / vk
+                axis_code = 2 * k
+            else:
+                continue
+            if k == 2 and self.walls:
+                if (vk > 0.0 and c[k] == self.n_cells - 1) or (vk < 0.0 and c[k] == 0):
+                    continue  # the wall comes first
+            if t < best:
+                best, code = t, axis_code
+        if self.walls and v[2] != 0.0:
+            wall = (self.box.wall_high - p[2]) / v[2] if v[2] > 0.0 else (self.box.wall_low - p[2]) / v[2]
+            if wall < best:
+                best, kind, code = wall, WALL, 0
+        return max(best, 0.0), kind, code
+
+    def _predict(self, i: int) -> None:
+        """Push particle i's earliest event (stamped with the current counters)."""
+        now = self.time
+        t_own, kind, code = self._boundary_event(i)
+        best = self.t_last[i] + t_own
+        partner = -1 - code
+        for j in self._neighbours(i):
+            if j == i:
+                continue
+            dt, pair_kind = self._pair_event(i, j, now)
+            if now + dt < best:
+                best, kind, partner = now + dt, pair_kind, j
+        count_j = self.counter[partner] if partner >= 0 else 0
+        heapq.heappush(self.heap, (best, i, partner, kind, self.counter[i], count_j))
+
+    # ------------------------------------------------------------------ events
+    def _pair(self, i: int, j: int, kind: int) -> None:
+        self._stream(i)
+        self._stream(j)
+        dx, dy, dz, dvx, dvy, dvz = self._relative(i, j, self.time)
+        r = math.sqrt(dx * dx + dy * dy + dz * dz)
+        nx, ny, nz = dx / r, dy / r, dz / r
+        vn = dvx * nx + dvy * ny + dvz * nz
+        # every pair event changes the pair's future (velocities or bridge), so both
+        # particles' other predictions involving them are invalidated
+        self.counter[i] += 1
+        self.counter[j] += 1
+        if kind == FORM:
+            self._bond(i, j)
+            return
+        if kind == CORE:
+            dvn = core_collision(vn, self.restitution)
+            self.core_losses += 0.5 * REDUCED_MASS * vn * vn * (1.0 - self.restitution**2)
+            if j not in self.partners[i]:
+                self._bond(i, j)  # thin film: the bridge forms at contact
+        else:
+            dvn, ruptured = well_edge(vn, self.rupture_energy)
+            if ruptured:
+                self._unbond(i, j)
+                self.ruptures += 1
+        half = 0.5 * dvn
+        vi, vj = self.v[i], self.v[j]
+        vi[0] -= half * nx
+        vi[1] -= half * ny
+        vi[2] -= half * nz
+        vj[0] += half * nx
+        vj[1] += half * ny
+        vj[2] += half * nz
+
+    def _cross_cell(self, i: int, code: int) -> None:
+        self._stream(i)
+        axis, up = divmod(code, 2)
+        c = self.cell_of[i]
+        members = self.cells[tuple(c)]
+        members.discard(i)
+        if not members:
+            del self.cells[tuple(c)]
+        c[axis] += 1 if up else -1
+        periodic_axis = axis < 2 or not self.walls
+        if periodic_axis and c[axis] == self.n_cells:
+            c[axis] = 0
+            self.x[i][axis] -= self.length
+            self.images[i][axis] += 1
+        elif periodic_axis and c[axis] < 0:
+            c[axis] = self.n_cells - 1
+            self.x[i][axis] += self.length
+            self.images[i][axis] -= 1
+        self.cells.setdefault(tuple(c), set()).add(i)
+
+    def _process_next(self) -> bool:
+        """Process the earliest valid event; False if none remains."""
+        heap = self.heap
+        while heap:
+            t, i, j, kind, count_i, count_j = heapq.heappop(heap)
+            if count_i != self.counter[i]:
+                continue  # i changed velocity since: a newer entry of i exists
+            self.time = t
+            if j >= 0 and count_j != self.counter[j]:
+                self._predict(i)  # the partner changed: predict i anew
+                continue
+            self.events += 1
+            if kind == CELL:
+                self._cross_cell(i, -1 - j)
+                self._predict(i)
+            elif kind == WALL:
+                self._stream(i)
+                self.v[i][2] = -self.v[i][2]
+                self.counter[i] += 1
+                self._predict(i)
+            else:
+                self._pair(i, j, kind)
+                self._predict(i)
+                self._predict(j)
+            return True
+        return False
+
+    # ------------------------------------------------------------------ public
+    def advance_to(self, t: float) -> None:
+        """Process every event up to time `t` [time] and stream all particles to `t`."""
+        if t < self.time:
+            raise ValueError(f"advance_to({t}): the engine is already at time {self.time}")
+        start = wallclock.perf_counter()
+        heap = self.heap
+        while heap and heap[0][0] <= t:
+            self._process_next()
+        self.time = t
+        self.wall_time += wallclock.perf_counter() - start
+
+    def state(self) -> State:
+        """The current state (all particles streamed to the present time)."""
+        x = np.array(self.x)
+        v = np.array(self.v)
+        x += v * (self.time - np.array(self.t_last))[:, None]
+        x, images = self.box.wrap(x, np.array(self.images))
+        pairs = [(i, j) for i, ps in enumerate(self.partners) for j in ps if i < j]
+        return State(
+            x, v, self.length, images, pairs, self.time, self.events, self.ruptures, self.dissipated_energy,
+        )
+
+    @property
+    def step(self) -> int:
+        return self.events
+
+    @property
+    def dissipated_energy(self) -> float:
+        """Energy lost so far [energy]: dE per rupture plus the core losses (e < 1)."""
+        return self.rupture_energy * self.ruptures + self.core_losses
+
+    def kinetic_energy(self) -> float:
+        v = np.array(self.v)
+        return 0.5 * MASS * float(np.einsum("ij,ij->", v, v))
+
+    def observables(self) -> dict[str, float]:
+        """Scalar observables at the present time (see `wetmd.simulation`)."""
+        return {
+            "kinetic_energy": self.kinetic_energy(),
+            "potential_energy": 0.0,
+            "dissipated_energy": self.dissipated_energy,
+            "bridge_count": sum(len(p) for p in self.partners) // 2,
+            "rupture_count": self.ruptures,
+            "events": self.events,
+            "events_per_second": self.events / self.wall_time if self.wall_time > 0 else 0.0,
+        }
+
+    energy_tolerance = 1e-9
+    """Relative tolerance on E_kin + E_diss = E_kin(0): rounding only."""
+
+    def metadata(self) -> dict:
+        return {"device": "python", "cell_width": self.cell_width}
+
+    def validate(self) -> list[str]:
+        """Invariants of the model at the present time; returns the violations found (empty if clean).
+
+        Checks: no pair closer than d, every bridged pair within d_c, and in the thick
+        film every pair within d_c bridged (all to a relative rounding tolerance), and
+        the energy bookkeeping.
+        """
+        state = self.state()
+        problems = []
+        close = self.box.pairs_within(state.positions, DIAMETER * (1 - OVERLAP_TOLERANCE))
+        if len(close):
+            problems.append(f"{len(close)} overlapping pair(s), e.g. {close[0].tolist()}")
+        if len(state.bridges):
+            dr = self.box.minimum_image(state.positions[state.bridges[:, 1]] - state.positions[state.bridges[:, 0]])
+            far = np.linalg.norm(dr, axis=1) > self.dc * (1 + OVERLAP_TOLERANCE)
+            if far.any():
+                problems.append(f"{int(far.sum())} bridged pair(s) beyond d_c, e.g. {state.bridges[far][0].tolist()}")
+        if self.thick:
+            inside = self.box.pairs_within(state.positions, self.dc * (1 - OVERLAP_TOLERANCE))
+            bridged = {tuple(p) for p in state.bridges.tolist()}
+            loose = [p for p in inside.tolist() if tuple(sorted(p)) not in bridged]
+            if loose:
+                problems.append(f"{len(loose)} unbridged pair(s) inside d_c (thick film), e.g. {loose[0]}")
+        if self.walls:
+            z = state.positions[:, 2]
+            tol = OVERLAP_TOLERANCE * self.length
+            if (z < self.box.wall_low - tol).any() or (z > self.box.wall_high + tol).any():
+                problems.append("particle(s) beyond the walls")
+        error = abs(self.energy_error())
+        if error > self.energy_tolerance:
+            problems.append(f"energy bookkeeping off by {error:.3g} (relative)")
+        return problems
+
+    def energy_error(self) -> float:
+        """(E_kin + E_diss - E_initial) / E_initial, rounding only."""
+        return (self.kinetic_energy() + self.dissipated_energy - self.initial_energy) / self.initial_energy

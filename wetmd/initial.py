@@ -1,0 +1,64 @@
+"""Initial states: random non-overlapping packings with Maxwellian velocities.
+
+Positions come from random sequential insertion done in vectorised batches: each
+round draws candidates uniformly in the accessible volume, drops those that overlap
+an accepted particle (periodic k-d tree) and, of each overlapping pair inside the
+batch, the later one. That is O(N log N) and reaches phi = 0.156 for N = 10^6 in
+seconds.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+from .box import Box
+from .scene import DIAMETER, MASS, Scene
+from .state import State
+
+
+def random_positions(box: Box, n: int, rng: np.random.Generator, max_rounds: int = 10_000) -> np.ndarray:
+    """`n` centres [d], shape (n, 3), at least d apart, inside the accessible box.
+
+    Raises:
+        RuntimeError: when insertion stalls (volume fraction too close to jamming).
+    """
+    low = np.zeros(3)
+    high = np.full(3, box.length)
+    if not box.periodic_z:
+        low[2], high[2] = box.wall_low, box.wall_high
+    accepted = np.zeros((0, 3))
+    boxsize = box.kdtree_boxsize()
+    for _ in range(max_rounds):
+        missing = n - len(accepted)
+        if missing == 0:
+            return accepted
+        batch = rng.uniform(low, high, size=(max(2 * missing, 64), 3))
+        if len(accepted):
+            free = np.isinf(cKDTree(accepted, boxsize=boxsize).query(batch, distance_upper_bound=DIAMETER)[0])
+            batch = batch[free]
+        if len(batch) > 1:
+            pairs = cKDTree(batch, boxsize=boxsize).query_pairs(DIAMETER, output_type="ndarray")
+            keep = np.ones(len(batch), dtype=bool)
+            keep[pairs.max(axis=1)] = False
+            batch = batch[keep]
+        accepted = np.concatenate([accepted, batch[:missing]])
+    raise RuntimeError(f"random insertion of {n} particles stalled after {max_rounds} rounds; lower volume_fraction")
+
+
+def maxwellian_velocities(n: int, temperature: float, rng: np.random.Generator) -> np.ndarray:
+    """Velocities [d/time], shape (n, 3): Gaussian, zero total momentum, rescaled so that
+    T = sum m |v|^2 / (3 n) equals `temperature` exactly."""
+    v = rng.normal(0.0, np.sqrt(temperature / MASS), size=(n, 3))
+    v -= v.mean(axis=0)
+    v *= np.sqrt(temperature / (MASS * np.einsum("ij,ij->", v, v) / (3 * n)))
+    return v
+
+
+def initial_state(scene: Scene) -> State:
+    """The seeded random initial state of `scene` (same seed, same state)."""
+    rng = np.random.default_rng(scene["system"]["seed"])
+    box = Box.of(scene)
+    positions = random_positions(box, scene.n_particles, rng)
+    velocities = maxwellian_velocities(scene.n_particles, scene["system"]["temperature"], rng)
+    return State(positions, velocities, box.length)

@@ -1,0 +1,316 @@
+"""H5MD output (h5py): one file per run, readable after every flush.
+
+Layout (H5MD 1.1, https://www.nongnu.org/h5md/):
+
+* ``/h5md``: version, author, creator (wetmd and its version)
+* ``/particles/all/box``: dimension 3, boundary per axis, ``edges`` [d]
+* ``/particles/all/{position,image,velocity}/{step,time,value}``: snapshots
+* ``/connectivity/bridges/{step,time,value}``: bridged pairs per snapshot,
+  shape (snapshots, capacity, 2), padded with -1 (attribute ``fill_value``)
+* ``/observables/<name>/{step,time,value}``: one row per sample
+* ``/parameters/wetmd``: the scene as TOML text (attribute ``scene``), the engine,
+  versions, device and wall time as attributes
+"""
+
+from __future__ import annotations
+
+import platform
+from pathlib import Path
+
+import h5py
+import numpy as np
+
+from ..box import Box
+from ..scene import DIAMETER, Scene
+from ..state import State, normalise_pairs
+
+H5MD_VERSION = (1, 1)
+PAIR_FILL = -1
+
+
+def _version() -> str:
+    from .. import __version__
+
+    return __version__
+
+
+class H5MDWriter:
+    """Writes one run: observables at every sample, snapshots at the requested times.
+
+    Every write is followed by a flush, so a run killed midway leaves a file that
+    h5py opens and `RunFile` reads up to the last complete sample.
+    """
+
+    def __init__(self, path: str | Path, scene: Scene, engine: str, metadata: dict | None = None,
+                 overwrite: bool = False):
+        self.path = Path(path)
+        if self.path.exists() and not overwrite:
+            raise FileExistsError(f"output {str(self.path)!r} exists; pass --force to overwrite it")
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        self.file = h5py.File(self.path, "w", libver="latest")
+        box = Box.of(scene)
+        n = scene.n_particles
+        meta = self.file.create_group("h5md")
+        meta.attrs["version"] = np.array(H5MD_VERSION, dtype=np.int32)
+        meta.create_group("author").attrs["name"] = "wetmd user"
+        creator = meta.create_group("creator")
+        creator.attrs["name"] = "wetmd"
+        creator.attrs["version"] = _version()
+        particles = self.file.create_group("particles/all")
+        box_group = particles.create_group("box")
+        box_group.attrs["dimension"] = 3
+        box_group.attrs["boundary"] = np.array(box.boundary, dtype="S8")
+        box_group.create_dataset("edges", data=np.full(3, box.length))
+        particles.create_dataset("diameter", data=np.full(n, DIAMETER))
+        params = self.file.create_group("parameters/wetmd")
+        params.attrs["scene"] = scene.to_toml()
+        params.attrs["engine"] = engine
+        params.attrs["python"] = platform.python_version()
+        params.attrs["numpy"] = np.__version__
+        params.attrs["h5py"] = h5py.__version__
+        for key, value in (metadata or {}).items():
+            params.attrs[key] = value
+        self.n_particles = n
+        self.file.flush()
+
+    # ------------------------------------------------------------- elements
+    def _element(self, parent: str, name: str, shape: tuple, dtype, fill=None) -> h5py.Group:
+        path = f"{parent}/{name}"
+        if path in self.file:
+            return self.file[path]
+        group = self.file.create_group(path)
+        group.create_dataset("step", shape=(0,), maxshape=(None,), dtype=np.int64, chunks=(256,))
+        group.create_dataset("time", shape=(0,), maxshape=(None,), dtype=np.float64, chunks=(256,))
+        chunk_rows = max(1, min(256, (1 << 20) // max(1, int(np.prod(shape)) * 8)))
+        group.create_dataset(
+            "value", shape=(0, *shape), maxshape=(None, *[None] * len(shape)), dtype=dtype,
+            chunks=(chunk_rows, *[max(1, s) for s in shape]), fillvalue=fill,
+        )
+        if fill is not None:
+            group["value"].attrs["fill_value"] = fill
+        return group
+
+    @staticmethod
+    def _append(group: h5py.Group, step: int, time: float, value) -> None:
+        k = group["step"].shape[0]
+        for name, item in (("step", step), ("time", time)):
+            group[name].resize((k + 1,))
+            group[name][k] = item
+        value = np.asarray(value)
+        data = group["value"]
+        new_shape = (k + 1, *np.maximum(data.shape[1:], value.shape)) if value.ndim else (k + 1,)
+        data.resize(new_shape)
+        if value.ndim:
+            data[(k, *[slice(0, s) for s in value.shape])] = value
+        else:
+            data[k] = value
+
+    def write_sample(self, step: int, time: float, observables: dict[str, float]) -> None:
+        """Append one row of scalar observables (name -> value) at `time` [time]."""
+        for name, value in observables.items():
+            dtype = np.int64 if isinstance(value, (int, np.integer)) else np.float64
+            self._append(self._element("observables", name, (), dtype), step, time, value)
+        self.file.flush()
+
+    def write_snapshot(self, state: State) -> None:
+        """Append positions, images, velocities and the bridged pairs of `state`."""
+        n = self.n_particles
+        for name, value, dtype in (
+            ("position", state.positions, np.float64),
+            ("image", state.images, np.int64),
+            ("velocity", state.velocities, np.float64),
+        ):
+            self._append(self._element("particles/all", name, (n, 3), dtype), state.step, state.time, value)
+        bridges = self._element("connectivity", "bridges", (0, 2), np.int64, fill=PAIR_FILL)
+        bridges.attrs["particles_group"] = self.file["particles/all"].ref
+        self._append(bridges, state.step, state.time, state.bridges)
+        self.file.flush()
+
+    def set_metadata(self, **items) -> None:
+        """Attributes of /parameters/wetmd (wall time, device, ...)."""
+        for key, value in items.items():
+            self.file["parameters/wetmd"].attrs[key] = value
+        self.file.flush()
+
+    def close(self) -> None:
+        if self.file.id.valid:
+            self.file.close()
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+
+class RunFile:
+    """Reads an H5MD file: wetmd's own runs, or any file in the H5MD particle layout.
+
+    Raises `ValueError` with the reason when the file is not HDF5 or lacks what is asked.
+    """
+
+    def __init__(self, path: str | Path):
+        self.path = Path(path)
+        try:
+            self.file = h5py.File(self.path, "r")
+        except FileNotFoundError:
+            raise ValueError(f"{str(self.path)!r}: no such file") from None
+        except OSError as err:
+            raise ValueError(f"{str(self.path)!r} is not a readable HDF5 file ({err})") from None
+        if "particles" not in self.file or not len(self.file["particles"]):
+            self.close()
+            raise ValueError(f"{str(self.path)!r} is not an H5MD file: it has no /particles group")
+        group = "all" if "all" in self.file["particles"] else sorted(self.file["particles"])[0]
+        self.particles = self.file["particles"][group]
+
+    # ------------------------------------------------------------- metadata
+    @property
+    def scene(self) -> Scene | None:
+        """The scene a wetmd run was made with (None for other writers' files)."""
+        attrs = self.file.get("parameters/wetmd")
+        if attrs is None or "scene" not in attrs.attrs:
+            return None
+        return Scene.from_toml(_text(attrs.attrs["scene"]))
+
+    @property
+    def metadata(self) -> dict:
+        group = self.file.get("parameters/wetmd")
+        return {k: _text(v) for k, v in group.attrs.items()} if group is not None else {}
+
+    def box(self) -> Box:
+        """The box from /particles/<group>/box: cubic, periodic in x and y."""
+        try:
+            box = self.particles["box"]
+            edges = box["edges"]
+        except KeyError:
+            raise ValueError(f"{str(self.path)!r}: no box/edges in {self.particles.name}") from None
+        edges = np.asarray(edges["value"][0] if isinstance(edges, h5py.Group) else edges[()], dtype=float)
+        edges = np.broadcast_to(edges.reshape(-1) if edges.ndim else edges, (3,))
+        if not np.allclose(edges, edges[0], rtol=1e-12):
+            raise ValueError(f"{str(self.path)!r}: box edges {edges.tolist()} are not a cube")
+        boundary = [_text(b) for b in box.attrs.get("boundary", ["periodic"] * 3)]
+        return Box(float(edges[0]), periodic_z=boundary[-1] == "periodic")
+
+    # ------------------------------------------------------------- time series
+    def observable_names(self) -> list[str]:
+        return sorted(self.file["observables"]) if "observables" in self.file else []
+
+    def observable(self, name: str) -> tuple[np.ndarray, np.ndarray]:
+        """(time [time], value) of an observable; rows of an unfinished write are dropped."""
+        try:
+            group = self.file["observables"][name]
+        except KeyError:
+            raise ValueError(f"{str(self.path)!r}: no observable {name!r}; has {self.observable_names()}") from None
+        k = min(len(group["time"]), len(group["value"]), len(group["step"]))
+        return group["time"][:k], group["value"][:k]
+
+    # ------------------------------------------------------------- snapshots
+    def _element(self, name: str):
+        if name not in self.particles:
+            raise ValueError(f"{str(self.path)!r}: no {name} in {self.particles.name}")
+        return self.particles[name]
+
+    @property
+    def snapshot_count(self) -> int:
+        element = self._element("position")
+        if isinstance(element, h5py.Dataset):
+            return 1
+        return min(len(element["value"]), len(element["time"]))
+
+    def snapshot_times(self) -> np.ndarray:
+        element = self._element("position")
+        if isinstance(element, h5py.Dataset):
+            return np.zeros(1)
+        return element["time"][: self.snapshot_count]
+
+    def _frame(self, name: str, index: int) -> tuple[np.ndarray, int, float]:
+        element = self._element(name)
+        if isinstance(element, h5py.Dataset):
+            return np.asarray(element[()]), 0, 0.0
+        values = element["value"]
+        step = int(element["step"][index]) if "step" in element else 0
+        time = element["time"][index] if "time" in element else 0.0
+        return np.asarray(values[index]), step, float(np.asarray(time).reshape(-1)[0])
+
+    def snapshot(self, index: int = -1) -> State:
+        """The state at snapshot `index` (negative counts from the end)."""
+        count = self.snapshot_count
+        if not -count <= index < count:
+            raise ValueError(f"snapshot {index} out of range: {str(self.path)!r} has {count} snapshot(s)")
+        index %= count
+        positions, step, time = self._frame("position", index)
+        velocities, _, _ = self._frame("velocity", index)
+        box = self.box()
+        if positions.ndim != 2 or positions.shape[1] != 3:
+            raise ValueError(f"{str(self.path)!r}: positions of shape {positions.shape}; expected (N, 3)")
+        if velocities.shape != positions.shape:
+            raise ValueError(
+                f"{str(self.path)!r}: velocities of shape {velocities.shape} do not match positions {positions.shape}"
+            )
+        images = self._frame("image", index)[0] if "image" in self.particles else None
+        bridges = np.zeros((0, 2), dtype=np.int64)
+        if "connectivity/bridges" in self.file:
+            pairs = self.file["connectivity/bridges/value"][index]
+            bridges = pairs[(pairs != PAIR_FILL).all(axis=1)]
+        if not (np.all(np.isfinite(positions)) and np.all(np.isfinite(velocities))):
+            raise ValueError(f"{str(self.path)!r}: snapshot {index} holds NaN or infinite positions/velocities")
+        positions, shift = box.wrap(positions)
+        images = shift if images is None else images + shift
+        extra = self._counters(step)
+        return State(positions, velocities, box.length, images, bridges, time, step, **extra)
+
+    def _counters(self, step: int) -> dict:
+        """Rupture count and dissipated energy at `step`, where the file has them."""
+        out = {}
+        for name, key, cast in (("rupture_count", "ruptures", int), ("dissipated_energy", "dissipated", float)):
+            if "observables" in self.file and name in self.file["observables"]:
+                group = self.file["observables"][name]
+                hits = np.flatnonzero(group["step"][:] == step)
+                if len(hits):
+                    out[key] = cast(group["value"][hits[-1]])
+        return out
+
+    def close(self) -> None:
+        if self.file.id.valid:
+            self.file.close()
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+
+def _text(value) -> str:
+    if isinstance(value, bytes):
+        return value.decode()
+    if isinstance(value, np.ndarray) and value.dtype.kind == "S":
+        return [v.decode() for v in value]
+    return value
+
+
+def read_initial_state(path: str | Path, scene: Scene, index: int = 0) -> State:
+    """The state at snapshot `index` of an H5MD file, checked against `scene`.
+
+    Raises `ValueError` when the particle count or box differs from the scene's, or
+    when particles overlap.
+    """
+    with RunFile(path) as run:
+        state = run.snapshot(index)
+        box = run.box()
+    if state.n_particles != scene.n_particles:
+        raise ValueError(
+            f"--initial {str(path)!r}: {state.n_particles} particles; the scene has system.n_particles = "
+            f"{scene.n_particles}"
+        )
+    if not np.isclose(box.length, scene.box_length, rtol=1e-9):
+        raise ValueError(
+            f"--initial {str(path)!r}: box edge {box.length:.10g}; the scene's N and volume_fraction give "
+            f"{scene.box_length:.10g}"
+        )
+    overlapping = Box.of(scene).pairs_within(state.positions, DIAMETER * (1 - 1e-9))
+    if len(overlapping):
+        i, j = overlapping[0]
+        raise ValueError(f"--initial {str(path)!r}: {len(overlapping)} overlapping pair(s), e.g. particles {i} and {j}")
+    state.bridges = normalise_pairs(state.bridges)
+    return state

@@ -1,0 +1,388 @@
+"""Scene: the validated parameters of one run, shared by both engines.
+
+Units are the paper's dimensionless ones (see MODEL.md): particle diameter d = 1,
+particle mass m = 1, rupture energy ``dE`` in energy units (1 by default), time in
+``d sqrt(m / dE)``.
+
+A scene is a TOML document of sections and keys, every key optional::
+
+    [system]    n_particles, volume_fraction, temperature, boundaries, seed
+    [capillary] film, rupture_distance, rupture_energy
+    [contact]   restitution
+    [run]       t_end, t_unit, sample_interval, snapshots
+    [md]        force_law, core, stiffness, shell_width, dt, skin, ...
+    [ed]        cell_size
+
+Every key is checked on load; a bad one is a ``ValueError`` that names the key,
+the value and what is allowed. Derived quantities (box length, density, g(d), t0)
+are computed here and nowhere else.
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+import tomllib
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Callable
+
+DIAMETER = 1.0
+"""Particle diameter d [length]; the unit of length."""
+MASS = 1.0
+"""Particle mass m [mass]; the unit of mass."""
+
+RANDOM_INSERTION_LIMIT = 0.30
+"""Largest volume fraction the random sequential insertion in `wetmd.initial` reaches
+quickly (its jamming limit is about 0.38)."""
+
+
+@dataclass(frozen=True)
+class Key:
+    """Schema of one scene key: its type, default and allowed values."""
+
+    kind: type
+    default: Any
+    check: Callable[[Any], bool] | None = None
+    allowed: str = ""
+    choices: tuple[str, ...] = ()
+
+    def validate(self, name: str, value: Any) -> Any:
+        if self.kind is float and isinstance(value, int) and not isinstance(value, bool):
+            value = float(value)
+        if value is None and self.default is None:
+            return None
+        if isinstance(value, bool) and self.kind is not bool or not isinstance(value, self.kind):
+            raise ValueError(
+                f"{name} = {value!r}: expected {self.kind.__name__}"
+                + (f" ({self.allowed})" if self.allowed else "")
+            )
+        if self.choices and value not in self.choices:
+            raise ValueError(f"{name} = {value!r}: allowed values are {', '.join(map(repr, self.choices))}")
+        if self.check is not None and not self.check(value):
+            raise ValueError(f"{name} = {value!r}: allowed is {self.allowed}")
+        return value
+
+
+def _positive(x):
+    return math.isfinite(x) and x > 0
+
+
+def _choice(default: str, *choices: str) -> Key:
+    return Key(str, default, choices=(default, *choices))
+
+
+SCHEMA: dict[str, dict[str, Key]] = {
+    "system": {
+        "n_particles": Key(int, 4096, lambda n: n >= 2, "an integer >= 2"),
+        "volume_fraction": Key(
+            float, 0.0195, lambda p: 0 < p <= RANDOM_INSERTION_LIMIT,
+            f"0 < volume_fraction <= {RANDOM_INSERTION_LIMIT} (random insertion; close packing is 0.64)",
+        ),
+        "temperature": Key(float, 45.0, _positive, "a finite temperature > 0 [dE]"),
+        "boundaries": _choice("walls-z", "periodic"),
+        "seed": Key(int, 1, lambda s: 0 <= s < 2**63, "an integer 0 <= seed < 2**63"),
+    },
+    "capillary": {
+        "film": _choice("thin", "thick"),
+        "rupture_distance": Key(float, 1.07, lambda x: 1.0 < x <= 2.0, "1 < rupture_distance <= 2 [d]"),
+        "rupture_energy": Key(float, 1.0, lambda x: math.isfinite(x) and x >= 0, "a finite energy >= 0 (0: dry)"),
+    },
+    "contact": {
+        "restitution": Key(float, 1.0, lambda e: 0 < e <= 1, "0 < restitution <= 1"),
+    },
+    "run": {
+        "t_end": Key(float, 2.0, _positive, "a finite time > 0 [t_unit]"),
+        "t_unit": _choice("t0", "time"),
+        "sample_interval": Key(float, 0.02, _positive, "a finite interval > 0 [t_unit], at most t_end"),
+        "snapshots": Key(int, 5, lambda n: n >= 0, "an integer >= 0 (evenly spaced, t = 0 and t_end included)"),
+    },
+    "md": {
+        "force_law": _choice("shell", "constant", "willett"),
+        "core": _choice("linear", "hertz"),
+        "stiffness": Key(float, 1.25e5, _positive, "a finite core stiffness > 0 [dE / d^2]"),
+        "shell_width": Key(float, 0.02, _positive, "0 < shell_width < rupture_distance - 1 [d]"),
+        "dt": Key(float, None, _positive, "a finite time step > 0, below contact_time / 10"),
+        "skin": Key(float, 0.3, _positive, "a finite Verlet skin > 0 [d]"),
+        "max_neighbors": Key(int, 48, lambda n: n >= 1, "an integer >= 1"),
+        "max_bridges": Key(int, 16, lambda n: n >= 1, "an integer >= 1"),
+        "precision": _choice("float64", "float32"),
+        "device": Key(str, "cpu", lambda s: s == "cpu" or s.startswith("cuda"), "'cpu', 'cuda' or 'cuda:N'"),
+        "energy_tolerance": Key(float, 0.02, _positive, "a relative tolerance > 0 on E_kin + E_pot + E_diss"),
+        "max_overlap": Key(float, 0.1, lambda x: 0 < x < 1, "0 < max_overlap < 1 [d]"),
+    },
+    "ed": {
+        "cell_size": Key(float, None, _positive, "a cell edge >= rupture_distance [d]"),
+    },
+}
+
+
+class Scene:
+    """Validated parameters of one run, section by section.
+
+    ``scene["md"]["dt"]`` reads a value; derived quantities are properties.
+    Create with `Scene.from_dict`, `Scene.load` or `Scene.default`.
+    """
+
+    def __init__(self, values: dict[str, dict[str, Any]]):
+        self._values = values
+        self._check_consistency()
+
+    # ----------------------------------------------------------------- creation
+    @classmethod
+    def from_dict(cls, data: dict[str, Any] | None = None) -> "Scene":
+        """Build a scene from nested dicts; missing keys take their defaults."""
+        data = data or {}
+        if not isinstance(data, dict):
+            raise ValueError(f"scene: expected a table of sections, got {type(data).__name__}")
+        unknown = set(data) - set(SCHEMA)
+        if unknown:
+            raise ValueError(
+                f"unknown scene section(s) {sorted(unknown)}: allowed sections are {list(SCHEMA)}"
+            )
+        values: dict[str, dict[str, Any]] = {}
+        for section, keys in SCHEMA.items():
+            given = data.get(section, {})
+            if not isinstance(given, dict):
+                raise ValueError(f"[{section}] must be a table of keys, got {given!r}")
+            unknown = set(given) - set(keys)
+            if unknown:
+                raise ValueError(
+                    f"unknown key(s) {sorted(f'{section}.{k}' for k in unknown)}: "
+                    f"allowed keys of [{section}] are {list(keys)}"
+                )
+            values[section] = {
+                name: key.validate(f"{section}.{name}", given.get(name, key.default))
+                for name, key in keys.items()
+            }
+        return cls(values)
+
+    @classmethod
+    def default(cls) -> "Scene":
+        """The paper's defaults (MODEL.md)."""
+        return cls.from_dict({})
+
+    @classmethod
+    def from_toml(cls, text: str) -> "Scene":
+        try:
+            data = tomllib.loads(text)
+        except tomllib.TOMLDecodeError as err:
+            raise ValueError(f"scene is not valid TOML: {err}") from None
+        return cls.from_dict(data)
+
+    @classmethod
+    def load(cls, path: str | Path) -> "Scene":
+        """Read a scene TOML file."""
+        path = Path(path)
+        try:
+            text = path.read_text()
+        except OSError as err:
+            raise ValueError(f"cannot read scene file {str(path)!r}: {err.strerror}") from None
+        except UnicodeDecodeError:
+            raise ValueError(f"scene file {str(path)!r} is not UTF-8 text") from None
+        try:
+            return cls.from_toml(text)
+        except ValueError as err:
+            raise ValueError(f"{path}: {err}") from None
+
+    def with_overrides(self, assignments: list[str]) -> "Scene":
+        """A copy with ``section.key=value`` assignments applied (value parsed as TOML)."""
+        data = self.to_dict()
+        for item in assignments:
+            name, sep, raw = item.partition("=")
+            section, dot, key = name.strip().partition(".")
+            if not sep or not dot:
+                raise ValueError(f"--set {item!r}: expected section.key=value, e.g. system.n_particles=8192")
+            if section not in SCHEMA or key not in SCHEMA[section]:
+                raise ValueError(f"--set {item!r}: unknown key {name.strip()!r}")
+            data.setdefault(section, {})[key] = _parse_value(raw.strip(), item)
+        return Scene.from_dict(data)
+
+    def replace(self, **sections: dict[str, Any]) -> "Scene":
+        """A copy with some keys changed: ``scene.replace(md={"dt": 1e-4})``."""
+        data = self.to_dict()
+        for section, keys in sections.items():
+            data.setdefault(section, {}).update(keys)
+        return Scene.from_dict(data)
+
+    # ----------------------------------------------------------------- access
+    def __getitem__(self, section: str) -> dict[str, Any]:
+        return self._values[section]
+
+    def to_dict(self) -> dict[str, dict[str, Any]]:
+        """Nested dicts of every key that has a value (None values left out)."""
+        return {s: {k: v for k, v in keys.items() if v is not None} for s, keys in copy.deepcopy(self._values).items()}
+
+    def to_toml(self) -> str:
+        lines = []
+        for section, keys in self.to_dict().items():
+            lines.append(f"[{section}]")
+            lines += [f"{k} = {_toml_value(v)}" for k, v in keys.items()]
+            lines.append("")
+        return "\n".join(lines)
+
+    def __eq__(self, other):
+        return isinstance(other, Scene) and self.to_dict() == other.to_dict()
+
+    def __repr__(self):
+        s = self["system"]
+        return f"Scene(N={s['n_particles']}, phi={s['volume_fraction']}, film={self['capillary']['film']!r})"
+
+    # ----------------------------------------------------------------- derived
+    @property
+    def n_particles(self) -> int:
+        return self["system"]["n_particles"]
+
+    @property
+    def rupture_energy(self) -> float:
+        """Energy dE dissipated per bridge rupture [energy]."""
+        return self["capillary"]["rupture_energy"]
+
+    @property
+    def rupture_distance(self) -> float:
+        """Critical centre distance d_c at which a bridge ruptures [d]."""
+        return self["capillary"]["rupture_distance"]
+
+    @property
+    def periodic_z(self) -> bool:
+        return self["system"]["boundaries"] == "periodic"
+
+    @property
+    def box_length(self) -> float:
+        """Edge L of the cubic box [d], from N and phi = pi d^3 N / (6 L^3)."""
+        s = self["system"]
+        return (math.pi * DIAMETER**3 * s["n_particles"] / (6.0 * s["volume_fraction"])) ** (1.0 / 3.0)
+
+    @property
+    def number_density(self) -> float:
+        """n = N / V [1 / d^3]."""
+        return self.n_particles / self.box_length**3
+
+    @property
+    def contact_value(self) -> float:
+        """Enskog pair correlation at contact, g(d) = (1 - phi/2) / (1 - phi)^3."""
+        phi = self["system"]["volume_fraction"]
+        return (1.0 - phi / 2.0) / (1.0 - phi) ** 3
+
+    @property
+    def cross_section(self) -> float:
+        """Collision cross-section [d^2]: pi d^2 (thin film) or pi d_c^2 (thick film)."""
+        reach = DIAMETER if self["capillary"]["film"] == "thin" else self.rupture_distance
+        return math.pi * reach**2
+
+    @property
+    def t0(self) -> float:
+        """Time at which the early cooling law T0 (1 - t/t0)^2 reaches zero (MODEL.md, Eq. 6).
+
+        t0 = 3 sqrt(pi m T0) / (2 g(d) sigma n dE); infinite for a dry scene (dE = 0).
+        """
+        if self.rupture_energy == 0:
+            return math.inf
+        t_init = self["system"]["temperature"]
+        return 3.0 * math.sqrt(math.pi * MASS * t_init) / (
+            2.0 * self.contact_value * self.cross_section * self.number_density * self.rupture_energy
+        )
+
+    @property
+    def time_unit(self) -> float:
+        """Length of one `run.t_unit` in simulation time."""
+        return self.t0 if self["run"]["t_unit"] == "t0" else 1.0
+
+    @property
+    def t_end(self) -> float:
+        """End of the run [time]."""
+        return self["run"]["t_end"] * self.time_unit
+
+    def sample_times(self) -> list[float]:
+        """Times [time] of the observable samples: 0, interval, ..., t_end."""
+        n = max(1, round(self["run"]["t_end"] / self["run"]["sample_interval"]))
+        return [self.t_end * k / n for k in range(n + 1)]
+
+    def snapshot_times(self) -> list[float]:
+        """Times [time] of the full snapshots, a subset of `sample_times`."""
+        samples = self.sample_times()
+        count = self["run"]["snapshots"]
+        if count == 0:
+            return []
+        if count == 1:
+            return [samples[-1]]
+        picks = sorted({round(k * (len(samples) - 1) / (count - 1)) for k in range(count)})
+        return [samples[k] for k in picks]
+
+    # MD-specific derived values
+    @property
+    def contact_time(self) -> float:
+        """Duration of an elastic core collision [time] at relative speed 10 (linear: pi sqrt(mu/k))."""
+        md = self["md"]
+        mu = MASS / 2.0
+        if md["core"] == "linear":
+            return math.pi * math.sqrt(mu / md["stiffness"])
+        # Hertz, U = (2/5) k delta^(5/2): t_c = 3.2145 (mu^2 / (k^2 v))^(1/5) (Landau & Lifshitz)
+        return 3.2145 * (mu**2 / (md["stiffness"] ** 2 * 10.0)) ** 0.2
+
+    @property
+    def dt(self) -> float:
+        """MD time step [time]: `md.dt`, or contact_time / 30 when not given."""
+        return self["md"]["dt"] if self["md"]["dt"] is not None else self.contact_time / 30.0
+
+    @property
+    def formation_distance(self) -> float:
+        """Centre distance [d] below which an unbridged pair forms a bridge in the MD."""
+        if self["capillary"]["film"] == "thin":
+            return DIAMETER
+        return self.rupture_distance - self["md"]["shell_width"]
+
+    # ----------------------------------------------------------------- checks
+    def _check_consistency(self) -> None:
+        dc = self.rupture_distance
+        md = self["md"]
+        if md["shell_width"] >= dc - DIAMETER:
+            raise ValueError(
+                f"md.shell_width = {md['shell_width']!r}: must be below rupture_distance - 1 = {dc - DIAMETER:.6g}"
+            )
+        if self.rupture_energy == 0 and self["run"]["t_unit"] == "t0":
+            raise ValueError(
+                "run.t_unit = 't0' with capillary.rupture_energy = 0: t0 is infinite for a dry gas; "
+                "use run.t_unit = 'time'"
+            )
+        if self["run"]["sample_interval"] > self["run"]["t_end"]:
+            raise ValueError(
+                f"run.sample_interval = {self['run']['sample_interval']!r}: must be at most run.t_end = "
+                f"{self['run']['t_end']!r}"
+            )
+        if md["dt"] is not None and md["dt"] > self.contact_time / 10.0:
+            raise ValueError(
+                f"md.dt = {md['dt']!r}: too large for the contact time {self.contact_time:.4g}; "
+                f"allowed is dt <= {self.contact_time / 10:.4g} (contact_time / 10)"
+            )
+        reach = dc + md["skin"]
+        if reach >= self.box_length / 2.0:
+            raise ValueError(
+                f"system.n_particles = {self.n_particles}: box length {self.box_length:.4g} is too small for "
+                f"the neighbour reach rupture_distance + md.skin = {reach:.4g}; allowed is L > 2 * {reach:.4g}: "
+                "add particles or lower volume_fraction"
+            )
+        cell = self["ed"]["cell_size"]
+        if cell is not None and not dc <= cell <= self.box_length / 3.0:
+            raise ValueError(
+                f"ed.cell_size = {cell!r}: allowed is rupture_distance = {dc} <= cell_size <= L/3 = "
+                f"{self.box_length / 3:.4g}"
+            )
+
+
+def _parse_value(raw: str, item: str) -> Any:
+    try:
+        return tomllib.loads(f"v = {raw}")["v"]
+    except tomllib.TOMLDecodeError:
+        # bare words (film=thick) are taken as strings
+        if raw and all(c.isalnum() or c in "-_:" for c in raw):
+            return raw
+        raise ValueError(f"--set {item!r}: cannot parse the value {raw!r}") from None
+
+
+def _toml_value(value: Any) -> str:
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, str):
+        return '"' + value.replace("\\", "\\\\").replace('"', '\\"') + '"'
+    return repr(value)
