@@ -1,0 +1,5 @@
+"""The time-stepped MD engine in NVIDIA Warp (host side; kernels in `wetmd.kernels`)."""
+
+from .engine import MDEngine
+
+__all__ = ["MDEngine"]

@@ -1,0 +1,257 @@
+"""Host side of the Warp MD engine: device arrays, neighbour list, time loop.
+
+One velocity-Verlet step (``MDEngine.step_once``), in this order:
+
+1. ``kick_drift``: v += F dt/2m, x += v dt, elastic walls, periodic wrap; flags a
+   rebuild if a particle moved more than half the skin since the last build;
+2. on that flag: the hash grid and the Verlet list are rebuilt;
+3. ``forces``: forces, potential energy, bridge formation and rupture from the
+   new positions (bridge rows double-buffered);
+4. ``kick``: v += F dt/2m.
+
+Observables are gathered only at sample times. Error flags are checked at every
+sample and raise `SimulationError` with the fix.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import time as wallclock
+
+import numpy as np
+
+from ..box import Box
+from ..scene import DIAMETER, MASS, Scene
+from ..simulation import SimulationError
+from ..state import State, normalise_pairs
+
+
+def init_warp():
+    """Import and initialise Warp quietly; ``WETMD_KERNEL_CACHE`` moves its kernel cache."""
+    import warp as wp
+
+    if not getattr(init_warp, "done", False):
+        wp.config.log_level = wp.LOG_WARNING
+        wp.config.verbose = False
+        cache = os.environ.get("WETMD_KERNEL_CACHE")
+        if cache:
+            wp.config.kernel_cache_dir = cache
+        wp.init()
+        init_warp.done = True
+    return wp
+
+
+class MDEngine:
+    """Soft-sphere MD with hysteretic capillary bridges, on Warp's CPU or CUDA device.
+
+    Args:
+        scene: validated parameters; `md.*` keys choose the force laws, precision,
+            time step, skin, table capacities and device.
+        state: initial state; its bridges are loaded into the bridge table.
+    """
+
+    name = "md"
+
+    def __init__(self, scene: Scene, state: State):
+        wp = init_warp()
+        from ..kernels.md import FLAG_COUNT, KernelSpec, build_kernels
+
+        self.wp = wp
+        self.scene = scene
+        md = scene["md"]
+        if scene["contact"]["restitution"] != 1.0:
+            raise ValueError(
+                f"contact.restitution = {scene['contact']['restitution']!r}: the MD engine has elastic cores "
+                "only (allowed: 1.0); use --engine ed for restitution < 1"
+            )
+        self.box = Box.of(scene)
+        self.spec = KernelSpec.of(scene)
+        self.kernels = build_kernels(self.spec)
+        self.device = wp.get_device(md["device"])
+        self.n = state.n_particles
+        self.dt = scene.dt
+        self.energy_tolerance = md["energy_tolerance"]
+        self.max_overlap = md["max_overlap"]
+        self.rupture_energy = scene.rupture_energy
+        self.t_start = state.time
+        self.step = 0
+        self.step_offset = state.step
+        self.rebuilds = 0
+        self.wall_time = 0.0
+        self.ruptures_before = state.ruptures
+        self.dissipated_before = state.dissipated - state.ruptures * scene.rupture_energy
+
+        T = self.spec.scalar
+        self.np_dtype = np.float64 if md["precision"] == "float64" else np.float32
+        V = self.spec.vector
+        dev = self.device
+        positions, images = self.box.wrap(state.positions, state.images)
+        self.x = wp.array(positions.astype(self.np_dtype), dtype=V, device=dev)
+        self.v = wp.array(state.velocities.astype(self.np_dtype), dtype=V, device=dev)
+        self.image = wp.array(images.astype(np.int32), dtype=wp.vec3i, device=dev)
+        self.f = wp.zeros(self.n, dtype=V, device=dev)
+        self.x_ref = wp.zeros(self.n, dtype=V, device=dev)
+        self.potential = wp.zeros(self.n, dtype=T, device=dev)
+        self.overlap = wp.zeros(self.n, dtype=T, device=dev)
+        self.ruptures = wp.zeros(self.n, dtype=wp.int64, device=dev)
+        self.flags = wp.zeros(FLAG_COUNT, dtype=wp.int32, device=dev)
+        self.neighbors = wp.zeros((self.n, md["max_neighbors"]), dtype=wp.int32, device=dev)
+        self.neighbor_count = wp.zeros(self.n, dtype=wp.int32, device=dev)
+        rows = (self.n, md["max_bridges"]) if self.spec.wet else (1, 1)
+        self.bridges = [wp.zeros(rows, dtype=wp.int32, device=dev) for _ in range(2)]
+        self.bridge_count = [wp.zeros(rows[0], dtype=wp.int32, device=dev) for _ in range(2)]
+        self._load_bridges(state.bridges)
+
+        dim = max(1, int(self.box.length // self.spec.list_radius))
+        self.cell_width = self.box.length / dim  # dim * width == L: the grid tiles the periodic box
+        self.grid = wp.HashGrid(dim, dim, dim, device=dev, dtype=T)
+        self._rebuild()
+        self._forces()
+
+    # ------------------------------------------------------------------ set-up
+    def _load_bridges(self, pairs: np.ndarray) -> None:
+        pairs = normalise_pairs(pairs)
+        if not len(pairs):
+            return
+        if not self.spec.wet:
+            raise ValueError("the initial state has bridges but capillary.rupture_energy = 0 (dry scene)")
+        capacity = self.scene["md"]["max_bridges"]
+        table = np.full((self.n, capacity), -1, dtype=np.int32)
+        count = np.zeros(self.n, dtype=np.int32)
+        for i, j in np.concatenate([pairs, pairs[:, ::-1]]):
+            if count[i] == capacity:
+                raise ValueError(
+                    f"particle {i} has more than md.max_bridges = {capacity} bridges in the initial state; "
+                    "raise md.max_bridges"
+                )
+            table[i, count[i]] = j
+            count[i] += 1
+        self.bridges[0].assign(table)
+        self.bridge_count[0].assign(count)
+
+    # ------------------------------------------------------------------ steps
+    def _rebuild(self) -> None:
+        wp = self.wp
+        self.grid.build(self.x, self.cell_width)
+        wp.launch(
+            self.kernels.build_neighbors, self.n,
+            inputs=[self.grid.id, self.x, self.x_ref, self.neighbors, self.neighbor_count, self.flags],
+            device=self.device,
+        )
+        self.rebuilds += 1
+
+    def _forces(self) -> None:
+        self.wp.launch(
+            self.kernels.forces, self.n,
+            inputs=[
+                self.x, self.neighbors, self.neighbor_count, self.bridges[0], self.bridge_count[0],
+                self.bridges[1], self.bridge_count[1], self.f, self.potential, self.ruptures, self.overlap,
+                self.flags,
+            ],
+            device=self.device,
+        )
+        if self.spec.wet:
+            self.bridges.reverse()
+            self.bridge_count.reverse()
+
+    def step_once(self) -> None:
+        """One velocity-Verlet step of length dt."""
+        wp = self.wp
+        wp.launch(
+            self.kernels.kick_drift, self.n,
+            inputs=[self.x, self.v, self.f, self.image, self.x_ref, self.dt, self.flags], device=self.device,
+        )
+        flags = self.flags.numpy()
+        if flags[0]:
+            flags[0] = 0
+            self.flags.assign(flags)
+            self._rebuild()
+        self._forces()
+        wp.launch(self.kernels.kick, self.n, inputs=[self.v, self.f, self.dt], device=self.device)
+        self.step += 1
+
+    def advance_to(self, t: float) -> None:
+        """Step until the step nearest to time `t` [time]; then check the error flags."""
+        target = round((t - self.t_start) / self.dt)
+        start = wallclock.perf_counter()
+        while self.step < target:
+            self.step_once()
+        self.wp.synchronize_device(self.device)
+        self.wall_time += wallclock.perf_counter() - start
+        self._check()
+
+    def _check(self) -> None:
+        from ..kernels.md import BRIDGE_LOST, BRIDGE_OVERFLOW, NEIGHBOR_OVERFLOW
+
+        flags = self.flags.numpy()
+        md = self.scene["md"]
+        if flags[NEIGHBOR_OVERFLOW]:
+            raise SimulationError(
+                f"neighbour list overflow: a particle has {flags[NEIGHBOR_OVERFLOW]} neighbours within "
+                f"{self.spec.list_radius:.3g}, md.max_neighbors = {md['max_neighbors']}; raise md.max_neighbors "
+                f"to at least {flags[NEIGHBOR_OVERFLOW]}"
+            )
+        if flags[BRIDGE_OVERFLOW]:
+            raise SimulationError(
+                f"bridge table overflow: a particle has {flags[BRIDGE_OVERFLOW]} bridges, md.max_bridges = "
+                f"{md['max_bridges']}; raise md.max_bridges to at least {flags[BRIDGE_OVERFLOW]}"
+            )
+        if flags[BRIDGE_LOST]:
+            raise SimulationError(
+                f"{flags[BRIDGE_LOST]} bridge(s) left the neighbour list unseen at t = {self.time:.6g}: particles "
+                "moved too far in one step; lower md.dt"
+            )
+        worst = float(self.overlap.numpy().max())
+        if not math.isfinite(worst) or worst > self.max_overlap * DIAMETER:
+            raise SimulationError(
+                f"cores overlap by {worst:.3g} d at t = {self.time:.6g}, more than md.max_overlap = "
+                f"{self.max_overlap}: the time step {self.dt:.3g} is too large or the core too soft; lower md.dt "
+                "or raise md.stiffness"
+            )
+
+    # ------------------------------------------------------------------ read-out
+    @property
+    def time(self) -> float:
+        return self.t_start + self.step * self.dt
+
+    def state(self) -> State:
+        """The current state as host arrays (float64)."""
+        pairs = np.zeros((0, 2), dtype=np.int64)
+        if self.spec.wet:
+            table, count = self.bridges[0].numpy(), self.bridge_count[0].numpy()
+            rows = np.repeat(np.arange(self.n), count)
+            cols = table[np.arange(table.shape[1])[None, :] < count[:, None]]
+            pairs = np.stack([rows, cols], axis=1)
+            pairs = pairs[pairs[:, 0] < pairs[:, 1]]
+        return State(
+            self.x.numpy().astype(np.float64), self.v.numpy().astype(np.float64), self.box.length,
+            self.image.numpy(), pairs, self.time, self.step_offset + self.step, self.rupture_count(),
+            self.dissipated_energy(),
+        )
+
+    def rupture_count(self) -> int:
+        return self.ruptures_before + int(self.ruptures.numpy().sum())
+
+    def dissipated_energy(self) -> float:
+        """E_diss = dE * ruptures [energy] (bridged potential at d_c, removed at rupture)."""
+        return self.rupture_energy * self.rupture_count() + self.dissipated_before
+
+    def observables(self) -> dict[str, float]:
+        v = self.v.numpy().astype(np.float64)
+        overlap = self.overlap.numpy()
+        worst = float(overlap.max())
+        overlap.fill(0)  # the maximum is per sample interval
+        self.overlap.assign(overlap)
+        return {
+            "kinetic_energy": 0.5 * MASS * float(np.einsum("ij,ij->", v, v)),
+            "potential_energy": float(self.potential.numpy().astype(np.float64).sum()),
+            "dissipated_energy": self.dissipated_energy(),
+            "bridge_count": int(self.bridge_count[0].numpy().sum()) // 2 if self.spec.wet else 0,
+            "rupture_count": self.rupture_count(),
+            "max_overlap": worst,
+            "neighbor_rebuilds": self.rebuilds,
+        }
+
+    def metadata(self) -> dict:
+        return {"device": str(self.device), "dt": self.dt, "precision": self.spec.precision}
