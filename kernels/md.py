@@ -6,7 +6,8 @@ launcher `wetmd.md.engine.MDEngine`, the only caller.
 
 Everything a scene fixes (precision, film model, force law, core law, walls, dry or
 wet, the force constants) is baked in at compile time: branches a scene does not
-use are removed by ``wp.static`` and each variant is its own module, built once per
+use are removed by ``wp.static`` and each variant is one Warp module (named by a digest of its spec, so Warp's disk
+cache finds it again in the next process), built once per
 process and cached on disk by Warp. The time step is the only float argument.
 
 Each thread writes only its own particle's rows (no atomics, deterministic). A
@@ -22,6 +23,7 @@ the neighbour list unseen (never, while the skin criterion holds).
 """
 
 
+import hashlib
 import math
 from dataclasses import dataclass
 from functools import lru_cache
@@ -120,6 +122,7 @@ def build_kernels(spec: KernelSpec) -> Kernels:
     HIGH = L - D / 2.0
     INV_MASS = 1.0 / MASS
     PI = math.pi
+    MODULE = "wetmd_md_" + hashlib.sha1(repr(spec).encode()).hexdigest()[:16]
     # arithmetic on constants is done here, in Python: Warp types bare float literals
     # and closure floats differently
     TWO_PI, FOUR_PI = 2.0 * PI, 4.0 * PI
@@ -184,7 +187,7 @@ def build_kernels(spec: KernelSpec) -> Kernels:
         """Bridged pair: (attractive dU_b/dr, U_b) at distance r < d_c."""
         return wp.vector(T(SCALE) * profile(r), T(SCALE) * (cumulative(r) - T(PHI_F)))
 
-    @wp.kernel(module="unique", enable_backward=False)
+    @wp.kernel(module=MODULE, enable_backward=False)
     def kick_drift(
         x: wp.array(dtype=V), v: wp.array(dtype=V), f: wp.array(dtype=V), image: wp.array(dtype=wp.vec3i),
         x_ref: wp.array(dtype=V), dt: T, flags: wp.array(dtype=wp.int32),
@@ -215,13 +218,13 @@ def build_kernels(spec: KernelSpec) -> Kernels:
         if wp.dot(moved, moved) > T(REBUILD_SQ):
             flags[REBUILD] = 1
 
-    @wp.kernel(module="unique", enable_backward=False)
+    @wp.kernel(module=MODULE, enable_backward=False)
     def kick(v: wp.array(dtype=V), f: wp.array(dtype=V), dt: T):
         """v += F dt / 2m (second half of velocity Verlet)."""
         i = wp.tid()
         v[i] = v[i] + f[i] * (T(HALF_DT_OVER_M) * dt)
 
-    @wp.kernel(module="unique", enable_backward=False)
+    @wp.kernel(module=MODULE, enable_backward=False)
     def build_neighbors(
         grid: wp.uint64, x: wp.array(dtype=V), x_ref: wp.array(dtype=V),
         neighbors: wp.array2d(dtype=wp.int32), neighbor_count: wp.array(dtype=wp.int32),
@@ -245,7 +248,7 @@ def build_kernels(spec: KernelSpec) -> Kernels:
         neighbor_count[i] = wp.min(count, MAX_NB)
         x_ref[i] = xi
 
-    @wp.kernel(module="unique", enable_backward=False)
+    @wp.kernel(module=MODULE, enable_backward=False)
     def forces(
         x: wp.array(dtype=V), neighbors: wp.array2d(dtype=wp.int32), neighbor_count: wp.array(dtype=wp.int32),
         bridges_in: wp.array2d(dtype=wp.int32), bridge_count_in: wp.array(dtype=wp.int32),

@@ -279,10 +279,10 @@ class EventDrivenEngine:
             self.images[i][axis] -= 1
         self.cells.setdefault(tuple(c), set()).add(i)
 
-    def _process_next(self) -> bool:
-        """Process the earliest valid event; False if none remains."""
+    def _process_until(self, limit: float) -> None:
+        """Process, in time order, every valid event at or before time `limit`."""
         heap = self.heap
-        while heap:
+        while heap and heap[0][0] <= limit:
             t, i, j, kind, count_i, count_j = heapq.heappop(heap)
             if count_i != self.counter[i]:
                 continue  # i changed velocity since: a newer entry of i exists
@@ -303,8 +303,6 @@ class EventDrivenEngine:
                 self._pair(i, j, kind)
                 self._predict(i)
                 self._predict(j)
-            return True
-        return False
 
     # ------------------------------------------------------------------ public
     def advance_to(self, t: float) -> None:
@@ -312,9 +310,7 @@ class EventDrivenEngine:
         if t < self.time:
             raise ValueError(f"advance_to({t}): the engine is already at time {self.time}")
         start = wallclock.perf_counter()
-        heap = self.heap
-        while heap and heap[0][0] <= t:
-            self._process_next()
+        self._process_until(t)
         self.time = t
         self.wall_time += wallclock.perf_counter() - start
 

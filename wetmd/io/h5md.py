@@ -289,11 +289,12 @@ def _text(value) -> str:
     return value
 
 
-def read_initial_state(path: str | Path, scene: Scene, index: int = 0) -> State:
+def read_initial_state(path: str | Path, scene: Scene, index: int = 0,
+                       min_distance: float = DIAMETER * (1 - 1e-9)) -> State:
     """The state at snapshot `index` of an H5MD file, checked against `scene`.
 
-    Raises `ValueError` when the particle count or box differs from the scene's, or
-    when particles overlap.
+    Raises `ValueError` when the particle count or box differs from the scene's, when
+    two centres are closer than `min_distance` [d], or a centre lies beyond a wall.
     """
     with RunFile(path) as run:
         state = run.snapshot(index)
@@ -308,9 +309,18 @@ def read_initial_state(path: str | Path, scene: Scene, index: int = 0) -> State:
             f"--initial {str(path)!r}: box edge {box.length:.10g}; the scene's N and volume_fraction give "
             f"{scene.box_length:.10g}"
         )
-    overlapping = Box.of(scene).pairs_within(state.positions, DIAMETER * (1 - 1e-9))
+    box = Box.of(scene)
+    overlapping = box.pairs_within(state.positions, min_distance)
     if len(overlapping):
         i, j = overlapping[0]
-        raise ValueError(f"--initial {str(path)!r}: {len(overlapping)} overlapping pair(s), e.g. particles {i} and {j}")
+        raise ValueError(
+            f"--initial {str(path)!r}: {len(overlapping)} pair(s) closer than {min_distance:.6g} d "
+            f"(overlapping cores), e.g. particles {i} and {j}"
+        )
+    z = state.positions[:, 2]
+    if not box.periodic_z and ((z < box.wall_low - 1e-9).any() or (z > box.wall_high + 1e-9).any()):
+        raise ValueError(
+            f"--initial {str(path)!r}: centres beyond the walls; allowed is {box.wall_low} <= z <= {box.wall_high:.10g}"
+        )
     state.bridges = normalise_pairs(state.bridges)
     return state

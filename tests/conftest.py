@@ -1,0 +1,43 @@
+"""Shared helpers: small scenes and hand-placed few-body states."""
+
+import numpy as np
+import pytest
+
+from wetmd.scene import Scene
+from wetmd.state import State
+
+FEW_BODY_PHI = 0.0005
+"""Volume fraction of the few-body scenes: N = 2 or 3 in a box of edge ~12.8 d."""
+
+
+def few_body_scene(n=2, film="thin", boundaries="periodic", **sections):
+    """A scene for n hand-placed particles in a big box (no walls unless asked)."""
+    data = {
+        "system": {"n_particles": n, "volume_fraction": FEW_BODY_PHI, "boundaries": boundaries},
+        "capillary": {"film": film},
+        "run": {"t_unit": "time", "t_end": 1.0, "sample_interval": 1.0},
+    }
+    for section, keys in sections.items():
+        data.setdefault(section, {}).update(keys)
+    return Scene.from_dict(data)
+
+
+def pair_state(scene, gap, speed, impact=0.0, bridged=False, axis=0):
+    """Two particles on a line along `axis` through the box centre, approaching.
+
+    Centres are `gap` [d] apart, relative velocity `speed` [d/time] along the line
+    (positive: approaching), offset `impact` [d] sideways (oblique: the normal
+    direction then changes as they pass).
+    """
+    length = scene.box_length
+    centre = np.full(3, length / 2)
+    e = np.eye(3)[axis]
+    side = np.eye(3)[(axis + 1) % 3]
+    x = np.array([centre - e * gap / 2 - side * impact / 2, centre + e * gap / 2 + side * impact / 2])
+    v = np.array([e * speed / 2, -e * speed / 2])
+    return State(x, v, length, bridges=[(0, 1)] if bridged else [])
+
+
+@pytest.fixture
+def rng():
+    return np.random.default_rng(12345)

@@ -1,0 +1,117 @@
+"""The `wetmd` command line.
+
+    wetmd run [SCENE.toml] [--engine md|ed] [--out FILE.h5] [--set key=value ...]
+              [--initial FILE.h5 [--initial-snapshot K]] [--force] [--quiet] [--debug]
+
+Errors in the input end with a one-line message and exit status 2 (no traceback
+unless ``--debug``); a run stopped as untrustworthy exits with status 3.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from importlib import resources
+from pathlib import Path
+
+from .scene import DIAMETER, Scene
+
+ENGINES = ("md", "ed")
+
+
+def default_scene() -> Scene:
+    """The embedded default scene (`wetmd/default_scene.toml`)."""
+    return Scene.from_toml(resources.files("wetmd").joinpath("default_scene.toml").read_text())
+
+
+def load_scene(path: str | None, overrides: list[str]) -> Scene:
+    scene = Scene.load(path) if path else default_scene()
+    return scene.with_overrides(overrides) if overrides else scene
+
+
+def fresh_output(stem: str, engine: str, folder: Path = Path("runs")) -> Path:
+    """runs/<stem>-<engine>-NNN.h5, the first number not taken."""
+    for k in range(1, 10_000):
+        path = folder / f"{stem}-{engine}-{k:03d}.h5"
+        if not path.exists():
+            return path
+    raise ValueError(f"no free output name under {folder}/; pass --out")
+
+
+def make_engine(name: str, scene: Scene, state):
+    if name == "md":
+        from .md import MDEngine
+
+        return MDEngine(scene, state)
+    from .ed import EventDrivenEngine
+
+    return EventDrivenEngine(scene, state)
+
+
+def command_run(args) -> int:
+    from . import simulation
+    from .initial import initial_state
+    from .io.h5md import H5MDWriter, read_initial_state
+
+    scene = load_scene(args.scene, args.set)
+    if args.initial:
+        # the soft MD cores may overlap a little; the event-driven hard cores may not
+        min_distance = DIAMETER * (1 - scene["md"]["max_overlap"]) if args.engine == "md" else DIAMETER * (1 - 1e-9)
+        state = read_initial_state(args.initial, scene, args.initial_snapshot, min_distance)
+    else:
+        state = initial_state(scene)
+    out = Path(args.out) if args.out else fresh_output(Path(args.scene).stem if args.scene else "default", args.engine)
+    engine = make_engine(args.engine, scene, state)
+    with H5MDWriter(out, scene, args.engine, overwrite=args.force) as writer:
+        if not args.quiet:
+            print(f"wetmd: {args.engine} run of {scene!r} to t = {scene.t_end:.6g} (t0 = {scene.t0:.6g}), output {out}")
+        summary = simulation.run(engine, scene, writer, progress=not args.quiet)
+    print(f"wetmd: output written to {out}")
+    for line in summary.lines():
+        print(f"  {line}")
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="wetmd", description="Freely cooling wet granular gases.")
+    parser.add_argument("--debug", action="store_true", help="show tracebacks")
+    sub = parser.add_subparsers(dest="command", required=True)
+    run = sub.add_parser("run", help="run one simulation (the embedded default scene without SCENE)")
+    run.add_argument("scene", nargs="?", help="scene TOML file (default: the embedded default scene)")
+    run.add_argument("--engine", choices=ENGINES, default="md", help="md (Warp, default) or ed (event-driven)")
+    run.add_argument("--out", help="output H5MD file (default: runs/<scene>-<engine>-NNN.h5)")
+    run.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                     help="override a scene key, e.g. --set system.n_particles=8192 (repeatable)")
+    run.add_argument("--initial", metavar="FILE.h5", help="start from a snapshot of an H5MD file")
+    run.add_argument("--initial-snapshot", type=int, default=0, metavar="K",
+                     help="which snapshot of --initial (default 0, the first; -1 the last)")
+    run.add_argument("--force", action="store_true", help="overwrite an existing --out file")
+    run.add_argument("--quiet", action="store_true", help="no progress bar")
+    run.add_argument("--debug", action="store_true", help="show tracebacks")
+    run.set_defaults(handler=command_run)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    from .simulation import SimulationError
+
+    args = build_parser().parse_args(argv)
+    try:
+        return args.handler(args)
+    except SimulationError as err:
+        if args.debug:
+            raise
+        print(f"wetmd: run stopped: {err}", file=sys.stderr)
+        return 3
+    except (ValueError, FileExistsError, OSError) as err:
+        if args.debug:
+            raise
+        print(f"wetmd: error: {err}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("wetmd: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())
