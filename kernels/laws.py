@@ -8,20 +8,25 @@ Core (r < d), overlap delta = d - r [d]:
   * linear: U = k delta^2 / 2, F = k delta;
   * hertz:  U = (2/5) k delta^(5/2), F = k delta^(3/2).
 
-Capillary bridge, for a bridged pair only. Each law is a non-negative profile f(r)
-on [d, d_c] with cumulative work Phi(r) = int_d^r f; the bridged potential is
+Capillary bridge, for a bridged pair only. The attraction acts between the
+formation distance r_f (d for the thin film, d_c - w for the thick film) and the
+rupture distance d_c. Each law is a non-negative profile f(r) with cumulative work
+Phi(r) = int_d^r f, and the bridged potential is
 
-    U_b(r) = dE (Phi(r) - Phi(r_f)) / (Phi(d_c) - Phi(r_f)),   U_b = dE for r >= d_c,
+    U_b(r) = dE (Phi(clamp(r, r_f, d_c)) - Phi(r_f)) / (Phi(d_c) - Phi(r_f)),
 
-with r_f the formation distance (d for the thin film, d_c - w for the thick film),
-so that U_b is continuous where the bridge forms and the pair climbs exactly dE
-between formation and rupture; at rupture U_b = dE leaves as dissipated energy.
-The attractive force on each particle is dU_b/dr = dE f(r) / (Phi(d_c) - Phi(r_f)).
+so U_b = 0 where the bridge forms (no jump in energy), U_b = dE from d_c on, and a
+pair climbs exactly dE between formation and rupture; at rupture that dE leaves
+as dissipated energy. The attractive force on each particle is
+dU_b/dr = dE f(r) / (Phi(d_c) - Phi(r_f)) on [r_f, d_c], zero elsewhere. (A thick
+film cannot let the attraction reach below r_f: a fixed potential would then take
+less than dE between formation and rupture.)
 
   * shell:    f = sin^2(pi x), x = (r - d_c + w) / w in [0, 1]: a smooth bump in the
               shell [d_c - w, d_c] (continuous force: bound pairs conserve energy);
               the event-driven square well as w -> 0;
-  * constant: f = 1 on [d, d_c] (thin film: a force dE / (d_c - d));
+  * constant: f = 1 (a force dE / (d_c - r_f): dE / (d_c - d) for the thin film,
+              dE / w in the shell for the thick film);
   * willett:  f = 1 / (1 + 1.05 S + 2.5 S^2), S = (r - d) / lambda, the shape of
               Willett et al., Langmuir 16, 9396 (2000) for equal spheres of radius R,
               with lambda = sqrt(V / R) and the bridge volume V from the rupture
@@ -45,7 +50,7 @@ def willett_length(rupture_distance: float) -> float:
 
 
 def profile(law: str, r: float, rupture_distance: float, shell_width: float) -> float:
-    """The dimensionless force profile f(r) of `law` (0 outside [d, d_c])."""
+    """The dimensionless force profile f(r) of `law` on [d, d_c] (0 outside)."""
     if not DIAMETER <= r <= rupture_distance:
         return 0.0
     if law == "shell":
@@ -82,7 +87,5 @@ def bridge_constants(scene: Scene) -> tuple[float, float]:
 def bridge_potential(scene: Scene, r: float) -> float:
     """U_b(r) [energy] of a bridged pair (reference for the tests)."""
     law, dc, w = scene["md"]["force_law"], scene.rupture_distance, scene["md"]["shell_width"]
-    if r >= dc:
-        return scene.rupture_energy
     at_formation, scale = bridge_constants(scene)
-    return scale * (cumulative(law, r, dc, w) - at_formation)
+    return scale * (cumulative(law, max(r, scene.formation_distance), dc, w) - at_formation)

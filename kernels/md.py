@@ -153,8 +153,8 @@ def build_kernels(spec: KernelSpec) -> Kernels:
 
     @wp.func
     def cumulative(r: T):
-        """Phi(r): the law's cumulative profile on [d, d_c] (see laws.py)."""
-        rc = wp.clamp(r, T(D), T(DC))
+        """Phi(r): the law's cumulative profile, r clamped to [r_f, d_c] (see laws.py)."""
+        rc = wp.clamp(r, T(RF), T(DC))
         if wp.static(LAW == "shell"):
             x = wp.max((rc - T(SHELL_START)) / T(W), T(0.0))
             return T(W) * (T(0.5) * x - wp.sin(T(TWO_PI) * x) / T(FOUR_PI))
@@ -168,8 +168,8 @@ def build_kernels(spec: KernelSpec) -> Kernels:
 
     @wp.func
     def profile(r: T):
-        """f(r): the law's force profile, 0 outside [d, d_c]."""
-        if r < T(D) or r >= T(DC):
+        """f(r): the law's force profile, 0 outside [r_f, d_c]."""
+        if r < T(RF) or r >= T(DC):
             return T(0.0)
         if wp.static(LAW == "shell"):
             if r <= T(SHELL_START):

@@ -22,6 +22,12 @@ def few_body_scene(n=2, film="thin", boundaries="periodic", **sections):
     return Scene.from_dict(data)
 
 
+def md_scene(scene, dt_fraction=30, **md):
+    """`scene` with `md` keys changed and dt = contact_time / dt_fraction."""
+    scene = scene.replace(md=md)
+    return scene.replace(md={"dt": scene.contact_time / dt_fraction})
+
+
 def pair_state(scene, gap, speed, impact=0.0, bridged=False, axis=0):
     """Two particles on a line along `axis` through the box centre, approaching.
 

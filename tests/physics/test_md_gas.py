@@ -1,0 +1,172 @@
+"""MD engine on many particles: conservation laws, bookkeeping, neighbours, error flags."""
+
+import numpy as np
+import pytest
+
+from conftest import few_body_scene, md_scene, pair_state
+from wetmd.box import Box
+from wetmd.initial import initial_state
+from wetmd.md import MDEngine
+from wetmd.scene import Scene
+from wetmd.simulation import SimulationError
+from wetmd.state import State
+
+
+def dry_gas(n=300, phi=0.1, boundaries="walls-z"):
+    return Scene.from_dict({
+        "system": {"n_particles": n, "volume_fraction": phi, "boundaries": boundaries},
+        "capillary": {"rupture_energy": 0.0},
+        "run": {"t_unit": "time"},
+    })
+
+
+def energy_deviations(scene, state, times):
+    engine = MDEngine(scene, state)
+    e0 = state.kinetic_energy()
+    out, overlap = [], 0.0
+    for t in times:
+        engine.advance_to(t)
+        obs = engine.observables()
+        out.append((obs["kinetic_energy"] + obs["potential_energy"] - e0) / e0)
+        overlap = max(overlap, obs["max_overlap"])
+    return np.abs(out), engine, overlap
+
+
+def test_dry_collision_energy_error_shrinks_as_dt_squared():
+    """Elastic head-on pairs (dE = 0): the kinetic energy error after the collision,
+    averaged over impact speeds, drops by at least 3 per halving of dt (dt^2: 4)."""
+    speeds = [2.3, 3.1, 4.4, 5.2, 6.7, 8.3]
+    mean_error = []
+    for fraction in (30, 60, 120):
+        errors = []
+        for speed in speeds:
+            scene = md_scene(few_body_scene(capillary={"rupture_energy": 0.0}), dt_fraction=fraction)
+            state = pair_state(scene, gap=1.02, speed=speed)
+            engine = MDEngine(scene, state)
+            engine.advance_to(0.03)
+            errors.append(abs(engine.state().kinetic_energy() / state.kinetic_energy() - 1))
+        mean_error.append(np.mean(errors))
+    assert mean_error[0] / mean_error[1] > 3 and mean_error[1] / mean_error[2] > 3, mean_error
+    assert mean_error[-1] < 1e-5
+
+
+def test_dry_gas_conserves_energy_and_momentum():
+    scene = dry_gas(boundaries="periodic")
+    state = initial_state(scene)
+    times = np.linspace(0.02, 0.4, 20)
+    coarse, _, _ = energy_deviations(scene.replace(md={"dt": scene.contact_time / 15}), state, times)
+    fine, engine, overlap = energy_deviations(scene.replace(md={"dt": scene.contact_time / 60}), state, times)
+    assert fine.max() < 1e-4
+    assert coarse.mean() / fine.mean() > 6  # dt^2 would give 16; chaos makes it noisy
+    final = engine.state()
+    np.testing.assert_allclose(final.velocities.sum(axis=0), state.velocities.sum(axis=0), atol=1e-9)
+    assert overlap > 0.01  # collisions did happen
+
+
+def test_elastic_walls():
+    scene = md_scene(few_body_scene(boundaries="walls-z", capillary={"rupture_energy": 0.0}))
+    length = scene.box_length
+    x = np.array([[2.0, 2.0, 2.0], [8.0, 8.0, length - 2.0]])
+    v = np.array([[0.3, 0.0, -1.0], [0.0, 0.0, 2.0]])
+    engine = MDEngine(scene, State(x, v, length))
+    engine.advance_to(2.0)
+    final = engine.state()
+    t = engine.time
+    np.testing.assert_allclose(final.positions[:, 2], [0.5 + (t - 1.5), length - 0.5 - 2.0 * (t - 0.75)], rtol=1e-12)
+    np.testing.assert_allclose(final.velocities, [[0.3, 0.0, 1.0], [0.0, 0.0, -2.0]], rtol=1e-14)
+
+
+@pytest.mark.parametrize("film", ["thin", "thick"])
+def test_wet_gas_energy_bookkeeping(film):
+    """E_kin + E_pot + E_diss stays at E_0 (to 1e-3) while thousands of bridges rupture."""
+    scene = Scene.from_dict({"system": {"n_particles": 500}, "capillary": {"film": film}})
+    state = initial_state(scene)
+    engine = MDEngine(scene, state)
+    e0 = state.kinetic_energy()
+    for t in np.linspace(0.5, 4.0, 8):
+        engine.advance_to(t)
+        obs = engine.observables()
+        assert abs(obs["kinetic_energy"] + obs["potential_energy"] + obs["dissipated_energy"] - e0) / e0 < 1e-3
+    assert obs["rupture_count"] > 500
+    assert obs["dissipated_energy"] == obs["rupture_count"] * scene.rupture_energy
+
+
+@pytest.mark.parametrize("boundaries", ["walls-z", "periodic"])
+def test_neighbour_list_matches_brute_force(boundaries, rng):
+    scene = Scene.from_dict({
+        "system": {"n_particles": 400, "volume_fraction": 0.1, "boundaries": boundaries},
+        "md": {"skin": 0.5},
+    })
+    state = initial_state(scene)
+    length = scene.box_length
+    # move a few particles right onto the periodic faces and the walls
+    state.positions[:8, 0] = [0.0, 1e-9, length - 1e-9, 0.2, length - 0.2, 0.1, 0.3, length - 0.4]
+    state.positions[:8, 2] = np.clip(state.positions[:8, 2], 0.5, length - 0.5)
+    state.positions[8:12, 2] = [0.5, 0.5 + 1e-9, length - 0.5, length - 0.6]
+    engine = MDEngine(scene, state)
+    radius = engine.spec.list_radius
+    box = Box.of(scene)
+    dr = box.minimum_image(state.positions[None, :, :] - state.positions[:, None, :])
+    close = (np.einsum("ijk,ijk->ij", dr, dr) < radius**2) & ~np.eye(scene.n_particles, dtype=bool)
+    neighbors, count = engine.neighbors.numpy(), engine.neighbor_count.numpy()
+    crossing = 0
+    for i in range(scene.n_particles):
+        assert set(neighbors[i, : count[i]].tolist()) == set(np.flatnonzero(close[i]).tolist()), i
+        crossing += np.any(np.abs(state.positions[close[i], :2] - state.positions[i, :2]) > length / 2)
+    assert crossing > 5  # pairs across the periodic faces were tested
+
+
+def cluster_state(scene, partners):
+    """A particle at the box centre touching `partners` others (r = 0.995) on the axes."""
+    c = scene.box_length / 2
+    directions = np.array([[1, 0, 0], [-1, 0, 0], [0, 1, 0], [0, -1, 0], [0, 0, 1], [0, 0, -1]])[:partners]
+    x = np.vstack([[c, c, c], c + 0.995 * directions])
+    return State(x, np.zeros_like(x), scene.box_length)
+
+
+def test_bridge_table_overflow_is_reported():
+    scene = md_scene(few_body_scene(n=5, md={"max_bridges": 2}))
+    engine = MDEngine(scene, cluster_state(scene, 4))
+    with pytest.raises(SimulationError, match=r"raise md.max_bridges to at least 4"):
+        engine.advance_to(0.01)
+
+
+def test_initial_bridges_beyond_capacity_are_refused():
+    scene = md_scene(few_body_scene(n=5, md={"max_bridges": 2}))
+    state = cluster_state(scene, 4)
+    state.bridges = np.array([[0, 1], [0, 2], [0, 3]])
+    with pytest.raises(ValueError, match=r"more than md.max_bridges = 2"):
+        MDEngine(scene, state)
+
+
+def test_neighbour_overflow_is_reported():
+    scene = md_scene(few_body_scene(n=5, md={"max_neighbors": 2}))
+    engine = MDEngine(scene, cluster_state(scene, 4))
+    with pytest.raises(SimulationError, match=r"raise md.max_neighbors to at least 4"):
+        engine.advance_to(0.01)
+
+
+def test_soft_core_overlap_is_reported():
+    # k = 1000: a head-on pair at v = 10 overlaps by v sqrt(mu / k) = 0.22 d > max_overlap = 0.1
+    scene = md_scene(few_body_scene(md={"stiffness": 1000.0}))
+    engine = MDEngine(scene, pair_state(scene, gap=1.05, speed=10.0))
+    with pytest.raises(SimulationError, match=r"cores overlap by 0\.2\d* d"):
+        engine.advance_to(0.2)
+
+
+def test_restitution_below_one_is_refused():
+    scene = few_body_scene(contact={"restitution": 0.9})
+    with pytest.raises(ValueError, match=r"contact.restitution = 0.9: the MD engine has elastic cores only"):
+        MDEngine(scene, pair_state(scene, gap=1.5, speed=1.0))
+
+
+@pytest.mark.parametrize("precision", ["float32", "float64"])
+def test_precisions_agree_on_a_short_run(precision):
+    scene = Scene.from_dict({"system": {"n_particles": 300}, "md": {"precision": precision}})
+    state = initial_state(scene)
+    engine = MDEngine(scene, state)
+    engine.advance_to(1.0)
+    obs = engine.observables()
+    e0 = state.kinetic_energy()
+    assert abs(obs["kinetic_energy"] + obs["potential_energy"] + obs["dissipated_energy"] - e0) / e0 < 2e-3
+    assert engine.state().positions.dtype == np.float64

@@ -1,0 +1,91 @@
+"""MD engine, two bodies: energy lost per rupture, bound pairs, thick-film passes.
+
+Outcomes by hand (MODEL.md): a pair with normal kinetic energy mu v^2 / 2 > dE
+separates with mu v'^2 / 2 = mu v^2 / 2 - dE (m = 1, mu = 1/2: v'^2 = v^2 - 4 dE);
+below that it stays bound. The MD reaches this as dt -> 0: O(dt^2) for the smooth
+shell law, O(dt) for the constant and Willett laws, whose forces jump at d and d_c.
+"""
+
+import numpy as np
+import pytest
+
+from conftest import few_body_scene, md_scene, pair_state
+from wetmd.md import MDEngine
+
+LAWS = ["shell", "constant", "willett"]
+SPEEDS = [2.3, 3.1, 4.4, 5.2, 6.7, 8.3]
+
+
+def energy_lost(film, law, speed, dt_fraction, **md):
+    """Head-on pair from 0.02 d apart: kinetic energy lost [dE] and ruptures after separation."""
+    scene = md_scene(few_body_scene(film=film), force_law=law, dt_fraction=dt_fraction, **md)
+    state = pair_state(scene, gap=1.02, speed=speed)
+    engine = MDEngine(scene, state)
+    v_out = np.sqrt(speed**2 - 4.0)
+    engine.advance_to(4 * scene.contact_time + 0.25 / v_out)
+    final = engine.state()
+    assert np.abs(final.velocities.sum(axis=0)).max() < 1e-12  # pair forces are exactly opposite
+    assert final.velocities[:, 1:].max() == 0.0  # head-on stays head-on
+    return state.kinetic_energy() - final.kinetic_energy(), final.ruptures, len(final.bridges)
+
+
+@pytest.mark.parametrize("film", ["thin", "thick"])
+@pytest.mark.parametrize("law", LAWS)
+def test_rupture_costs_dE_and_error_shrinks_with_dt(film, law):
+    errors = {}
+    for fraction in (30, 240):
+        out = [energy_lost(film, law, v, fraction) for v in SPEEDS]
+        assert all(r == 1 and b == 0 for _, r, b in out), out
+        errors[fraction] = np.abs([lost - 1.0 for lost, _, _ in out])
+    coarse, fine = errors[30].mean(), errors[240].mean()
+    # O(dt) laws shrink by ~8 for 8x smaller dt, the smooth shell by ~64: ask for 3
+    assert fine < coarse / 3, (coarse, fine)
+    assert errors[240].max() < (2e-4 if law == "shell" else 1.5e-2)
+
+
+@pytest.mark.parametrize("film", ["thin", "thick"])
+@pytest.mark.parametrize("law", LAWS)
+def test_bound_pair_stays_bound(film, law):
+    """v = 1.5: mu v^2 / 2 = 0.5625 dE < dE. Energy is conserved while bound: to the
+    integrator's O(dt^2) for the smooth shell; the laws with jumps random-walk a little."""
+    scene = md_scene(few_body_scene(film=film), force_law=law, dt_fraction=30)
+    state = pair_state(scene, gap=1.01, speed=1.5)
+    engine = MDEngine(scene, state)
+    deviations = []
+    for k in range(1, 11):
+        engine.advance_to(0.5 * k)
+        obs = engine.observables()
+        assert obs["rupture_count"] == 0 and obs["bridge_count"] == 1
+        deviations.append(obs["kinetic_energy"] + obs["potential_energy"] - state.kinetic_energy())
+    assert np.abs(deviations).max() < (1e-3 if law == "shell" else 0.1)
+
+
+@pytest.mark.parametrize("speed, film, ruptures", [(10.0, "thick", 1), (10.0, "thin", 0), (4.0, "thick", 0)])
+def test_pass_between_d_and_dc(speed, film, ruptures):
+    """Closest approach b = 1.03 < r_f = d_c - w = 1.05: the thick film forms a bridge,
+    the thin film never touches. At v = 10 the thick-film pair leaves with mu v_n^2/2 =
+    1.84 dE at d_c and loses dE; at v = 4 (0.29 dE) it is captured."""
+    scene = md_scene(few_body_scene(film=film), force_law="shell", dt_fraction=60)
+    state = pair_state(scene, gap=3.0, speed=speed, impact=1.03)
+    engine = MDEngine(scene, state)
+    engine.advance_to(5.0 / speed)
+    final = engine.state()
+    lost = state.kinetic_energy() - final.kinetic_energy() - engine.observables()["potential_energy"]
+    assert final.ruptures == ruptures
+    assert lost == pytest.approx(float(ruptures), abs=2e-3)
+    if film == "thin":
+        np.testing.assert_array_equal(final.velocities, state.velocities)
+    if not ruptures and film == "thick":
+        assert final.bridges.tolist() == [[0, 1]]
+
+
+@pytest.mark.parametrize("core", ["linear", "hertz"])
+def test_dry_elastic_collision(core):
+    """dE = 0: an elastic head-on collision reverses the relative velocity."""
+    scene = md_scene(few_body_scene(capillary={"rupture_energy": 0.0}), core=core, dt_fraction=60)
+    state = pair_state(scene, gap=1.05, speed=4.0)
+    engine = MDEngine(scene, state)
+    engine.advance_to(0.06)
+    final = engine.state()
+    np.testing.assert_allclose(final.velocities[:, 0], [-2.0, 2.0], rtol=2e-4)
+    assert final.ruptures == 0 and len(final.bridges) == 0
