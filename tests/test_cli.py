@@ -1,0 +1,75 @@
+"""The `wetmd` command line: runs, summaries, --initial, and one-line errors."""
+
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from wetmd.cli import default_scene, main
+from wetmd.io.h5md import RunFile
+
+SMALL = ["--set", "system.n_particles=200", "--set", "run.t_end=0.02", "--set", "run.sample_interval=0.005"]
+
+
+def test_default_scene_is_the_papers_thin_film_gas():
+    scene = default_scene()
+    assert scene["capillary"]["film"] == "thin"
+    assert scene["system"]["volume_fraction"] == 0.0195
+    assert scene["system"]["temperature"] == 45.0
+    assert scene.rupture_distance == 1.07
+
+
+@pytest.mark.parametrize("engine", ["ed", "md"])
+def test_run_writes_file_and_summary(tmp_path, capsys, engine):
+    out = tmp_path / f"{engine}.h5"
+    assert main(["run", "--engine", engine, "--out", str(out), "--quiet", *SMALL]) == 0
+    text = capsys.readouterr().out
+    assert f"output written to {out}" in text and "T / T0 =" in text and "energy balance" in text
+    with RunFile(out) as run:
+        time, temperature = run.observable("temperature")
+        assert len(time) == 5 and temperature[0] == pytest.approx(45.0)
+        assert run.metadata["engine"] == engine and run.metadata["status"] == "complete"
+        assert run.snapshot_count == 5
+        for name in ("kinetic_energy", "potential_energy", "dissipated_energy", "bridge_count", "rupture_count"):
+            assert name in run.observable_names()
+
+
+def test_initial_from_another_run(tmp_path, capsys):
+    first = tmp_path / "first.h5"
+    assert main(["run", "--engine", "ed", "--out", str(first), "--quiet", *SMALL]) == 0
+    second = tmp_path / "second.h5"
+    assert main(["run", "--engine", "md", "--out", str(second), "--quiet", "--initial", str(first),
+                 "--initial-snapshot", "-1", *SMALL]) == 0
+    with RunFile(first) as a, RunFile(second) as b:
+        np.testing.assert_array_equal(a.snapshot(-1).velocities, b.snapshot(0).velocities)
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["run", "--set", "system.n_particles=1"], "system.n_particles = 1: allowed is an integer >= 2"),
+    (["run", "missing.toml"], "cannot read scene file 'missing.toml'"),
+    (["run", "--set", "capillary.film=wet"], "capillary.film = 'wet'"),
+    (["run", "--initial", "nothing.h5"], "'nothing.h5': no such file"),
+])
+def test_bad_input_is_one_line_exit_2(argv, message, capsys):
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert message in err and "Traceback" not in err and err.count("\n") == 1
+
+
+def test_existing_output_needs_force(tmp_path, capsys):
+    out = tmp_path / "run.h5"
+    out.write_bytes(b"")
+    assert main(["run", "--engine", "ed", "--out", str(out), "--quiet", *SMALL]) == 2
+    assert "pass --force" in capsys.readouterr().err
+    assert main(["run", "--engine", "ed", "--out", str(out), "--quiet", "--force", *SMALL]) == 0
+
+
+def test_entry_point_runs_in_a_fresh_process(tmp_path):
+    out = tmp_path / "run.h5"
+    result = subprocess.run(
+        [sys.executable, "-m", "wetmd.cli", "run", "--engine", "md", "--out", str(out), *SMALL],
+        capture_output=True, text=True, timeout=300,
+    )
+    assert result.returncode == 0, result.stderr
+    assert "T / T0" in result.stdout and out.exists()

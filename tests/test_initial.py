@@ -1,0 +1,37 @@
+"""Initial states: non-overlapping, exact temperature, zero momentum, reproducible."""
+
+import numpy as np
+import pytest
+
+from wetmd.box import Box
+from wetmd.initial import initial_state
+from wetmd.scene import Scene
+
+
+@pytest.mark.parametrize("phi, boundaries", [(0.0195, "walls-z"), (0.156, "periodic"), (0.25, "walls-z")])
+def test_packing_is_non_overlapping_and_inside(phi, boundaries):
+    scene = Scene.from_dict({"system": {"n_particles": 3000, "volume_fraction": phi, "boundaries": boundaries}})
+    state = initial_state(scene)
+    box = Box.of(scene)
+    assert len(box.pairs_within(state.positions, 1.0)) == 0
+    assert state.positions.min() >= 0 and state.positions.max() < scene.box_length
+    if boundaries == "walls-z":
+        assert state.positions[:, 2].min() >= 0.5 and state.positions[:, 2].max() <= scene.box_length - 0.5
+
+
+def test_velocities_exact_temperature_zero_momentum():
+    scene = Scene.from_dict({"system": {"n_particles": 1000, "temperature": 12.5}})
+    state = initial_state(scene)
+    assert state.temperature() == pytest.approx(12.5, rel=1e-14)
+    np.testing.assert_allclose(state.velocities.sum(axis=0), 0.0, atol=1e-10)
+    # Maxwellian: per-component kurtosis 3 within sampling error (3000 samples: +-0.1)
+    v = state.velocities.ravel() / state.velocities.std()
+    assert abs(np.mean(v**4) - 3.0) < 0.3
+
+
+def test_seeded_and_reproducible():
+    scene = Scene.from_dict({"system": {"n_particles": 500}})
+    a, b = initial_state(scene), initial_state(scene)
+    np.testing.assert_array_equal(a.positions, b.positions)
+    c = initial_state(scene.replace(system={"seed": 2}))
+    assert not np.allclose(a.positions, c.positions)
