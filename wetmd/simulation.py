@@ -78,7 +78,7 @@ def run(engine, scene: Scene, writer: H5MDWriter, progress: bool = True) -> Summ
                     f"energy balance broken at t = {engine.time:.6g}: relative error {obs['energy_error']:.3g} "
                     f"exceeds the tolerance {engine.energy_tolerance:.3g}; lower md.dt or raise md.stiffness"
                 )
-            bar.update(engine.time - bar.n)
+            bar.update(min(engine.time, bar.total) - bar.n)
             bar.set_postfix_str(f"T/T0={obs['temperature'] / t0_temperature:.4f}", refresh=False)
     except SimulationError as err:
         writer.set_metadata(status=f"failed: {err}", wall_time=wallclock.perf_counter() - start)

@@ -1,0 +1,85 @@
+"""Event-driven cooling against the early law, and the engine's speed.
+
+    python validation/ed_cooling/run.py [--n 4096] [--t-end 2.0] [--film thin]
+
+Runs the event-driven engine on the paper's gas (phi = 1.95 %, T0 = 45, d_c = 1.07)
+to t_end (in t0) and reports T(t)/T0 at t/t0 = 0.25, 0.5, 0.75, 1, 2 beside
+(1 - t/t0)^2, events per second, and the wall time; writes report.json and
+cooling.png (T/T0 against t/t0 with the law) next to this file.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+from wetmd.ed import EventDrivenEngine
+from wetmd.initial import initial_state
+from wetmd.scene import Scene
+
+MARKS = (0.25, 0.5, 0.75, 1.0, 2.0)
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--n", type=int, default=4096)
+    parser.add_argument("--t-end", type=float, default=2.0, help="end time in t0")
+    parser.add_argument("--film", default="thin", choices=["thin", "thick"])
+    parser.add_argument("--out", default=str(Path(__file__).parent))
+    args = parser.parse_args(argv)
+    scene = Scene.from_dict({"system": {"n_particles": args.n}, "capillary": {"film": args.film}})
+    engine = EventDrivenEngine(scene, initial_state(scene))
+    t0 = scene.t0
+    grid = sorted(set(np.round(np.linspace(0, args.t_end, 81), 6)) | {m for m in MARKS if m <= args.t_end})
+    series = []
+    start = time.perf_counter()
+    for f in grid:
+        engine.advance_to(f * t0)
+        series.append({"t_over_t0": f, "T_over_T0": engine.state().temperature() / 45.0,
+                       "events": engine.events, "wall_s": time.perf_counter() - start,
+                       "bridges": engine.observables()["bridge_count"]})
+        print(json.dumps(series[-1]), flush=True)
+    problems = engine.validate()
+    marks = [{"t_over_t0": m, "measured": next(s["T_over_T0"] for s in series if s["t_over_t0"] == m),
+              "early_law": max(0.0, 1 - m) ** 2} for m in MARKS if m <= args.t_end]
+    report = {
+        "command": " ".join(sys.argv), "n": args.n, "film": args.film, "t0": t0,
+        "wall_time_s": time.perf_counter() - start, "events": engine.events,
+        "events_per_s": engine.events / engine.wall_time, "ruptures": engine.ruptures,
+        "energy_error": engine.energy_error(), "validate": problems, "marks": marks, "series": series,
+    }
+    out = Path(args.out)
+    (out / f"report_{args.film}.json").write_text(json.dumps(report, indent=2) + "\n")
+    plot(series, t0, out / f"cooling_{args.film}.png", args)
+    for m in marks:
+        print(f"t/t0 = {m['t_over_t0']:4}: T/T0 = {m['measured']:.4f}   (1 - t/t0)^2 = {m['early_law']:.4f}")
+    print(f"events/s = {report['events_per_s']:.0f}, wall time = {report['wall_time_s']:.0f} s, validate: {problems}")
+
+
+def plot(series, t0, path, args):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    t = np.array([s["t_over_t0"] for s in series])
+    temp = np.array([s["T_over_T0"] for s in series])
+    fig, ax = plt.subplots(figsize=(5, 3.6))
+    ax.semilogy(t, temp, "o", ms=3, label=f"event-driven, N = {args.n}, {args.film} film")
+    law = np.linspace(0, 1, 200)
+    ax.semilogy(law, (1 - law) ** 2 + 1e-12, "-", label=r"$(1 - t/t_0)^2$")
+    ax.set_xlabel(r"$t / t_0$")
+    ax.set_ylabel(r"$T / T_0$")
+    ax.set_ylim(max(temp.min() / 2, 1e-4), 1.2)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+
+
+if __name__ == "__main__":
+    main()
