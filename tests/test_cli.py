@@ -73,3 +73,15 @@ def test_entry_point_runs_in_a_fresh_process(tmp_path):
     )
     assert result.returncode == 0, result.stderr
     assert "T / T0" in result.stdout and out.exists()
+
+
+def test_untrustworthy_run_stops_with_exit_3_and_a_readable_file(tmp_path, capsys):
+    out = tmp_path / "soft.h5"
+    # k = 100: cores overlap by far more than md.max_overlap at T0 = 45
+    argv = ["run", "--out", str(out), "--quiet", *SMALL, "--set", "md.stiffness=100.0"]
+    assert main(argv) == 3
+    err = capsys.readouterr().err
+    assert "run stopped: cores overlap by" in err and "lower md.dt or raise md.stiffness" in err
+    with RunFile(out) as run:
+        assert run.metadata["status"].startswith("failed: cores overlap")
+        assert len(run.observable("temperature")[0]) >= 1

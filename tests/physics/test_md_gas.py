@@ -170,3 +170,9 @@ def test_precisions_agree_on_a_short_run(precision):
     e0 = state.kinetic_energy()
     assert abs(obs["kinetic_energy"] + obs["potential_energy"] + obs["dissipated_energy"] - e0) / e0 < 2e-3
     assert engine.state().positions.dtype == np.float64
+
+
+def test_missing_device_is_a_clear_error():
+    scene = md_scene(few_body_scene(md={"device": "cuda:7"}))
+    with pytest.raises(ValueError, match=r"md.device = 'cuda:7': not available on this machine; Warp found \['cpu'"):
+        MDEngine(scene, pair_state(scene, gap=1.5, speed=1.0))

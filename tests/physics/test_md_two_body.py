@@ -89,3 +89,25 @@ def test_dry_elastic_collision(core):
     final = engine.state()
     np.testing.assert_allclose(final.velocities[:, 0], [-2.0, 2.0], rtol=2e-4)
     assert final.ruptures == 0 and len(final.bridges) == 0
+
+
+@pytest.mark.parametrize("film", ["thin", "thick"])
+def test_oblique_rupture_matches_the_event_driven_outcome(film):
+    """Impact parameter 0.6, v = 4: the MD's outgoing relative velocity converges to the
+    hard-sphere square-well outcome (computed exactly by the event-driven engine, itself
+    checked against a hand calculation), and the pair loses dE."""
+    from wetmd.ed import EventDrivenEngine
+
+    base = few_body_scene(film=film)
+    state = pair_state(base, gap=2.0, speed=4.0, impact=0.6)
+    reference = EventDrivenEngine(base, state)
+    reference.advance_to(1.0)
+    expected = np.diff(reference.state().velocities, axis=0)[0]
+    scene = md_scene(base, force_law="shell", dt_fraction=60, shell_width=0.01, stiffness=1e6)
+    engine = MDEngine(scene, state)
+    engine.advance_to(1.0)
+    final = engine.state()
+    assert final.ruptures == 1
+    assert state.kinetic_energy() - final.kinetic_energy() == pytest.approx(1.0, abs=1e-3)
+    # soft cores (0.7 % overlap here) and a shell of width 0.01 bend the path slightly
+    np.testing.assert_allclose(np.diff(final.velocities, axis=0)[0], expected, atol=0.03 * 4.0)

@@ -3,9 +3,10 @@
     python validation/md_throughput/bench.py [--sizes 1000,8000,64000] [--steps 400] [--repeats 3]
 
 Scene: phi = 1.95 %, thin film, walls in z, default dt (contact time / 30: 2 % overlap
-at relative speed 10). Each size builds both engines from the same initial state,
-compiles them, then alternates timed blocks of steps (wet, dry, wet, dry, ...), so
-both see the same machine load; the median block is reported.
+at relative speed 10). Variants: wet (dE = 1), dry (dE = 0), and wet with the neighbour
+list rebuilt every step (the Verlet list's gain). Each size builds every variant from
+the same initial state, compiles it, then alternates timed blocks of steps between
+the variants, so all see the same machine load; the median block is reported.
 """
 
 from __future__ import annotations
@@ -22,25 +23,32 @@ from wetmd.md import MDEngine
 from wetmd.scene import Scene
 
 
-def scene_for(n: int, wet: bool, precision: str) -> Scene:
-    capillary = {} if wet else {"rupture_energy": 0.0}
-    return Scene.from_dict({
-        "system": {"n_particles": n}, "capillary": capillary, "run": {"t_unit": "time"},
-        "md": {"precision": precision},
-    })
+VARIANTS = {
+    "wet": {},
+    "dry": {"capillary": {"rupture_energy": 0.0}},
+    # a skin of 0.001 d is crossed in under a step: the grid and list are rebuilt every step
+    "wet_rebuild_every_step": {"md": {"skin": 0.001}},
+}
+
+
+def scene_for(n: int, variant: str, precision: str) -> Scene:
+    data = {"system": {"n_particles": n}, "run": {"t_unit": "time"}, "md": {"precision": precision}}
+    for section, keys in VARIANTS[variant].items():
+        data.setdefault(section, {}).update(keys)
+    return Scene.from_dict(data)
 
 
 def measure(sizes, steps, repeats, precision):
     rows = []
     for n in sizes:
         engines = {}
-        for wet in (True, False):
-            scene = scene_for(n, wet, precision)
+        for variant in VARIANTS:
+            scene = scene_for(n, variant, precision)
             engine = MDEngine(scene, initial_state(scene))
             for _ in range(20):  # warm-up: compiled, caches hot
                 engine.step_once()
-            engines["wet" if wet else "dry"] = engine
-        blocks = {"wet": [], "dry": []}
+            engines[variant] = engine
+        blocks = {variant: [] for variant in VARIANTS}
         for _ in range(repeats):
             for name, engine in engines.items():
                 start = time.perf_counter()
@@ -50,7 +58,8 @@ def measure(sizes, steps, repeats, precision):
                 blocks[name].append(n * steps / (time.perf_counter() - start))
         row = {"n": n, **{f"{k}_particle_steps_per_s": statistics.median(v) for k, v in blocks.items()}}
         row["wet_over_dry"] = row["wet_particle_steps_per_s"] / row["dry_particle_steps_per_s"]
-        row["wet_rebuild_interval"] = engines["wet"].step / max(1, engines["wet"].rebuilds)
+        row["verlet_list_speedup"] = row["wet_particle_steps_per_s"] / row["wet_rebuild_every_step_particle_steps_per_s"]
+        row["wet_steps_per_rebuild"] = engines["wet"].step / max(1, engines["wet"].rebuilds)
         rows.append(row)
         print(json.dumps(row), flush=True)
     return rows

@@ -42,6 +42,14 @@ def init_warp():
     return wp
 
 
+def _device(wp, name: str):
+    """The Warp device `name`, or a ValueError that lists the devices there are."""
+    available = [str(d) for d in wp.get_devices()]
+    if name == "cuda" and any(d.startswith("cuda") for d in available) or name in available:
+        return wp.get_device(name)
+    raise ValueError(f"md.device = {name!r}: not available on this machine; Warp found {available}")
+
+
 class MDEngine:
     """Soft-sphere MD with hysteretic capillary bridges, on Warp's CPU or CUDA device.
 
@@ -68,7 +76,7 @@ class MDEngine:
         self.box = Box.of(scene)
         self.spec = KernelSpec.of(scene)
         self.kernels = build_kernels(self.spec)
-        self.device = wp.get_device(md["device"])
+        self.device = _device(wp, md["device"])
         self.n = state.n_particles
         self.dt = scene.dt
         self.energy_tolerance = md["energy_tolerance"]
