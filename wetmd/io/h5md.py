@@ -34,7 +34,23 @@ def _version() -> str:
     return __version__
 
 
-class H5MDWriter:
+class _OpenFile:
+    """An open h5py file in ``self.file``, closed by `close` or a ``with`` block."""
+
+    file: h5py.File
+
+    def close(self) -> None:
+        if self.file.id.valid:
+            self.file.close()
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+
+class H5MDWriter(_OpenFile):
     """Writes one run: observables at every sample, snapshots at the requested times.
 
     Every write is followed by a flush, so a run killed midway leaves a file that
@@ -132,18 +148,8 @@ class H5MDWriter:
             self.file["parameters/wetmd"].attrs[key] = value
         self.file.flush()
 
-    def close(self) -> None:
-        if self.file.id.valid:
-            self.file.close()
 
-    def __enter__(self):
-        return self
-
-    def __exit__(self, *exc):
-        self.close()
-
-
-class RunFile:
+class RunFile(_OpenFile):
     """Reads an H5MD file: wetmd's own runs, or any file in the H5MD particle layout.
 
     Raises `ValueError` with the reason when the file is not HDF5 or lacks what is asked.
@@ -269,16 +275,6 @@ class RunFile:
                 if len(hits):
                     out[key] = cast(group["value"][hits[-1]])
         return out
-
-    def close(self) -> None:
-        if self.file.id.valid:
-            self.file.close()
-
-    def __enter__(self):
-        return self
-
-    def __exit__(self, *exc):
-        self.close()
 
 
 def _text(value) -> str:
