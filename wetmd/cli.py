@@ -2,6 +2,7 @@
 
     wetmd run [SCENE.toml] [--engine md|ed] [--out FILE.h5] [--set key=value ...]
               [--initial FILE.h5 [--initial-snapshot K]] [--force] [--quiet] [--debug]
+    wetmd analyze RUN.h5 [RUN.h5 ...] [--out DIR] [--starts K]
 
 Errors in the input end with a one-line message and exit status 2 (no traceback
 unless ``--debug``); a run stopped as untrustworthy exits with status 3.
@@ -72,6 +73,18 @@ def command_run(args) -> int:
     return 0
 
 
+def command_analyze(args) -> int:
+    from .analysis.run import SUMMARY_KEYS, write_report
+
+    out = Path(args.out or (Path(args.runs[0]).with_suffix("").as_posix() + "-analysis"))
+    summary = write_report(args.runs, out, starts=args.starts)
+    print(f"wetmd: analysis of {len(args.runs)} run(s) written to {out}/summary.md")
+    for run in summary["runs"]:
+        values = ", ".join(f"{k} = {run.get(k)!s:.8}" for k in SUMMARY_KEYS)
+        print(f"  {Path(run['file']).name}: {values}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="wetmd", description="Freely cooling wet granular gases.")
     parser.add_argument("--debug", action="store_true", help="show tracebacks")
@@ -89,6 +102,12 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--quiet", action="store_true", help="no progress bar")
     run.add_argument("--debug", action="store_true", help="show tracebacks")
     run.set_defaults(handler=command_run)
+    analyze = sub.add_parser("analyze", help="observables, fits and figures of one or more run files")
+    analyze.add_argument("runs", nargs="+", help="H5MD run files of either engine")
+    analyze.add_argument("--out", help="output folder (default: <first run>-analysis)")
+    analyze.add_argument("--starts", type=int, default=100, help="random starts for the partial clusters")
+    analyze.add_argument("--debug", action="store_true", help="show tracebacks")
+    analyze.set_defaults(handler=command_analyze)
     return parser
 
 

@@ -1,0 +1,175 @@
+"""Cluster analysis on structures with known answers, built here."""
+
+import numpy as np
+import pytest
+
+from wetmd.analysis import Clusters, energy_partition, fractal_dimension
+from wetmd.analysis.structure import box_counting, partial_clusters, two_regime_fit
+from wetmd.box import Box
+from wetmd.state import State
+
+L = 40.0
+
+
+def structure(points, bonds, velocities=None, box=None):
+    box = box or Box(L, periodic_z=True)
+    points = np.asarray(points, dtype=float)
+    v = np.zeros_like(points) if velocities is None else np.asarray(velocities, dtype=float)
+    positions, _ = box.wrap(points)
+    return box, State(positions, v, box.length, bridges=bonds)
+
+
+def chain(m, start=(5.0, 5.0, 5.0), spacing=1.0, axis=0):
+    pts = np.array(start) + np.outer(np.arange(m), np.eye(3)[axis]) * spacing
+    return pts, [(k, k + 1) for k in range(m - 1)]
+
+
+def lattice_bonds(points, reach=1.01):
+    from scipy.spatial import cKDTree
+
+    return cKDTree(points).query_pairs(reach, output_type="ndarray")
+
+
+def test_chain_has_dimension_one():
+    masses, radii = [], []
+    for m in (4, 8, 16, 32):
+        box, state = structure(*chain(m))
+        c = Clusters(box, 1.0).compute(state)
+        masses.append(m)
+        radii.append(c.radius_of_gyration()[0])
+        # r_g of m equally spaced points: sqrt((m^2 - 1) / 12)
+        assert radii[-1] == pytest.approx(np.sqrt((m * m - 1) / 12), rel=1e-12)
+    assert fractal_dimension(masses, radii) == pytest.approx(1.0, abs=0.1)
+
+
+def test_compact_ball_has_dimension_three():
+    masses, radii = [], []
+    grid = np.array(np.meshgrid(*[np.arange(12)] * 3, indexing="ij")).reshape(3, -1).T.astype(float)
+    for radius in (2.0, 3.0, 4.0, 5.5):
+        pts = grid[np.linalg.norm(grid - 5.5, axis=1) <= radius] + 10.0
+        box, state = structure(pts, lattice_bonds(pts))
+        c = Clusters(box, 1.0).compute(state)
+        assert c.count == 1
+        masses.append(len(pts))
+        radii.append(c.radius_of_gyration()[0])
+    assert fractal_dimension(masses, radii) == pytest.approx(3.0, abs=0.25)
+
+
+def test_flat_sheet_box_counting_dimension_two():
+    g = np.arange(32, dtype=float)
+    sheet = np.array(np.meshgrid(g, g, indexing="ij")).reshape(2, -1).T
+    pts = np.column_stack([sheet, np.full(len(sheet), 7.3)]) + 0.5
+    sizes, counts = box_counting(pts, 32.0, sizes=32.0 / np.array([1, 2, 4, 8, 16, 32]))
+    slope = np.polyfit(np.log(sizes), np.log(counts), 1)[0]
+    assert -slope == pytest.approx(2.0, abs=1e-9)
+    fit = two_regime_fit(sizes, counts)
+    assert -fit.slope_small == pytest.approx(2.0, abs=1e-6) and -fit.slope_large == pytest.approx(2.0, abs=1e-6)
+
+
+def test_two_regime_fit_finds_the_crossover():
+    x = np.geomspace(1, 100, 30)
+    y = np.where(x < 10, x**2, 100 * (x / 10) ** 3)
+    fit = two_regime_fit(x, y)
+    assert fit.slope_small == pytest.approx(2, abs=0.05) and fit.slope_large == pytest.approx(3, abs=0.05)
+    assert fit.crossover == pytest.approx(10, rel=0.2)
+
+
+def rigid_rotation(points, omega):
+    centre = points.mean(axis=0)
+    return np.cross(omega, points - centre)
+
+
+@pytest.mark.parametrize("points, f_rot", [
+    ([[5.0, 5, 5], [6.0, 5, 5]], 2),  # dimer
+    ([[5.0, 5, 5], [6.0, 5, 5], [5.5, 5 + np.sqrt(3) / 2, 5]], 3),  # triangle
+    ([[5.0, 5, 5], [6.0, 5, 5], [7.0, 5, 5]], 2),  # straight trimer
+])
+def test_rigid_rotation_is_all_rotational(points, f_rot):
+    points = np.array(points)
+    v = rigid_rotation(points, np.array([0.0, 0.3, 0.4]))
+    bonds = lattice_bonds(points)
+    box, state = structure(points, bonds, v)
+    c = Clusters(box, 10.0).compute(state)
+    p = energy_partition(c)
+    assert p.f_rot == f_rot and p.f_int == 3 * len(points) - 3 - f_rot
+    assert p.E_rot == pytest.approx(state.kinetic_energy(), rel=1e-10)
+    assert abs(p.E_int) < 1e-12 and p.E_tr == pytest.approx(0.0, abs=1e-14)
+
+
+def test_translating_cluster_and_singles():
+    pts, bonds = chain(5)
+    v = np.tile([0.2, -0.1, 0.3], (5, 1))
+    single = np.array([[20.0, 20, 20]])
+    box, state = structure(np.vstack([pts, single]), bonds, np.vstack([v, [[1.0, 0, 0]]]))
+    p = energy_partition(Clusters(box, 1.0).compute(state))
+    assert p.E_tr == pytest.approx(state.kinetic_energy(), rel=1e-12)
+    assert abs(p.E_rot) < 1e-12 and abs(p.E_int) < 1e-12
+    assert p.f_tr == 6 and p.T_tr == pytest.approx(2 * state.kinetic_energy() / 6)
+
+
+def test_cluster_cut_by_the_faces_has_the_same_radius_of_gyration(rng):
+    # a random walk cluster, placed in the middle and across the corner of the box
+    steps = rng.normal(size=(30, 3))
+    steps /= np.linalg.norm(steps, axis=1)[:, None]
+    walk = np.cumsum(steps, axis=0)
+    bonds = [(k, k + 1) for k in range(29)]
+    box, inside = structure(walk + 20.0, bonds)
+    _, across = structure(walk - walk.mean(axis=0), bonds)  # centred on the corner: cut by every face
+    rg_inside = Clusters(box, 1.0).compute(inside).radius_of_gyration()
+    c = Clusters(box, 1.0).compute(across)
+    assert (np.abs(across.positions - across.positions.mean(axis=0)) > 10).any()  # really cut
+    assert c.count == 1
+    assert c.radius_of_gyration()[0] == pytest.approx(rg_inside[0], rel=1e-12)
+    assert not c.percolating.any()
+
+
+def test_percolation_for_a_chain_that_wraps():
+    m = int(L)
+    wrapping, bonds = chain(m)
+    bonds = bonds + [(m - 1, 0)]  # the last particle bonds to the first through the face
+    box, state = structure(wrapping, bonds)
+    c = Clusters(box, 1.0).compute(state)
+    assert c.percolating.tolist() == [True] and c.spanning_axes[0].tolist() == [True, False, False]
+    open_chain, open_bonds = chain(m - 3)
+    box, state = structure(open_chain, open_bonds)
+    assert not Clusters(box, 1.0).compute(state).percolating.any()
+
+
+def test_walls_axis_never_percolates():
+    m = int(L)
+    pts, bonds = chain(m, axis=2)
+    box, state = structure(pts, bonds + [(m - 1, 0)], box=Box(L, periodic_z=False))
+    assert not Clusters(box, 1.0).compute(state).percolating.any()
+
+
+def test_sizes_and_mean_mass(rng):
+    pts = rng.uniform(0, L, size=(200, 3))
+    bonds = rng.integers(0, 200, size=(120, 2))
+    bonds = bonds[bonds[:, 0] != bonds[:, 1]]
+    box, state = structure(pts, bonds)
+    c = Clusters(box, 1.0).compute(state)
+    n_m = c.size_distribution
+    m = np.arange(len(n_m))
+    assert np.sum(m * n_m) == 200
+    assert c.mean_mass == pytest.approx(np.sum(m**2 * n_m) / np.sum(m * n_m))
+
+
+def test_fast_pair_is_not_a_neighbour():
+    pts = np.array([[5.0, 5, 5], [6.0, 5, 5]])
+    # mu |dv|^2 / 2 = |dv|^2 / 4: 1.21 dE > dE (dv = 2.2) versus 0.81 dE (dv = 1.8)
+    for dv, count in ((2.2, 2), (1.8, 1)):
+        box, state = structure(pts, [(0, 1)], [[0, 0, 0], [0, dv, 0]])
+        assert Clusters(box, 1.0).compute(state).count == count
+
+
+def test_reading_before_compute_is_an_error():
+    with pytest.raises(RuntimeError, match=r"call compute\(state\) before"):
+        Clusters(Box(L), 1.0).labels
+
+
+def test_partial_clusters_of_a_chain_grow_linearly(rng):
+    box, state = structure(*chain(41))
+    c = Clusters(box, 1.0).compute(state)
+    mass, radius = partial_clusters(c, 0, starts=10, rng=rng)
+    assert mass[0] == 1 and radius[0] == 0
+    assert np.all(np.diff(mass) > 0)

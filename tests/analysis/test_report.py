@@ -1,0 +1,49 @@
+"""`wetmd analyze` end to end on a small event-driven run, and on bad files."""
+
+import json
+
+import h5py
+import pytest
+
+from wetmd.cli import main
+
+KEYS = ["t0_theory", "t0_fit", "gamma_late", "percolation_time", "fractal_dimension_rg", "fractal_dimension_box",
+        "coordination_final", "time", "temperature", "cluster_count", "cluster_mass_mean",
+        "largest_cluster_fraction", "T_tr", "T_rot", "T_int", "coordination_mean"]
+
+
+@pytest.fixture(scope="module")
+def run_file(tmp_path_factory):
+    path = tmp_path_factory.mktemp("run") / "small.h5"
+    argv = ["run", "--engine", "ed", "--out", str(path), "--quiet", "--set", "system.n_particles=300",
+            "--set", "run.t_end=1.0", "--set", "run.snapshots=4"]
+    assert main(argv) == 0
+    return path
+
+
+def test_analyze_writes_summary_and_figures(run_file, tmp_path, capsys):
+    out = tmp_path / "analysis"
+    assert main(["analyze", str(run_file), str(run_file), "--out", str(out), "--starts", "5"]) == 0
+    summary = json.loads((out / "summary.json").read_text())
+    assert len(summary["runs"]) == 2
+    run = summary["runs"][0]
+    for key in KEYS:
+        assert key in run, key
+    assert run["t0_fit"] == pytest.approx(run["t0_theory"], rel=0.05)
+    assert len(run["cluster_count"]) == len(run["snapshot_time"]) == 4
+    assert run["cluster_count"][0] == 300  # all singles at t = 0
+    for name in ("cooling", "partition", "mass_distribution", "rg_mass", "largest_cluster", "coordination"):
+        assert (out / f"{name}.png").stat().st_size > 1000
+    assert "cooling.png" in (out / "summary.md").read_text()
+
+
+def test_analyze_rejects_corrupt_files(tmp_path, capsys):
+    bad = tmp_path / "bad.h5"
+    bad.write_bytes(b"\x89HDF\r\n\x1a\n" + b"\0" * 100)  # an HDF5 signature and nothing behind it
+    assert main(["analyze", str(bad)]) == 2
+    assert "not a readable HDF5 file" in capsys.readouterr().err
+    other = tmp_path / "other.h5"
+    with h5py.File(other, "w") as f:
+        f.create_group("particles/all")
+    assert main(["analyze", str(other)]) == 2
+    assert "not a wetmd run file" in capsys.readouterr().err

@@ -1,0 +1,75 @@
+"""Cooling curves against the paper's laws (MODEL.md, Eqs. 2-12).
+
+Early: T(t) = T0 (1 - t/t0)^2 while almost every collision ruptures a bridge.
+Late: dT/dt = -gamma exp(-dE/T), integrated as
+dE * int_{T/dE}^{T_i/dE} exp(1/x) dx = gamma (t - t_i); the integral has the closed
+form G(x) = x exp(1/x) - Ei(1/x) with G' = exp(1/x).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.special import expi
+
+
+def early_law(t, t_init: float, t0: float) -> np.ndarray:
+    """T0 (1 - t/t0)^2 for t <= t0, zero after [energy]."""
+    return t_init * np.clip(1.0 - np.asarray(t, dtype=float) / t0, 0.0, None) ** 2
+
+
+def fit_t0(time, temperature, t_init: float, t_max: float) -> float:
+    """t0 fitted to the early law on samples with t <= t_max [time].
+
+    sqrt(T/T0) = 1 - t/t0 is linear in t through (0, 1): least squares for the slope.
+    """
+    time = np.asarray(time, dtype=float)
+    root = np.sqrt(np.clip(np.asarray(temperature, dtype=float) / t_init, 0.0, None))
+    use = (time > 0) & (time <= t_max)
+    if use.sum() < 2:
+        raise ValueError(f"fit_t0: fewer than 2 samples in 0 < t <= {t_max:.4g}")
+    slope = np.sum(time[use] * (root[use] - 1.0)) / np.sum(time[use] ** 2)
+    if slope >= 0:
+        raise ValueError("fit_t0: the temperature does not decrease; no cooling to fit")
+    return -1.0 / slope
+
+
+def late_primitive(x) -> np.ndarray:
+    """G(x) = x exp(1/x) - Ei(1/x), an antiderivative of exp(1/x) (x = T / dE > 0)."""
+    x = np.asarray(x, dtype=float)
+    return x * np.exp(1.0 / x) - expi(1.0 / x)
+
+
+def late_law_integral(temperature, t_start_temperature: float, rupture_energy: float) -> np.ndarray:
+    """dE * int_{T/dE}^{T_i/dE} exp(1/x) dx [energy]: equals gamma (t - t_i) on the late law."""
+    x = np.asarray(temperature, dtype=float) / rupture_energy
+    return rupture_energy * (late_primitive(t_start_temperature / rupture_energy) - late_primitive(x))
+
+
+def fit_gamma(time, temperature, rupture_energy: float, below: float = 0.3) -> tuple[float, float]:
+    """Fit gamma of the late law on the samples after T first drops below `below` dE.
+
+    Returns (gamma [energy/time], t_i [time]); NaN if fewer than 3 late samples.
+    """
+    time = np.asarray(time, dtype=float)
+    temperature = np.asarray(temperature, dtype=float)
+    late = np.flatnonzero(temperature < below * rupture_energy)
+    if len(late) < 3:
+        return float("nan"), float("nan")
+    start = late[0]
+    t = time[start:] - time[start]
+    y = late_law_integral(temperature[start:], temperature[start], rupture_energy)
+    return float(np.sum(t * y) / np.sum(t * t)), float(time[start])
+
+
+def late_law(t, gamma: float, t_start: float, t_start_temperature: float, rupture_energy: float) -> np.ndarray:
+    """T(t) on the late law from (t_i, T_i), by inverting the integral numerically [energy]."""
+    from scipy.optimize import brentq
+
+    out = []
+    for target in gamma * (np.asarray(t, dtype=float) - t_start):
+        if target <= 0:
+            out.append(t_start_temperature)
+            continue
+        f = lambda temp: late_law_integral(temp, t_start_temperature, rupture_energy) - target  # noqa: E731
+        out.append(brentq(f, 0.02 * rupture_energy, t_start_temperature))  # exp(1/x) overflows below
+    return np.array(out)

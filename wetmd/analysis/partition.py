@@ -1,0 +1,80 @@
+"""Energy partition among cluster translation, rotation and internal motion (Eqs. 13-18).
+
+For cluster i of mass M_i (particles of mass m) with centre-of-mass velocity V_i:
+  * translation: T_tr = (1 / (3 n_cl)) sum_i M_i |V_i|^2 (three degrees of freedom each);
+  * rotation: E_rot,i = L_i^T I_i^+ L_i / 2 from the angular momentum L_i and inertia
+    tensor I_i about the centre of mass (pseudo-inverse: a dimer or any straight chain
+    has f_rot = 2, other clusters of three or more f_rot = 3, singles 0);
+    T_rot = 2 sum E_rot,i / sum f_rot,i;
+  * internal: the rest of the kinetic energy over f_int,i = 3 m_i - 3 - f_rot,i
+    degrees of freedom, T_int = 2 E_int / sum f_int,i.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..scene import MASS
+from .clusters import Clusters
+
+COLLINEAR_TOLERANCE = 1e-8
+"""Relative size of the smallest principal moment below which a cluster counts as straight."""
+
+
+@dataclass(frozen=True)
+class Partition:
+    """Temperatures [energy] and degrees of freedom of the three kinds of motion."""
+
+    T_tr: float
+    T_rot: float
+    T_int: float
+    f_tr: int
+    f_rot: int
+    f_int: int
+    E_tr: float
+    E_rot: float
+    E_int: float
+
+
+def _per_cluster(labels, count, values):
+    """Sum rows of `values` (N, ...) per cluster: shape (count, ...)."""
+    flat = values.reshape(len(values), -1)
+    out = np.stack([np.bincount(labels, flat[:, k], count) for k in range(flat.shape[1])], axis=1)
+    return out.reshape((count,) + values.shape[1:])
+
+
+def energy_partition(clusters: Clusters) -> Partition:
+    """Partition of the kinetic energy of `clusters.state` (after `clusters.compute`)."""
+    labels, count, masses = clusters.labels, clusters.count, clusters.masses
+    v = clusters.state.velocities
+    cluster_mass = MASS * masses.astype(float)
+    momentum = _per_cluster(labels, count, MASS * v)
+    com_velocity = momentum / cluster_mass[:, None]
+    e_tr = 0.5 * np.sum(cluster_mass * np.einsum("ij,ij->i", com_velocity, com_velocity))
+
+    r = clusters.unwrapped - clusters.centres_of_mass()[labels]
+    u = v - com_velocity[labels]
+    angular = _per_cluster(labels, count, MASS * np.cross(r, u))
+    r2 = np.einsum("ij,ij->i", r, r)
+    inertia = _per_cluster(labels, count, MASS * (r2[:, None, None] * np.eye(3) - r[:, :, None] * r[:, None, :]))
+    moments = np.linalg.eigvalsh(inertia)
+    scale = np.maximum(moments[:, -1], 1e-300)
+    rank = np.sum(moments > COLLINEAR_TOLERANCE * scale[:, None], axis=1)
+    rank[masses == 1] = 0
+    f_rot = np.where(masses == 1, 0, np.where(rank >= 3, 3, 2))
+    multi = masses > 1
+    e_rot = 0.0
+    if multi.any():
+        pinv = np.linalg.pinv(inertia[multi], rcond=COLLINEAR_TOLERANCE, hermitian=True)
+        e_rot = 0.5 * float(np.einsum("ci,cij,cj->", angular[multi], pinv, angular[multi]))
+    e_kin = 0.5 * MASS * float(np.einsum("ij,ij->", v, v))
+    e_int = e_kin - e_tr - e_rot
+    f_tr, f_rot_total = 3 * count, int(f_rot.sum())
+    f_int = int(np.sum(3 * masses - 3 - f_rot))
+    return Partition(
+        T_tr=2 * e_tr / f_tr, T_rot=2 * e_rot / f_rot_total if f_rot_total else 0.0,
+        T_int=2 * e_int / f_int if f_int else 0.0, f_tr=f_tr, f_rot=f_rot_total, f_int=f_int,
+        E_tr=e_tr, E_rot=e_rot, E_int=e_int,
+    )

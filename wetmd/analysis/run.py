@@ -1,0 +1,157 @@
+"""Analysis of whole runs: every observable of the paper from an H5MD file of either engine.
+
+`analyze_run` reads one run file and returns a summary dict (scalars and time series);
+`write_report` draws the figures for one or several runs on shared axes and writes
+``summary.json`` and ``summary.md``.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+
+from ..io.h5md import RunFile
+from .clusters import Clusters, fractal_dimension
+from .cooling import fit_gamma, fit_t0
+from .partition import energy_partition
+from .structure import box_counting, partial_clusters, two_regime_fit
+
+ASYMPTOTIC_TEMPERATURE = 0.06
+"""The coordination number's asymptotic value is taken when T first drops below this [dE] (Fig. 19)."""
+
+
+def _finite(x):
+    return None if x is None or (isinstance(x, float) and not math.isfinite(x)) else x
+
+
+def analyze_run(path: str | Path, starts: int = 100, seed: int = 0) -> dict:
+    """Summary of one run: cooling fits, clusters per snapshot, partition, structure.
+
+    Raises `ValueError` for a file that is not a readable wetmd run.
+    """
+    with RunFile(path) as run:
+        scene = run.scene
+        if scene is None:
+            raise ValueError(f"{str(path)!r} has no /parameters/wetmd scene: not a wetmd run file")
+        box = run.box()
+        time, temperature = run.observable("temperature")
+        if len(time) < 2:
+            raise ValueError(f"{str(path)!r}: fewer than 2 samples of the temperature (truncated run?)")
+        snapshot_times = run.snapshot_times()
+        states = [run.snapshot(k) for k in range(run.snapshot_count)]
+        metadata = run.metadata
+    de = scene.rupture_energy
+    t_init = scene["system"]["temperature"]
+    t0 = scene.t0
+    rng = np.random.default_rng(seed)
+
+    series = {k: [] for k in ("cluster_count", "cluster_mass_mean", "largest_cluster_fraction",
+                              "T_tr", "T_rot", "T_int", "coordination_mean", "percolating")}
+    pooled_m, pooled_rg, last = [], [], None
+    distributions, coordination_at = [], None
+    for t, state in zip(snapshot_times, states):
+        clusters = Clusters(box, de).compute(state)
+        part = energy_partition(clusters)
+        coordination = clusters.coordination()[clusters.labels == clusters.largest]
+        series["cluster_count"].append(int(clusters.count))
+        series["cluster_mass_mean"].append(clusters.mean_mass)
+        series["largest_cluster_fraction"].append(clusters.largest_fraction)
+        series["T_tr"].append(part.T_tr)
+        series["T_rot"].append(part.T_rot)
+        series["T_int"].append(part.T_int)
+        series["coordination_mean"].append(float(coordination.mean()))
+        series["percolating"].append(bool(clusters.percolating.any()))
+        distributions.append(clusters.size_distribution.tolist())
+        in_regime = math.isfinite(t0) and t0 <= t <= 2 * t0
+        if in_regime or not math.isfinite(t0):
+            keep = ~clusters.percolating
+            pooled_m.append(clusters.masses[keep])
+            pooled_rg.append(clusters.radius_of_gyration()[keep])
+        if coordination_at is None and state.temperature() < ASYMPTOTIC_TEMPERATURE * de:
+            coordination_at = (float(t), float(coordination.mean()), np.bincount(coordination).tolist())
+        last = (clusters, coordination)
+    if not pooled_m and last is not None:  # no snapshot in t0..2t0: use the last one
+        clusters = last[0]
+        pooled_m, pooled_rg = [clusters.masses[~clusters.percolating]], [clusters.radius_of_gyration()[~clusters.percolating]]
+    masses = np.concatenate(pooled_m) if pooled_m else np.zeros(0)
+    radii = np.concatenate(pooled_rg) if pooled_rg else np.zeros(0)
+
+    summary = {
+        "file": str(path), "engine": metadata.get("engine"), "n_particles": scene.n_particles,
+        "film": scene["capillary"]["film"], "rupture_distance": scene.rupture_distance,
+        "volume_fraction": scene["system"]["volume_fraction"], "T0": t_init, "rupture_energy": de,
+        "t0_theory": _finite(t0), "t0_fit": None, "gamma_late": None, "late_start_time": None,
+        "percolation_time": next((float(t) for t, p in zip(snapshot_times, series["percolating"]) if p), None),
+        "fractal_dimension_rg": _finite(fractal_dimension(masses, radii)),
+        "time": time.tolist(), "temperature": temperature.tolist(),
+        "snapshot_time": snapshot_times.tolist(), **series, "size_distributions": distributions,
+        "rg_mass": {"mass": masses.tolist(), "radius": radii.tolist()},
+    }
+    if math.isfinite(t0):
+        try:
+            summary["t0_fit"] = fit_t0(time, temperature, t_init, 0.5 * t0)
+        except ValueError:
+            pass
+    gamma, t_late = fit_gamma(time, temperature, de) if de > 0 else (float("nan"), float("nan"))
+    summary["gamma_late"], summary["late_start_time"] = _finite(gamma), _finite(t_late)
+    if last is not None:
+        clusters, coordination = last
+        members = np.flatnonzero(clusters.labels == clusters.largest)
+        sizes, counts = box_counting(states[-1].positions[members], box.length)
+        box_fit = two_regime_fit(sizes, counts)
+        summary["box_counting"] = {"size": sizes.tolist(), "count": counts.tolist()}
+        summary["fractal_dimension_box"] = _finite(-box_fit.slope_small)
+        summary["fractal_dimension_box_large"] = _finite(-box_fit.slope_large)
+        summary["box_crossover_length"] = _finite(box_fit.crossover)
+        if len(members) >= 8:
+            m, r = partial_clusters(clusters, clusters.largest, starts, rng)
+            use = (m >= 2) & (r > 0)
+            fit = two_regime_fit(m[use], r[use]) if use.sum() >= 2 else None
+            summary["partial_clusters"] = {"mass": m.tolist(), "radius": r.tolist()}
+            summary["fractal_dimension_partial_small"] = _finite(1 / fit.slope_small) if fit else None
+            summary["fractal_dimension_partial_large"] = _finite(1 / fit.slope_large) if fit else None
+        final = coordination_at or (float(snapshot_times[-1]), float(coordination.mean()), np.bincount(coordination).tolist())
+        summary["coordination_final"] = final[1]
+        summary["coordination_final_time"] = final[0]
+        summary["coordination_final_reached_threshold"] = coordination_at is not None
+        summary["coordination_histogram"] = final[2]
+    return summary
+
+
+SUMMARY_KEYS = ("t0_theory", "t0_fit", "gamma_late", "percolation_time", "fractal_dimension_rg",
+                "fractal_dimension_box", "coordination_final")
+
+
+def write_report(paths, out_dir: str | Path, starts: int = 100) -> dict:
+    """Analyse each run file; write summary.json, summary.md and PNG figures to `out_dir`."""
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    runs = [analyze_run(p, starts=starts) for p in paths]
+    summary = {"runs": runs}
+    if len(runs) == 1:
+        summary.update(runs[0])
+    (out / "summary.json").write_text(json.dumps(summary, indent=1) + "\n")
+    from .figures import draw_all
+
+    figures = draw_all(runs, out)
+    lines = ["# wetmd analysis", ""]
+    header = "| run | " + " | ".join(SUMMARY_KEYS) + " |"
+    lines += [header, "|" + " --- |" * (len(SUMMARY_KEYS) + 1)]
+    for run in runs:
+        cells = [_cell(run.get(k)) for k in SUMMARY_KEYS]
+        lines.append(f"| {Path(run['file']).name} ({run['engine']}, {run['film']} film, N = {run['n_particles']}) | "
+                     + " | ".join(cells) + " |")
+    lines.append("")
+    for name, caption in figures:
+        lines += [f"## {caption}", "", f"![{caption}]({name})", ""]
+    (out / "summary.md").write_text("\n".join(lines))
+    return summary
+
+
+def _cell(value) -> str:
+    if value is None:
+        return "-"
+    return f"{value:.4g}" if isinstance(value, float) else str(value)

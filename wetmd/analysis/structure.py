@@ -1,0 +1,95 @@
+"""Structure of the largest cluster: partial clusters by neighbour shells, box counting.
+
+* Partial clusters (Fig. 13): from a random particle of the cluster, the particles
+  reached in at most i bond steps form a partial cluster of mass m(i) and radius of
+  gyration r_g(i); averaged over many starts, r_g(m) shows D_f ~ 2 at small m and 3 at
+  large m.
+* Box counting (Figs. 15, 16): the number of boxes of edge l that hold a particle
+  centre, N_box ~ l^-D.
+Both dimensions come from `two_regime_fit`: two straight lines in log-log joined at
+the crossover that fits best.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.sparse.csgraph import shortest_path
+
+from .clusters import Clusters
+
+
+def partial_clusters(clusters: Clusters, cluster: int, starts: int, rng: np.random.Generator):
+    """Mean r_g [d] of the partial clusters against their mean mass, over `starts` seeds.
+
+    Returns (mass, radius): arrays over the shell index i = 0, 1, ... up to the largest
+    shell reached by every start.
+    """
+    members = np.flatnonzero(clusters.labels == cluster)
+    graph = clusters.graph[members][:, members]
+    positions = clusters.unwrapped[members]
+    seeds = rng.choice(len(members), size=min(starts, len(members)), replace=False)
+    curves = []
+    for seed in seeds:  # one BFS at a time: memory O(cluster size)
+        hops = shortest_path(graph, unweighted=True, directed=False, indices=seed)
+        order = np.argsort(hops, kind="stable")
+        shell = hops[order]
+        depth = int(shell[np.isfinite(shell)].max())
+        x = positions[order]
+        cum_x = np.cumsum(x, axis=0)
+        cum_x2 = np.cumsum(np.einsum("ij,ij->i", x, x))
+        ends = np.searchsorted(shell, np.arange(depth + 1), side="right") - 1
+        n = ends + 1.0
+        spread = cum_x2[ends] / n - np.einsum("ij,ij->i", cum_x[ends], cum_x[ends]) / n**2
+        curves.append((n, np.sqrt(np.maximum(spread, 0.0))))
+    depth = min(len(m) for m, _ in curves)
+    return (np.mean([m[:depth] for m, _ in curves], axis=0), np.mean([r[:depth] for _, r in curves], axis=0))
+
+
+def box_counting(positions: np.ndarray, length: float, sizes=None):
+    """N_box(l): boxes of edge l [d] holding a centre, for l from about d to L.
+
+    Returns (sizes, counts). Boxes tile the box exactly (l = L / k).
+    """
+    if sizes is None:
+        ks = np.unique(np.round(np.geomspace(1, length, 16)).astype(int))
+        sizes = length / ks
+    counts = []
+    wrapped = np.mod(positions, length)
+    for size in sizes:
+        k = max(1, int(round(length / size)))
+        cells = np.minimum((wrapped / (length / k)).astype(np.int64), k - 1)
+        counts.append(len(np.unique(cells[:, 0] * k * k + cells[:, 1] * k + cells[:, 2])))
+    return np.asarray(sizes, dtype=float), np.asarray(counts, dtype=float)
+
+
+@dataclass(frozen=True)
+class TwoRegimes:
+    """Two power laws y ~ x^slope joined at x = crossover."""
+
+    slope_small: float
+    slope_large: float
+    crossover: float
+
+
+def two_regime_fit(x, y, min_points: int = 3) -> TwoRegimes:
+    """Fit log y against log x with two lines meeting at the best break point.
+
+    With fewer than 2 * min_points points, both slopes are the single-line slope.
+    """
+    lx, ly = np.log(np.asarray(x, dtype=float)), np.log(np.asarray(y, dtype=float))
+    order = np.argsort(lx)
+    lx, ly = lx[order], ly[order]
+    single = np.polyfit(lx, ly, 1)[0] if len(lx) >= 2 else float("nan")
+    best = TwoRegimes(single, single, float(np.exp(lx[len(lx) // 2])) if len(lx) else float("nan"))
+    best_residual = np.inf
+    for k in range(min_points, len(lx) - min_points + 1):
+        b = lx[k - 1]
+        # continuous broken line: y = a + s1 min(x - b, 0) + s2 max(x - b, 0)
+        design = np.stack([np.ones_like(lx), np.minimum(lx - b, 0), np.maximum(lx - b, 0)], axis=1)
+        coef, residual, *_ = np.linalg.lstsq(design, ly, rcond=None)
+        res = float(residual[0]) if len(residual) else float(np.sum((design @ coef - ly) ** 2))
+        if res < best_residual:
+            best_residual, best = res, TwoRegimes(float(coef[1]), float(coef[2]), float(np.exp(b)))
+    return best
