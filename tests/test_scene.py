@@ -74,6 +74,7 @@ BAD_VALUES = [
     ({"run": {"t_end": 0.0}}, r"run\.t_end = 0\.0"),
     ({"run": {"t_unit": "s"}}, r"run\.t_unit = 's'"),
     ({"run": {"snapshots": -1}}, r"run\.snapshots = -1"),
+    ({"run": {"checkpoint_every": -1}}, r"run\.checkpoint_every = -1: allowed is an integer >= 0"),
     ({"run": {"t_end": 1.0, "sample_interval": 2.0}}, r"run\.sample_interval = 2\.0: must be at most run\.t_end"),
     ({"md": {"force_law": "lj"}}, r"md\.force_law = 'lj': allowed values are 'shell', 'constant', 'willett'"),
     ({"md": {"core": "soft"}}, r"md\.core = 'soft'"),

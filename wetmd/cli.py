@@ -2,6 +2,7 @@
 
     wetmd run [SCENE.toml] [--engine md|ed] [--out FILE.h5] [--set key=value ...]
               [--initial FILE.h5 [--initial-snapshot K]] [--force] [--quiet] [--debug]
+    wetmd run --resume FILE.h5
     wetmd analyze RUN.h5 [RUN.h5 ...] [--out DIR] [--starts K]
 
 Errors in the input end with a one-line message and exit status 2 (no traceback
@@ -39,21 +40,50 @@ def fresh_output(stem: str, engine: str, folder: Path = Path("runs")) -> Path:
     raise ValueError(f"no free output name under {folder}/; pass --out")
 
 
-def make_engine(name: str, scene: Scene, state):
+def engine_class(name: str):
+    """The engine class for `name` ('md' or 'ed'), imported on demand (Warp only for 'md')."""
     if name == "md":
         from .md import MDEngine
 
-        return MDEngine(scene, state)
-    from .ed import EventDrivenEngine
+        return MDEngine
+    if name == "ed":
+        from .ed import EventDrivenEngine
 
-    return EventDrivenEngine(scene, state)
+        return EventDrivenEngine
+    raise ValueError(f"engine {name!r}: allowed are {', '.join(ENGINES)}")
+
+
+def command_resume(args) -> int:
+    from . import simulation
+    from .io.checkpoint import checkpoint_path, read_checkpoint
+    from .io.h5md import H5MDWriter
+
+    if args.scene or args.set or args.initial or args.out:
+        raise ValueError("--resume takes the scene, engine and output from the checkpoint: drop SCENE, --set, "
+                         "--initial and --out")
+    out = Path(args.resume)
+    checkpoint = checkpoint_path(out)
+    scene, engine_name, saved, driver = read_checkpoint(checkpoint)
+    engine = engine_class(engine_name).restore(scene, saved)
+    with H5MDWriter.reopen(out, int(driver["step"])) as writer:
+        if not args.quiet:
+            print(f"wetmd: resuming {engine_name} run {out} at t = {engine.time:.6g} of {scene.t_end:.6g}")
+        summary = simulation.run(engine, scene, writer, progress=not args.quiet, checkpoint=checkpoint,
+                                 resume=driver)
+    print(f"wetmd: output written to {out}")
+    for line in summary.lines():
+        print(f"  {line}")
+    return 0
 
 
 def command_run(args) -> int:
     from . import simulation
     from .initial import initial_state
+    from .io.checkpoint import checkpoint_path
     from .io.h5md import H5MDWriter, read_initial_state
 
+    if args.resume:
+        return command_resume(args)
     scene = load_scene(args.scene, args.set)
     if args.initial:
         # the soft MD cores may overlap a little; the event-driven hard cores may not
@@ -62,11 +92,11 @@ def command_run(args) -> int:
     else:
         state = initial_state(scene)
     out = Path(args.out) if args.out else fresh_output(Path(args.scene).stem if args.scene else "default", args.engine)
-    engine = make_engine(args.engine, scene, state)
+    engine = engine_class(args.engine)(scene, state)
     with H5MDWriter(out, scene, args.engine, overwrite=args.force) as writer:
         if not args.quiet:
             print(f"wetmd: {args.engine} run of {scene!r} to t = {scene.t_end:.6g} (t0 = {scene.t0:.6g}), output {out}")
-        summary = simulation.run(engine, scene, writer, progress=not args.quiet)
+        summary = simulation.run(engine, scene, writer, progress=not args.quiet, checkpoint=checkpoint_path(out))
     print(f"wetmd: output written to {out}")
     for line in summary.lines():
         print(f"  {line}")
@@ -98,6 +128,8 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--initial", metavar="FILE.h5", help="start from a snapshot of an H5MD file")
     run.add_argument("--initial-snapshot", type=int, default=0, metavar="K",
                      help="which snapshot of --initial (default 0, the first; -1 the last)")
+    run.add_argument("--resume", metavar="FILE.h5",
+                     help="continue the run of FILE.h5 from its checkpoint FILE.h5.checkpoint")
     run.add_argument("--force", action="store_true", help="overwrite an existing --out file")
     run.add_argument("--quiet", action="store_true", help="no progress bar")
     run.add_argument("--debug", action="store_true", help="show tracebacks")
@@ -112,7 +144,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
-    from .simulation import SimulationError
+    from .simulation import Interrupted, SimulationError
 
     args = build_parser().parse_args(argv)
     try:
@@ -122,6 +154,9 @@ def main(argv: list[str] | None = None) -> int:
             raise
         print(f"wetmd: run stopped: {err}", file=sys.stderr)
         return 3
+    except Interrupted as err:
+        print(f"wetmd: {err}", file=sys.stderr)
+        return 130
     except (ValueError, FileExistsError, OSError) as err:
         if args.debug:
             raise

@@ -9,7 +9,7 @@ A scene is a TOML document of sections and keys, every key optional::
     [system]    n_particles, volume_fraction, temperature, boundaries, seed
     [capillary] film, rupture_distance, rupture_energy
     [contact]   restitution
-    [run]       t_end, t_unit, sample_interval, snapshots
+    [run]       t_end, t_unit, sample_interval, snapshots, checkpoint_every
     [md]        force_law, core, stiffness, shell_width, dt, skin, ...
     [ed]        cell_size
 
@@ -96,6 +96,7 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "t_unit": _choice("t0", "time"),
         "sample_interval": Key(float, 0.02, _positive, "a finite interval > 0 [t_unit], at most t_end"),
         "snapshots": Key(int, 5, lambda n: n >= 0, "an integer >= 0 (evenly spaced, t = 0 and t_end included)"),
+        "checkpoint_every": Key(int, 10, lambda n: n >= 0, "an integer >= 0: samples between checkpoints (0: at exit only)"),
     },
     "md": {
         "force_law": _choice("shell", "constant", "willett"),

@@ -1,29 +1,40 @@
-"""The run loop shared by both engines: sample, check, write, show progress.
+"""The run loop shared by both engines: sample, check, write, checkpoint, show progress.
 
-An engine provides ``advance_to(t)``, ``observables()``, ``state()``, ``metadata()``,
-``step``, ``time``, ``energy_tolerance`` and ``wall_time``; this module does the rest,
-in this order at every sample time t (``scene.sample_times()``):
+An engine provides ``advance_to(t)``, ``observables()``, ``state()``, ``synchronize()``,
+``checkpoint()``, ``metadata()``, ``step``, ``time``, ``energy_tolerance`` and
+``wall_time``; this module does the rest, in this order at every sample time t
+(``scene.sample_times()``):
 
 1. ``engine.advance_to(t)``;
 2. observables, plus ``temperature`` = 2 E_kin / (3 N) and ``energy_error`` =
    (E_kin + E_pot + E_diss - E_0) / E_0 with E_0 the first sample's total;
 3. the row written (and flushed), and a snapshot where t is a snapshot time;
 4. the run stopped with `SimulationError` if the energy balance is broken beyond
-   the engine's tolerance or a value is not finite; the file stays readable.
+   the engine's tolerance or a value is not finite; the file stays readable;
+5. ``engine.synchronize()``, so that every sample is a point the run can be restored
+   to bit for bit; a checkpoint every ``run.checkpoint_every`` samples, at the end,
+   and when SIGINT or SIGTERM asked the run to stop (it then stops with `Interrupted`).
 """
 
 from __future__ import annotations
 
 import math
+import signal
+import threading
 import time as wallclock
 from dataclasses import dataclass
 
+from .io.checkpoint import write_checkpoint
 from .io.h5md import H5MDWriter
 from .scene import Scene
 
 
 class SimulationError(RuntimeError):
     """A run that can no longer be trusted (NaN, energy balance broken, overlap, overflow)."""
+
+
+class Interrupted(RuntimeError):
+    """The run stopped cleanly on SIGINT or SIGTERM after writing a checkpoint."""
 
 
 @dataclass
@@ -49,54 +60,102 @@ class Summary:
         ]
 
 
-def run(engine, scene: Scene, writer: H5MDWriter, progress: bool = True) -> Summary:
-    """Advance `engine` to the scene's end, writing every sample and snapshot."""
-    times = [t for t in scene.sample_times() if t >= engine.time - 1e-12]
+class _StopRequest:
+    """SIGINT / SIGTERM set `requested`; a second signal interrupts at once."""
+
+    def __init__(self):
+        self.requested = False
+        self._previous = {}
+
+    def __enter__(self):
+        if threading.current_thread() is threading.main_thread():
+            for sig in (signal.SIGINT, signal.SIGTERM):
+                self._previous[sig] = signal.signal(sig, self._handle)
+        return self
+
+    def _handle(self, signum, frame):
+        if self.requested:
+            raise KeyboardInterrupt
+        self.requested = True
+
+    def __exit__(self, *exc):
+        for sig, handler in self._previous.items():
+            signal.signal(sig, handler)
+
+
+def run(engine, scene: Scene, writer: H5MDWriter, progress: bool = True, checkpoint=None,
+        resume: dict | None = None) -> Summary:
+    """Advance `engine` to the scene's end, writing every sample and snapshot.
+
+    Args:
+        checkpoint: path of the checkpoint file, or None for no checkpoints.
+        resume: the driver record of a checkpoint (``next_sample``, ``e0``) to continue from.
+    """
+    times = scene.sample_times()
     snapshots = set(scene.snapshot_times())
+    every = scene["run"]["checkpoint_every"]
+    first = int(resume["next_sample"]) if resume else 0
+    e0 = float(resume["e0"]) if resume else None
     n = scene.n_particles
     bar = _progress_bar(scene.t_end, engine.time, progress)
     start = wallclock.perf_counter()
-    e0 = t0_temperature = None
-    obs = {}
+    obs = {key[len("last_"):]: v for key, v in resume.items() if key.startswith("last_")} if resume else {}
     try:
-        for t in times:
-            engine.advance_to(t)
-            obs = dict(engine.observables())
-            total = obs["kinetic_energy"] + obs["potential_energy"] + obs["dissipated_energy"]
-            if e0 is None:
-                e0, t0_temperature = total, scene["system"]["temperature"]
-            obs["temperature"] = 2.0 * obs["kinetic_energy"] / (3.0 * n)
-            obs["energy_error"] = (total - e0) / e0 if e0 else 0.0
-            writer.write_sample(engine.step, engine.time, obs)
-            if t in snapshots:
-                writer.write_snapshot(engine.state())
-            bad = [k for k, v in obs.items() if not math.isfinite(v)]
-            if bad:
-                raise SimulationError(f"non-finite {', '.join(bad)} at t = {engine.time:.6g}: lower md.dt")
-            if abs(obs["energy_error"]) > engine.energy_tolerance:
-                raise SimulationError(
-                    f"energy balance broken at t = {engine.time:.6g}: relative error {obs['energy_error']:.3g} "
-                    f"exceeds the tolerance {engine.energy_tolerance:.3g}; lower md.dt or raise md.stiffness"
-                )
-            bar.update(min(engine.time, bar.total) - bar.n)
-            bar.set_postfix_str(f"T/T0={obs['temperature'] / t0_temperature:.4f}", refresh=False)
+        with _StopRequest() as stop:
+            for k in range(first, len(times)):
+                engine.advance_to(times[k])
+                obs = dict(engine.observables())
+                total = obs["kinetic_energy"] + obs["potential_energy"] + obs["dissipated_energy"]
+                if e0 is None:
+                    e0 = total
+                obs["temperature"] = 2.0 * obs["kinetic_energy"] / (3.0 * n)
+                obs["energy_error"] = (total - e0) / e0 if e0 else 0.0
+                writer.write_sample(engine.step, engine.time, obs)
+                if times[k] in snapshots:
+                    writer.write_snapshot(engine.state())
+                _check(obs, engine)
+                engine.synchronize()
+                last = k == len(times) - 1
+                if checkpoint is not None and (last or stop.requested or (every and k % every == 0)):
+                    driver = {"next_sample": k + 1, "e0": e0, "step": engine.step}
+                    driver.update({f"last_{key}": value for key, value in obs.items()})
+                    write_checkpoint(checkpoint, scene, engine.name, engine.checkpoint(), driver)
+                bar.update(min(engine.time, bar.total) - bar.n)
+                bar.set_postfix_str(f"T/T0={obs['temperature'] / scene['system']['temperature']:.4f}", refresh=False)
+                if stop.requested and not last:
+                    writer.set_metadata(status=f"interrupted at t = {engine.time:.6g}")
+                    raise Interrupted(
+                        f"interrupted at t = {engine.time:.6g}; checkpoint written, continue with "
+                        f"wetmd run --resume {writer.path}"
+                    )
     except SimulationError as err:
         writer.set_metadata(status=f"failed: {err}", wall_time=wallclock.perf_counter() - start)
         raise
     finally:
         bar.close()
-    writer.set_metadata(status="complete", wall_time=wallclock.perf_counter() - start, **engine.metadata())
+    writer.set_metadata(status="complete", wall_time=engine.wall_time, **engine.metadata())
     return Summary(
         engine=engine.name, time=engine.time, temperature_ratio=obs["temperature"] / scene["system"]["temperature"],
         ruptures=int(obs["rupture_count"]), bridges=int(obs["bridge_count"]), energy_error=obs["energy_error"],
-        wall_time=wallclock.perf_counter() - start, steps=engine.step,
+        wall_time=engine.wall_time, steps=engine.step,
     )
+
+
+def _check(obs: dict, engine) -> None:
+    bad = [k for k, v in obs.items() if not math.isfinite(v)]
+    if bad:
+        raise SimulationError(f"non-finite {', '.join(bad)} at t = {engine.time:.6g}: lower md.dt")
+    if abs(obs["energy_error"]) > engine.energy_tolerance:
+        raise SimulationError(
+            f"energy balance broken at t = {engine.time:.6g}: relative error {obs['energy_error']:.3g} "
+            f"exceeds the tolerance {engine.energy_tolerance:.3g}; lower md.dt or raise md.stiffness"
+        )
 
 
 def _progress_bar(total: float, initial: float, enabled: bool):
     from tqdm import tqdm
 
     return tqdm(
-        total=total, initial=initial, disable=not enabled, unit="time", unit_scale=False, dynamic_ncols=True,
+        total=total, initial=min(initial, total), disable=not enabled, unit="time", dynamic_ncols=True,
         bar_format="{l_bar}{bar}| t={n:.4g}/{total:.4g} [{elapsed}<{remaining}, {rate_fmt}{postfix}]",
     )

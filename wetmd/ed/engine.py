@@ -42,13 +42,14 @@ class EventDrivenEngine:
 
     Args:
         scene: validated parameters (film model, d_c, dE, restitution, boundaries).
-        state: initial state; its bridges are taken as given (thick film: pairs
-            inside d_c are bridged on start).
+        state: initial state; its bridges are taken as given.
+        form_inside: thick film only: bridge every pair already inside d_c (a new
+            run); off when restoring, where the saved bridges are exact.
     """
 
     name = "ed"
 
-    def __init__(self, scene: Scene, state: State):
+    def __init__(self, scene: Scene, state: State, form_inside: bool = True):
         self.scene = scene
         self.box = Box.of(scene)
         if not np.isclose(state.box_length, self.box.length, rtol=1e-12):
@@ -64,21 +65,15 @@ class EventDrivenEngine:
         self.thick = scene["capillary"]["film"] == "thick"
         self.walls = not self.box.periodic_z
 
-        positions, images = self.box.wrap(state.positions, state.images)
-        self.x = positions.tolist()
         self.v = state.velocities.tolist()
-        self.images = images.tolist()
-        self.t_last = [state.time] * self.n
-        self.time = state.time
         self.events = state.step
         self.ruptures = state.ruptures
         self.core_losses = state.dissipated - state.ruptures * self.rupture_energy
-        self.counter = [0] * self.n
         self.partners: list[set[int]] = [set() for _ in range(self.n)]
         for i, j in normalise_pairs(state.bridges).tolist():
             self._bond(i, j)
-        if self.thick:
-            for i, j in self.box.pairs_within(positions, self.dc).tolist():
+        if self.thick and form_inside:
+            for i, j in self.box.pairs_within(state.positions, self.dc).tolist():
                 self._bond(i, j)
         self.initial_energy = state.kinetic_energy() + state.dissipated
         self.wall_time = 0.0
@@ -86,8 +81,18 @@ class EventDrivenEngine:
         cell = scene["ed"]["cell_size"] or self.dc
         self.n_cells = max(1, int(self.length // cell))
         self.cell_width = self.length / self.n_cells
-        self.cells: dict[tuple[int, int, int], set[int]] = {}
         self._stencils: dict[tuple[int, int, int], tuple] = {}
+        self._start_from(state.positions, state.images, state.time)
+
+    def _start_from(self, positions: np.ndarray, images: np.ndarray, time: float) -> None:
+        """(Re)start the schedule: all particles at `time`, cells from the positions, a fresh heap."""
+        positions, images = self.box.wrap(positions, images)
+        self.x = positions.tolist()
+        self.images = images.tolist()
+        self.t_last = [time] * self.n
+        self.time = time
+        self.counter = [0] * self.n
+        self.cells: dict[tuple[int, int, int], set[int]] = {}
         self.cell_of: list[list[int]] = []
         for i, p in enumerate(self.x):
             c = [min(int(p[k] // self.cell_width), self.n_cells - 1) for k in range(3)]
@@ -96,6 +101,35 @@ class EventDrivenEngine:
         self.heap: list = []
         for i in range(self.n):
             self._predict(i)
+
+    def synchronize(self) -> None:
+        """Stream every particle to the present and rebuild cells and schedule from scratch.
+
+        The driver does this at every sample, so a run restored from any sample's
+        checkpoint continues bit for bit like the uninterrupted one.
+        """
+        state = self.state()
+        self._start_from(state.positions, state.images, self.time)
+
+    def checkpoint(self) -> dict:
+        """Everything `restore` needs (call right after `synchronize`)."""
+        state = self.state()
+        return {
+            "positions": state.positions, "velocities": state.velocities, "images": state.images,
+            "bridges": state.bridges, "time": self.time, "events": self.events, "ruptures": self.ruptures,
+            "core_losses": self.core_losses, "initial_energy": self.initial_energy, "wall_time": self.wall_time,
+        }
+
+    @classmethod
+    def restore(cls, scene: Scene, saved: dict) -> "EventDrivenEngine":
+        """The engine as it was when `checkpoint` was taken."""
+        state = State(saved["positions"], saved["velocities"], scene.box_length, saved["images"], saved["bridges"],
+                      float(saved["time"]), int(saved["events"]), int(saved["ruptures"]))
+        engine = cls(scene, state, form_inside=False)
+        engine.core_losses = float(saved["core_losses"])
+        engine.initial_energy = float(saved["initial_energy"])
+        engine.wall_time = float(saved["wall_time"])
+        return engine
 
     # ------------------------------------------------------------------ bonds
     def _bond(self, i: int, j: int) -> None:

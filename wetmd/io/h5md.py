@@ -63,7 +63,8 @@ class H5MDWriter(_OpenFile):
         if self.path.exists() and not overwrite:
             raise FileExistsError(f"output {str(self.path)!r} exists; pass --force to overwrite it")
         self.path.parent.mkdir(parents=True, exist_ok=True)
-        self.file = h5py.File(self.path, "w", libver="latest")
+        # default (earliest) file format: no consistency flags, so a killed writer leaves a file others can open
+        self.file = h5py.File(self.path, "w")
         box = Box.of(scene)
         n = scene.n_particles
         meta = self.file.create_group("h5md")
@@ -88,6 +89,26 @@ class H5MDWriter(_OpenFile):
             params.attrs[key] = value
         self.n_particles = n
         self.file.flush()
+
+    @classmethod
+    def reopen(cls, path: str | Path, last_step: int) -> "H5MDWriter":
+        """Open an existing run file to append to, dropping every row after `last_step`
+        (rows a killed run wrote past its last checkpoint)."""
+        writer = cls.__new__(cls)
+        writer.path = Path(path)
+        try:
+            writer.file = h5py.File(writer.path, "r+")
+        except OSError as err:
+            raise ValueError(f"cannot reopen {str(path)!r} to resume ({err})") from None
+        writer.n_particles = len(writer.file["particles/all/diameter"])
+        groups = []
+        writer.file.visititems(lambda name, obj: groups.append(obj) if isinstance(obj, h5py.Group) and "step" in obj else None)
+        for group in groups:
+            keep = int(np.searchsorted(group["step"][:], last_step, side="right"))
+            for name in ("step", "time", "value"):
+                group[name].resize(keep, axis=0)
+        writer.file.flush()
+        return writer
 
     # ------------------------------------------------------------- elements
     def _element(self, parent: str, name: str, shape: tuple, dtype, fill=None) -> h5py.Group:

@@ -218,6 +218,41 @@ class MDEngine:
                 "or raise md.stiffness"
             )
 
+    def synchronize(self) -> None:
+        """Rebuild the neighbour list and recompute the forces at the present positions.
+
+        Forces and bridge decisions are unchanged (the force kernel is idempotent at
+        fixed positions); only the neighbour order, and so the rounding of the force
+        sums, is reset. The driver does this at every sample, so a run restored from
+        any sample's checkpoint continues bit for bit on the same device and precision.
+        """
+        self._rebuild()
+        self._forces()
+
+    def checkpoint(self) -> dict:
+        """Everything `restore` needs (call right after `synchronize`), in native precision."""
+        state = self.state()
+        return {
+            "positions": self.x.numpy(), "velocities": self.v.numpy(), "images": state.images,
+            "bridges": state.bridges, "t_start": self.t_start, "step": self.step, "step_offset": self.step_offset,
+            "rebuilds": self.rebuilds, "ruptures": state.ruptures, "dissipated_before": self.dissipated_before,
+            "wall_time": self.wall_time,
+        }
+
+    @classmethod
+    def restore(cls, scene: Scene, saved: dict) -> "MDEngine":
+        """The engine as it was when `checkpoint` was taken."""
+        state = State(saved["positions"], saved["velocities"], scene.box_length, saved["images"], saved["bridges"])
+        engine = cls(scene, state)
+        engine.t_start = float(saved["t_start"])
+        engine.step = int(saved["step"])
+        engine.step_offset = int(saved["step_offset"])
+        engine.rebuilds = int(saved["rebuilds"])
+        engine.ruptures_before = int(saved["ruptures"])
+        engine.dissipated_before = float(saved["dissipated_before"])
+        engine.wall_time = float(saved["wall_time"])
+        return engine
+
     # ------------------------------------------------------------------ read-out
     @property
     def time(self) -> float:

@@ -1,0 +1,150 @@
+"""Checkpoints and resume: bit for bit against an uninterrupted run; kills and signals."""
+
+import signal
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pytest
+
+from wetmd.cli import main
+from wetmd.io.checkpoint import checkpoint_path, read_checkpoint, write_checkpoint
+from wetmd.io.h5md import RunFile
+from wetmd.scene import Scene
+
+SCENE = ["--set", "system.n_particles=200", "--set", "run.t_end=0.04", "--set", "run.sample_interval=0.004",
+         "--set", "run.checkpoint_every=2", "--set", "run.snapshots=3"]
+
+
+def contents(path):
+    """Every observable and the last snapshot of a run file, as arrays."""
+    with RunFile(path) as run:
+        data = {name: run.observable(name) for name in run.observable_names() if "per_second" not in name}
+        last = run.snapshot(-1)
+        return data, last, run.snapshot_count
+
+
+@pytest.mark.parametrize("engine", ["ed", "md"])
+def test_resume_after_a_crash_is_bit_for_bit(engine, tmp_path, monkeypatch, capsys):
+    whole = tmp_path / "whole.h5"
+    assert main(["run", "--engine", engine, "--out", str(whole), "--quiet", *SCENE]) == 0
+
+    from wetmd import cli
+
+    real = cli.engine_class(engine)
+    crash_at = Scene.default().with_overrides([s for s in SCENE if "=" in s]).t0 * 0.025
+
+    class Crashing(real):
+        def advance_to(self, t):
+            if t > crash_at:
+                raise OSError("simulated crash")
+            super().advance_to(t)
+
+    monkeypatch.setattr(cli, "engine_class", lambda name: Crashing)
+    broken = tmp_path / "broken.h5"
+    assert main(["run", "--engine", engine, "--out", str(broken), "--quiet", *SCENE]) == 2
+    monkeypatch.undo()
+    _, _, driver = read_checkpoint(checkpoint_path(broken))[1:]
+    assert 0 < driver["next_sample"] < 11  # a checkpoint midway
+
+    assert main(["run", "--resume", str(broken), "--quiet"]) == 0
+    (a, last_a, count_a), (b, last_b, count_b) = contents(whole), contents(broken)
+    assert a.keys() == b.keys() and count_a == count_b == 3
+    for name in a:
+        np.testing.assert_array_equal(a[name][0], b[name][0], err_msg=name)
+        np.testing.assert_array_equal(a[name][1], b[name][1], err_msg=name)
+    np.testing.assert_array_equal(last_a.positions, last_b.positions)
+    np.testing.assert_array_equal(last_a.velocities, last_b.velocities)
+    np.testing.assert_array_equal(last_a.bridges, last_b.bridges)
+
+
+def test_checkpoint_write_is_atomic(tmp_path, monkeypatch):
+    scene = Scene.default()
+    path = tmp_path / "run.h5.checkpoint"
+    write_checkpoint(path, scene, "ed", {"x": np.arange(3.0), "time": 1.0}, {"next_sample": 1})
+    import h5py
+
+    def full_disk(*args, **kwargs):
+        raise OSError(28, "No space left on device")
+
+    monkeypatch.setattr(h5py.Group, "create_dataset", full_disk)
+    with pytest.raises(OSError, match="No space left"):
+        write_checkpoint(path, scene, "ed", {"x": np.arange(5.0), "time": 2.0}, {"next_sample": 2})
+    monkeypatch.undo()
+    _, _, saved, driver = read_checkpoint(path)
+    assert saved["time"] == 1.0 and saved["x"].tolist() == [0.0, 1.0, 2.0] and driver["next_sample"] == 1
+    assert not list(tmp_path.glob("*.tmp"))
+
+
+def test_full_disk_is_a_clear_error(tmp_path, monkeypatch, capsys):
+    from wetmd.io import h5md
+
+    def full_disk(self, *args, **kwargs):
+        raise OSError(28, "No space left on device")
+
+    monkeypatch.setattr(h5md.H5MDWriter, "write_snapshot", full_disk)
+    assert main(["run", "--engine", "ed", "--out", str(tmp_path / "r.h5"), "--quiet", *SCENE]) == 2
+    err = capsys.readouterr().err
+    assert "No space left on device" in err and "Traceback" not in err
+
+
+def test_resume_errors(tmp_path, capsys):
+    assert main(["run", "--resume", str(tmp_path / "none.h5")]) == 2
+    assert "no checkpoint" in capsys.readouterr().err
+    assert main(["run", "--resume", "x.h5", "--set", "system.seed=3"]) == 2
+    assert "--resume takes the scene" in capsys.readouterr().err
+
+
+def start(out, *extra):
+    args = [sys.executable, "-m", "wetmd.cli", "run", "--engine", "ed", "--out", str(out), "--quiet",
+            "--set", "system.n_particles=2000", "--set", "run.t_end=2.0", "--set", "run.sample_interval=0.005",
+            "--set", "run.checkpoint_every=4", *extra]
+    return subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+
+
+def wait_for(path, timeout=120):
+    deadline = time.time() + timeout
+    while not path.exists():
+        assert time.time() < deadline, f"{path} never appeared"
+        time.sleep(0.2)
+
+
+def test_sigkill_leaves_a_readable_file_and_a_checkpoint(tmp_path):
+    out = tmp_path / "killed.h5"
+    proc = start(out)
+    wait_for(checkpoint_path(out))
+    time.sleep(3)
+    proc.send_signal(signal.SIGKILL)
+    proc.wait(timeout=30)
+    with RunFile(out) as run:
+        t, temperature = run.observable("temperature")
+        assert len(t) >= 2 and np.all(np.isfinite(temperature))
+    _, _, _, driver = read_checkpoint(checkpoint_path(out))
+    # the checkpoint is at most checkpoint_every samples behind the file
+    assert len(t) - int(driver["next_sample"]) <= 4
+    # and the killed run can be continued (a short run: shorten nothing, just check it proceeds)
+    resumed = subprocess.Popen([sys.executable, "-m", "wetmd.cli", "run", "--resume", str(out), "--quiet"],
+                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    time.sleep(4)
+    resumed.send_signal(signal.SIGINT)
+    _, err = resumed.communicate(timeout=60)
+    assert resumed.returncode in (0, 130), err
+    with RunFile(out) as run:
+        assert len(run.observable("temperature")[0]) > int(driver["next_sample"])
+
+
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
+def test_signal_stops_cleanly_with_a_checkpoint(tmp_path, sig):
+    out = tmp_path / "stopped.h5"
+    proc = start(out)
+    wait_for(checkpoint_path(out))
+    proc.send_signal(sig)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 130, err
+    assert "checkpoint written, continue with wetmd run --resume" in err and "Traceback" not in err
+    with RunFile(out) as run:
+        assert run.metadata["status"].startswith("interrupted at t =")
+        samples = len(run.observable("temperature")[0])
+    _, _, _, driver = read_checkpoint(checkpoint_path(out))
+    assert int(driver["next_sample"]) == samples  # the checkpoint is at the last sample written
