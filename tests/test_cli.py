@@ -46,7 +46,7 @@ def test_initial_from_another_run(tmp_path, capsys):
 
 
 @pytest.mark.parametrize("argv, message", [
-    (["run", "--set", "system.n_particles=1"], "system.n_particles = 1: allowed is an integer >= 2"),
+    (["run", "--set", "system.n_particles=1"], "system.n_particles = 1: allowed is an integer 2 <= n_particles"),
     (["run", "missing.toml"], "cannot read scene file 'missing.toml'"),
     (["run", "--set", "capillary.film=wet"], "capillary.film = 'wet'"),
     (["run", "--initial", "nothing.h5"], "'nothing.h5': no such file"),

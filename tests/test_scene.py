@@ -58,7 +58,7 @@ def test_overrides():
 
 
 BAD_VALUES = [
-    ({"system": {"n_particles": 1}}, r"system\.n_particles = 1: allowed is an integer >= 2"),
+    ({"system": {"n_particles": 1}}, r"system\.n_particles = 1: allowed is an integer 2 <= n_particles < 2\*\*31"),
     ({"system": {"n_particles": 2.5}}, r"system\.n_particles = 2\.5: expected int"),
     ({"system": {"n_particles": True}}, r"system\.n_particles = True: expected int"),
     ({"system": {"volume_fraction": 0.0}}, r"system\.volume_fraction = 0\.0: allowed is 0 < volume_fraction"),

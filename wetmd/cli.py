@@ -132,13 +132,13 @@ def build_parser() -> argparse.ArgumentParser:
                      help="continue the run of FILE.h5 from its checkpoint FILE.h5.checkpoint")
     run.add_argument("--force", action="store_true", help="overwrite an existing --out file")
     run.add_argument("--quiet", action="store_true", help="no progress bar")
-    run.add_argument("--debug", action="store_true", help="show tracebacks")
+    run.add_argument("--debug", action="store_true", default=argparse.SUPPRESS, help="show tracebacks")
     run.set_defaults(handler=command_run)
     analyze = sub.add_parser("analyze", help="observables, fits and figures of one or more run files")
     analyze.add_argument("runs", nargs="+", help="H5MD run files of either engine")
     analyze.add_argument("--out", help="output folder (default: <first run>-analysis)")
     analyze.add_argument("--starts", type=int, default=100, help="random starts for the partial clusters")
-    analyze.add_argument("--debug", action="store_true", help="show tracebacks")
+    analyze.add_argument("--debug", action="store_true", default=argparse.SUPPRESS, help="show tracebacks")
     analyze.set_defaults(handler=command_analyze)
     return parser
 

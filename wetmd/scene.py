@@ -32,6 +32,9 @@ DIAMETER = 1.0
 MASS = 1.0
 """Particle mass m [mass]; the unit of mass."""
 
+MAX_SAMPLES = 10**7
+"""Most observable samples one run may ask for."""
+
 RANDOM_INSERTION_LIMIT = 0.30
 """Largest volume fraction the random sequential insertion in `wetmd.initial` reaches
 quickly (its jamming limit is about 0.38)."""
@@ -74,7 +77,7 @@ def _choice(default: str, *choices: str) -> Key:
 
 SCHEMA: dict[str, dict[str, Key]] = {
     "system": {
-        "n_particles": Key(int, 4096, lambda n: n >= 2, "an integer >= 2"),
+        "n_particles": Key(int, 4096, lambda n: 2 <= n < 2**31, "an integer 2 <= n_particles < 2**31"),
         "volume_fraction": Key(
             float, 0.0195, lambda p: 0 < p <= RANDOM_INSERTION_LIMIT,
             f"0 < volume_fraction <= {RANDOM_INSERTION_LIMIT} (random insertion; close packing is 0.64)",
@@ -95,8 +98,10 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "t_end": Key(float, 2.0, _positive, "a finite time > 0 [t_unit]"),
         "t_unit": _choice("t0", "time"),
         "sample_interval": Key(float, 0.02, _positive, "a finite interval > 0 [t_unit], at most t_end"),
-        "snapshots": Key(int, 5, lambda n: n >= 0, "an integer >= 0 (evenly spaced, t = 0 and t_end included)"),
-        "checkpoint_every": Key(int, 10, lambda n: n >= 0, "an integer >= 0: samples between checkpoints (0: at exit only)"),
+        "snapshots": Key(int, 5, lambda n: 0 <= n <= MAX_SAMPLES,
+                         f"an integer 0 <= snapshots <= {MAX_SAMPLES} (evenly spaced, t = 0 and t_end included)"),
+        "checkpoint_every": Key(int, 10, lambda n: 0 <= n < 2**63,
+                                "an integer >= 0: samples between checkpoints (0: at exit only)"),
     },
     "md": {
         "force_law": _choice("shell", "constant", "willett"),
@@ -105,8 +110,8 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "shell_width": Key(float, 0.02, _positive, "0 < shell_width < rupture_distance - 1 [d]"),
         "dt": Key(float, None, _positive, "a finite time step > 0, below contact_time / 10"),
         "skin": Key(float, 0.3, _positive, "a finite Verlet skin > 0 [d]"),
-        "max_neighbors": Key(int, 48, lambda n: n >= 1, "an integer >= 1"),
-        "max_bridges": Key(int, 16, lambda n: n >= 1, "an integer >= 1"),
+        "max_neighbors": Key(int, 48, lambda n: 1 <= n <= 4096, "an integer 1 <= max_neighbors <= 4096"),
+        "max_bridges": Key(int, 16, lambda n: 1 <= n <= 4096, "an integer 1 <= max_bridges <= 4096"),
         "precision": _choice("float64", "float32"),
         "device": Key(str, "cpu", lambda s: s == "cpu" or s.startswith("cuda"), "'cpu', 'cuda' or 'cuda:N'"),
         "energy_tolerance": Key(float, 0.02, _positive, "a relative tolerance > 0 on E_kin + E_pot + E_diss"),
@@ -345,6 +350,11 @@ class Scene:
             raise ValueError(
                 "run.t_unit = 't0' with capillary.rupture_energy = 0: t0 is infinite for a dry gas; "
                 "use run.t_unit = 'time'"
+            )
+        if self["run"]["t_end"] / self["run"]["sample_interval"] > MAX_SAMPLES:
+            raise ValueError(
+                f"run.sample_interval = {self['run']['sample_interval']!r}: gives more than {MAX_SAMPLES} samples "
+                f"up to run.t_end = {self['run']['t_end']!r}; allowed is sample_interval >= t_end / {MAX_SAMPLES}"
             )
         if self["run"]["sample_interval"] > self["run"]["t_end"]:
             raise ValueError(

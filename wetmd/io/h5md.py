@@ -14,6 +14,7 @@ Layout (H5MD 1.1, https://www.nongnu.org/h5md/):
 
 from __future__ import annotations
 
+import functools
 import platform
 from pathlib import Path
 
@@ -170,12 +171,28 @@ class H5MDWriter(_OpenFile):
         self.file.flush()
 
 
+def _reading(method):
+    """Turn whatever a malformed file makes h5py or numpy raise into a ValueError naming the file."""
+
+    @functools.wraps(method)
+    def wrapper(self, *args, **kwargs):
+        try:
+            return method(self, *args, **kwargs)
+        except ValueError:
+            raise
+        except (KeyError, TypeError, IndexError, AttributeError, OSError, RuntimeError) as err:
+            raise ValueError(f"{str(self.path)!r}: malformed H5MD content ({type(err).__name__}: {err})") from None
+
+    return wrapper
+
+
 class RunFile(_OpenFile):
     """Reads an H5MD file: wetmd's own runs, or any file in the H5MD particle layout.
 
     Raises `ValueError` with the reason when the file is not HDF5 or lacks what is asked.
     """
 
+    @_reading
     def __init__(self, path: str | Path):
         self.path = Path(path)
         try:
@@ -192,6 +209,7 @@ class RunFile(_OpenFile):
 
     # ------------------------------------------------------------- metadata
     @property
+    @_reading
     def scene(self) -> Scene | None:
         """The scene a wetmd run was made with (None for other writers' files)."""
         attrs = self.file.get("parameters/wetmd")
@@ -200,10 +218,12 @@ class RunFile(_OpenFile):
         return Scene.from_toml(_text(attrs.attrs["scene"]))
 
     @property
+    @_reading
     def metadata(self) -> dict:
         group = self.file.get("parameters/wetmd")
         return {k: _text(v) for k, v in group.attrs.items()} if group is not None else {}
 
+    @_reading
     def box(self) -> Box:
         """The box from /particles/<group>/box: cubic, periodic in x and y."""
         try:
@@ -219,9 +239,11 @@ class RunFile(_OpenFile):
         return Box(float(edges[0]), periodic_z=boundary[-1] == "periodic")
 
     # ------------------------------------------------------------- time series
+    @_reading
     def observable_names(self) -> list[str]:
         return sorted(self.file["observables"]) if "observables" in self.file else []
 
+    @_reading
     def observable(self, name: str) -> tuple[np.ndarray, np.ndarray]:
         """(time [time], value) of an observable; rows of an unfinished write are dropped."""
         try:
@@ -238,12 +260,14 @@ class RunFile(_OpenFile):
         return self.particles[name]
 
     @property
+    @_reading
     def snapshot_count(self) -> int:
         element = self._element("position")
         if isinstance(element, h5py.Dataset):
             return 1
         return min(len(element["value"]), len(element["time"]))
 
+    @_reading
     def snapshot_times(self) -> np.ndarray:
         element = self._element("position")
         if isinstance(element, h5py.Dataset):
@@ -259,6 +283,7 @@ class RunFile(_OpenFile):
         time = element["time"][index] if "time" in element else 0.0
         return np.asarray(values[index]), step, float(np.asarray(time).reshape(-1)[0])
 
+    @_reading
     def snapshot(self, index: int = -1) -> State:
         """The state at snapshot `index` (negative counts from the end)."""
         count = self.snapshot_count
