@@ -30,9 +30,9 @@ def test_resume_after_a_crash_is_bit_for_bit(engine, tmp_path, monkeypatch, caps
     whole = tmp_path / "whole.h5"
     assert main(["run", "--engine", engine, "--out", str(whole), "--quiet", *SCENE]) == 0
 
-    from wetmd import cli
+    from wetmd import runner
 
-    real = cli.engine_class(engine)
+    real = runner.engine_class(engine)
     crash_at = Scene.default().with_overrides([s for s in SCENE if "=" in s]).t0 * 0.025
 
     class Crashing(real):
@@ -41,7 +41,7 @@ def test_resume_after_a_crash_is_bit_for_bit(engine, tmp_path, monkeypatch, caps
                 raise OSError("simulated crash")
             super().advance_to(t)
 
-    monkeypatch.setattr(cli, "engine_class", lambda name: Crashing)
+    monkeypatch.setattr(runner, "engine_class", lambda name: Crashing)
     broken = tmp_path / "broken.h5"
     assert main(["run", "--engine", engine, "--out", str(broken), "--quiet", *SCENE]) == 2
     monkeypatch.undo()

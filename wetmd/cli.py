@@ -16,9 +16,9 @@ import sys
 from importlib import resources
 from pathlib import Path
 
+from .runner import ENGINES
 from .scene import DIAMETER, Scene
 
-ENGINES = ("md", "ed")
 
 
 def default_scene() -> Scene:
@@ -40,63 +40,28 @@ def fresh_output(stem: str, engine: str, folder: Path = Path("runs")) -> Path:
     raise ValueError(f"no free output name under {folder}/; pass --out")
 
 
-def engine_class(name: str):
-    """The engine class for `name` ('md' or 'ed'), imported on demand (Warp only for 'md')."""
-    if name == "md":
-        from .md import MDEngine
-
-        return MDEngine
-    if name == "ed":
-        from .ed import EventDrivenEngine
-
-        return EventDrivenEngine
-    raise ValueError(f"engine {name!r}: allowed are {', '.join(ENGINES)}")
-
-
-def command_resume(args) -> int:
-    from . import simulation
-    from .io.checkpoint import checkpoint_path, read_checkpoint
-    from .io.h5md import H5MDWriter
-
-    if args.scene or args.set or args.initial or args.out:
-        raise ValueError("--resume takes the scene, engine and output from the checkpoint: drop SCENE, --set, "
-                         "--initial and --out")
-    out = Path(args.resume)
-    checkpoint = checkpoint_path(out)
-    scene, engine_name, saved, driver = read_checkpoint(checkpoint)
-    engine = engine_class(engine_name).restore(scene, saved)
-    with H5MDWriter.reopen(out, int(driver["step"])) as writer:
-        if not args.quiet:
-            print(f"wetmd: resuming {engine_name} run {out} at t = {engine.time:.6g} of {scene.t_end:.6g}")
-        summary = simulation.run(engine, scene, writer, progress=not args.quiet, checkpoint=checkpoint,
-                                 resume=driver)
-    print(f"wetmd: output written to {out}")
-    for line in summary.lines():
-        print(f"  {line}")
-    return 0
-
-
 def command_run(args) -> int:
-    from . import simulation
-    from .initial import initial_state
-    from .io.checkpoint import checkpoint_path
-    from .io.h5md import H5MDWriter, read_initial_state
+    from .io.h5md import read_initial_state
+    from .runner import resume_file, run_to_file
 
+    announce = None if args.quiet else print
     if args.resume:
-        return command_resume(args)
-    scene = load_scene(args.scene, args.set)
-    if args.initial:
-        # the soft MD cores may overlap a little; the event-driven hard cores may not
-        min_distance = DIAMETER * (1 - scene["md"]["max_overlap"]) if args.engine == "md" else DIAMETER * (1 - 1e-9)
-        state = read_initial_state(args.initial, scene, args.initial_snapshot, min_distance)
+        if args.scene or args.set or args.initial or args.out:
+            raise ValueError("--resume takes the scene, engine and output from the checkpoint: drop SCENE, --set, "
+                             "--initial and --out")
+        out = Path(args.resume)
+        summary = resume_file(out, progress=not args.quiet, announce=announce)
     else:
-        state = initial_state(scene)
-    out = Path(args.out) if args.out else fresh_output(Path(args.scene).stem if args.scene else "default", args.engine)
-    engine = engine_class(args.engine)(scene, state)
-    with H5MDWriter(out, scene, args.engine, overwrite=args.force) as writer:
-        if not args.quiet:
-            print(f"wetmd: {args.engine} run of {scene!r} to t = {scene.t_end:.6g} (t0 = {scene.t0:.6g}), output {out}")
-        summary = simulation.run(engine, scene, writer, progress=not args.quiet, checkpoint=checkpoint_path(out))
+        scene = load_scene(args.scene, args.set)
+        state = None
+        if args.initial:
+            # the soft MD cores may overlap a little; the event-driven hard cores may not
+            tolerance = scene["md"]["max_overlap"] if args.engine == "md" else 1e-9
+            state = read_initial_state(args.initial, scene, args.initial_snapshot, DIAMETER * (1 - tolerance))
+        stem = Path(args.scene).stem if args.scene else "default"
+        out = Path(args.out) if args.out else fresh_output(stem, args.engine)
+        summary = run_to_file(scene, args.engine, out, state, progress=not args.quiet, overwrite=args.force,
+                              announce=announce)
     print(f"wetmd: output written to {out}")
     for line in summary.lines():
         print(f"  {line}")

@@ -1,0 +1,64 @@
+"""One simulation from a scene to a finished H5MD file: what `wetmd run`, `compare` and `scan` share."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from .io.checkpoint import checkpoint_path, read_checkpoint
+from .io.h5md import H5MDWriter, RunFile
+from .scene import Scene
+from .state import State
+
+ENGINES = ("md", "ed")
+
+
+def engine_class(name: str):
+    """The engine class for `name` ('md' or 'ed'), imported on demand (Warp only for 'md')."""
+    if name == "md":
+        from .md import MDEngine
+
+        return MDEngine
+    if name == "ed":
+        from .ed import EventDrivenEngine
+
+        return EventDrivenEngine
+    raise ValueError(f"engine {name!r}: allowed are {', '.join(ENGINES)}")
+
+
+def run_to_file(scene: Scene, engine: str, out: str | Path, state: State | None = None, progress: bool = False,
+                overwrite: bool = False, announce=None):
+    """Run `engine` on `scene` (from `state`, else the scene's seeded initial state) into `out`.
+
+    Checkpoints go to ``out.checkpoint``. Returns the run's `Summary`.
+    """
+    from . import simulation
+    from .initial import initial_state
+
+    state = initial_state(scene) if state is None else state
+    sim = engine_class(engine)(scene, state)
+    with H5MDWriter(out, scene, engine, overwrite=overwrite) as writer:
+        if announce:
+            announce(f"wetmd: {engine} run of {scene!r} to t = {scene.t_end:.6g} (t0 = {scene.t0:.6g}), output {out}")
+        return simulation.run(sim, scene, writer, progress=progress, checkpoint=checkpoint_path(out))
+
+
+def resume_file(out: str | Path, progress: bool = False, announce=None):
+    """Continue the run of `out` from its checkpoint; returns the run's `Summary`."""
+    from . import simulation
+
+    checkpoint = checkpoint_path(out)
+    scene, engine, saved, driver = read_checkpoint(checkpoint)
+    sim = engine_class(engine).restore(scene, saved)
+    with H5MDWriter.reopen(out, int(driver["step"])) as writer:
+        if announce:
+            announce(f"wetmd: resuming {engine} run {out} at t = {sim.time:.6g} of {scene.t_end:.6g}")
+        return simulation.run(sim, scene, writer, progress=progress, checkpoint=checkpoint, resume=driver)
+
+
+def is_complete(path: str | Path) -> bool:
+    """True if `path` is a readable run file whose status says it finished."""
+    try:
+        with RunFile(path) as run:
+            return run.metadata.get("status") == "complete"
+    except ValueError:
+        return False
