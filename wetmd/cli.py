@@ -4,6 +4,8 @@
               [--initial FILE.h5 [--initial-snapshot K]] [--force] [--quiet] [--debug]
     wetmd run --resume FILE.h5
     wetmd analyze RUN.h5 [RUN.h5 ...] [--out DIR] [--starts K]
+    wetmd compare [SCENE.toml] [--seeds K] [--out DIR]
+    wetmd scan [SCENE.toml] --param KEY --values V1,V2,... [--engine md|ed] [--scheduler ADDRESS] [--out DIR]
 
 Errors in the input end with a one-line message and exit status 2 (no traceback
 unless ``--debug``); a run stopped as untrustworthy exits with status 3.
@@ -80,6 +82,32 @@ def command_analyze(args) -> int:
     return 0
 
 
+def command_compare(args) -> int:
+    from .compare import compare
+
+    scene = load_scene(args.scene, args.set)
+    out = Path(args.out or "compare")
+    result = compare(scene, args.seeds, out, tolerance=args.tolerance, progress=not args.quiet,
+                     announce=None if args.quiet else print)
+    print(f"wetmd: comparison written to {out}/report.md: {result['verdict']} (max relative deviation of T "
+          f"{result['max_rel_dev_T']:.3g}, allowed {result['allowed_rel_dev_T']:.3g})")
+    return 0
+
+
+def command_scan(args) -> int:
+    from .scan import scan
+
+    scene = load_scene(args.scene, args.set)
+    values = [v.strip() for v in args.values.split(",") if v.strip()]
+    scene.with_overrides([f"{args.param}={values[0]}"] if values else [])  # a bad key or value fails here, early
+    out = Path(args.out or "scan")
+    rows = scan(scene, args.param, values, out, engine=args.engine, seeds=args.seeds, scheduler=args.scheduler,
+                workers=args.workers, announce=None if args.quiet else print)
+    failed = sum(r["status"] == "failed" for r in rows)
+    print(f"wetmd: scan of {len(rows)} run(s) written to {out}/scan.md" + (f"; {failed} failed" if failed else ""))
+    return 1 if failed else 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="wetmd", description="Freely cooling wet granular gases.")
     parser.add_argument("--debug", action="store_true", help="show tracebacks")
@@ -105,6 +133,30 @@ def build_parser() -> argparse.ArgumentParser:
     analyze.add_argument("--starts", type=int, default=100, help="random starts for the partial clusters")
     analyze.add_argument("--debug", action="store_true", default=argparse.SUPPRESS, help="show tracebacks")
     analyze.set_defaults(handler=command_analyze)
+
+    comp = sub.add_parser("compare", help="MD against event-driven from the same initial states")
+    comp.add_argument("scene", nargs="?", help="scene TOML file (default: the embedded default scene)")
+    comp.add_argument("--seeds", type=int, default=2, help="initial states (seeds) to compare, default 2")
+    comp.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="override a scene key")
+    comp.add_argument("--out", help="output folder (default: compare)")
+    comp.add_argument("--tolerance", type=float, default=0.03, help="allowed relative deviation of T beyond noise")
+    comp.add_argument("--quiet", action="store_true", help="no progress bars")
+    comp.add_argument("--debug", action="store_true", default=argparse.SUPPRESS, help="show tracebacks")
+    comp.set_defaults(handler=command_compare)
+
+    sc = sub.add_parser("scan", help="one run per parameter value (and seed) as Dask tasks")
+    sc.add_argument("scene", nargs="?", help="scene TOML file (default: the embedded default scene)")
+    sc.add_argument("--param", required=True, help="scene key to scan, e.g. capillary.rupture_distance")
+    sc.add_argument("--values", required=True, help="comma-separated values, e.g. 1.01,1.035,1.07")
+    sc.add_argument("--engine", choices=ENGINES, default="ed")
+    sc.add_argument("--seeds", type=int, default=1)
+    sc.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="override a scene key")
+    sc.add_argument("--scheduler", help="address of a running Dask scheduler (default: a LocalCluster)")
+    sc.add_argument("--workers", type=int, help="LocalCluster workers (default: one per core, at most one per run)")
+    sc.add_argument("--out", help="output folder (default: scan)")
+    sc.add_argument("--quiet", action="store_true")
+    sc.add_argument("--debug", action="store_true", default=argparse.SUPPRESS, help="show tracebacks")
+    sc.set_defaults(handler=command_scan)
     return parser
 
 

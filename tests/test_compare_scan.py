@@ -1,0 +1,46 @@
+"""`wetmd compare` and `wetmd scan` (a real LocalCluster with two workers) on tiny scenes."""
+
+import csv
+import json
+
+from wetmd.cli import main
+
+TINY = ["--set", "system.n_particles=150", "--set", "run.t_end=0.1", "--set", "run.snapshots=2", "--quiet"]
+
+
+def test_compare_writes_report_and_reuses_runs(tmp_path, capsys):
+    out = tmp_path / "cmp"
+    assert main(["compare", "--seeds", "2", "--out", str(out), *TINY]) == 0
+    result = json.loads((out / "comparison.json").read_text())
+    for key in ("max_rel_dev_T", "t0_md", "t0_ed", "t0_theory", "noise_rel_T", "wall_time_s", "verdict"):
+        assert key in result
+    assert result["verdict"] == "agree" and result["max_rel_dev_T"] < 0.03
+    assert len(result["wall_time_s"]["md"]) == 2 and result["energy_error_max"]["ed"] < 1e-12
+    for name in ("cooling", "deviation", "counts", "clusters"):
+        assert (out / f"{name}.png").stat().st_size > 1000
+    assert "verdict" in (out / "report.md").read_text()
+    stamp = (out / "runs" / "seed1-md.h5").stat().st_mtime
+    assert main(["compare", "--seeds", "2", "--out", str(out), *TINY]) == 0
+    assert (out / "runs" / "seed1-md.h5").stat().st_mtime == stamp  # complete runs are not redone
+
+
+def test_scan_on_a_local_cluster_with_a_failing_run(tmp_path, capsys):
+    out = tmp_path / "scan"
+    argv = ["scan", "--engine", "md", "--param", "md.stiffness", "--values", "125000.0,100.0", "--workers", "2",
+            "--out", str(out), *TINY]
+    assert main(argv) == 1  # one run failed: reported, not fatal
+    with open(out / "scan.csv") as f:
+        rows = {row["value"]: row for row in csv.DictReader(f)}
+    assert rows["125000.0"]["status"] == "done" and float(rows["125000.0"]["t0_fit"]) > 100
+    assert rows["100.0"]["status"] == "failed" and "cores overlap" in rows["100.0"]["error"]
+    assert (out / "scan.png").exists() and "Failed runs" in (out / "scan.md").read_text()
+    # a rerun skips what is complete and retries what failed
+    assert main(argv) == 1
+    with open(out / "scan.csv") as f:
+        rows = {row["value"]: row for row in csv.DictReader(f)}
+    assert rows["125000.0"]["status"] == "skipped (complete)"
+
+
+def test_scan_rejects_a_bad_key(capsys):
+    assert main(["scan", "--param", "capillary.nope", "--values", "1", "--quiet"]) == 2
+    assert "unknown key 'capillary.nope'" in capsys.readouterr().err

@@ -1,0 +1,193 @@
+"""MD against the event-driven reference from the same initial states: numbers, figures, verdict.
+
+For each seed the scene's initial state is built once and both engines run from it.
+Curves are compared on the scene's sample times (MD samples fall on the nearest step;
+they are interpolated onto the schedule). Per time: the relative deviation of the
+seed-averaged T_md from T_ed, and the seed-to-seed spread of T_ed (the noise band),
+so a systematic error can be told from noise.
+
+Verdict: the engines agree if max |<T_md>/<T_ed> - 1| over t < 2 t0 stays within
+``tolerance + 3 * noise / sqrt(seeds)`` (tolerance 3 % by default: the MD's soft cores and
+finite shell shift rupture times a little, and the thick film forms bridges at
+d_c - w rather than d_c).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+
+from .analysis.cooling import early_law, fit_t0
+from .analysis.run import analyze_run
+from .initial import initial_state
+from .io.h5md import RunFile
+from .runner import is_complete, run_to_file
+from .scene import Scene
+
+ENGINE_ORDER = ("ed", "md")
+
+
+def _series(path: Path, times: np.ndarray) -> dict:
+    with RunFile(path) as run:
+        out = {}
+        for name in ("temperature", "rupture_count", "bridge_count", "energy_error"):
+            t, v = run.observable(name)
+            out[name] = np.interp(times, t, v.astype(float))
+        out["wall_time"] = float(run.metadata.get("wall_time", float("nan")))
+    return out
+
+
+def compare(scene: Scene, seeds: int, out_dir: str | Path, tolerance: float = 0.03, progress: bool = False,
+            announce=None) -> dict:
+    """Run both engines for `seeds` seeds into `out_dir`/runs and write the report; returns comparison.json."""
+    if seeds < 1:
+        raise ValueError(f"--seeds {seeds}: allowed is an integer >= 1")
+    out = Path(out_dir)
+    (out / "runs").mkdir(parents=True, exist_ok=True)
+    base_seed = scene["system"]["seed"]
+    paths = {e: [] for e in ENGINE_ORDER}
+    for k in range(seeds):
+        seeded = scene.replace(system={"seed": base_seed + k})
+        state = initial_state(seeded)
+        for engine in ENGINE_ORDER:
+            path = out / "runs" / f"seed{base_seed + k}-{engine}.h5"
+            if not is_complete(path):
+                run_to_file(seeded, engine, path, state, progress=progress, overwrite=True, announce=announce)
+            paths[engine].append(path)
+
+    times = np.asarray(scene.sample_times())
+    t0 = scene.t0
+    t_init = scene["system"]["temperature"]
+    data = {e: [_series(p, times) for p in paths[e]] for e in ENGINE_ORDER}
+    temps = {e: np.array([d["temperature"] for d in data[e]]) for e in ENGINE_ORDER}
+    mean = {e: temps[e].mean(axis=0) for e in ENGINE_ORDER}
+    window = (times < 2 * t0) & (mean["ed"] > 0)
+    deviation = mean["md"][window] / mean["ed"][window] - 1.0
+    noise = temps["ed"].std(axis=0, ddof=1)[window] / mean["ed"][window] if seeds > 1 else None
+    max_dev = float(np.max(np.abs(deviation)))
+    noise_max = float(np.max(noise)) if noise is not None else None
+    allowed = tolerance + (3 * noise_max / math.sqrt(seeds) if noise_max is not None else 0.0)
+    fits = {}
+    for e in ENGINE_ORDER:
+        try:
+            fits[e] = fit_t0(times, mean[e], t_init, 0.5 * t0)
+        except ValueError:
+            fits[e] = None
+    clusters = {e: [analyze_run(p, starts=10) for p in paths[e]] for e in ENGINE_ORDER}
+    result = {
+        "scene": scene.to_dict(), "seeds": seeds, "t0_theory": t0, "t0_ed": fits["ed"], "t0_md": fits["md"],
+        "max_rel_dev_T": max_dev, "noise_rel_T": noise_max, "tolerance": tolerance, "allowed_rel_dev_T": allowed,
+        "verdict": "agree" if max_dev <= allowed else "differ",
+        "wall_time_s": {e: [d["wall_time"] for d in data[e]] for e in ENGINE_ORDER},
+        "energy_error_max": {e: float(max(np.abs(d["energy_error"]).max() for d in data[e])) for e in ENGINE_ORDER},
+        "ruptures_final": {e: [float(d["rupture_count"][-1]) for d in data[e]] for e in ENGINE_ORDER},
+        "time": times.tolist(), "T_over_T0": {e: (mean[e] / t_init).tolist() for e in ENGINE_ORDER},
+        "runs": {e: [str(p) for p in paths[e]] for e in ENGINE_ORDER},
+    }
+    (out / "comparison.json").write_text(json.dumps(result, indent=1) + "\n")
+    figures = _figures(out, times, t0, t_init, temps, data, clusters, window, deviation, noise)
+    _report(out, result, figures)
+    return result
+
+
+def _figures(out, times, t0, t_init, temps, data, clusters, window, deviation, noise):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    x = times / t0
+    colours = {"ed": "C0", "md": "C3"}
+    names = []
+
+    fig, axes = plt.subplots(1, 2, figsize=(10, 4))
+    for ax, log in zip(axes, (False, True)):
+        for e in ENGINE_ORDER:
+            for k, curve in enumerate(temps[e]):
+                ax.plot(x, curve / t_init, color=colours[e], lw=1, alpha=0.8, label=e if k == 0 else None)
+        grid = np.linspace(0, min(1, x.max()), 200)
+        ax.plot(grid, early_law(grid, 1.0, 1.0), "k--", lw=0.8, label="T0 (1 - t/t0)^2")
+        ax.set_xlabel(r"$t/t_0$")
+        ax.set_ylabel(r"$T/T_0$")
+        if log:
+            ax.set_yscale("log")
+            ax.set_ylim(max(1e-4, temps["ed"].min() / t_init / 2), 1.5)
+        ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(out / "cooling.png", dpi=110)
+    plt.close(fig)
+    names.append(("cooling.png", "T(t)/T0 of both engines and the early law"))
+
+    fig, ax = plt.subplots(figsize=(6, 4))
+    ax.plot(x[window], deviation, "C3-", label=r"$\langle T_{md}\rangle / \langle T_{ed}\rangle - 1$")
+    if noise is not None:
+        ax.fill_between(x[window], -noise, noise, color="0.8", label="seed-to-seed spread of T_ed")
+    ax.axhline(0, color="k", lw=0.5)
+    ax.set_xlabel(r"$t/t_0$")
+    ax.set_ylabel("relative deviation of T")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(out / "deviation.png", dpi=110)
+    plt.close(fig)
+    names.append(("deviation.png", "Relative deviation of T, with the noise band"))
+
+    fig, axes = plt.subplots(1, 2, figsize=(10, 4))
+    for e in ENGINE_ORDER:
+        for k, d in enumerate(data[e]):
+            label = e if k == 0 else None
+            axes[0].plot(x, d["rupture_count"], color=colours[e], label=label)
+            axes[1].plot(x, d["bridge_count"], color=colours[e], label=label)
+    axes[0].set_ylabel("ruptures")
+    axes[1].set_ylabel("bridges")
+    for ax in axes:
+        ax.set_xlabel(r"$t/t_0$")
+        ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(out / "counts.png", dpi=110)
+    plt.close(fig)
+    names.append(("counts.png", "Rupture and bridge counts"))
+
+    fig, axes = plt.subplots(1, 2, figsize=(10, 4))
+    for e in ENGINE_ORDER:
+        for k, summary in enumerate(clusters[e]):
+            label = e if k == 0 else None
+            st = np.asarray(summary["snapshot_time"]) / t0
+            axes[0].semilogy(st, summary["cluster_mass_mean"], "o-", color=colours[e], ms=3, label=label)
+            axes[1].plot(st, summary["largest_cluster_fraction"], "o-", color=colours[e], ms=3, label=label)
+    axes[0].set_ylabel(r"mean cluster mass $\bar m$")
+    axes[1].set_ylabel("largest cluster fraction")
+    for ax in axes:
+        ax.set_xlabel(r"$t/t_0$")
+        ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(out / "clusters.png", dpi=110)
+    plt.close(fig)
+    names.append(("clusters.png", "Cluster mass and largest-cluster fraction"))
+    return names
+
+
+def _report(out: Path, result: dict, figures) -> None:
+    def fmt(v):
+        return "-" if v is None else (f"{v:.4g}" if isinstance(v, float) else str(v))
+
+    walls = {e: sum(result["wall_time_s"][e]) for e in ENGINE_ORDER}
+    lines = [
+        "# MD against event-driven", "",
+        f"Scene: N = {result['scene']['system'].get('n_particles')}, film = {result['scene']['capillary'].get('film')}, "
+        f"{result['seeds']} seed(s).", "",
+        "| quantity | value |", "| --- | --- |",
+        f"| verdict | **{result['verdict']}** |",
+        f"| max relative deviation of T (t < 2 t0) | {fmt(result['max_rel_dev_T'])} |",
+        f"| allowed: tolerance + 3 noise / sqrt(seeds) | {fmt(result['allowed_rel_dev_T'])} |",
+        f"| seed-to-seed noise of T (max, relative) | {fmt(result['noise_rel_T'])} |",
+        f"| t0 theory / ED fit / MD fit | {fmt(result['t0_theory'])} / {fmt(result['t0_ed'])} / {fmt(result['t0_md'])} |",
+        f"| max energy-balance error ED / MD | {fmt(result['energy_error_max']['ed'])} / "
+        f"{fmt(result['energy_error_max']['md'])} |",
+        f"| wall time ED / MD [s] | {walls['ed']:.1f} / {walls['md']:.1f} |", "",
+    ]
+    for name, caption in figures:
+        lines += [f"## {caption}", "", f"![{caption}]({name})", ""]
+    (out / "report.md").write_text("\n".join(lines))

@@ -1,0 +1,154 @@
+"""Parameter scans on Dask: one simulation per (value, seed), each its own H5MD file.
+
+Runs are tasks on a `dask.distributed` cluster: a `LocalCluster` sized to the machine
+by default, or an existing scheduler (``--scheduler tcp://host:8786``; on a SLURM
+cluster, start one with dask-jobqueue's ``SLURMCluster`` and pass its address). A run
+whose file is already complete is skipped, so a killed scan resumes where it
+stopped; a failed run is reported in the table without losing the others. Each
+task also analyses its own run, so the analysis is parallel too.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import os
+from pathlib import Path
+
+import numpy as np
+
+from .scene import Scene
+
+COLUMNS = ("value", "seed", "status", "t0_theory", "t0_fit", "coordination_final", "fractal_dimension_rg",
+           "percolation_time", "gamma_late", "wall_time_s", "file", "error")
+
+
+def run_one(scene_toml: str, engine: str, path: str) -> dict:
+    """Worker task: run (unless complete) and analyse one scene; never raises."""
+    from .analysis.run import analyze_run
+    from .io.h5md import RunFile
+    from .runner import is_complete, run_to_file
+
+    try:
+        skipped = is_complete(path)
+        if not skipped:
+            run_to_file(Scene.from_toml(scene_toml), engine, path, overwrite=True)
+        summary = analyze_run(path, starts=20)
+        with RunFile(path) as run:
+            wall = float(run.metadata.get("wall_time", float("nan")))
+        keep = ("t0_theory", "t0_fit", "coordination_final", "fractal_dimension_rg", "percolation_time",
+                "gamma_late", "snapshot_time", "coordination_mean")
+        return {"status": "skipped (complete)" if skipped else "done", "wall_time_s": wall,
+                **{k: summary.get(k) for k in keep}}
+    except Exception as err:  # a failed run is a row of the table, not the end of the scan
+        return {"status": "failed", "error": f"{type(err).__name__}: {err}"}
+
+
+def scan(scene: Scene, param: str, values: list[str], out_dir: str | Path, engine: str = "ed", seeds: int = 1,
+         scheduler: str | None = None, workers: int | None = None, announce=print) -> list[dict]:
+    """Run the scan and write scan.csv, scan.md, scan.json and figures to `out_dir`."""
+    from dask.distributed import Client, LocalCluster, as_completed
+
+    if not values:
+        raise ValueError("--values: give at least one value")
+    out = Path(out_dir)
+    (out / "runs").mkdir(parents=True, exist_ok=True)
+    jobs = []
+    for value in values:
+        for k in range(seeds):
+            seed = scene["system"]["seed"] + k
+            variant = scene.with_overrides([f"{param}={value}", f"system.seed={seed}"])
+            path = out / "runs" / f"{param.replace('.', '_')}={value}-seed{seed}-{engine}.h5"
+            jobs.append({"value": value, "seed": seed, "scene": variant.to_toml(), "file": str(path)})
+    if scheduler:
+        client, cluster = Client(scheduler), None
+    else:
+        n = workers or max(1, min(len(jobs), os.cpu_count() or 1))
+        cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None)
+        client = Client(cluster)
+    try:
+        futures = {client.submit(run_one, job["scene"], engine, job["file"], pure=False): job for job in jobs}
+        rows = []
+        for future in as_completed(futures):
+            job = futures[future]
+            row = {"value": job["value"], "seed": job["seed"], "file": job["file"], **future.result()}
+            rows.append(row)
+            if announce:
+                announce(f"wetmd scan: {param} = {job['value']} seed {job['seed']}: {row['status']}"
+                         + (f" ({row['error']})" if row.get("error") else ""))
+    finally:
+        client.close()
+        if cluster is not None:
+            cluster.close()
+    rows.sort(key=lambda r: (float(r["value"]) if _is_number(r["value"]) else str(r["value"]), r["seed"]))
+    _write_tables(out, param, rows)
+    _figures(out, param, rows, scene)
+    return rows
+
+
+def _is_number(text) -> bool:
+    try:
+        float(text)
+        return True
+    except (TypeError, ValueError):
+        return False
+
+
+def _write_tables(out: Path, param: str, rows: list[dict]) -> None:
+    with open(out / "scan.csv", "w", newline="") as f:
+        writer = csv.DictWriter(f, fieldnames=COLUMNS, extrasaction="ignore")
+        writer.writeheader()
+        writer.writerows(rows)
+    lines = [f"# Scan of {param}", "", "| " + " | ".join(COLUMNS[:-2]) + " |", "|" + " --- |" * (len(COLUMNS) - 2)]
+    for row in rows:
+        cells = [row.get(c) for c in COLUMNS[:-2]]
+        lines.append("| " + " | ".join("-" if v is None else f"{v:.4g}" if isinstance(v, float) else str(v)
+                                       for v in cells) + " |")
+    failed = [r for r in rows if r["status"] == "failed"]
+    if failed:
+        lines += ["", "Failed runs:", ""] + [f"- {r['value']} seed {r['seed']}: {r['error']}" for r in failed]
+    lines += ["", "![scan](scan.png)", "", "![coordination against time](coordination_time.png)", ""]
+    (out / "scan.md").write_text("\n".join(lines))
+    (out / "scan.json").write_text(json.dumps(rows, indent=1, default=str) + "\n")
+
+
+def _figures(out: Path, param: str, rows: list[dict], scene: Scene) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    good = [r for r in rows if r["status"] != "failed" and _is_number(r["value"])]
+    x = np.array([float(r["value"]) for r in good])
+
+    def column(key):
+        return np.array([np.nan if r.get(key) is None else float(r[key]) for r in good])
+
+    fig, axes = plt.subplots(1, 3, figsize=(12, 3.6))
+    axes[0].plot(x, column("t0_fit"), "o", label="measured")
+    axes[0].plot(x, column("t0_theory"), "k_", ms=14, label="theory")
+    axes[0].set_ylabel("t0")
+    axes[0].legend(fontsize=8)
+    axes[1].plot(x, column("coordination_final"), "o")
+    if param == "capillary.rupture_distance" and scene["capillary"]["film"] == "thin":
+        axes[1].axhline(6, color="k", lw=0.5, ls="--")  # isostatic limit as d_c -> d
+    axes[1].set_ylabel("asymptotic coordination")
+    axes[2].plot(x, column("fractal_dimension_rg"), "o")
+    axes[2].set_ylabel(r"$D_f$ from $r_g(m)$")
+    for ax in axes:
+        ax.set_xlabel(param)
+    fig.tight_layout()
+    fig.savefig(out / "scan.png", dpi=110)
+    plt.close(fig)
+
+    fig, ax = plt.subplots(figsize=(5.5, 4))
+    for r in good:
+        if r.get("snapshot_time") and r.get("t0_theory"):
+            t = np.asarray(r["snapshot_time"]) / r["t0_theory"]
+            ax.plot(t, r["coordination_mean"], "o-", ms=3, label=f"{r['value']} (seed {r['seed']})")
+    ax.set_xlabel(r"$t/t_0$")
+    ax.set_ylabel("mean coordination, largest cluster")
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(out / "coordination_time.png", dpi=110)
+    plt.close(fig)
