@@ -44,7 +44,6 @@ class KernelSpec:
     precision: str
     periodic_z: bool
     wet: bool
-    thick: bool
     force_law: str
     core: str
     length: float
@@ -52,7 +51,6 @@ class KernelSpec:
     rupture_distance: float
     formation_distance: float
     shell_width: float
-    rupture_energy: float
     phi_formation: float
     capillary_scale: float
     list_radius: float
@@ -67,10 +65,10 @@ class KernelSpec:
         reach = scene.rupture_distance if wet else DIAMETER
         return cls(
             precision=md["precision"], periodic_z=scene.periodic_z, wet=wet,
-            thick=scene["capillary"]["film"] == "thick", force_law=md["force_law"], core=md["core"],
+            force_law=md["force_law"], core=md["core"],
             length=scene.box_length, stiffness=md["stiffness"], rupture_distance=scene.rupture_distance,
             formation_distance=scene.formation_distance, shell_width=md["shell_width"],
-            rupture_energy=scene.rupture_energy, phi_formation=phi_f, capillary_scale=scale,
+            phi_formation=phi_f, capillary_scale=scale,
             list_radius=reach + md["skin"], max_neighbors=md["max_neighbors"], max_bridges=md["max_bridges"],
         )
 
@@ -101,7 +99,6 @@ def build_kernels(spec: KernelSpec) -> Kernels:
     L = spec.length
     PERIODIC_Z = spec.periodic_z
     WET = spec.wet
-    THICK = spec.thick
     LAW = spec.force_law
     HERTZ = spec.core == "hertz"
     K = spec.stiffness
@@ -110,7 +107,6 @@ def build_kernels(spec: KernelSpec) -> Kernels:
     RF = spec.formation_distance
     W = spec.shell_width
     SHELL_START = DC - W
-    DE = spec.rupture_energy
     PHI_F = spec.phi_formation
     SCALE = spec.capillary_scale
     LAM = willett_length(DC) if LAW == "willett" else 1.0

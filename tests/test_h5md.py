@@ -42,7 +42,7 @@ def test_layout_and_round_trip(tmp_path, scene):
         first, last = run.snapshot(0), run.snapshot(-1)
         np.testing.assert_array_equal(first.positions, state.positions)
         assert len(first.bridges) == 0
-        assert last.bridges.tolist() == [[1, 4], [2, 3]]
+        assert last.bridges.tolist() == later.bridges.tolist() == [[1, 4], [2, 3]]
         assert (last.time, last.step, last.ruptures, last.dissipated) == (1.5, 10, 3, 3.0)
         assert run.observable("temperature")[1].tolist() == [45.0, 44.0]
 

@@ -164,7 +164,7 @@ def test_fast_pair_is_not_a_neighbour():
 
 def test_reading_before_compute_is_an_error():
     with pytest.raises(RuntimeError, match=r"call compute\(state\) before"):
-        Clusters(Box(L), 1.0).labels
+        _ = Clusters(Box(L), 1.0).labels
 
 
 def test_partial_clusters_of_a_chain_grow_linearly(rng):

@@ -70,6 +70,8 @@ def late_law(t, gamma: float, t_start: float, t_start_temperature: float, ruptur
         if target <= 0:
             out.append(t_start_temperature)
             continue
-        f = lambda temp: late_law_integral(temp, t_start_temperature, rupture_energy) - target  # noqa: E731
+        def f(temp, target=target):
+            return late_law_integral(temp, t_start_temperature, rupture_energy) - target
+
         out.append(brentq(f, 0.02 * rupture_energy, t_start_temperature))  # exp(1/x) overflows below
     return np.array(out)

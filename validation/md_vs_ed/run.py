@@ -1,0 +1,35 @@
+"""MD against the event-driven reference from the same initial states, thin and thick film.
+
+    python validation/md_vs_ed/run.py [--n 1000] [--t-end 1.0] [--seeds 2] [--runs DIR]
+"""
+
+from __future__ import annotations
+
+import argparse
+import shutil
+from pathlib import Path
+
+from wetmd.compare import compare
+from wetmd.scene import Scene
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--n", type=int, default=1000)
+    parser.add_argument("--t-end", type=float, default=1.0)
+    parser.add_argument("--seeds", type=int, default=2)
+    parser.add_argument("--runs", default="/tmp/wetmd-validation/compare")
+    args = parser.parse_args(argv)
+    for film in ("thin", "thick"):
+        scene = Scene.from_dict({"system": {"n_particles": args.n}, "capillary": {"film": film},
+                                 "run": {"t_end": args.t_end, "sample_interval": 0.01, "snapshots": 5}})
+        runs = Path(args.runs) / film
+        compare(scene, args.seeds, runs)
+        target = Path(__file__).parent / f"report-{film}"
+        target.mkdir(exist_ok=True)
+        for name in ("report.md", "comparison.json", "cooling.png", "deviation.png", "counts.png", "clusters.png"):
+            shutil.copy(runs / name, target / name)
+
+
+if __name__ == "__main__":
+    main()
