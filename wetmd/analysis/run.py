@@ -41,8 +41,12 @@ def analyze_run(path: str | Path, starts: int = 100, seed: int = 0) -> dict:
         if len(time) < 2:
             raise ValueError(f"{str(path)!r}: fewer than 2 samples of the temperature (truncated run?)")
         snapshot_times = run.snapshot_times()
-        states = [run.snapshot(k) for k in range(run.snapshot_count)]
         metadata = run.metadata
+        return _summarise(path, run, scene, box, time, temperature, snapshot_times, metadata, starts, seed)
+
+
+def _summarise(path, run, scene, box, time, temperature, snapshot_times, metadata, starts, seed) -> dict:
+    """The body of `analyze_run`, reading one snapshot at a time from the open `run`."""
     de = scene.rupture_energy
     t_init = scene["system"]["temperature"]
     t0 = scene.t0
@@ -52,7 +56,9 @@ def analyze_run(path: str | Path, starts: int = 100, seed: int = 0) -> dict:
                               "T_tr", "T_rot", "T_int", "coordination_mean", "percolating")}
     pooled_m, pooled_rg, last = [], [], None
     distributions, coordination_at = [], None
-    for t, state in zip(snapshot_times, states):
+    state = None
+    for k, t in enumerate(snapshot_times):
+        state = run.snapshot(k)
         clusters = Clusters(box, de).compute(state)
         part = energy_partition(clusters)
         coordination = clusters.coordination()[clusters.labels == clusters.largest]
@@ -100,7 +106,7 @@ def analyze_run(path: str | Path, starts: int = 100, seed: int = 0) -> dict:
     if last is not None:
         clusters, coordination = last
         members = np.flatnonzero(clusters.labels == clusters.largest)
-        sizes, counts = box_counting(states[-1].positions[members], box.length)
+        sizes, counts = box_counting(state.positions[members], box.length)
         box_fit = two_regime_fit(sizes, counts)
         summary["box_counting"] = {"size": sizes.tolist(), "count": counts.tolist()}
         summary["fractal_dimension_box"] = _finite(-box_fit.slope_small)
