@@ -6,6 +6,7 @@
     wetmd analyze RUN.h5 [RUN.h5 ...] [--out DIR] [--starts K]
     wetmd compare [SCENE.toml] [--seeds K] [--out DIR]
     wetmd scan [SCENE.toml] --param KEY --values V1,V2,... [--engine md|ed] [--scheduler ADDRESS] [--out DIR]
+    wetmd bench [--sizes N1,N2] [--rupture-error] [--ed-sizes N1,N2] [--device cuda] [--out DIR]
 
 Errors in the input end with a one-line message and exit status 2 (no traceback
 unless ``--debug``); a run stopped as untrustworthy exits with status 3.
@@ -108,6 +109,20 @@ def command_scan(args) -> int:
     return 1 if failed else 0
 
 
+def command_bench(args) -> int:
+    from . import bench
+
+    ints = lambda text: [int(x) for x in text.split(",") if x.strip()]  # noqa: E731
+    md_rows = bench.md_throughput(ints(args.sizes), args.steps, args.repeats, args.precision, args.device) \
+        if args.sizes else []
+    error_rows = bench.rupture_error() if args.rupture_error else []
+    ed_rows = bench.ed_throughput(ints(args.ed_sizes)) if args.ed_sizes else []
+    out = Path(args.out or "bench")
+    bench.write(out, "wetmd " + " ".join(sys.argv[1:]), md_rows, error_rows, ed_rows)
+    print(f"wetmd: benchmark written to {out}/bench.md")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="wetmd", description="Freely cooling wet granular gases.")
     parser.add_argument("--debug", action="store_true", help="show tracebacks")
@@ -157,6 +172,18 @@ def build_parser() -> argparse.ArgumentParser:
     sc.add_argument("--quiet", action="store_true")
     sc.add_argument("--debug", action="store_true", default=argparse.SUPPRESS, help="show tracebacks")
     sc.set_defaults(handler=command_scan)
+
+    be = sub.add_parser("bench", help="MD throughput per variant, two-body error against dt, ED events/s")
+    be.add_argument("--sizes", default="1000,8000,64000", help="MD particle counts ('' to skip)")
+    be.add_argument("--steps", type=int, default=400, help="steps per timed block")
+    be.add_argument("--repeats", type=int, default=3, help="timed blocks per variant (median)")
+    be.add_argument("--precision", choices=["float64", "float32"], default="float64")
+    be.add_argument("--device", default="cpu", help="Warp device, e.g. cuda")
+    be.add_argument("--rupture-error", action="store_true", help="also the two-body error against dt sweep")
+    be.add_argument("--ed-sizes", default="", help="event-driven particle counts, e.g. 1000,4096,16384")
+    be.add_argument("--out", help="output folder (default: bench)")
+    be.add_argument("--debug", action="store_true", default=argparse.SUPPRESS, help="show tracebacks")
+    be.set_defaults(handler=command_bench)
     return parser
 
 
