@@ -79,13 +79,13 @@ def cumulative(law: str, r: float, rupture_distance: float, shell_width: float) 
 
 def bridge_constants(scene: Scene) -> tuple[float, float]:
     """(Phi(r_f), dE / (Phi(d_c) - Phi(r_f))) for the scene's law and film model."""
-    law, dc, w = scene["md"]["force_law"], scene.rupture_distance, scene["md"]["shell_width"]
+    law, dc, w = scene["md"]["force_law"], scene.rupture_distance, scene.shell_width
     at_formation = cumulative(law, scene.formation_distance, dc, w)
     return at_formation, scene.rupture_energy / (cumulative(law, dc, dc, w) - at_formation)
 
 
 def bridge_potential(scene: Scene, r: float) -> float:
     """U_b(r) [energy] of a bridged pair (reference for the tests)."""
-    law, dc, w = scene["md"]["force_law"], scene.rupture_distance, scene["md"]["shell_width"]
+    law, dc, w = scene["md"]["force_law"], scene.rupture_distance, scene.shell_width
     at_formation, scale = bridge_constants(scene)
     return scale * (cumulative(law, max(r, scene.formation_distance), dc, w) - at_formation)

@@ -67,7 +67,7 @@ class KernelSpec:
             precision=md["precision"], periodic_z=scene.periodic_z, wet=wet,
             force_law=md["force_law"], core=md["core"],
             length=scene.box_length, stiffness=md["stiffness"], rupture_distance=scene.rupture_distance,
-            formation_distance=scene.formation_distance, shell_width=md["shell_width"],
+            formation_distance=scene.formation_distance, shell_width=scene.shell_width,
             phi_formation=phi_f, capillary_scale=scale,
             list_radius=reach + md["skin"], max_neighbors=md["max_neighbors"], max_bridges=md["max_bridges"],
         )

@@ -113,3 +113,10 @@ def test_malformed_toml(tmp_path):
         Scene.load(path)
     with pytest.raises(ValueError, match=r"cannot read scene file"):
         Scene.load(tmp_path / "missing.toml")
+
+
+def test_default_shell_width_fits_any_rupture_distance():
+    assert Scene.default().shell_width == 0.02
+    narrow = Scene.from_dict({"capillary": {"rupture_distance": 1.01, "film": "thick"}})
+    assert narrow.shell_width == pytest.approx(0.005)
+    assert narrow.formation_distance == pytest.approx(1.005)

@@ -107,7 +107,8 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "force_law": _choice("shell", "constant", "willett"),
         "core": _choice("linear", "hertz"),
         "stiffness": Key(float, 1.25e5, _positive, "a finite core stiffness > 0 [dE / d^2]"),
-        "shell_width": Key(float, 0.02, _positive, "0 < shell_width < rupture_distance - 1 [d]"),
+        "shell_width": Key(float, None, _positive,
+                           "0 < shell_width < rupture_distance - 1 [d] (default min(0.02, (rupture_distance - 1) / 2))"),
         "dt": Key(float, None, _positive, "a finite time step > 0, below contact_time / 10"),
         "skin": Key(float, 0.3, _positive, "a finite Verlet skin > 0 [d]"),
         "max_neighbors": Key(int, 48, lambda n: 1 <= n <= 4096, "an integer 1 <= max_neighbors <= 4096"),
@@ -336,13 +337,20 @@ class Scene:
         """Centre distance [d] below which an unbridged pair forms a bridge in the MD."""
         if self["capillary"]["film"] == "thin":
             return DIAMETER
-        return self.rupture_distance - self["md"]["shell_width"]
+        return self.rupture_distance - self.shell_width
+
+    @property
+    def shell_width(self) -> float:
+        """Width w [d] of the MD's capillary shell below d_c: `md.shell_width`, or
+        min(0.02, (d_c - d) / 2) when not given."""
+        given = self["md"]["shell_width"]
+        return given if given is not None else min(0.02, (self.rupture_distance - DIAMETER) / 2.0)
 
     # ----------------------------------------------------------------- checks
     def _check_consistency(self) -> None:
         dc = self.rupture_distance
         md = self["md"]
-        if md["shell_width"] >= dc - DIAMETER:
+        if md["shell_width"] is not None and md["shell_width"] >= dc - DIAMETER:
             raise ValueError(
                 f"md.shell_width = {md['shell_width']!r}: must be below rupture_distance - 1 = {dc - DIAMETER:.6g}"
             )
