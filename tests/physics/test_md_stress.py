@@ -1,0 +1,75 @@
+"""Numerical stress, fast cases: failures are detected and reported, never silently wrong."""
+
+import numpy as np
+import pytest
+
+from conftest import few_body_scene, md_scene, pair_state
+from wetmd.cli import main
+from wetmd.initial import initial_state
+from wetmd.io.h5md import RunFile
+from wetmd.md import MDEngine
+from wetmd.scene import Scene
+from wetmd.simulation import SimulationError
+
+
+def test_impact_at_ten_times_the_thermal_speed_is_stopped():
+    # thermal relative speed at T0 = 45 is about 15; at 150 the default core overlaps by 0.3 d
+    scene = md_scene(few_body_scene())
+    engine = MDEngine(scene, pair_state(scene, gap=1.5, speed=150.0))
+    with pytest.raises(SimulationError, match=r"cores overlap by 0\.[23]\d* d .* raise md.stiffness"):
+        engine.advance_to(0.05)
+
+
+@pytest.mark.parametrize("fraction, tolerance", [(30, 0.1), (120, 5e-3)])
+def test_impact_at_three_times_the_thermal_speed(fraction, tolerance):
+    """v = 45 crosses the 0.02-wide shell in 4.4e-4: two default steps (t_c / 30), an
+    error of ~0.05 dE; eight steps at t_c / 120 bring it under 5e-3 dE (README limits)."""
+    scene = md_scene(few_body_scene(), dt_fraction=fraction)
+    state = pair_state(scene, gap=1.05, speed=45.0)
+    engine = MDEngine(scene, state)
+    engine.advance_to(0.05)
+    lost = state.kinetic_energy() - engine.state().kinetic_energy()
+    assert lost == pytest.approx(1.0, abs=tolerance) and engine.state().ruptures == 1
+
+
+@pytest.mark.parametrize("fraction", [30, 15, 10.5])
+def test_time_step_sweep_passes_or_fails_loudly(tmp_path, capsys, fraction):
+    """Up to the largest dt the scene accepts (t_c / 10): a run either ends within its
+    energy tolerance or stops with exit status 3 and says why."""
+    base = Scene.default()
+    dt = base.contact_time / fraction
+    out = tmp_path / "run.h5"
+    code = main(["run", "--out", str(out), "--quiet", "--set", "system.n_particles=300", "--set", "run.t_end=0.02",
+                 "--set", "run.sample_interval=0.005", "--set", f"md.dt={dt}",
+                 "--set", "md.energy_tolerance=0.001"])
+    assert code in (0, 3)
+    with RunFile(out) as run:
+        errors = np.abs(run.observable("energy_error")[1])
+        if code == 0:
+            assert errors.max() <= 0.001
+        else:
+            assert "failed" in run.metadata["status"]
+            assert "lower md.dt" in capsys.readouterr().err
+
+
+def test_dense_gas_keeps_its_books():
+    scene = Scene.from_dict({"system": {"n_particles": 600, "volume_fraction": 0.156}, "md": {"max_neighbors": 64}})
+    state = initial_state(scene)
+    engine = MDEngine(scene, state)
+    engine.advance_to(0.3)
+    obs = engine.observables()
+    total = obs["kinetic_energy"] + obs["potential_energy"] + obs["dissipated_energy"]
+    assert abs(total / state.kinetic_energy() - 1) < 1e-3 and obs["rupture_count"] > 300
+
+
+def test_float32_rupture_error_is_bounded_in_a_small_box():
+    """float32 positions round at ~1e-6 L per step: in a box of ~13 d the rupture costs dE
+    to 1e-2 (in float64 to 1e-4); README lists the limit for larger boxes."""
+    scene = md_scene(few_body_scene(md={"precision": "float32"}))
+    errors = []
+    for speed in (3.1, 5.2, 8.3):
+        state = pair_state(scene, gap=1.02, speed=speed)
+        engine = MDEngine(scene, state)
+        engine.advance_to(4 * scene.contact_time + 0.25 / np.sqrt(speed**2 - 4))
+        errors.append(state.kinetic_energy() - engine.state().kinetic_energy() - 1.0)
+    assert np.abs(errors).max() < 1e-2
