@@ -59,6 +59,13 @@ def md_throughput(sizes, steps: int = 400, repeats: int = 3, precision: str = "f
                 engine.wp.synchronize_device(engine.device)
                 rates[variant].append(n * steps / (time.perf_counter() - start))
         row = {"n": n, **{f"{v}_particle_steps_per_s": statistics.median(r) for v, r in rates.items()}}
+        split_engine = engines.get("wet") or next(iter(engines.values()))
+        phases = split_engine.profile()
+        for _ in range(steps):
+            split_engine.step_once()
+        split_engine.profile(False)
+        total = sum(phases.values())
+        row["wet_time_split"] = {phase: seconds / total for phase, seconds in phases.items()}
         base = row.get("bare_particle_steps_per_s")
         for v in variants:
             if base:
@@ -146,7 +153,9 @@ def write(out: str | Path, command: str, md_rows, error_rows, ed_rows) -> None:
         for row in md_rows:
             cells = [f"{row[f'{v}_particle_steps_per_s'] / 1e6:.2f}" for v in variants]
             lines.append(f"| {row['n']} | " + " | ".join(cells) + f" | {row.get('verlet_list_gain', float('nan')):.2f} |")
-        lines.append("")
+        lines += ["", "Time split of the wet step (fractions): "
+                  + "; ".join(f"N = {r['n']}: " + ", ".join(f"{k} {v:.2f}" for k, v in r["wet_time_split"].items())
+                              for r in md_rows), ""]
     if error_rows:
         lines += ["## Two-body rupture error against dt", "", "| film | law | dt = t_c / k | mean |error| [dE] | "
                   "max |error| [dE] | wall s per unit time |", "| --- | --- | --- | --- | --- | --- |"]

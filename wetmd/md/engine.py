@@ -17,7 +17,8 @@ from __future__ import annotations
 
 import math
 import os
-import time as wallclock
+import time
+
 
 import numpy as np
 
@@ -87,6 +88,7 @@ class MDEngine:
         self.step_offset = state.step
         self.rebuilds = 0
         self.wall_time = 0.0
+        self._phase_time = None
         self.ruptures_before = state.ruptures
         self.dissipated_before = state.dissipated - state.ruptures * scene.rupture_energy
 
@@ -165,28 +167,52 @@ class MDEngine:
 
     def step_once(self) -> None:
         """One velocity-Verlet step of length dt."""
+        from ..kernels.md import REBUILD
+
         wp = self.wp
+        mark = self._mark
         wp.launch(
             self.kernels.kick_drift, self.n,
             inputs=[self.x, self.v, self.f, self.image, self.x_ref, self.dt, self.flags], device=self.device,
         )
+        mark("integration")
         flags = self.flags.numpy()
-        if flags[0]:
-            flags[0] = 0
+        if flags[REBUILD]:
+            flags[REBUILD] = 0
             self.flags.assign(flags)
             self._rebuild()
+        mark("neighbours")
         self._forces()
+        mark("forces")
         wp.launch(self.kernels.kick, self.n, inputs=[self.v, self.f, self.dt], device=self.device)
+        mark("integration")
         self.step += 1
+
+    def profile(self, enabled: bool = True) -> dict:
+        """Start (or stop) timing the phases of `step_once`; returns the seconds per phase so far.
+
+        Profiling synchronises the device after every phase, so use it for the split, not for
+        the total rate.
+        """
+        self._phase_time = {"integration": 0.0, "neighbours": 0.0, "forces": 0.0} if enabled else None
+        self._phase_start = time.perf_counter()
+        return self._phase_time
+
+    def _mark(self, phase: str) -> None:
+        if self._phase_time is not None:
+            self.wp.synchronize_device(self.device)
+            now = time.perf_counter()
+            self._phase_time[phase] += now - self._phase_start
+            self._phase_start = now
 
     def advance_to(self, t: float) -> None:
         """Step until the step nearest to time `t` [time]; then check the error flags."""
         target = round((t - self.t_start) / self.dt)
-        start = wallclock.perf_counter()
+        start = time.perf_counter()
         while self.step < target:
             self.step_once()
         self.wp.synchronize_device(self.device)
-        self.wall_time += wallclock.perf_counter() - start
+        self.wall_time += time.perf_counter() - start
         self._check()
 
     def _check(self) -> None:
