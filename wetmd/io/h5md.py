@@ -196,7 +196,8 @@ class RunFile(_OpenFile):
     def __init__(self, path: str | Path):
         self.path = Path(path)
         try:
-            self.file = h5py.File(self.path, "r")
+            # no lock: a run still being written can be read (rows are complete up to the last flush)
+            self.file = h5py.File(self.path, "r", locking=False)
         except FileNotFoundError:
             raise ValueError(f"{str(self.path)!r}: no such file") from None
         except OSError as err:
