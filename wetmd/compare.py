@@ -24,6 +24,7 @@ from .analysis.cooling import early_law, fit_t0
 from .analysis.run import analyze_run
 from .initial import initial_state
 from .io.h5md import RunFile
+from .plotting import FigureLog, pyplot
 from .runner import is_complete, run_to_file
 from .scene import Scene
 
@@ -94,17 +95,13 @@ def compare(scene: Scene, seeds: int, out_dir: str | Path, tolerance: float = 0.
 
 
 def _figures(out, times, t0, t_init, temps, data, clusters, window, deviation, noise):
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
+    plt = pyplot()
+    log = FigureLog(out)
     x = times / t0
     colours = {"ed": "C0", "md": "C3"}
-    names = []
 
     fig, axes = plt.subplots(1, 2, figsize=(10, 4))
-    for ax, log in zip(axes, (False, True)):
+    for ax, logscale in zip(axes, (False, True)):
         for e in ENGINE_ORDER:
             for k, curve in enumerate(temps[e]):
                 ax.plot(x, curve / t_init, color=colours[e], lw=1, alpha=0.8, label=e if k == 0 else None)
@@ -112,14 +109,11 @@ def _figures(out, times, t0, t_init, temps, data, clusters, window, deviation, n
         ax.plot(grid, early_law(grid, 1.0, 1.0), "k--", lw=0.8, label="T0 (1 - t/t0)^2")
         ax.set_xlabel(r"$t/t_0$")
         ax.set_ylabel(r"$T/T_0$")
-        if log:
+        if logscale:
             ax.set_yscale("log")
             ax.set_ylim(max(1e-4, temps["ed"].min() / t_init / 2), 1.5)
         ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(out / "cooling.png", dpi=110)
-    plt.close(fig)
-    names.append(("cooling.png", "T(t)/T0 of both engines and the early law"))
+    log.save(fig, "cooling.png", "T(t)/T0 of both engines and the early law")
 
     fig, ax = plt.subplots(figsize=(6, 4))
     ax.plot(x[window], deviation, "C3-", label=r"$\langle T_{md}\rangle / \langle T_{ed}\rangle - 1$")
@@ -129,10 +123,7 @@ def _figures(out, times, t0, t_init, temps, data, clusters, window, deviation, n
     ax.set_xlabel(r"$t/t_0$")
     ax.set_ylabel("relative deviation of T")
     ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(out / "deviation.png", dpi=110)
-    plt.close(fig)
-    names.append(("deviation.png", "Relative deviation of T, with the noise band"))
+    log.save(fig, "deviation.png", "Relative deviation of T, with the noise band")
 
     fig, axes = plt.subplots(1, 2, figsize=(10, 4))
     for e in ENGINE_ORDER:
@@ -145,10 +136,7 @@ def _figures(out, times, t0, t_init, temps, data, clusters, window, deviation, n
     for ax in axes:
         ax.set_xlabel(r"$t/t_0$")
         ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(out / "counts.png", dpi=110)
-    plt.close(fig)
-    names.append(("counts.png", "Rupture and bridge counts"))
+    log.save(fig, "counts.png", "Rupture and bridge counts")
 
     fig, axes = plt.subplots(1, 2, figsize=(10, 4))
     for e in ENGINE_ORDER:
@@ -162,11 +150,8 @@ def _figures(out, times, t0, t_init, temps, data, clusters, window, deviation, n
     for ax in axes:
         ax.set_xlabel(r"$t/t_0$")
         ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(out / "clusters.png", dpi=110)
-    plt.close(fig)
-    names.append(("clusters.png", "Cluster mass and largest-cluster fraction"))
-    return names
+    log.save(fig, "clusters.png", "Cluster mass and largest-cluster fraction")
+    return log
 
 
 def _report(out: Path, result: dict, figures) -> None:
@@ -188,6 +173,5 @@ def _report(out: Path, result: dict, figures) -> None:
         f"{fmt(result['energy_error_max']['md'])} |",
         f"| wall time ED / MD [s] | {walls['ed']:.1f} / {walls['md']:.1f} |", "",
     ]
-    for name, caption in figures:
-        lines += [f"## {caption}", "", f"![{caption}]({name})", ""]
+    lines += figures.markdown()
     (out / "report.md").write_text("\n".join(lines))

@@ -17,6 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .plotting import FigureLog, pyplot
 from .scene import Scene
 
 COLUMNS = ("value", "seed", "status", "t0_theory", "t0_fit", "coordination_final", "fractal_dimension_rg",
@@ -113,11 +114,8 @@ def _write_tables(out: Path, param: str, rows: list[dict]) -> None:
 
 
 def _figures(out: Path, param: str, rows: list[dict], scene: Scene) -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
+    plt = pyplot()
+    log = FigureLog(out)
     good = [r for r in rows if r["status"] != "failed" and _is_number(r["value"])]
     x = np.array([float(r["value"]) for r in good])
 
@@ -137,9 +135,7 @@ def _figures(out: Path, param: str, rows: list[dict], scene: Scene) -> None:
     axes[2].set_ylabel(r"$D_f$ from $r_g(m)$")
     for ax in axes:
         ax.set_xlabel(param)
-    fig.tight_layout()
-    fig.savefig(out / "scan.png", dpi=110)
-    plt.close(fig)
+    log.save(fig, "scan.png", f"t0, coordination and fractal dimension against {param}")
 
     fig, ax = plt.subplots(figsize=(5.5, 4))
     for r in good:
@@ -149,6 +145,4 @@ def _figures(out: Path, param: str, rows: list[dict], scene: Scene) -> None:
     ax.set_xlabel(r"$t/t_0$")
     ax.set_ylabel("mean coordination, largest cluster")
     ax.legend(fontsize=7)
-    fig.tight_layout()
-    fig.savefig(out / "coordination_time.png", dpi=110)
-    plt.close(fig)
+    log.save(fig, "coordination_time.png", "Coordination against time")

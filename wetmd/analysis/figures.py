@@ -6,6 +6,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..plotting import FigureLog, pyplot
 from .cooling import early_law, late_law
 
 
@@ -18,20 +19,11 @@ def _scaled_time(run, key="time"):
     return t / run["t0_theory"] if run["t0_theory"] else t
 
 
-def draw_all(runs, out: Path) -> list[tuple[str, str]]:
-    """Draw every figure; returns (file name, caption) pairs."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    drawn = []
-
-    def save(fig, name, caption):
-        fig.tight_layout()
-        fig.savefig(out / name, dpi=110)
-        plt.close(fig)
-        drawn.append((name, caption))
+def draw_all(runs, out: Path) -> FigureLog:
+    """Draw every figure into `out`; returns the log of what was drawn."""
+    plt = pyplot()
+    log = FigureLog(out)
+    save = log.save
 
     xlabel = r"$t / t_0$" if all(r["t0_theory"] for r in runs) else "t"
 
@@ -119,4 +111,4 @@ def draw_all(runs, out: Path) -> list[tuple[str, str]]:
         right.set_xlabel(xlabel)
         right.set_ylabel("mean coordination (largest cluster)")
         save(fig, "coordination.png", "Coordination numbers in the largest cluster")
-    return drawn
+    return log

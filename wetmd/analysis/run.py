@@ -151,8 +151,7 @@ def write_report(paths, out_dir: str | Path, starts: int = 100) -> dict:
         lines.append(f"| {Path(run['file']).name} ({run['engine']}, {run['film']} film, N = {run['n_particles']}) | "
                      + " | ".join(cells) + " |")
     lines.append("")
-    for name, caption in figures:
-        lines += [f"## {caption}", "", f"![{caption}]({name})", ""]
+    lines += figures.markdown()
     (out / "summary.md").write_text("\n".join(lines))
     return summary
 

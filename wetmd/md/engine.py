@@ -307,6 +307,8 @@ class MDEngine:
         return self.rupture_energy * self.rupture_count() + self.dissipated_before
 
     def observables(self) -> dict[str, float]:
+        """Scalar observables now; ``max_overlap`` is the deepest core overlap [d] since the
+        previous call (the call starts a new interval)."""
         v = self.v.numpy().astype(np.float64)
         overlap = self.overlap.numpy()
         worst = float(overlap.max())
