@@ -65,7 +65,7 @@ def scan(scene: Scene, param: str, values: list[str], out_dir: str | Path, engin
         client, cluster = Client(scheduler), None
     else:
         n = workers or max(1, min(len(jobs), os.cpu_count() or 1))
-        cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None)
+        cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=":0")
         client = Client(cluster)
     try:
         futures = {client.submit(run_one, job["scene"], engine, job["file"], pure=False): job for job in jobs}
