@@ -7,6 +7,7 @@
     wetmd compare [SCENE.toml] [--seeds K] [--out DIR]
     wetmd scan [SCENE.toml] --param KEY --values V1,V2,... [--engine md|ed] [--scheduler ADDRESS] [--out DIR]
     wetmd bench [--sizes N1,N2] [--rupture-error] [--ed-sizes N1,N2] [--device cuda] [--out DIR]
+    wetmd export RUN.h5 --xyz FILE.xyz
 
 Errors in the input end with a one-line message and exit status 2 (no traceback
 unless ``--debug``); a run stopped as untrustworthy exits with status 3.
@@ -123,6 +124,14 @@ def command_bench(args) -> int:
     return 0
 
 
+def command_export(args) -> int:
+    from .io.h5md import export_xyz
+
+    frames = export_xyz(args.run, args.xyz)
+    print(f"wetmd: {frames} frame(s) of {args.run} written to {args.xyz} (extended XYZ)")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="wetmd", description="Freely cooling wet granular gases.")
     parser.add_argument("--debug", action="store_true", help="show tracebacks")
@@ -184,6 +193,12 @@ def build_parser() -> argparse.ArgumentParser:
     be.add_argument("--out", help="output folder (default: bench)")
     be.add_argument("--debug", action="store_true", default=argparse.SUPPRESS, help="show tracebacks")
     be.set_defaults(handler=command_bench)
+
+    ex = sub.add_parser("export", help="snapshots of a run file as extended XYZ (OVITO)")
+    ex.add_argument("run", help="H5MD run file")
+    ex.add_argument("--xyz", required=True, help="output .xyz file")
+    ex.add_argument("--debug", action="store_true", default=argparse.SUPPRESS, help="show tracebacks")
+    ex.set_defaults(handler=command_export)
     return parser
 
 

@@ -82,6 +82,9 @@ class H5MDWriter(_OpenFile):
         particles.create_dataset("diameter", data=np.full(n, DIAMETER))
         params = self.file.create_group("parameters/wetmd")
         params.attrs["scene"] = scene.to_toml()
+        for section, keys in scene.to_dict().items():
+            for key, value in keys.items():
+                params.attrs[f"{section}.{key}"] = value
         params.attrs["engine"] = engine
         params.attrs["python"] = platform.python_version()
         params.attrs["numpy"] = np.__version__
@@ -367,3 +370,27 @@ def read_initial_state(path: str | Path, scene: Scene, index: int = 0,
         )
     state.bridges = normalise_pairs(state.bridges)
     return state
+
+
+def export_xyz(path: str | Path, target: str | Path) -> int:
+    """Write every snapshot of a run file as extended XYZ frames (for OVITO); returns the frame count.
+
+    Each frame: the particle count, a comment line with the cubic ``Lattice``, the
+    ``Properties`` (species, wrapped positions, velocities, diameter) and the time.
+    """
+    with RunFile(path) as run:
+        count = run.snapshot_count
+        box = run.box()
+        length = box.length
+        with open(target, "w") as out:
+            for k in range(count):
+                state = run.snapshot(k)
+                out.write(f"{state.n_particles}\n")
+                pbc = " ".join("T" if p else "F" for p in box.periodic)
+                out.write(f'Lattice="{length} 0 0 0 {length} 0 0 0 {length}" '
+                          "Properties=species:S:1:pos:R:3:velo:R:3:radius:R:1 "
+                          f'Time={state.time:.10g} pbc="{pbc}"\n')
+                rows = np.column_stack([state.positions, state.velocities])
+                for row in rows:
+                    out.write("P " + " ".join(f"{value:.10g}" for value in row) + f" {DIAMETER / 2}\n")
+    return count
