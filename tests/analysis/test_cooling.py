@@ -26,3 +26,20 @@ def test_fit_gamma_recovers_gamma():
     gamma, start = fit_gamma(t, curve, 1.0, below=0.3)
     assert gamma == pytest.approx(0.02, rel=1e-6) and start == 0.0
     assert curve[-1] < 0.15  # it cools, logarithmically slowly
+
+
+def test_growth_exponent_of_a_power_law():
+    from wetmd.analysis.run import growth_exponent
+
+    t = np.linspace(100, 250, 8)
+    assert growth_exponent(t, 3.0 * t**2, t0=100.0) == pytest.approx(2.0, rel=1e-12)
+    assert np.isnan(growth_exponent(t[:2], t[:2], t0=100.0))
+
+
+def test_growth_exponent_ignores_saturated_sizes():
+    from wetmd.analysis.run import growth_exponent
+
+    t = np.linspace(100, 250, 8)
+    mass = np.minimum(t**2 / 1e3, 40.0)  # saturates at 40 of 400 particles
+    assert growth_exponent(t, t**2 / 1e3, t0=100.0, n_particles=10**6) == pytest.approx(2.0, rel=1e-12)
+    assert np.isnan(growth_exponent(t, mass, t0=100.0, n_particles=400))

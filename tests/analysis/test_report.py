@@ -32,7 +32,7 @@ def test_analyze_writes_summary_and_figures(run_file, tmp_path, capsys):
     assert run["t0_fit"] == pytest.approx(run["t0_theory"], rel=0.05)
     assert len(run["cluster_count"]) == len(run["snapshot_time"]) == 4
     assert run["cluster_count"][0] == 300  # all singles at t = 0
-    for name in ("cooling", "partition", "mass_distribution", "rg_mass", "largest_cluster", "coordination"):
+    for name in ("cooling", "partition", "mass_distribution", "growth", "rg_mass", "largest_cluster", "coordination"):
         assert (out / f"{name}.png").stat().st_size > 1000
     assert "cooling.png" in (out / "summary.md").read_text()
 

@@ -77,6 +77,16 @@ def draw_all(runs, out: Path) -> FigureLog:
 
     fig, ax = plt.subplots(figsize=(5, 4))
     for run in runs:
+        x = _scaled_time(run, "snapshot_time")
+        label = f"{_label(run)}: xi = {run['growth_exponent']:.3g}" if run.get("growth_exponent") else _label(run)
+        ax.loglog(x[x > 0], np.asarray(run["cluster_mass_mean"])[x > 0], "o-", ms=3, label=label)
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(r"mean cluster mass $\bar m$")
+    ax.legend(fontsize=7)
+    save(fig, "growth.png", "Cluster growth: mean mass against time (growth exponent xi over t0..2t0)")
+
+    fig, ax = plt.subplots(figsize=(5, 4))
+    for run in runs:
         m, r = np.asarray(run["rg_mass"]["mass"]), np.asarray(run["rg_mass"]["radius"])
         use = (m >= 2) & (r > 0)
         ax.loglog(m[use], r[use], ".", ms=2, alpha=0.5, label=f"{_label(run)}: D_f = {run['fractal_dimension_rg']}")

@@ -103,6 +103,8 @@ def _summarise(path, run, scene, box, time, temperature, snapshot_times, metadat
             pass
     gamma, t_late = fit_gamma(time, temperature, de) if de > 0 else (float("nan"), float("nan"))
     summary["gamma_late"], summary["late_start_time"] = _finite(gamma), _finite(t_late)
+    summary["growth_exponent"] = _finite(growth_exponent(snapshot_times, series["cluster_mass_mean"], t0,
+                                                         scene.n_particles))
     if last is not None:
         clusters, coordination = last
         members = np.flatnonzero(clusters.labels == clusters.largest)
@@ -125,6 +127,19 @@ def _summarise(path, run, scene, box, time, temperature, snapshot_times, metadat
         summary["coordination_final_reached_threshold"] = coordination_at is not None
         summary["coordination_histogram"] = final[2]
     return summary
+
+
+def growth_exponent(times, mean_mass, t0: float, n_particles: int | None = None) -> float:
+    """xi of m_bar ~ t^xi (t* = 0), least squares in log-log over the snapshots in the
+    aggregation regime t0 <= t <= 2 t0 and, given `n_particles`, before finite size sets in
+    (m_bar < N / 20); NaN with fewer than 3 such snapshots."""
+    times, mean_mass = np.asarray(times, dtype=float), np.asarray(mean_mass, dtype=float)
+    use = (times >= t0) & (times <= 2 * t0) & (mean_mass > 0) if math.isfinite(t0) else times > 0
+    if n_particles is not None:
+        use &= mean_mass < n_particles / 20
+    if use.sum() < 3:
+        return float("nan")
+    return float(np.polyfit(np.log(times[use]), np.log(mean_mass[use]), 1)[0])
 
 
 SUMMARY_KEYS = ("t0_theory", "t0_fit", "gamma_late", "percolation_time", "fractal_dimension_rg",
