@@ -176,21 +176,6 @@ class EventDrivenEngine:
         return dx, dy, dz, dvx, dvy, dvz
 
     # ------------------------------------------------------------------ prediction
-    def _pair_event(self, i: int, j: int, now: float) -> tuple[float, int]:
-        """Earliest event of pair (i, j) after `now`: (time from now, kind)."""
-        dx, dy, dz, dvx, dvy, dvz = self._relative(i, j, now)
-        b = dx * dvx + dy * dvy + dz * dvz
-        a = dvx * dvx + dvy * dvy + dvz * dvz
-        r2 = dx * dx + dy * dy + dz * dz
-        core = time_to_reach_inward(b, a, r2 - self.d2)
-        if j in self.partners[i]:
-            edge = time_to_reach_outward(b, a, r2 - self.dc2)
-            return (core, CORE) if core < edge else (edge, EDGE)
-        if self.thick:
-            form = time_to_reach_inward(b, a, r2 - self.dc2)
-            return (form, FORM) if form <= core else (core, CORE)
-        return core, CORE
-
     def _stencil(self, cell: tuple[int, int, int]) -> tuple:
         """The distinct cells within one cell of `cell` (periodic wrap; walls cut in z), cached."""
         keys = self._stencils.get(cell)
@@ -209,14 +194,6 @@ class EventDrivenEngine:
                             found.append(key)
             keys = self._stencils[cell] = tuple(found)
         return keys
-
-    def _neighbours(self, i: int):
-        """Particles in the cells around particle i's (i itself included)."""
-        cells = self.cells
-        for key in self._stencil(tuple(self.cell_of[i])):
-            members = cells.get(key)
-            if members:
-                yield from members
 
     def _boundary_event(self, i: int) -> tuple[float, int, int]:
         """(time from the particle's own time stamp, kind, code) of its next wall or cell crossing."""
@@ -245,17 +222,68 @@ class EventDrivenEngine:
         return max(best, 0.0), kind, code
 
     def _predict(self, i: int) -> None:
-        """Push particle i's earliest event (stamped with the current counters)."""
+        """Push particle i's earliest event (stamped with the current counters).
+
+        The hot loop of the engine: the pair event with every particle of the 27 cells
+        around i's, written out inline.
+        An unbridged pair that recedes has no event ahead (neither contact nor, thick
+        film, formation), so it is skipped after the dot product.
+        """
         now = self.time
         t_own, kind, code = self._boundary_event(i)
         best = self.t_last[i] + t_own
         partner = -1 - code
-        for j in self._neighbours(i):
-            if j == i:
+        x, v, t_last = self.x, self.v, self.t_last
+        half, length, walls = self.half, self.length, self.walls
+        d2, dc2, thick = self.d2, self.dc2, self.thick
+        bonded = self.partners[i]
+        xi, vi = x[i], v[i]
+        ti = now - t_last[i]
+        px, py, pz = xi[0] + vi[0] * ti, xi[1] + vi[1] * ti, xi[2] + vi[2] * ti
+        vx, vy, vz = vi
+        cells = self.cells
+        for key in self._stencil(tuple(self.cell_of[i])):
+            members = cells.get(key)
+            if not members:
                 continue
-            dt, pair_kind = self._pair_event(i, j, now)
-            if now + dt < best:
-                best, kind, partner = now + dt, pair_kind, j
+            for j in members:
+                if j == i:
+                    continue
+                pj, vj = x[j], v[j]
+                tj = now - t_last[j]
+                dvx, dvy, dvz = vj[0] - vx, vj[1] - vy, vj[2] - vz
+                dx = pj[0] + vj[0] * tj - px
+                dy = pj[1] + vj[1] * tj - py
+                dz = pj[2] + vj[2] * tj - pz
+                if dx > half:
+                    dx -= length
+                elif dx < -half:
+                    dx += length
+                if dy > half:
+                    dy -= length
+                elif dy < -half:
+                    dy += length
+                if not walls:
+                    if dz > half:
+                        dz -= length
+                    elif dz < -half:
+                        dz += length
+                b = dx * dvx + dy * dvy + dz * dvz
+                if b >= 0.0 and j not in bonded:
+                    continue
+                a = dvx * dvx + dvy * dvy + dvz * dvz
+                r2 = dx * dx + dy * dy + dz * dz
+                dt, pair_kind = time_to_reach_inward(b, a, r2 - d2), CORE
+                if j in bonded:
+                    edge = time_to_reach_outward(b, a, r2 - dc2)
+                    if edge <= dt:
+                        dt, pair_kind = edge, EDGE
+                elif thick:
+                    form = time_to_reach_inward(b, a, r2 - dc2)
+                    if form <= dt:
+                        dt, pair_kind = form, FORM
+                if now + dt < best:
+                    best, kind, partner = now + dt, pair_kind, j
         count_j = self.counter[partner] if partner >= 0 else 0
         heapq.heappush(self.heap, (best, i, partner, kind, self.counter[i], count_j))
 
