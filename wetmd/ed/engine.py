@@ -255,6 +255,7 @@ class EventDrivenEngine:
                 dx = pj[0] + vj[0] * tj - px
                 dy = pj[1] + vj[1] * tj - py
                 dz = pj[2] + vj[2] * tj - pz
+                # the minimum-image fold of `_relative`, inlined: a call per pair cost a third of the loop
                 if dx > half:
                     dx -= length
                 elif dx < -half:
