@@ -43,6 +43,12 @@ def test_initial_from_another_run(tmp_path, capsys):
                  "--initial-snapshot", "-1", *SMALL]) == 0
     with RunFile(first) as a, RunFile(second) as b:
         np.testing.assert_array_equal(a.snapshot(-1).velocities, b.snapshot(0).velocities)
+        # the MD continues the event count of its initial state, in samples and snapshots alike
+        start = a.snapshot(-1)
+        assert start.step > 0
+        f = b.file
+        assert f["observables/temperature/step"][0] == f["particles/all/position/step"][0] == start.step
+        assert b.snapshot(0).ruptures == start.ruptures
 
 
 @pytest.mark.parametrize("argv, message", [

@@ -72,7 +72,7 @@ def md_throughput(sizes, steps: int = 400, repeats: int = 3, precision: str = "f
                 row[f"{v}_over_bare"] = row[f"{v}_particle_steps_per_s"] / base
         if "wet_rebuild_every_step" in variants and "wet" in variants:
             row["verlet_list_gain"] = row["wet_particle_steps_per_s"] / row["wet_rebuild_every_step_particle_steps_per_s"]
-            row["wet_steps_per_rebuild"] = engines["wet"].step / max(1, engines["wet"].rebuilds)
+            row["wet_steps_per_rebuild"] = engines["wet"].steps_taken / max(1, engines["wet"].rebuilds)
         rows.append(row)
         if announce:
             announce(json.dumps(row))

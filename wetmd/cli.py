@@ -24,7 +24,6 @@ from .runner import ENGINES
 from .scene import DIAMETER, Scene
 
 
-
 def default_scene() -> Scene:
     """The embedded default scene (`wetmd/default_scene.toml`)."""
     return Scene.from_toml(resources.files("wetmd").joinpath("default_scene.toml").read_text())

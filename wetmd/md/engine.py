@@ -84,7 +84,7 @@ class MDEngine:
         self.max_overlap = md["max_overlap"]
         self.rupture_energy = scene.rupture_energy
         self.t_start = state.time
-        self.step = 0
+        self.steps_taken = 0  # by this engine since t_start; `step` adds the initial state's count
         self.step_offset = state.step
         self.rebuilds = 0
         self.wall_time = 0.0
@@ -186,7 +186,7 @@ class MDEngine:
         mark("forces")
         wp.launch(self.kernels.kick, self.n, inputs=[self.v, self.f, self.dt], device=self.device)
         mark("integration")
-        self.step += 1
+        self.steps_taken += 1
 
     def profile(self, enabled: bool = True) -> dict:
         """Start (or stop) timing the phases of `step_once`; returns the seconds per phase so far.
@@ -209,7 +209,7 @@ class MDEngine:
         """Step until the step nearest to time `t` [time]; then check the error flags."""
         target = round((t - self.t_start) / self.dt)
         start = time.perf_counter()
-        while self.step < target:
+        while self.steps_taken < target:
             self.step_once()
         self.wp.synchronize_device(self.device)
         self.wall_time += time.perf_counter() - start
@@ -260,7 +260,7 @@ class MDEngine:
         state = self.state()
         return {
             "positions": self.x.numpy(), "velocities": self.v.numpy(), "images": state.images,
-            "bridges": state.bridges, "t_start": self.t_start, "step": self.step, "step_offset": self.step_offset,
+            "bridges": state.bridges, "t_start": self.t_start, "steps_taken": self.steps_taken, "step_offset": self.step_offset,
             "rebuilds": self.rebuilds, "ruptures": state.ruptures, "dissipated_before": self.dissipated_before,
             "wall_time": self.wall_time,
         }
@@ -271,7 +271,7 @@ class MDEngine:
         state = State(saved["positions"], saved["velocities"], scene.box_length, saved["images"], saved["bridges"])
         engine = cls(scene, state)
         engine.t_start = float(saved["t_start"])
-        engine.step = int(saved["step"])
+        engine.steps_taken = int(saved["steps_taken"])
         engine.step_offset = int(saved["step_offset"])
         engine.rebuilds = int(saved["rebuilds"])
         engine.ruptures_before = int(saved["ruptures"])
@@ -282,7 +282,12 @@ class MDEngine:
     # ------------------------------------------------------------------ read-out
     @property
     def time(self) -> float:
-        return self.t_start + self.step * self.dt
+        return self.t_start + self.steps_taken * self.dt
+
+    @property
+    def step(self) -> int:
+        """Steps since the run's origin: those of the initial state plus this engine's."""
+        return self.step_offset + self.steps_taken
 
     def state(self) -> State:
         """The current state as host arrays (float64)."""
@@ -295,7 +300,7 @@ class MDEngine:
             pairs = pairs[pairs[:, 0] < pairs[:, 1]]
         return State(
             self.x.numpy().astype(np.float64), self.v.numpy().astype(np.float64), self.box.length,
-            self.image.numpy(), pairs, self.time, self.step_offset + self.step, self.rupture_count(),
+            self.image.numpy(), pairs, self.time, self.step, self.rupture_count(),
             self.dissipated_energy(),
         )
 
@@ -310,10 +315,8 @@ class MDEngine:
         """Scalar observables now; ``max_overlap`` is the deepest core overlap [d] since the
         previous call (the call starts a new interval)."""
         v = self.v.numpy().astype(np.float64)
-        overlap = self.overlap.numpy()
-        worst = float(overlap.max())
-        overlap.fill(0)  # the maximum is per sample interval
-        self.overlap.assign(overlap)
+        worst = float(self.overlap.numpy().max())
+        self.overlap.zero_()  # the maximum is per sample interval
         return {
             "kinetic_energy": 0.5 * MASS * float(np.einsum("ij,ij->", v, v)),
             "potential_energy": float(self.potential.numpy().astype(np.float64).sum()),
