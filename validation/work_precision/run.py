@@ -1,14 +1,22 @@
 """Work-precision of the MD: run time against error, measured against the event-driven reference.
 
-    python validation/work_precision/run.py [--n 500] [--t-end 1.5] [--ed-seeds 3] [--films thin,thick]
+    python validation/work_precision/run.py [--n 2000] [--t-end 2.0] [--ed-seeds 4]
+        [--films thin,thick] [--thick-points 0,1,2,6,7]
 
-For each film model: event-driven runs for `--ed-seeds` seeds give the reference curve and
-its seed-to-seed noise; MD runs from seed 1's initial state sweep the accuracy knobs
-(core stiffness k with dt = t_c / 30, the dt fraction at the default k, the shell width,
-the force law, float32). Per point: wall time per unit simulated time, and the errors
-against the event-driven mean — max |T_md/T_ed - 1| over t < t_end, t0 fitted, ruptures
-per particle — each beside the seed-to-seed noise of the reference. Writes report.json,
-report.md and work_precision.png (error against cost, Pareto front marked).
+For each film model, event-driven runs of seeds 1..K give the reference; MD runs from seed
+1's initial state sweep the accuracy knobs (core stiffness k with dt = t_c / 30, the dt
+fraction at the default k, the shell width, the force law, float32, the skin). Per point:
+wall time per unit simulated time, and three errors, each beside the noise of the same
+statistic among the event-driven runs:
+
+* rms of T_md / T_ref - 1 over the sample times, T_ref the mean of the event-driven seeds
+  2..K. Its noise floor is the same statistic for each event-driven seed against the mean
+  of the other K - 1 seeds (rms over seeds): a faithful MD sits on the floor.
+* t0 fitted to T_md against t0 fitted to the mean event-driven curve (noise: the spread of
+  t0 among the seeds).
+* ruptures per particle at t_end against the mean of seeds 2..K (noise: their spread).
+
+Writes report.json, report.md and work_precision.png (errors against cost, Pareto fronts).
 """
 
 from __future__ import annotations
@@ -41,9 +49,11 @@ POINTS = [  # (label, md keys, dt fraction)
     ("float32", {"precision": "float32"}, 30),
     ("skin 0.6", {"skin": 0.6}, 30),
 ]
+EARLY = 0.5  # t0 is fitted on t <= EARLY * t0 (theory)
 
 
 def curve(engine, times):
+    """T and the rupture count at each time [energy, count]."""
     temps, ruptures = [], []
     for t in times:
         engine.advance_to(t)
@@ -52,7 +62,30 @@ def curve(engine, times):
     return np.array(temps), np.array(ruptures, dtype=float)
 
 
+def rms_dev(temps, reference):
+    """rms over the sample times of temps / reference - 1."""
+    return float(np.sqrt(np.mean((temps / reference - 1.0) ** 2)))
+
+
+def reference(times, ed_t, ed_r, n, t_fit):
+    """The event-driven reference: curves, noise floors of each error (seed 1 is the MD's)."""
+    k = len(ed_t)
+    if k < 3:
+        raise SystemExit(f"--ed-seeds = {k}: the noise floor needs at least 3 event-driven seeds")
+    others = [np.delete(ed_t, i, axis=0).mean(axis=0) for i in range(k)]
+    t0s = [fit_t0(times, t, 45.0, t_fit) for t in ed_t]
+    return {
+        "T_ref": ed_t[1:].mean(axis=0),
+        "ruptures_ref": float(ed_r[1:, -1].mean()),
+        "t0_ed": fit_t0(times, ed_t.mean(axis=0), 45.0, t_fit),
+        "noise_rms_dev_T": float(np.sqrt(np.mean([rms_dev(ed_t[i], others[i]) ** 2 for i in range(k)]))),
+        "noise_t0_rel": float(np.std(t0s, ddof=1) / np.mean(t0s)),
+        "noise_ruptures_per_particle": float(np.std(ed_r[:, -1], ddof=1) / n),
+    }
+
+
 def pareto(cost, error):
+    """Indices of the points no other point beats in both cost and error, by cost."""
     order = np.argsort(cost)
     front, best = [], np.inf
     for i in order:
@@ -64,29 +97,34 @@ def pareto(cost, error):
 
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--n", type=int, default=500)
-    parser.add_argument("--t-end", type=float, default=1.5, help="in t0")
-    parser.add_argument("--ed-seeds", type=int, default=3)
+    parser.add_argument("--n", type=int, default=2000)
+    parser.add_argument("--t-end", type=float, default=2.0, help="in t0")
+    parser.add_argument("--ed-seeds", type=int, default=4)
     parser.add_argument("--films", default="thin,thick")
+    parser.add_argument("--thick-points", default="0,1,2,6,7",
+                        help="indices into POINTS run for the thick film (all for the thin film)")
     args = parser.parse_args(argv)
-    results = {"command": " ".join(sys.argv), "films": {}}
+    results = {"command": " ".join(sys.argv), "n": args.n, "t_end_t0": args.t_end, "films": {}}
     for film in args.films.split(","):
         base = Scene.from_dict({"system": {"n_particles": args.n}, "capillary": {"film": film}})
-        times = np.linspace(0, args.t_end, 61)[1:] * base.t0
-        ed_t, ed_r = [], []
+        times = np.linspace(0, args.t_end, 81)[1:] * base.t0
+        t_fit = EARLY * base.t0
+        ed_t, ed_r, ed_wall = [], [], []
         for seed in range(1, args.ed_seeds + 1):
             scene = base.replace(system={"seed": seed})
-            t, r = curve(EventDrivenEngine(scene, initial_state(scene)), times)
+            engine = EventDrivenEngine(scene, initial_state(scene))
+            t, r = curve(engine, times)
             ed_t.append(t)
             ed_r.append(r)
+            ed_wall.append(engine.wall_time / engine.time)
+            print(f"{film} ED seed {seed}: {engine.wall_time:.0f} s", flush=True)
         ed_t, ed_r = np.array(ed_t), np.array(ed_r)
-        mean_t, mean_r = ed_t.mean(axis=0), ed_r.mean(axis=0)
-        noise_t = float(np.max(ed_t.std(axis=0, ddof=1) / mean_t))
-        noise_r = float(np.std(ed_r[:, -1], ddof=1) / args.n)
-        t0_ed = fit_t0(times, mean_t, 45.0, 0.5 * base.t0)
+        ref = reference(times, ed_t, ed_r, args.n, t_fit)
         state = initial_state(base)
+        chosen = range(len(POINTS)) if film == "thin" else [int(i) for i in args.thick_points.split(",")]
         rows = []
-        for label, md, fraction in POINTS:
+        for index in chosen:
+            label, md, fraction = POINTS[index]
             scene = base.replace(md=md)
             scene = scene.replace(md={"dt": scene.contact_time / fraction})
             engine = MDEngine(scene, state)
@@ -99,17 +137,26 @@ def main(argv=None):
                    "wall_s_per_time": engine.wall_time / max(engine.time, 1e-12)}
             if t is not None:
                 row.update({
-                    "max_rel_dev_T": float(np.max(np.abs(t / ed_t[0] - 1))),
-                    "max_rel_dev_T_vs_mean": float(np.max(np.abs(t / mean_t - 1))),
-                    "t0_rel_error": fit_t0(times, t, 45.0, 0.5 * base.t0) / t0_ed - 1,
-                    "ruptures_per_particle_error": float((r[-1] - ed_r[0][-1]) / args.n),
+                    "rms_dev_T": rms_dev(t, ref["T_ref"]),
+                    "max_dev_T": float(np.max(np.abs(t / ref["T_ref"] - 1))),
+                    "rms_dev_T_same_seed": rms_dev(t, ed_t[0]),
+                    "t0_rel_error": fit_t0(times, t, 45.0, t_fit) / ref["t0_ed"] - 1,
+                    "ruptures_per_particle_error": float((r[-1] - ref["ruptures_ref"]) / args.n),
                 })
             rows.append(row)
             print(json.dumps(row), flush=True)
-        results["films"][film] = {"noise_rel_T": noise_t, "noise_ruptures_per_particle": noise_r, "t0_ed": t0_ed,
-                                  "t0_theory": base.t0, "points": rows}
+        results["films"][film] = {
+            "ed_wall_s_per_time": float(np.mean(ed_wall)), "t0_theory": base.t0, "points": rows,
+            **{key: value for key, value in ref.items() if not key.endswith("_ref")},
+        }
     (HERE / "report.json").write_text(json.dumps(results, indent=1) + "\n")
     draw(results)
+
+
+ERRORS = [  # (key in a point, noise key, axis label)
+    ("rms_dev_T", "noise_rms_dev_T", "rms of T_md / T_ED - 1"),
+    ("t0_rel_error", "noise_t0_rel", "|t0 error| (relative)"),
+]
 
 
 def draw(results):
@@ -119,33 +166,40 @@ def draw(results):
     import matplotlib.pyplot as plt
 
     films = results["films"]
-    fig, axes = plt.subplots(1, len(films), figsize=(6 * len(films), 4.5), squeeze=False)
-    lines = ["# Work-precision of the MD", "", f"Command: `{results['command']}`", ""]
-    for ax, (film, data) in zip(axes[0], films.items()):
+    fig, axes = plt.subplots(len(ERRORS), len(films), figsize=(6 * len(films), 4.5 * len(ERRORS)), squeeze=False)
+    lines = ["# Work-precision of the MD", "", f"Command: `{results['command']}`", "",
+             ("Errors against the event-driven reference; each noise is the same statistic among the "
+             "event-driven seeds (see run.py)."), ""]
+    for column, (film, data) in enumerate(films.items()):
         ok = [p for p in data["points"] if p["status"] == "ok"]
         cost = np.array([p["wall_s_per_time"] for p in ok])
-        error = np.array([p["max_rel_dev_T"] for p in ok])
-        front = pareto(cost, error)
-        ax.loglog(cost, error, "o")
-        ax.loglog(cost[front], error[front], "r-", label="Pareto front")
-        for p, c, e in zip(ok, cost, error):
-            ax.annotate(p["label"], (c, e), fontsize=6)
-        ax.axhline(data["noise_rel_T"], color="0.5", ls="--", label="seed-to-seed noise of T")
-        ax.set_xlabel("wall seconds per unit simulated time")
-        ax.set_ylabel("max |T_md / T_ed - 1|")
-        ax.set_title(f"{film} film")
-        ax.legend(fontsize=7)
-        lines += [f"## {film} film (noise of T: {data['noise_rel_T']:.3g}; of ruptures per particle: "
-                  f"{data['noise_ruptures_per_particle']:.3g})", "",
-                  "| point | status | wall s / time | max dev T (same seed) | dev T vs ED mean | t0 error | "
-                  "ruptures/particle error |", "| --- | --- | --- | --- | --- | --- | --- |"]
+        for row, (key, noise_key, label) in enumerate(ERRORS):
+            ax = axes[row][column]
+            error = np.abs([p[key] for p in ok])
+            front = pareto(cost, error)
+            ax.loglog(cost, error, "o")
+            ax.loglog(cost[front], error[front], "r-", label="Pareto front")
+            for p, c, e in zip(ok, cost, error):
+                ax.annotate(p["label"], (c, e), fontsize=6)
+            ax.axhline(data[noise_key], color="0.5", ls="--", label="event-driven seed-to-seed noise")
+            ax.set_xlabel("wall seconds per unit simulated time")
+            ax.set_ylabel(label)
+            ax.set_title(f"{film} film, N = {results['n']}, t < {results['t_end_t0']} t0")
+            ax.legend(fontsize=7)
+        lines += [f"## {film} film", "",
+                  (f"Noise: rms dev T {data['noise_rms_dev_T']:.3g}, t0 {data['noise_t0_rel']:.3g}, "
+                  f"ruptures per particle {data['noise_ruptures_per_particle']:.3g}. t0: event-driven "
+                  f"{data['t0_ed']:.4g}, theory {data['t0_theory']:.4g}. Event-driven cost "
+                  f"{data['ed_wall_s_per_time']:.3g} wall s per unit time."), "",
+                  ("| point | status | wall s / time | rms dev T | max dev T | rms dev T (same seed) | t0 error | "
+                  "ruptures/particle error |"), "| --- | --- | --- | --- | --- | --- | --- | --- |"]
         for p in data["points"]:
             if p["status"] == "ok":
-                lines.append(f"| {p['label']} | ok | {p['wall_s_per_time']:.3g} | {p['max_rel_dev_T']:.3g} | "
-                             f"{p['max_rel_dev_T_vs_mean']:.3g} | {p['t0_rel_error']:+.3g} | "
+                lines.append(f"| {p['label']} | ok | {p['wall_s_per_time']:.3g} | {p['rms_dev_T']:.3g} | "
+                             f"{p['max_dev_T']:.3g} | {p['rms_dev_T_same_seed']:.3g} | {p['t0_rel_error']:+.3g} | "
                              f"{p['ruptures_per_particle_error']:+.3g} |")
             else:
-                lines.append(f"| {p['label']} | {p['status']} | {p['wall_s_per_time']:.3g} | | | | |")
+                lines.append(f"| {p['label']} | {p['status']} | {p['wall_s_per_time']:.3g} | | | | | |")
         lines.append("")
     fig.tight_layout()
     fig.savefig(HERE / "work_precision.png", dpi=110)
