@@ -56,6 +56,7 @@ class KernelSpec:
     list_radius: float
     max_neighbors: int
     max_bridges: int
+    spatial_sort: bool
 
     @classmethod
     def of(cls, scene: Scene) -> "KernelSpec":
@@ -70,7 +71,13 @@ class KernelSpec:
             formation_distance=scene.formation_distance, shell_width=scene.shell_width,
             phi_formation=phi_f, capillary_scale=scale,
             list_radius=reach + md["skin"], max_neighbors=md["max_neighbors"], max_bridges=md["max_bridges"],
+            spatial_sort=md["spatial_sort"],
         )
+
+    @property
+    def grid_dim(self) -> int:
+        """Cells per edge of the hash grid: the largest count whose cells are >= the list radius."""
+        return max(1, int(self.length // self.list_radius))
 
     @property
     def scalar(self):
@@ -89,6 +96,10 @@ class Kernels:
     kick: object
     build_neighbors: object
     forces: object
+    sort_keys: object
+    invert: object
+    permute: object
+    remap_bridges: object
 
 
 @lru_cache(maxsize=None)
@@ -128,6 +139,9 @@ def build_kernels(spec: KernelSpec) -> Kernels:
     TWO_LOW, TWO_HIGH = 2.0 * LOW, 2.0 * HIGH
     REBUILD_SQ = (0.5 * (R_LIST - (DC if WET else D))) ** 2
     R_LIST_SQ = R_LIST * R_LIST
+    DIM = spec.grid_dim
+    CELL = L / DIM
+    LAST_CELL = DIM - 1
 
     @wp.func
     def minimum_image(delta: V):
@@ -311,4 +325,58 @@ def build_kernels(spec: KernelSpec) -> Kernels:
         potential[i] = ui
         overlap[i] = worst
 
-    return Kernels(kick_drift, kick, build_neighbors, forces)
+    @wp.kernel(module=MODULE, enable_backward=False)
+    def sort_keys(
+        x: wp.array(dtype=V), ids: wp.array(dtype=wp.int32), n: wp.int64,
+        keys: wp.array(dtype=wp.int64), slots: wp.array(dtype=wp.int32),
+    ):
+        """keys[i] = cell(x[i]) * n + ids[i] (cells row-major, z fastest; ties by particle id)."""
+        i = wp.tid()
+        cell = wp.int64(0)
+        for k in range(3):
+            c = wp.clamp(wp.int32(wp.floor(x[i][k] / T(CELL))), wp.int32(0), wp.int32(LAST_CELL))
+            cell = cell * wp.int64(DIM) + wp.int64(c)
+        keys[i] = cell * n + wp.int64(ids[i])
+        slots[i] = i
+
+    @wp.kernel(module=MODULE, enable_backward=False)
+    def invert(order: wp.array(dtype=wp.int32), inverse: wp.array(dtype=wp.int32)):
+        """inverse[order[k]] = k: the new slot of the particle in old slot order[k]."""
+        k = wp.tid()
+        inverse[order[k]] = k
+
+    @wp.kernel(module=MODULE, enable_backward=False)
+    def permute(
+        order: wp.array(dtype=wp.int32),
+        x: wp.array(dtype=V), v: wp.array(dtype=V), f: wp.array(dtype=V), image: wp.array(dtype=wp.vec3i),
+        ruptures: wp.array(dtype=wp.int64), overlap: wp.array(dtype=T), ids: wp.array(dtype=wp.int32),
+        x_out: wp.array(dtype=V), v_out: wp.array(dtype=V), f_out: wp.array(dtype=V),
+        image_out: wp.array(dtype=wp.vec3i), ruptures_out: wp.array(dtype=wp.int64),
+        overlap_out: wp.array(dtype=T), ids_out: wp.array(dtype=wp.int32),
+    ):
+        """Slot k of the output takes the particle in slot order[k]."""
+        k = wp.tid()
+        i = order[k]
+        x_out[k] = x[i]
+        v_out[k] = v[i]
+        f_out[k] = f[i]
+        image_out[k] = image[i]
+        ruptures_out[k] = ruptures[i]
+        overlap_out[k] = overlap[i]
+        ids_out[k] = ids[i]
+
+    @wp.kernel(module=MODULE, enable_backward=False)
+    def remap_bridges(
+        order: wp.array(dtype=wp.int32), inverse: wp.array(dtype=wp.int32),
+        bridges: wp.array2d(dtype=wp.int32), bridge_count: wp.array(dtype=wp.int32),
+        bridges_out: wp.array2d(dtype=wp.int32), bridge_count_out: wp.array(dtype=wp.int32),
+    ):
+        """The bridge rows of `permute`'s order, partners renamed to their new slots."""
+        k = wp.tid()
+        i = order[k]
+        count = bridge_count[i]
+        for b in range(count):
+            bridges_out[k, b] = inverse[bridges[i, b]]
+        bridge_count_out[k] = count
+
+    return Kernels(kick_drift, kick, build_neighbors, forces, sort_keys, invert, permute, remap_bridges)

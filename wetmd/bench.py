@@ -7,8 +7,11 @@ shared and noisy). Results go to ``bench.json`` and ``bench.md``.
 
 from __future__ import annotations
 
+import ctypes
 import json
+import os
 import statistics
+import sys
 import time
 from pathlib import Path
 
@@ -22,6 +25,8 @@ VARIANTS = {
     "dry": {"capillary": {"rupture_energy": 0.0}},
     # the floor of this design: core force only, no walls, no bridges
     "bare": {"capillary": {"rupture_energy": 0.0}, "system": {"boundaries": "periodic"}},
+    # slots left in insertion order: what the reorder by cell at each rebuild saves
+    "wet_unsorted": {"md": {"spatial_sort": False}},
     # a skin of 0.001 d is crossed in under a step: grid and list are rebuilt every step
     "wet_rebuild_every_step": {"md": {"skin": 0.001}},
 }
@@ -137,6 +142,96 @@ def ed_throughput(sizes, t_end: float = 2.0, announce=print) -> list[dict]:
         if announce:
             announce(json.dumps(row))
     return rows
+
+
+def start_lammps(cmdargs=("-log", "none", "-screen", "none", "-nocite")):
+    """A LAMMPS instance, or (None, why) where the optional `bench` extra is absent or broken."""
+    try:
+        import lammps
+    except ImportError:
+        return None, "LAMMPS not installed (pip install -e \".[bench]\")"
+    # the LAMMPS wheels link MPICH, which the `mpich` wheel puts in <prefix>/lib, off the loader's path
+    mpi = Path(sys.prefix) / "lib" / "libmpi.so.12"
+    if mpi.exists():
+        ctypes.CDLL(str(mpi), mode=ctypes.RTLD_GLOBAL)
+    try:
+        instance = lammps.lammps(cmdargs=list(cmdargs))
+    except OSError as err:
+        return None, f"LAMMPS installed but does not load: {err}"
+    if not instance.has_package("GRANULAR"):
+        instance.close()
+        return None, "this LAMMPS build lacks the GRANULAR package (pair_style gran/hooke)"
+    return instance, ""
+
+
+def lammps_scene(lmp, scene: Scene, state) -> None:
+    """The bare scene (periodic, linear core only) in LAMMPS: gran/hooke with no damping or
+    friction, unit diameter and mass, the same dt, skin and rebuild criterion."""
+    length, n = scene.box_length, scene.n_particles
+    for command in [
+        "units lj", "atom_style sphere", "boundary p p p", "atom_modify map array",
+        f"region box block 0 {length!r} 0 {length!r} 0 {length!r}", "create_box 1 box", "comm_modify vel yes",
+    ]:
+        lmp.command(command)
+    positions = np.mod(state.positions, length)
+    lmp.create_atoms(n, list(range(1, n + 1)), [1] * n, positions.ravel().tolist(), state.velocities.ravel().tolist())
+    for command in [
+        f"set group all diameter 1.0 density {6 / np.pi!r}",  # mass 1
+        f"pair_style gran/hooke {scene['md']['stiffness']!r} 0.0 0.0 0.0 0.0 0",
+        "pair_coeff * *", f"neighbor {scene['md']['skin']!r} bin", "neigh_modify delay 0 every 1 check yes",
+        "fix integrate all nve/sphere", f"timestep {scene.dt!r}", "run 0",
+    ]:
+        lmp.command(command)
+
+
+def lammps_positions(lmp, n: int, length: float) -> np.ndarray:
+    """Unwrapped positions by atom id [d] (the box starts at 0)."""
+    x = np.ctypeslib.as_array(lmp.gather_atoms("x", 1, 3), shape=(3 * n,)).reshape(n, 3)
+    image = np.ctypeslib.as_array(lmp.gather_atoms("image", 0, 1), shape=(n,)).astype(np.int64)
+    # LAMMPS packs the image flags of x, y, z in 10 bits each, offset by 512
+    flags = np.stack([(image & 1023) - 512, ((image >> 10) & 1023) - 512, (image >> 20) - 512], axis=1)
+    return x + flags * length
+
+
+def lammps_throughput(sizes, steps: int = 400, repeats: int = 3, announce=print) -> tuple[list[dict], str]:
+    """LAMMPS' gran/hooke against wetmd's bare kernel on the same scene, one core, timed in
+    alternating blocks; also the largest position difference between them after the runs
+    (rounding only, if the scenes are the same). Returns (rows, why skipped or "")."""
+    from .initial import initial_state
+    from .md import MDEngine
+
+    os.environ.setdefault("OMP_NUM_THREADS", "1")
+    rows = []
+    for n in sizes:
+        lmp, why = start_lammps()
+        if lmp is None:
+            return rows, why
+        scene = variant_scene(n, "bare")
+        state = initial_state(scene)
+        lammps_scene(lmp, scene, state)
+        engine = MDEngine(scene, state)
+        lammps_start = lammps_positions(lmp, n, scene.box_length)
+        wetmd_start = engine.state().unwrapped_positions()
+        rates = {"lammps": [], "wetmd_bare": []}
+        for _ in range(repeats):
+            start = time.perf_counter()
+            lmp.command(f"run {steps} pre no post no")
+            rates["lammps"].append(n * steps / (time.perf_counter() - start))
+            start = time.perf_counter()
+            for _ in range(steps):
+                engine.step_once()
+            engine.wp.synchronize_device(engine.device)
+            rates["wetmd_bare"].append(n * steps / (time.perf_counter() - start))
+        moved_lammps = lammps_positions(lmp, n, scene.box_length) - lammps_start
+        deviation = np.max(np.abs(moved_lammps - (engine.state().unwrapped_positions() - wetmd_start)))
+        lmp.close()
+        row = {"n": n, **{f"{k}_particle_steps_per_s": statistics.median(v) for k, v in rates.items()},
+               "max_position_difference": float(deviation)}
+        row["wetmd_bare_over_lammps"] = row["wetmd_bare_particle_steps_per_s"] / row["lammps_particle_steps_per_s"]
+        rows.append(row)
+        if announce:
+            announce(json.dumps(row))
+    return rows, ""
 
 
 def write(out: str | Path, command: str, md_rows, error_rows, ed_rows) -> None:

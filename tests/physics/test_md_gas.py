@@ -108,12 +108,41 @@ def test_neighbour_list_matches_brute_force(boundaries, rng):
     box = Box.of(scene)
     dr = box.minimum_image(state.positions[None, :, :] - state.positions[:, None, :])
     close = (np.einsum("ijk,ijk->ij", dr, dr) < radius**2) & ~np.eye(scene.n_particles, dtype=bool)
-    neighbors, count = engine.neighbors.numpy(), engine.neighbor_count.numpy()
+    neighbors, count, ids = engine.neighbors.numpy(), engine.neighbor_count.numpy(), engine.ids.numpy()
     crossing = 0
-    for i in range(scene.n_particles):
-        assert set(neighbors[i, : count[i]].tolist()) == set(np.flatnonzero(close[i]).tolist()), i
+    for slot in range(scene.n_particles):  # slots hold particles in cell order: ids names them
+        i = ids[slot]
+        assert set(ids[neighbors[slot, : count[slot]]].tolist()) == set(np.flatnonzero(close[i]).tolist()), i
         crossing += np.any(np.abs(state.positions[close[i], :2] - state.positions[i, :2]) > length / 2)
     assert crossing > 5  # pairs across the periodic faces were tested
+
+
+def test_spatial_sort_moves_particles_not_physics():
+    """Reordering slots by cell renames nothing: the run with and without the sort gives
+    the same particles' trajectories (to rounding: only force sums are reordered), the
+    same bridges (partners renamed through the reorder) and the same ruptures."""
+    data = {"system": {"n_particles": 400, "volume_fraction": 0.1, "temperature": 3.0}, "run": {"t_unit": "time"}}
+    scene = Scene.from_dict(data)
+    state = initial_state(scene)
+    runs = {}
+    for sort in (True, False):
+        engine = MDEngine(scene.replace(md={"spatial_sort": sort}), state)
+        engine.advance_to(1.5)
+        runs[sort] = engine
+    (sorted_run, plain) = runs[True], runs[False]
+    ids = sorted_run.ids.numpy()
+    assert not np.array_equal(ids, np.arange(scene.n_particles))  # the sort did move particles
+    assert np.array_equal(np.sort(ids), np.arange(scene.n_particles))
+    cell = np.floor(sorted_run.x.numpy() / sorted_run.cell_width).astype(np.int64)
+    dim = sorted_run.spec.grid_dim
+    keys = (cell[:, 0] * dim + cell[:, 1]) * dim + cell[:, 2]
+    # slots follow the cells of the last rebuild; particles have moved less than a cell since
+    assert np.mean(np.diff(keys) >= 0) > 0.9
+    a, b = sorted_run.state(), plain.state()
+    assert np.max(np.abs(a.positions - b.positions)) < 1e-8
+    assert np.array_equal(a.images, b.images)
+    assert len(a.bridges) > 20 and np.array_equal(a.bridges, b.bridges)
+    assert a.ruptures == b.ruptures > 0
 
 
 def cluster_state(scene, partners):

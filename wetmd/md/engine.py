@@ -4,10 +4,17 @@ One velocity-Verlet step (``MDEngine.step_once``), in this order:
 
 1. ``kick_drift``: v += F dt/2m, x += v dt, elastic walls, periodic wrap; flags a
    rebuild if a particle moved more than half the skin since the last build;
-2. on that flag: the hash grid and the Verlet list are rebuilt;
+2. on that flag: the particles are reordered by cell (``md.spatial_sort``), then the
+   hash grid and the Verlet list are rebuilt;
 3. ``forces``: forces, potential energy, bridge formation and rupture from the
    new positions (bridge rows double-buffered);
 4. ``kick``: v += F dt/2m.
+
+The reorder keeps neighbours close in memory (the cost per particle-step would
+otherwise grow with N as the gas mixes); the slot order is canonical — by cell, ties
+by particle id — so it depends only on the positions and a restored run continues bit
+for bit. ``ids[slot]`` names the particle in each slot; every read-out is in particle
+order.
 
 Observables are gathered only at sample times. Error flags are checked at every
 sample and raise `SimulationError` with the fix.
@@ -26,6 +33,8 @@ from ..box import Box
 from ..scene import DIAMETER, MASS, Scene
 from ..simulation import SimulationError
 from ..state import State, normalise_pairs
+
+PERMUTED = ("x", "v", "f", "image", "ruptures", "overlap", "ids")  # per-particle arrays a reorder moves
 
 
 def init_warp():
@@ -112,8 +121,14 @@ class MDEngine:
         self.bridges = [wp.zeros(rows, dtype=wp.int32, device=dev) for _ in range(2)]
         self.bridge_count = [wp.zeros(rows[0], dtype=wp.int32, device=dev) for _ in range(2)]
         self._load_bridges(state.bridges)
+        self.ids = wp.array(np.arange(self.n, dtype=np.int32), dtype=wp.int32, device=dev)
+        if self.spec.spatial_sort:
+            self._spare = {name: wp.empty_like(getattr(self, name)) for name in PERMUTED}
+            self.sort_keys = wp.empty(2 * self.n, dtype=wp.int64, device=dev)  # the radix sort's scratch: 2 n
+            self.sort_slots = wp.empty(2 * self.n, dtype=wp.int32, device=dev)
+            self.inverse = wp.empty(self.n, dtype=wp.int32, device=dev)
 
-        dim = max(1, int(self.box.length // self.spec.list_radius))
+        dim = self.spec.grid_dim
         self.cell_width = self.box.length / dim  # dim * width == L: the grid tiles the periodic box
         self.grid = wp.HashGrid(dim, dim, dim, device=dev, dtype=T)
         self._rebuild()
@@ -141,8 +156,31 @@ class MDEngine:
         self.bridge_count[0].assign(count)
 
     # ------------------------------------------------------------------ steps
+    def _sort(self) -> None:
+        """Reorder the particles by (cell, id); bridge partners are renamed to their new slots."""
+        wp, k, n = self.wp, self.kernels, self.n
+        wp.launch(k.sort_keys, n, inputs=[self.x, self.ids, n, self.sort_keys, self.sort_slots], device=self.device)
+        wp.utils.radix_sort_pairs(self.sort_keys, self.sort_slots, n)
+        order = self.sort_slots
+        wp.launch(k.invert, n, inputs=[order, self.inverse], device=self.device)
+        current = [getattr(self, name) for name in PERMUTED]
+        wp.launch(k.permute, n, inputs=[order, *current, *(self._spare[name] for name in PERMUTED)], device=self.device)
+        for name, array in zip(PERMUTED, current):
+            setattr(self, name, self._spare[name])
+            self._spare[name] = array
+        if self.spec.wet:
+            wp.launch(
+                k.remap_bridges, n,
+                inputs=[order, self.inverse, self.bridges[0], self.bridge_count[0], self.bridges[1], self.bridge_count[1]],
+                device=self.device,
+            )
+            self.bridges.reverse()
+            self.bridge_count.reverse()
+
     def _rebuild(self) -> None:
         wp = self.wp
+        if self.spec.spatial_sort:
+            self._sort()
         self.grid.build(self.x, self.cell_width)
         wp.launch(
             self.kernels.build_neighbors, self.n,
@@ -259,7 +297,7 @@ class MDEngine:
         """Everything `restore` needs (call right after `synchronize`), in native precision."""
         state = self.state()
         return {
-            "positions": self.x.numpy(), "velocities": self.v.numpy(), "images": state.images,
+            "positions": self._by_id(self.x), "velocities": self._by_id(self.v), "images": state.images,
             "bridges": state.bridges, "t_start": self.t_start, "steps_taken": self.steps_taken, "step_offset": self.step_offset,
             "rebuilds": self.rebuilds, "ruptures": state.ruptures, "dissipated_before": self.dissipated_before,
             "wall_time": self.wall_time,
@@ -289,18 +327,26 @@ class MDEngine:
         """Steps since the run's origin: those of the initial state plus this engine's."""
         return self.step_offset + self.steps_taken
 
+    def _by_id(self, array) -> np.ndarray:
+        """`array` on the host, row p for particle p (slots hold particles in cell order)."""
+        values = array.numpy()
+        out = np.empty_like(values)
+        out[self.ids.numpy()] = values
+        return out
+
     def state(self) -> State:
-        """The current state as host arrays (float64)."""
+        """The current state as host arrays (float64), in particle order."""
         pairs = np.zeros((0, 2), dtype=np.int64)
         if self.spec.wet:
             table, count = self.bridges[0].numpy(), self.bridge_count[0].numpy()
             rows = np.repeat(np.arange(self.n), count)
             cols = table[np.arange(table.shape[1])[None, :] < count[:, None]]
-            pairs = np.stack([rows, cols], axis=1)
+            ids = self.ids.numpy()
+            pairs = np.stack([ids[rows], ids[cols]], axis=1)
             pairs = pairs[pairs[:, 0] < pairs[:, 1]]
         return State(
-            self.x.numpy().astype(np.float64), self.v.numpy().astype(np.float64), self.box.length,
-            self.image.numpy(), pairs, self.time, self.step, self.rupture_count(),
+            self._by_id(self.x).astype(np.float64), self._by_id(self.v).astype(np.float64), self.box.length,
+            self._by_id(self.image), pairs, self.time, self.step, self.rupture_count(),
             self.dissipated_energy(),
         )
 
@@ -314,12 +360,12 @@ class MDEngine:
     def observables(self) -> dict[str, float]:
         """Scalar observables now; ``max_overlap`` is the deepest core overlap [d] since the
         previous call (the call starts a new interval)."""
-        v = self.v.numpy().astype(np.float64)
+        v = self._by_id(self.v).astype(np.float64)
         worst = float(self.overlap.numpy().max())
         self.overlap.zero_()  # the maximum is per sample interval
         return {
             "kinetic_energy": 0.5 * MASS * float(np.einsum("ij,ij->", v, v)),
-            "potential_energy": float(self.potential.numpy().astype(np.float64).sum()),
+            "potential_energy": float(self._by_id(self.potential).astype(np.float64).sum()),
             "dissipated_energy": self.dissipated_energy(),
             "bridge_count": int(self.bridge_count[0].numpy().sum()) // 2 if self.spec.wet else 0,
             "rupture_count": self.rupture_count(),
