@@ -73,7 +73,7 @@ class MDEngine:
 
     def __init__(self, scene: Scene, state: State):
         wp = init_warp()
-        from ..kernels.md import FLAG_COUNT, KernelSpec, build_kernels
+        from ..kernels.md import FLAG_COUNT, REBUILD, KernelSpec, build_kernels
 
         self.wp = wp
         self.scene = scene
@@ -86,6 +86,7 @@ class MDEngine:
         self.box = Box.of(scene)
         self.spec = KernelSpec.of(scene)
         self.kernels = build_kernels(self.spec)
+        self._rebuild_flag = REBUILD
         self.device = _device(wp, md["device"])
         self.n = state.n_particles
         self.dt = scene.dt
@@ -131,6 +132,7 @@ class MDEngine:
         dim = self.spec.grid_dim
         self.cell_width = self.box.length / dim  # dim * width == L: the grid tiles the periodic box
         self.grid = wp.HashGrid(dim, dim, dim, device=dev, dtype=T)
+        self._record()
         self._rebuild()
         self._forces()
 
@@ -177,52 +179,59 @@ class MDEngine:
             self.bridges.reverse()
             self.bridge_count.reverse()
 
+    def _record(self) -> None:
+        """Pack the arguments of the per-step launches once (packing costs more than a
+        small kernel); called again whenever a reorder swaps the arrays. The force launch
+        alternates between the two bridge buffers: one recorded launch for each."""
+        wp, k = self.wp, self.kernels
+
+        def record(kernel, inputs):
+            return wp.launch(kernel, self.n, inputs=inputs, device=self.device, record_cmd=True)
+
+        def forces(old, new):
+            return record(k.forces, [
+                self.x, self.neighbors, self.neighbor_count, self.bridges[old], self.bridge_count[old],
+                self.bridges[new], self.bridge_count[new], self.f, self.potential, self.ruptures, self.overlap,
+                self.flags,
+            ])
+
+        self._kick_drift = record(k.kick_drift, [self.x, self.v, self.f, self.image, self.x_ref, self.dt, self.flags])
+        self._kick = record(k.kick, [self.v, self.f, self.dt])
+        self._build_neighbors = record(
+            k.build_neighbors, [self.grid.id, self.x, self.x_ref, self.neighbors, self.neighbor_count, self.flags]
+        )
+        self._force_launches = [forces(0, 1), forces(1, 0)] if self.spec.wet else [forces(0, 0)]
+        self._parity = 0  # the launch whose input is self.bridges[0]
+
     def _rebuild(self) -> None:
-        wp = self.wp
         if self.spec.spatial_sort:
             self._sort()
+            self._record()
         self.grid.build(self.x, self.cell_width)
-        wp.launch(
-            self.kernels.build_neighbors, self.n,
-            inputs=[self.grid.id, self.x, self.x_ref, self.neighbors, self.neighbor_count, self.flags],
-            device=self.device,
-        )
+        self._build_neighbors.launch()
         self.rebuilds += 1
 
     def _forces(self) -> None:
-        self.wp.launch(
-            self.kernels.forces, self.n,
-            inputs=[
-                self.x, self.neighbors, self.neighbor_count, self.bridges[0], self.bridge_count[0],
-                self.bridges[1], self.bridge_count[1], self.f, self.potential, self.ruptures, self.overlap,
-                self.flags,
-            ],
-            device=self.device,
-        )
+        self._force_launches[self._parity].launch()
         if self.spec.wet:
             self.bridges.reverse()
             self.bridge_count.reverse()
+            self._parity = 1 - self._parity
 
     def step_once(self) -> None:
         """One velocity-Verlet step of length dt."""
-        from ..kernels.md import REBUILD
-
-        wp = self.wp
         mark = self._mark
-        wp.launch(
-            self.kernels.kick_drift, self.n,
-            inputs=[self.x, self.v, self.f, self.image, self.x_ref, self.dt, self.flags], device=self.device,
-        )
+        self._kick_drift.launch()
         mark("integration")
         flags = self.flags.numpy()
-        if flags[REBUILD]:
-            flags[REBUILD] = 0
+        if flags[self._rebuild_flag]:
+            flags[self._rebuild_flag] = 0
             self.flags.assign(flags)
             self._rebuild()
         mark("neighbours")
         self._forces()
         mark("forces")
-        wp.launch(self.kernels.kick, self.n, inputs=[self.v, self.f, self.dt], device=self.device)
+        self._kick.launch()
         mark("integration")
         self.steps_taken += 1
 
