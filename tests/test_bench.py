@@ -1,6 +1,9 @@
 """`wetmd bench` runs end to end and reports rates and errors (no timing is asserted)."""
 
 import json
+import sys
+
+import pytest
 
 from wetmd.cli import main
 
@@ -24,3 +27,56 @@ def test_rupture_error_sweep_shrinks_with_dt():
 
     rows = rupture_error(fractions=(15, 60), laws=("shell",), films=("thin",), speeds=(3.1, 6.7), announce=None)
     assert rows[1]["mean_error_dE"] < rows[0]["mean_error_dE"] / 4
+
+
+def test_bench_variants_ratios_and_output_cost(tmp_path):
+    out = tmp_path / "bench"
+    assert main(["bench", "--sizes", "300", "--steps", "10", "--repeats", "1", "--variants", "wet,wet_unsorted,dry",
+                 "--out", str(out)]) == 0
+    report = json.loads((out / "bench.json").read_text())
+    row = report["md_throughput"][0]
+    assert "bare_particle_steps_per_s" not in row and row["wet_unsorted_particle_steps_per_s"] > 0
+    assert set(row["output_cost_in_steps"]) == {"sample", "snapshot", "checkpoint"}
+    assert all(cost > 0 for cost in row["output_cost_in_steps"].values())
+    text = (out / "bench.md").read_text()
+    assert "wet / wet_unsorted" in text and "dry / bare" not in text
+
+
+def test_unknown_variant_is_a_clear_error(capsys):
+    assert main(["bench", "--sizes", "300", "--variants", "wet,fast"]) == 2
+    assert "--variants 'wet,fast': allowed are wet," in capsys.readouterr().err
+
+
+def test_output_fraction_counts_samples_snapshots_checkpoints():
+    from wetmd.bench import output_fraction
+    from wetmd.scene import Scene
+
+    scene = Scene.from_dict({"run": {"t_end": 1.0, "sample_interval": 0.1, "snapshots": 3, "checkpoint_every": 5}})
+    steps = scene.t_end / scene.dt
+    work = 10 * 11 + 100 * 3 + 1000 * 11 / 5  # 11 samples (t = 0 included), 3 snapshots, 2.2 checkpoints
+    assert output_fraction({"sample": 10, "snapshot": 100, "checkpoint": 1000}, scene) == \
+        pytest.approx(work / (work + steps), rel=1e-12)
+
+
+def test_lammps_comparison_skips_cleanly_when_absent(monkeypatch, tmp_path, capsys):
+    monkeypatch.setitem(sys.modules, "lammps", None)  # import lammps raises ImportError
+    out = tmp_path / "bench"
+    assert main(["bench", "--sizes", "", "--lammps-sizes", "300", "--out", str(out)]) == 0
+    assert "LAMMPS comparison skipped: LAMMPS not installed" in capsys.readouterr().out
+    report = json.loads((out / "bench.json").read_text())
+    assert report["lammps"] == [] and "not installed" in report["lammps_skipped"]
+    assert "Skipped: LAMMPS not installed" in (out / "bench.md").read_text()
+
+
+def test_lammps_runs_the_same_scene():
+    """Where the `bench` extra is installed: LAMMPS' gran/hooke and the bare kernel follow
+    the same trajectories (velocity Verlet, Hooke cores, same dt) to rounding."""
+    from wetmd.bench import lammps_throughput, start_lammps
+
+    lmp, why = start_lammps()
+    if lmp is None:
+        pytest.skip(why)
+    lmp.close()
+    rows, skipped = lammps_throughput([400], steps=300, repeats=1, announce=None)
+    assert skipped == "" and rows[0]["particles_that_collided"] > 20
+    assert rows[0]["max_position_difference"] < 1e-9

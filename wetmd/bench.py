@@ -71,6 +71,7 @@ def md_throughput(sizes, steps: int = 400, repeats: int = 3, precision: str = "f
         split_engine.profile(False)
         total = sum(phases.values())
         row["wet_time_split"] = {phase: seconds / total for phase, seconds in phases.items()}
+        row["output_cost_in_steps"] = output_cost(split_engine, total / steps)
         base = row.get("bare_particle_steps_per_s")
         for v in variants:
             if base:
@@ -82,6 +83,42 @@ def md_throughput(sizes, steps: int = 400, repeats: int = 3, precision: str = "f
         if announce:
             announce(json.dumps(row))
     return rows
+
+
+def output_cost(engine, seconds_per_step: float) -> dict:
+    """What the run loop's output costs, in steps of `engine`: one sample (observables,
+    the row written, the re-synchronisation), one snapshot, one checkpoint."""
+    import tempfile
+
+    from .io.checkpoint import write_checkpoint
+    from .io.h5md import H5MDWriter
+
+    scene = engine.scene
+    costs = {}
+    with tempfile.TemporaryDirectory() as folder:
+        writer = H5MDWriter(Path(folder) / "bench.h5", scene, engine.name)
+        for name, action in [
+            ("sample", lambda: (writer.write_sample(engine.step, engine.time, engine.observables()),
+                                engine.synchronize())),
+            ("snapshot", lambda: writer.write_snapshot(engine.state())),
+            ("checkpoint", lambda: write_checkpoint(Path(folder) / "bench.checkpoint", scene, engine.name,
+                                                    engine.checkpoint(), {"next_sample": 0})),
+        ]:
+            start = time.perf_counter()
+            action()
+            engine.wp.synchronize_device(engine.device)
+            costs[name] = (time.perf_counter() - start) / seconds_per_step
+        writer.close()
+    return costs
+
+
+def output_fraction(costs: dict, scene: Scene) -> float:
+    """The fraction of a run of `scene` spent on output, from `output_cost`'s figures."""
+    samples = len(scene.sample_times())
+    steps = scene.t_end / scene.dt
+    checkpoints = samples / scene["run"]["checkpoint_every"] if scene["run"]["checkpoint_every"] else 1
+    work = costs["sample"] * samples + costs["snapshot"] * len(scene.snapshot_times()) + costs["checkpoint"] * checkpoints
+    return work / (work + steps)
 
 
 def rupture_error(fractions=(15, 30, 60, 120), laws=("shell", "constant", "willett"), films=("thin", "thick"),
@@ -223,10 +260,12 @@ def lammps_throughput(sizes, steps: int = 400, repeats: int = 3, announce=print)
             engine.wp.synchronize_device(engine.device)
             rates["wetmd_bare"].append(n * steps / (time.perf_counter() - start))
         moved_lammps = lammps_positions(lmp, n, scene.box_length) - lammps_start
-        deviation = np.max(np.abs(moved_lammps - (engine.state().unwrapped_positions() - wetmd_start)))
+        final = engine.state()
+        deviation = np.max(np.abs(moved_lammps - (final.unwrapped_positions() - wetmd_start)))
         lmp.close()
         row = {"n": n, **{f"{k}_particle_steps_per_s": statistics.median(v) for k, v in rates.items()},
-               "max_position_difference": float(deviation)}
+               "max_position_difference": float(deviation),
+               "particles_that_collided": int(np.any(final.velocities != state.velocities, axis=1).sum())}
         row["wetmd_bare_over_lammps"] = row["wetmd_bare_particle_steps_per_s"] / row["lammps_particle_steps_per_s"]
         rows.append(row)
         if announce:
@@ -234,11 +273,20 @@ def lammps_throughput(sizes, steps: int = 400, repeats: int = 3, announce=print)
     return rows, ""
 
 
-def write(out: str | Path, command: str, md_rows, error_rows, ed_rows) -> None:
+RATIOS = [  # (numerator, denominator, what the ratio shows)
+    ("dry", "bare", "walls on (and the dry path) against the bare floor"),
+    ("wet", "dry", "bridges on"),
+    ("wet_thick", "wet", "thick against thin film"),
+    ("wet", "wet_unsorted", "reorder by cell at rebuilds"),
+]
+
+
+def write(out: str | Path, command: str, md_rows, error_rows, ed_rows, lammps_rows=(), lammps_skipped="") -> None:
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     (out / "bench.json").write_text(json.dumps(
-        {"command": command, "md_throughput": md_rows, "rupture_error": error_rows, "ed_throughput": ed_rows},
+        {"command": command, "md_throughput": md_rows, "rupture_error": error_rows, "ed_throughput": ed_rows,
+         "lammps": list(lammps_rows), "lammps_skipped": lammps_skipped},
         indent=1) + "\n")
     lines = ["# wetmd bench", "", f"Command: `{command}`", ""]
     if md_rows:
@@ -248,9 +296,37 @@ def write(out: str | Path, command: str, md_rows, error_rows, ed_rows) -> None:
         for row in md_rows:
             cells = [f"{row[f'{v}_particle_steps_per_s'] / 1e6:.2f}" for v in variants]
             lines.append(f"| {row['n']} | " + " | ".join(cells) + f" | {row.get('verlet_list_gain', float('nan')):.2f} |")
-        lines += ["", "Time split of the wet step (fractions): "
-                  + "; ".join(f"N = {r['n']}: " + ", ".join(f"{k} {v:.2f}" for k, v in r["wet_time_split"].items())
-                              for r in md_rows), ""]
+        rate = lambda row, v: row.get(f"{v}_particle_steps_per_s")  # noqa: E731
+        shown = [(a, b, why) for a, b, why in RATIOS if a in variants and b in variants]
+        if shown:
+            lines += ["", "Ratios of particle-steps per second (same run, alternating blocks):", "",
+                      "| N | " + " | ".join(f"{a} / {b} ({why})" for a, b, why in shown) + " |",
+                      "|" + " --- |" * (len(shown) + 1)]
+            lines += [f"| {row['n']} | " + " | ".join(f"{rate(row, a) / rate(row, b):.2f}" for a, b, _ in shown) + " |"
+                      for row in md_rows]
+        default = Scene.default()
+        lines += ["", "Time split of the wet step (fractions), and the output: one sample / snapshot / checkpoint "
+                  "in steps, and the share of a default-scene run (100 samples, 5 snapshots) at that N:", "",
+                  "| N | " + " | ".join(md_rows[0]["wet_time_split"]) + " | sample | snapshot | checkpoint | "
+                  "output share |", "|" + " --- |" * 8]
+        for row in md_rows:
+            cost = row["output_cost_in_steps"]
+            share = output_fraction(cost, default.replace(system={"n_particles": row["n"]}))
+            lines.append(f"| {row['n']} | " + " | ".join(f"{v:.2f}" for v in row["wet_time_split"].values())
+                         + f" | {cost['sample']:.0f} | {cost['snapshot']:.0f} | {cost['checkpoint']:.0f} | "
+                         f"{share:.1e} |")
+        lines.append("")
+    if lammps_rows or lammps_skipped:
+        lines += ["## LAMMPS gran/hooke against wetmd's bare kernel (same scene, one core)", ""]
+        if lammps_skipped:
+            lines += [f"Skipped: {lammps_skipped}.", ""]
+        else:
+            lines += ["| N | LAMMPS [1e6 particle-steps/s] | wetmd bare [1e6] | wetmd / LAMMPS | "
+                      "max position difference [d] |", "| --- | --- | --- | --- | --- |"]
+            lines += [f"| {r['n']} | {r['lammps_particle_steps_per_s'] / 1e6:.2f} | "
+                      f"{r['wetmd_bare_particle_steps_per_s'] / 1e6:.2f} | {r['wetmd_bare_over_lammps']:.2f} | "
+                      f"{r['max_position_difference']:.1e} |" for r in lammps_rows]
+            lines.append("")
     if error_rows:
         lines += ["## Two-body rupture error against dt", "", "| film | law | dt = t_c / k | mean |error| [dE] | "
                   "max |error| [dE] | wall s per unit time |", "| --- | --- | --- | --- | --- | --- |"]

@@ -6,7 +6,8 @@
     wetmd analyze RUN.h5 [RUN.h5 ...] [--out DIR] [--starts K]
     wetmd compare [SCENE.toml] [--seeds K] [--out DIR]
     wetmd scan [SCENE.toml] --param KEY --values V1,V2,... [--engine md|ed] [--scheduler ADDRESS] [--out DIR]
-    wetmd bench [--sizes N1,N2] [--rupture-error] [--ed-sizes N1,N2] [--device cuda] [--out DIR]
+    wetmd bench [--sizes N1,N2] [--variants V1,V2] [--rupture-error] [--ed-sizes N1,N2]
+                [--lammps-sizes N1,N2] [--device cuda] [--out DIR]
     wetmd export RUN.h5 --xyz FILE.xyz
 
 Errors in the input end with a one-line message and exit status 2 (no traceback
@@ -20,6 +21,7 @@ import sys
 from importlib import resources
 from pathlib import Path
 
+from .bench import VARIANTS
 from .runner import ENGINES
 from .scene import DIAMETER, Scene
 
@@ -113,12 +115,20 @@ def command_bench(args) -> int:
     from . import bench
 
     ints = lambda text: [int(x) for x in text.split(",") if x.strip()]  # noqa: E731
-    md_rows = bench.md_throughput(ints(args.sizes), args.steps, args.repeats, args.precision, args.device) \
-        if args.sizes else []
+    variants = [v for v in args.variants.split(",") if v]
+    unknown = set(variants) - set(bench.VARIANTS)
+    if unknown or not variants:
+        raise ValueError(f"--variants {args.variants!r}: allowed are {', '.join(bench.VARIANTS)} (comma-separated)")
+    md_rows = bench.md_throughput(ints(args.sizes), args.steps, args.repeats, args.precision, args.device,
+                                  variants) if args.sizes else []
     error_rows = bench.rupture_error() if args.rupture_error else []
     ed_rows = bench.ed_throughput(ints(args.ed_sizes)) if args.ed_sizes else []
+    lammps_rows, skipped = bench.lammps_throughput(ints(args.lammps_sizes), args.steps, args.repeats) \
+        if args.lammps_sizes else ([], "")
+    if skipped:
+        print(f"wetmd: LAMMPS comparison skipped: {skipped}")
     out = Path(args.out or "bench")
-    bench.write(out, "wetmd " + " ".join(sys.argv[1:]), md_rows, error_rows, ed_rows)
+    bench.write(out, "wetmd " + " ".join(sys.argv[1:]), md_rows, error_rows, ed_rows, lammps_rows, skipped)
     print(f"wetmd: benchmark written to {out}/bench.md")
     return 0
 
@@ -188,7 +198,10 @@ def build_parser() -> argparse.ArgumentParser:
     be.add_argument("--precision", choices=["float64", "float32"], default="float64")
     be.add_argument("--device", default="cpu", help="Warp device, e.g. cuda")
     be.add_argument("--rupture-error", action="store_true", help="also the two-body error against dt sweep")
+    be.add_argument("--variants", default=",".join(VARIANTS), help="MD variants to time, comma-separated")
     be.add_argument("--ed-sizes", default="", help="event-driven particle counts, e.g. 1000,4096,16384")
+    be.add_argument("--lammps-sizes", default="",
+                    help="also LAMMPS' gran/hooke against the bare kernel at these N (pip install -e '.[bench]')")
     be.add_argument("--out", help="output folder (default: bench)")
     be.add_argument("--debug", action="store_true", default=argparse.SUPPRESS, help="show tracebacks")
     be.set_defaults(handler=command_bench)

@@ -128,6 +128,7 @@ def test_spatial_sort_moves_particles_not_physics():
     for sort in (True, False):
         engine = MDEngine(scene.replace(md={"spatial_sort": sort}), state)
         engine.advance_to(1.5)
+        engine.synchronize()  # reorders now (otherwise at every tenth list rebuild)
         runs[sort] = engine
     (sorted_run, plain) = runs[True], runs[False]
     ids = sorted_run.ids.numpy()
@@ -136,8 +137,9 @@ def test_spatial_sort_moves_particles_not_physics():
     cell = np.floor(sorted_run.x.numpy() / sorted_run.cell_width).astype(np.int64)
     dim = sorted_run.spec.grid_dim
     keys = (cell[:, 0] * dim + cell[:, 1]) * dim + cell[:, 2]
-    # slots follow the cells of the last rebuild; particles have moved less than a cell since
-    assert np.mean(np.diff(keys) >= 0) > 0.9
+    assert np.all(np.diff(keys) >= 0)  # slots in cell order
+    ties = np.diff(keys) == 0
+    assert ties.sum() > 10 and np.all(np.diff(ids)[ties] > 0)  # same cell: by particle id
     a, b = sorted_run.state(), plain.state()
     assert np.max(np.abs(a.positions - b.positions)) < 1e-8
     assert np.array_equal(a.images, b.images)

@@ -4,16 +4,17 @@ One velocity-Verlet step (``MDEngine.step_once``), in this order:
 
 1. ``kick_drift``: v += F dt/2m, x += v dt, elastic walls, periodic wrap; flags a
    rebuild if a particle moved more than half the skin since the last build;
-2. on that flag: the particles are reordered by cell (``md.spatial_sort``), then the
-   hash grid and the Verlet list are rebuilt;
+2. on that flag: the hash grid and the Verlet list are rebuilt; at every tenth
+   rebuild, and at every `synchronize`, the particles are first reordered by cell
+   (``md.spatial_sort``);
 3. ``forces``: forces, potential energy, bridge formation and rupture from the
    new positions (bridge rows double-buffered);
 4. ``kick``: v += F dt/2m.
 
 The reorder keeps neighbours close in memory (the cost per particle-step would
-otherwise grow with N as the gas mixes); the slot order is canonical — by cell, ties
-by particle id — so it depends only on the positions and a restored run continues bit
-for bit. ``ids[slot]`` names the particle in each slot; every read-out is in particle
+otherwise grow with N as the gas mixes); the order is canonical — by cell, ties by
+particle id — and the reorder count restarts at every synchronisation, so a restored
+run continues bit for bit. ``ids[slot]`` names the particle in each slot; every read-out is in particle
 order.
 
 Observables are gathered only at sample times. Error flags are checked at every
@@ -35,6 +36,9 @@ from ..simulation import SimulationError
 from ..state import State, normalise_pairs
 
 PERMUTED = ("x", "v", "f", "image", "ruptures", "overlap", "ids")  # per-particle arrays a reorder moves
+# list rebuilds between reorders: particles move < skin / 2 per rebuild, so the order decays
+# over many rebuilds, while a reorder costs about a rebuild
+SORT_INTERVAL = 10
 
 
 def init_warp():
@@ -132,8 +136,9 @@ class MDEngine:
         dim = self.spec.grid_dim
         self.cell_width = self.box.length / dim  # dim * width == L: the grid tiles the periodic box
         self.grid = wp.HashGrid(dim, dim, dim, device=dev, dtype=T)
+        self._since_sort = 0
         self._record()
-        self._rebuild()
+        self._rebuild(sort=True)
         self._forces()
 
     # ------------------------------------------------------------------ set-up
@@ -203,10 +208,13 @@ class MDEngine:
         self._force_launches = [forces(0, 1), forces(1, 0)] if self.spec.wet else [forces(0, 0)]
         self._parity = 0  # the launch whose input is self.bridges[0]
 
-    def _rebuild(self) -> None:
-        if self.spec.spatial_sort:
+    def _rebuild(self, sort: bool = False) -> None:
+        """Grid and Verlet list; reorder first at every SORT_INTERVAL-th call, or if `sort`."""
+        if self.spec.spatial_sort and (sort or self._since_sort >= SORT_INTERVAL):
             self._sort()
             self._record()
+            self._since_sort = 0
+        self._since_sort += 1
         self.grid.build(self.x, self.cell_width)
         self._build_neighbors.launch()
         self.rebuilds += 1
@@ -299,7 +307,7 @@ class MDEngine:
         sums, is reset. The driver does this at every sample, so a run restored from
         any sample's checkpoint continues bit for bit on the same device and precision.
         """
-        self._rebuild()
+        self._rebuild(sort=True)
         self._forces()
 
     def checkpoint(self) -> dict:
