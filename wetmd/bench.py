@@ -40,14 +40,21 @@ def variant_scene(n: int, variant: str, precision: str = "float64", device: str 
     return Scene.from_dict(data)
 
 
+def block_steps(n: int, steps: int, particle_steps: float | None) -> int:
+    """Steps per timed block: `steps`, or about `particle_steps` / n (at least 10) if given."""
+    return steps if particle_steps is None else max(10, round(particle_steps / n))
+
+
 def md_throughput(sizes, steps: int = 400, repeats: int = 3, precision: str = "float64", device: str = "cpu",
-                  variants=tuple(VARIANTS), announce=print) -> list[dict]:
-    """Particle-steps per second of each variant at each size (median of `repeats` blocks)."""
+                  variants=tuple(VARIANTS), announce=print, particle_steps: float | None = None) -> list[dict]:
+    """Particle-steps per second of each variant at each size (median of `repeats` blocks of
+    `block_steps` steps)."""
     from .initial import initial_state
     from .md import MDEngine
 
     rows = []
     for n in sizes:
+        steps_n = block_steps(n, steps, particle_steps)
         engines = {}
         for variant in variants:
             scene = variant_scene(n, variant, precision, device)
@@ -59,19 +66,19 @@ def md_throughput(sizes, steps: int = 400, repeats: int = 3, precision: str = "f
         for _ in range(repeats):
             for variant, engine in engines.items():
                 start = time.perf_counter()
-                for _ in range(steps):
+                for _ in range(steps_n):
                     engine.step_once()
                 engine.wp.synchronize_device(engine.device)
-                rates[variant].append(n * steps / (time.perf_counter() - start))
-        row = {"n": n, **{f"{v}_particle_steps_per_s": statistics.median(r) for v, r in rates.items()}}
+                rates[variant].append(n * steps_n / (time.perf_counter() - start))
+        row = {"n": n, "steps_per_block": steps_n, **{f"{v}_particle_steps_per_s": statistics.median(r) for v, r in rates.items()}}
         split_engine = engines.get("wet") or next(iter(engines.values()))
         phases = split_engine.profile()
-        for _ in range(steps):
+        for _ in range(steps_n):
             split_engine.step_once()
         split_engine.profile(False)
         total = sum(phases.values())
         row["wet_time_split"] = {phase: seconds / total for phase, seconds in phases.items()}
-        row["output_cost_in_steps"] = output_cost(split_engine, total / steps)
+        row["output_cost_in_steps"] = output_cost(split_engine, total / steps_n)
         base = row.get("bare_particle_steps_per_s")
         for v in variants:
             if base:
@@ -230,7 +237,8 @@ def lammps_positions(lmp, n: int, length: float) -> np.ndarray:
     return x + flags * length
 
 
-def lammps_throughput(sizes, steps: int = 400, repeats: int = 3, announce=print) -> tuple[list[dict], str]:
+def lammps_throughput(sizes, steps: int = 400, repeats: int = 3, announce=print,
+                      particle_steps: float | None = None) -> tuple[list[dict], str]:
     """LAMMPS' gran/hooke against wetmd's bare kernel on the same scene, one core, timed in
     alternating blocks; also the largest position difference between them after the runs
     (rounding only, if the scenes are the same). Returns (rows, why skipped or "")."""
@@ -240,6 +248,7 @@ def lammps_throughput(sizes, steps: int = 400, repeats: int = 3, announce=print)
     os.environ.setdefault("OMP_NUM_THREADS", "1")
     rows = []
     for n in sizes:
+        steps_n = block_steps(n, steps, particle_steps)
         lmp, why = start_lammps()
         if lmp is None:
             return rows, why
@@ -252,18 +261,19 @@ def lammps_throughput(sizes, steps: int = 400, repeats: int = 3, announce=print)
         rates = {"lammps": [], "wetmd_bare": []}
         for _ in range(repeats):
             start = time.perf_counter()
-            lmp.command(f"run {steps} pre no post no")
-            rates["lammps"].append(n * steps / (time.perf_counter() - start))
+            lmp.command(f"run {steps_n} pre no post no")
+            rates["lammps"].append(n * steps_n / (time.perf_counter() - start))
             start = time.perf_counter()
-            for _ in range(steps):
+            for _ in range(steps_n):
                 engine.step_once()
             engine.wp.synchronize_device(engine.device)
-            rates["wetmd_bare"].append(n * steps / (time.perf_counter() - start))
+            rates["wetmd_bare"].append(n * steps_n / (time.perf_counter() - start))
         moved_lammps = lammps_positions(lmp, n, scene.box_length) - lammps_start
         final = engine.state()
         deviation = np.max(np.abs(moved_lammps - (final.unwrapped_positions() - wetmd_start)))
         lmp.close()
-        row = {"n": n, **{f"{k}_particle_steps_per_s": statistics.median(v) for k, v in rates.items()},
+        row = {"n": n, "steps_per_block": steps_n,
+               **{f"{k}_particle_steps_per_s": statistics.median(v) for k, v in rates.items()},
                "max_position_difference": float(deviation),
                "particles_that_collided": int(np.any(final.velocities != state.velocities, axis=1).sum())}
         row["wetmd_bare_over_lammps"] = row["wetmd_bare_particle_steps_per_s"] / row["lammps_particle_steps_per_s"]

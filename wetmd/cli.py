@@ -120,10 +120,11 @@ def command_bench(args) -> int:
     if unknown or not variants:
         raise ValueError(f"--variants {args.variants!r}: allowed are {', '.join(bench.VARIANTS)} (comma-separated)")
     md_rows = bench.md_throughput(ints(args.sizes), args.steps, args.repeats, args.precision, args.device,
-                                  variants) if args.sizes else []
+                                  variants, particle_steps=args.particle_steps) if args.sizes else []
     error_rows = bench.rupture_error() if args.rupture_error else []
     ed_rows = bench.ed_throughput(ints(args.ed_sizes)) if args.ed_sizes else []
-    lammps_rows, skipped = bench.lammps_throughput(ints(args.lammps_sizes), args.steps, args.repeats) \
+    lammps_rows, skipped = bench.lammps_throughput(ints(args.lammps_sizes), args.steps, args.repeats,
+                                                    particle_steps=args.particle_steps) \
         if args.lammps_sizes else ([], "")
     if skipped:
         print(f"wetmd: LAMMPS comparison skipped: {skipped}")
@@ -194,6 +195,8 @@ def build_parser() -> argparse.ArgumentParser:
     be = sub.add_parser("bench", help="MD throughput per variant, two-body error against dt, ED events/s")
     be.add_argument("--sizes", default="1000,8000,64000", help="MD particle counts ('' to skip)")
     be.add_argument("--steps", type=int, default=400, help="steps per timed block")
+    be.add_argument("--particle-steps", type=float,
+                    help="instead of --steps: about this many particle-steps per block at every N, e.g. 2e7")
     be.add_argument("--repeats", type=int, default=3, help="timed blocks per variant (median)")
     be.add_argument("--precision", choices=["float64", "float32"], default="float64")
     be.add_argument("--device", default="cpu", help="Warp device, e.g. cuda")
