@@ -35,3 +35,18 @@ def test_seeded_and_reproducible():
     np.testing.assert_array_equal(a.positions, b.positions)
     c = initial_state(scene.replace(system={"seed": 2}))
     assert not np.allclose(a.positions, c.positions)
+
+
+def test_fcc_cluster_sites_bonds_and_energy():
+    from wetmd.initial import fcc_cluster
+
+    cluster = fcc_cluster(40.0, 1.1, 1.02, 0.5, np.random.default_rng(0))
+    assert cluster.n_particles == 13 and len(cluster.bridges) == 36  # cuboctahedron: 12 + 24 bonds
+    r = np.linalg.norm(cluster.positions[cluster.bridges[:, 0]] - cluster.positions[cluster.bridges[:, 1]], axis=1)
+    np.testing.assert_allclose(r, 1.02, rtol=1e-12)
+    assert cluster.kinetic_energy() == pytest.approx(0.5, rel=1e-12)
+    np.testing.assert_allclose(cluster.velocities.sum(axis=0), 0, atol=1e-12)
+    with pytest.raises(ValueError, match=r"spacing = 0.9: cores would overlap"):
+        fcc_cluster(40.0, 1.1, 0.9, 0.5, np.random.default_rng(0))
+    with pytest.raises(ValueError, match=r"radius = 12"):
+        fcc_cluster(40.0, 12, 1.02, 0.5, np.random.default_rng(0))

@@ -62,3 +62,28 @@ def initial_state(scene: Scene) -> State:
     positions = random_positions(box, scene.n_particles, rng)
     velocities = maxwellian_velocities(scene.n_particles, scene["system"]["temperature"], rng)
     return State(positions, velocities, box.length)
+
+
+def fcc_cluster(box_length: float, radius: float, spacing: float, kinetic_energy: float,
+                rng: np.random.Generator) -> State:
+    """A bridged cluster at the centre of the box: the face-centred cubic sites (nearest-
+    neighbour distance `spacing` [d]) within `radius` [d] of a site, every nearest-neighbour
+    pair bridged, random velocities with zero momentum and total kinetic energy
+    `kinetic_energy` [energy]. With `spacing` in the force-free part of the bridge range and
+    `kinetic_energy` below dE no bridge can rupture: rupture needs dE in one pair."""
+    if not DIAMETER <= spacing:
+        raise ValueError(f"spacing = {spacing!r}: cores would overlap; allowed is spacing >= {DIAMETER}")
+    a = spacing * np.sqrt(2.0)  # cubic cell edge
+    k = int(np.ceil(radius / a)) + 1
+    corners = np.array([[i, j, l] for i in range(-k, k + 1) for j in range(-k, k + 1) for l in range(-k, k + 1)])
+    basis = np.array([[0, 0, 0], [0.5, 0.5, 0], [0.5, 0, 0.5], [0, 0.5, 0.5]])
+    sites = (corners[:, None, :] + basis[None, :, :]).reshape(-1, 3) * a
+    sites = sites[np.linalg.norm(sites, axis=1) <= radius]
+    if len(sites) < 2 or 2 * radius + DIAMETER >= box_length / 2:
+        raise ValueError(f"radius = {radius!r}: the cluster needs 2 <= sites and a box wider than 4 radius + 2 d "
+                         f"(box length {box_length:.4g})")
+    pairs = cKDTree(sites).query_pairs(spacing * 1.001, output_type="ndarray")
+    v = rng.normal(size=sites.shape)
+    v -= v.mean(axis=0)
+    v *= np.sqrt(kinetic_energy / (0.5 * MASS * np.einsum("ij,ij->", v, v)))
+    return State(sites + box_length / 2, v, box_length, bridges=pairs)

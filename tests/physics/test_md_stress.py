@@ -5,7 +5,7 @@ import pytest
 
 from conftest import few_body_scene, md_scene, pair_state
 from wetmd.cli import main
-from wetmd.initial import initial_state
+from wetmd.initial import fcc_cluster, initial_state
 from wetmd.io.h5md import RunFile
 from wetmd.md import MDEngine
 from wetmd.scene import Scene
@@ -73,3 +73,30 @@ def test_float32_rupture_error_is_bounded_in_a_small_box():
         engine.advance_to(4 * scene.contact_time + 0.25 / np.sqrt(speed**2 - 4))
         errors.append(state.kinetic_energy() - engine.state().kinetic_energy() - 1.0)
     assert np.abs(errors).max() < 1e-2
+
+
+@pytest.mark.parametrize("radius", [1.1, 2.1])
+def test_bridged_cluster_never_ruptures_spuriously(radius):
+    """13 and 55 particles, every nearest-neighbour pair bridged at 1.02 d (force-free part
+    of the shell law) with 0.5 dE of kinetic energy in all: a rupture needs dE in one pair,
+    so none may happen; the energy stays within 2e-3 dE while the particles rattle
+    between their cores and the shells."""
+    probe = fcc_cluster(40.0, radius, 1.02, 0.5, np.random.default_rng(3))
+    scene = Scene.from_dict({
+        "system": {"n_particles": probe.n_particles, "boundaries": "periodic",
+                   "volume_fraction": probe.n_particles * np.pi / 6 / 40.0**3},
+        "run": {"t_unit": "time"},
+    })
+    cluster = fcc_cluster(scene.box_length, radius, 1.02, 0.5, np.random.default_rng(3))
+    engine = MDEngine(scene, cluster)
+    e0 = cluster.kinetic_energy() + engine.observables()["potential_energy"]
+    stretched = 0
+    for k in range(1, 11):
+        engine.advance_to(k * 0.5)
+        obs = engine.observables()
+        assert obs["rupture_count"] == 0 and obs["bridge_count"] >= len(cluster.bridges)
+        assert abs(obs["kinetic_energy"] + obs["potential_energy"] - e0) < 2e-3 * scene.rupture_energy
+        state = engine.state()
+        r = np.linalg.norm(state.positions[state.bridges[:, 0]] - state.positions[state.bridges[:, 1]], axis=1)
+        stretched += int(np.sum(r > scene.rupture_distance - scene.shell_width))
+    assert stretched > 0  # bridges were pulled into the shell: the test exercised the attraction

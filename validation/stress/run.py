@@ -1,8 +1,11 @@
-"""Long stress runs of the MD: elastic energy drift over 10^6 steps (float32, float64) and
-bound dimers that must not rupture spuriously (each force law).
+"""Long stress runs of the MD: elastic energy drift over 10^6 steps (float32, float64),
+bound dimers (each force law) and bridged clusters that must not rupture spuriously, and
+float32 in large boxes.
 
     python validation/stress/run.py drift [--steps 1000000] [--n 1000]
     python validation/stress/run.py dimers [--steps 1000000]
+    python validation/stress/run.py clusters [--steps 1000000]
+    python validation/stress/run.py large-box [--steps 20000]
 """
 
 from __future__ import annotations
@@ -14,7 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
-from wetmd.initial import initial_state
+from wetmd.initial import fcc_cluster, initial_state
 from wetmd.md import MDEngine
 from wetmd.scene import Scene
 from wetmd.state import State
@@ -65,13 +68,75 @@ def dimers(steps: int) -> dict:
     return out
 
 
+def clusters(steps: int) -> dict:
+    """FCC balls of 13, 55 and 177 particles, every nearest-neighbour pair bridged in the
+    force-free part of the shell law's range, 0.5 dE of kinetic energy in all: no bridge can
+    rupture (one rupture needs dE), so any rupture is an integrator error."""
+    out = {}
+    for film in ("thin", "thick"):
+        for radius in (1.1, 2.1, 3.1):
+            cluster = fcc_cluster(40.0, radius, 1.02, 0.5, np.random.default_rng(7))
+            scene = Scene.from_dict({
+                "system": {"n_particles": cluster.n_particles, "boundaries": "periodic",
+                           "volume_fraction": cluster.n_particles * np.pi / 6 / 40.0**3},
+                "capillary": {"film": film}, "run": {"t_unit": "time"},
+            })
+            cluster = fcc_cluster(scene.box_length, radius, 1.02, 0.5, np.random.default_rng(7))
+            engine = MDEngine(scene, cluster)
+            e0 = cluster.kinetic_energy() + engine.observables()["potential_energy"]
+            deviations, fewest_bridges = [], len(cluster.bridges)
+            for k in range(1, 21):
+                engine.advance_to(k * steps / 20 * scene.dt)
+                obs = engine.observables()
+                deviations.append(obs["kinetic_energy"] + obs["potential_energy"] - e0)
+                fewest_bridges = min(fewest_bridges, obs["bridge_count"])
+            key = f"{film}_{cluster.n_particles}"
+            out[key] = {"particles": cluster.n_particles, "initial_bridges": len(cluster.bridges),
+                        "fewest_bridges_at_samples": fewest_bridges, "ruptures": obs["rupture_count"],
+                        "steps": engine.step, "max_energy_deviation_dE": float(np.max(np.abs(deviations))),
+                        "final_energy_deviation_dE": float(deviations[-1]), "wall_s": engine.wall_time}
+            print(key, out[key], flush=True)
+    return out
+
+
+def large_box(steps: int) -> dict:
+    """Elastic gas at T = 1 dE (slow: steps move particles by ~2e-4 d) in a small box
+    (N = 1000, L = 30) and a large one (N = 10^5, L = 139): float32 resolves positions to
+    6e-8 L, so its energy error grows with L; float64 is the reference."""
+    out = {}
+    for n in (1000, 100_000):
+        for precision in ("float64", "float32"):
+            scene = Scene.from_dict({"system": {"n_particles": n, "temperature": 1.0},
+                                     "capillary": {"rupture_energy": 0.0}, "run": {"t_unit": "time"},
+                                     "md": {"precision": precision}})
+            state = initial_state(scene)
+            engine = MDEngine(scene, state)
+            e0 = state.kinetic_energy()
+            series = []
+            for k in range(1, 11):
+                engine.advance_to(k * steps / 10 * scene.dt)
+                obs = engine.observables()
+                series.append((obs["kinetic_energy"] + obs["potential_energy"]) / e0 - 1)
+            key = f"{precision}_{n}"
+            out[key] = {"n": n, "box_length": scene.box_length, "precision": precision, "steps": engine.step,
+                        "relative_energy_error": series, "max_abs": float(np.max(np.abs(series))),
+                        "position_resolution_d": float(np.spacing(np.float32(scene.box_length)))
+                        if precision == "float32" else float(np.spacing(scene.box_length)),
+                        "wall_s": engine.wall_time}
+            print(key, out[key], flush=True)
+    return out
+
+
+STUDIES = {"drift": drift, "dimers": dimers, "clusters": clusters, "large-box": large_box}
+
+
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("study", choices=["drift", "dimers"])
+    parser.add_argument("study", choices=list(STUDIES))
     parser.add_argument("--steps", type=int, default=1_000_000)
-    parser.add_argument("--n", type=int, default=1000)
+    parser.add_argument("--n", type=int, default=1000, help="particles (drift only)")
     args = parser.parse_args(argv)
-    result = drift(args.steps, args.n) if args.study == "drift" else dimers(args.steps)
+    result = drift(args.steps, args.n) if args.study == "drift" else STUDIES[args.study](args.steps)
     (HERE / f"{args.study}.json").write_text(json.dumps({"command": " ".join(sys.argv), **result}, indent=1) + "\n")
 
 
