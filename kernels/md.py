@@ -10,16 +10,17 @@ use are removed by ``wp.static`` and each variant is one Warp module (named by a
 cache finds it again in the next process), built once per
 process and cached on disk by Warp. The time step is the only float argument.
 
-Each thread writes only its own particle's rows (no atomics, deterministic). A
-pair's bridge decision depends only on its distance, computed identically by both
+Each thread writes only its own particle's rows (deterministic; the one atomic, the
+append to the list of particles with neighbours, orders that list and changes no
+result). A pair's bridge decision depends only on its distance, computed identically by both
 particles (the minimum-image displacement is odd in (i, j)), so the two rows of a
 bridge always agree.
 
 Error flags (an int32 array, host-checked; kernels cannot raise):
 ``flags[REBUILD]`` set when some particle moved more than half the skin,
 ``flags[NEIGHBOR_OVERFLOW]`` / ``flags[BRIDGE_OVERFLOW]`` hold the largest count asked
-for when a table is full, ``flags[BRIDGE_LOST]`` counts bridges whose partner left
-the neighbour list unseen (never, while the skin criterion holds).
+for when a table is full, ``flags[BRIDGE_LOST]`` counts bridge rows (two per bridge)
+whose partner left the neighbour list unseen (never, while the skin criterion holds).
 """
 
 
@@ -238,9 +239,17 @@ def build_kernels(spec: KernelSpec) -> Kernels:
     def build_neighbors(
         grid: wp.uint64, x: wp.array(dtype=V), x_ref: wp.array(dtype=V),
         neighbors: wp.array2d(dtype=wp.int32), neighbor_count: wp.array(dtype=wp.int32),
+        active: wp.array(dtype=wp.int32), active_count: wp.array(dtype=wp.int32),
+        f: wp.array(dtype=V), potential: wp.array(dtype=T),
+        bridge_count_in: wp.array(dtype=wp.int32), bridge_count_out: wp.array(dtype=wp.int32),
         flags: wp.array(dtype=wp.int32),
     ):
-        """Full Verlet list: every j != i within the list radius (minimum image)."""
+        """Full Verlet list: every j != i within the list radius (minimum image).
+
+        Particles with a non-empty list are appended to `active`, the only ones the force
+        kernel visits until the next rebuild; the others are in free flight: no force, no
+        energy, no bridge (a bridge partner is always within the list radius).
+        """
         i = wp.tid()
         xi = x[i]
         count = int(0)
@@ -257,22 +266,33 @@ def build_kernels(spec: KernelSpec) -> Kernels:
             wp.atomic_max(flags, NEIGHBOR_OVERFLOW, count)
         neighbor_count[i] = wp.min(count, MAX_NB)
         x_ref[i] = xi
+        if count > 0:
+            active[wp.atomic_add(active_count, 0, 1)] = i
+        else:
+            f[i] = V()
+            potential[i] = T(0.0)
+            if wp.static(WET):
+                if bridge_count_in[i] > 0:
+                    wp.atomic_add(flags, BRIDGE_LOST, bridge_count_in[i])
+                bridge_count_out[i] = 0
 
     @wp.kernel(module=MODULE, enable_backward=False)
     def forces(
+        active: wp.array(dtype=wp.int32),
         x: wp.array(dtype=V), neighbors: wp.array2d(dtype=wp.int32), neighbor_count: wp.array(dtype=wp.int32),
         bridges_in: wp.array2d(dtype=wp.int32), bridge_count_in: wp.array(dtype=wp.int32),
         bridges_out: wp.array2d(dtype=wp.int32), bridge_count_out: wp.array(dtype=wp.int32),
         f: wp.array(dtype=V), potential: wp.array(dtype=T), ruptures: wp.array(dtype=wp.int64),
         overlap: wp.array(dtype=T), flags: wp.array(dtype=wp.int32),
     ):
-        """Forces, potential energy (half per pair), bridge formation and rupture of particle i.
+        """Forces, potential energy (half per pair), bridge formation and rupture of particle
+        i = active[tid] (launched over the particles with neighbours only).
 
         A bridge of (i, j) persists while r < d_c, ruptures at r >= d_c (counted by
         the smaller index; dE leaves U_b), and forms when an unbridged pair comes
         closer than the formation distance.
         """
-        i = wp.tid()
+        i = active[wp.tid()]
         xi = x[i]
         fi = V()
         ui = T(0.0)

@@ -237,11 +237,15 @@ def lammps_positions(lmp, n: int, length: float) -> np.ndarray:
     return x + flags * length
 
 
+CHECK_STEPS = 300  # steps over which LAMMPS and wetmd must agree to rounding
+
+
 def lammps_throughput(sizes, steps: int = 400, repeats: int = 3, announce=print,
                       particle_steps: float | None = None) -> tuple[list[dict], str]:
     """LAMMPS' gran/hooke against wetmd's bare kernel on the same scene, one core, timed in
-    alternating blocks; also the largest position difference between them after the runs
-    (rounding only, if the scenes are the same). Returns (rows, why skipped or "")."""
+    alternating blocks; first, the largest position difference between them after
+    CHECK_STEPS steps (rounding only, if the scenes are the same). Returns (rows, why
+    skipped or "")."""
     from .initial import initial_state
     from .md import MDEngine
 
@@ -256,8 +260,16 @@ def lammps_throughput(sizes, steps: int = 400, repeats: int = 3, announce=print,
         state = initial_state(scene)
         lammps_scene(lmp, scene, state)
         engine = MDEngine(scene, state)
+        # same scene: both follow the same trajectories over a short stretch (a chaotic gas
+        # amplifies rounding differences by e per few collision times, so only a short one)
         lammps_start = lammps_positions(lmp, n, scene.box_length)
-        wetmd_start = engine.state().unwrapped_positions()
+        lmp.command(f"run {CHECK_STEPS} pre no post no")
+        for _ in range(CHECK_STEPS):
+            engine.step_once()
+        final = engine.state()
+        moved_lammps = lammps_positions(lmp, n, scene.box_length) - lammps_start
+        deviation = np.max(np.abs(moved_lammps - (final.unwrapped_positions() - state.unwrapped_positions())))
+        collided = int(np.any(final.velocities != state.velocities, axis=1).sum())
         rates = {"lammps": [], "wetmd_bare": []}
         for _ in range(repeats):
             start = time.perf_counter()
@@ -268,14 +280,11 @@ def lammps_throughput(sizes, steps: int = 400, repeats: int = 3, announce=print,
                 engine.step_once()
             engine.wp.synchronize_device(engine.device)
             rates["wetmd_bare"].append(n * steps_n / (time.perf_counter() - start))
-        moved_lammps = lammps_positions(lmp, n, scene.box_length) - lammps_start
-        final = engine.state()
-        deviation = np.max(np.abs(moved_lammps - (final.unwrapped_positions() - wetmd_start)))
         lmp.close()
         row = {"n": n, "steps_per_block": steps_n,
                **{f"{k}_particle_steps_per_s": statistics.median(v) for k, v in rates.items()},
-               "max_position_difference": float(deviation),
-               "particles_that_collided": int(np.any(final.velocities != state.velocities, axis=1).sum())}
+               "check_steps": CHECK_STEPS, "max_position_difference": float(deviation),
+               "particles_that_collided": collided}
         row["wetmd_bare_over_lammps"] = row["wetmd_bare_particle_steps_per_s"] / row["lammps_particle_steps_per_s"]
         rows.append(row)
         if announce:
@@ -332,7 +341,7 @@ def write(out: str | Path, command: str, md_rows, error_rows, ed_rows, lammps_ro
             lines += [f"Skipped: {lammps_skipped}.", ""]
         else:
             lines += ["| N | LAMMPS [1e6 particle-steps/s] | wetmd bare [1e6] | wetmd / LAMMPS | "
-                      "max position difference [d] |", "| --- | --- | --- | --- | --- |"]
+                      f"max position difference after {CHECK_STEPS} steps [d] |", "| --- | --- | --- | --- | --- |"]
             lines += [f"| {r['n']} | {r['lammps_particle_steps_per_s'] / 1e6:.2f} | "
                       f"{r['wetmd_bare_particle_steps_per_s'] / 1e6:.2f} | {r['wetmd_bare_over_lammps']:.2f} | "
                       f"{r['max_position_difference']:.1e} |" for r in lammps_rows]

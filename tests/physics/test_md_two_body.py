@@ -11,6 +11,7 @@ import pytest
 
 from conftest import few_body_scene, md_scene, pair_state
 from wetmd.md import MDEngine
+from wetmd.simulation import SimulationError
 
 LAWS = ["shell", "constant", "willett"]
 SPEEDS = [2.3, 3.1, 4.4, 5.2, 6.7, 8.3]
@@ -111,3 +112,43 @@ def test_oblique_rupture_matches_the_event_driven_outcome(film):
     assert state.kinetic_energy() - final.kinetic_energy() == pytest.approx(1.0, abs=1e-3)
     # soft cores (0.7 % overlap here) and a shell of width 0.01 bend the path slightly
     np.testing.assert_allclose(np.diff(final.velocities, axis=0)[0], expected, atol=0.03 * 4.0)
+
+
+def test_ruptured_pair_leaves_no_bridge_behind_when_it_flies_free():
+    """After a rupture the pair separates beyond the list radius: both particles drop out
+    of the force kernel's list, and no stale bridge survives in either bridge buffer."""
+    scene = md_scene(few_body_scene())
+    engine = MDEngine(scene, pair_state(scene, gap=1.3, speed=4.0))
+    engine.advance_to(0.085)  # in contact at t = 0.075, bridged, separating
+    assert engine.n_active == 2 and engine.observables()["bridge_count"] == 1
+    engine.advance_to(1.2)  # ruptured at d_c near t = 0.096, now ~4.9 d apart, lists rebuilt since
+    obs = engine.observables()
+    assert obs["rupture_count"] == 1 and obs["bridge_count"] == 0 and engine.n_active == 0
+    for _ in range(3):  # both buffers, as they alternate
+        engine.step_once()
+        assert len(engine.state().bridges) == 0
+    assert not np.any(engine.f.numpy())
+
+
+def test_bridge_jumping_out_of_the_list_is_reported():
+    """A bridged pair flung apart by 0.6 d in one step leaves the rebuilt list before the
+    force kernel sees it rupture: the run stops and says why instead of losing dE."""
+    scene = md_scene(few_body_scene())
+    state = pair_state(scene, gap=1.0, speed=-3000.0, bridged=True)
+    engine = MDEngine(scene, state)
+    with pytest.raises(SimulationError, match=r"1 bridge\(s\) left the neighbour list unseen"):
+        engine.advance_to(engine.dt)
+
+
+def test_pair_leaving_the_list_right_after_rupture_keeps_no_stale_bridge():
+    """Relative speed 0.25 d per step from r = 1.0: ruptured within the list after one
+    step (r = 1.25, no rebuild yet), beyond the list radius at the rebuild of the second
+    (r = 1.5). The bridge buffer written before the rupture must not come back."""
+    scene = md_scene(few_body_scene())
+    state = pair_state(scene, gap=1.0, speed=-0.25 / scene.dt, bridged=True)
+    engine = MDEngine(scene, state)
+    for _ in range(4):
+        engine.step_once()
+        assert len(engine.state().bridges) == 0
+    engine.advance_to(engine.time)  # checks the flags
+    assert engine.rupture_count() == 1 and engine.n_active == 0

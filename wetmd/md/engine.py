@@ -4,7 +4,8 @@ One velocity-Verlet step (``MDEngine.step_once``), in this order:
 
 1. ``kick_drift``: v += F dt/2m, x += v dt, elastic walls, periodic wrap; flags a
    rebuild if a particle moved more than half the skin since the last build;
-2. on that flag: the hash grid and the Verlet list are rebuilt; at every tenth
+2. on that flag: the hash grid and the Verlet list are rebuilt, with the list of the
+   particles that have neighbours (the only ones step 3 visits); at every tenth
    rebuild, and at every `synchronize`, the particles are first reordered by cell
    (``md.spatial_sort``);
 3. ``forces``: forces, potential energy, bridge formation and rupture from the
@@ -122,6 +123,9 @@ class MDEngine:
         self.flags = wp.zeros(FLAG_COUNT, dtype=wp.int32, device=dev)
         self.neighbors = wp.zeros((self.n, md["max_neighbors"]), dtype=wp.int32, device=dev)
         self.neighbor_count = wp.zeros(self.n, dtype=wp.int32, device=dev)
+        self.active = wp.zeros(self.n, dtype=wp.int32, device=dev)  # particles with neighbours, any order
+        self.active_count = wp.zeros(1, dtype=wp.int32, device=dev)
+        self.n_active = self.n
         rows = (self.n, md["max_bridges"]) if self.spec.wet else (1, 1)
         self.bridges = [wp.zeros(rows, dtype=wp.int32, device=dev) for _ in range(2)]
         self.bridge_count = [wp.zeros(rows[0], dtype=wp.int32, device=dev) for _ in range(2)]
@@ -193,20 +197,27 @@ class MDEngine:
         def record(kernel, inputs):
             return wp.launch(kernel, self.n, inputs=inputs, device=self.device, record_cmd=True)
 
+        def build(old, new):
+            return record(k.build_neighbors, [
+                self.grid.id, self.x, self.x_ref, self.neighbors, self.neighbor_count, self.active,
+                self.active_count, self.f, self.potential, self.bridge_count[old], self.bridge_count[new], self.flags,
+            ])
+
         def forces(old, new):
             return record(k.forces, [
-                self.x, self.neighbors, self.neighbor_count, self.bridges[old], self.bridge_count[old],
+                self.active, self.x, self.neighbors, self.neighbor_count, self.bridges[old], self.bridge_count[old],
                 self.bridges[new], self.bridge_count[new], self.f, self.potential, self.ruptures, self.overlap,
                 self.flags,
             ])
 
         self._kick_drift = record(k.kick_drift, [self.x, self.v, self.f, self.image, self.x_ref, self.dt, self.flags])
         self._kick = record(k.kick, [self.v, self.f, self.dt])
-        self._build_neighbors = record(
-            k.build_neighbors, [self.grid.id, self.x, self.x_ref, self.neighbors, self.neighbor_count, self.flags]
-        )
-        self._force_launches = [forces(0, 1), forces(1, 0)] if self.spec.wet else [forces(0, 0)]
-        self._parity = 0  # the launch whose input is self.bridges[0]
+        pairs = [(0, 1), (1, 0)] if self.spec.wet else [(0, 0)]
+        self._build_launches = [build(*pair) for pair in pairs]
+        self._force_launches = [forces(*pair) for pair in pairs]
+        self._parity = 0  # the launches whose input is self.bridges[0]
+        for launch in self._force_launches:
+            launch.set_dim(self.n_active)
 
     def _rebuild(self, sort: bool = False) -> None:
         """Grid and Verlet list; reorder first at every SORT_INTERVAL-th call, or if `sort`."""
@@ -216,7 +227,11 @@ class MDEngine:
             self._since_sort = 0
         self._since_sort += 1
         self.grid.build(self.x, self.cell_width)
-        self._build_neighbors.launch()
+        self.active_count.zero_()
+        self._build_launches[self._parity].launch()
+        self.n_active = int(self.active_count.numpy()[0])
+        for launch in self._force_launches:
+            launch.set_dim(self.n_active)
         self.rebuilds += 1
 
     def _forces(self) -> None:
@@ -288,7 +303,7 @@ class MDEngine:
             )
         if flags[BRIDGE_LOST]:
             raise SimulationError(
-                f"{flags[BRIDGE_LOST]} bridge(s) left the neighbour list unseen at t = {self.time:.6g}: particles "
+                f"{(flags[BRIDGE_LOST] + 1) // 2} bridge(s) left the neighbour list unseen at t = {self.time:.6g}: particles "
                 "moved too far in one step; lower md.dt"
             )
         worst = float(self.overlap.numpy().max())
