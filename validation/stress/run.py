@@ -6,6 +6,7 @@ float32 in large boxes.
     python validation/stress/run.py dimers [--steps 1000000]
     python validation/stress/run.py clusters [--steps 1000000]
     python validation/stress/run.py large-box [--steps 20000]
+    (each also [--device cuda] [--out DIR])
 """
 
 from __future__ import annotations
@@ -25,11 +26,11 @@ from wetmd.state import State
 HERE = Path(__file__).parent
 
 
-def drift(steps: int, n: int) -> dict:
+def drift(steps: int, device: str, n: int) -> dict:
     out = {}
     for precision in ("float64", "float32"):
         scene = Scene.from_dict({"system": {"n_particles": n}, "capillary": {"rupture_energy": 0.0},
-                                 "run": {"t_unit": "time"}, "md": {"precision": precision}})
+                                 "run": {"t_unit": "time"}, "md": {"precision": precision, "device": device}})
         state = initial_state(scene)
         engine = MDEngine(scene, state)
         e0 = state.kinetic_energy()
@@ -44,11 +45,11 @@ def drift(steps: int, n: int) -> dict:
     return out
 
 
-def dimers(steps: int) -> dict:
+def dimers(steps: int, device: str) -> dict:
     out = {}
     for law in ("shell", "constant", "willett"):
         scene = Scene.from_dict({"system": {"n_particles": 2, "volume_fraction": 0.0005, "boundaries": "periodic"},
-                                 "run": {"t_unit": "time"}, "md": {"force_law": law}})
+                                 "run": {"t_unit": "time"}, "md": {"force_law": law, "device": device}})
         c = scene.box_length / 2
         speed = 1.5  # mu v^2 / 2 = 0.5625 dE: bound
         state = State(np.array([[c - 0.505, c, c], [c + 0.505, c, c]]),
@@ -68,7 +69,7 @@ def dimers(steps: int) -> dict:
     return out
 
 
-def clusters(steps: int) -> dict:
+def clusters(steps: int, device: str) -> dict:
     """FCC balls of 13, 55 and 177 particles, every nearest-neighbour pair bridged in the
     force-free part of the shell law's range, 0.5 dE of kinetic energy in all: no bridge can
     rupture (one rupture needs dE), so any rupture is an integrator error."""
@@ -79,7 +80,7 @@ def clusters(steps: int) -> dict:
             scene = Scene.from_dict({
                 "system": {"n_particles": cluster.n_particles, "boundaries": "periodic",
                            "volume_fraction": cluster.n_particles * np.pi / 6 / 40.0**3},
-                "capillary": {"film": film}, "run": {"t_unit": "time"},
+                "capillary": {"film": film}, "run": {"t_unit": "time"}, "md": {"device": device},
             })
             cluster = fcc_cluster(scene.box_length, radius, 1.02, 0.5, np.random.default_rng(7))
             engine = MDEngine(scene, cluster)
@@ -99,7 +100,7 @@ def clusters(steps: int) -> dict:
     return out
 
 
-def large_box(steps: int) -> dict:
+def large_box(steps: int, device: str) -> dict:
     """Elastic gas at T = 1 dE (slow: steps move particles by ~2e-4 d) in a small box
     (N = 1000, L = 30) and a large one (N = 10^5, L = 139): float32 resolves positions to
     6e-8 L, so its energy error grows with L; float64 is the reference."""
@@ -108,7 +109,7 @@ def large_box(steps: int) -> dict:
         for precision in ("float64", "float32"):
             scene = Scene.from_dict({"system": {"n_particles": n, "temperature": 1.0},
                                      "capillary": {"rupture_energy": 0.0}, "run": {"t_unit": "time"},
-                                     "md": {"precision": precision}})
+                                     "md": {"precision": precision, "device": device}})
             state = initial_state(scene)
             engine = MDEngine(scene, state)
             e0 = state.kinetic_energy()
@@ -135,9 +136,12 @@ def main(argv=None):
     parser.add_argument("study", choices=list(STUDIES))
     parser.add_argument("--steps", type=int, default=1_000_000)
     parser.add_argument("--n", type=int, default=1000, help="particles (drift only)")
+    parser.add_argument("--device", default="cpu", help="Warp device: cpu or cuda")
+    parser.add_argument("--out", default=str(HERE), help="folder of the JSON result")
     args = parser.parse_args(argv)
-    result = drift(args.steps, args.n) if args.study == "drift" else STUDIES[args.study](args.steps)
-    (HERE / f"{args.study}.json").write_text(json.dumps({"command": " ".join(sys.argv), **result}, indent=1) + "\n")
+    extra = {"n": args.n} if args.study == "drift" else {}
+    result = STUDIES[args.study](args.steps, args.device, **extra)
+    (Path(args.out) / f"{args.study}.json").write_text(json.dumps({"command": " ".join(sys.argv), **result}, indent=1) + "\n")
 
 
 if __name__ == "__main__":
