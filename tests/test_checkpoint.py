@@ -116,7 +116,7 @@ def test_sigkill_leaves_a_readable_file_and_a_checkpoint(tmp_path):
     wait_for(checkpoint_path(out))
     time.sleep(3)
     proc.send_signal(signal.SIGKILL)
-    proc.wait(timeout=30)
+    proc.communicate(timeout=30)  # reaps it and closes its pipes
     with RunFile(out) as run:
         t, temperature = run.observable("temperature")
         assert len(t) >= 2 and np.all(np.isfinite(temperature))
