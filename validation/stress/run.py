@@ -26,20 +26,27 @@ from wetmd.state import State
 HERE = Path(__file__).parent
 
 
+def elastic_run(n: int, precision: str, device: str, steps: int, temperature: float = 45.0):
+    """A dry gas (dE = 0) over `steps` steps: the engine and (step, E / E_0 - 1) at ten points."""
+    scene = Scene.from_dict({"system": {"n_particles": n, "temperature": temperature},
+                             "capillary": {"rupture_energy": 0.0}, "run": {"t_unit": "time"},
+                             "md": {"precision": precision, "device": device}})
+    state = initial_state(scene)
+    engine = MDEngine(scene, state)
+    e0 = state.kinetic_energy()
+    series = []
+    for k in range(1, 11):
+        engine.advance_to(k * steps / 10 * scene.dt)
+        obs = engine.observables()
+        series.append((engine.step, (obs["kinetic_energy"] + obs["potential_energy"]) / e0 - 1))
+        print(n, precision, series[-1], flush=True)
+    return engine, series
+
+
 def drift(steps: int, device: str, n: int) -> dict:
     out = {}
     for precision in ("float64", "float32"):
-        scene = Scene.from_dict({"system": {"n_particles": n}, "capillary": {"rupture_energy": 0.0},
-                                 "run": {"t_unit": "time"}, "md": {"precision": precision, "device": device}})
-        state = initial_state(scene)
-        engine = MDEngine(scene, state)
-        e0 = state.kinetic_energy()
-        series = []
-        for k in range(1, 11):
-            engine.advance_to(k * steps / 10 * scene.dt)
-            obs = engine.observables()
-            series.append((engine.step, (obs["kinetic_energy"] + obs["potential_energy"]) / e0 - 1))
-            print(precision, series[-1], flush=True)
+        engine, series = elastic_run(n, precision, device, steps)
         out[precision] = {"steps": engine.step, "relative_energy_error": series, "wall_s": engine.wall_time,
                           "max_abs": float(np.max(np.abs([e for _, e in series])))}
     return out
@@ -107,24 +114,15 @@ def large_box(steps: int, device: str) -> dict:
     out = {}
     for n in (1000, 100_000):
         for precision in ("float64", "float32"):
-            scene = Scene.from_dict({"system": {"n_particles": n, "temperature": 1.0},
-                                     "capillary": {"rupture_energy": 0.0}, "run": {"t_unit": "time"},
-                                     "md": {"precision": precision, "device": device}})
-            state = initial_state(scene)
-            engine = MDEngine(scene, state)
-            e0 = state.kinetic_energy()
-            series = []
-            for k in range(1, 11):
-                engine.advance_to(k * steps / 10 * scene.dt)
-                obs = engine.observables()
-                series.append((obs["kinetic_energy"] + obs["potential_energy"]) / e0 - 1)
-            key = f"{precision}_{n}"
-            out[key] = {"n": n, "box_length": scene.box_length, "precision": precision, "steps": engine.step,
-                        "relative_energy_error": series, "max_abs": float(np.max(np.abs(series))),
-                        "position_resolution_d": float(np.spacing(np.float32(scene.box_length)))
-                        if precision == "float32" else float(np.spacing(scene.box_length)),
-                        "wall_s": engine.wall_time}
-            print(key, out[key], flush=True)
+            engine, series = elastic_run(n, precision, device, steps, temperature=1.0)
+            errors = [e for _, e in series]
+            length = engine.box.length
+            out[f"{precision}_{n}"] = {
+                "n": n, "box_length": length, "precision": precision, "steps": engine.step,
+                "relative_energy_error": errors, "max_abs": float(np.max(np.abs(errors))),
+                "position_resolution_d": float(np.spacing(np.float32(length) if precision == "float32" else length)),
+                "wall_s": engine.wall_time,
+            }
     return out
 
 
