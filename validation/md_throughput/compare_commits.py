@@ -1,0 +1,89 @@
+"""Particle-steps per second of two commits side by side, alternating runs.
+
+    python validation/md_throughput/compare_commits.py REV_OLD REV_NEW [--sizes 1000,10000,100000]
+        [--variants wet,dry] [--repeats 2] [--particle-steps 1e7]
+
+Each revision is checked out into a temporary git worktree; for every size, variant and
+repeat one process per revision times the same scene (median of three blocks after a
+warm-up), the two revisions alternating so that they share the machine's load. Prints one
+line per measurement and a table of new / old ratios (median over repeats).
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[2]
+TIMER = """
+import statistics, sys, time
+from wetmd.bench import variant_scene
+from wetmd.initial import initial_state
+from wetmd.md import MDEngine
+n, variant, particle_steps = int(sys.argv[1]), sys.argv[2], float(sys.argv[3])
+scene = variant_scene(n, variant)
+engine = MDEngine(scene, initial_state(scene))
+steps = max(10, round(particle_steps / n))
+for _ in range(steps):
+    engine.step_once()
+rates = []
+for _ in range(3):
+    start = time.perf_counter()
+    for _ in range(steps):
+        engine.step_once()
+    rates.append(n * steps / (time.perf_counter() - start))
+print(statistics.median(rates))
+"""
+
+
+def checkout(rev: str, folder: Path) -> Path:
+    """A worktree of `rev`, importable as `wetmd` (kernels/ linked where the install maps it)."""
+    subprocess.run(["git", "-C", str(ROOT), "worktree", "add", "--detach", "-q", str(folder), rev], check=True)
+    (folder / "wetmd" / "kernels").symlink_to(folder / "kernels")
+    return folder
+
+
+def rate(tree: Path, n: int, variant: str, particle_steps: float) -> float:
+    out = subprocess.run([sys.executable, "-c", TIMER, str(n), variant, str(particle_steps)], cwd=tempfile.gettempdir(),
+                         env={"PYTHONPATH": str(tree), "PATH": "/usr/bin:/bin"}, capture_output=True, text=True)
+    if out.returncode:
+        raise SystemExit(f"{tree}: {out.stderr.strip().splitlines()[-1]}")
+    return float(out.stdout.split()[-1])
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("old")
+    parser.add_argument("new")
+    parser.add_argument("--sizes", default="1000,10000,100000")
+    parser.add_argument("--variants", default="wet,dry")
+    parser.add_argument("--repeats", type=int, default=2)
+    parser.add_argument("--particle-steps", type=float, default=1e7)
+    args = parser.parse_args(argv)
+    with tempfile.TemporaryDirectory() as tmp:
+        trees = {rev: checkout(rev, Path(tmp) / f"tree{k}") for k, rev in enumerate((args.old, args.new))}
+        try:
+            ratios = {}
+            for n in [int(x) for x in args.sizes.split(",")]:
+                for variant in args.variants.split(","):
+                    pairs = []
+                    for _ in range(args.repeats):
+                        old, new = (rate(trees[rev], n, variant, args.particle_steps) for rev in (args.old, args.new))
+                        pairs.append(new / old)
+                        print(f"N = {n} {variant}: {args.old} {old / 1e6:.2f}e6, {args.new} {new / 1e6:.2f}e6 "
+                              f"particle-steps/s", flush=True)
+                    ratios[(n, variant)] = statistics.median(pairs)
+        finally:
+            for tree in trees.values():
+                subprocess.run(["git", "-C", str(ROOT), "worktree", "remove", "--force", str(tree)], check=False)
+    print(f"\n| N | variant | {args.new} / {args.old} |\n| --- | --- | --- |")
+    for (n, variant), ratio in ratios.items():
+        print(f"| {n} | {variant} | {ratio:.2f} |")
+
+
+if __name__ == "__main__":
+    main()
