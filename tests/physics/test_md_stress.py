@@ -52,14 +52,17 @@ def test_time_step_sweep_passes_or_fails_loudly(tmp_path, capsys, fraction):
             assert "lower md.dt" in capsys.readouterr().err
 
 
-def test_dense_gas_keeps_its_books():
-    scene = Scene.from_dict({"system": {"n_particles": 600, "volume_fraction": 0.156}, "md": {"max_neighbors": 64}})
+@pytest.mark.parametrize("phi, ruptures", [(0.156, 300), (0.30, 1000)])
+def test_dense_gas_keeps_its_books(phi, ruptures):
+    """The paper's densest gas and the random-insertion limit beyond it: E_kin + E_pot +
+    E_diss stays within 1e-3 of E_0 with the default step, many ruptures later."""
+    scene = Scene.from_dict({"system": {"n_particles": 600, "volume_fraction": phi}, "md": {"max_neighbors": 64}})
     state = initial_state(scene)
     engine = MDEngine(scene, state)
     engine.advance_to(0.3)
     obs = engine.observables()
     total = obs["kinetic_energy"] + obs["potential_energy"] + obs["dissipated_energy"]
-    assert abs(total / state.kinetic_energy() - 1) < 1e-3 and obs["rupture_count"] > 300
+    assert abs(total / state.kinetic_energy() - 1) < 1e-3 and obs["rupture_count"] > ruptures
 
 
 def test_float32_rupture_error_is_bounded_in_a_small_box():
