@@ -1,7 +1,8 @@
 """Work-precision of the MD: run time against error, measured against the event-driven reference.
 
     python validation/work_precision/run.py [--n 2000] [--t-end 2.0] [--ed-seeds 4]
-        [--films thin,thick] [--thick-points 0,1,2,6,7]
+        [--films thin,thick] [--thin-points all] [--thick-points 0,1,2,6,7] [--out DIR]
+    python validation/work_precision/run.py --merge DIR/report.json DIR2/report.json
 
 For each film model, event-driven runs of seeds 1..K give the reference; MD runs from seed
 1's initial state sweep the accuracy knobs (core stiffness k with dt = t_c / 30, the dt
@@ -16,7 +17,9 @@ statistic among the event-driven runs:
   t0 among the seeds).
 * ruptures per particle at t_end against the mean of seeds 2..K (noise: their spread).
 
-Writes report.json, report.md and work_precision.png (errors against cost, Pareto fronts).
+Writes report.json, report.md and work_precision.png (errors against cost, Pareto fronts)
+to --out (default: this folder); --merge joins the film sections of several report.json
+files (one film per process, run side by side) into this folder's report.
 """
 
 from __future__ import annotations
@@ -101,9 +104,16 @@ def main(argv=None):
     parser.add_argument("--t-end", type=float, default=2.0, help="in t0")
     parser.add_argument("--ed-seeds", type=int, default=4)
     parser.add_argument("--films", default="thin,thick")
-    parser.add_argument("--thick-points", default="0,1,2,6,7",
-                        help="indices into POINTS run for the thick film (all for the thin film)")
+    parser.add_argument("--thin-points", default="all", help="indices into POINTS run for the thin film")
+    parser.add_argument("--thick-points", default="0,1,2,6,7", help="indices into POINTS run for the thick film")
+    parser.add_argument("--out", default=str(HERE), help="folder of the report")
+    parser.add_argument("--merge", nargs="+", metavar="REPORT_JSON", help="join these reports' films instead")
     args = parser.parse_args(argv)
+    if args.merge:
+        parts = [json.loads(Path(path).read_text()) for path in args.merge]
+        merged = {**parts[0], "command": " && ".join(part["command"] for part in parts),
+                  "films": {film: data for part in parts for film, data in part["films"].items()}}
+        return write(merged, Path(args.out))
     results = {"command": " ".join(sys.argv), "n": args.n, "t_end_t0": args.t_end, "films": {}}
     for film in args.films.split(","):
         base = Scene.from_dict({"system": {"n_particles": args.n}, "capillary": {"film": film}})
@@ -121,7 +131,8 @@ def main(argv=None):
         ed_t, ed_r = np.array(ed_t), np.array(ed_r)
         ref = reference(times, ed_t, ed_r, args.n, t_fit)
         state = initial_state(base)
-        chosen = range(len(POINTS)) if film == "thin" else [int(i) for i in args.thick_points.split(",")]
+        points = args.thin_points if film == "thin" else args.thick_points
+        chosen = range(len(POINTS)) if points == "all" else [int(i) for i in points.split(",")]
         rows = []
         for index in chosen:
             label, md, fraction = POINTS[index]
@@ -149,8 +160,13 @@ def main(argv=None):
             "ed_wall_s_per_time": float(np.mean(ed_wall)), "t0_theory": base.t0, "points": rows,
             **{key: value for key, value in ref.items() if not key.endswith("_ref")},
         }
-    (HERE / "report.json").write_text(json.dumps(results, indent=1) + "\n")
-    draw(results)
+    write(results, Path(args.out))
+
+
+def write(results, out: Path):
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "report.json").write_text(json.dumps(results, indent=1) + "\n")
+    draw(results, out)
 
 
 ERRORS = [  # (key in a point, noise key, axis label)
@@ -159,7 +175,7 @@ ERRORS = [  # (key in a point, noise key, axis label)
 ]
 
 
-def draw(results):
+def draw(results, out: Path):
     import matplotlib
 
     matplotlib.use("Agg")
@@ -202,9 +218,9 @@ def draw(results):
                 lines.append(f"| {p['label']} | {p['status']} | {p['wall_s_per_time']:.3g} | | | | | |")
         lines.append("")
     fig.tight_layout()
-    fig.savefig(HERE / "work_precision.png", dpi=110)
+    fig.savefig(out / "work_precision.png", dpi=110)
     lines += ["![work-precision](work_precision.png)", ""]
-    (HERE / "report.md").write_text("\n".join(lines))
+    (out / "report.md").write_text("\n".join(lines))
 
 
 if __name__ == "__main__":
