@@ -103,3 +103,43 @@ def test_bridged_cluster_never_ruptures_spuriously(radius):
         r = np.linalg.norm(state.positions[state.bridges[:, 0]] - state.positions[state.bridges[:, 1]], axis=1)
         stretched += int(np.sum(r > scene.rupture_distance - scene.shell_width))
     assert stretched > 0  # bridges were pulled into the shell: the test exercised the attraction
+
+
+def test_broken_energy_balance_stops_the_run(tmp_path, capsys):
+    """At the largest accepted step a 300-particle gas drifts by ~1e-4 per sample: with
+    md.energy_tolerance = 1e-7 the run stops at once with exit status 3, says by how much,
+    and leaves a readable file marked failed."""
+    out = tmp_path / "run.h5"
+    dt = Scene.default().contact_time / 10
+    code = main(["run", "--out", str(out), "--quiet", "--set", "system.n_particles=300", "--set", "run.t_end=0.02",
+                 "--set", "run.sample_interval=0.005", "--set", f"md.dt={dt}", "--set", "md.energy_tolerance=1e-7"])
+    assert code == 3
+    assert "energy balance broken at t = " in capsys.readouterr().err
+    with RunFile(out) as run:
+        assert run.metadata["status"].startswith("failed: energy balance broken")
+        assert np.abs(run.observable("energy_error")[1][-1]) > 1e-7
+
+
+def test_non_finite_observable_stops_the_run(tmp_path, monkeypatch):
+    """A value turning NaN is caught at the next sample: the run stops, names it, and the
+    file keeps every sample before it."""
+    from wetmd.io.h5md import H5MDWriter
+    from wetmd.simulation import run
+
+    scene = Scene.from_dict({"system": {"n_particles": 200}, "run": {"t_unit": "time", "t_end": 0.05,
+                                                                      "sample_interval": 0.01}})
+    engine = MDEngine(scene, initial_state(scene))
+    honest = engine.observables
+
+    def observables():
+        values = honest()
+        if engine.time > 0.025:
+            values["potential_energy"] = float("nan")
+        return values
+
+    monkeypatch.setattr(engine, "observables", observables)
+    with H5MDWriter(tmp_path / "run.h5", scene, "md") as writer:
+        with pytest.raises(SimulationError, match=r"non-finite potential_energy, energy_error at t = 0\.0299"):
+            run(engine, scene, writer, progress=False)
+    with RunFile(tmp_path / "run.h5") as result:
+        assert len(result.observable("temperature")[0]) == 4  # t = 0, 0.01, 0.02 and the bad sample
