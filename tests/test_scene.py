@@ -118,6 +118,8 @@ def test_malformed_toml(tmp_path):
 
 def test_default_shell_width_fits_any_rupture_distance():
     assert Scene.default().shell_width == 0.02
+    assert Scene.from_dict({"capillary": {"film": "thick"}}).shell_width == 0.01
+    assert Scene.from_dict({"capillary": {"film": "thick"}, "md": {"force_law": "constant"}}).shell_width == 0.02
     narrow = Scene.from_dict({"capillary": {"rupture_distance": 1.01, "film": "thick"}})
     assert narrow.shell_width == pytest.approx(0.005)
     assert narrow.formation_distance == pytest.approx(1.005)

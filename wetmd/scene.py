@@ -108,7 +108,8 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "core": _choice("linear", "hertz"),
         "stiffness": Key(float, 1.25e5, _positive, "a finite core stiffness > 0 [dE / d^2]"),
         "shell_width": Key(float, None, _positive,
-                           "0 < shell_width < rupture_distance - 1 [d] (default min(0.02, (rupture_distance - 1) / 2))"),
+                           "0 < shell_width < rupture_distance - 1 [d] (default min(0.02, or 0.01 for the thick "
+                           "film's shell law, (rupture_distance - 1) / 2))"),
         "dt": Key(float, None, _positive, "a finite time step > 0, below contact_time / 10"),
         "skin": Key(float, 0.3, _positive, "a finite Verlet skin > 0 [d]"),
         "max_neighbors": Key(int, 48, lambda n: 1 <= n <= 4096, "an integer 1 <= max_neighbors <= 4096"),
@@ -342,10 +343,15 @@ class Scene:
 
     @property
     def shell_width(self) -> float:
-        """Width w [d] of the MD's capillary shell below d_c: `md.shell_width`, or
-        min(0.02, (d_c - d) / 2) when not given."""
+        """Width w [d] of the MD's capillary shell below d_c: `md.shell_width`, or when not
+        given min(w0, (d_c - d) / 2) with w0 = 0.01 for the thick film with the shell law,
+        else 0.02. Thick-film bridges form at d_c - w, a cross-section bias of t0 that
+        w = 0.02 made +3.5 % and w = 0.01 +1.5 % at the same cost (validation/work_precision);
+        the laws with force jumps (dE / w in the shell) lose more than they gain from it."""
         given = self["md"]["shell_width"]
-        return given if given is not None else min(0.02, (self.rupture_distance - DIAMETER) / 2.0)
+        narrow = self["capillary"]["film"] == "thick" and self["md"]["force_law"] == "shell"
+        widest = 0.01 if narrow else 0.02
+        return given if given is not None else min(widest, (self.rupture_distance - DIAMETER) / 2.0)
 
     # ----------------------------------------------------------------- checks
     def _check_consistency(self) -> None:

@@ -3,9 +3,9 @@
 N = 600, phi = 1.95 %, T0 = 45, to t = 0.2 t0 (about 7000 ruptures). Tolerances:
 thin film 1.5 % of T (both engines follow T0 (1 - t/t0)^2; their trajectories decorrelate,
 so the difference is statistical, about 0.5 % here); thick film 3 %: the MD forms
-bridges at r_f = d_c - w = 1.05 instead of d_c = 1.07, a cross-section smaller by
-(1.05 / 1.07)^2, so it cools measurably slower (1.7 % at 0.2 t0), a systematic error
-that vanishes as md.shell_width -> 0.
+bridges at r_f = d_c - w = 1.06 (the thick-film default w = 0.01) instead of d_c = 1.07,
+a cross-section smaller by (1.06 / 1.07)^2, so it cools slower (1.7 % at 0.2 t0 with
+w = 0.02, about half that now), a systematic error that vanishes as md.shell_width -> 0.
 """
 
 import numpy as np

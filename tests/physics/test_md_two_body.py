@@ -66,7 +66,7 @@ def test_pass_between_d_and_dc(speed, film, ruptures):
     """Closest approach b = 1.03 < r_f = d_c - w = 1.05: the thick film forms a bridge,
     the thin film never touches. At v = 10 the thick-film pair leaves with mu v_n^2/2 =
     1.84 dE at d_c and loses dE; at v = 4 (0.29 dE) it is captured."""
-    scene = md_scene(few_body_scene(film=film), force_law="shell", dt_fraction=60)
+    scene = md_scene(few_body_scene(film=film), force_law="shell", dt_fraction=60, shell_width=0.02)
     state = pair_state(scene, gap=3.0, speed=speed, impact=1.03)
     engine = MDEngine(scene, state)
     engine.advance_to(5.0 / speed)

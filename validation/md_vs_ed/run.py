@@ -1,6 +1,6 @@
 """MD against the event-driven reference from the same initial states, thin and thick film.
 
-    python validation/md_vs_ed/run.py [--n 1000] [--t-end 1.0] [--seeds 2] [--runs DIR]
+    python validation/md_vs_ed/run.py [--n 1000] [--t-end 1.0] [--seeds 2] [--runs DIR] [--films thin,thick]
 """
 
 from __future__ import annotations
@@ -19,8 +19,9 @@ def main(argv=None):
     parser.add_argument("--t-end", type=float, default=1.0)
     parser.add_argument("--seeds", type=int, default=2)
     parser.add_argument("--runs", default="/tmp/wetmd-validation/compare")
+    parser.add_argument("--films", default="thin,thick")
     args = parser.parse_args(argv)
-    for film in ("thin", "thick"):
+    for film in args.films.split(","):
         scene = Scene.from_dict({"system": {"n_particles": args.n}, "capillary": {"film": film},
                                  "run": {"t_end": args.t_end, "sample_interval": 0.01, "snapshots": 5}})
         runs = Path(args.runs) / film
