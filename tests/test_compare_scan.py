@@ -44,3 +44,26 @@ def test_scan_on_a_local_cluster_with_a_failing_run(tmp_path, capsys):
 def test_scan_rejects_a_bad_key(capsys):
     assert main(["scan", "--param", "capillary.nope", "--values", "1", "--quiet"]) == 2
     assert "unknown key 'capillary.nope'" in capsys.readouterr().err
+
+
+def test_reuse_only_a_run_of_the_same_scene(tmp_path):
+    """A finished file is reused only for the scene it was made with: a changed key, or an
+    MD default resolved differently (here a shell width from an older version), reruns."""
+    import h5py
+
+    from wetmd.runner import is_complete, run_to_file
+    from wetmd.scene import Scene
+
+    scene = Scene.from_dict({"system": {"n_particles": 50}, "run": {"t_end": 0.02, "sample_interval": 0.01},
+                             "capillary": {"film": "thick"}})
+    path = tmp_path / "run.h5"
+    run_to_file(scene, "md", path)
+    assert is_complete(path) and is_complete(path, scene)
+    assert not is_complete(path, scene.replace(system={"seed": 2}))
+    with h5py.File(path, "r+") as f:  # as written by a version whose thick-film default was 0.02
+        assert f["parameters/wetmd"].attrs["shell_width"] == 0.01
+        f["parameters/wetmd"].attrs["shell_width"] = 0.02
+    assert is_complete(path) and not is_complete(path, scene)
+    with h5py.File(path, "r+") as f:  # older still: the resolved width was not recorded
+        del f["parameters/wetmd"].attrs["shell_width"]
+    assert not is_complete(path, scene)

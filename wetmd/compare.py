@@ -55,7 +55,7 @@ def compare(scene: Scene, seeds: int, out_dir: str | Path, tolerance: float = 0.
         state = initial_state(seeded)
         for engine in ENGINE_ORDER:
             path = out / "runs" / f"seed{base_seed + k}-{engine}.h5"
-            if not is_complete(path):
+            if not is_complete(path, seeded):
                 run_to_file(seeded, engine, path, state, progress=progress, overwrite=True, announce=announce)
             paths[engine].append(path)
 

@@ -55,10 +55,23 @@ def resume_file(out: str | Path, progress: bool = False, announce=None):
         return simulation.run(sim, scene, writer, progress=progress, checkpoint=checkpoint, resume=driver)
 
 
-def is_complete(path: str | Path) -> bool:
-    """True if `path` is a readable run file whose status says it finished."""
+RESOLVED = ("dt", "shell_width")  # MD values a scene leaves to defaults, as the run resolved them
+
+
+def is_complete(path: str | Path, scene: Scene | None = None) -> bool:
+    """True if `path` is a readable run file whose status says it finished — and, given
+    `scene`, was made with it: the same keys, and for MD the same resolved time step and
+    shell width (defaults can change between versions). A rerun reuses only such files."""
     try:
         with RunFile(path) as run:
-            return run.metadata.get("status") == "complete"
+            if run.metadata.get("status") != "complete":
+                return False
+            if scene is None:
+                return True
+            if run.scene != scene:
+                return False
+            if run.metadata.get("engine") != "md":
+                return True
+            return all(key in run.metadata and float(run.metadata[key]) == getattr(scene, key) for key in RESOLVED)
     except ValueError:
         return False

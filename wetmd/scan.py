@@ -31,9 +31,10 @@ def run_one(scene_toml: str, engine: str, path: str) -> dict:
     from .runner import is_complete, run_to_file
 
     try:
-        skipped = is_complete(path)
+        scene = Scene.from_toml(scene_toml)
+        skipped = is_complete(path, scene)
         if not skipped:
-            run_to_file(Scene.from_toml(scene_toml), engine, path, overwrite=True)
+            run_to_file(scene, engine, path, overwrite=True)
         summary = analyze_run(path, starts=20)
         with RunFile(path) as run:
             wall = float(run.metadata.get("wall_time", float("nan")))

@@ -406,4 +406,5 @@ class MDEngine:
         }
 
     def metadata(self) -> dict:
-        return {"device": str(self.device), "dt": self.dt, "precision": self.spec.precision}
+        return {"device": str(self.device), "dt": self.dt, "shell_width": self.scene.shell_width,
+                "precision": self.spec.precision}
