@@ -45,6 +45,15 @@ def block_steps(n: int, steps: int, particle_steps: float | None) -> int:
     return steps if particle_steps is None else max(10, round(particle_steps / n))
 
 
+def timed_rate(engine, steps: int) -> float:
+    """Particle-steps per second of `steps` steps of `engine` (device synchronised at the end)."""
+    start = time.perf_counter()
+    for _ in range(steps):
+        engine.step_once()
+    engine.wp.synchronize_device(engine.device)
+    return engine.n * steps / (time.perf_counter() - start)
+
+
 def md_throughput(sizes, steps: int = 400, repeats: int = 3, precision: str = "float64", device: str = "cpu",
                   variants=tuple(VARIANTS), announce=print, particle_steps: float | None = None) -> list[dict]:
     """Particle-steps per second of each variant at each size (median of `repeats` blocks of
@@ -65,11 +74,7 @@ def md_throughput(sizes, steps: int = 400, repeats: int = 3, precision: str = "f
         rates = {v: [] for v in variants}
         for _ in range(repeats):
             for variant, engine in engines.items():
-                start = time.perf_counter()
-                for _ in range(steps_n):
-                    engine.step_once()
-                engine.wp.synchronize_device(engine.device)
-                rates[variant].append(n * steps_n / (time.perf_counter() - start))
+                rates[variant].append(timed_rate(engine, steps_n))
         row = {"n": n, "steps_per_block": steps_n, **{f"{v}_particle_steps_per_s": statistics.median(r) for v, r in rates.items()}}
         split_engine = engines.get("wet") or next(iter(engines.values()))
         phases = split_engine.profile()
@@ -275,11 +280,7 @@ def lammps_throughput(sizes, steps: int = 400, repeats: int = 3, announce=print,
             start = time.perf_counter()
             lmp.command(f"run {steps_n} pre no post no")
             rates["lammps"].append(n * steps_n / (time.perf_counter() - start))
-            start = time.perf_counter()
-            for _ in range(steps_n):
-                engine.step_once()
-            engine.wp.synchronize_device(engine.device)
-            rates["wetmd_bare"].append(n * steps_n / (time.perf_counter() - start))
+            rates["wetmd_bare"].append(timed_rate(engine, steps_n))
         lmp.close()
         row = {"n": n, "steps_per_block": steps_n,
                **{f"{k}_particle_steps_per_s": statistics.median(v) for k, v in rates.items()},
