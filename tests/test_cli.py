@@ -22,10 +22,11 @@ def test_default_scene_is_the_papers_thin_film_gas():
 
 @pytest.mark.parametrize("engine", ["ed", "md"])
 def test_run_writes_file_and_summary(tmp_path, capsys, engine):
-    out = tmp_path / f"{engine}.h5"
-    assert main(["run", "--engine", engine, "--out", str(out), "--quiet", *SMALL]) == 0
-    text = capsys.readouterr().out
-    assert f"output written to {out}" in text and "T / T0 =" in text and "energy balance" in text
+    out = tmp_path / f"{engine}.h5md"
+    assert main(["run", "--engine", engine, "--out", str(out), *SMALL]) == 0
+    captured = capsys.readouterr()
+    assert f"output written to {out}" in captured.out and "T / T0 =" in captured.out
+    assert "energy balance" in captured.out and "tau/s" in captured.err  # the progress bar's fixed unit
     with RunFile(out) as run:
         time, temperature = run.observable("temperature")
         assert len(time) == 5 and temperature[0] == pytest.approx(45.0)
@@ -64,7 +65,7 @@ def test_bad_input_is_one_line_exit_2(argv, message, capsys):
 
 
 def test_existing_output_needs_force(tmp_path, capsys):
-    out = tmp_path / "run.h5"
+    out = tmp_path / "run.h5md"
     out.write_bytes(b"")
     assert main(["run", "--engine", "ed", "--out", str(out), "--quiet", *SMALL]) == 2
     assert "pass --force" in capsys.readouterr().err
@@ -72,13 +73,65 @@ def test_existing_output_needs_force(tmp_path, capsys):
 
 
 def test_entry_point_runs_in_a_fresh_process(tmp_path):
-    out = tmp_path / "run.h5"
+    out = tmp_path / "run.h5md"
     result = subprocess.run(
         [sys.executable, "-m", "wetmd.cli", "run", "--engine", "md", "--out", str(out), *SMALL],
         capture_output=True, text=True, timeout=300,
     )
     assert result.returncode == 0, result.stderr
     assert "T / T0" in result.stdout and out.exists()
+
+
+def test_quiet_prints_nothing_not_even_warps_messages(tmp_path):
+    """--quiet: no progress, no summary, and none of the native Warp start-up lines
+    (a fresh process, so that Warp initialises inside the run)."""
+    out = tmp_path / "run.h5md"
+    result = subprocess.run(
+        [sys.executable, "-m", "wetmd.cli", "run", "--engine", "md", "--out", str(out), "--quiet", *SMALL],
+        capture_output=True, text=True, timeout=300,
+    )
+    assert result.returncode == 0 and out.exists()
+    assert result.stdout == "" and result.stderr == ""
+
+
+def test_quiet_still_prints_errors(capsys):
+    assert main(["run", "--quiet", "--set", "system.n_particles=1"]) == 2
+    captured = capsys.readouterr()
+    assert captured.out == "" and "system.n_particles = 1" in captured.err
+
+
+def test_default_output_name_is_h5md(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    assert main(["run", "--engine", "ed", "--quiet", *SMALL]) == 0
+    assert (tmp_path / "runs" / "default-ed-001.h5md").exists()
+
+
+def test_scene_command_prints_a_scene_that_loads_back(tmp_path, capsys):
+    from wetmd.scene import Scene
+
+    assert main(["scene"]) == 0
+    text = capsys.readouterr().out
+    assert Scene.from_toml(text) == default_scene()
+    assert main(["scene", "--resolved", "--set", "capillary.film=thick"]) == 0
+    resolved = capsys.readouterr().out
+    scene = Scene.from_toml(resolved)  # the resolved values are comments: it still loads
+    assert scene["capillary"]["film"] == "thick" and scene["md"]["shell_width"] is None
+    assert f"# shell_width = {scene.shell_width!r}  (default, resolved)" in resolved
+    assert f"t0 (early law) [tau] = {scene.t0:.6g}" in resolved
+
+
+def test_every_command_has_a_description_and_every_option_help():
+    import argparse
+
+    from wetmd.cli import build_parser
+
+    parser = build_parser()
+    commands = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
+    for name, command in commands.choices.items():
+        assert command.description and len(command.description) > 40, name
+        for action in command._actions:
+            assert action.help, f"wetmd {name} {action.option_strings or action.dest}: no help text"
+        assert "(default:" in command.format_help(), name
 
 
 def test_untrustworthy_run_stops_with_exit_3_and_a_readable_file(tmp_path, capsys):

@@ -12,16 +12,19 @@ def test_compare_writes_report_and_reuses_runs(tmp_path, capsys):
     out = tmp_path / "cmp"
     assert main(["compare", "--seeds", "2", "--out", str(out), *TINY]) == 0
     result = json.loads((out / "comparison.json").read_text())
-    for key in ("max_rel_dev_T", "t0_md", "t0_ed", "t0_theory", "noise_rel_T", "wall_time_s", "verdict"):
+    for key in ("max_rel_dev_T", "t0_md", "t0_ed", "t0_theory", "noise_rel_T", "wall_time_s", "verdict",
+                "rel_dev_t0", "noise_rel_t0", "allowed_rel_dev_t0"):
         assert key in result
     assert result["verdict"] == "agree" and result["max_rel_dev_T"] < 0.03
+    assert abs(result["rel_dev_t0"]) <= result["allowed_rel_dev_t0"]
+    assert result["window_end_over_t0"] == 0.1  # the runs end at 0.1 t0: compared up to there, and said
     assert len(result["wall_time_s"]["md"]) == 2 and result["energy_error_max"]["ed"] < 1e-12
     for name in ("cooling", "deviation", "counts", "clusters"):
         assert (out / f"{name}.png").stat().st_size > 1000
     assert "verdict" in (out / "report.md").read_text()
-    stamp = (out / "runs" / "seed1-md.h5").stat().st_mtime
+    stamp = (out / "runs" / "seed1-md.h5md").stat().st_mtime
     assert main(["compare", "--seeds", "2", "--out", str(out), *TINY]) == 0
-    assert (out / "runs" / "seed1-md.h5").stat().st_mtime == stamp  # complete runs are not redone
+    assert (out / "runs" / "seed1-md.h5md").stat().st_mtime == stamp  # complete runs are not redone
 
 
 def test_scan_on_a_local_cluster_with_a_failing_run(tmp_path, capsys):
@@ -41,9 +44,12 @@ def test_scan_on_a_local_cluster_with_a_failing_run(tmp_path, capsys):
     assert rows["125000.0"]["status"] == "skipped (complete)"
 
 
-def test_scan_rejects_a_bad_key(capsys):
+def test_scan_rejects_a_bad_key_naming_its_flags(capsys):
     assert main(["scan", "--param", "capillary.nope", "--values", "1", "--quiet"]) == 2
-    assert "unknown key 'capillary.nope'" in capsys.readouterr().err
+    err = capsys.readouterr().err
+    assert "--param/--values 'capillary.nope=1': unknown key 'capillary.nope'" in err and "--set" not in err
+    assert main(["scan", "--param", "system.n_particles", "--values", "1000,1", "--quiet"]) == 2
+    assert "--param/--values: system.n_particles = 1" in capsys.readouterr().err
 
 
 def test_reuse_only_a_run_of_the_same_scene(tmp_path):

@@ -107,17 +107,8 @@ def test_bad_initial_files(tmp_path, scene):
         read_initial_state(run, scene)
 
 
-def test_scene_keys_are_attributes_and_xyz_export(tmp_path, scene):
-    from wetmd.cli import main
-
-    state = initial_state(scene)
-    write_run(tmp_path / "run.h5", scene, state)
+def test_scene_keys_are_attributes(tmp_path, scene):
+    write_run(tmp_path / "run.h5", scene, initial_state(scene))
     with h5py.File(tmp_path / "run.h5") as f:
         assert f["parameters/wetmd"].attrs["system.n_particles"] == 50
         assert f["parameters/wetmd"].attrs["capillary.film"] == "thin"
-    assert main(["export", str(tmp_path / "run.h5"), "--xyz", str(tmp_path / "run.xyz")]) == 0
-    lines = (tmp_path / "run.xyz").read_text().splitlines()
-    assert len(lines) == 2 * (50 + 2) and lines[0] == "50"
-    assert 'Lattice="' in lines[1] and 'pbc="T T F"' in lines[1] and "Time=1.5" in lines[53]
-    first = np.array(lines[2].split()[1:7], dtype=float)
-    np.testing.assert_allclose(first, np.concatenate([state.positions[0], state.velocities[0]]), rtol=1e-9)

@@ -1,27 +1,31 @@
 """The `wetmd` command line.
 
-    wetmd run [SCENE.toml] [--engine md|ed] [--out FILE.h5] [--set key=value ...]
-              [--initial FILE.h5 [--initial-snapshot K]] [--force] [--quiet] [--debug]
-    wetmd run --resume FILE.h5
-    wetmd analyze RUN.h5 [RUN.h5 ...] [--out DIR] [--starts K]
+    wetmd run [SCENE.toml] [--engine md|ed] [--out FILE.h5md] [--set key=value ...]
+              [--initial FILE.h5md [--initial-snapshot K]] [--force] [--quiet] [--debug]
+    wetmd run --resume FILE.h5md
+    wetmd scene [SCENE.toml] [--set key=value ...] [--resolved]
+    wetmd analyze RUN.h5md [RUN.h5md ...] [--out DIR] [--starts K] [--force]
     wetmd compare [SCENE.toml] [--seeds K] [--out DIR]
     wetmd scan [SCENE.toml] --param KEY --values V1,V2,... [--engine md|ed] [--scheduler ADDRESS] [--out DIR]
     wetmd bench [--sizes N1,N2] [--variants V1,V2] [--rupture-error] [--ed-sizes N1,N2]
                 [--lammps-sizes N1,N2] [--device cuda] [--out DIR]
-    wetmd export RUN.h5 --xyz FILE.xyz
+    wetmd export RUN.h5md --xyz FILE.xyz [--force]
 
-Errors in the input end with a one-line message and exit status 2 (no traceback
-unless ``--debug``); a run stopped as untrustworthy exits with status 3.
+Exit status: 0 done; 1 `compare` found the engines differ, or a `scan` run failed;
+2 bad input (a one-line message, no traceback unless ``--debug``); 3 a run stopped
+as untrustworthy; 130 interrupted. ``--quiet`` prints nothing but errors.
 """
 
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 from importlib import resources
 from pathlib import Path
 
 from .bench import VARIANTS
+from .io.h5md import EXTENSION
 from .runner import ENGINES
 from .scene import DIAMETER, Scene
 
@@ -37,9 +41,9 @@ def load_scene(path: str | None, overrides: list[str]) -> Scene:
 
 
 def fresh_output(stem: str, engine: str, folder: Path = Path("runs")) -> Path:
-    """runs/<stem>-<engine>-NNN.h5, the first number not taken."""
+    """runs/<stem>-<engine>-NNN.h5md, the first number not taken."""
     for k in range(1, 10_000):
-        path = folder / f"{stem}-{engine}-{k:03d}.h5"
+        path = folder / f"{stem}-{engine}-{k:03d}{EXTENSION}"
         if not path.exists():
             return path
     raise ValueError(f"no free output name under {folder}/; pass --out")
@@ -50,6 +54,8 @@ def command_run(args) -> int:
     from .runner import resume_file, run_to_file
 
     announce = None if args.quiet else print
+    if args.quiet:
+        os.environ["WETMD_QUIET"] = "1"  # Warp's start-up messages too (wetmd.md.engine.init_warp)
     if args.resume:
         if args.scene or args.set or args.initial or args.out:
             raise ValueError("--resume takes the scene, engine and output from the checkpoint: drop SCENE, --set, "
@@ -67,34 +73,47 @@ def command_run(args) -> int:
         out = Path(args.out) if args.out else fresh_output(stem, args.engine)
         summary = run_to_file(scene, args.engine, out, state, progress=not args.quiet, overwrite=args.force,
                               announce=announce)
-    print(f"wetmd: output written to {out}")
-    for line in summary.lines():
-        print(f"  {line}")
+    if not args.quiet:
+        print(f"wetmd: output written to {out}")
+        for line in summary.lines():
+            print(f"  {line}")
+    return 0
+
+
+def command_scene(args) -> int:
+    scene = load_scene(args.scene, args.set)
+    print(scene.describe() if args.resolved else scene.to_toml(), end="")
     return 0
 
 
 def command_analyze(args) -> int:
-    from .analysis.run import SUMMARY_KEYS, write_report
+    from .analysis.run import SUMMARY_KEYS, describe_value, write_report
 
     out = Path(args.out or (Path(args.runs[0]).with_suffix("").as_posix() + "-analysis"))
+    if out.exists() and not out.is_dir():
+        raise ValueError(f"--out {str(out)!r} is a file; the analysis needs a folder: name another --out")
+    if (out / "summary.json").exists() and not args.force:
+        raise FileExistsError(f"{str(out)!r} already holds an analysis; pass --force to overwrite it")
     summary = write_report(args.runs, out, starts=args.starts)
     print(f"wetmd: analysis of {len(args.runs)} run(s) written to {out}/summary.md")
     for run in summary["runs"]:
-        values = ", ".join(f"{k} = {run.get(k)!s:.8}" for k in SUMMARY_KEYS)
+        values = ", ".join(f"{k} = {describe_value(run, k)}" for k in SUMMARY_KEYS)
         print(f"  {Path(run['file']).name}: {values}")
     return 0
 
 
 def command_compare(args) -> int:
-    from .compare import compare
+    from .compare import compare, verdict_line
 
     scene = load_scene(args.scene, args.set)
-    out = Path(args.out or "compare")
-    result = compare(scene, args.seeds, out, tolerance=args.tolerance, progress=not args.quiet,
-                     announce=None if args.quiet else print)
-    print(f"wetmd: comparison written to {out}/report.md: {result['verdict']} (max relative deviation of T "
-          f"{result['max_rel_dev_T']:.3g}, allowed {result['allowed_rel_dev_T']:.3g})")
-    return 0
+    out = Path(args.out)
+    if args.quiet:
+        os.environ["WETMD_QUIET"] = "1"
+    result = compare(scene, args.seeds, out, tolerance=args.tolerance, t0_tolerance=args.t0_tolerance,
+                     progress=not args.quiet, announce=None if args.quiet else print)
+    if not args.quiet:
+        print(f"wetmd: comparison written to {out}/report.md: {verdict_line(result)}")
+    return 1 if result["verdict"] == "differ" else 0
 
 
 def command_scan(args) -> int:
@@ -102,12 +121,17 @@ def command_scan(args) -> int:
 
     scene = load_scene(args.scene, args.set)
     values = [v.strip() for v in args.values.split(",") if v.strip()]
-    scene.with_overrides([f"{args.param}={values[0]}"] if values else [])  # a bad key or value fails here, early
-    out = Path(args.out or "scan")
+    for value in values:  # a bad key or value fails here, early, naming the flags it came from
+        scene.with_overrides([f"{args.param}={value}"], source="--param/--values")
+    if args.quiet:
+        os.environ["WETMD_QUIET"] = "1"
+    out = Path(args.out)
     rows = scan(scene, args.param, values, out, engine=args.engine, seeds=args.seeds, scheduler=args.scheduler,
                 workers=args.workers, announce=None if args.quiet else print)
     failed = sum(r["status"] == "failed" for r in rows)
-    print(f"wetmd: scan of {len(rows)} run(s) written to {out}/scan.md" + (f"; {failed} failed" if failed else ""))
+    if not args.quiet or failed:
+        print(f"wetmd: scan of {len(rows)} run(s) written to {out}/scan.md" + (f"; {failed} failed" if failed else ""),
+              file=sys.stderr if failed else sys.stdout)
     return 1 if failed else 0
 
 
@@ -128,92 +152,126 @@ def command_bench(args) -> int:
         if args.lammps_sizes else ([], "")
     if skipped:
         print(f"wetmd: LAMMPS comparison skipped: {skipped}")
-    out = Path(args.out or "bench")
+    out = Path(args.out)
     bench.write(out, "wetmd " + " ".join(sys.argv[1:]), md_rows, error_rows, ed_rows, lammps_rows, skipped)
     print(f"wetmd: benchmark written to {out}/bench.md")
     return 0
 
 
 def command_export(args) -> int:
-    from .io.h5md import export_xyz
+    from .io.xyz import export_xyz
 
-    frames = export_xyz(args.run, args.xyz)
+    frames = export_xyz(args.run, args.xyz, overwrite=args.force)
     print(f"wetmd: {frames} frame(s) of {args.run} written to {args.xyz} (extended XYZ)")
     return 0
 
 
+class _HelpFormatter(argparse.ArgumentDefaultsHelpFormatter, argparse.RawDescriptionHelpFormatter):
+    """Help that shows each option's default and keeps the descriptions' line breaks."""
+
+
+def _command(sub, name: str, summary: str, description: str, handler) -> argparse.ArgumentParser:
+    command = sub.add_parser(name, help=summary, description=f"{summary}.\n\n{description}",
+                             formatter_class=_HelpFormatter)
+    command.add_argument("--debug", action="store_true", default=argparse.SUPPRESS,
+                         help="show tracebacks instead of one-line errors")
+    command.set_defaults(handler=handler)
+    return command
+
+
+def _scene_arguments(command: argparse.ArgumentParser) -> None:
+    command.add_argument("scene", nargs="?", help="scene TOML file (default: the embedded default scene, "
+                                                  "printed by `wetmd scene`)")
+    command.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                         help="override a scene key, e.g. --set system.n_particles=8192 (repeatable)")
+
+
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="wetmd", description="Freely cooling wet granular gases.")
-    parser.add_argument("--debug", action="store_true", help="show tracebacks")
-    sub = parser.add_subparsers(dest="command", required=True)
-    run = sub.add_parser("run", help="run one simulation (the embedded default scene without SCENE)")
-    run.add_argument("scene", nargs="?", help="scene TOML file (default: the embedded default scene)")
-    run.add_argument("--engine", choices=ENGINES, default="md", help="md (Warp, default) or ed (event-driven)")
-    run.add_argument("--out", help="output H5MD file (default: runs/<scene>-<engine>-NNN.h5)")
-    run.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
-                     help="override a scene key, e.g. --set system.n_particles=8192 (repeatable)")
-    run.add_argument("--initial", metavar="FILE.h5", help="start from a snapshot of an H5MD file")
+    parser = argparse.ArgumentParser(prog="wetmd", description=__doc__.split("\n\n")[0],
+                                     formatter_class=_HelpFormatter)
+    parser.add_argument("--debug", action="store_true", help="show tracebacks instead of one-line errors")
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+
+    run = _command(sub, "run", "Run one simulation into an H5MD file",
+                   "Without SCENE the embedded default scene runs (the paper's thin-film gas, N = 1000, to t0).\n"
+                   "A progress bar shows simulated time, its rate and the time left; a checkpoint\n"
+                   "FILE.checkpoint is kept so that `--resume` continues a killed run.", command_run)
+    _scene_arguments(run)
+    run.add_argument("--engine", choices=ENGINES, default="md", help="md (Warp soft spheres) or ed (event-driven)")
+    run.add_argument("--out", help=f"output H5MD file (default: runs/<scene>-<engine>-NNN{EXTENSION})")
+    run.add_argument("--initial", metavar="FILE", help="start from a snapshot of an H5MD file (either engine)")
     run.add_argument("--initial-snapshot", type=int, default=0, metavar="K",
-                     help="which snapshot of --initial (default 0, the first; -1 the last)")
-    run.add_argument("--resume", metavar="FILE.h5",
-                     help="continue the run of FILE.h5 from its checkpoint FILE.h5.checkpoint")
+                     help="which snapshot of --initial (0 the first, -1 the last)")
+    run.add_argument("--resume", metavar="FILE", help="continue the run of FILE from its checkpoint FILE.checkpoint")
     run.add_argument("--force", action="store_true", help="overwrite an existing --out file")
-    run.add_argument("--quiet", action="store_true", help="no progress bar")
-    run.add_argument("--debug", action="store_true", default=argparse.SUPPRESS, help="show tracebacks")
-    run.set_defaults(handler=command_run)
-    analyze = sub.add_parser("analyze", help="observables, fits and figures of one or more run files")
-    analyze.add_argument("runs", nargs="+", help="H5MD run files of either engine")
+    run.add_argument("--quiet", action="store_true", help="print nothing but errors")
+
+    scene = _command(sub, "scene", "Print a scene as TOML",
+                     "Prints the embedded default scene, or SCENE with --set applied, as a scene file\n"
+                     "to edit and pass back (`wetmd scene > my.toml`). --resolved adds every default\n"
+                     "and the derived values (box edge, t0, MD time step and shell width).", command_scene)
+    _scene_arguments(scene)
+    scene.add_argument("--resolved", action="store_true", help="every key with its default, and the derived values")
+
+    analyze = _command(sub, "analyze", "Analyse run files: fits, clusters, figures",
+                       "Cooling laws (t0, late-law gamma), clusters per snapshot, energy partition,\n"
+                       "fractal dimensions and coordination; summary.json, summary.md and PNG figures,\n"
+                       "several runs on shared axes.", command_analyze)
+    analyze.add_argument("runs", nargs="+", metavar="RUN", help="H5MD run files of either engine")
     analyze.add_argument("--out", help="output folder (default: <first run>-analysis)")
     analyze.add_argument("--starts", type=int, default=100, help="random starts for the partial clusters")
-    analyze.add_argument("--debug", action="store_true", default=argparse.SUPPRESS, help="show tracebacks")
-    analyze.set_defaults(handler=command_analyze)
+    analyze.add_argument("--force", action="store_true", help="overwrite an earlier analysis in --out")
 
-    comp = sub.add_parser("compare", help="MD against event-driven from the same initial states")
-    comp.add_argument("scene", nargs="?", help="scene TOML file (default: the embedded default scene)")
-    comp.add_argument("--seeds", type=int, default=2, help="initial states (seeds) to compare, default 2")
-    comp.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="override a scene key")
-    comp.add_argument("--out", help="output folder (default: compare)")
+    comp = _command(sub, "compare", "MD against event-driven from the same initial states",
+                    "Runs both engines from each seed's initial state and compares T(t) and the fitted t0.\n"
+                    "Verdict (needs --seeds >= 2, so that the event-driven seed-to-seed noise is known):\n"
+                    "'agree' if t0 and T differ by at most the tolerance plus three standard errors of\n"
+                    "that noise; exit status 1 on 'differ'. With one seed the noise is unknown and no\n"
+                    "verdict is given.", command_compare)
+    _scene_arguments(comp)
+    comp.add_argument("--seeds", type=int, default=2, help="initial states (seeds) to compare")
+    comp.add_argument("--out", default="compare", help="output folder")
     comp.add_argument("--tolerance", type=float, default=0.03, help="allowed relative deviation of T beyond noise")
-    comp.add_argument("--quiet", action="store_true", help="no progress bars")
-    comp.add_argument("--debug", action="store_true", default=argparse.SUPPRESS, help="show tracebacks")
-    comp.set_defaults(handler=command_compare)
+    comp.add_argument("--t0-tolerance", type=float, default=0.03, help="allowed relative deviation of t0 beyond noise")
+    comp.add_argument("--quiet", action="store_true", help="print nothing but errors")
 
-    sc = sub.add_parser("scan", help="one run per parameter value (and seed) as Dask tasks")
-    sc.add_argument("scene", nargs="?", help="scene TOML file (default: the embedded default scene)")
+    sc = _command(sub, "scan", "One run per parameter value (and seed), as Dask tasks",
+                  "Runs on a LocalCluster (one worker per core) or a running scheduler. A rerun skips\n"
+                  "complete runs, resumes interrupted ones from their checkpoints and retries failed ones.",
+                  command_scan)
+    _scene_arguments(sc)
     sc.add_argument("--param", required=True, help="scene key to scan, e.g. capillary.rupture_distance")
     sc.add_argument("--values", required=True, help="comma-separated values, e.g. 1.01,1.035,1.07")
-    sc.add_argument("--engine", choices=ENGINES, default="ed")
-    sc.add_argument("--seeds", type=int, default=1)
-    sc.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="override a scene key")
+    sc.add_argument("--engine", choices=ENGINES, default="ed", help="engine of every run")
+    sc.add_argument("--seeds", type=int, default=1, help="seeds per value (system.seed, system.seed + 1, ...)")
     sc.add_argument("--scheduler", help="address of a running Dask scheduler (default: a LocalCluster)")
     sc.add_argument("--workers", type=int, help="LocalCluster workers (default: one per core, at most one per run)")
-    sc.add_argument("--out", help="output folder (default: scan)")
-    sc.add_argument("--quiet", action="store_true")
-    sc.add_argument("--debug", action="store_true", default=argparse.SUPPRESS, help="show tracebacks")
-    sc.set_defaults(handler=command_scan)
+    sc.add_argument("--out", default="scan", help="output folder")
+    sc.add_argument("--quiet", action="store_true", help="print nothing but errors")
 
-    be = sub.add_parser("bench", help="MD throughput per variant, two-body error against dt, ED events/s")
+    be = _command(sub, "bench", "Throughput and accuracy benchmarks",
+                  "MD particle-steps per second per variant and N, the two-body rupture error against dt,\n"
+                  "event-driven events per second, and LAMMPS side by side (optional extra).", command_bench)
     be.add_argument("--sizes", default="1000,8000,64000", help="MD particle counts ('' to skip)")
     be.add_argument("--steps", type=int, default=400, help="steps per timed block")
     be.add_argument("--particle-steps", type=float,
                     help="instead of --steps: about this many particle-steps per block at every N, e.g. 2e7")
     be.add_argument("--repeats", type=int, default=3, help="timed blocks per variant (median)")
-    be.add_argument("--precision", choices=["float64", "float32"], default="float64")
+    be.add_argument("--precision", choices=["float64", "float32"], default="float64", help="MD floating point")
     be.add_argument("--device", default="cpu", help="Warp device, e.g. cuda")
     be.add_argument("--rupture-error", action="store_true", help="also the two-body error against dt sweep")
     be.add_argument("--variants", default=",".join(VARIANTS), help="MD variants to time, comma-separated")
     be.add_argument("--ed-sizes", default="", help="event-driven particle counts, e.g. 1000,4096,16384")
     be.add_argument("--lammps-sizes", default="",
                     help="also LAMMPS' gran/hooke against the bare kernel at these N (pip install -e '.[bench]')")
-    be.add_argument("--out", help="output folder (default: bench)")
-    be.add_argument("--debug", action="store_true", default=argparse.SUPPRESS, help="show tracebacks")
-    be.set_defaults(handler=command_bench)
+    be.add_argument("--out", default="bench", help="output folder")
 
-    ex = sub.add_parser("export", help="snapshots of a run file as extended XYZ (OVITO)")
+    ex = _command(sub, "export", "Snapshots of a run as extended XYZ (OVITO, ASE)",
+                  "One frame per snapshot: positions, velocities, mass, radius, bridges and cluster\n"
+                  "of every particle (columns listed in docs/output.md).", command_export)
     ex.add_argument("run", help="H5MD run file")
     ex.add_argument("--xyz", required=True, help="output .xyz file")
-    ex.add_argument("--debug", action="store_true", default=argparse.SUPPRESS, help="show tracebacks")
-    ex.set_defaults(handler=command_export)
+    ex.add_argument("--force", action="store_true", help="overwrite an existing --xyz file")
     return parser
 
 

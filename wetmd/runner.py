@@ -55,6 +55,16 @@ def resume_file(out: str | Path, progress: bool = False, announce=None):
         return simulation.run(sim, scene, writer, progress=progress, checkpoint=checkpoint, resume=driver)
 
 
+def resumable(out: str | Path, scene: Scene, engine: str) -> bool:
+    """True if `out` has a readable checkpoint of a run of `scene` with `engine` (the
+    file itself interrupted or killed), so that `resume_file` continues it."""
+    try:
+        saved_scene, saved_engine, _, _ = read_checkpoint(checkpoint_path(out))
+    except ValueError:
+        return False
+    return Path(out).exists() and saved_scene == scene and saved_engine == engine
+
+
 RESOLVED = ("dt", "shell_width")  # MD values a scene leaves to defaults, as the run resolved them
 
 

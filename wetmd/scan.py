@@ -3,8 +3,8 @@
 Runs are tasks on a `dask.distributed` cluster: a `LocalCluster` sized to the machine
 by default, or an existing scheduler (``--scheduler tcp://host:8786``; on a SLURM
 cluster, start one with dask-jobqueue's ``SLURMCluster`` and pass its address). A run
-whose file is already complete is skipped, so a killed scan resumes where it
-stopped; a failed run is reported in the table without losing the others. Each
+whose file is already complete is skipped, and one whose worker was killed
+continues from its checkpoint, so a killed scan resumes where it stopped; a failed run is reported in the table without losing the others. Each
 task also analyses its own run, so the analysis is parallel too.
 """
 
@@ -17,6 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .io.h5md import EXTENSION
 from .plotting import FigureLog, pyplot
 from .scene import Scene
 
@@ -28,20 +29,24 @@ def run_one(scene_toml: str, engine: str, path: str) -> dict:
     """Worker task: run (unless complete) and analyse one scene; never raises."""
     from .analysis.run import analyze_run
     from .io.h5md import RunFile
-    from .runner import is_complete, run_to_file
+    from .runner import is_complete, resumable, resume_file, run_to_file
 
     try:
         scene = Scene.from_toml(scene_toml)
-        skipped = is_complete(path, scene)
-        if not skipped:
-            run_to_file(scene, engine, path, overwrite=True)
+        status = "skipped (complete)"
+        if not is_complete(path, scene):
+            if resumable(path, scene, engine):  # a worker killed mid-run left a checkpoint
+                resume_file(path)
+                status = "resumed"
+            else:
+                run_to_file(scene, engine, path, overwrite=True)
+                status = "done"
         summary = analyze_run(path, starts=20)
         with RunFile(path) as run:
             wall = float(run.metadata.get("wall_time", float("nan")))
         keep = ("t0_theory", "t0_fit", "coordination_final", "fractal_dimension_rg", "percolation_time",
                 "gamma_late", "snapshot_time", "coordination_mean")
-        return {"status": "skipped (complete)" if skipped else "done", "wall_time_s": wall,
-                **{k: summary.get(k) for k in keep}}
+        return {"status": status, "wall_time_s": wall, **{k: summary.get(k) for k in keep}}
     except Exception as err:  # a failed run is a row of the table, not the end of the scan
         return {"status": "failed", "error": f"{type(err).__name__}: {err}"}
 
@@ -60,7 +65,7 @@ def scan(scene: Scene, param: str, values: list[str], out_dir: str | Path, engin
         for k in range(seeds):
             seed = scene["system"]["seed"] + k
             variant = scene.with_overrides([f"{param}={value}", f"system.seed={seed}"])
-            path = out / "runs" / f"{param.replace('.', '_')}={value}-seed{seed}-{engine}.h5"
+            path = out / "runs" / f"{param.replace('.', '_')}={value}-seed{seed}-{engine}{EXTENSION}"
             jobs.append({"value": value, "seed": seed, "scene": variant.to_toml(), "file": str(path)})
     if scheduler:
         client, cluster = Client(scheduler), None

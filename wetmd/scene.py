@@ -194,18 +194,26 @@ class Scene:
         except ValueError as err:
             raise ValueError(f"{path}: {err}") from None
 
-    def with_overrides(self, assignments: list[str]) -> "Scene":
-        """A copy with ``section.key=value`` assignments applied (value parsed as TOML)."""
+    def with_overrides(self, assignments: list[str], source: str = "--set") -> "Scene":
+        """A copy with ``section.key=value`` assignments applied (value parsed as TOML).
+
+        `source` names where the assignments came from in error messages (the flag).
+        """
         data = self.to_dict()
         for item in assignments:
             name, sep, raw = item.partition("=")
             section, dot, key = name.strip().partition(".")
             if not sep or not dot:
-                raise ValueError(f"--set {item!r}: expected section.key=value, e.g. system.n_particles=8192")
+                raise ValueError(f"{source} {item!r}: expected section.key=value, e.g. system.n_particles=8192")
             if section not in SCHEMA or key not in SCHEMA[section]:
-                raise ValueError(f"--set {item!r}: unknown key {name.strip()!r}")
-            data.setdefault(section, {})[key] = _parse_value(raw.strip(), item)
-        return Scene.from_dict(data)
+                known = ", ".join(f"{section}.{k}" for k in SCHEMA[section]) if section in SCHEMA else \
+                    "sections " + ", ".join(SCHEMA)
+                raise ValueError(f"{source} {item!r}: unknown key {name.strip()!r}; known are {known}")
+            data.setdefault(section, {})[key] = _parse_value(raw.strip(), item, source)
+        try:
+            return Scene.from_dict(data)
+        except ValueError as err:
+            raise ValueError(f"{source}: {err}") from None
 
     def replace(self, **sections: dict[str, Any]) -> "Scene":
         """A copy with some keys changed: ``scene.replace(md={"dt": 1e-4})``."""
@@ -229,6 +237,27 @@ class Scene:
             lines += [f"{k} = {_toml_value(v)}" for k, v in keys.items()]
             lines.append("")
         return "\n".join(lines)
+
+    def describe(self) -> str:
+        """`to_toml` with the defaults the scene leaves open filled in as comments, and the
+        derived values (what `wetmd scene --resolved` prints)."""
+        text = self.to_toml()
+        for key, value in (("dt", self.dt), ("shell_width", self.shell_width)):
+            if self["md"][key] is None:
+                text = text.replace("[md]\n", f"[md]\n# {key} = {value!r}  (default, resolved)\n", 1)
+        derived = [
+            ("box edge L [d]", self.box_length),
+            ("number density n [1/d^3]", self.number_density),
+            ("g(d)", self.contact_value),
+            ("t0 (early law) [tau]", self.t0),
+            ("t_end [tau]", self.t_end),
+            ("samples", len(self.sample_times())),
+            ("MD contact time [tau]", self.contact_time),
+            ("MD steps to t_end", math.ceil(self.t_end / self.dt)),
+            ("MD bridge formation distance [d]", self.formation_distance),
+        ]
+        lines = ["# derived (not scene keys)"] + [f"#   {name} = {value:.6g}" for name, value in derived]
+        return text + "\n".join(lines) + "\n"
 
     def __eq__(self, other):
         return isinstance(other, Scene) and self.to_dict() == other.to_dict()
@@ -396,14 +425,14 @@ class Scene:
             )
 
 
-def _parse_value(raw: str, item: str) -> Any:
+def _parse_value(raw: str, item: str, source: str) -> Any:
     try:
         return tomllib.loads(f"v = {raw}")["v"]
     except tomllib.TOMLDecodeError:
         # bare words (film=thick) are taken as strings
         if raw and all(c.isalnum() or c in "-_:" for c in raw):
             return raw
-        raise ValueError(f"--set {item!r}: cannot parse the value {raw!r}") from None
+        raise ValueError(f"{source} {item!r}: cannot parse the value {raw!r}") from None
 
 
 def _toml_value(value: Any) -> str:

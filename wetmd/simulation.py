@@ -26,6 +26,7 @@ from dataclasses import dataclass
 
 from .io.checkpoint import write_checkpoint
 from .io.h5md import H5MDWriter
+from .progress import ProgressBar
 from .scene import Scene
 
 
@@ -97,7 +98,7 @@ def run(engine, scene: Scene, writer: H5MDWriter, progress: bool = True, checkpo
     first = int(resume["next_sample"]) if resume else 0
     e0 = float(resume["e0"]) if resume else None
     n = scene.n_particles
-    bar = _progress_bar(scene.t_end, engine.time, progress)
+    bar = ProgressBar(scene.t_end, engine.time, progress)
     start = wallclock.perf_counter()
     obs = {key[len("last_"):]: v for key, v in resume.items() if key.startswith("last_")} if resume else {}
     try:
@@ -120,8 +121,7 @@ def run(engine, scene: Scene, writer: H5MDWriter, progress: bool = True, checkpo
                     driver = {"next_sample": k + 1, "e0": e0, "step": engine.step}
                     driver.update({f"last_{key}": value for key, value in obs.items()})
                     write_checkpoint(checkpoint, scene, engine.name, engine.checkpoint(), driver)
-                bar.update(min(engine.time, bar.total) - bar.n)
-                bar.set_postfix_str(f"T/T0={obs['temperature'] / scene['system']['temperature']:.4f}", refresh=False)
+                bar.update(engine.time, f"T/T0={obs['temperature'] / scene['system']['temperature']:.4f}")
                 if stop.requested and not last:
                     writer.set_metadata(status=f"interrupted at t = {engine.time:.6g}")
                     raise Interrupted(
@@ -150,12 +150,3 @@ def _check(obs: dict, engine) -> None:
             f"energy balance broken at t = {engine.time:.6g}: relative error {obs['energy_error']:.3g} "
             f"exceeds the tolerance {engine.energy_tolerance:.3g}; lower md.dt or raise md.stiffness"
         )
-
-
-def _progress_bar(total: float, initial: float, enabled: bool):
-    from tqdm import tqdm
-
-    return tqdm(
-        total=total, initial=min(initial, total), disable=not enabled, unit="time", dynamic_ncols=True,
-        bar_format="{l_bar}{bar}| t={n:.4g}/{total:.4g} [{elapsed}<{remaining}, {rate_fmt}{postfix}]",
-    )

@@ -145,10 +145,39 @@ def fractal_dimension(masses, radii, min_mass: int = 3) -> float:
     Clusters of mass >= `min_mass` (percolating ones excluded by the caller). NaN if
     fewer than two distinct masses.
     """
+    return fractal_fit(masses, radii, min_mass)[0]
+
+
+def fractal_fit(masses, radii, min_mass: int = 3) -> tuple[float, float]:
+    """(D_f, log prefactor) of log r_g = log A + log m / D_f over clusters of mass >= `min_mass`."""
     masses = np.asarray(masses, dtype=float)
     radii = np.asarray(radii, dtype=float)
     use = (masses >= min_mass) & (radii > 0)
     if len(np.unique(masses[use])) < 2:
-        return float("nan")
-    slope = np.polyfit(np.log(masses[use]), np.log(radii[use]), 1)[0]
-    return float(1.0 / slope)
+        return float("nan"), float("nan")
+    slope, intercept = np.polyfit(np.log(masses[use]), np.log(radii[use]), 1)
+    return float(1.0 / slope), float(intercept)
+
+
+def fractal_dimension_interval(masses, radii, min_mass: int = 3, resamples: int = 400, seed: int = 0,
+                               level: float = 0.95) -> tuple[float, float]:
+    """Bootstrap interval of `fractal_dimension` over clusters: the (1 -/+ level)/2 quantiles
+    of D_f refitted on `resamples` resamplings of the clusters with replacement; NaNs if
+    the fit itself is undefined."""
+    masses = np.asarray(masses, dtype=float)
+    radii = np.asarray(radii, dtype=float)
+    keep = (masses >= min_mass) & (radii > 0)
+    masses, radii = masses[keep], radii[keep]
+    if len(np.unique(masses)) < 2:
+        return float("nan"), float("nan")
+    rng = np.random.default_rng(seed)
+    draws = []
+    for _ in range(resamples):
+        pick = rng.integers(0, len(masses), len(masses))
+        value = fractal_dimension(masses[pick], radii[pick], min_mass)
+        if np.isfinite(value) and value > 0:
+            draws.append(value)
+    if len(draws) < resamples // 2:
+        return float("nan"), float("nan")
+    low, high = np.quantile(draws, [(1 - level) / 2, (1 + level) / 2])
+    return float(low), float(high)

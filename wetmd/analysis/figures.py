@@ -1,4 +1,8 @@
-"""Figures of `wetmd analyze`: several runs on shared axes (matplotlib, Agg backend)."""
+"""Figures of `wetmd analyze`: several runs on shared axes (matplotlib, Agg backend).
+
+Every figure names its runs in the legend, gives times as t/t0 (t0 of the early law,
+from theory) and says which snapshot a single-snapshot panel shows.
+"""
 
 from __future__ import annotations
 
@@ -19,106 +23,206 @@ def _scaled_time(run, key="time"):
     return t / run["t0_theory"] if run["t0_theory"] else t
 
 
+def _when(run, time: float) -> str:
+    return f"t = {time / run['t0_theory']:.3g} t0" if run["t0_theory"] else f"t = {time:.4g}"
+
+
+def _log_ticks(ax, axis: str = "both") -> None:
+    """Plain numbers on log axes spanning about a decade, without overlapping minor labels."""
+    from matplotlib.ticker import LogLocator, NullFormatter, ScalarFormatter
+
+    for which in ("x", "y") if axis == "both" else (axis,):
+        target = ax.xaxis if which == "x" else ax.yaxis
+        target.set_major_locator(LogLocator(base=10, subs=(1.0, 2.0, 5.0)))
+        target.set_major_formatter(ScalarFormatter())
+        target.set_minor_formatter(NullFormatter())
+
+
 def draw_all(runs, out: Path) -> FigureLog:
     """Draw every figure into `out`; returns the log of what was drawn."""
     plt = pyplot()
     log = FigureLog(out)
-    save = log.save
+    colours = {id(run): f"C{k % 10}" for k, run in enumerate(runs)}
+    xlabel = r"$t / t_0$" if all(r["t0_theory"] for r in runs) else "t [tau]"
+    _cooling(plt, log, runs, colours, xlabel)
+    _partition(plt, log, runs, colours, xlabel)
+    _mass_distribution(plt, log, runs)
+    _growth(plt, log, runs, colours, xlabel)
+    _rg_mass(plt, log, runs, colours)
+    if any("box_counting" in r for r in runs):
+        _largest_cluster(plt, log, runs, colours)
+        _coordination(plt, log, runs, colours, xlabel)
+    return log
 
-    xlabel = r"$t / t_0$" if all(r["t0_theory"] for r in runs) else "t"
 
-    fig, ax = plt.subplots(figsize=(5.5, 4))
+def _cooling(plt, log, runs, colours, xlabel):
+    fig, ax = plt.subplots(figsize=(6, 4.2))
+    early = late = False
     for run in runs:
+        c = colours[id(run)]
         x = _scaled_time(run)
-        ax.semilogy(x, np.asarray(run["temperature"]) / run["T0"], ".", ms=3, label=_label(run))
+        ax.semilogy(x, np.asarray(run["temperature"]) / run["T0"], ".", ms=3, color=c, label=_label(run))
         if run["t0_theory"]:
             grid = np.linspace(0, min(1.0, x.max()), 200)
-            ax.semilogy(grid, early_law(grid, 1.0, 1.0) + 1e-300, "k-", lw=0.8)
+            ax.semilogy(grid, early_law(grid, 1.0, 1.0) + 1e-300, "-", color=c, lw=0.8)
+            early = True
         if run["gamma_late"]:
             t = np.asarray(run["time"])
             start = run["late_start_time"]
             late_t = t[t >= start]
             t_i = float(np.interp(start, t, run["temperature"]))
             fit = late_law(late_t, run["gamma_late"], start, t_i, run["rupture_energy"])
-            ax.semilogy(late_t / (run["t0_theory"] or 1.0), fit / run["T0"], "r--", lw=0.8)
+            ax.semilogy(late_t / (run["t0_theory"] or 1.0), fit / run["T0"], "--", color=c, lw=1.0,
+                        label=rf"late-law fit, $\gamma$ = {run['gamma_late']:.3g}")
+            late = True
     ax.set_xlabel(xlabel)
     ax.set_ylabel(r"$T / T_0$")
     ax.set_ylim(max(1e-4, min(np.min(r["temperature"]) / r["T0"] for r in runs) / 2), 1.5)
-    ax.legend(fontsize=7, title="black: early law, red: late-law fit", title_fontsize=7)
-    save(fig, "cooling.png", "Cooling against the early law T0 (1 - t/t0)^2 and the late law")
+    title = []
+    if early:
+        title.append(r"solid: early law $T_0(1 - t/t_0)^2$, $t_0$ from theory")
+    if late:
+        title.append(r"dashed: late law $dT/dt = -\gamma e^{-\Delta E/T}$")
+    ax.legend(fontsize=7, title="\n".join(title) or None, title_fontsize=7)
+    caption = "Cooling: T/T0 against t/t0 (t0 of the early law, from theory), with the early law"
+    caption += " and the late-law fit" if late else "; no late-law fit: no run reaches T < 0.3 dE"
+    log.save(fig, "cooling.png", caption)
 
-    fig, ax = plt.subplots(figsize=(5.5, 4))
+
+def _partition(plt, log, runs, colours, xlabel):
+    fig, ax = plt.subplots(figsize=(6.5, 4.5))
+    floor = None
     for run in runs:
+        for key in ("T_tr", "T_rot", "T_int"):
+            values = np.asarray(run[key], dtype=float) / run["T0"]
+            positive = values[values > 0]
+            if len(positive):
+                floor = positive.min() if floor is None else min(floor, positive.min())
+    floor = (floor or 1e-4) / 3
+    zeros = False
+    for run in runs:
+        c = colours[id(run)]
         x = _scaled_time(run, "snapshot_time")
-        for key, style in (("T_tr", "o-"), ("T_rot", "s--"), ("T_int", "^:")):
-            values = np.asarray(run[key]) / run["T0"]
-            ax.semilogy(x, np.where(values > 0, values, np.nan), style, ms=3, label=f"{key} {_label(run)}")
+        for key, marker, line in (("T_tr", "o", "-"), ("T_rot", "s", "--"), ("T_int", "^", ":")):
+            values = np.asarray(run[key], dtype=float) / run["T0"]
+            ax.semilogy(x, np.where(values > 0, values, np.nan), marker=marker, ls=line, ms=4, color=c,
+                        label=f"{key}, {_label(run)}")
+            if (values <= 0).any():
+                zeros = True
+                ax.semilogy(x[values <= 0], np.full((values <= 0).sum(), floor), marker=marker, ls="none",
+                            mfc="none", ms=6, color=c)
     ax.set_xlabel(xlabel)
     ax.set_ylabel(r"$T_x / T_0$")
-    ax.legend(fontsize=6)
-    save(fig, "partition.png", "Energy partition: translation, rotation, internal")
+    ax.legend(fontsize=8, ncol=1 if len(runs) == 1 else 2)
+    caption = "Energy partition per snapshot: translation T_tr, rotation T_rot, internal T_int"
+    if zeros:
+        caption += " (open markers on the lower edge: zero, e.g. no clusters that can rotate yet)"
+    log.save(fig, "partition.png", caption)
 
-    fig, (left, right) = plt.subplots(1, 2, figsize=(9, 4))
-    for run in runs:
-        for t, dist, m_bar in zip(_scaled_time(run, "snapshot_time"), run["size_distributions"],
-                                  run["cluster_mass_mean"]):
+
+def _mass_distribution(plt, log, runs):
+    fig, (left, right) = plt.subplots(1, 2, figsize=(10, 4.2))
+    markers = "osv^D<>p*h"
+    cmap = pyplot().get_cmap("viridis")
+    for k, run in enumerate(runs):
+        times = _scaled_time(run, "snapshot_time")
+        span = max(times.max(), 1e-12)
+        for t, dist, m_bar in zip(times, run["size_distributions"], run["cluster_mass_mean"]):
             dist = np.asarray(dist, dtype=float)
             m = np.flatnonzero(dist)
             if len(m) == 0:
                 continue
-            left.loglog(m, dist[m], ".", ms=3, label=f"t = {t:.2g}")
-            right.loglog(m / m_bar, m**2 * dist[m], ".", ms=3)
-    left.set_xlabel("m")
-    left.set_ylabel(r"$N_m$")
-    left.legend(fontsize=6)
+            colour = cmap(0.9 * t / span)
+            name = f"t/t0 = {t:.2g}" if run["t0_theory"] else f"t = {t:.3g}"
+            if len(runs) > 1:
+                name = f"{Path(run['file']).stem}, {name}"
+            style = dict(marker=markers[k % len(markers)], ls="none", ms=3, color=colour)
+            left.loglog(m, dist[m], label=name, **style)
+            right.loglog(m / m_bar, m**2 * dist[m], **style)
+    left.set_xlabel("cluster mass m")
+    left.set_ylabel(r"$N_m$ (clusters of mass m)")
+    left.legend(fontsize=6, ncol=2 if len(runs) > 1 else 1)
     right.set_xlabel(r"$m / \bar m$")
     right.set_ylabel(r"$m^2 N_m$")
-    save(fig, "mass_distribution.png", "Cluster mass distribution and its scaling collapse")
+    caption = "Cluster mass distribution per snapshot and its scaling collapse (colour: time"
+    caption += "; marker: run)" if len(runs) > 1 else ")"
+    log.save(fig, "mass_distribution.png", caption)
 
-    fig, ax = plt.subplots(figsize=(5, 4))
+
+def _growth(plt, log, runs, colours, xlabel):
+    fig, ax = plt.subplots(figsize=(5.5, 4))
     for run in runs:
         x = _scaled_time(run, "snapshot_time")
         label = f"{_label(run)}: xi = {run['growth_exponent']:.3g}" if run.get("growth_exponent") else _label(run)
-        ax.loglog(x[x > 0], np.asarray(run["cluster_mass_mean"])[x > 0], "o-", ms=3, label=label)
+        ax.loglog(x[x > 0], np.asarray(run["cluster_mass_mean"])[x > 0], "o-", ms=3, color=colours[id(run)],
+                  label=label)
     ax.set_xlabel(xlabel)
     ax.set_ylabel(r"mean cluster mass $\bar m$")
     ax.legend(fontsize=7)
-    save(fig, "growth.png", "Cluster growth: mean mass against time (growth exponent xi over t0..2t0)")
+    log.save(fig, "growth.png", "Cluster growth: mean mass against time (growth exponent xi over t0..2t0)")
 
-    fig, ax = plt.subplots(figsize=(5, 4))
+
+def _rg_mass(plt, log, runs, colours):
+    fig, ax = plt.subplots(figsize=(5.5, 4.2))
     for run in runs:
+        c = colours[id(run)]
         m, r = np.asarray(run["rg_mass"]["mass"]), np.asarray(run["rg_mass"]["radius"])
         use = (m >= 2) & (r > 0)
-        ax.loglog(m[use], r[use], ".", ms=2, alpha=0.5, label=f"{_label(run)}: D_f = {run['fractal_dimension_rg']}")
+        ax.loglog(m[use], r[use], ".", ms=2, alpha=0.4, color=c)
+        d_f = run["fractal_dimension_rg"]
+        if d_f is None:
+            ax.plot([], [], ".", color=c, label=f"{_label(run)}: D_f not fitted")
+            continue
+        low, high = run.get("fractal_dimension_rg_ci") or (None, None)
+        interval = f" [{low:.2f}, {high:.2f}]" if low is not None and high is not None else ""
+        fitted = m[m >= 3]
+        grid = np.geomspace(fitted.min(), fitted.max(), 50)
+        ax.loglog(grid, np.exp(run["rg_log_prefactor"]) * grid ** (1 / d_f), "-", color=c, lw=1.2,
+                  label=f"{_label(run)}: D_f = {d_f:.2f}{interval}")
+    _log_ticks(ax)
     ax.set_xlabel("cluster mass m")
-    ax.set_ylabel(r"$r_g$ [d]")
+    ax.set_ylabel(r"radius of gyration $r_g$ [d]")
     ax.legend(fontsize=7)
-    save(fig, "rg_mass.png", "Radius of gyration against mass (fractal dimension)")
+    log.save(fig, "rg_mass.png", "Radius of gyration against mass, t0 <= t <= 2 t0: the line is the fit "
+             "r_g ~ m^(1/D_f) over m >= 3, D_f with its 95 % bootstrap interval")
 
-    if any("box_counting" in r for r in runs):
-        fig, (left, right) = plt.subplots(1, 2, figsize=(9, 4))
-        for run in runs:
-            if "box_counting" in run:
-                left.loglog(run["box_counting"]["size"], run["box_counting"]["count"], "o-", ms=3, label=_label(run))
-            if "partial_clusters" in run:
-                right.loglog(run["partial_clusters"]["mass"], run["partial_clusters"]["radius"], "o-", ms=3)
-        left.set_xlabel("box edge l [d]")
-        left.set_ylabel(r"$N_{box}$")
-        left.legend(fontsize=7)
-        right.set_xlabel("partial cluster mass")
-        right.set_ylabel(r"$r_g$ [d]")
-        save(fig, "largest_cluster.png", "Largest cluster: box counting and partial clusters")
 
-        fig, (left, right) = plt.subplots(1, 2, figsize=(9, 4))
-        for run in runs:
-            hist = np.asarray(run.get("coordination_histogram", []), dtype=float)
-            if hist.sum():
-                left.bar(np.arange(len(hist)), hist / hist.sum(), alpha=0.5, label=_label(run))
-            right.plot(_scaled_time(run, "snapshot_time"), run["coordination_mean"], "o-", ms=3)
-        left.set_xlabel("coordination number")
-        left.set_ylabel("fraction of particles")
-        left.legend(fontsize=7)
-        right.set_xlabel(xlabel)
-        right.set_ylabel("mean coordination (largest cluster)")
-        save(fig, "coordination.png", "Coordination numbers in the largest cluster")
-    return log
+def _largest_cluster(plt, log, runs, colours):
+    fig, (left, right) = plt.subplots(1, 2, figsize=(10, 4.2))
+    for run in runs:
+        c = colours[id(run)]
+        label = f"{_label(run)}, {_when(run, run['largest_cluster_time'])}"
+        if "box_counting" in run:
+            left.loglog(run["box_counting"]["size"], run["box_counting"]["count"], "o-", ms=3, color=c, label=label)
+        if "partial_clusters" in run:
+            right.loglog(run["partial_clusters"]["mass"], run["partial_clusters"]["radius"], "o-", ms=3, color=c,
+                         label=label)
+    left.set_xlabel("box edge l [d]")
+    left.set_ylabel(r"occupied boxes $N_{box}$")
+    left.legend(fontsize=7)
+    right.set_xlabel("partial cluster mass")
+    right.set_ylabel(r"$r_g$ [d]")
+    if right.lines:
+        right.legend(fontsize=7)
+    log.save(fig, "largest_cluster.png", "Largest cluster at each run's last snapshot (time in the legend): "
+             "box counting and partial clusters")
+
+
+def _coordination(plt, log, runs, colours, xlabel):
+    fig, (left, right) = plt.subplots(1, 2, figsize=(10, 4.2))
+    for run in runs:
+        c = colours[id(run)]
+        hist = np.asarray(run.get("coordination_histogram", []), dtype=float)
+        if hist.sum():
+            left.bar(np.arange(len(hist)), hist / hist.sum(), alpha=0.5, color=c,
+                     label=f"{_label(run)}, {_when(run, run['coordination_final_time'])}")
+        right.plot(_scaled_time(run, "snapshot_time"), run["coordination_mean"], "o-", ms=3, color=c,
+                   label=_label(run))
+    left.set_xlabel("coordination number")
+    left.set_ylabel("fraction of particles")
+    left.legend(fontsize=7)
+    right.set_xlabel(xlabel)
+    right.set_ylabel("mean coordination (largest cluster)")
+    right.legend(fontsize=7)
+    log.save(fig, "coordination.png", "Coordination in the largest cluster: histogram when T first drops "
+             "below 0.06 dE, else at the last snapshot (time in the legend), and its mean against time")

@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 
 from ..io.h5md import RunFile
-from .clusters import Clusters, fractal_dimension
+from .clusters import Clusters, fractal_dimension_interval, fractal_fit
 from .cooling import fit_gamma, fit_t0
 from .partition import energy_partition
 from .structure import box_counting, partial_clusters, two_regime_fit
@@ -84,6 +84,7 @@ def _summarise(path, run, scene, box, time, temperature, snapshot_times, metadat
         pooled_m, pooled_rg = [clusters.masses[~clusters.percolating]], [clusters.radius_of_gyration()[~clusters.percolating]]
     masses = np.concatenate(pooled_m) if pooled_m else np.zeros(0)
     radii = np.concatenate(pooled_rg) if pooled_rg else np.zeros(0)
+    d_f, log_prefactor = fractal_fit(masses, radii)
 
     summary = {
         "file": str(path), "engine": metadata.get("engine"), "n_particles": scene.n_particles,
@@ -91,7 +92,9 @@ def _summarise(path, run, scene, box, time, temperature, snapshot_times, metadat
         "volume_fraction": scene["system"]["volume_fraction"], "T0": t_init, "rupture_energy": de,
         "t0_theory": _finite(t0), "t0_fit": None, "gamma_late": None, "late_start_time": None,
         "percolation_time": next((float(t) for t, p in zip(snapshot_times, series["percolating"]) if p), None),
-        "fractal_dimension_rg": _finite(fractal_dimension(masses, radii)),
+        "fractal_dimension_rg": _finite(d_f),
+        "fractal_dimension_rg_ci": [_finite(v) for v in fractal_dimension_interval(masses, radii, seed=seed)],
+        "rg_log_prefactor": _finite(log_prefactor),
         "time": time.tolist(), "temperature": temperature.tolist(),
         "snapshot_time": snapshot_times.tolist(), **series, "size_distributions": distributions,
         "rg_mass": {"mass": masses.tolist(), "radius": radii.tolist()},
@@ -107,6 +110,7 @@ def _summarise(path, run, scene, box, time, temperature, snapshot_times, metadat
                                                          scene.n_particles))
     if last is not None:
         clusters, coordination = last
+        summary["largest_cluster_time"] = float(snapshot_times[-1])
         members = np.flatnonzero(clusters.labels == clusters.largest)
         sizes, counts = box_counting(state.positions[members], box.length)
         box_fit = two_regime_fit(sizes, counts)
@@ -146,6 +150,32 @@ SUMMARY_KEYS = ("t0_theory", "t0_fit", "gamma_late", "percolation_time", "fracta
                 "fractal_dimension_box", "coordination_final")
 
 
+def describe_value(run: dict, key: str) -> str:
+    """A summary value for people: the number, or why there is none (e.g. no late regime)."""
+    value = run.get(key)
+    t_end = run["time"][-1] if run.get("time") else float("nan")
+    t0 = run.get("t0_theory")
+    ends = f"t = {t_end / t0:.3g} t0" if t0 else f"t = {t_end:.4g}"
+    if key == "fractal_dimension_rg" and value is not None:
+        low, high = run.get("fractal_dimension_rg_ci") or (None, None)
+        interval = f" [{low:.3g}, {high:.3g}]" if low is not None and high is not None else ""
+        return f"{value:.3g}{interval}"
+    if key == "coordination_final" and value is not None and not run.get("coordination_final_reached_threshold"):
+        return f"{value:.3g} (last snapshot: T stays above {ASYMPTOTIC_TEMPERATURE} dE)"
+    if value is not None:
+        return f"{value:.4g}" if isinstance(value, float) else str(value)
+    reasons = {
+        "t0_theory": "none (dry gas: no early law)",
+        "t0_fit": "not fitted (fewer than 2 samples in 0 < t <= t0/2, or no cooling)",
+        "gamma_late": f"not fitted: no late regime (T stays above 0.3 dE up to {ends})",
+        "percolation_time": f"no percolating cluster up to {ends}",
+        "fractal_dimension_rg": "not fitted (fewer than 2 distinct cluster masses >= 3)",
+        "fractal_dimension_box": "not fitted (largest cluster too small for box counting)",
+        "coordination_final": "none (no snapshot)",
+    }
+    return reasons.get(key, "none")
+
+
 def write_report(paths, out_dir: str | Path, starts: int = 100) -> dict:
     """Analyse each run file; write summary.json, summary.md and PNG figures to `out_dir`."""
     out = Path(out_dir)
@@ -162,16 +192,11 @@ def write_report(paths, out_dir: str | Path, starts: int = 100) -> dict:
     header = "| run | " + " | ".join(SUMMARY_KEYS) + " |"
     lines += [header, "|" + " --- |" * (len(SUMMARY_KEYS) + 1)]
     for run in runs:
-        cells = [_cell(run.get(k)) for k in SUMMARY_KEYS]
+        cells = [describe_value(run, k) for k in SUMMARY_KEYS]
         lines.append(f"| {Path(run['file']).name} ({run['engine']}, {run['film']} film, N = {run['n_particles']}) | "
                      + " | ".join(cells) + " |")
-    lines.append("")
+    lines += ["", "fractal_dimension_rg: D_f from r_g(m) over the clusters of mass >= 3 in t0 <= t <= 2 t0 "
+              "(percolating ones left out), with its 95 % bootstrap interval over clusters.", ""]
     lines += figures.markdown()
     (out / "summary.md").write_text("\n".join(lines))
     return summary
-
-
-def _cell(value) -> str:
-    if value is None:
-        return "-"
-    return f"{value:.4g}" if isinstance(value, float) else str(value)

@@ -1,15 +1,24 @@
 """H5MD output (h5py): one file per run, readable after every flush.
 
-Layout (H5MD 1.1, https://www.nongnu.org/h5md/):
+Layout (H5MD 1.1; written out in full in docs/output.md):
 
-* ``/h5md``: version, author, creator (wetmd and its version)
-* ``/particles/all/box``: dimension 3, boundary per axis, ``edges`` [d]
-* ``/particles/all/{position,image,velocity}/{step,time,value}``: snapshots
+* ``/h5md``: version, author, creator (wetmd and its version); ``modules/units``
+  declares the reduced unit system (`UNIT_SYMBOLS`)
+* ``/particles/all/box``: dimension 3, boundary per axis, ``edges/{step,time,value}``
+  [d], one row per snapshot (the time-dependent form MDAnalysis' reader takes)
+* ``/particles/all/{position,image,velocity}/{step,time,value}``: snapshots, one
+  HDF5 chunk per frame
 * ``/connectivity/bridges/{step,time,value}``: bridged pairs per snapshot,
   shape (snapshots, capacity, 2), padded with -1 (attribute ``fill_value``)
 * ``/observables/<name>/{step,time,value}``: one row per sample
 * ``/parameters/wetmd``: the scene as TOML text (attribute ``scene``), the engine,
   versions, device and wall time as attributes
+
+Units: every dimensionful ``value`` and ``time`` dataset carries a ``unit``
+attribute in the H5MD unit-string grammar, except those MDAnalysis checks
+(``position``, ``velocity`` and their ``time``): its reader refuses any unit
+outside its table of physical units, and reduced units have no entry there.
+Those elements are in the same reduced units (d, d/tau, tau), as docs/output.md says.
 """
 
 from __future__ import annotations
@@ -27,6 +36,26 @@ from ..state import State, normalise_pairs
 
 H5MD_VERSION = (1, 1)
 PAIR_FILL = -1
+EXTENSION = ".h5md"
+"""The default extension of run files; any other (``.h5``) is read the same way."""
+
+UNIT_SYSTEM = "reduced"
+UNIT_SYMBOLS = {
+    "d": "length: the particle diameter",
+    "tau": "time: d (m / dE)^(1/2)",
+    "dE": "energy: the bridge rupture energy (also granular temperature)",
+}
+"""The reduced unit system, declared in /h5md/modules/units (particle mass m = 1)."""
+
+LENGTH, TIME, ENERGY = "d", "tau", "dE"
+OBSERVABLE_UNITS = {
+    "temperature": ENERGY, "kinetic_energy": ENERGY, "potential_energy": ENERGY, "dissipated_energy": ENERGY,
+    "max_overlap": LENGTH, "events_per_second": "s-1",
+}
+"""Units of the observables; the others (counts, the relative energy error) are pure numbers."""
+
+SELF_DESCRIBED = ("position", "velocity")
+"""Particle elements written without ``unit`` attributes, so that MDAnalysis opens them."""
 
 
 def _version() -> str:
@@ -49,6 +78,14 @@ class _OpenFile:
 
     def __exit__(self, *exc):
         self.close()
+
+
+GROWING_CHUNK = 1024
+"""Chunk length along an axis that grows (the bridge list of a snapshot)."""
+
+
+def _set_unit(dataset: h5py.Dataset, unit: str) -> None:
+    dataset.attrs["unit"] = np.bytes_(unit)  # H5MD: fixed-length ASCII string
 
 
 class H5MDWriter(_OpenFile):
@@ -74,12 +111,18 @@ class H5MDWriter(_OpenFile):
         creator = meta.create_group("creator")
         creator.attrs["name"] = "wetmd"
         creator.attrs["version"] = _version()
+        units = meta.create_group("modules/units")
+        units.attrs["version"] = np.array((1, 0), dtype=np.int32)
+        units.attrs["system"] = np.bytes_(UNIT_SYSTEM)
+        for symbol, meaning in UNIT_SYMBOLS.items():
+            units.attrs[symbol] = np.bytes_(meaning)
         particles = self.file.create_group("particles/all")
         box_group = particles.create_group("box")
         box_group.attrs["dimension"] = 3
         box_group.attrs["boundary"] = np.array(box.boundary, dtype="S8")
-        box_group.create_dataset("edges", data=np.full(3, box.length))
-        particles.create_dataset("diameter", data=np.full(n, DIAMETER))
+        diameter = particles.create_dataset("diameter", data=np.full(n, DIAMETER))
+        _set_unit(diameter, LENGTH)
+        self.edges = np.full(3, box.length)
         params = self.file.create_group("parameters/wetmd")
         params.attrs["scene"] = scene.to_toml()
         for section, keys in scene.to_dict().items():
@@ -105,6 +148,8 @@ class H5MDWriter(_OpenFile):
         except OSError as err:
             raise ValueError(f"cannot reopen {str(path)!r} to resume ({err})") from None
         writer.n_particles = len(writer.file["particles/all/diameter"])
+        scene = Scene.from_toml(_text(writer.file["parameters/wetmd"].attrs["scene"]))
+        writer.edges = np.full(3, Box.of(scene).length)
         groups = []
         writer.file.visititems(lambda name, obj: groups.append(obj) if isinstance(obj, h5py.Group) and "step" in obj else None)
         for group in groups:
@@ -115,20 +160,29 @@ class H5MDWriter(_OpenFile):
         return writer
 
     # ------------------------------------------------------------- elements
-    def _element(self, parent: str, name: str, shape: tuple, dtype, fill=None) -> h5py.Group:
+    def _element(self, parent: str, name: str, shape: tuple, dtype, fill=None, unit: str | None = None) -> h5py.Group:
+        """The time-dependent element `parent`/`name` with rows of `shape` (0: grows as needed).
+
+        Scalar series are chunked by 256 rows; arrays by one row (a frame), an axis
+        that grows (size 0) by `GROWING_CHUNK` entries.
+        """
         path = f"{parent}/{name}"
         if path in self.file:
             return self.file[path]
         group = self.file.create_group(path)
         group.create_dataset("step", shape=(0,), maxshape=(None,), dtype=np.int64, chunks=(256,))
-        group.create_dataset("time", shape=(0,), maxshape=(None,), dtype=np.float64, chunks=(256,))
-        chunk_rows = max(1, min(256, (1 << 20) // max(1, int(np.prod(shape)) * 8)))
-        group.create_dataset(
+        time = group.create_dataset("time", shape=(0,), maxshape=(None,), dtype=np.float64, chunks=(256,))
+        chunks = (1, *[s or GROWING_CHUNK for s in shape]) if shape else (256,)
+        value = group.create_dataset(
             "value", shape=(0, *shape), maxshape=(None, *[None] * len(shape)), dtype=dtype,
-            chunks=(chunk_rows, *[max(1, s) for s in shape]), fillvalue=fill,
+            chunks=chunks, fillvalue=fill,
         )
         if fill is not None:
-            group["value"].attrs["fill_value"] = fill
+            value.attrs["fill_value"] = fill
+        if name not in SELF_DESCRIBED:
+            _set_unit(time, TIME)
+            if unit:
+                _set_unit(value, unit)
         return group
 
     @staticmethod
@@ -150,7 +204,8 @@ class H5MDWriter(_OpenFile):
         """Append one row of scalar observables (name -> value) at `time` [time]."""
         for name, value in observables.items():
             dtype = np.int64 if isinstance(value, (int, np.integer)) else np.float64
-            self._append(self._element("observables", name, (), dtype), step, time, value)
+            element = self._element("observables", name, (), dtype, unit=OBSERVABLE_UNITS.get(name))
+            self._append(element, step, time, value)
         self.file.flush()
 
     def write_snapshot(self, state: State) -> None:
@@ -162,6 +217,8 @@ class H5MDWriter(_OpenFile):
             ("velocity", state.velocities, np.float64),
         ):
             self._append(self._element("particles/all", name, (n, 3), dtype), state.step, state.time, value)
+        edges = self._element("particles/all/box", "edges", (3,), np.float64, unit=LENGTH)
+        self._append(edges, state.step, state.time, self.edges)
         bridges = self._element("connectivity", "bridges", (0, 2), np.int64, fill=PAIR_FILL)
         bridges.attrs["particles_group"] = self.file["particles/all"].ref
         self._append(bridges, state.step, state.time, state.bridges)
@@ -235,6 +292,10 @@ class RunFile(_OpenFile):
             edges = box["edges"]
         except KeyError:
             raise ValueError(f"{str(self.path)!r}: no box/edges in {self.particles.name}") from None
+        if isinstance(edges, h5py.Group) and not len(edges["value"]):  # killed before its first snapshot
+            if self.scene is None:
+                raise ValueError(f"{str(self.path)!r}: box/edges in {self.particles.name} has no rows")
+            return Box.of(self.scene)
         edges = np.asarray(edges["value"][0] if isinstance(edges, h5py.Group) else edges[()], dtype=float)
         edges = np.broadcast_to(edges.reshape(-1) if edges.ndim else edges, (3,))
         if not np.allclose(edges, edges[0], rtol=1e-12):
@@ -370,27 +431,3 @@ def read_initial_state(path: str | Path, scene: Scene, index: int = 0,
         )
     state.bridges = normalise_pairs(state.bridges)
     return state
-
-
-def export_xyz(path: str | Path, target: str | Path) -> int:
-    """Write every snapshot of a run file as extended XYZ frames (for OVITO); returns the frame count.
-
-    Each frame: the particle count, a comment line with the cubic ``Lattice``, the
-    ``Properties`` (species, wrapped positions, velocities, diameter) and the time.
-    """
-    with RunFile(path) as run:
-        count = run.snapshot_count
-        box = run.box()
-        length = box.length
-        with open(target, "w") as out:
-            for k in range(count):
-                state = run.snapshot(k)
-                out.write(f"{state.n_particles}\n")
-                pbc = " ".join("T" if p else "F" for p in box.periodic)
-                out.write(f'Lattice="{length} 0 0 0 {length} 0 0 0 {length}" '
-                          "Properties=species:S:1:pos:R:3:velo:R:3:radius:R:1 "
-                          f'Time={state.time:.10g} pbc="{pbc}"\n')
-                rows = np.column_stack([state.positions, state.velocities])
-                for row in rows:
-                    out.write("P " + " ".join(f"{value:.10g}" for value in row) + f" {DIAMETER / 2}\n")
-    return count

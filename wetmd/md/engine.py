@@ -24,10 +24,11 @@ sample and raise `SimulationError` with the fix.
 
 from __future__ import annotations
 
+import contextlib
 import math
 import os
+import sys
 import time
-
 
 import numpy as np
 
@@ -43,7 +44,11 @@ SORT_INTERVAL = 10
 
 
 def init_warp():
-    """Import and initialise Warp quietly; ``WETMD_KERNEL_CACHE`` moves its kernel cache."""
+    """Import and initialise Warp quietly; ``WETMD_KERNEL_CACHE`` moves its kernel cache.
+
+    With ``WETMD_QUIET=1`` (what ``--quiet`` sets) the messages Warp's native library
+    prints to stderr while it starts (the missing-CUDA-driver warning) are dropped too.
+    """
     import warp as wp
 
     if not getattr(init_warp, "done", False):
@@ -52,9 +57,27 @@ def init_warp():
         cache = os.environ.get("WETMD_KERNEL_CACHE")
         if cache:
             wp.config.kernel_cache_dir = cache
-        wp.init()
+        with _native_stderr_dropped(os.environ.get("WETMD_QUIET") == "1"):
+            wp.init()
         init_warp.done = True
     return wp
+
+
+@contextlib.contextmanager
+def _native_stderr_dropped(drop: bool):
+    """While active and `drop` is true, file descriptor 2 points to /dev/null."""
+    if not drop:
+        yield
+        return
+    sys.stderr.flush()
+    saved = os.dup(2)
+    try:
+        with open(os.devnull, "w") as null:
+            os.dup2(null.fileno(), 2)
+        yield
+    finally:
+        os.dup2(saved, 2)
+        os.close(saved)
 
 
 def _device(wp, name: str):

@@ -1,0 +1,80 @@
+"""The progress bar of long runs: simulated time, its recent rate, and the time left.
+
+The rate is always simulated time per wall-clock second (``tau/s``, tau = d (m/dE)^(1/2)),
+never inverted, and the estimate of the time left uses the rate over the recent past
+(`RecentRate`), not the mean since the start: the event-driven engine slows several
+fold as clusters form, and the mean rate made its ETA about three times too short.
+"""
+
+from __future__ import annotations
+
+import time as wallclock
+from collections import deque
+
+
+class RecentRate:
+    """Rate of progress over the last `window` seconds of wall time (at least the last two points).
+
+    `add(wall, done)` records that `done` units were reached at wall time `wall` [s];
+    `rate` is units per second over the window; `remaining(total)` the seconds left.
+    """
+
+    def __init__(self, window: float = 30.0, fraction: float = 0.2):
+        self.window = window
+        self.fraction = fraction
+        self.points: deque[tuple[float, float]] = deque()
+        self.start: float | None = None
+
+    def add(self, wall: float, done: float) -> None:
+        if self.start is None:
+            self.start = wall
+        self.points.append((wall, done))
+        span = max(self.window, self.fraction * (wall - self.start))  # long runs: a fifth of their age
+        while len(self.points) > 2 and wall - self.points[1][0] >= span:
+            self.points.popleft()
+
+    @property
+    def rate(self) -> float | None:
+        if len(self.points) < 2:
+            return None
+        (w0, d0), (w1, d1) = self.points[0], self.points[-1]
+        return (d1 - d0) / (w1 - w0) if w1 > w0 else None
+
+    def remaining(self, total: float) -> float | None:
+        rate = self.rate
+        if not rate or rate <= 0:
+            return None
+        return max(0.0, total - self.points[-1][1]) / rate
+
+
+def _clock(seconds: float | None) -> str:
+    if seconds is None:
+        return "?"
+    seconds = int(round(seconds))
+    hours, rest = divmod(seconds, 3600)
+    return f"{hours}:{rest // 60:02d}:{rest % 60:02d}" if hours else f"{rest // 60:02d}:{rest % 60:02d}"
+
+
+class ProgressBar:
+    """tqdm bar over simulated time [tau], with `RecentRate`'s rate and time left; a no-op when disabled."""
+
+    def __init__(self, total: float, initial: float, enabled: bool):
+        from tqdm import tqdm
+
+        self.total = total
+        self.recent = RecentRate()
+        self.bar = tqdm(total=total, initial=min(initial, total), disable=not enabled, dynamic_ncols=True,
+                        bar_format="{l_bar}{bar}| t={n:.4g}/{total:.4g} tau [{elapsed}{postfix}]")
+        self.recent.add(wallclock.perf_counter(), initial)
+
+    def update(self, time: float, note: str = "") -> None:
+        """Move to simulated time `time` [tau]; `note` (e.g. T/T0) is shown after the rate."""
+        self.recent.add(wallclock.perf_counter(), time)
+        rate = self.recent.rate
+        shown = f"{rate:.3g} tau/s" if rate is not None else "? tau/s"
+        self.bar.set_postfix_str(f"<{_clock(self.recent.remaining(self.total))}, {shown}"
+                                 + (f", {note}" if note else ""), refresh=False)
+        self.bar.update(min(time, self.total) - self.bar.n)
+
+    def close(self) -> None:
+        self.bar.close()
