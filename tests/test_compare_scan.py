@@ -3,6 +3,9 @@
 import csv
 import json
 
+import numpy as np
+import pytest
+
 from wetmd.cli import main
 
 TINY = ["--set", "system.n_particles=150", "--set", "run.t_end=0.1", "--set", "run.snapshots=2", "--quiet"]
@@ -73,3 +76,70 @@ def test_reuse_only_a_run_of_the_same_scene(tmp_path):
     with h5py.File(path, "r+") as f:  # older still: the resolved width was not recorded
         del f["parameters/wetmd"].attrs["shell_width"]
     assert not is_complete(path, scene)
+
+
+def test_compare_with_one_seed_gives_no_verdict(tmp_path, capsys):
+    out = tmp_path / "one"
+    assert main(["compare", "--seeds", "1", "--out", str(out), *TINY]) == 0
+    result = json.loads((out / "comparison.json").read_text())
+    assert result["verdict"] is None and "noise is unknown" in result["verdict_reason"]
+    assert result["noise_rel_T"] is None and result["allowed_rel_dev_T"] is None
+    report = (out / "report.md").read_text()
+    assert "**none**" in report and "unknown (one seed)" in report
+    assert "no noise band" in report and "t <= 0.1 t0" in report
+
+
+def test_compare_verdict_rules():
+    from wetmd.compare import _check, _verdict
+
+    within, beyond = _check(0.04, 0.03, 0.02, 4), _check(0.07, 0.03, 0.02, 4)  # allowed 0.03 + 3 * 0.02 / 2
+    assert within == {"deviation": 0.04, "allowed": pytest.approx(0.06), "ok": True} and beyond["ok"] is False
+    assert _verdict({"T": within, "t0": within}, 4)[0] == "agree"
+    verdict, reason = _verdict({"T": within, "t0": beyond}, 4)
+    assert verdict == "differ" and reason.startswith("t0 beyond")
+    assert _verdict({"T": _check(0.5, 0.03, None, 1)}, 1)[0] is None
+    assert "t0 not judged" in _verdict({"T": within}, 4)[1]
+
+
+@pytest.mark.parametrize("verdict, status", [("agree", 0), ("differ", 1), (None, 0)])
+def test_compare_exit_status_follows_the_verdict(verdict, status, monkeypatch, tmp_path):
+    import wetmd.compare
+
+    result = {"verdict": verdict, "verdict_reason": "r", "rel_dev_t0": 0.1, "allowed_rel_dev_t0": 0.05,
+              "max_rel_dev_T": 0.1, "allowed_rel_dev_T": None}
+    monkeypatch.setattr(wetmd.compare, "compare", lambda *a, **k: result)
+    assert main(["compare", "--out", str(tmp_path), "--quiet"]) == status
+
+
+def test_scan_task_resumes_a_killed_run_from_its_checkpoint(tmp_path, monkeypatch):
+    """A worker killed mid-run leaves a file and a checkpoint: the retry continues from it
+    (bit for bit, as `wetmd run --resume` does) instead of starting again at t = 0."""
+    from wetmd import runner
+    from wetmd.scan import run_one
+    from wetmd.scene import Scene
+
+    scene = Scene.from_dict({"system": {"n_particles": 100}, "run": {"t_end": 0.05, "sample_interval": 0.005,
+                                                                      "checkpoint_every": 2}})
+    whole, killed = tmp_path / "whole.h5md", tmp_path / "killed.h5md"
+    runner.run_to_file(scene, "ed", whole)
+    real = runner.engine_class("ed")
+
+    class Killed(real):
+        def advance_to(self, t):
+            if t > 0.03 * scene.t0:
+                raise KeyboardInterrupt  # what the worker's death looks like from inside
+            super().advance_to(t)
+
+    monkeypatch.setattr(runner, "engine_class", lambda name: Killed)
+    with pytest.raises(KeyboardInterrupt):
+        runner.run_to_file(scene, "ed", killed)
+    monkeypatch.undo()
+    assert runner.resumable(killed, scene, "ed") and not runner.resumable(killed, scene, "md")
+    assert not runner.resumable(killed, scene.replace(system={"seed": 5}), "ed")
+    row = run_one(scene.to_toml(), "ed", str(killed))
+    assert row["status"] == "resumed"
+    from wetmd.io.h5md import RunFile
+
+    with RunFile(whole) as a, RunFile(killed) as b:
+        np.testing.assert_array_equal(a.observable("temperature")[1], b.observable("temperature")[1])
+        np.testing.assert_array_equal(a.snapshot(-1).positions, b.snapshot(-1).positions)

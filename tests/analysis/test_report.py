@@ -47,3 +47,44 @@ def test_analyze_rejects_corrupt_files(tmp_path, capsys):
         f.create_group("particles/all")
     assert main(["analyze", str(other)]) == 2
     assert "not a wetmd run file" in capsys.readouterr().err
+
+
+def test_analyze_refuses_to_overwrite_and_names_a_file_out(run_file, tmp_path, capsys):
+    out = tmp_path / "a"
+    assert main(["analyze", str(run_file), "--out", str(out), "--starts", "2"]) == 0
+    assert main(["analyze", str(run_file), "--out", str(out), "--starts", "2"]) == 2
+    assert "pass --force" in capsys.readouterr().err
+    assert main(["analyze", str(run_file), "--out", str(out), "--starts", "2", "--force"]) == 0
+    blocker = tmp_path / "file"
+    blocker.write_text("")
+    assert main(["analyze", str(run_file), "--out", str(blocker)]) == 2
+    err = capsys.readouterr().err
+    assert "is a file" in err and "Errno" not in err
+
+
+def test_missing_values_say_why(run_file, tmp_path, capsys):
+    """The run ends at t0: no late regime and no percolation, and the summary says so."""
+    out = tmp_path / "why"
+    assert main(["analyze", str(run_file), "--out", str(out), "--starts", "2"]) == 0
+    printed = capsys.readouterr().out
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["gamma_late"] is None and summary["percolation_time"] is None
+    assert "None" not in printed
+    assert "gamma_late = not fitted: no late regime (T stays above 0.3 dE up to t = 1 t0)" in printed
+    assert "no percolating cluster up to t = 1 t0" in (out / "summary.md").read_text()
+    assert "no late-law fit" in (out / "summary.md").read_text()  # the cooling caption
+    low, high = summary["fractal_dimension_rg_ci"]
+    assert low < summary["fractal_dimension_rg"] < high
+
+
+def test_fractal_interval_covers_a_known_dimension():
+    import numpy as np
+
+    from wetmd.analysis.clusters import fractal_dimension, fractal_dimension_interval
+
+    rng = np.random.default_rng(3)
+    masses = rng.integers(3, 300, 400).astype(float)
+    radii = 0.4 * masses ** (1 / 2.5) * np.exp(rng.normal(0, 0.1, 400))  # D_f = 2.5, 10 % scatter
+    low, high = fractal_dimension_interval(masses, radii)
+    assert low < 2.5 < high and high - low < 0.2
+    assert low < fractal_dimension(masses, radii) < high

@@ -1,0 +1,111 @@
+"""Files other tools open: MDAnalysis reads our H5MD, ASE our extended XYZ; the H5MD units."""
+
+import h5py
+import numpy as np
+import pytest
+
+from wetmd.cli import main
+from wetmd.io.h5md import RunFile
+
+SMALL = ["--set", "system.n_particles=120", "--set", "run.t_end=0.3", "--set", "run.sample_interval=0.05",
+         "--set", "run.snapshots=4", "--quiet"]
+
+
+@pytest.fixture(scope="module")
+def run_file(tmp_path_factory):
+    """A real event-driven run with bridges in its later snapshots."""
+    path = tmp_path_factory.mktemp("interop") / "run.h5md"
+    assert main(["run", "--engine", "ed", "--out", str(path), *SMALL]) == 0
+    return path
+
+
+def test_mdanalysis_reads_frames_positions_box_and_times(run_file):
+    mda = pytest.importorskip("MDAnalysis")
+    with h5py.File(run_file) as f:
+        positions = f["particles/all/position/value"][:]
+        velocities = f["particles/all/velocity/value"][:]
+        times = f["particles/all/position/time"][:]
+        edges = f["particles/all/box/edges/value"][:]
+    universe = mda.Universe.empty(positions.shape[1], trajectory=False)
+    universe.load_new(str(run_file), convert_units=False)  # the README's recipe
+    assert universe.trajectory.n_frames == len(times) == 4
+    for k, frame in enumerate(universe.trajectory):
+        assert frame.time == pytest.approx(times[k], rel=1e-12)
+        np.testing.assert_allclose(frame.positions, positions[k], rtol=0, atol=4e-6)  # float32 rounding at L ~ 20
+        np.testing.assert_allclose(frame.velocities, velocities[k], rtol=2e-7, atol=1e-6)
+        np.testing.assert_allclose(frame.dimensions, [*edges[k], 90, 90, 90], rtol=1e-6)
+    universe.trajectory.close()
+
+
+def test_units_follow_the_h5md_units_module(run_file):
+    with h5py.File(run_file) as f:
+        units = f["h5md/modules/units"]
+        assert tuple(units.attrs["version"]) == (1, 0) and units.attrs["system"] == b"reduced"
+        assert f["observables/temperature/value"].attrs["unit"] == b"dE"
+        assert f["observables/temperature/time"].attrs["unit"] == b"tau"
+        assert f["particles/all/box/edges/value"].attrs["unit"] == b"d"
+        assert f["particles/all/diameter"].attrs["unit"] == b"d"
+        assert "unit" not in f["observables/rupture_count/value"].attrs  # a count
+        # MDAnalysis refuses unit strings outside its physical table: none on what it reads
+        for name in ("position", "velocity"):
+            for dataset in ("value", "time"):
+                assert "unit" not in f[f"particles/all/{name}/{dataset}"].attrs
+        assert f["particles/all/box/edges/step"][:].tolist() == f["particles/all/position/step"][:].tolist()
+
+
+def test_chunks_fit_the_data(run_file):
+    """One chunk per frame; the bridge list grows in chunks of 1024 pairs (it was 256 x 1 x 2:
+    7.4 MB on disk for 87 kB of pairs in the default run)."""
+    with h5py.File(run_file) as f:
+        assert f["particles/all/position/value"].chunks == (1, 120, 3)
+        assert f["connectivity/bridges/value"].chunks == (1, 1024, 2)
+        assert f["observables/temperature/value"].chunks == (256,)
+
+
+def test_old_files_with_fixed_box_edges_still_read(run_file, tmp_path):
+    import shutil
+
+    old = tmp_path / "old.h5"
+    shutil.copy(run_file, old)
+    with h5py.File(old, "r+") as f:
+        length = f["particles/all/box/edges/value"][0, 0]
+        del f["particles/all/box/edges"]
+        f["particles/all/box"].create_dataset("edges", data=np.full(3, length))
+    with RunFile(old) as a, RunFile(run_file) as b:
+        assert a.box() == b.box()
+        np.testing.assert_array_equal(a.snapshot(-1).positions, b.snapshot(-1).positions)
+
+
+def test_ase_reads_the_xyz_export(run_file, tmp_path):
+    ase_io = pytest.importorskip("ase.io")
+    target = tmp_path / "run.xyz"
+    assert main(["export", str(run_file), "--xyz", str(target)]) == 0
+    frames = ase_io.read(target, index=":")
+    with RunFile(run_file) as run:
+        states = [run.snapshot(k) for k in range(run.snapshot_count)]
+        length = run.box().length
+    assert len(frames) == len(states) == 4
+    for atoms, state in zip(frames, states):
+        assert set(atoms.get_chemical_symbols()) == {"X"}
+        np.testing.assert_array_equal(atoms.get_masses(), np.ones(120))
+        np.testing.assert_allclose(atoms.positions, state.positions, rtol=1e-9, atol=1e-9)
+        np.testing.assert_allclose(atoms.get_velocities(), state.velocities, rtol=1e-9, atol=1e-9)
+        assert atoms.get_kinetic_energy() == pytest.approx(1.5 * 120 * state.temperature(), rel=1e-8)
+        np.testing.assert_allclose(atoms.cell.lengths(), [length] * 3)
+        assert atoms.pbc.tolist() == [True, True, False]
+        assert atoms.info["Time"] == pytest.approx(state.time)
+        assert atoms.arrays["radius"].tolist() == [0.5] * 120
+        assert atoms.arrays["bridges"].sum() == 2 * len(state.bridges)
+    assert len(states[-1].bridges) > 0  # the check above saw bridges
+    clusters = frames[-1].arrays["cluster"]
+    sizes = np.bincount(clusters)
+    assert sizes[0] == sizes.max() and (np.diff(sizes) <= 0).all()  # 0 is the largest, then by mass
+
+
+def test_export_does_not_overwrite_without_force(run_file, tmp_path, capsys):
+    target = tmp_path / "run.xyz"
+    target.write_text("keep")
+    assert main(["export", str(run_file), "--xyz", str(target)]) == 2
+    assert "pass --force" in capsys.readouterr().err and target.read_text() == "keep"
+    assert main(["export", str(run_file), "--xyz", str(target), "--force"]) == 0
+    assert target.read_text().startswith("120\n")
