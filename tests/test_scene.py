@@ -16,7 +16,7 @@ def test_defaults_are_the_papers():
 
 
 def test_derived_quantities_match_model_md():
-    # MODEL.md: phi = 1.95 %, T0 = 45: n = 0.03724, g = 1.0505, t0 = 145.1 (thin), 126.7 (thick)
+    # docs/model.md: phi = 1.95 %, T0 = 45: n = 0.03724, g = 1.0505, t0 = 145.1 (thin), 126.7 (thick)
     scene = Scene.default()
     assert scene.number_density == pytest.approx(0.03724, abs=5e-6)
     assert scene.contact_value == pytest.approx(1.0505, abs=5e-5)

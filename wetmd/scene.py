@@ -1,6 +1,6 @@
 """Scene: the validated parameters of one run, shared by both engines.
 
-Units are the paper's dimensionless ones (see MODEL.md): particle diameter d = 1,
+Units are the paper's dimensionless ones (see docs/model.md): particle diameter d = 1,
 particle mass m = 1, rupture energy ``dE`` in energy units (1 by default), time in
 ``d sqrt(m / dE)``.
 
@@ -168,7 +168,7 @@ class Scene:
 
     @classmethod
     def default(cls) -> "Scene":
-        """The paper's defaults (MODEL.md)."""
+        """The paper's defaults (docs/model.md)."""
         return cls.from_dict({})
 
     @classmethod
@@ -310,7 +310,7 @@ class Scene:
 
     @property
     def t0(self) -> float:
-        """Time at which the early cooling law T0 (1 - t/t0)^2 reaches zero (MODEL.md, Eq. 6).
+        """Time at which the early cooling law T0 (1 - t/t0)^2 reaches zero (docs/model.md, Eq. 6).
 
         t0 = 3 sqrt(pi m T0) / (2 g(d) sigma n dE); infinite for a dry scene (dE = 0).
         """

@@ -1,4 +1,4 @@
-"""Event-driven engine: two- and three-body outcomes computed by hand (MODEL.md rules)."""
+"""Event-driven engine: two- and three-body outcomes computed by hand (docs/model.md rules)."""
 
 import numpy as np
 import pytest

@@ -1,6 +1,6 @@
 """MD engine, two bodies: energy lost per rupture, bound pairs, thick-film passes.
 
-Outcomes by hand (MODEL.md): a pair with normal kinetic energy mu v^2 / 2 > dE
+Outcomes by hand (docs/model.md): a pair with normal kinetic energy mu v^2 / 2 > dE
 separates with mu v'^2 / 2 = mu v^2 / 2 - dE (m = 1, mu = 1/2: v'^2 = v^2 - 4 dE);
 below that it stays bound. The MD reaches this as dt -> 0: O(dt^2) for the smooth
 shell law, O(dt) for the constant and Willett laws, whose forces jump at d and d_c.

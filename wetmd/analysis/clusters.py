@@ -1,4 +1,4 @@
-"""Clusters of bridged particles (MODEL.md): the graph, its components, their shape.
+"""Clusters of bridged particles (docs/model.md): the graph, its components, their shape.
 
 Two particles are neighbours if they are bridged and their relative kinetic energy
 mu |v_i - v_j|^2 / 2 is below dE (so the bridge cannot break). Clusters are the

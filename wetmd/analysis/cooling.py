@@ -1,4 +1,4 @@
-"""Cooling curves against the paper's laws (MODEL.md, Eqs. 2-12).
+"""Cooling curves against the paper's laws (docs/model.md, Eqs. 2-12).
 
 Early: T(t) = T0 (1 - t/t0)^2 while almost every collision ruptures a bridge.
 Late: dT/dt = -gamma exp(-dE/T), integrated as

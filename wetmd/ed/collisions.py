@@ -1,4 +1,4 @@
-"""Outcomes of the hysteretic square well (MODEL.md), for two equal masses m.
+"""Outcomes of the hysteretic square well (docs/model.md), for two equal masses m.
 
 Each function takes the unit vector ``n`` from particle i to particle j and the
 normal relative speed ``vn = (v_j - v_i) . n`` [d/time] and returns ``dvn``, the

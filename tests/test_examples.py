@@ -1,0 +1,35 @@
+"""Every file under examples/ runs: the scenes (shortened) and the Python example (small)."""
+
+import runpy
+import sys
+from pathlib import Path
+
+import pytest
+
+from wetmd.cli import main
+from wetmd.io.h5md import RunFile
+from wetmd.scene import Scene
+
+EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
+SHORT = ["--set", "system.n_particles=200", "--set", "run.t_end=0.02", "--set", "run.sample_interval=0.01",
+         "--quiet"]
+
+
+@pytest.mark.parametrize("path", sorted(EXAMPLES.glob("*.toml")), ids=lambda p: p.name)
+def test_example_scene_runs(path, tmp_path):
+    Scene.load(path)  # as written: valid
+    out = tmp_path / "run.h5md"
+    assert main(["run", str(path), "--engine", "ed", "--out", str(out), *SHORT]) == 0
+    with RunFile(out) as run:
+        assert run.metadata["status"] == "complete" and run.scene == Scene.load(path).with_overrides(
+            [s for s in SHORT if "=" in s])
+
+
+def test_python_example_runs(tmp_path, monkeypatch, capsys):
+    monkeypatch.setattr(sys, "argv", ["scene_to_analysis.py"])
+    module = runpy.run_path(str(EXAMPLES / "scene_to_analysis.py"))  # not as __main__: defines main only
+    result = module["main"](particles=150, out=str(tmp_path / "example"), t_end=0.05)
+    assert result["n_particles"] == 150
+    assert (tmp_path / "example" / "analysis" / "summary.md").exists()
+    with RunFile(tmp_path / "example" / "md.h5md") as run:
+        assert run.metadata["status"] == "complete"
