@@ -10,8 +10,11 @@ import argparse
 from pathlib import Path
 
 from wetmd.analysis.run import write_report
-from wetmd.scan import scan
+from wetmd.scan import scan, t0_within_tolerance
 from wetmd.scene import Scene
+
+T0_TOLERANCE = 0.02
+"""Allowed |t0_fit / t0_theory - 1| (statistical error at these N: under 1 %)."""
 
 
 def main(argv=None):
@@ -26,7 +29,8 @@ def main(argv=None):
                              "run": {"t_end": args.t_end, "sample_interval": 0.01, "snapshots": 9}})
     rows = scan(scene, "system.volume_fraction", args.phi.split(","), args.runs, engine="ed", workers=args.workers)
     write_report([r["file"] for r in rows if r["status"] != "failed"], Path(__file__).parent / "report", starts=50)
+    return t0_within_tolerance(rows, T0_TOLERANCE, "phi")
 
 
 if __name__ == "__main__":
-    main()
+    raise SystemExit(main())

@@ -10,8 +10,11 @@ import shutil
 from pathlib import Path
 
 from wetmd.analysis.run import write_report
-from wetmd.scan import scan
+from wetmd.scan import scan, t0_within_tolerance
 from wetmd.scene import Scene
+
+T0_TOLERANCE = 0.02
+"""Allowed |t0_fit / t0_theory - 1| (statistical error at these N: under 1 %)."""
 
 
 def main(argv=None):
@@ -23,6 +26,7 @@ def main(argv=None):
     parser.add_argument("--workers", type=int, default=2)
     args = parser.parse_args(argv)
     here = Path(__file__).parent
+    status = 0
     for film in ("thin", "thick"):
         scene = Scene.from_dict({"system": {"n_particles": args.n}, "capillary": {"film": film},
                                  "run": {"t_end": args.t_end, "sample_interval": 0.01, "snapshots": 9}})
@@ -34,7 +38,9 @@ def main(argv=None):
         for name in ("scan.md", "scan.csv", "scan.png", "coordination_time.png"):
             shutil.copy(runs / name, target / name)
         write_report([r["file"] for r in rows if r["status"] != "failed"], target / "analysis", starts=50)
+        status |= t0_within_tolerance(rows, T0_TOLERANCE, f"{film} film, d_c")
+    return status
 
 
 if __name__ == "__main__":
-    main()
+    raise SystemExit(main())

@@ -1,5 +1,7 @@
 """MD against the event-driven reference from the same initial states, thin and thick film.
 
+Exits 1 unless `wetmd compare` says "agree" for every film (t0 and T within tolerance + noise).
+
     python validation/md_vs_ed/run.py [--n 1000] [--t-end 1.0] [--seeds 2] [--runs DIR] [--films thin,thick]
 """
 
@@ -21,16 +23,21 @@ def main(argv=None):
     parser.add_argument("--runs", default="/tmp/wetmd-validation/compare")
     parser.add_argument("--films", default="thin,thick")
     args = parser.parse_args(argv)
+    failed = []
     for film in args.films.split(","):
         scene = Scene.from_dict({"system": {"n_particles": args.n}, "capillary": {"film": film},
                                  "run": {"t_end": args.t_end, "sample_interval": 0.01, "snapshots": 5}})
         runs = Path(args.runs) / film
-        compare(scene, args.seeds, runs)
+        result = compare(scene, args.seeds, runs)
+        print(f"{film} film: {result['verdict'] or 'no verdict'} ({result['verdict_reason']})")
+        if result["verdict"] != "agree":
+            failed.append(film)
         target = Path(__file__).parent / f"report-{film}"
         target.mkdir(exist_ok=True)
         for name in ("report.md", "comparison.json", "cooling.png", "deviation.png", "counts.png", "clusters.png"):
             shutil.copy(runs / name, target / name)
+    return 1 if failed else 0
 
 
 if __name__ == "__main__":
-    main()
+    raise SystemExit(main())
