@@ -37,7 +37,7 @@ from __future__ import annotations
 
 import math
 
-from ..scene import DIAMETER, Scene
+from ..scene import DIAMETER, MASS
 
 WILLETT_A = 1.05
 WILLETT_B = 2.5
@@ -77,15 +77,34 @@ def cumulative(law: str, r: float, rupture_distance: float, shell_width: float) 
     )
 
 
-def bridge_constants(scene: Scene) -> tuple[float, float]:
-    """(Phi(r_f), dE / (Phi(d_c) - Phi(r_f))) for the scene's law and film model."""
-    law, dc, w = scene["md"]["force_law"], scene.rupture_distance, scene.shell_width
-    at_formation = cumulative(law, scene.formation_distance, dc, w)
-    return at_formation, scene.rupture_energy / (cumulative(law, dc, dc, w) - at_formation)
+def bridge_constants(law: str, rupture_distance: float, shell_width: float, formation_distance: float,
+                     rupture_energy: float) -> tuple[float, float]:
+    """(Phi(r_f), dE / (Phi(d_c) - Phi(r_f))) of `law` for a bridge formed at `formation_distance`."""
+    at_formation = cumulative(law, formation_distance, rupture_distance, shell_width)
+    return at_formation, rupture_energy / (cumulative(law, rupture_distance, rupture_distance, shell_width)
+                                           - at_formation)
 
 
-def bridge_potential(scene: Scene, r: float) -> float:
-    """U_b(r) [energy] of a bridged pair (reference for the tests)."""
-    law, dc, w = scene["md"]["force_law"], scene.rupture_distance, scene.shell_width
-    at_formation, scale = bridge_constants(scene)
-    return scale * (cumulative(law, max(r, scene.formation_distance), dc, w) - at_formation)
+def bridge_potential(model, r: float) -> float:
+    """U_b(r) [energy] of a bridged pair of the `wetmd.md.model.MDModel` (reference for the tests)."""
+    law, dc, w = model.force_law, model.rupture_distance, model.shell_width
+    return model.capillary_scale * (cumulative(law, max(r, model.formation_distance), dc, w) - model.phi_formation)
+
+
+def contact_time(stiffness: float, core: str) -> float:
+    """Duration [tau] of an elastic core collision at relative speed 10: pi (mu / k)^(1/2) for the
+    linear core; 3.2145 (mu^2 / (k^2 v))^(1/5) for Hertz (Landau & Lifshitz), mu = m / 2."""
+    mu = MASS / 2.0
+    if core == "linear":
+        return math.pi * math.sqrt(mu / stiffness)
+    return 3.2145 * (mu**2 / (stiffness**2 * 10.0)) ** 0.2
+
+
+def default_shell_width(film: str, law: str, rupture_distance: float) -> float:
+    """The shell width w [d] when `md.shell_width` is not given: min(w0, (d_c - d) / 2), w0 = 0.01
+    for the thick film with the shell law, else 0.02. Thick-film bridges form at d_c - w, a
+    cross-section bias of t0 that w = 0.02 made +3.5 % and w = 0.01 +1.5 % at the same cost
+    (validation/work_precision); the laws with force jumps (dE / w in the shell) lose more than
+    they gain from it."""
+    widest = 0.01 if film == "thick" and law == "shell" else 0.02
+    return min(widest, (rupture_distance - DIAMETER) / 2.0)

@@ -1,14 +1,17 @@
-"""Warp kernels of the MD engine, built per scene variant by `build_kernels`.
+"""Warp kernels of the MD engine, built per feature set by `build_kernels`.
 
 Three layers (as in Newton's and jax-md's soft-sphere code): `@wp.func` force laws
 on scalars, `@wp.kernel` loops over particles and their neighbours, and the host
 launcher `wetmd.md.engine.MDEngine`, the only caller.
 
-Everything a scene fixes (precision, film model, force law, core law, walls, dry or
-wet, the force constants) is baked in at compile time: branches a scene does not
-use are removed by ``wp.static`` and each variant is one Warp module (named by a digest of its spec, so Warp's disk
-cache finds it again in the next process), built once per
-process and cached on disk by Warp. The time step is the only float argument.
+Only structure is compiled in (`wetmd.md.model.MDModel.features`: precision, walls or
+periodic, wet or dry, film, force law, core law): branches a run does not use are
+removed by ``wp.static`` and each feature set is one Warp module (named by a digest of
+the features, so Warp's disk cache finds it again in the next process). Every float
+(box edge, stiffness, d_c, shell width, the bridge constants, the list radius, the grid)
+reaches the kernels at launch in one `params_struct` value, and the time step as an
+argument: runs that differ in N, phi, d_c, dE, stiffness, dt or w compile nothing new,
+and a parameter may change during a run.
 
 Each thread writes only its own particle's rows (deterministic; the one atomic, the
 append to the list of particles with neighbours, orders that list and changes no
@@ -31,62 +34,80 @@ from functools import lru_cache
 
 import warp as wp
 
-from ..scene import DIAMETER, MASS, Scene
-from .laws import WILLETT_A, WILLETT_B, WILLETT_Q, bridge_constants, willett_length
+from ..scene import DIAMETER, MASS
+from .laws import WILLETT_A, WILLETT_B, WILLETT_Q
 
 REBUILD, NEIGHBOR_OVERFLOW, BRIDGE_OVERFLOW, BRIDGE_LOST = range(4)
 FLAG_COUNT = 4
 
 
-@dataclass(frozen=True)
-class KernelSpec:
-    """Everything the generated code depends on, apart from the time step."""
+def scalar_type(precision: str):
+    """Warp's scalar of `precision` ('float64' or 'float32')."""
+    return wp.float64 if precision == "float64" else wp.float32
 
-    precision: str
-    periodic_z: bool
-    wet: bool
-    force_law: str
-    core: str
-    length: float
-    stiffness: float
-    rupture_distance: float
-    formation_distance: float
-    shell_width: float
-    phi_formation: float
-    capillary_scale: float
-    list_radius: float
-    max_neighbors: int
-    max_bridges: int
-    spatial_sort: bool
 
-    @classmethod
-    def of(cls, scene: Scene) -> "KernelSpec":
-        md = scene["md"]
-        wet = scene.rupture_energy > 0
-        phi_f, scale = bridge_constants(scene) if wet else (0.0, 0.0)
-        reach = scene.rupture_distance if wet else DIAMETER
-        return cls(
-            precision=md["precision"], periodic_z=scene.periodic_z, wet=wet,
-            force_law=md["force_law"], core=md["core"],
-            length=scene.box_length, stiffness=md["stiffness"], rupture_distance=scene.rupture_distance,
-            formation_distance=scene.formation_distance, shell_width=scene.shell_width,
-            phi_formation=phi_f, capillary_scale=scale,
-            list_radius=reach + md["skin"], max_neighbors=md["max_neighbors"], max_bridges=md["max_bridges"],
-            spatial_sort=md["spatial_sort"],
-        )
+def vector_type(precision: str):
+    return wp.vec3d if precision == "float64" else wp.vec3f
 
-    @property
-    def grid_dim(self) -> int:
-        """Cells per edge of the hash grid: the largest count whose cells are >= the list radius."""
-        return max(1, int(self.length // self.list_radius))
 
-    @property
-    def scalar(self):
-        return wp.float64 if self.precision == "float64" else wp.float32
+@lru_cache(maxsize=None)
+def params_struct(precision: str):
+    """The `@wp.struct` of launch parameters in `precision` (one class per precision).
 
-    @property
-    def vector(self):
-        return wp.vec3d if self.precision == "float64" else wp.vec3f
+    Lengths [d], stiffness [dE/d^2], energies [dE]; `fill_params` fills it from a model.
+    """
+    T = scalar_type(precision)
+
+    @wp.struct
+    class Params:
+        length: T                # box edge L
+        half_low: T              # lowest centre z with walls, d/2 (and 2 * d/2 for the reflection)
+        two_low: T
+        high: T                  # highest centre z with walls, L - d/2
+        two_high: T
+        stiffness: T             # k
+        half_stiffness: T        # k / 2
+        two_fifths_stiffness: T  # 2 k / 5
+        rupture_distance: T      # d_c
+        formation_distance: T    # r_f
+        shell_width: T           # w
+        shell_start: T           # d_c - w
+        phi_formation: T         # Phi(r_f)
+        capillary_scale: T       # dE / (Phi(d_c) - Phi(r_f))
+        willett_length: T        # lambda
+        willett_scale: T         # 2 lambda / q
+        list_radius: T
+        list_radius_sq: T
+        rebuild_sq: T            # (skin / 2)^2
+        cell_width: T
+        grid_dim: int
+        max_neighbors: int
+        max_bridges: int
+
+    return Params
+
+
+def fill_params(model):
+    """The `params_struct` value of a `wetmd.md.model.MDModel`."""
+    from .laws import WILLETT_Q
+
+    p = params_struct(model.precision)()
+    low, high = 0.5 * DIAMETER, model.length - 0.5 * DIAMETER
+    values = {
+        "length": model.length, "half_low": low, "two_low": 2.0 * low, "high": high, "two_high": 2.0 * high,
+        "stiffness": model.stiffness, "half_stiffness": 0.5 * model.stiffness,
+        "two_fifths_stiffness": 0.4 * model.stiffness, "rupture_distance": model.rupture_distance,
+        "formation_distance": model.formation_distance, "shell_width": model.shell_width,
+        "shell_start": model.rupture_distance - model.shell_width, "phi_formation": model.phi_formation,
+        "capillary_scale": model.capillary_scale, "willett_length": model.willett_length,
+        "willett_scale": model.willett_length * 2.0 / WILLETT_Q, "list_radius": model.list_radius,
+        "list_radius_sq": model.list_radius * model.list_radius, "rebuild_sq": model.rebuild_distance ** 2,
+        "cell_width": model.cell_width, "grid_dim": model.grid_dim, "max_neighbors": model.max_neighbors,
+        "max_bridges": model.max_bridges,
+    }
+    for name, value in values.items():
+        setattr(p, name, value)
+    return p
 
 
 @dataclass(frozen=True)
@@ -104,104 +125,82 @@ class Kernels:
 
 
 @lru_cache(maxsize=None)
-def build_kernels(spec: KernelSpec) -> Kernels:
-    """Generate the kernels of `spec` (once per process and spec)."""
-    T = spec.scalar
-    V = spec.vector
-    L = spec.length
-    PERIODIC_Z = spec.periodic_z
-    WET = spec.wet
-    LAW = spec.force_law
-    HERTZ = spec.core == "hertz"
-    K = spec.stiffness
+def build_kernels(features: tuple) -> Kernels:
+    """Generate the kernels of one feature set (`MDModel.features`), once per process."""
+    precision, PERIODIC_Z, WET, film, LAW, core = features
+    T = scalar_type(precision)
+    V = vector_type(precision)
+    P = params_struct(precision)
+    HERTZ = core == "hertz"
     D = DIAMETER
-    DC = spec.rupture_distance
-    RF = spec.formation_distance
-    W = spec.shell_width
-    SHELL_START = DC - W
-    PHI_F = spec.phi_formation
-    SCALE = spec.capillary_scale
-    LAM = willett_length(DC) if LAW == "willett" else 1.0
     WA, WB, WQ = WILLETT_A, WILLETT_B, WILLETT_Q
-    R_LIST = spec.list_radius
-    MAX_NB = spec.max_neighbors
-    MAX_BR = spec.max_bridges
-    LOW = D / 2.0
-    HIGH = L - D / 2.0
     INV_MASS = 1.0 / MASS
     PI = math.pi
-    MODULE = "wetmd_md_" + hashlib.sha1(repr(spec).encode()).hexdigest()[:16]
+    MODULE = "wetmd_md_" + hashlib.sha1(repr(features).encode()).hexdigest()[:16]
     # arithmetic on constants is done here, in Python: Warp types bare float literals
     # and closure floats differently
     TWO_PI, FOUR_PI = 2.0 * PI, 4.0 * PI
-    HALF_K, TWO_FIFTHS_K = 0.5 * K, 0.4 * K
-    WILLETT_SCALE, WILLETT_SLOPE, WILLETT_OFFSET = LAM * 2.0 / WQ, 2.0 * WB, math.atan(WA / WQ)
+    WILLETT_SLOPE, WILLETT_OFFSET = 2.0 * WB, math.atan(WA / WQ)
     HALF_DT_OVER_M = 0.5 * INV_MASS
-    TWO_LOW, TWO_HIGH = 2.0 * LOW, 2.0 * HIGH
-    REBUILD_SQ = (0.5 * (R_LIST - (DC if WET else D))) ** 2
-    R_LIST_SQ = R_LIST * R_LIST
-    DIM = spec.grid_dim
-    CELL = L / DIM
-    LAST_CELL = DIM - 1
 
     @wp.func
-    def minimum_image(delta: V):
+    def minimum_image(delta: V, length: T):
         out = delta
-        out[0] = delta[0] - T(L) * wp.round(delta[0] / T(L))
-        out[1] = delta[1] - T(L) * wp.round(delta[1] / T(L))
+        out[0] = delta[0] - length * wp.round(delta[0] / length)
+        out[1] = delta[1] - length * wp.round(delta[1] / length)
         if wp.static(PERIODIC_Z):
-            out[2] = delta[2] - T(L) * wp.round(delta[2] / T(L))
+            out[2] = delta[2] - length * wp.round(delta[2] / length)
         return out
 
     @wp.func
-    def core_force(r: T):
+    def core_force(r: T, p: P):
         """Repulsive core: (|F| along the line of centres, U) for r < d."""
         delta = wp.max(T(D) - r, T(0.0))
         if wp.static(HERTZ):
             root = wp.sqrt(delta)
-            return wp.vector(T(K) * delta * root, T(TWO_FIFTHS_K) * delta * delta * root)
-        return wp.vector(T(K) * delta, T(HALF_K) * delta * delta)
+            return wp.vector(p.stiffness * delta * root, p.two_fifths_stiffness * delta * delta * root)
+        return wp.vector(p.stiffness * delta, p.half_stiffness * delta * delta)
 
     @wp.func
-    def cumulative(r: T):
+    def cumulative(r: T, p: P):
         """Phi(r): the law's cumulative profile, r clamped to [r_f, d_c] (see laws.py)."""
-        rc = wp.clamp(r, T(RF), T(DC))
+        rc = wp.clamp(r, p.formation_distance, p.rupture_distance)
         if wp.static(LAW == "shell"):
-            x = wp.max((rc - T(SHELL_START)) / T(W), T(0.0))
-            return T(W) * (T(0.5) * x - wp.sin(T(TWO_PI) * x) / T(FOUR_PI))
+            x = wp.max((rc - p.shell_start) / p.shell_width, T(0.0))
+            return p.shell_width * (T(0.5) * x - wp.sin(T(TWO_PI) * x) / T(FOUR_PI))
         elif wp.static(LAW == "constant"):
             return rc - T(D)
         else:
-            s = (rc - T(D)) / T(LAM)
-            return T(WILLETT_SCALE) * (
+            s = (rc - T(D)) / p.willett_length
+            return p.willett_scale * (
                 wp.atan((T(WILLETT_SLOPE) * s + T(WA)) / T(WQ)) - T(WILLETT_OFFSET)
             )
 
     @wp.func
-    def profile(r: T):
+    def profile(r: T, p: P):
         """f(r): the law's force profile, 0 outside [r_f, d_c]."""
-        if r < T(RF) or r >= T(DC):
+        if r < p.formation_distance or r >= p.rupture_distance:
             return T(0.0)
         if wp.static(LAW == "shell"):
-            if r <= T(SHELL_START):
+            if r <= p.shell_start:
                 return T(0.0)
-            sx = wp.sin(T(PI) * (r - T(SHELL_START)) / T(W))
+            sx = wp.sin(T(PI) * (r - p.shell_start) / p.shell_width)
             return sx * sx
         elif wp.static(LAW == "constant"):
             return T(1.0)
         else:
-            s = (r - T(D)) / T(LAM)
+            s = (r - T(D)) / p.willett_length
             return T(1.0) / (T(1.0) + T(WA) * s + T(WB) * s * s)
 
     @wp.func
-    def bridge_force(r: T):
+    def bridge_force(r: T, p: P):
         """Bridged pair: (attractive dU_b/dr, U_b) at distance r < d_c."""
-        return wp.vector(T(SCALE) * profile(r), T(SCALE) * (cumulative(r) - T(PHI_F)))
+        return wp.vector(p.capillary_scale * profile(r, p), p.capillary_scale * (cumulative(r, p) - p.phi_formation))
 
     @wp.kernel(module=MODULE, enable_backward=False)
     def kick_drift(
         x: wp.array(dtype=V), v: wp.array(dtype=V), f: wp.array(dtype=V), image: wp.array(dtype=wp.vec3i),
-        x_ref: wp.array(dtype=V), dt: T, flags: wp.array(dtype=wp.int32),
+        x_ref: wp.array(dtype=V), dt: T, flags: wp.array(dtype=wp.int32), p: P,
     ):
         """v += F dt / 2m; x += v dt; elastic walls; wrap; flag a rebuild if moved > skin/2."""
         i = wp.tid()
@@ -209,24 +208,24 @@ def build_kernels(spec: KernelSpec) -> Kernels:
         xi = x[i] + vi * dt
         img = image[i]
         for k in range(wp.static(3 if PERIODIC_Z else 2)):
-            if xi[k] >= T(L):
-                xi[k] = xi[k] - T(L)
+            if xi[k] >= p.length:
+                xi[k] = xi[k] - p.length
                 img[k] = img[k] + 1
             elif xi[k] < T(0.0):
-                xi[k] = xi[k] + T(L)
+                xi[k] = xi[k] + p.length
                 img[k] = img[k] - 1
         if wp.static(not PERIODIC_Z):
-            if xi[2] < T(LOW):
-                xi[2] = T(TWO_LOW) - xi[2]
+            if xi[2] < p.half_low:
+                xi[2] = p.two_low - xi[2]
                 vi[2] = -vi[2]
-            elif xi[2] > T(HIGH):
-                xi[2] = T(TWO_HIGH) - xi[2]
+            elif xi[2] > p.high:
+                xi[2] = p.two_high - xi[2]
                 vi[2] = -vi[2]
         x[i] = xi
         v[i] = vi
         image[i] = img
-        moved = minimum_image(xi - x_ref[i])
-        if wp.dot(moved, moved) > T(REBUILD_SQ):
+        moved = minimum_image(xi - x_ref[i], p.length)
+        if wp.dot(moved, moved) > p.rebuild_sq:
             flags[REBUILD] = 1
 
     @wp.kernel(module=MODULE, enable_backward=False)
@@ -242,7 +241,7 @@ def build_kernels(spec: KernelSpec) -> Kernels:
         active: wp.array(dtype=wp.int32), active_count: wp.array(dtype=wp.int32),
         f: wp.array(dtype=V), potential: wp.array(dtype=T),
         bridge_count_in: wp.array(dtype=wp.int32), bridge_count_out: wp.array(dtype=wp.int32),
-        flags: wp.array(dtype=wp.int32),
+        flags: wp.array(dtype=wp.int32), p: P,
     ):
         """Full Verlet list: every j != i within the list radius (minimum image).
 
@@ -253,18 +252,18 @@ def build_kernels(spec: KernelSpec) -> Kernels:
         i = wp.tid()
         xi = x[i]
         count = int(0)
-        query = wp.hash_grid_query(grid, xi, T(R_LIST))
+        query = wp.hash_grid_query(grid, xi, p.list_radius)
         j = int(0)
         while wp.hash_grid_query_next(query, j):
             if j != i:
-                dr = minimum_image(x[j] - xi)
-                if wp.dot(dr, dr) < T(R_LIST_SQ):
-                    if count < MAX_NB:
+                dr = minimum_image(x[j] - xi, p.length)
+                if wp.dot(dr, dr) < p.list_radius_sq:
+                    if count < p.max_neighbors:
                         neighbors[i, count] = j
                     count += 1
-        if count > MAX_NB:
+        if count > p.max_neighbors:
             wp.atomic_max(flags, NEIGHBOR_OVERFLOW, count)
-        neighbor_count[i] = wp.min(count, MAX_NB)
+        neighbor_count[i] = wp.min(count, p.max_neighbors)
         x_ref[i] = xi
         if count > 0:
             active[wp.atomic_add(active_count, 0, 1)] = i
@@ -283,7 +282,7 @@ def build_kernels(spec: KernelSpec) -> Kernels:
         bridges_in: wp.array2d(dtype=wp.int32), bridge_count_in: wp.array(dtype=wp.int32),
         bridges_out: wp.array2d(dtype=wp.int32), bridge_count_out: wp.array(dtype=wp.int32),
         f: wp.array(dtype=V), potential: wp.array(dtype=T), ruptures: wp.array(dtype=wp.int64),
-        overlap: wp.array(dtype=T), flags: wp.array(dtype=wp.int32),
+        overlap: wp.array(dtype=T), flags: wp.array(dtype=wp.int32), p: P,
     ):
         """Forces, potential energy (half per pair), bridge formation and rupture of particle
         i = active[tid] (launched over the particles with neighbours only).
@@ -304,10 +303,10 @@ def build_kernels(spec: KernelSpec) -> Kernels:
         new_count = int(0)
         for n in range(neighbor_count[i]):
             j = neighbors[i, n]
-            dr = minimum_image(x[j] - xi)
+            dr = minimum_image(x[j] - xi, p.length)
             r = wp.length(dr)
             unit = dr / r
-            pair = core_force(r)
+            pair = core_force(r, p)
             magnitude = -pair[0]
             energy = pair[1]
             worst = wp.max(worst, T(D) - r)
@@ -320,25 +319,25 @@ def build_kernels(spec: KernelSpec) -> Kernels:
                     found += 1
                 bridged = bool(False)
                 if was:
-                    if r < T(DC):
+                    if r < p.rupture_distance:
                         bridged = True
                     elif i < j:
                         ruptures[i] = ruptures[i] + wp.int64(1)
-                elif r < T(RF):
+                elif r < p.formation_distance:
                     bridged = True
                 if bridged:
-                    cap = bridge_force(r)
+                    cap = bridge_force(r, p)
                     magnitude = magnitude + cap[0]
                     energy = energy + cap[1]
-                    if new_count < MAX_BR:
+                    if new_count < p.max_bridges:
                         bridges_out[i, new_count] = j
                     new_count += 1
             fi = fi + unit * magnitude
             ui = ui + T(0.5) * energy
         if wp.static(WET):
-            if new_count > MAX_BR:
+            if new_count > p.max_bridges:
                 wp.atomic_max(flags, BRIDGE_OVERFLOW, new_count)
-            bridge_count_out[i] = wp.min(new_count, MAX_BR)
+            bridge_count_out[i] = wp.min(new_count, p.max_bridges)
             if found < old_count:
                 wp.atomic_add(flags, BRIDGE_LOST, old_count - found)
         f[i] = fi
@@ -348,14 +347,14 @@ def build_kernels(spec: KernelSpec) -> Kernels:
     @wp.kernel(module=MODULE, enable_backward=False)
     def sort_keys(
         x: wp.array(dtype=V), ids: wp.array(dtype=wp.int32), n: wp.int64,
-        keys: wp.array(dtype=wp.int64), slots: wp.array(dtype=wp.int32),
+        keys: wp.array(dtype=wp.int64), slots: wp.array(dtype=wp.int32), p: P,
     ):
         """keys[i] = cell(x[i]) * n + ids[i] (cells row-major, z fastest; ties by particle id)."""
         i = wp.tid()
         cell = wp.int64(0)
         for k in range(3):
-            c = wp.clamp(wp.int32(wp.floor(x[i][k] / T(CELL))), wp.int32(0), wp.int32(LAST_CELL))
-            cell = cell * wp.int64(DIM) + wp.int64(c)
+            c = wp.clamp(wp.int32(wp.floor(x[i][k] / p.cell_width)), wp.int32(0), wp.int32(p.grid_dim - 1))
+            cell = cell * wp.int64(p.grid_dim) + wp.int64(c)
         keys[i] = cell * n + wp.int64(ids[i])
         slots[i] = i
 

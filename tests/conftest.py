@@ -5,6 +5,7 @@ import pytest
 
 from wetmd.scene import Scene
 from wetmd.state import State
+from wetmd.md.model import MDModel
 
 FEW_BODY_PHI = 0.0005
 """Volume fraction of the few-body scenes: N = 2 or 3 in a box of edge ~12.8 d."""
@@ -25,7 +26,7 @@ def few_body_scene(n=2, film="thin", boundaries="periodic", **sections):
 def md_scene(scene, dt_fraction=30, **md):
     """`scene` with `md` keys changed and dt = contact_time / dt_fraction."""
     scene = scene.replace(md=md)
-    return scene.replace(md={"dt": scene.contact_time / dt_fraction})
+    return scene.replace(md={"dt": MDModel.of(scene).contact_time / dt_fraction})
 
 
 def pair_state(scene, gap, speed, impact=0.0, bridged=False, axis=0):

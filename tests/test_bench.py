@@ -6,6 +6,7 @@ import sys
 import pytest
 
 from wetmd.cli import main
+from wetmd.md.model import MDModel
 
 
 def test_bench_reports_every_variant(tmp_path, capsys):
@@ -52,7 +53,7 @@ def test_output_fraction_counts_samples_snapshots_checkpoints():
     from wetmd.scene import Scene
 
     scene = Scene.from_dict({"run": {"t_end": 1.0, "sample_interval": 0.1, "snapshots": 3, "checkpoint_every": 5}})
-    steps = scene.t_end / scene.dt
+    steps = scene.t_end / MDModel.of(scene).dt
     work = 10 * 11 + 100 * 3 + 1000 * 11 / 5  # 11 samples (t = 0 included), 3 snapshots, 2.2 checkpoints
     assert output_fraction({"sample": 10, "snapshot": 100, "checkpoint": 1000}, scene) == \
         pytest.approx(work / (work + steps), rel=1e-12)

@@ -107,6 +107,7 @@ def test_default_output_name_is_h5md(tmp_path, monkeypatch):
 
 
 def test_scene_command_prints_a_scene_that_loads_back(tmp_path, capsys):
+    from wetmd.md.model import MDModel
     from wetmd.scene import Scene
 
     assert main(["scene"]) == 0
@@ -116,7 +117,7 @@ def test_scene_command_prints_a_scene_that_loads_back(tmp_path, capsys):
     resolved = capsys.readouterr().out
     scene = Scene.from_toml(resolved)  # the resolved values are comments: it still loads
     assert scene["capillary"]["film"] == "thick" and scene["md"]["shell_width"] is None
-    assert f"# shell_width = {scene.shell_width!r}  (default, resolved)" in resolved
+    assert f"# shell_width = {MDModel.of(scene).shell_width!r}  (default, resolved)" in resolved
     assert f"t0 (early law) [tau] = {scene.t0:.6g}" in resolved
 
 

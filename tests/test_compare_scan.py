@@ -70,11 +70,11 @@ def test_reuse_only_a_run_of_the_same_scene(tmp_path):
     assert is_complete(path) and is_complete(path, scene)
     assert not is_complete(path, scene.replace(system={"seed": 2}))
     with h5py.File(path, "r+") as f:  # as written by a version whose thick-film default was 0.02
-        assert f["parameters/wetmd"].attrs["shell_width"] == 0.01
-        f["parameters/wetmd"].attrs["shell_width"] = 0.02
+        assert f["parameters/wetmd"].attrs["md_model.shell_width"] == 0.01
+        f["parameters/wetmd"].attrs["md_model.shell_width"] = 0.02
     assert is_complete(path) and not is_complete(path, scene)
-    with h5py.File(path, "r+") as f:  # older still: the resolved width was not recorded
-        del f["parameters/wetmd"].attrs["shell_width"]
+    with h5py.File(path, "r+") as f:  # older still: the resolved model was not recorded
+        del f["parameters/wetmd"].attrs["md_model.shell_width"]
     assert not is_complete(path, scene)
 
 

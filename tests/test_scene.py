@@ -36,13 +36,6 @@ def test_time_units_and_samples():
     assert plain.t_end == 10.0
 
 
-def test_default_dt_is_a_thirtieth_of_the_contact_time():
-    scene = Scene.default()
-    # k = 1.25e5: 2 % overlap at relative speed 10 (mu v^2 / 2 = k delta^2 / 2)
-    assert math.sqrt(0.5 * 100 / scene["md"]["stiffness"]) == pytest.approx(0.02)
-    assert scene.dt == pytest.approx(math.pi * math.sqrt(0.5 / 1.25e5) / 30)
-
-
 def test_toml_round_trip():
     scene = Scene.from_dict({"system": {"n_particles": 123}, "md": {"dt": 1e-4}, "capillary": {"film": "thick"}})
     assert Scene.from_toml(scene.to_toml()) == scene
@@ -114,12 +107,3 @@ def test_malformed_toml(tmp_path):
         Scene.load(path)
     with pytest.raises(ValueError, match=r"cannot read scene file"):
         Scene.load(tmp_path / "missing.toml")
-
-
-def test_default_shell_width_fits_any_rupture_distance():
-    assert Scene.default().shell_width == 0.02
-    assert Scene.from_dict({"capillary": {"film": "thick"}}).shell_width == 0.01
-    assert Scene.from_dict({"capillary": {"film": "thick"}, "md": {"force_law": "constant"}}).shell_width == 0.02
-    narrow = Scene.from_dict({"capillary": {"rupture_distance": 1.01, "film": "thick"}})
-    assert narrow.shell_width == pytest.approx(0.005)
-    assert narrow.formation_distance == pytest.approx(1.005)

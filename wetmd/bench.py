@@ -17,6 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .md.model import MDModel
 from .scene import Scene
 
 VARIANTS = {
@@ -127,7 +128,7 @@ def output_cost(engine, seconds_per_step: float) -> dict:
 def output_fraction(costs: dict, scene: Scene) -> float:
     """The fraction of a run of `scene` spent on output, from `output_cost`'s figures."""
     samples = len(scene.sample_times())
-    steps = scene.t_end / scene.dt
+    steps = scene.t_end / MDModel.of(scene).dt
     checkpoints = samples / scene["run"]["checkpoint_every"] if scene["run"]["checkpoint_every"] else 1
     work = costs["sample"] * samples + costs["snapshot"] * len(scene.snapshot_times()) + costs["checkpoint"] * checkpoints
     return work / (work + steps)
@@ -152,21 +153,22 @@ def rupture_error(fractions=(15, 30, 60, 120), laws=("shell", "constant", "wille
                     "capillary": {"film": film}, "run": {"t_unit": "time", "t_end": 1.0, "sample_interval": 1.0},
                     "md": {"force_law": law},
                 })
-                scene = base.replace(md={"dt": base.contact_time / fraction})
+                t_c = MDModel.of(base).contact_time
+                scene = base.replace(md={"dt": t_c / fraction})
                 errors, wall, simulated = [], 0.0, 0.0
                 for speed in speeds:
                     c = scene.box_length / 2
                     x = np.array([[c - 0.51, c, c], [c + 0.51, c, c]])
                     v = np.array([[speed / 2, 0, 0], [-speed / 2, 0, 0]])
                     engine = MDEngine(scene, State(x, v, scene.box_length))
-                    end = 4 * scene.contact_time + 0.25 / np.sqrt(speed**2 - 4.0)
+                    end = 4 * t_c + 0.25 / np.sqrt(speed**2 - 4.0)
                     start = time.perf_counter()
                     engine.advance_to(end)
                     wall += time.perf_counter() - start
                     simulated += end
                     lost = speed**2 / 4 - engine.state().kinetic_energy()
                     errors.append(abs(lost - scene.rupture_energy) / scene.rupture_energy)
-                row = {"film": film, "law": law, "dt_fraction": fraction, "dt": scene.dt,
+                row = {"film": film, "law": law, "dt_fraction": fraction, "dt": t_c / fraction,
                        "mean_error_dE": float(np.mean(errors)), "max_error_dE": float(np.max(errors)),
                        "wall_s_per_time": wall / simulated}
                 rows.append(row)
@@ -228,7 +230,7 @@ def lammps_scene(lmp, scene: Scene, state) -> None:
         f"set group all diameter 1.0 density {6 / np.pi!r}",  # mass 1
         f"pair_style gran/hooke {scene['md']['stiffness']!r} 0.0 0.0 0.0 0.0 0",
         "pair_coeff * *", f"neighbor {scene['md']['skin']!r} bin", "neigh_modify delay 0 every 1 check yes",
-        "fix integrate all nve/sphere", f"timestep {scene.dt!r}", "run 0",
+        "fix integrate all nve/sphere", f"timestep {MDModel.of(scene).dt!r}", "run 0",
     ]:
         lmp.command(command)
 

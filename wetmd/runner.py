@@ -36,7 +36,7 @@ def run_to_file(scene: Scene, engine: str, out: str | Path, state: State | None 
 
     state = initial_state(scene) if state is None else state
     sim = engine_class(engine)(scene, state)
-    with H5MDWriter(out, scene, engine, overwrite=overwrite) as writer:
+    with H5MDWriter(out, scene, engine, metadata=sim.metadata(), overwrite=overwrite) as writer:
         if announce:
             announce(f"wetmd: {engine} run of {scene!r} to t = {scene.t_end:.6g} (t0 = {scene.t0:.6g}), output {out}")
         return simulation.run(sim, scene, writer, progress=progress, checkpoint=checkpoint_path(out))
@@ -65,13 +65,11 @@ def resumable(out: str | Path, scene: Scene, engine: str) -> bool:
     return Path(out).exists() and saved_scene == scene and saved_engine == engine
 
 
-RESOLVED = ("dt", "shell_width")  # MD values a scene leaves to defaults, as the run resolved them
-
-
 def is_complete(path: str | Path, scene: Scene | None = None) -> bool:
     """True if `path` is a readable run file whose status says it finished — and, given
-    `scene`, was made with it: the same keys, and for MD the same resolved time step and
-    shell width (defaults can change between versions). A rerun reuses only such files."""
+    `scene`, was made with it: the same keys and, for MD, the same resolved model
+    (`wetmd.md.model.MDModel`: defaults can change between versions). A rerun reuses
+    only such files."""
     try:
         with RunFile(path) as run:
             if run.metadata.get("status") != "complete":
@@ -82,6 +80,8 @@ def is_complete(path: str | Path, scene: Scene | None = None) -> bool:
                 return False
             if run.metadata.get("engine") != "md":
                 return True
-            return all(key in run.metadata and float(run.metadata[key]) == getattr(scene, key) for key in RESOLVED)
+            from .md.model import MDModel
+
+            return MDModel.from_metadata(run.metadata) == MDModel.of(scene)
     except ValueError:
         return False

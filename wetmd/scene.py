@@ -241,8 +241,11 @@ class Scene:
     def describe(self) -> str:
         """`to_toml` with the defaults the scene leaves open filled in as comments, and the
         derived values (what `wetmd scene --resolved` prints)."""
+        from .md.model import MDModel
+
+        model = MDModel.of(self)
         text = self.to_toml()
-        for key, value in (("dt", self.dt), ("shell_width", self.shell_width)):
+        for key, value in (("dt", model.dt), ("shell_width", model.shell_width)):
             if self["md"][key] is None:
                 text = text.replace("[md]\n", f"[md]\n# {key} = {value!r}  (default, resolved)\n", 1)
         derived = [
@@ -252,9 +255,9 @@ class Scene:
             ("t0 (early law) [tau]", self.t0),
             ("t_end [tau]", self.t_end),
             ("samples", len(self.sample_times())),
-            ("MD contact time [tau]", self.contact_time),
-            ("MD steps to t_end", math.ceil(self.t_end / self.dt)),
-            ("MD bridge formation distance [d]", self.formation_distance),
+            ("MD contact time [tau]", model.contact_time),
+            ("MD steps to t_end", model.steps_to(self.t_end)),
+            ("MD bridge formation distance [d]", model.formation_distance),
         ]
         lines = ["# derived (not scene keys)"] + [f"#   {name} = {value:.6g}" for name, value in derived]
         return text + "\n".join(lines) + "\n"
@@ -347,41 +350,6 @@ class Scene:
         picks = sorted({round(k * (len(samples) - 1) / (count - 1)) for k in range(count)})
         return [samples[k] for k in picks]
 
-    # MD-specific derived values
-    @property
-    def contact_time(self) -> float:
-        """Duration of an elastic core collision [time] at relative speed 10 (linear: pi sqrt(mu/k))."""
-        md = self["md"]
-        mu = MASS / 2.0
-        if md["core"] == "linear":
-            return math.pi * math.sqrt(mu / md["stiffness"])
-        # Hertz, U = (2/5) k delta^(5/2): t_c = 3.2145 (mu^2 / (k^2 v))^(1/5) (Landau & Lifshitz)
-        return 3.2145 * (mu**2 / (md["stiffness"] ** 2 * 10.0)) ** 0.2
-
-    @property
-    def dt(self) -> float:
-        """MD time step [time]: `md.dt`, or contact_time / 30 when not given."""
-        return self["md"]["dt"] if self["md"]["dt"] is not None else self.contact_time / 30.0
-
-    @property
-    def formation_distance(self) -> float:
-        """Centre distance [d] below which an unbridged pair forms a bridge in the MD."""
-        if self["capillary"]["film"] == "thin":
-            return DIAMETER
-        return self.rupture_distance - self.shell_width
-
-    @property
-    def shell_width(self) -> float:
-        """Width w [d] of the MD's capillary shell below d_c: `md.shell_width`, or when not
-        given min(w0, (d_c - d) / 2) with w0 = 0.01 for the thick film with the shell law,
-        else 0.02. Thick-film bridges form at d_c - w, a cross-section bias of t0 that
-        w = 0.02 made +3.5 % and w = 0.01 +1.5 % at the same cost (validation/work_precision);
-        the laws with force jumps (dE / w in the shell) lose more than they gain from it."""
-        given = self["md"]["shell_width"]
-        narrow = self["capillary"]["film"] == "thick" and self["md"]["force_law"] == "shell"
-        widest = 0.01 if narrow else 0.02
-        return given if given is not None else min(widest, (self.rupture_distance - DIAMETER) / 2.0)
-
     # ----------------------------------------------------------------- checks
     def _check_consistency(self) -> None:
         dc = self.rupture_distance
@@ -405,10 +373,13 @@ class Scene:
                 f"run.sample_interval = {self['run']['sample_interval']!r}: must be at most run.t_end = "
                 f"{self['run']['t_end']!r}"
             )
-        if md["dt"] is not None and md["dt"] > self.contact_time / 10.0:
+        from .kernels.laws import contact_time  # the MD's core law; imported here: it imports this module
+
+        t_c = contact_time(md["stiffness"], md["core"])
+        if md["dt"] is not None and md["dt"] > t_c / 10.0:
             raise ValueError(
-                f"md.dt = {md['dt']!r}: too large for the contact time {self.contact_time:.4g}; "
-                f"allowed is dt <= {self.contact_time / 10:.4g} (contact_time / 10)"
+                f"md.dt = {md['dt']!r}: too large for the contact time {t_c:.4g}; "
+                f"allowed is dt <= {t_c / 10:.4g} (contact_time / 10)"
             )
         reach = dc + md["skin"]
         if reach >= self.box_length / 2.0:

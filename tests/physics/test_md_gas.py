@@ -10,6 +10,7 @@ from wetmd.md import MDEngine
 from wetmd.scene import Scene
 from wetmd.simulation import SimulationError
 from wetmd.state import State
+from wetmd.md.model import MDModel
 
 
 def dry_gas(n=300, phi=0.1, boundaries="walls-z"):
@@ -54,8 +55,8 @@ def test_dry_gas_conserves_energy_and_momentum():
     scene = dry_gas(boundaries="periodic")
     state = initial_state(scene)
     times = np.linspace(0.02, 0.4, 20)
-    coarse, _, _ = energy_deviations(scene.replace(md={"dt": scene.contact_time / 15}), state, times)
-    fine, engine, overlap = energy_deviations(scene.replace(md={"dt": scene.contact_time / 60}), state, times)
+    coarse, _, _ = energy_deviations(scene.replace(md={"dt": MDModel.of(scene).contact_time / 15}), state, times)
+    fine, engine, overlap = energy_deviations(scene.replace(md={"dt": MDModel.of(scene).contact_time / 60}), state, times)
     assert fine.max() < 1e-4
     assert coarse.mean() / fine.mean() > 6  # dt^2 would give 16; chaos makes it noisy
     final = engine.state()
@@ -104,7 +105,7 @@ def test_neighbour_list_matches_brute_force(boundaries, rng):
     state.positions[:8, 2] = np.clip(state.positions[:8, 2], 0.5, length - 0.5)
     state.positions[8:12, 2] = [0.5, 0.5 + 1e-9, length - 0.5, length - 0.6]
     engine = MDEngine(scene, state)
-    radius = engine.spec.list_radius
+    radius = engine.model.list_radius
     box = Box.of(scene)
     dr = box.minimum_image(state.positions[None, :, :] - state.positions[:, None, :])
     close = (np.einsum("ijk,ijk->ij", dr, dr) < radius**2) & ~np.eye(scene.n_particles, dtype=bool)
@@ -135,7 +136,7 @@ def test_spatial_sort_moves_particles_not_physics():
     assert not np.array_equal(ids, np.arange(scene.n_particles))  # the sort did move particles
     assert np.array_equal(np.sort(ids), np.arange(scene.n_particles))
     cell = np.floor(sorted_run.x.numpy() / sorted_run.cell_width).astype(np.int64)
-    dim = sorted_run.spec.grid_dim
+    dim = sorted_run.model.grid_dim
     keys = (cell[:, 0] * dim + cell[:, 1]) * dim + cell[:, 2]
     assert np.all(np.diff(keys) >= 0)  # slots in cell order
     ties = np.diff(keys) == 0

@@ -10,6 +10,7 @@ from wetmd.io.h5md import RunFile
 from wetmd.md import MDEngine
 from wetmd.scene import Scene
 from wetmd.simulation import SimulationError
+from wetmd.md.model import MDModel
 
 
 def test_impact_at_ten_times_the_thermal_speed_is_stopped():
@@ -37,7 +38,7 @@ def test_time_step_sweep_passes_or_fails_loudly(tmp_path, capsys, fraction):
     """Up to the largest dt the scene accepts (t_c / 10): a run either ends within its
     energy tolerance or stops with exit status 3 and says why."""
     base = Scene.default()
-    dt = base.contact_time / fraction
+    dt = MDModel.of(base).contact_time / fraction
     out = tmp_path / "run.h5"
     code = main(["run", "--out", str(out), "--quiet", "--set", "system.n_particles=300", "--set", "run.t_end=0.02",
                  "--set", "run.sample_interval=0.005", "--set", f"md.dt={dt}",
@@ -73,7 +74,7 @@ def test_float32_rupture_error_is_bounded_in_a_small_box():
     for speed in (3.1, 5.2, 8.3):
         state = pair_state(scene, gap=1.02, speed=speed)
         engine = MDEngine(scene, state)
-        engine.advance_to(4 * scene.contact_time + 0.25 / np.sqrt(speed**2 - 4))
+        engine.advance_to(4 * MDModel.of(scene).contact_time + 0.25 / np.sqrt(speed**2 - 4))
         errors.append(state.kinetic_energy() - engine.state().kinetic_energy() - 1.0)
     assert np.abs(errors).max() < 1e-2
 
@@ -101,7 +102,7 @@ def test_bridged_cluster_never_ruptures_spuriously(radius):
         assert abs(obs["kinetic_energy"] + obs["potential_energy"] - e0) < 2e-3 * scene.rupture_energy
         state = engine.state()
         r = np.linalg.norm(state.positions[state.bridges[:, 0]] - state.positions[state.bridges[:, 1]], axis=1)
-        stretched += int(np.sum(r > scene.rupture_distance - scene.shell_width))
+        stretched += int(np.sum(r > scene.rupture_distance - MDModel.of(scene).shell_width))
     assert stretched > 0  # bridges were pulled into the shell: the test exercised the attraction
 
 
@@ -110,7 +111,7 @@ def test_broken_energy_balance_stops_the_run(tmp_path, capsys):
     md.energy_tolerance = 1e-7 the run stops at once with exit status 3, says by how much,
     and leaves a readable file marked failed."""
     out = tmp_path / "run.h5"
-    dt = Scene.default().contact_time / 10
+    dt = MDModel.of(Scene.default()).contact_time / 10
     code = main(["run", "--out", str(out), "--quiet", "--set", "system.n_particles=300", "--set", "run.t_end=0.02",
                  "--set", "run.sample_interval=0.005", "--set", f"md.dt={dt}", "--set", "md.energy_tolerance=1e-7"])
     assert code == 3

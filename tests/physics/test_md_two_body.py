@@ -12,6 +12,7 @@ import pytest
 from conftest import few_body_scene, md_scene, pair_state
 from wetmd.md import MDEngine
 from wetmd.simulation import SimulationError
+from wetmd.md.model import MDModel
 
 LAWS = ["shell", "constant", "willett"]
 SPEEDS = [2.3, 3.1, 4.4, 5.2, 6.7, 8.3]
@@ -23,7 +24,7 @@ def energy_lost(film, law, speed, dt_fraction, **md):
     state = pair_state(scene, gap=1.02, speed=speed)
     engine = MDEngine(scene, state)
     v_out = np.sqrt(speed**2 - 4.0)
-    engine.advance_to(4 * scene.contact_time + 0.25 / v_out)
+    engine.advance_to(4 * MDModel.of(scene).contact_time + 0.25 / v_out)
     final = engine.state()
     assert np.abs(final.velocities.sum(axis=0)).max() < 1e-12  # pair forces are exactly opposite
     assert final.velocities[:, 1:].max() == 0.0  # head-on stays head-on
@@ -145,7 +146,7 @@ def test_pair_leaving_the_list_right_after_rupture_keeps_no_stale_bridge():
     step (r = 1.25, no rebuild yet), beyond the list radius at the rebuild of the second
     (r = 1.5). The bridge buffer written before the rupture must not come back."""
     scene = md_scene(few_body_scene())
-    state = pair_state(scene, gap=1.0, speed=-0.25 / scene.dt, bridged=True)
+    state = pair_state(scene, gap=1.0, speed=-0.25 / MDModel.of(scene).dt, bridged=True)
     engine = MDEngine(scene, state)
     for _ in range(4):
         engine.step_once()

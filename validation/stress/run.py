@@ -22,6 +22,7 @@ from wetmd.initial import fcc_cluster, initial_state
 from wetmd.md import MDEngine
 from wetmd.scene import Scene
 from wetmd.state import State
+from wetmd.md.model import MDModel
 
 HERE = Path(__file__).parent
 
@@ -36,7 +37,7 @@ def elastic_run(n: int, precision: str, device: str, steps: int, temperature: fl
     e0 = state.kinetic_energy()
     series = []
     for k in range(1, 11):
-        engine.advance_to(k * steps / 10 * scene.dt)
+        engine.advance_to(k * steps / 10 * MDModel.of(scene).dt)
         obs = engine.observables()
         series.append((engine.step, (obs["kinetic_energy"] + obs["potential_energy"]) / e0 - 1))
         print(n, precision, series[-1], flush=True)
@@ -65,7 +66,7 @@ def dimers(steps: int, device: str) -> dict:
         e0 = state.kinetic_energy()
         deviations, ruptures = [], 0
         for k in range(1, 21):
-            engine.advance_to(k * steps / 20 * scene.dt)
+            engine.advance_to(k * steps / 20 * MDModel.of(scene).dt)
             obs = engine.observables()
             deviations.append(obs["kinetic_energy"] + obs["potential_energy"] - e0)
             ruptures = obs["rupture_count"]
@@ -94,7 +95,7 @@ def clusters(steps: int, device: str) -> dict:
             e0 = cluster.kinetic_energy() + engine.observables()["potential_energy"]
             deviations, fewest_bridges = [], len(cluster.bridges)
             for k in range(1, 21):
-                engine.advance_to(k * steps / 20 * scene.dt)
+                engine.advance_to(k * steps / 20 * MDModel.of(scene).dt)
                 obs = engine.observables()
                 deviations.append(obs["kinetic_energy"] + obs["potential_energy"] - e0)
                 fewest_bridges = min(fewest_bridges, obs["bridge_count"])

@@ -36,6 +36,7 @@ from wetmd.ed import EventDrivenEngine
 from wetmd.initial import initial_state
 from wetmd.md import MDEngine
 from wetmd.scene import Scene
+from wetmd.md.model import MDModel
 
 HERE = Path(__file__).parent
 POINTS = [  # (label, md keys, dt fraction)
@@ -137,14 +138,14 @@ def main(argv=None):
         for index in chosen:
             label, md, fraction = POINTS[index]
             scene = base.replace(md=md)
-            scene = scene.replace(md={"dt": scene.contact_time / fraction})
+            scene = scene.replace(md={"dt": MDModel.of(scene).contact_time / fraction})
             engine = MDEngine(scene, state)
             try:
                 t, r = curve(engine, times)
                 status = "ok"
             except RuntimeError as err:
                 t, r, status = None, None, f"failed: {err}"
-            row = {"label": label, "dt": scene.dt, "status": status,
+            row = {"label": label, "dt": MDModel.of(scene).dt, "status": status,
                    "wall_s_per_time": engine.wall_time / max(engine.time, 1e-12)}
             if t is not None:
                 row.update({

@@ -36,6 +36,7 @@ from ..box import Box
 from ..scene import DIAMETER, MASS, Scene
 from ..simulation import SimulationError
 from ..state import State, normalise_pairs
+from .model import MDModel
 
 PERMUTED = ("x", "v", "f", "image", "ruptures", "overlap", "ids")  # per-particle arrays a reorder moves
 # list rebuilds between reorders: particles move < skin / 2 per rebuild, so the order decays
@@ -101,7 +102,7 @@ class MDEngine:
 
     def __init__(self, scene: Scene, state: State):
         wp = init_warp()
-        from ..kernels.md import FLAG_COUNT, REBUILD, KernelSpec, build_kernels
+        from ..kernels.md import FLAG_COUNT, REBUILD, build_kernels, fill_params, scalar_type, vector_type
 
         self.wp = wp
         self.scene = scene
@@ -112,12 +113,13 @@ class MDEngine:
                 "only (allowed: 1.0); use --engine ed for restitution < 1"
             )
         self.box = Box.of(scene)
-        self.spec = KernelSpec.of(scene)
-        self.kernels = build_kernels(self.spec)
+        self.model = MDModel.of(scene)
+        self.kernels = build_kernels(self.model.features)
+        self.params = fill_params(self.model)
         self._rebuild_flag = REBUILD
         self.device = _device(wp, md["device"])
         self.n = state.n_particles
-        self.dt = scene.dt
+        self.dt = self.model.dt
         self.energy_tolerance = md["energy_tolerance"]
         self.max_overlap = md["max_overlap"]
         self.rupture_energy = scene.rupture_energy
@@ -130,9 +132,9 @@ class MDEngine:
         self.ruptures_before = state.ruptures
         self.dissipated_before = state.dissipated - state.ruptures * scene.rupture_energy
 
-        T = self.spec.scalar
+        T = scalar_type(self.model.precision)
         self.np_dtype = np.float64 if md["precision"] == "float64" else np.float32
-        V = self.spec.vector
+        V = vector_type(self.model.precision)
         dev = self.device
         positions, images = self.box.wrap(state.positions, state.images)
         self.x = wp.array(positions.astype(self.np_dtype), dtype=V, device=dev)
@@ -149,19 +151,19 @@ class MDEngine:
         self.active = wp.zeros(self.n, dtype=wp.int32, device=dev)  # particles with neighbours, any order
         self.active_count = wp.zeros(1, dtype=wp.int32, device=dev)
         self.n_active = self.n
-        rows = (self.n, md["max_bridges"]) if self.spec.wet else (1, 1)
+        rows = (self.n, md["max_bridges"]) if self.model.wet else (1, 1)
         self.bridges = [wp.zeros(rows, dtype=wp.int32, device=dev) for _ in range(2)]
         self.bridge_count = [wp.zeros(rows[0], dtype=wp.int32, device=dev) for _ in range(2)]
         self._load_bridges(state.bridges)
         self.ids = wp.array(np.arange(self.n, dtype=np.int32), dtype=wp.int32, device=dev)
-        if self.spec.spatial_sort:
+        if self.model.spatial_sort:
             self._spare = {name: wp.empty_like(getattr(self, name)) for name in PERMUTED}
             self.sort_keys = wp.empty(2 * self.n, dtype=wp.int64, device=dev)  # the radix sort's scratch: 2 n
             self.sort_slots = wp.empty(2 * self.n, dtype=wp.int32, device=dev)
             self.inverse = wp.empty(self.n, dtype=wp.int32, device=dev)
 
-        dim = self.spec.grid_dim
-        self.cell_width = self.box.length / dim  # dim * width == L: the grid tiles the periodic box
+        dim = self.model.grid_dim
+        self.cell_width = self.model.cell_width  # dim * width == L: the grid tiles the periodic box
         self.grid = wp.HashGrid(dim, dim, dim, device=dev, dtype=T)
         self._since_sort = 0
         self._record()
@@ -173,7 +175,7 @@ class MDEngine:
         pairs = normalise_pairs(pairs)
         if not len(pairs):
             return
-        if not self.spec.wet:
+        if not self.model.wet:
             raise ValueError("the initial state has bridges but capillary.rupture_energy = 0 (dry scene)")
         capacity = self.scene["md"]["max_bridges"]
         table = np.full((self.n, capacity), -1, dtype=np.int32)
@@ -193,7 +195,8 @@ class MDEngine:
     def _sort(self) -> None:
         """Reorder the particles by (cell, id); bridge partners are renamed to their new slots."""
         wp, k, n = self.wp, self.kernels, self.n
-        wp.launch(k.sort_keys, n, inputs=[self.x, self.ids, n, self.sort_keys, self.sort_slots], device=self.device)
+        wp.launch(k.sort_keys, n, inputs=[self.x, self.ids, n, self.sort_keys, self.sort_slots, self.params],
+                  device=self.device)
         wp.utils.radix_sort_pairs(self.sort_keys, self.sort_slots, n)
         order = self.sort_slots
         wp.launch(k.invert, n, inputs=[order, self.inverse], device=self.device)
@@ -202,7 +205,7 @@ class MDEngine:
         for name, array in zip(PERMUTED, current):
             setattr(self, name, self._spare[name])
             self._spare[name] = array
-        if self.spec.wet:
+        if self.model.wet:
             wp.launch(
                 k.remap_bridges, n,
                 inputs=[order, self.inverse, self.bridges[0], self.bridge_count[0], self.bridges[1], self.bridge_count[1]],
@@ -224,18 +227,20 @@ class MDEngine:
             return record(k.build_neighbors, [
                 self.grid.id, self.x, self.x_ref, self.neighbors, self.neighbor_count, self.active,
                 self.active_count, self.f, self.potential, self.bridge_count[old], self.bridge_count[new], self.flags,
+                self.params,
             ])
 
         def forces(old, new):
             return record(k.forces, [
                 self.active, self.x, self.neighbors, self.neighbor_count, self.bridges[old], self.bridge_count[old],
                 self.bridges[new], self.bridge_count[new], self.f, self.potential, self.ruptures, self.overlap,
-                self.flags,
+                self.flags, self.params,
             ])
 
-        self._kick_drift = record(k.kick_drift, [self.x, self.v, self.f, self.image, self.x_ref, self.dt, self.flags])
+        self._kick_drift = record(k.kick_drift, [self.x, self.v, self.f, self.image, self.x_ref, self.dt, self.flags,
+                                                 self.params])
         self._kick = record(k.kick, [self.v, self.f, self.dt])
-        pairs = [(0, 1), (1, 0)] if self.spec.wet else [(0, 0)]
+        pairs = [(0, 1), (1, 0)] if self.model.wet else [(0, 0)]
         self._build_launches = [build(*pair) for pair in pairs]
         self._force_launches = [forces(*pair) for pair in pairs]
         self._parity = 0  # the launches whose input is self.bridges[0]
@@ -244,7 +249,7 @@ class MDEngine:
 
     def _rebuild(self, sort: bool = False) -> None:
         """Grid and Verlet list; reorder first at every SORT_INTERVAL-th call, or if `sort`."""
-        if self.spec.spatial_sort and (sort or self._since_sort >= SORT_INTERVAL):
+        if self.model.spatial_sort and (sort or self._since_sort >= SORT_INTERVAL):
             self._sort()
             self._record()
             self._since_sort = 0
@@ -259,7 +264,7 @@ class MDEngine:
 
     def _forces(self) -> None:
         self._force_launches[self._parity].launch()
-        if self.spec.wet:
+        if self.model.wet:
             self.bridges.reverse()
             self.bridge_count.reverse()
             self._parity = 1 - self._parity
@@ -316,7 +321,7 @@ class MDEngine:
         if flags[NEIGHBOR_OVERFLOW]:
             raise SimulationError(
                 f"neighbour list overflow: a particle has {flags[NEIGHBOR_OVERFLOW]} neighbours within "
-                f"{self.spec.list_radius:.3g}, md.max_neighbors = {md['max_neighbors']}; raise md.max_neighbors "
+                f"{self.model.list_radius:.3g}, md.max_neighbors = {md['max_neighbors']}; raise md.max_neighbors "
                 f"to at least {flags[NEIGHBOR_OVERFLOW]}"
             )
         if flags[BRIDGE_OVERFLOW]:
@@ -392,7 +397,7 @@ class MDEngine:
     def state(self) -> State:
         """The current state as host arrays (float64), in particle order."""
         pairs = np.zeros((0, 2), dtype=np.int64)
-        if self.spec.wet:
+        if self.model.wet:
             table, count = self.bridges[0].numpy(), self.bridge_count[0].numpy()
             rows = np.repeat(np.arange(self.n), count)
             cols = table[np.arange(table.shape[1])[None, :] < count[:, None]]
@@ -422,12 +427,12 @@ class MDEngine:
             "kinetic_energy": 0.5 * MASS * float(np.einsum("ij,ij->", v, v)),
             "potential_energy": float(self._by_id(self.potential).astype(np.float64).sum()),
             "dissipated_energy": self.dissipated_energy(),
-            "bridge_count": int(self.bridge_count[0].numpy().sum()) // 2 if self.spec.wet else 0,
+            "bridge_count": int(self.bridge_count[0].numpy().sum()) // 2 if self.model.wet else 0,
             "rupture_count": self.rupture_count(),
             "max_overlap": worst,
             "neighbor_rebuilds": self.rebuilds,
         }
 
     def metadata(self) -> dict:
-        return {"device": str(self.device), "dt": self.dt, "shell_width": self.scene.shell_width,
-                "precision": self.spec.precision}
+        """The device and the resolved model, field by field (`MDModel.metadata`)."""
+        return {"device": str(self.device), **self.model.metadata()}

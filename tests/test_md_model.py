@@ -1,0 +1,84 @@
+"""The MD model resolved from a scene: defaults, derived constants, what compiles, provenance."""
+
+import math
+
+import h5py
+import pytest
+
+from wetmd.kernels.laws import bridge_potential, cumulative
+from wetmd.md.model import MDModel
+from wetmd.scene import Scene
+
+
+def test_default_dt_is_a_thirtieth_of_the_contact_time():
+    scene = Scene.default()
+    # k = 1.25e5: 2 % overlap at relative speed 10 (mu v^2 / 2 = k delta^2 / 2)
+    assert math.sqrt(0.5 * 100 / scene["md"]["stiffness"]) == pytest.approx(0.02)
+    model = MDModel.of(scene)
+    assert model.contact_time == pytest.approx(math.pi * math.sqrt(0.5 / 1.25e5))
+    assert model.dt == pytest.approx(model.contact_time / 30)
+    assert MDModel.of(scene.replace(md={"dt": 1e-4})).dt == 1e-4
+
+
+def test_default_shell_width_fits_any_rupture_distance():
+    assert MDModel.of(Scene.default()).shell_width == 0.02
+    assert MDModel.of(Scene.from_dict({"capillary": {"film": "thick"}})).shell_width == 0.01
+    assert MDModel.of(Scene.from_dict({"capillary": {"film": "thick"}, "md": {"force_law": "constant"}})).shell_width \
+        == 0.02
+    narrow = MDModel.of(Scene.from_dict({"capillary": {"rupture_distance": 1.01, "film": "thick"}}))
+    assert narrow.shell_width == pytest.approx(0.005)
+    assert narrow.formation_distance == pytest.approx(1.005)
+
+
+@pytest.mark.parametrize("law", ["shell", "constant", "willett"])
+@pytest.mark.parametrize("film", ["thin", "thick"])
+def test_bridge_climbs_exactly_de_from_formation_to_rupture(law, film):
+    scene = Scene.from_dict({"capillary": {"film": film, "rupture_energy": 1.7}, "md": {"force_law": law}})
+    model = MDModel.of(scene)
+    assert bridge_potential(model, model.formation_distance) == pytest.approx(0.0, abs=1e-14)
+    assert bridge_potential(model, model.rupture_distance) == pytest.approx(1.7, rel=1e-12)
+    work = cumulative(law, model.rupture_distance, model.rupture_distance, model.shell_width) - model.phi_formation
+    assert model.capillary_scale * work == pytest.approx(1.7, rel=1e-12)
+
+
+def test_features_hold_structure_only():
+    """Runs that differ in N, phi, d_c, dE, stiffness, dt or shell width share compiled code."""
+    base = Scene.default()
+    variants = [
+        base.replace(system={"n_particles": 8192}), base.replace(system={"volume_fraction": 0.05}),
+        base.replace(capillary={"rupture_distance": 1.01}), base.replace(capillary={"rupture_energy": 2.0}),
+        base.replace(md={"stiffness": 5000.0}), base.replace(md={"dt": 1e-4}), base.replace(md={"shell_width": 0.01}),
+    ]
+    assert {MDModel.of(v).features for v in variants} == {MDModel.of(base).features}
+    for other in (base.replace(md={"precision": "float32"}), base.replace(capillary={"film": "thick"}),
+                  base.replace(md={"force_law": "willett"}), base.replace(md={"core": "hertz"}),
+                  base.replace(system={"boundaries": "periodic"}), base.replace(capillary={"rupture_energy": 0.0},
+                                                                            run={"t_unit": "time"})):
+        assert MDModel.of(other).features != MDModel.of(base).features
+
+
+def test_a_second_scene_with_other_floats_compiles_nothing(tmp_path):
+    """Kernels are built per feature set: two scenes that differ in every float get the
+    very same kernel objects (no second module)."""
+    from wetmd.kernels.md import build_kernels
+
+    a = MDModel.of(Scene.default())
+    b = MDModel.of(Scene.default().replace(system={"n_particles": 3000}, capillary={"rupture_distance": 1.035},
+                                           md={"stiffness": 2e4, "shell_width": 0.01}))
+    assert build_kernels(a.features) is build_kernels(b.features)
+    assert build_kernels(a.features).forces.module is build_kernels(b.features).forces.module
+
+
+def test_run_file_records_the_model_whole(tmp_path):
+    from wetmd.io.h5md import RunFile
+    from wetmd.runner import run_to_file
+
+    scene = Scene.from_dict({"system": {"n_particles": 50}, "run": {"t_end": 0.01, "sample_interval": 0.01},
+                             "capillary": {"film": "thick"}})
+    path = tmp_path / "run.h5md"
+    run_to_file(scene, "md", path)
+    with RunFile(path) as run:
+        assert MDModel.from_metadata(run.metadata) == MDModel.of(scene)
+    with h5py.File(path) as f:
+        assert f["parameters/wetmd"].attrs["md_model.shell_width"] == 0.01
+        assert f["parameters/wetmd"].attrs["md_model.formation_distance"] == pytest.approx(1.06)

@@ -1,0 +1,123 @@
+"""The MD model: every parameter of a Warp MD run, resolved once from a scene.
+
+`MDModel.of(scene)` fills in the defaults that depend on other keys (the time step
+from the contact time, the shell width from d_c, the formation distance from the
+film model) and derives the force constants, so that a run is described by one
+frozen object:
+
+* `features` are what the kernels specialise on at compile time (precision, walls or
+  periodic, wet or dry, film, force law, core law); every float reaches them at launch
+  (`wetmd.kernels.md.params_struct`), so runs that differ in N, phi, d_c, dE, stiffness,
+  dt or shell width share compiled code;
+* `metadata()` is written whole into the run file (``/parameters/wetmd``, keys
+  ``md_model.<field>``) and decides whether a finished run can be reused
+  (`wetmd.runner.is_complete`).
+
+Units: lengths [d], energies [dE], times [tau], stiffness [dE / d^2].
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass, fields
+
+from ..kernels.laws import bridge_constants, contact_time, default_shell_width, willett_length
+from ..scene import DIAMETER, Scene
+
+DT_PER_CONTACT = 30
+"""Default steps per core contact: dt = contact_time / 30 (validation/work_precision)."""
+
+
+@dataclass(frozen=True)
+class MDModel:
+    """Resolved parameters of one MD run (see the module docstring)."""
+
+    precision: str
+    periodic_z: bool
+    wet: bool
+    film: str
+    force_law: str
+    core: str
+    device: str
+    length: float
+    stiffness: float
+    rupture_distance: float
+    rupture_energy: float
+    formation_distance: float
+    shell_width: float
+    phi_formation: float
+    capillary_scale: float
+    willett_length: float
+    contact_time: float
+    dt: float
+    skin: float
+    list_radius: float
+    max_neighbors: int
+    max_bridges: int
+    spatial_sort: bool
+    energy_tolerance: float
+    max_overlap: float
+
+    @classmethod
+    def of(cls, scene: Scene) -> "MDModel":
+        md, capillary = scene["md"], scene["capillary"]
+        wet = scene.rupture_energy > 0
+        dc = scene.rupture_distance
+        width = md["shell_width"] if md["shell_width"] is not None else default_shell_width(
+            capillary["film"], md["force_law"], dc)
+        formation = DIAMETER if capillary["film"] == "thin" else dc - width
+        phi_f, scale = bridge_constants(md["force_law"], dc, width, formation, scene.rupture_energy) if wet \
+            else (0.0, 0.0)
+        t_c = contact_time(md["stiffness"], md["core"])
+        return cls(
+            precision=md["precision"], periodic_z=scene.periodic_z, wet=wet, film=capillary["film"],
+            force_law=md["force_law"], core=md["core"], device=md["device"], length=scene.box_length,
+            stiffness=md["stiffness"], rupture_distance=dc, rupture_energy=scene.rupture_energy,
+            formation_distance=formation, shell_width=width, phi_formation=phi_f, capillary_scale=scale,
+            willett_length=willett_length(dc), contact_time=t_c,
+            dt=md["dt"] if md["dt"] is not None else t_c / DT_PER_CONTACT, skin=md["skin"],
+            list_radius=(dc if wet else DIAMETER) + md["skin"], max_neighbors=md["max_neighbors"],
+            max_bridges=md["max_bridges"], spatial_sort=md["spatial_sort"],
+            energy_tolerance=md["energy_tolerance"], max_overlap=md["max_overlap"],
+        )
+
+    @property
+    def features(self) -> tuple:
+        """What the generated code depends on: one compiled variant per distinct tuple."""
+        return (self.precision, self.periodic_z, self.wet, self.film, self.force_law, self.core)
+
+    @property
+    def grid_dim(self) -> int:
+        """Cells per edge of the hash grid: the largest count whose cells are >= the list radius."""
+        return max(1, int(self.length // self.list_radius))
+
+    @property
+    def cell_width(self) -> float:
+        """Hash-grid cell edge [d]: dim * width == L, so the grid tiles the periodic box."""
+        return self.length / self.grid_dim
+
+    @property
+    def rebuild_distance(self) -> float:
+        """Displacement [d] since the last list build that triggers a rebuild: half the skin
+        (as the list radius holds it: the reach subtracted back out)."""
+        return 0.5 * (self.list_radius - (self.rupture_distance if self.wet else DIAMETER))
+
+    def steps_to(self, duration: float) -> int:
+        """Steps of `dt` in `duration` [tau], rounded up."""
+        return math.ceil(duration / self.dt)
+
+    def metadata(self) -> dict:
+        """Every field as ``md_model.<name>`` (attributes of the run file's /parameters/wetmd)."""
+        return {f"md_model.{key}": value for key, value in asdict(self).items()}
+
+    @classmethod
+    def from_metadata(cls, attributes: dict) -> "MDModel | None":
+        """The model a run file recorded, or None if it lacks a field (older versions)."""
+        try:
+            values = {f.name: attributes[f"md_model.{f.name}"] for f in fields(cls)}
+        except KeyError:
+            return None
+        for f in fields(cls):  # h5py returns numpy scalars: back to the declared types
+            kind = {"bool": bool, "int": int, "float": float, "str": str}[f.type]
+            values[f.name] = kind(values[f.name])
+        return cls(**values)
