@@ -17,7 +17,11 @@ def test_bench_reports_every_variant(tmp_path, capsys):
     row = report["md_throughput"][0]
     for variant in ("wet", "wet_thick", "dry", "bare", "wet_rebuild_every_step"):
         assert row[f"{variant}_particle_steps_per_s"] > 0
-    assert row["bare_over_bare"] == 1.0 and row["verlet_list_gain"] > 0
+    assert "bare_over_bare" not in row  # no variant against itself
+    for variant in ("wet", "wet_thick", "dry", "wet_rebuild_every_step"):  # each against the bare kernel
+        assert row[f"{variant}_over_bare"] == pytest.approx(
+            row[f"{variant}_particle_steps_per_s"] / row["bare_particle_steps_per_s"])
+    assert row["wet_steps_per_rebuild"] > 1  # the Verlet list is reused between rebuilds
     assert abs(sum(row["wet_time_split"].values()) - 1) < 1e-9
     assert report["ed_throughput"][0]["events"] > 0
     assert "MD particle-steps per second" in (out / "bench.md").read_text()

@@ -87,7 +87,7 @@ def md_throughput(sizes, steps: int = 400, repeats: int = 3, precision: str = "f
         row["output_cost_in_steps"] = output_cost(split_engine, total / steps_n)
         base = row.get("bare_particle_steps_per_s")
         for v in variants:
-            if base:
+            if base and v != "bare":
                 row[f"{v}_over_bare"] = row[f"{v}_particle_steps_per_s"] / base
         if "wet_rebuild_every_step" in variants and "wet" in variants:
             row["verlet_list_gain"] = row["wet_particle_steps_per_s"] / row["wet_rebuild_every_step_particle_steps_per_s"]

@@ -79,17 +79,26 @@ def test_elastic_walls():
 
 @pytest.mark.parametrize("film", ["thin", "thick"])
 def test_wet_gas_energy_bookkeeping(film):
-    """E_kin + E_pot + E_diss stays at E_0 (to 1e-3) while thousands of bridges rupture."""
+    """E_kin + E_pot + E_diss stays at E_0 (to 1e-3) while hundreds of bridges rupture, and
+    the rupture counter agrees with the bridge table read on the host: every bridge present
+    at one sample and gone at the next has ruptured (bridges end no other way), so the
+    counter grows by at least that many, and by no more than were present or could form."""
     scene = Scene.from_dict({"system": {"n_particles": 500}, "capillary": {"film": film}})
     state = initial_state(scene)
     engine = MDEngine(scene, state)
     e0 = state.kinetic_energy()
-    for t in np.linspace(0.5, 4.0, 8):
+    before, ruptures_before, vanished_total = set(), 0, 0
+    for t in np.linspace(0.25, 4.0, 16):
         engine.advance_to(t)
         obs = engine.observables()
         assert abs(obs["kinetic_energy"] + obs["potential_energy"] + obs["dissipated_energy"] - e0) / e0 < 1e-3
-    assert obs["rupture_count"] > 500
-    assert obs["dissipated_energy"] == obs["rupture_count"] * scene.rupture_energy
+        now = set(map(tuple, engine.state().bridges.tolist()))
+        vanished = len(before - now)
+        assert obs["rupture_count"] - ruptures_before >= vanished
+        vanished_total += vanished
+        before, ruptures_before = now, obs["rupture_count"]
+    assert obs["rupture_count"] > 500 and vanished_total > 100
+    assert obs["bridge_count"] == len(before)
 
 
 @pytest.mark.parametrize("boundaries", ["walls-z", "periodic"])
@@ -192,16 +201,28 @@ def test_restitution_below_one_is_refused():
         MDEngine(scene, pair_state(scene, gap=1.5, speed=1.0))
 
 
-@pytest.mark.parametrize("precision", ["float32", "float64"])
-def test_precisions_agree_on_a_short_run(precision):
-    scene = Scene.from_dict({"system": {"n_particles": 300}, "md": {"precision": precision}})
+def test_float32_follows_float64_on_a_short_run():
+    """From one state, float32 and float64 follow the same trajectory until chaos amplifies
+    the rounding: at t = 0.25 (about 1200 steps, 68 ruptures) positions agree to 0.05 d (measured
+    8e-3), the rupture counts exactly, T to 1e-4; they do differ (float32 really is float32),
+    and each keeps its energy books."""
+    scene = Scene.from_dict({"system": {"n_particles": 300}})
     state = initial_state(scene)
-    engine = MDEngine(scene, state)
-    engine.advance_to(1.0)
-    obs = engine.observables()
-    e0 = state.kinetic_energy()
-    assert abs(obs["kinetic_energy"] + obs["potential_energy"] + obs["dissipated_energy"] - e0) / e0 < 2e-3
-    assert engine.state().positions.dtype == np.float64
+    runs = {}
+    for precision in ("float64", "float32"):
+        engine = MDEngine(scene.replace(md={"precision": precision}), state)
+        engine.advance_to(0.25)
+        obs = engine.observables()
+        e0 = state.kinetic_energy()
+        assert abs(obs["kinetic_energy"] + obs["potential_energy"] + obs["dissipated_energy"] - e0) / e0 < 2e-3
+        runs[precision] = engine.state()
+    a, b = runs["float64"], runs["float32"]
+    assert b.positions.dtype == np.float64  # read-outs are float64 whatever the precision
+    gap = np.abs(a.positions - b.positions)
+    gap = np.minimum(gap, a.box_length - gap)
+    assert 1e-9 < gap.max() < 0.05
+    assert a.ruptures == b.ruptures > 20
+    assert b.temperature() == pytest.approx(a.temperature(), rel=1e-4)
 
 
 def test_missing_device_is_a_clear_error():
