@@ -5,7 +5,7 @@ on scalars, `@wp.kernel` loops over particles and their neighbours, and the host
 launcher `wetmd.md.engine.MDEngine`, the only caller.
 
 Only structure is compiled in (`wetmd.md.model.MDModel.features`: precision, walls or
-periodic, wet or dry, film, force law, core law): branches a run does not use are
+periodic, wet or dry, force law, core law): branches a run does not use are
 removed by ``wp.static`` and each feature set is one Warp module (named by a digest of
 the features, so Warp's disk cache finds it again in the next process). Every float
 (box edge, stiffness, d_c, shell width, the bridge constants, the list radius, the grid)
@@ -74,6 +74,7 @@ def params_struct(precision: str):
         shell_start: T           # d_c - w
         phi_formation: T         # Phi(r_f)
         capillary_scale: T       # dE / (Phi(d_c) - Phi(r_f))
+        formation_force: T       # the attraction at r_f, held below it
         willett_length: T        # lambda
         willett_scale: T         # 2 lambda / q
         list_radius: T
@@ -99,7 +100,8 @@ def fill_params(model):
         "two_fifths_stiffness": 0.4 * model.stiffness, "rupture_distance": model.rupture_distance,
         "formation_distance": model.formation_distance, "shell_width": model.shell_width,
         "shell_start": model.rupture_distance - model.shell_width, "phi_formation": model.phi_formation,
-        "capillary_scale": model.capillary_scale, "willett_length": model.willett_length,
+        "capillary_scale": model.capillary_scale, "formation_force": model.formation_force,
+        "willett_length": model.willett_length,
         "willett_scale": model.willett_length * 2.0 / WILLETT_Q, "list_radius": model.list_radius,
         "list_radius_sq": model.list_radius * model.list_radius, "rebuild_sq": model.rebuild_distance ** 2,
         "cell_width": model.cell_width, "grid_dim": model.grid_dim, "max_neighbors": model.max_neighbors,
@@ -127,7 +129,7 @@ class Kernels:
 @lru_cache(maxsize=None)
 def build_kernels(features: tuple) -> Kernels:
     """Generate the kernels of one feature set (`MDModel.features`), once per process."""
-    precision, PERIODIC_Z, WET, film, LAW, core = features
+    precision, PERIODIC_Z, WET, LAW, core = features
     T = scalar_type(precision)
     V = vector_type(precision)
     P = params_struct(precision)
@@ -178,24 +180,28 @@ def build_kernels(features: tuple) -> Kernels:
 
     @wp.func
     def profile(r: T, p: P):
-        """f(r): the law's force profile, 0 outside [r_f, d_c]."""
-        if r < p.formation_distance or r >= p.rupture_distance:
+        """f(r): the law's force profile below d_c, r held at r_f from below; 0 from d_c on."""
+        if r >= p.rupture_distance:
             return T(0.0)
+        rc = wp.max(r, p.formation_distance)
         if wp.static(LAW == "shell"):
-            if r <= p.shell_start:
+            if rc <= p.shell_start:
                 return T(0.0)
-            sx = wp.sin(T(PI) * (r - p.shell_start) / p.shell_width)
+            sx = wp.sin(T(PI) * (rc - p.shell_start) / p.shell_width)
             return sx * sx
         elif wp.static(LAW == "constant"):
             return T(1.0)
         else:
-            s = (r - T(D)) / p.willett_length
+            s = (rc - T(D)) / p.willett_length
             return T(1.0) / (T(1.0) + T(WA) * s + T(WB) * s * s)
 
     @wp.func
     def bridge_force(r: T, p: P):
-        """Bridged pair: (attractive dU_b/dr, U_b) at distance r < d_c."""
-        return wp.vector(p.capillary_scale * profile(r, p), p.capillary_scale * (cumulative(r, p) - p.phi_formation))
+        """Bridged pair: (attractive dU_b/dr, U_b) at distance r < d_c; below r_f the force
+        is held at its r_f value (`formation_force`) and U_b continues linearly."""
+        inside = p.formation_force * wp.min(r - p.formation_distance, T(0.0))
+        return wp.vector(p.capillary_scale * profile(r, p),
+                         p.capillary_scale * (cumulative(r, p) - p.phi_formation) + inside)
 
     @wp.kernel(module=MODULE, enable_backward=False)
     def kick_drift(

@@ -50,8 +50,8 @@ def test_features_hold_structure_only():
         base.replace(md={"stiffness": 5000.0}), base.replace(md={"dt": 1e-4}), base.replace(md={"shell_width": 0.01}),
     ]
     assert {MDModel.of(v).features for v in variants} == {MDModel.of(base).features}
-    for other in (base.replace(md={"precision": "float32"}), base.replace(capillary={"film": "thick"}),
-                  base.replace(md={"force_law": "willett"}), base.replace(md={"core": "hertz"}),
+    assert MDModel.of(base.replace(capillary={"film": "thick"})).features == MDModel.of(base).features
+    for other in (base.replace(md={"precision": "float32"}), base.replace(md={"force_law": "willett"}), base.replace(md={"core": "hertz"}),
                   base.replace(system={"boundaries": "periodic"}), base.replace(capillary={"rupture_energy": 0.0},
                                                                             run={"t_unit": "time"})):
         assert MDModel.of(other).features != MDModel.of(base).features

@@ -21,7 +21,7 @@ from __future__ import annotations
 import math
 from dataclasses import asdict, dataclass, fields
 
-from ..kernels.laws import bridge_constants, contact_time, default_shell_width, willett_length
+from ..kernels.laws import bridge_constants, contact_time, default_shell_width, profile, willett_length
 from ..scene import DIAMETER, Scene
 
 DT_PER_CONTACT = 30
@@ -47,6 +47,7 @@ class MDModel:
     shell_width: float
     phi_formation: float
     capillary_scale: float
+    formation_force: float
     willett_length: float
     contact_time: float
     dt: float
@@ -69,12 +70,13 @@ class MDModel:
         phi_f, scale = bridge_constants(md["force_law"], dc, width, formation, scene.rupture_energy) if wet \
             else (0.0, 0.0)
         t_c = contact_time(md["stiffness"], md["core"])
+        held = scale * profile(md["force_law"], formation, dc, width)  # the force held below r_f
         return cls(
             precision=md["precision"], periodic_z=scene.periodic_z, wet=wet, film=capillary["film"],
             force_law=md["force_law"], core=md["core"], device=md["device"], length=scene.box_length,
             stiffness=md["stiffness"], rupture_distance=dc, rupture_energy=scene.rupture_energy,
             formation_distance=formation, shell_width=width, phi_formation=phi_f, capillary_scale=scale,
-            willett_length=willett_length(dc), contact_time=t_c,
+            formation_force=held, willett_length=willett_length(dc), contact_time=t_c,
             dt=md["dt"] if md["dt"] is not None else t_c / DT_PER_CONTACT, skin=md["skin"],
             list_radius=(dc if wet else DIAMETER) + md["skin"], max_neighbors=md["max_neighbors"],
             max_bridges=md["max_bridges"], spatial_sort=md["spatial_sort"],
@@ -83,8 +85,11 @@ class MDModel:
 
     @property
     def features(self) -> tuple:
-        """What the generated code depends on: one compiled variant per distinct tuple."""
-        return (self.precision, self.periodic_z, self.wet, self.film, self.force_law, self.core)
+        """What the generated code depends on, one compiled variant per distinct tuple:
+        (precision, periodic in z, wet, force law, core law). The film model is not among
+        them (it only sets the formation distance, a launch parameter), nor is the force
+        law of a dry gas."""
+        return (self.precision, self.periodic_z, self.wet, self.force_law if self.wet else "none", self.core)
 
     @property
     def grid_dim(self) -> int:

@@ -1,0 +1,73 @@
+"""The Warp force kernel against the plain-Python laws (`wetmd.kernels.laws`).
+
+Two particles at distance r, bridged or not: the force and potential energy the
+engine computes must be those of the core law plus U_b(r) and F = -dU/dr, for every
+force law, film model and core law, at r from deep core overlap to beyond d_c.
+"""
+
+import numpy as np
+import pytest
+
+from conftest import few_body_scene, pair_state
+from wetmd.kernels.laws import bridge_force, bridge_potential
+from wetmd.md import MDEngine
+from wetmd.md.model import MDModel
+
+
+def core(model, r):
+    """(U, -dU/dr) of the core law [dE, dE/d]."""
+    delta = max(1.0 - r, 0.0)
+    if model.core == "hertz":
+        return 0.4 * model.stiffness * delta**2.5, model.stiffness * delta**1.5
+    return 0.5 * model.stiffness * delta**2, model.stiffness * delta
+
+
+def kernel_pair(scene, r, bridged):
+    """(U, force on the right particle along +x) from the engine's first force evaluation."""
+    engine = MDEngine(scene, pair_state(scene, gap=r, speed=0.0, bridged=bridged))
+    forces = engine._by_id(engine.f)
+    assert forces[0, 0] == -forces[1, 0] and not forces[:, 1:].any()  # opposite, along the line
+    return float(engine._by_id(engine.potential).sum()), float(forces[1, 0])
+
+
+@pytest.mark.parametrize("core_law", ["linear", "hertz"])
+@pytest.mark.parametrize("film", ["thin", "thick"])
+@pytest.mark.parametrize("law", ["shell", "constant", "willett"])
+def test_kernel_force_and_energy_match_the_laws(law, film, core_law):
+    scene = few_body_scene(film=film, md={"force_law": law, "core": core_law})
+    model = MDModel.of(scene)
+    dc = model.rupture_distance
+    distances = np.concatenate([np.linspace(0.93, 0.999, 7), np.linspace(1.0, dc - 1e-4, 25),
+                                [dc - 0.3 * model.shell_width, dc + 1e-3, dc + 0.05]])
+    for r in distances:
+        u_core, f_core = core(model, r)
+        bridged = r < dc
+        u, f = kernel_pair(scene, r, bridged)
+        expected_u = u_core + (bridge_potential(model, r) if bridged else 0.0)
+        expected_f = f_core - (bridge_force(model, r) if bridged else 0.0)
+        assert u == pytest.approx(expected_u, rel=1e-10, abs=1e-11), (r, u, expected_u)
+        assert f == pytest.approx(expected_f, rel=1e-10, abs=1e-9), (r, f, expected_f)
+    # F = -dU/dr of the reference itself, central differences (where U is smooth)
+    for r in np.linspace(max(1.0, model.formation_distance) - 0.02, dc - 2e-3, 40):
+        h = 1e-7
+        slope = (bridge_potential(model, r + h) - bridge_potential(model, r - h)) / (2 * h)
+        assert slope == pytest.approx(bridge_force(model, r), rel=1e-5, abs=1e-4), r
+
+
+def test_unbridged_pair_feels_only_its_core():
+    scene = few_body_scene(film="thin", md={"force_law": "constant"})
+    for r in (1.02, 1.06):  # inside d_c, but never bridged: no attraction
+        assert kernel_pair(scene, r, bridged=False) == (0.0, 0.0)
+    assert bridge_force(MDModel.of(scene), 1.02) > 0  # the same pair bridged is pulled
+
+
+@pytest.mark.parametrize("law", ["constant", "willett"])
+def test_force_is_held_at_contact_inside_the_core(law):
+    """The thin-film laws whose force is largest at contact keep it while the cores overlap
+    (it used to drop to zero at r = d: a jump of dE / (d_c - d) for the constant law)."""
+    model = MDModel.of(few_body_scene(film="thin", md={"force_law": law}))
+    at_contact = bridge_force(model, 1.0)
+    assert at_contact > 0 and model.formation_force == pytest.approx(at_contact)
+    for r in (0.99, 0.95):
+        assert bridge_force(model, r) == at_contact
+        assert bridge_potential(model, r) == pytest.approx(-at_contact * (1.0 - r), rel=1e-12)
