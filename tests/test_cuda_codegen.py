@@ -1,0 +1,73 @@
+"""CUDA code generation, checked without a GPU: every MD kernel variant compiles to PTX.
+
+Warp runs NVRTC on a CPU-only machine (`wp.compile_aot_module(..., use_ptx=True)`), so
+each feature set (`MDModel.features`: precision x boundaries x wet/dry x force law x
+core law) is compiled for sm_80 (A100) and sm_90 (H100, H200). This checks the
+generated CUDA code, not its execution. The PTX is kept in a cache folder (beside
+Warp's kernel cache, or under ``WETMD_KERNEL_CACHE``), so later runs compile only what
+changed.
+"""
+
+import itertools
+import os
+import re
+from pathlib import Path
+
+import pytest
+
+pytestmark = pytest.mark.cuda_codegen
+
+LAWS = ("shell", "constant", "willett")
+FEATURES = [
+    (precision, periodic_z, wet, law if wet else "none", core)
+    for precision, periodic_z, wet, law, core in itertools.product(
+        ("float64", "float32"), (False, True), (True, False), LAWS, ("linear", "hertz"))
+    if wet or law == LAWS[0]
+]
+KERNELS = ("kick_drift", "kick", "build_neighbors", "forces", "sort_keys", "invert", "permute", "remap_bridges")
+
+
+def _name(features):
+    precision, periodic_z, wet, law, core = features
+    return f"{precision}-{'periodic' if periodic_z else 'walls'}-{law if wet else 'dry'}-{core}"
+
+
+@pytest.fixture(scope="module")
+def ptx_folder():
+    root = os.environ.get("WETMD_KERNEL_CACHE") or Path.home() / ".cache" / "wetmd"
+    folder = Path(root) / "ptx"
+    folder.mkdir(parents=True, exist_ok=True)
+    return folder
+
+
+def test_every_feature_set_is_listed():
+    from wetmd.md.model import MDModel
+    from wetmd.scene import Scene
+
+    seen = set()
+    for film, law, core, boundaries, precision, de in itertools.product(
+            ("thin", "thick"), LAWS, ("linear", "hertz"), ("walls-z", "periodic"), ("float64", "float32"), (1.0, 0.0)):
+        scene = Scene.from_dict({"capillary": {"film": film, "rupture_energy": de}, "system": {"boundaries": boundaries},
+                                 "md": {"force_law": law, "core": core, "precision": precision},
+                                 "run": {"t_unit": "time"}})
+        seen.add(MDModel.of(scene).features)
+    assert seen == set(FEATURES) and len(FEATURES) == 32
+
+
+@pytest.mark.parametrize("arch", [80, 90])
+@pytest.mark.parametrize("features", FEATURES, ids=_name)
+def test_kernels_compile_to_ptx(features, arch, ptx_folder):
+    from wetmd.kernels.md import build_kernels
+    from wetmd.md.engine import init_warp
+
+    wp = init_warp()
+    kernels = build_kernels(features)
+    module = kernels.forces.module
+    assert all(getattr(kernels, name).module is module for name in KERNELS)  # one module per variant
+    paths = [Path(p) for p in wp.compile_aot_module(module, arch=arch, module_dir=ptx_folder, use_ptx=True)]
+    assert len(paths) == 1 and paths[0].suffix == ".ptx" and f"sm{arch}" in paths[0].name
+    ptx = paths[0].read_bytes().decode("ascii", errors="replace")
+    assert f".target sm_{arch}" in ptx
+    entries = set(re.findall(r"\.entry (\w+)", ptx))
+    for name in KERNELS:  # one CUDA entry point per kernel
+        assert any(re.fullmatch(rf"\w*__{name}_[0-9a-f]+_cuda_kernel_forward", e) for e in entries), (name, entries)
