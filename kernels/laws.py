@@ -13,17 +13,18 @@ formation distance r_f (d for the thin film, d_c - w for the thick film) and the
 rupture distance d_c. Each law is a non-negative profile f(r) with cumulative work
 Phi(r) = int_d^r f, and the bridged potential is
 
-    U_b(r) = dE (Phi(clamp(r, r_f, d_c)) - Phi(r_f) + f(r_f) min(r - r_f, 0)) / (Phi(d_c) - Phi(r_f)),
+    U_b(r) = dE (Phi(clamp(r, r_f, d_c)) - Phi(r_f)) / (Phi(d_c) - Phi(r_f)) + F_d min(r - d, 0),
 
 so U_b = 0 where the bridge forms (no jump in energy), U_b = dE from d_c on, and a
 pair climbs exactly dE between formation and rupture; at rupture that dE leaves
 as dissipated energy. The attractive force on each particle is
-dU_b/dr = dE f(max(r, r_f)) / (Phi(d_c) - Phi(r_f)) below d_c, zero from d_c on:
-below r_f, where the cores of a thin-film pair overlap, the force is held at its
-value at r_f (at contact). Dropping it to zero there made the constant and Willett
-laws jump from their largest force to none at r = d, and a bound dimer's energy
-wander by a third of dE. (A thick film cannot let the profile itself reach below
-r_f: a fixed potential would then take less than dE between formation and rupture.)
+dU_b/dr = dE f(r) / (Phi(d_c) - Phi(r_f)) on [r_f, d_c), zero elsewhere, except that
+while the cores overlap (r < d) it is held at its contact value F_d (the force at
+r = d: non-zero only for the thin film, whose r_f is d). Switching it off there made
+the constant and Willett laws jump from their largest force to none at r = d, and a
+bound dimer's energy wander by a third of dE. (A thick film cannot let the
+attraction reach below r_f: a fixed potential would then take less than dE between
+formation and rupture.)
 
   * shell:    f = sin^2(pi x), x = (r - d_c + w) / w in [0, 1]: a smooth bump in the
               shell [d_c - w, d_c] (continuous force: bound pairs conserve energy);
@@ -89,19 +90,19 @@ def bridge_constants(law: str, rupture_distance: float, shell_width: float, form
 
 
 def bridge_force(model, r: float) -> float:
-    """dU_b/dr [energy / length] of a bridged pair of the `wetmd.md.model.MDModel` at `r` (the
-    attraction; 0 from d_c on, held at its r_f value below r_f). Reference for the tests."""
-    if r >= model.rupture_distance:
+    """dU_b/dr [energy / length] of a bridged pair of the `wetmd.md.model.MDModel` at `r`: the
+    attraction on [r_f, d_c), held at its contact value below d, 0 elsewhere. Reference for the tests."""
+    r = max(r, DIAMETER)
+    if not model.formation_distance <= r < model.rupture_distance:
         return 0.0
-    r = max(r, model.formation_distance)
     return model.capillary_scale * profile(model.force_law, r, model.rupture_distance, model.shell_width)
 
 
 def bridge_potential(model, r: float) -> float:
     """U_b(r) [energy] of a bridged pair of the `wetmd.md.model.MDModel` (reference for the tests)."""
     law, dc, w, rf = model.force_law, model.rupture_distance, model.shell_width, model.formation_distance
-    inside = min(r - rf, 0.0) * profile(law, rf, dc, w)
-    return model.capillary_scale * (cumulative(law, max(r, rf), dc, w) - model.phi_formation + inside)
+    inside = model.contact_force * min(r - DIAMETER, 0.0)
+    return model.capillary_scale * (cumulative(law, max(r, rf), dc, w) - model.phi_formation) + inside
 
 
 def contact_time(stiffness: float, core: str) -> float:

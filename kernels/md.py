@@ -19,8 +19,11 @@ result). A pair's bridge decision depends only on its distance, computed identic
 particles (the minimum-image displacement is odd in (i, j)), so the two rows of a
 bridge always agree.
 
-Error flags (an int32 array, host-checked; kernels cannot raise):
-``flags[REBUILD]`` set when some particle moved more than half the skin,
+Device-side decisions: ``rebuild[0]`` is set when some particle moved more than half
+the skin (the list rebuild runs on it, on the device under ``wp.capture_if`` or after
+one host read); `plan_rebuild` counts rebuilds and decides the reorder.
+
+Error flags (an int32 array, host-checked at samples; kernels cannot raise):
 ``flags[NEIGHBOR_OVERFLOW]`` / ``flags[BRIDGE_OVERFLOW]`` hold the largest count asked
 for when a table is full, ``flags[BRIDGE_LOST]`` counts bridge rows (two per bridge)
 whose partner left the neighbour list unseen (never, while the skin criterion holds).
@@ -37,8 +40,13 @@ import warp as wp
 from ..scene import DIAMETER, MASS
 from .laws import WILLETT_A, WILLETT_B, WILLETT_Q
 
-REBUILD, NEIGHBOR_OVERFLOW, BRIDGE_OVERFLOW, BRIDGE_LOST = range(4)
-FLAG_COUNT = 4
+NEIGHBOR_OVERFLOW, BRIDGE_OVERFLOW, BRIDGE_LOST = range(3)
+FLAG_COUNT = 3
+REBUILDS, SINCE_SORT = range(2)
+"""Indices of the device counters: list rebuilds so far, rebuilds since the last reorder."""
+SORT_INTERVAL = 10
+"""List rebuilds between reorders: particles move < skin / 2 per rebuild, so the order
+decays over many rebuilds, while a reorder costs about a rebuild."""
 
 
 def scalar_type(precision: str):
@@ -74,7 +82,7 @@ def params_struct(precision: str):
         shell_start: T           # d_c - w
         phi_formation: T         # Phi(r_f)
         capillary_scale: T       # dE / (Phi(d_c) - Phi(r_f))
-        formation_force: T       # the attraction at r_f, held below it
+        contact_force: T         # the attraction at r = d, held while the cores overlap
         willett_length: T        # lambda
         willett_scale: T         # 2 lambda / q
         list_radius: T
@@ -100,7 +108,7 @@ def fill_params(model):
         "two_fifths_stiffness": 0.4 * model.stiffness, "rupture_distance": model.rupture_distance,
         "formation_distance": model.formation_distance, "shell_width": model.shell_width,
         "shell_start": model.rupture_distance - model.shell_width, "phi_formation": model.phi_formation,
-        "capillary_scale": model.capillary_scale, "formation_force": model.formation_force,
+        "capillary_scale": model.capillary_scale, "contact_force": model.contact_force,
         "willett_length": model.willett_length,
         "willett_scale": model.willett_length * 2.0 / WILLETT_Q, "list_radius": model.list_radius,
         "list_radius_sq": model.list_radius * model.list_radius, "rebuild_sq": model.rebuild_distance ** 2,
@@ -118,6 +126,7 @@ class Kernels:
 
     kick_drift: object
     kick: object
+    plan_rebuild: object
     build_neighbors: object
     forces: object
     sort_keys: object
@@ -180,10 +189,10 @@ def build_kernels(features: tuple) -> Kernels:
 
     @wp.func
     def profile(r: T, p: P):
-        """f(r): the law's force profile below d_c, r held at r_f from below; 0 from d_c on."""
-        if r >= p.rupture_distance:
+        """f(r): the law's force profile on [r_f, d_c), held at its contact value below d; 0 elsewhere."""
+        rc = wp.max(r, T(D))
+        if rc < p.formation_distance or rc >= p.rupture_distance:
             return T(0.0)
-        rc = wp.max(r, p.formation_distance)
         if wp.static(LAW == "shell"):
             if rc <= p.shell_start:
                 return T(0.0)
@@ -197,16 +206,16 @@ def build_kernels(features: tuple) -> Kernels:
 
     @wp.func
     def bridge_force(r: T, p: P):
-        """Bridged pair: (attractive dU_b/dr, U_b) at distance r < d_c; below r_f the force
-        is held at its r_f value (`formation_force`) and U_b continues linearly."""
-        inside = p.formation_force * wp.min(r - p.formation_distance, T(0.0))
+        """Bridged pair: (attractive dU_b/dr, U_b) at distance r < d_c; while the cores
+        overlap the force is held at its contact value and U_b continues linearly."""
+        inside = p.contact_force * wp.min(r - T(D), T(0.0))
         return wp.vector(p.capillary_scale * profile(r, p),
                          p.capillary_scale * (cumulative(r, p) - p.phi_formation) + inside)
 
     @wp.kernel(module=MODULE, enable_backward=False)
     def kick_drift(
         x: wp.array(dtype=V), v: wp.array(dtype=V), f: wp.array(dtype=V), image: wp.array(dtype=wp.vec3i),
-        x_ref: wp.array(dtype=V), dt: T, flags: wp.array(dtype=wp.int32), p: P,
+        x_ref: wp.array(dtype=V), dt: T, rebuild: wp.array(dtype=wp.int32), p: P,
     ):
         """v += F dt / 2m; x += v dt; elastic walls; wrap; flag a rebuild if moved > skin/2."""
         i = wp.tid()
@@ -232,13 +241,30 @@ def build_kernels(features: tuple) -> Kernels:
         image[i] = img
         moved = minimum_image(xi - x_ref[i], p.length)
         if wp.dot(moved, moved) > p.rebuild_sq:
-            flags[REBUILD] = 1
+            rebuild[0] = 1
 
     @wp.kernel(module=MODULE, enable_backward=False)
     def kick(v: wp.array(dtype=V), f: wp.array(dtype=V), dt: T):
         """v += F dt / 2m (second half of velocity Verlet)."""
         i = wp.tid()
         v[i] = v[i] + f[i] * (T(HALF_DT_OVER_M) * dt)
+
+    @wp.kernel(module=MODULE, enable_backward=False)
+    def plan_rebuild(
+        rebuild: wp.array(dtype=wp.int32), counters: wp.array(dtype=wp.int32), sort_due: wp.array(dtype=wp.int32),
+        forced: int, sorting: int,
+    ):
+        """One thread, before a list rebuild: clear the request, count the rebuild, and set
+        `sort_due` if the particles are to be reordered first (at every SORT_INTERVAL-th
+        rebuild, or when `forced`; never unless `sorting`)."""
+        rebuild[0] = 0
+        due = int(0)
+        if sorting != 0 and (forced != 0 or counters[SINCE_SORT] >= SORT_INTERVAL):
+            due = 1
+            counters[SINCE_SORT] = 0
+        sort_due[0] = due
+        counters[SINCE_SORT] = counters[SINCE_SORT] + 1
+        counters[REBUILDS] = counters[REBUILDS] + 1
 
     @wp.kernel(module=MODULE, enable_backward=False)
     def build_neighbors(
@@ -283,7 +309,7 @@ def build_kernels(features: tuple) -> Kernels:
 
     @wp.kernel(module=MODULE, enable_backward=False)
     def forces(
-        active: wp.array(dtype=wp.int32),
+        active: wp.array(dtype=wp.int32), active_count: wp.array(dtype=wp.int32),
         x: wp.array(dtype=V), neighbors: wp.array2d(dtype=wp.int32), neighbor_count: wp.array(dtype=wp.int32),
         bridges_in: wp.array2d(dtype=wp.int32), bridge_count_in: wp.array(dtype=wp.int32),
         bridges_out: wp.array2d(dtype=wp.int32), bridge_count_out: wp.array(dtype=wp.int32),
@@ -297,7 +323,10 @@ def build_kernels(features: tuple) -> Kernels:
         the smaller index; dE leaves U_b), and forms when an unbridged pair comes
         closer than the formation distance.
         """
-        i = active[wp.tid()]
+        tid = wp.tid()
+        if tid >= active_count[0]:  # launched over N where the count is not read on the host
+            return
+        i = active[tid]
         xi = x[i]
         fi = V()
         ui = T(0.0)
@@ -404,4 +433,4 @@ def build_kernels(features: tuple) -> Kernels:
             bridges_out[k, b] = inverse[bridges[i, b]]
         bridge_count_out[k] = count
 
-    return Kernels(kick_drift, kick, build_neighbors, forces, sort_keys, invert, permute, remap_bridges)
+    return Kernels(kick_drift, kick, plan_rebuild, build_neighbors, forces, sort_keys, invert, permute, remap_bridges)

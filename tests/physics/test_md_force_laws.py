@@ -48,7 +48,9 @@ def test_kernel_force_and_energy_match_the_laws(law, film, core_law):
         assert u == pytest.approx(expected_u, rel=1e-10, abs=1e-11), (r, u, expected_u)
         assert f == pytest.approx(expected_f, rel=1e-10, abs=1e-9), (r, f, expected_f)
     # F = -dU/dr of the reference itself, central differences (where U is smooth)
-    for r in np.linspace(max(1.0, model.formation_distance) - 0.02, dc - 2e-3, 40):
+    smooth = np.linspace(0.97, dc - 2e-3, 60)
+    smooth = smooth[np.abs(smooth - model.formation_distance) > 1e-3]  # U_b has a kink where a thick-film force starts
+    for r in smooth:
         h = 1e-7
         slope = (bridge_potential(model, r + h) - bridge_potential(model, r - h)) / (2 * h)
         assert slope == pytest.approx(bridge_force(model, r), rel=1e-5, abs=1e-4), r
@@ -64,10 +66,13 @@ def test_unbridged_pair_feels_only_its_core():
 @pytest.mark.parametrize("law", ["constant", "willett"])
 def test_force_is_held_at_contact_inside_the_core(law):
     """The thin-film laws whose force is largest at contact keep it while the cores overlap
-    (it used to drop to zero at r = d: a jump of dE / (d_c - d) for the constant law)."""
+    (it used to drop to zero at r = d: a jump of dE / (d_c - d) for the constant law); the
+    thick film's attraction stays in its shell."""
     model = MDModel.of(few_body_scene(film="thin", md={"force_law": law}))
     at_contact = bridge_force(model, 1.0)
-    assert at_contact > 0 and model.formation_force == pytest.approx(at_contact)
+    assert at_contact > 0 and model.contact_force == pytest.approx(at_contact)
     for r in (0.99, 0.95):
         assert bridge_force(model, r) == at_contact
         assert bridge_potential(model, r) == pytest.approx(-at_contact * (1.0 - r), rel=1e-12)
+    thick = MDModel.of(few_body_scene(film="thick", md={"force_law": law}))
+    assert thick.contact_force == 0.0 and bridge_force(thick, 0.99) == 0.0 == bridge_potential(thick, 0.99)

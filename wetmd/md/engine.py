@@ -1,16 +1,30 @@
 """Host side of the Warp MD engine: device arrays, neighbour list, time loop.
 
-One velocity-Verlet step (``MDEngine.step_once``), in this order:
+Where each concept lives: the resolved parameters in `wetmd.md.model` (`MDModel`),
+the force laws in plain Python in `wetmd.kernels.laws`, the Warp kernels (launch
+parameters, minimum image, force laws, integrator, neighbour list and reorder,
+bridge table update) in `wetmd.kernels.md`; this module owns the device arrays and
+composes the kernels into steps.
 
-1. ``kick_drift``: v += F dt/2m, x += v dt, elastic walls, periodic wrap; flags a
-   rebuild if a particle moved more than half the skin since the last build;
-2. on that flag: the hash grid and the Verlet list are rebuilt, with the list of the
-   particles that have neighbours (the only ones step 3 visits); at every tenth
-   rebuild, and at every `synchronize`, the particles are first reordered by cell
-   (``md.spatial_sort``);
+One velocity-Verlet step, in this order:
+
+1. ``kick_drift``: v += F dt/2m, x += v dt, elastic walls, periodic wrap; sets the
+   device flag ``rebuild`` if a particle moved more than half the skin since the last build;
+2. if that flag is set: `plan_rebuild` counts the rebuild and decides the reorder (every
+   tenth rebuild, and at every `synchronize`: ``md.spatial_sort``), the particles are
+   reordered, and the hash grid and the Verlet list are rebuilt, with the list of the
+   particles that have neighbours (the only ones step 3 works on);
 3. ``forces``: forces, potential energy, bridge formation and rupture from the
    new positions (bridge rows double-buffered);
 4. ``kick``: v += F dt/2m.
+
+Two ways to run it, bit for bit the same trajectory: **eager** (`step_once`: recorded
+launches, one host read of the flag per step and of the active count per rebuild) and
+**device-resident** (`advance_to` with ``graph=True``: blocks of `GRAPH_STEPS` steps captured
+once as a Warp graph, the rebuild under ``wp.capture_if``, the force kernel launched over
+all N with an early exit, no host read until the sample). Device-resident is the default
+on CUDA (a host read per step would set the speed there) and on the CPU, where it measured
+faster too (validation/md_throughput).
 
 The reorder keeps neighbours close in memory (the cost per particle-step would
 otherwise grow with N as the gas mixes); the order is canonical — by cell, ties by
@@ -39,9 +53,8 @@ from ..state import State, normalise_pairs
 from .model import MDModel
 
 PERMUTED = ("x", "v", "f", "image", "ruptures", "overlap", "ids")  # per-particle arrays a reorder moves
-# list rebuilds between reorders: particles move < skin / 2 per rebuild, so the order decays
-# over many rebuilds, while a reorder costs about a rebuild
-SORT_INTERVAL = 10
+GRAPH_STEPS = 32
+"""Steps per captured graph (even: the bridge buffers are back where they started)."""
 
 
 def init_warp():
@@ -100,9 +113,9 @@ class MDEngine:
 
     name = "md"
 
-    def __init__(self, scene: Scene, state: State):
+    def __init__(self, scene: Scene, state: State, graph: bool | None = None):
         wp = init_warp()
-        from ..kernels.md import FLAG_COUNT, REBUILD, build_kernels, fill_params, scalar_type, vector_type
+        from ..kernels.md import FLAG_COUNT, build_kernels, fill_params, scalar_type, vector_type
 
         self.wp = wp
         self.scene = scene
@@ -116,8 +129,8 @@ class MDEngine:
         self.model = MDModel.of(scene)
         self.kernels = build_kernels(self.model.features)
         self.params = fill_params(self.model)
-        self._rebuild_flag = REBUILD
         self.device = _device(wp, md["device"])
+        self.graph = True if graph is None else graph
         self.n = state.n_particles
         self.dt = self.model.dt
         self.energy_tolerance = md["energy_tolerance"]
@@ -126,7 +139,6 @@ class MDEngine:
         self.t_start = state.time
         self.steps_taken = 0  # by this engine since t_start; `step` adds the initial state's count
         self.step_offset = state.step
-        self.rebuilds = 0
         self.wall_time = 0.0
         self._phase_time = None
         self.ruptures_before = state.ruptures
@@ -146,14 +158,19 @@ class MDEngine:
         self.overlap = wp.zeros(self.n, dtype=T, device=dev)
         self.ruptures = wp.zeros(self.n, dtype=wp.int64, device=dev)
         self.flags = wp.zeros(FLAG_COUNT, dtype=wp.int32, device=dev)
+        self.rebuild_flag = wp.zeros(1, dtype=wp.int32, device=dev)
+        self.counters = wp.zeros(2, dtype=wp.int32, device=dev)  # rebuilds, rebuilds since the last reorder
+        self.sort_due = wp.zeros(1, dtype=wp.int32, device=dev)
         self.neighbors = wp.zeros((self.n, md["max_neighbors"]), dtype=wp.int32, device=dev)
         self.neighbor_count = wp.zeros(self.n, dtype=wp.int32, device=dev)
         self.active = wp.zeros(self.n, dtype=wp.int32, device=dev)  # particles with neighbours, any order
         self.active_count = wp.zeros(1, dtype=wp.int32, device=dev)
         self.n_active = self.n
         rows = (self.n, md["max_bridges"]) if self.model.wet else (1, 1)
-        self.bridges = [wp.zeros(rows, dtype=wp.int32, device=dev) for _ in range(2)]
-        self.bridge_count = [wp.zeros(rows[0], dtype=wp.int32, device=dev) for _ in range(2)]
+        # two physical buffers; self._parity names the one that holds the current bridges
+        self._bridge_rows = [wp.zeros(rows, dtype=wp.int32, device=dev) for _ in range(2)]
+        self._bridge_counts = [wp.zeros(rows[0], dtype=wp.int32, device=dev) for _ in range(2)]
+        self._parity = 0
         self._load_bridges(state.bridges)
         self.ids = wp.array(np.arange(self.n, dtype=np.int32), dtype=wp.int32, device=dev)
         if self.model.spatial_sort:
@@ -165,7 +182,8 @@ class MDEngine:
         dim = self.model.grid_dim
         self.cell_width = self.model.cell_width  # dim * width == L: the grid tiles the periodic box
         self.grid = wp.HashGrid(dim, dim, dim, device=dev, dtype=T)
-        self._since_sort = 0
+        self._graphs = {}
+        self._active_stale = False  # after a graph block, the host's active count is out of date
         self._record()
         self._rebuild(sort=True)
         self._forces()
@@ -188,12 +206,26 @@ class MDEngine:
                 )
             table[i, count[i]] = j
             count[i] += 1
-        self.bridges[0].assign(table)
-        self.bridge_count[0].assign(count)
+        self._bridge_rows[self._parity].assign(table)
+        self._bridge_counts[self._parity].assign(count)
+
+    @property
+    def bridges(self):
+        """The bridge table now: partner slots, shape (N, max_bridges)."""
+        return self._bridge_rows[self._parity]
+
+    @property
+    def bridge_count(self):
+        """Bridges per slot now, shape (N,)."""
+        return self._bridge_counts[self._parity]
 
     # ------------------------------------------------------------------ steps
-    def _sort(self) -> None:
-        """Reorder the particles by (cell, id); bridge partners are renamed to their new slots."""
+    def _sort(self, parity: int) -> None:
+        """Reorder the particles by (cell, id); bridge partners are renamed to their new slots.
+
+        The permuted arrays are copied back into place, so that recorded launches and
+        captured graphs stay valid; the idle bridge buffer (1 - parity) is the scratch.
+        """
         wp, k, n = self.wp, self.kernels, self.n
         wp.launch(k.sort_keys, n, inputs=[self.x, self.ids, n, self.sort_keys, self.sort_slots, self.params],
                   device=self.device)
@@ -201,24 +233,24 @@ class MDEngine:
         order = self.sort_slots
         wp.launch(k.invert, n, inputs=[order, self.inverse], device=self.device)
         current = [getattr(self, name) for name in PERMUTED]
-        wp.launch(k.permute, n, inputs=[order, *current, *(self._spare[name] for name in PERMUTED)], device=self.device)
-        for name, array in zip(PERMUTED, current):
-            setattr(self, name, self._spare[name])
-            self._spare[name] = array
+        spare = [self._spare[name] for name in PERMUTED]
+        wp.launch(k.permute, n, inputs=[order, *current, *spare], device=self.device)
+        for target, source in zip(current, spare):
+            wp.copy(target, source)
         if self.model.wet:
-            wp.launch(
-                k.remap_bridges, n,
-                inputs=[order, self.inverse, self.bridges[0], self.bridge_count[0], self.bridges[1], self.bridge_count[1]],
-                device=self.device,
-            )
-            self.bridges.reverse()
-            self.bridge_count.reverse()
+            rows, counts = self._bridge_rows, self._bridge_counts
+            wp.launch(k.remap_bridges, n, inputs=[order, self.inverse, rows[parity], counts[parity], rows[1 - parity],
+                                                  counts[1 - parity]], device=self.device)
+            wp.copy(rows[parity], rows[1 - parity])
+            wp.copy(counts[parity], counts[1 - parity])
 
     def _record(self) -> None:
         """Pack the arguments of the per-step launches once (packing costs more than a
-        small kernel); called again whenever a reorder swaps the arrays. The force launch
-        alternates between the two bridge buffers: one recorded launch for each."""
+        small kernel). The force and list launches alternate between the two bridge
+        buffers: one recorded launch for each direction; the eager force launches run over
+        the active particles (their count read on the host), the graph's over all N."""
         wp, k = self.wp, self.kernels
+        rows, counts = self._bridge_rows, self._bridge_counts
 
         def record(kernel, inputs):
             return wp.launch(kernel, self.n, inputs=inputs, device=self.device, record_cmd=True)
@@ -226,58 +258,60 @@ class MDEngine:
         def build(old, new):
             return record(k.build_neighbors, [
                 self.grid.id, self.x, self.x_ref, self.neighbors, self.neighbor_count, self.active,
-                self.active_count, self.f, self.potential, self.bridge_count[old], self.bridge_count[new], self.flags,
-                self.params,
+                self.active_count, self.f, self.potential, counts[old], counts[new], self.flags, self.params,
             ])
 
         def forces(old, new):
             return record(k.forces, [
-                self.active, self.x, self.neighbors, self.neighbor_count, self.bridges[old], self.bridge_count[old],
-                self.bridges[new], self.bridge_count[new], self.f, self.potential, self.ruptures, self.overlap,
-                self.flags, self.params,
+                self.active, self.active_count, self.x, self.neighbors, self.neighbor_count, rows[old], counts[old],
+                rows[new], counts[new], self.f, self.potential, self.ruptures, self.overlap, self.flags, self.params,
             ])
 
-        self._kick_drift = record(k.kick_drift, [self.x, self.v, self.f, self.image, self.x_ref, self.dt, self.flags,
-                                                 self.params])
+        self._kick_drift = record(k.kick_drift, [self.x, self.v, self.f, self.image, self.x_ref, self.dt,
+                                                 self.rebuild_flag, self.params])
         self._kick = record(k.kick, [self.v, self.f, self.dt])
         pairs = [(0, 1), (1, 0)] if self.model.wet else [(0, 0)]
         self._build_launches = [build(*pair) for pair in pairs]
-        self._force_launches = [forces(*pair) for pair in pairs]
-        self._parity = 0  # the launches whose input is self.bridges[0]
+        self._force_launches = [forces(*pair) for pair in pairs]  # eager: over the active particles
+        self._full_force_launches = [forces(*pair) for pair in pairs]  # captured: over all N, early exit
         for launch in self._force_launches:
             launch.set_dim(self.n_active)
 
-    def _rebuild(self, sort: bool = False) -> None:
-        """Grid and Verlet list; reorder first at every SORT_INTERVAL-th call, or if `sort`."""
-        if self.model.spatial_sort and (sort or self._since_sort >= SORT_INTERVAL):
-            self._sort()
-            self._record()
-            self._since_sort = 0
-        self._since_sort += 1
+    def _rebuild_on_device(self, parity: int, forced: bool = False) -> None:
+        """Plan (count, decide the reorder), reorder if due, rebuild grid and list: all device work."""
+        wp = self.wp
+        wp.launch(self.kernels.plan_rebuild, 1, inputs=[self.rebuild_flag, self.counters, self.sort_due,
+                                                        int(forced), int(self.model.spatial_sort)], device=self.device)
+        if self.model.spatial_sort:
+            wp.capture_if(self.sort_due, on_true=lambda: self._sort(parity))
         self.grid.build(self.x, self.cell_width)
         self.active_count.zero_()
-        self._build_launches[self._parity].launch()
+        self._build_launches[parity].launch()
+
+    def _rebuild(self, sort: bool = False) -> None:
+        """Eager rebuild (reordering first if due, or if `sort`), then the active count read."""
+        self._rebuild_on_device(self._parity, forced=sort)
+        self._read_active_count()
+
+    def _read_active_count(self) -> None:
         self.n_active = int(self.active_count.numpy()[0])
         for launch in self._force_launches:
             launch.set_dim(self.n_active)
-        self.rebuilds += 1
 
     def _forces(self) -> None:
         self._force_launches[self._parity].launch()
         if self.model.wet:
-            self.bridges.reverse()
-            self.bridge_count.reverse()
             self._parity = 1 - self._parity
 
     def step_once(self) -> None:
-        """One velocity-Verlet step of length dt."""
+        """One eager velocity-Verlet step of length dt (one host read of the rebuild flag)."""
+        if self._active_stale:
+            self._read_active_count()
+            self._active_stale = False
         mark = self._mark
         self._kick_drift.launch()
         mark("integration")
-        flags = self.flags.numpy()
-        if flags[self._rebuild_flag]:
-            flags[self._rebuild_flag] = 0
-            self.flags.assign(flags)
+        if self.rebuild_flag.numpy()[0]:
             self._rebuild()
         mark("neighbours")
         self._forces()
@@ -285,6 +319,30 @@ class MDEngine:
         self._kick.launch()
         mark("integration")
         self.steps_taken += 1
+
+    def _block(self, parity: int):
+        """The captured graph of GRAPH_STEPS steps that starts from bridge buffer `parity`
+        (GRAPH_STEPS is even, so it ends there too)."""
+        if parity not in self._graphs:
+            wp, start = self.wp, parity
+            wp.capture_begin(device=self.device, force_module_load=False)
+            try:
+                for _ in range(GRAPH_STEPS):
+                    self._kick_drift.launch()
+                    wp.capture_if(self.rebuild_flag, on_true=lambda p=parity: self._rebuild_on_device(p))
+                    self._full_force_launches[parity].launch()
+                    self._kick.launch()
+                    if self.model.wet:
+                        parity = 1 - parity
+            finally:
+                self._graphs[start] = wp.capture_end(device=self.device)
+        return self._graphs[parity]
+
+    def step_block(self) -> None:
+        """GRAPH_STEPS device-resident steps: one graph launch, no host read."""
+        self.wp.capture_launch(self._block(self._parity))
+        self.steps_taken += GRAPH_STEPS
+        self._active_stale = True
 
     def profile(self, enabled: bool = True) -> dict:
         """Start (or stop) timing the phases of `step_once`; returns the seconds per phase so far.
@@ -307,6 +365,8 @@ class MDEngine:
         """Step until the step nearest to time `t` [time]; then check the error flags."""
         target = round((t - self.t_start) / self.dt)
         start = time.perf_counter()
+        while self.graph and self._phase_time is None and target - self.steps_taken >= GRAPH_STEPS:
+            self.step_block()
         while self.steps_taken < target:
             self.step_once()
         self.wp.synchronize_device(self.device)
@@ -318,26 +378,27 @@ class MDEngine:
 
         flags = self.flags.numpy()
         md = self.scene["md"]
+        where = f"at step {self.step} (t = {self.time:.6g}), or in the sample interval before it"
         if flags[NEIGHBOR_OVERFLOW]:
             raise SimulationError(
-                f"neighbour list overflow: a particle has {flags[NEIGHBOR_OVERFLOW]} neighbours within "
+                f"neighbour list overflow {where}: a particle has {flags[NEIGHBOR_OVERFLOW]} neighbours within "
                 f"{self.model.list_radius:.3g}, md.max_neighbors = {md['max_neighbors']}; raise md.max_neighbors "
                 f"to at least {flags[NEIGHBOR_OVERFLOW]}"
             )
         if flags[BRIDGE_OVERFLOW]:
             raise SimulationError(
-                f"bridge table overflow: a particle has {flags[BRIDGE_OVERFLOW]} bridges, md.max_bridges = "
+                f"bridge table overflow {where}: a particle has {flags[BRIDGE_OVERFLOW]} bridges, md.max_bridges = "
                 f"{md['max_bridges']}; raise md.max_bridges to at least {flags[BRIDGE_OVERFLOW]}"
             )
         if flags[BRIDGE_LOST]:
             raise SimulationError(
-                f"{(flags[BRIDGE_LOST] + 1) // 2} bridge(s) left the neighbour list unseen at t = {self.time:.6g}: particles "
+                f"{(flags[BRIDGE_LOST] + 1) // 2} bridge(s) left the neighbour list unseen {where}: particles "
                 "moved too far in one step; lower md.dt"
             )
         worst = float(self.overlap.numpy().max())
         if not math.isfinite(worst) or worst > self.max_overlap * DIAMETER:
             raise SimulationError(
-                f"cores overlap by {worst:.3g} d at t = {self.time:.6g}, more than md.max_overlap = "
+                f"cores overlap by {worst:.3g} d {where}, more than md.max_overlap = "
                 f"{self.max_overlap}: the time step {self.dt:.3g} is too large or the core too soft; lower md.dt "
                 "or raise md.stiffness"
             )
@@ -371,13 +432,22 @@ class MDEngine:
         engine.t_start = float(saved["t_start"])
         engine.steps_taken = int(saved["steps_taken"])
         engine.step_offset = int(saved["step_offset"])
-        engine.rebuilds = int(saved["rebuilds"])
+        counters = engine.counters.numpy()
+        counters[0] = int(saved["rebuilds"])
+        engine.counters.assign(counters)
         engine.ruptures_before = int(saved["ruptures"])
         engine.dissipated_before = float(saved["dissipated_before"])
         engine.wall_time = float(saved["wall_time"])
         return engine
 
     # ------------------------------------------------------------------ read-out
+    @property
+    def rebuilds(self) -> int:
+        """Neighbour-list rebuilds so far (a device counter: read at samples)."""
+        from ..kernels.md import REBUILDS
+
+        return int(self.counters.numpy()[REBUILDS])
+
     @property
     def time(self) -> float:
         return self.t_start + self.steps_taken * self.dt
@@ -398,7 +468,7 @@ class MDEngine:
         """The current state as host arrays (float64), in particle order."""
         pairs = np.zeros((0, 2), dtype=np.int64)
         if self.model.wet:
-            table, count = self.bridges[0].numpy(), self.bridge_count[0].numpy()
+            table, count = self.bridges.numpy(), self.bridge_count.numpy()
             rows = np.repeat(np.arange(self.n), count)
             cols = table[np.arange(table.shape[1])[None, :] < count[:, None]]
             ids = self.ids.numpy()
@@ -427,7 +497,7 @@ class MDEngine:
             "kinetic_energy": 0.5 * MASS * float(np.einsum("ij,ij->", v, v)),
             "potential_energy": float(self._by_id(self.potential).astype(np.float64).sum()),
             "dissipated_energy": self.dissipated_energy(),
-            "bridge_count": int(self.bridge_count[0].numpy().sum()) // 2 if self.model.wet else 0,
+            "bridge_count": int(self.bridge_count.numpy().sum()) // 2 if self.model.wet else 0,
             "rupture_count": self.rupture_count(),
             "max_overlap": worst,
             "neighbor_rebuilds": self.rebuilds,

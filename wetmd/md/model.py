@@ -47,7 +47,7 @@ class MDModel:
     shell_width: float
     phi_formation: float
     capillary_scale: float
-    formation_force: float
+    contact_force: float
     willett_length: float
     contact_time: float
     dt: float
@@ -70,13 +70,14 @@ class MDModel:
         phi_f, scale = bridge_constants(md["force_law"], dc, width, formation, scene.rupture_energy) if wet \
             else (0.0, 0.0)
         t_c = contact_time(md["stiffness"], md["core"])
-        held = scale * profile(md["force_law"], formation, dc, width)  # the force held below r_f
+        # the attraction held while the cores overlap: its value at contact (thin film only: r_f = d)
+        held = scale * profile(md["force_law"], DIAMETER, dc, width) if formation == DIAMETER else 0.0
         return cls(
             precision=md["precision"], periodic_z=scene.periodic_z, wet=wet, film=capillary["film"],
             force_law=md["force_law"], core=md["core"], device=md["device"], length=scene.box_length,
             stiffness=md["stiffness"], rupture_distance=dc, rupture_energy=scene.rupture_energy,
             formation_distance=formation, shell_width=width, phi_formation=phi_f, capillary_scale=scale,
-            formation_force=held, willett_length=willett_length(dc), contact_time=t_c,
+            contact_force=held, willett_length=willett_length(dc), contact_time=t_c,
             dt=md["dt"] if md["dt"] is not None else t_c / DT_PER_CONTACT, skin=md["skin"],
             list_radius=(dc if wet else DIAMETER) + md["skin"], max_neighbors=md["max_neighbors"],
             max_bridges=md["max_bridges"], spatial_sort=md["spatial_sort"],
