@@ -314,70 +314,73 @@ def build_kernels(features: tuple) -> Kernels:
         bridges_in: wp.array2d(dtype=wp.int32), bridge_count_in: wp.array(dtype=wp.int32),
         bridges_out: wp.array2d(dtype=wp.int32), bridge_count_out: wp.array(dtype=wp.int32),
         f: wp.array(dtype=V), potential: wp.array(dtype=T), ruptures: wp.array(dtype=wp.int64),
-        overlap: wp.array(dtype=T), flags: wp.array(dtype=wp.int32), p: P,
+        overlap: wp.array(dtype=T), flags: wp.array(dtype=wp.int32), p: P, stride: int,
     ):
-        """Forces, potential energy (half per pair), bridge formation and rupture of particle
-        i = active[tid] (launched over the particles with neighbours only).
+        """Forces, potential energy (half per pair), bridge formation and rupture of the
+        particles with neighbours, i = active[k] for k < active_count[0]: thread t takes
+        k = t, t + stride, ... (stride = the launch dimension), so the count need not be
+        read on the host.
 
         A bridge of (i, j) persists while r < d_c, ruptures at r >= d_c (counted by
         the smaller index; dE leaves U_b), and forms when an unbridged pair comes
         closer than the formation distance.
         """
-        tid = wp.tid()
-        if tid >= active_count[0]:  # launched over N where the count is not read on the host
-            return
-        i = active[tid]
-        xi = x[i]
-        fi = V()
-        ui = T(0.0)
-        worst = overlap[i]
-        old_count = int(0)
-        if wp.static(WET):
-            old_count = bridge_count_in[i]
-        found = int(0)
-        new_count = int(0)
-        for n in range(neighbor_count[i]):
-            j = neighbors[i, n]
-            dr = minimum_image(x[j] - xi, p.length)
-            r = wp.length(dr)
-            unit = dr / r
-            pair = core_force(r, p)
-            magnitude = -pair[0]
-            energy = pair[1]
-            worst = wp.max(worst, T(D) - r)
+        k = wp.tid()
+        count = active_count[0]
+        while k < count:  # a grid-stride loop: one thread per particle on CUDA, one for all on the CPU
+            i = active[k]
+            xi = x[i]
+            fi = V()
+            ui = T(0.0)
+            worst = overlap[i]
+            old_count = int(0)
             if wp.static(WET):
-                was = bool(False)
-                for b in range(old_count):
-                    if bridges_in[i, b] == j:
-                        was = True
-                if was:
-                    found += 1
-                bridged = bool(False)
-                if was:
-                    if r < p.rupture_distance:
+                old_count = bridge_count_in[i]
+            found = int(0)
+            new_count = int(0)
+            for n in range(neighbor_count[i]):
+                j = neighbors[i, n]
+                dr = minimum_image(x[j] - xi, p.length)
+                r = wp.length(dr)
+                unit = dr / r
+                pair = core_force(r, p)
+                magnitude = -pair[0]
+                energy = pair[1]
+                worst = wp.max(worst, T(D) - r)
+                if wp.static(WET):
+                    was = bool(False)
+                    for b in range(old_count):
+                        if bridges_in[i, b] == j:
+                            was = True
+                    if was:
+                        found += 1
+                    bridged = bool(False)
+                    if was:
+                        if r < p.rupture_distance:
+                            bridged = True
+                        elif i < j:
+                            ruptures[i] = ruptures[i] + wp.int64(1)
+                    elif r < p.formation_distance:
                         bridged = True
-                    elif i < j:
-                        ruptures[i] = ruptures[i] + wp.int64(1)
-                elif r < p.formation_distance:
-                    bridged = True
-                if bridged:
-                    cap = bridge_force(r, p)
-                    magnitude = magnitude + cap[0]
-                    energy = energy + cap[1]
-                    if new_count < p.max_bridges:
-                        bridges_out[i, new_count] = j
-                    new_count += 1
-            fi = fi + unit * magnitude
-            ui = ui + T(0.5) * energy
-        if wp.static(WET):
-            if new_count > p.max_bridges:
-                wp.atomic_max(flags, BRIDGE_OVERFLOW, new_count)
-            bridge_count_out[i] = wp.min(new_count, p.max_bridges)
-            if found < old_count:
-                wp.atomic_add(flags, BRIDGE_LOST, old_count - found)
-        f[i] = fi
-        potential[i] = ui
-        overlap[i] = worst
+                    if bridged:
+                        cap = bridge_force(r, p)
+                        magnitude = magnitude + cap[0]
+                        energy = energy + cap[1]
+                        if new_count < p.max_bridges:
+                            bridges_out[i, new_count] = j
+                        new_count += 1
+                fi = fi + unit * magnitude
+                ui = ui + T(0.5) * energy
+            if wp.static(WET):
+                if new_count > p.max_bridges:
+                    wp.atomic_max(flags, BRIDGE_OVERFLOW, new_count)
+                bridge_count_out[i] = wp.min(new_count, p.max_bridges)
+                if found < old_count:
+                    wp.atomic_add(flags, BRIDGE_LOST, old_count - found)
+            f[i] = fi
+            potential[i] = ui
+            overlap[i] = worst
+            k += stride
 
     @wp.kernel(module=MODULE, enable_backward=False)
     def sort_keys(

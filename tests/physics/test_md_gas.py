@@ -157,6 +157,30 @@ def test_spatial_sort_moves_particles_not_physics():
     assert a.ruptures == b.ruptures > 0
 
 
+@pytest.mark.parametrize("film, law, boundaries", [("thin", "shell", "walls-z"), ("thick", "willett", "periodic")])
+def test_device_resident_blocks_repeat_the_eager_steps_bit_for_bit(film, law, boundaries):
+    """The captured graph (rebuild under capture_if, force kernel over N with an early exit,
+    reorder copied back) and the eager step with its host reads give the same trajectory,
+    bridges, ruptures and rebuild count to the last bit, across several blocks, rebuilds and
+    reorders; a step count that is not a multiple of the block ends with eager steps."""
+    from wetmd.md.engine import GRAPH_STEPS
+
+    scene = Scene.from_dict({"system": {"n_particles": 400, "volume_fraction": 0.05, "boundaries": boundaries},
+                             "capillary": {"film": film}, "md": {"force_law": law}})
+    state = initial_state(scene)
+    graph, eager = MDEngine(scene, state, graph=True), MDEngine(scene, state, graph=False)
+    steps = 40 * GRAPH_STEPS + 7
+    graph.advance_to(steps * graph.dt)
+    for _ in range(steps):
+        eager.step_once()
+    assert graph.steps_taken == eager.steps_taken == steps and len(graph._graphs) >= 1
+    a, b = graph.state(), eager.state()
+    assert np.array_equal(a.positions, b.positions) and np.array_equal(a.velocities, b.velocities)
+    assert np.array_equal(a.bridges, b.bridges) and a.ruptures == b.ruptures > 10
+    assert graph.rebuilds == eager.rebuilds > 20  # several rebuilds, so several reorders (every tenth)
+    assert graph.observables() == eager.observables()
+
+
 def cluster_state(scene, partners):
     """A particle at the box centre touching `partners` others (r = 0.995) on the axes."""
     c = scene.box_length / 2

@@ -4,8 +4,8 @@
         [--variants wet,dry] [--repeats 2] [--particle-steps 1e7]
 
 Each revision is checked out into a temporary git worktree; for every size, variant and
-repeat one process per revision times the same scene (median of three blocks after a
-warm-up), the two revisions alternating so that they share the machine's load. Prints one
+repeat one process per revision times the same scene through ``advance_to``, the path a
+run takes (median of three blocks after a warm-up), the two revisions alternating so that they share the machine's load. Prints one
 line per measurement and a table of new / old ratios (median over repeats).
 """
 
@@ -28,13 +28,11 @@ n, variant, particle_steps = int(sys.argv[1]), sys.argv[2], float(sys.argv[3])
 scene = variant_scene(n, variant)
 engine = MDEngine(scene, initial_state(scene))
 steps = max(10, round(particle_steps / n))
-for _ in range(steps):
-    engine.step_once()
+engine.advance_to(engine.time + steps * engine.dt)  # warm-up (and graph capture, where there is one)
 rates = []
 for _ in range(3):
     start = time.perf_counter()
-    for _ in range(steps):
-        engine.step_once()
+    engine.advance_to(engine.time + steps * engine.dt)  # the path a run takes
     rates.append(n * steps / (time.perf_counter() - start))
 print(statistics.median(rates))
 """

@@ -19,12 +19,12 @@ One velocity-Verlet step, in this order:
 4. ``kick``: v += F dt/2m.
 
 Two ways to run it, bit for bit the same trajectory: **eager** (`step_once`: recorded
-launches, one host read of the flag per step and of the active count per rebuild) and
-**device-resident** (`advance_to` with ``graph=True``: blocks of `GRAPH_STEPS` steps captured
-once as a Warp graph, the rebuild under ``wp.capture_if``, the force kernel launched over
-all N with an early exit, no host read until the sample). Device-resident is the default
-on CUDA (a host read per step would set the speed there) and on the CPU, where it measured
-faster too (validation/md_throughput).
+launches and one host read of the rebuild flag per step) and **device-resident**
+(`advance_to` with ``graph=True``, the default: blocks of `GRAPH_STEPS` steps captured
+once as a Warp graph, the rebuild under ``wp.capture_if``, no host read until the
+sample). The force kernel reads the count of particles with neighbours on the device
+(a grid-stride loop), so neither path reads it on the host. A host read per step would
+set the speed on CUDA; on the CPU the graph is faster too (validation/md_throughput).
 
 The reorder keeps neighbours close in memory (the cost per particle-step would
 otherwise grow with N as the gas mixes); the order is canonical — by cell, ties by
@@ -165,7 +165,7 @@ class MDEngine:
         self.neighbor_count = wp.zeros(self.n, dtype=wp.int32, device=dev)
         self.active = wp.zeros(self.n, dtype=wp.int32, device=dev)  # particles with neighbours, any order
         self.active_count = wp.zeros(1, dtype=wp.int32, device=dev)
-        self.n_active = self.n
+        self._force_threads = 1 if self.device.is_cpu else self.n
         rows = (self.n, md["max_bridges"]) if self.model.wet else (1, 1)
         # two physical buffers; self._parity names the one that holds the current bridges
         self._bridge_rows = [wp.zeros(rows, dtype=wp.int32, device=dev) for _ in range(2)]
@@ -183,7 +183,6 @@ class MDEngine:
         self.cell_width = self.model.cell_width  # dim * width == L: the grid tiles the periodic box
         self.grid = wp.HashGrid(dim, dim, dim, device=dev, dtype=T)
         self._graphs = {}
-        self._active_stale = False  # after a graph block, the host's active count is out of date
         self._record()
         self._rebuild(sort=True)
         self._forces()
@@ -247,8 +246,9 @@ class MDEngine:
     def _record(self) -> None:
         """Pack the arguments of the per-step launches once (packing costs more than a
         small kernel). The force and list launches alternate between the two bridge
-        buffers: one recorded launch for each direction; the eager force launches run over
-        the active particles (their count read on the host), the graph's over all N."""
+        buffers: one recorded launch for each direction. The force kernel reads the active
+        count on the device (a grid-stride loop): N threads on CUDA, one on the CPU, where
+        threads run one after the other and each empty one would cost a call."""
         wp, k = self.wp, self.kernels
         rows, counts = self._bridge_rows, self._bridge_counts
 
@@ -262,20 +262,19 @@ class MDEngine:
             ])
 
         def forces(old, new):
-            return record(k.forces, [
+            launch = wp.launch(k.forces, self._force_threads, inputs=[
                 self.active, self.active_count, self.x, self.neighbors, self.neighbor_count, rows[old], counts[old],
                 rows[new], counts[new], self.f, self.potential, self.ruptures, self.overlap, self.flags, self.params,
-            ])
+                self._force_threads,
+            ], device=self.device, record_cmd=True)
+            return launch
 
         self._kick_drift = record(k.kick_drift, [self.x, self.v, self.f, self.image, self.x_ref, self.dt,
                                                  self.rebuild_flag, self.params])
         self._kick = record(k.kick, [self.v, self.f, self.dt])
         pairs = [(0, 1), (1, 0)] if self.model.wet else [(0, 0)]
         self._build_launches = [build(*pair) for pair in pairs]
-        self._force_launches = [forces(*pair) for pair in pairs]  # eager: over the active particles
-        self._full_force_launches = [forces(*pair) for pair in pairs]  # captured: over all N, early exit
-        for launch in self._force_launches:
-            launch.set_dim(self.n_active)
+        self._force_launches = [forces(*pair) for pair in pairs]
 
     def _rebuild_on_device(self, parity: int, forced: bool = False) -> None:
         """Plan (count, decide the reorder), reorder if due, rebuild grid and list: all device work."""
@@ -289,14 +288,13 @@ class MDEngine:
         self._build_launches[parity].launch()
 
     def _rebuild(self, sort: bool = False) -> None:
-        """Eager rebuild (reordering first if due, or if `sort`), then the active count read."""
+        """Eager rebuild, reordering first if due, or if `sort`."""
         self._rebuild_on_device(self._parity, forced=sort)
-        self._read_active_count()
 
-    def _read_active_count(self) -> None:
-        self.n_active = int(self.active_count.numpy()[0])
-        for launch in self._force_launches:
-            launch.set_dim(self.n_active)
+    @property
+    def n_active(self) -> int:
+        """Particles with a non-empty neighbour list since the last rebuild (a host read)."""
+        return int(self.active_count.numpy()[0])
 
     def _forces(self) -> None:
         self._force_launches[self._parity].launch()
@@ -305,9 +303,6 @@ class MDEngine:
 
     def step_once(self) -> None:
         """One eager velocity-Verlet step of length dt (one host read of the rebuild flag)."""
-        if self._active_stale:
-            self._read_active_count()
-            self._active_stale = False
         mark = self._mark
         self._kick_drift.launch()
         mark("integration")
@@ -330,7 +325,7 @@ class MDEngine:
                 for _ in range(GRAPH_STEPS):
                     self._kick_drift.launch()
                     wp.capture_if(self.rebuild_flag, on_true=lambda p=parity: self._rebuild_on_device(p))
-                    self._full_force_launches[parity].launch()
+                    self._force_launches[parity].launch()
                     self._kick.launch()
                     if self.model.wet:
                         parity = 1 - parity
@@ -342,7 +337,6 @@ class MDEngine:
         """GRAPH_STEPS device-resident steps: one graph launch, no host read."""
         self.wp.capture_launch(self._block(self._parity))
         self.steps_taken += GRAPH_STEPS
-        self._active_stale = True
 
     def profile(self, enabled: bool = True) -> dict:
         """Start (or stop) timing the phases of `step_once`; returns the seconds per phase so far.
