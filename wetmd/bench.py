@@ -28,8 +28,10 @@ VARIANTS = {
     "bare": {"capillary": {"rupture_energy": 0.0}, "system": {"boundaries": "periodic"}},
     # slots left in insertion order: what the reorder by cell at each rebuild saves
     "wet_unsorted": {"md": {"spatial_sort": False}},
-    # a skin of 0.001 d is crossed in under a step: grid and list are rebuilt every step
-    "wet_rebuild_every_step": {"md": {"skin": 0.001}},
+    # a skin of 0.01 d: the fastest particle crosses half of it in about a step, so grid and list
+    # are rebuilt every step (0.001 was thinner than a step's relative motion: bridged pairs
+    # left the list unseen, which the run's checks now stop)
+    "wet_rebuild_every_step": {"md": {"skin": 0.01}},
 }
 
 
@@ -47,11 +49,10 @@ def block_steps(n: int, steps: int, particle_steps: float | None) -> int:
 
 
 def timed_rate(engine, steps: int) -> float:
-    """Particle-steps per second of `steps` steps of `engine` (device synchronised at the end)."""
+    """Particle-steps per second of `steps` steps of `engine` through `advance_to`, the path a
+    run takes (device-resident graph blocks; the device synchronised at the end)."""
     start = time.perf_counter()
-    for _ in range(steps):
-        engine.step_once()
-    engine.wp.synchronize_device(engine.device)
+    engine.advance_to(engine.time + steps * engine.dt)
     return engine.n * steps / (time.perf_counter() - start)
 
 
@@ -69,8 +70,7 @@ def md_throughput(sizes, steps: int = 400, repeats: int = 3, precision: str = "f
         for variant in variants:
             scene = variant_scene(n, variant, precision, device)
             engine = MDEngine(scene, initial_state(scene))
-            for _ in range(20):  # compiled, caches warm
-                engine.step_once()
+            engine.advance_to(engine.time + 64 * engine.dt)  # compiled, graphs captured, caches warm
             engines[variant] = engine
         rates = {v: [] for v in variants}
         for _ in range(repeats):
