@@ -1,0 +1,54 @@
+"""Velocity Verlet on the device: the two half kicks, the drift with walls and wrap, and
+the rebuild request when a particle has moved half the skin since the last list build."""
+
+import warp as wp
+
+from ..scene import MASS
+from .params import kernel_types
+
+
+def integrator_kernels(features: tuple, module: str, minimum_image):
+    """(kick_drift, kick) of one feature set, in Warp module `module`."""
+    precision, PERIODIC_Z, WET, LAW, core = features
+    T, V, P = kernel_types(precision)
+    MODULE = module
+    HALF_DT_OVER_M = 0.5 / MASS
+
+    @wp.kernel(module=MODULE, enable_backward=False)
+    def kick_drift(
+        x: wp.array(dtype=V), v: wp.array(dtype=V), f: wp.array(dtype=V), image: wp.array(dtype=wp.vec3i),
+        x_ref: wp.array(dtype=V), dt: T, rebuild: wp.array(dtype=wp.int32), p: P,
+    ):
+        """v += F dt / 2m; x += v dt; elastic walls; wrap; flag a rebuild if moved > skin/2."""
+        i = wp.tid()
+        vi = v[i] + f[i] * (T(HALF_DT_OVER_M) * dt)
+        xi = x[i] + vi * dt
+        img = image[i]
+        for k in range(wp.static(3 if PERIODIC_Z else 2)):
+            if xi[k] >= p.length:
+                xi[k] = xi[k] - p.length
+                img[k] = img[k] + 1
+            elif xi[k] < T(0.0):
+                xi[k] = xi[k] + p.length
+                img[k] = img[k] - 1
+        if wp.static(not PERIODIC_Z):
+            if xi[2] < p.half_low:
+                xi[2] = p.two_low - xi[2]
+                vi[2] = -vi[2]
+            elif xi[2] > p.high:
+                xi[2] = p.two_high - xi[2]
+                vi[2] = -vi[2]
+        x[i] = xi
+        v[i] = vi
+        image[i] = img
+        moved = minimum_image(xi - x_ref[i], p.length)
+        if wp.dot(moved, moved) > p.rebuild_sq:
+            rebuild[0] = 1
+
+    @wp.kernel(module=MODULE, enable_backward=False)
+    def kick(v: wp.array(dtype=V), f: wp.array(dtype=V), dt: T):
+        """v += F dt / 2m (second half of velocity Verlet)."""
+        i = wp.tid()
+        v[i] = v[i] + f[i] * (T(HALF_DT_OVER_M) * dt)
+
+    return kick_drift, kick

@@ -1,0 +1,136 @@
+"""The neighbour list on the device: the rebuild plan, the Verlet list with the list of
+particles that have neighbours, and the reorder of the particles by cell (keys, the
+inverse permutation, the permuted arrays, the renamed bridge partners)."""
+
+import warp as wp
+
+from .forces import BRIDGE_LOST, NEIGHBOR_OVERFLOW
+from .params import kernel_types
+
+REBUILDS, SINCE_SORT = range(2)
+"""Indices of the device counters: list rebuilds so far, rebuilds since the last reorder."""
+SORT_INTERVAL = 10
+"""List rebuilds between reorders: particles move < skin / 2 per rebuild, so the order
+decays over many rebuilds, while a reorder costs about a rebuild."""
+
+
+def neighbor_kernels(features: tuple, module: str, minimum_image):
+    """(plan_rebuild, build_neighbors, sort_keys, invert, permute, remap_bridges) of one
+    feature set, in Warp module `module`."""
+    precision, PERIODIC_Z, WET, LAW, core = features
+    T, V, P = kernel_types(precision)
+    MODULE = module
+
+    @wp.kernel(module=MODULE, enable_backward=False)
+    def plan_rebuild(
+        rebuild: wp.array(dtype=wp.int32), counters: wp.array(dtype=wp.int32), sort_due: wp.array(dtype=wp.int32),
+        forced: int, sorting: int,
+    ):
+        """One thread, before a list rebuild: clear the request, count the rebuild, and set
+        `sort_due` if the particles are to be reordered first (at every SORT_INTERVAL-th
+        rebuild, or when `forced`; never unless `sorting`)."""
+        rebuild[0] = 0
+        due = int(0)
+        if sorting != 0 and (forced != 0 or counters[SINCE_SORT] >= SORT_INTERVAL):
+            due = 1
+            counters[SINCE_SORT] = 0
+        sort_due[0] = due
+        counters[SINCE_SORT] = counters[SINCE_SORT] + 1
+        counters[REBUILDS] = counters[REBUILDS] + 1
+
+    @wp.kernel(module=MODULE, enable_backward=False)
+    def build_neighbors(
+        grid: wp.uint64, x: wp.array(dtype=V), x_ref: wp.array(dtype=V),
+        neighbors: wp.array2d(dtype=wp.int32), neighbor_count: wp.array(dtype=wp.int32),
+        active: wp.array(dtype=wp.int32), active_count: wp.array(dtype=wp.int32),
+        f: wp.array(dtype=V), potential: wp.array(dtype=T),
+        bridge_count_in: wp.array(dtype=wp.int32), bridge_count_out: wp.array(dtype=wp.int32),
+        flags: wp.array(dtype=wp.int32), p: P,
+    ):
+        """Full Verlet list: every j != i within the list radius (minimum image).
+
+        Particles with a non-empty list are appended to `active`, the only ones the force
+        kernel visits until the next rebuild; the others are in free flight: no force, no
+        energy, no bridge (a bridge partner is always within the list radius).
+        """
+        i = wp.tid()
+        xi = x[i]
+        count = int(0)
+        query = wp.hash_grid_query(grid, xi, p.list_radius)
+        j = int(0)
+        while wp.hash_grid_query_next(query, j):
+            if j != i:
+                dr = minimum_image(x[j] - xi, p.length)
+                if wp.dot(dr, dr) < p.list_radius_sq:
+                    if count < p.max_neighbors:
+                        neighbors[i, count] = j
+                    count += 1
+        if count > p.max_neighbors:
+            wp.atomic_max(flags, NEIGHBOR_OVERFLOW, count)
+        neighbor_count[i] = wp.min(count, p.max_neighbors)
+        x_ref[i] = xi
+        if count > 0:
+            active[wp.atomic_add(active_count, 0, 1)] = i
+        else:
+            f[i] = V()
+            potential[i] = T(0.0)
+            if wp.static(WET):
+                if bridge_count_in[i] > 0:
+                    wp.atomic_add(flags, BRIDGE_LOST, bridge_count_in[i])
+                bridge_count_out[i] = 0
+
+    @wp.kernel(module=MODULE, enable_backward=False)
+    def sort_keys(
+        x: wp.array(dtype=V), ids: wp.array(dtype=wp.int32), n: wp.int64,
+        keys: wp.array(dtype=wp.int64), slots: wp.array(dtype=wp.int32), p: P,
+    ):
+        """keys[i] = cell(x[i]) * n + ids[i] (cells row-major, z fastest; ties by particle id)."""
+        i = wp.tid()
+        cell = wp.int64(0)
+        for k in range(3):
+            c = wp.clamp(wp.int32(wp.floor(x[i][k] / p.cell_width)), wp.int32(0), wp.int32(p.grid_dim - 1))
+            cell = cell * wp.int64(p.grid_dim) + wp.int64(c)
+        keys[i] = cell * n + wp.int64(ids[i])
+        slots[i] = i
+
+    @wp.kernel(module=MODULE, enable_backward=False)
+    def invert(order: wp.array(dtype=wp.int32), inverse: wp.array(dtype=wp.int32)):
+        """inverse[order[k]] = k: the new slot of the particle in old slot order[k]."""
+        k = wp.tid()
+        inverse[order[k]] = k
+
+    @wp.kernel(module=MODULE, enable_backward=False)
+    def permute(
+        order: wp.array(dtype=wp.int32),
+        x: wp.array(dtype=V), v: wp.array(dtype=V), f: wp.array(dtype=V), image: wp.array(dtype=wp.vec3i),
+        ruptures: wp.array(dtype=wp.int64), overlap: wp.array(dtype=T), ids: wp.array(dtype=wp.int32),
+        x_out: wp.array(dtype=V), v_out: wp.array(dtype=V), f_out: wp.array(dtype=V),
+        image_out: wp.array(dtype=wp.vec3i), ruptures_out: wp.array(dtype=wp.int64),
+        overlap_out: wp.array(dtype=T), ids_out: wp.array(dtype=wp.int32),
+    ):
+        """Slot k of the output takes the particle in slot order[k]."""
+        k = wp.tid()
+        i = order[k]
+        x_out[k] = x[i]
+        v_out[k] = v[i]
+        f_out[k] = f[i]
+        image_out[k] = image[i]
+        ruptures_out[k] = ruptures[i]
+        overlap_out[k] = overlap[i]
+        ids_out[k] = ids[i]
+
+    @wp.kernel(module=MODULE, enable_backward=False)
+    def remap_bridges(
+        order: wp.array(dtype=wp.int32), inverse: wp.array(dtype=wp.int32),
+        bridges: wp.array2d(dtype=wp.int32), bridge_count: wp.array(dtype=wp.int32),
+        bridges_out: wp.array2d(dtype=wp.int32), bridge_count_out: wp.array(dtype=wp.int32),
+    ):
+        """The bridge rows of `permute`'s order, partners renamed to their new slots."""
+        k = wp.tid()
+        i = order[k]
+        count = bridge_count[i]
+        for b in range(count):
+            bridges_out[k, b] = inverse[bridges[i, b]]
+        bridge_count_out[k] = count
+
+    return plan_rebuild, build_neighbors, sort_keys, invert, permute, remap_bridges

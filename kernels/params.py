@@ -1,0 +1,90 @@
+"""Launch parameters of the MD kernels: one `@wp.struct` value carries every float.
+
+The kernels specialise on structure only (`wetmd.md.model.MDModel.features`); the box
+edge, stiffness, d_c, shell width, bridge constants, list radius and grid reach them at
+launch in the `params_struct` of their precision, filled from an `MDModel` by
+`fill_params`. Runs that differ in those values share compiled code, and a value may
+change during a run (refill the struct and record the launches again).
+"""
+
+from functools import lru_cache
+
+import warp as wp
+
+from ..scene import DIAMETER
+
+
+def scalar_type(precision: str):
+    """Warp's scalar of `precision` ('float64' or 'float32')."""
+    return wp.float64 if precision == "float64" else wp.float32
+
+
+def vector_type(precision: str):
+    return wp.vec3d if precision == "float64" else wp.vec3f
+
+
+def kernel_types(precision: str):
+    """(scalar, vector, params struct) of the kernels in `precision`."""
+    return scalar_type(precision), vector_type(precision), params_struct(precision)
+
+
+@lru_cache(maxsize=None)
+def params_struct(precision: str):
+    """The `@wp.struct` of launch parameters in `precision` (one class per precision).
+
+    Lengths [d], stiffness [dE/d^2], energies [dE]; `fill_params` fills it from a model.
+    """
+    T = scalar_type(precision)
+
+    @wp.struct
+    class Params:
+        length: T                # box edge L
+        half_low: T              # lowest centre z with walls, d/2 (and 2 * d/2 for the reflection)
+        two_low: T
+        high: T                  # highest centre z with walls, L - d/2
+        two_high: T
+        stiffness: T             # k
+        half_stiffness: T        # k / 2
+        two_fifths_stiffness: T  # 2 k / 5
+        rupture_distance: T      # d_c
+        formation_distance: T    # r_f
+        shell_width: T           # w
+        shell_start: T           # d_c - w
+        phi_formation: T         # Phi(r_f)
+        capillary_scale: T       # dE / (Phi(d_c) - Phi(r_f))
+        contact_force: T         # the attraction at r = d, held while the cores overlap
+        willett_length: T        # lambda
+        willett_scale: T         # 2 lambda / q
+        list_radius: T
+        list_radius_sq: T
+        rebuild_sq: T            # (skin / 2)^2
+        cell_width: T
+        grid_dim: int
+        max_neighbors: int
+        max_bridges: int
+
+    return Params
+
+
+def fill_params(model):
+    """The `params_struct` value of a `wetmd.md.model.MDModel`."""
+    from .laws import WILLETT_Q
+
+    p = params_struct(model.precision)()
+    low, high = 0.5 * DIAMETER, model.length - 0.5 * DIAMETER
+    values = {
+        "length": model.length, "half_low": low, "two_low": 2.0 * low, "high": high, "two_high": 2.0 * high,
+        "stiffness": model.stiffness, "half_stiffness": 0.5 * model.stiffness,
+        "two_fifths_stiffness": 0.4 * model.stiffness, "rupture_distance": model.rupture_distance,
+        "formation_distance": model.formation_distance, "shell_width": model.shell_width,
+        "shell_start": model.rupture_distance - model.shell_width, "phi_formation": model.phi_formation,
+        "capillary_scale": model.capillary_scale, "contact_force": model.contact_force,
+        "willett_length": model.willett_length,
+        "willett_scale": model.willett_length * 2.0 / WILLETT_Q, "list_radius": model.list_radius,
+        "list_radius_sq": model.list_radius * model.list_radius, "rebuild_sq": model.rebuild_distance ** 2,
+        "cell_width": model.cell_width, "grid_dim": model.grid_dim, "max_neighbors": model.max_neighbors,
+        "max_bridges": model.max_bridges,
+    }
+    for name, value in values.items():
+        setattr(p, name, value)
+    return p
