@@ -6,6 +6,7 @@ float32 in large boxes.
     python validation/stress/run.py dimers [--steps 1000000]
     python validation/stress/run.py clusters [--steps 1000000]
     python validation/stress/run.py large-box [--steps 20000]
+    python validation/stress/run.py shell-steps      (head-on ruptures: error against speed, dt, film)
     (each also [--device cuda] [--out DIR])
 """
 
@@ -127,7 +128,27 @@ def large_box(steps: int, device: str) -> dict:
     return out
 
 
-STUDIES = {"drift": drift, "dimers": dimers, "clusters": clusters, "large-box": large_box}
+def shell_steps(steps: int, device: str) -> dict:
+    """Energy lost per rupture minus dE [dE] of head-on pairs, shell law, against the impact
+    speed, dt = t_c / fraction and the film (thin: w = 0.02, thick: w = 0.01), beside the
+    number of steps the pair takes to cross the shell (`steps` unused)."""
+    from wetmd.bench import rupture_error
+
+    rows = []
+    for speed in (2.3, 4.4, 8.3, 12.0, 16.0, 24.0):
+        for fraction in (30, 60, 120):
+            for film in ("thin", "thick"):
+                row = rupture_error(fractions=(fraction,), laws=("shell",), films=(film,), speeds=(speed,),
+                                    announce=None)[0]
+                scene = Scene.from_dict({"capillary": {"film": film}})
+                width = MDModel.of(scene).shell_width
+                rows.append({"film": film, "speed": speed, "dt_fraction": fraction, "shell_width": width,
+                             "steps_in_shell": width / (speed * row["dt"]), "error_dE": row["max_error_dE"]})
+                print(rows[-1], flush=True)
+    return {"rows": rows}
+
+
+STUDIES = {"drift": drift, "dimers": dimers, "clusters": clusters, "large-box": large_box, "shell-steps": shell_steps}
 
 
 def main(argv=None):
