@@ -82,3 +82,19 @@ def test_run_file_records_the_model_whole(tmp_path):
     with h5py.File(path) as f:
         assert f["parameters/wetmd"].attrs["md_model.shell_width"] == 0.01
         assert f["parameters/wetmd"].attrs["md_model.formation_distance"] == pytest.approx(1.06)
+
+
+def test_thick_shell_outside_forms_at_dc_and_ruptures_at_dc_plus_w():
+    scene = Scene.from_dict({"capillary": {"film": "thick"}, "md": {"thick_shell": "outside"}})
+    model = MDModel.of(scene)
+    assert model.formation_distance == 1.07 and model.rupture_distance == pytest.approx(1.08)
+    assert model.list_radius == pytest.approx(1.08 + 0.3)
+    assert bridge_potential(model, 1.07) == pytest.approx(0.0, abs=1e-14)
+    assert bridge_potential(model, 1.08) == pytest.approx(1.0, rel=1e-12)
+    assert model.features == MDModel.of(scene.replace(md={"thick_shell": "inside"})).features  # a launch value
+    inside = MDModel.of(scene.replace(md={"thick_shell": "inside"}))
+    assert inside.formation_distance == pytest.approx(1.06) and inside.rupture_distance == 1.07
+    thin = MDModel.of(Scene.from_dict({"md": {"thick_shell": "outside"}}))
+    assert thin.formation_distance == 1.0 and thin.rupture_distance == 1.07  # the thin film ignores it
+    with pytest.raises(ValueError, match=r"md\.thick_shell = 'outside' with md\.force_law = 'constant'"):
+        Scene.from_dict({"md": {"thick_shell": "outside", "force_law": "constant"}})

@@ -31,6 +31,25 @@ def energy_lost(film, law, speed, dt_fraction, **md):
     return state.kinetic_energy() - final.kinetic_energy(), final.ruptures, len(final.bridges)
 
 
+def test_thick_shell_outside_forms_the_bridge_at_dc():
+    """With the shell outside d_c a thick-film pair closing from beyond d_c is bridged as
+    soon as it crosses d_c (the event-driven formation distance), not at d_c - w, and its
+    rupture at d_c + w takes dE."""
+    scene = md_scene(few_body_scene(film="thick", md={"thick_shell": "outside"}), dt_fraction=120)
+    model = MDModel.of(scene)
+    speed = 0.5  # closing slowly from r = 1.075
+    engine = MDEngine(scene, pair_state(scene, gap=1.075, speed=speed))
+    engine.advance_to((1.075 - 1.0695) / speed)
+    assert len(engine.state().bridges) == 1  # at r = 1.0695 < d_c: bridged
+    fresh = MDEngine(scene, pair_state(scene, gap=1.075, speed=speed))
+    fresh.advance_to((1.075 - 1.0705) / speed)
+    assert len(fresh.state().bridges) == 0  # at r = 1.0705 > d_c: not yet
+    lost = [energy_lost("thick", "shell", v, 240, thick_shell="outside") for v in SPEEDS]
+    assert all(r == 1 and b == 0 for _, r, b in lost)
+    assert max(abs(e - 1.0) for e, _, _ in lost) < 1e-3
+    assert model.rupture_distance == pytest.approx(1.08)
+
+
 @pytest.mark.parametrize("film", ["thin", "thick"])
 @pytest.mark.parametrize("law", LAWS)
 def test_rupture_costs_dE_and_error_shrinks_with_dt(film, law):

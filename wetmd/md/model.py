@@ -41,7 +41,7 @@ class MDModel:
     device: str
     length: float
     stiffness: float
-    rupture_distance: float
+    rupture_distance: float  # where the MD's bridges rupture: d_c, or d_c + w with the thick shell outside
     rupture_energy: float
     formation_distance: float
     shell_width: float
@@ -67,6 +67,8 @@ class MDModel:
         width = md["shell_width"] if md["shell_width"] is not None else default_shell_width(
             capillary["film"], md["force_law"], dc)
         formation = DIAMETER if capillary["film"] == "thin" else dc - width
+        if capillary["film"] == "thick" and md["thick_shell"] == "outside":
+            formation, dc = dc, dc + width  # form at d_c as the event-driven model does; rupture at d_c + w
         phi_f, scale = bridge_constants(md["force_law"], dc, width, formation, scene.rupture_energy) if wet \
             else (0.0, 0.0)
         t_c = contact_time(md["stiffness"], md["core"])
