@@ -116,9 +116,10 @@ def contact_time(stiffness: float, core: str) -> float:
 
 def default_shell_width(film: str, law: str, rupture_distance: float) -> float:
     """The shell width w [d] when `md.shell_width` is not given: min(w0, (d_c - d) / 2), w0 = 0.01
-    for the thick film with the shell law, else 0.02. Thick-film bridges form at d_c - w, a
-    cross-section bias of t0 that w = 0.02 made +3.5 % and w = 0.01 +1.5 % at the same cost
-    (validation/work_precision); the laws with force jumps (dE / w in the shell) lose more than
-    they gain from it."""
+    for the thick film with the shell law, else 0.02. With the shell inside d_c, thick-film
+    bridges formed at d_c - w, a t0 bias that w = 0.02 made +3.5 % and w = 0.01 +1.5 %
+    (validation/work_precision); with the shell outside d_c (the default) 0.01 still beats
+    0.02 (validation/thick_shell); the laws with force jumps (dE / w in the shell) lose more
+    than they gain from a narrow shell."""
     widest = 0.01 if film == "thick" and law == "shell" else 0.02
     return min(widest, (rupture_distance - DIAMETER) / 2.0)

@@ -25,7 +25,8 @@ def test_default_shell_width_fits_any_rupture_distance():
     assert MDModel.of(Scene.from_dict({"capillary": {"film": "thick"}})).shell_width == 0.01
     assert MDModel.of(Scene.from_dict({"capillary": {"film": "thick"}, "md": {"force_law": "constant"}})).shell_width \
         == 0.02
-    narrow = MDModel.of(Scene.from_dict({"capillary": {"rupture_distance": 1.01, "film": "thick"}}))
+    narrow = MDModel.of(Scene.from_dict({"capillary": {"rupture_distance": 1.01, "film": "thick"},
+                                         "md": {"thick_shell": "inside"}}))
     assert narrow.shell_width == pytest.approx(0.005)
     assert narrow.formation_distance == pytest.approx(1.005)
 
@@ -81,7 +82,8 @@ def test_run_file_records_the_model_whole(tmp_path):
         assert MDModel.from_metadata(run.metadata) == MDModel.of(scene)
     with h5py.File(path) as f:
         assert f["parameters/wetmd"].attrs["md_model.shell_width"] == 0.01
-        assert f["parameters/wetmd"].attrs["md_model.formation_distance"] == pytest.approx(1.06)
+        assert f["parameters/wetmd"].attrs["md_model.formation_distance"] == 1.07  # the shell outside d_c
+        assert f["parameters/wetmd"].attrs["md_model.rupture_distance"] == pytest.approx(1.08)
 
 
 def test_thick_shell_outside_forms_at_dc_and_ruptures_at_dc_plus_w():
@@ -96,5 +98,6 @@ def test_thick_shell_outside_forms_at_dc_and_ruptures_at_dc_plus_w():
     assert inside.formation_distance == pytest.approx(1.06) and inside.rupture_distance == 1.07
     thin = MDModel.of(Scene.from_dict({"md": {"thick_shell": "outside"}}))
     assert thin.formation_distance == 1.0 and thin.rupture_distance == 1.07  # the thin film ignores it
-    with pytest.raises(ValueError, match=r"md\.thick_shell = 'outside' with md\.force_law = 'constant'"):
-        Scene.from_dict({"md": {"thick_shell": "outside", "force_law": "constant"}})
+    jump = MDModel.of(Scene.from_dict({"capillary": {"film": "thick"}, "md": {"force_law": "constant"}}))
+    assert jump.formation_distance == pytest.approx(1.05) and jump.rupture_distance == 1.07  # inside, always
+    assert Scene.default()["md"]["thick_shell"] == "outside"  # the default (validation/thick_shell)

@@ -110,7 +110,7 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "shell_width": Key(float, None, _positive,
                            "0 < shell_width < rupture_distance - 1 [d] (default min(0.02, or 0.01 for the thick "
                            "film's shell law, (rupture_distance - 1) / 2))"),
-        "thick_shell": _choice("inside", "outside"),
+        "thick_shell": _choice("outside", "inside"),
         "dt": Key(float, None, _positive, "a finite time step > 0, below contact_time / 10"),
         "skin": Key(float, 0.3, _positive, "a finite Verlet skin > 0 [d]"),
         "max_neighbors": Key(int, 48, lambda n: 1 <= n <= 4096, "an integer 1 <= max_neighbors <= 4096"),
@@ -355,11 +355,6 @@ class Scene:
     def _check_consistency(self) -> None:
         dc = self.rupture_distance
         md = self["md"]
-        if md["thick_shell"] == "outside" and md["force_law"] != "shell":
-            raise ValueError(
-                f"md.thick_shell = 'outside' with md.force_law = {md['force_law']!r}: the shell outside d_c is "
-                "defined for the shell law only; allowed: md.force_law = 'shell', or md.thick_shell = 'inside'"
-            )
         if md["shell_width"] is not None and md["shell_width"] >= dc - DIAMETER:
             raise ValueError(
                 f"md.shell_width = {md['shell_width']!r}: must be below rupture_distance - 1 = {dc - DIAMETER:.6g}"

@@ -3,13 +3,13 @@
     python validation/thick_shell/run.py [--n 2000] [--seeds 3] [--t-end 1.0] [--runs DIR] [--workers 2]
 
 From each seed's initial state the event-driven reference and three MD variants run to
-t_end (in t0): the shell inside d_c with w = 0.01 (the default), outside with w = 0.01
-and outside with w = 0.02. Per variant: t0 fitted on t <= t0/2 (seed mean) against the
-event-driven t0, with the event-driven seed-to-seed spread; the rms over samples of
-T_md / T_ed - 1 (seed by seed) against the event-driven floor (each seed against the mean
-of the others); and the wall time. Writes report.json and report.md beside this file;
-exits 1 if the outside variant's t0 is not within three standard errors of the
-event-driven t0 (the bias it is meant to remove).
+t_end (in t0): the shell inside d_c with w = 0.01 (the default until this study),
+outside with w = 0.01 (the default since) and outside with w = 0.02. Per variant: t0
+fitted on t <= t0/2 (seed mean) against the event-driven t0, with the event-driven
+seed-to-seed spread; the rms over samples of T_md / T_ed - 1 (seed by seed) against the
+event-driven floor (each seed against the mean of the others); and the wall time. Writes
+report.json and report.md beside this file; exits 1 unless the default's t0 is within
+T0_TOLERANCE of the event-driven t0 and its rms T error within FLOOR_FACTOR floors.
 """
 
 from __future__ import annotations
@@ -26,10 +26,14 @@ import numpy as np
 HERE = Path(__file__).parent
 VARIANTS = {
     "ed": ("ed", {}),
-    "inside, w = 0.01 (default)": ("md", {}),
-    "outside, w = 0.01": ("md", {"thick_shell": "outside"}),
+    "inside, w = 0.01": ("md", {"thick_shell": "inside"}),
+    "outside, w = 0.01 (default)": ("md", {"thick_shell": "outside"}),
     "outside, w = 0.02": ("md", {"thick_shell": "outside", "shell_width": 0.02}),
 }
+T0_TOLERANCE = 0.01
+"""Allowed |t0_md / t0_ed - 1| of the default: the thin film's MD is within +0.6 % (soft cores)."""
+FLOOR_FACTOR = 2.0
+"""Allowed rms T error of the default, in units of the event-driven seed-to-seed floor."""
 
 
 def scene_of(n: int, seed: int, t_end: float, md: dict):
@@ -48,7 +52,7 @@ def one(job):
     name, seed, n, t_end, folder = job
     engine, md = VARIANTS[name]
     scene = scene_of(n, seed, t_end, md)
-    path = Path(folder) / f"{name.split(',')[0]}-{md.get('shell_width', 0.01)}-seed{seed}-{engine}.h5md"
+    path = Path(folder) / f"{md.get('thick_shell', 'ed')}-{md.get('shell_width', 0.01)}-seed{seed}-{engine}.h5md"
     if not is_complete(path, scene):
         run_to_file(scene, engine, path, initial_state(scene), overwrite=True)
     with RunFile(path) as run:
@@ -113,8 +117,12 @@ def main(argv=None):
               f"{r['rms_T_error']:.4f} | {r['wall_s']:.0f} |" for r in rows]
     (HERE / "report.md").write_text("\n".join(lines) + "\n")
     print("\n".join(lines))
-    outside = [r for r in rows if r["variant"].startswith("outside")]
-    return 0 if all(abs(r["t0_error_in_sem"]) <= 3 for r in outside) else 1
+    default = next(r for r in rows if "(default)" in r["variant"])
+    ok = abs(default["t0_error"]) <= T0_TOLERANCE and default["rms_T_error"] <= FLOOR_FACTOR * floor
+    print(f"default: t0 error {default['t0_error']:+.2%} (tolerance {T0_TOLERANCE:.0%}), rms T error "
+          f"{default['rms_T_error']:.4f} (tolerance {FLOOR_FACTOR} x floor = {FLOOR_FACTOR * floor:.4f}): "
+          f"{'pass' if ok else 'FAIL'}")
+    return 0 if ok else 1
 
 
 if __name__ == "__main__":

@@ -67,8 +67,10 @@ class MDModel:
         width = md["shell_width"] if md["shell_width"] is not None else default_shell_width(
             capillary["film"], md["force_law"], dc)
         formation = DIAMETER if capillary["film"] == "thin" else dc - width
-        if capillary["film"] == "thick" and md["thick_shell"] == "outside":
-            formation, dc = dc, dc + width  # form at d_c as the event-driven model does; rupture at d_c + w
+        if capillary["film"] == "thick" and md["force_law"] == "shell" and md["thick_shell"] == "outside":
+            # the default (validation/thick_shell): form at d_c as the event-driven model does, rupture
+            # at d_c + w; the laws with force jumps keep their attraction below d_c
+            formation, dc = dc, dc + width
         phi_f, scale = bridge_constants(md["force_law"], dc, width, formation, scene.rupture_energy) if wet \
             else (0.0, 0.0)
         t_c = contact_time(md["stiffness"], md["core"])
