@@ -259,6 +259,7 @@ class Scene:
             ("MD contact time [tau]", model.contact_time),
             ("MD steps to t_end", model.steps_to(self.t_end)),
             ("MD bridge formation distance [d]", model.formation_distance),
+            ("MD bridge rupture distance [d]", model.rupture_distance),
         ]
         lines = ["# derived (not scene keys)"] + [f"#   {name} = {value:.6g}" for name, value in derived]
         return text + "\n".join(lines) + "\n"
