@@ -16,7 +16,8 @@ Verdict, over the compared window t < min(2 t0, t_end):
   relative spread of T_ed in the window.
 
 Both tolerances are 3 % by default: the MD's soft cores and finite shell shift
-rupture times a little, and the thick film forms bridges at d_c - w rather than d_c.
+rupture times a little (and with ``md.thick_shell = "inside"`` the thick film forms
+bridges at d_c - w rather than d_c).
 With one seed the noise is unknown: the report says so and gives no verdict
 (``verdict`` is None), rather than a false alarm.
 """

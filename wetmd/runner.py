@@ -59,7 +59,7 @@ def resumable(out: str | Path, scene: Scene, engine: str) -> bool:
     """True if `out` has a readable checkpoint of a run of `scene` with `engine` (the
     file itself interrupted or killed), so that `resume_file` continues it."""
     try:
-        saved_scene, saved_engine, _, _ = read_checkpoint(checkpoint_path(out))
+        saved_scene, saved_engine, _, _ = read_checkpoint(checkpoint_path(out), arrays=False)
     except ValueError:
         return False
     return Path(out).exists() and saved_scene == scene and saved_engine == engine

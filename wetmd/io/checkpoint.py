@@ -45,15 +45,16 @@ def write_checkpoint(path: str | Path, scene: Scene, engine: str, saved: dict, d
         raise
 
 
-def read_checkpoint(path: str | Path) -> tuple[Scene, str, dict, dict]:
-    """(scene, engine name, engine state, driver state) of a checkpoint file."""
+def read_checkpoint(path: str | Path, arrays: bool = True) -> tuple[Scene, str, dict, dict]:
+    """(scene, engine name, engine state, driver state) of a checkpoint file; with
+    `arrays` false the engine's datasets are not read (only its scalars)."""
     path = Path(path)
     try:
         with h5py.File(path, "r") as f:
             scene = Scene.from_toml(_text(f.attrs["scene"]))
             engine = _text(f.attrs["engine"])
             group = f["engine"]
-            saved = {key: group[key][()] for key in group}
+            saved = {key: group[key][()] for key in group} if arrays else {}
             saved.update({key: value for key, value in group.attrs.items()})
             driver = {key[len("driver_"):]: value for key, value in f.attrs.items() if key.startswith("driver_")}
     except FileNotFoundError:

@@ -54,7 +54,7 @@ OBSERVABLE_UNITS = {
 }
 """Units of the observables; the others (counts, the relative energy error) are pure numbers."""
 
-SELF_DESCRIBED = ("position", "velocity")
+WITHOUT_UNITS = ("position", "velocity")
 """Particle elements written without ``unit`` attributes, so that MDAnalysis opens them."""
 
 
@@ -179,7 +179,7 @@ class H5MDWriter(_OpenFile):
         )
         if fill is not None:
             value.attrs["fill_value"] = fill
-        if name not in SELF_DESCRIBED:
+        if name not in WITHOUT_UNITS:
             _set_unit(time, TIME)
             if unit:
                 _set_unit(value, unit)

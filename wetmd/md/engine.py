@@ -113,7 +113,7 @@ class MDEngine:
 
     name = "md"
 
-    def __init__(self, scene: Scene, state: State, graph: bool | None = None):
+    def __init__(self, scene: Scene, state: State, graph: bool = True):
         wp = init_warp()
         from ..kernels.md import FLAG_COUNT, build_kernels, fill_params, scalar_type, vector_type
 
@@ -130,7 +130,7 @@ class MDEngine:
         self.kernels = build_kernels(self.model.features)
         self.params = fill_params(self.model)
         self.device = _device(wp, md["device"])
-        self.graph = True if graph is None else graph
+        self.graph = graph
         self.n = state.n_particles
         self.dt = self.model.dt
         self.energy_tolerance = md["energy_tolerance"]
@@ -252,8 +252,8 @@ class MDEngine:
         wp, k = self.wp, self.kernels
         rows, counts = self._bridge_rows, self._bridge_counts
 
-        def record(kernel, inputs):
-            return wp.launch(kernel, self.n, inputs=inputs, device=self.device, record_cmd=True)
+        def record(kernel, inputs, dim=self.n):
+            return wp.launch(kernel, dim, inputs=inputs, device=self.device, record_cmd=True)
 
         def build(old, new):
             return record(k.build_neighbors, [
@@ -262,12 +262,11 @@ class MDEngine:
             ])
 
         def forces(old, new):
-            launch = wp.launch(k.forces, self._force_threads, inputs=[
+            return record(k.forces, [
                 self.active, self.active_count, self.x, self.neighbors, self.neighbor_count, rows[old], counts[old],
                 rows[new], counts[new], self.f, self.potential, self.ruptures, self.overlap, self.flags, self.params,
                 self._force_threads,
-            ], device=self.device, record_cmd=True)
-            return launch
+            ], dim=self._force_threads)
 
         self._kick_drift = record(k.kick_drift, [self.x, self.v, self.f, self.image, self.x_ref, self.dt,
                                                  self.rebuild_flag, self.params])
@@ -318,8 +317,9 @@ class MDEngine:
     def _block(self, parity: int):
         """The captured graph of GRAPH_STEPS steps that starts from bridge buffer `parity`
         (GRAPH_STEPS is even, so it ends there too)."""
-        if parity not in self._graphs:
-            wp, start = self.wp, parity
+        start = parity
+        if start not in self._graphs:
+            wp = self.wp
             wp.capture_begin(device=self.device, force_module_load=False)
             try:
                 for _ in range(GRAPH_STEPS):
@@ -331,7 +331,7 @@ class MDEngine:
                         parity = 1 - parity
             finally:
                 self._graphs[start] = wp.capture_end(device=self.device)
-        return self._graphs[parity]
+        return self._graphs[start]
 
     def step_block(self) -> None:
         """GRAPH_STEPS device-resident steps: one graph launch, no host read."""
@@ -426,8 +426,10 @@ class MDEngine:
         engine.t_start = float(saved["t_start"])
         engine.steps_taken = int(saved["steps_taken"])
         engine.step_offset = int(saved["step_offset"])
+        from ..kernels.md import REBUILDS
+
         counters = engine.counters.numpy()
-        counters[0] = int(saved["rebuilds"])
+        counters[REBUILDS] = int(saved["rebuilds"])
         engine.counters.assign(counters)
         engine.ruptures_before = int(saved["ruptures"])
         engine.dissipated_before = float(saved["dissipated_before"])
