@@ -1,7 +1,10 @@
 """The box: a cube of edge L, periodic in x and y, periodic or walled in z.
 
-Geometry lives here and only here: minimum-image displacements, wrapping and the
-wall positions. Walls are flat and elastic; a particle centre reflects at z = d/2
+The host side's geometry lives here: minimum-image displacements (arrays, and the
+scalar form the event-driven engine uses per event), wrapping and the wall positions.
+The MD kernels fold with the same convention on the device (`wetmd.kernels.geometry`);
+the event-driven engine's hot loop inlines the scalar form (a call per pair would
+cost a third of its time). Walls are flat and elastic; a particle centre reflects at z = d/2
 and z = L - d/2.
 """
 
@@ -49,6 +52,16 @@ class Box:
         axes = self.periodic
         delta[..., axes] -= self.length * np.round(delta[..., axes] / self.length)
         return delta
+
+    def nearest_image(self, dx: float, dy: float, dz: float) -> tuple[float, float, float]:
+        """One displacement [d] as three floats, folded like `minimum_image` (the scalar form,
+        for the event-driven engine's per-event arithmetic)."""
+        length = self.length
+        dx -= length * round(dx / length)
+        dy -= length * round(dy / length)
+        if self.periodic_z:
+            dz -= length * round(dz / length)
+        return dx, dy, dz
 
     def wrap(self, positions: np.ndarray, images: np.ndarray | None = None):
         """Positions folded into [0, L) on periodic axes; returns (positions, images)."""
