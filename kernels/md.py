@@ -5,8 +5,10 @@ image), `forces` (force laws and the force kernel with the bridge table update),
 `integrator` (velocity Verlet), `neighbors` (rebuild plan, Verlet list, reorder); this
 module puts one feature set's kernels together into one Warp module. Three layers (as
 in Newton's and jax-md's soft-sphere code): `@wp.func` force laws on scalars,
-`@wp.kernel` loops over particles and their neighbours, and the host launcher
-`wetmd.md.engine.MDEngine`, the only caller.
+`@wp.kernel` loops over particles and their neighbours, and the host launchers in
+`wetmd.md`, the only callers: `neighbors.NeighborList` (the list kernels and the
+reorder), `bridges.BridgeTable` (the partner rename), `engine.MDEngine` (integrator and
+force kernel).
 
 Only structure is compiled in (`wetmd.md.model.MDModel.features`: precision, walls or
 periodic, wet or dry, force law, core law): branches a run does not use are

@@ -1,6 +1,7 @@
 """The neighbour list on the device: the rebuild plan, the Verlet list with the list of
 particles that have neighbours, and the reorder of the particles by cell (keys, the
-inverse permutation, the permuted arrays, the renamed bridge partners)."""
+inverse permutation, the permuted arrays, the renamed bridge partners). Launched by
+`wetmd.md.neighbors.NeighborList` (and the rename by `wetmd.md.bridges.BridgeTable`)."""
 
 import warp as wp
 

@@ -118,7 +118,7 @@ def test_neighbour_list_matches_brute_force(boundaries, rng):
     box = Box.of(scene)
     dr = box.minimum_image(state.positions[None, :, :] - state.positions[:, None, :])
     close = (np.einsum("ijk,ijk->ij", dr, dr) < radius**2) & ~np.eye(scene.n_particles, dtype=bool)
-    neighbors, count, ids = engine.neighbors.numpy(), engine.neighbor_count.numpy(), engine.ids.numpy()
+    neighbors, count, ids = *engine.neighbor_list.lists(), engine.ids.numpy()
     crossing = 0
     for slot in range(scene.n_particles):  # slots hold particles in cell order: ids names them
         i = ids[slot]
@@ -144,7 +144,7 @@ def test_spatial_sort_moves_particles_not_physics():
     ids = sorted_run.ids.numpy()
     assert not np.array_equal(ids, np.arange(scene.n_particles))  # the sort did move particles
     assert np.array_equal(np.sort(ids), np.arange(scene.n_particles))
-    cell = np.floor(sorted_run.x.numpy() / sorted_run.cell_width).astype(np.int64)
+    cell = np.floor(sorted_run.x.numpy() / sorted_run.model.cell_width).astype(np.int64)
     dim = sorted_run.model.grid_dim
     keys = (cell[:, 0] * dim + cell[:, 1]) * dim + cell[:, 2]
     assert np.all(np.diff(keys) >= 0)  # slots in cell order

@@ -1,10 +1,14 @@
 """Host side of the Warp MD engine: device arrays, neighbour list, time loop.
 
 Where each concept lives: the resolved parameters in `wetmd.md.model` (`MDModel`),
-the force laws in plain Python in `wetmd.kernels.laws`, the Warp kernels (launch
-parameters, minimum image, force laws, integrator, neighbour list and reorder,
-bridge table update) in `wetmd.kernels.md`; this module owns the device arrays and
-composes the kernels into steps.
+the force laws in plain Python in `wetmd.kernels.laws`, the Warp kernels one module
+per concept under `wetmd.kernels` (launch parameters, minimum image, force laws and the
+force kernel, integrator, neighbour list and reorder), composed per feature set by
+`wetmd.kernels.md`. Host side, each beside the kernels it launches: the neighbour list
+(`wetmd.md.neighbors.NeighborList`: grid, list, active particles, rebuild plan,
+reorder) and the bridge table (`wetmd.md.bridges.BridgeTable`); this module owns the
+particles' device arrays, launches the integrator and the force kernel, and composes
+the steps.
 
 One velocity-Verlet step, in this order:
 
@@ -49,8 +53,10 @@ import numpy as np
 from ..box import Box
 from ..scene import DIAMETER, MASS, Scene
 from ..simulation import SimulationError
-from ..state import State, normalise_pairs
+from ..state import State
+from .bridges import BridgeTable
 from .model import MDModel
+from .neighbors import NeighborList
 
 PERMUTED = ("x", "v", "f", "image", "ruptures", "overlap", "ids")  # per-particle arrays a reorder moves
 GRAPH_STEPS = 32
@@ -153,159 +159,68 @@ class MDEngine:
         self.v = wp.array(state.velocities.astype(self.np_dtype), dtype=V, device=dev)
         self.image = wp.array(images.astype(np.int32), dtype=wp.vec3i, device=dev)
         self.f = wp.zeros(self.n, dtype=V, device=dev)
-        self.x_ref = wp.zeros(self.n, dtype=V, device=dev)
         self.potential = wp.zeros(self.n, dtype=T, device=dev)
         self.overlap = wp.zeros(self.n, dtype=T, device=dev)
         self.ruptures = wp.zeros(self.n, dtype=wp.int64, device=dev)
-        self.flags = wp.zeros(FLAG_COUNT, dtype=wp.int32, device=dev)
-        self.rebuild_flag = wp.zeros(1, dtype=wp.int32, device=dev)
-        self.counters = wp.zeros(2, dtype=wp.int32, device=dev)  # rebuilds, rebuilds since the last reorder
-        self.sort_due = wp.zeros(1, dtype=wp.int32, device=dev)
-        self.neighbors = wp.zeros((self.n, md["max_neighbors"]), dtype=wp.int32, device=dev)
-        self.neighbor_count = wp.zeros(self.n, dtype=wp.int32, device=dev)
-        self.active = wp.zeros(self.n, dtype=wp.int32, device=dev)  # particles with neighbours, any order
-        self.active_count = wp.zeros(1, dtype=wp.int32, device=dev)
-        self._force_threads = 1 if self.device.is_cpu else self.n
-        rows = (self.n, md["max_bridges"]) if self.model.wet else (1, 1)
-        # two physical buffers; self._parity names the one that holds the current bridges
-        self._bridge_rows = [wp.zeros(rows, dtype=wp.int32, device=dev) for _ in range(2)]
-        self._bridge_counts = [wp.zeros(rows[0], dtype=wp.int32, device=dev) for _ in range(2)]
-        self._parity = 0
-        self._load_bridges(state.bridges)
         self.ids = wp.array(np.arange(self.n, dtype=np.int32), dtype=wp.int32, device=dev)
-        if self.model.spatial_sort:
-            self._spare = {name: wp.empty_like(getattr(self, name)) for name in PERMUTED}
-            self.sort_keys = wp.empty(2 * self.n, dtype=wp.int64, device=dev)  # the radix sort's scratch: 2 n
-            self.sort_slots = wp.empty(2 * self.n, dtype=wp.int32, device=dev)
-            self.inverse = wp.empty(self.n, dtype=wp.int32, device=dev)
-
-        dim = self.model.grid_dim
-        self.cell_width = self.model.cell_width  # dim * width == L: the grid tiles the periodic box
-        self.grid = wp.HashGrid(dim, dim, dim, device=dev, dtype=T)
+        self.flags = wp.zeros(FLAG_COUNT, dtype=wp.int32, device=dev)
+        self._force_threads = 1 if self.device.is_cpu else self.n
+        self.bridge_table = BridgeTable(wp, self.kernels, dev, self.n, md["max_bridges"], self.model.wet)
+        self.bridge_table.load(state.bridges)
+        particles = {name: getattr(self, name) for name in PERMUTED}
+        self.neighbor_list = NeighborList(wp, self.kernels, self.model, dev, self.params, particles, self.bridge_table)
         self._graphs = {}
         self._record()
         self._rebuild(sort=True)
         self._forces()
 
-    # ------------------------------------------------------------------ set-up
-    def _load_bridges(self, pairs: np.ndarray) -> None:
-        pairs = normalise_pairs(pairs)
-        if not len(pairs):
-            return
-        if not self.model.wet:
-            raise ValueError("the initial state has bridges but capillary.rupture_energy = 0 (dry scene)")
-        capacity = self.scene["md"]["max_bridges"]
-        table = np.full((self.n, capacity), -1, dtype=np.int32)
-        count = np.zeros(self.n, dtype=np.int32)
-        for i, j in np.concatenate([pairs, pairs[:, ::-1]]):
-            if count[i] == capacity:
-                raise ValueError(
-                    f"particle {i} has more than md.max_bridges = {capacity} bridges in the initial state; "
-                    "raise md.max_bridges"
-                )
-            table[i, count[i]] = j
-            count[i] += 1
-        self._bridge_rows[self._parity].assign(table)
-        self._bridge_counts[self._parity].assign(count)
-
-    @property
-    def bridges(self):
-        """The bridge table now: partner slots, shape (N, max_bridges)."""
-        return self._bridge_rows[self._parity]
-
-    @property
-    def bridge_count(self):
-        """Bridges per slot now, shape (N,)."""
-        return self._bridge_counts[self._parity]
-
     # ------------------------------------------------------------------ steps
-    def _sort(self, parity: int) -> None:
-        """Reorder the particles by (cell, id); bridge partners are renamed to their new slots.
-
-        The permuted arrays are copied back into place, so that recorded launches and
-        captured graphs stay valid; the idle bridge buffer (1 - parity) is the scratch.
-        """
-        wp, k, n = self.wp, self.kernels, self.n
-        wp.launch(k.sort_keys, n, inputs=[self.x, self.ids, n, self.sort_keys, self.sort_slots, self.params],
-                  device=self.device)
-        wp.utils.radix_sort_pairs(self.sort_keys, self.sort_slots, n)
-        order = self.sort_slots
-        wp.launch(k.invert, n, inputs=[order, self.inverse], device=self.device)
-        current = [getattr(self, name) for name in PERMUTED]
-        spare = [self._spare[name] for name in PERMUTED]
-        wp.launch(k.permute, n, inputs=[order, *current, *spare], device=self.device)
-        for target, source in zip(current, spare):
-            wp.copy(target, source)
-        if self.model.wet:
-            rows, counts = self._bridge_rows, self._bridge_counts
-            wp.launch(k.remap_bridges, n, inputs=[order, self.inverse, rows[parity], counts[parity], rows[1 - parity],
-                                                  counts[1 - parity]], device=self.device)
-            wp.copy(rows[parity], rows[1 - parity])
-            wp.copy(counts[parity], counts[1 - parity])
-
     def _record(self) -> None:
         """Pack the arguments of the per-step launches once (packing costs more than a
         small kernel). The force and list launches alternate between the two bridge
         buffers: one recorded launch for each direction. The force kernel reads the active
         count on the device (a grid-stride loop): N threads on CUDA, one on the CPU, where
         threads run one after the other and each empty one would cost a call."""
-        wp, k = self.wp, self.kernels
-        rows, counts = self._bridge_rows, self._bridge_counts
+        wp, k, nl = self.wp, self.kernels, self.neighbor_list
+        rows, counts = self.bridge_table.rows, self.bridge_table.counts
 
         def record(kernel, inputs, dim=self.n):
             return wp.launch(kernel, dim, inputs=inputs, device=self.device, record_cmd=True)
 
-        def build(old, new):
-            return record(k.build_neighbors, [
-                self.grid.id, self.x, self.x_ref, self.neighbors, self.neighbor_count, self.active,
-                self.active_count, self.f, self.potential, counts[old], counts[new], self.flags, self.params,
-            ])
-
         def forces(old, new):
             return record(k.forces, [
-                self.active, self.active_count, self.x, self.neighbors, self.neighbor_count, rows[old], counts[old],
+                nl.active, nl.active_count, self.x, nl.neighbors, nl.neighbor_count, rows[old], counts[old],
                 rows[new], counts[new], self.f, self.potential, self.ruptures, self.overlap, self.flags, self.params,
                 self._force_threads,
             ], dim=self._force_threads)
 
-        self._kick_drift = record(k.kick_drift, [self.x, self.v, self.f, self.image, self.x_ref, self.dt,
-                                                 self.rebuild_flag, self.params])
+        self._kick_drift = record(k.kick_drift, [self.x, self.v, self.f, self.image, nl.x_ref, self.dt,
+                                                 nl.rebuild_flag, self.params])
         self._kick = record(k.kick, [self.v, self.f, self.dt])
         pairs = [(0, 1), (1, 0)] if self.model.wet else [(0, 0)]
-        self._build_launches = [build(*pair) for pair in pairs]
+        for old, new in pairs:
+            nl.record_build(self.f, self.potential, self.flags, old, new)
         self._force_launches = [forces(*pair) for pair in pairs]
-
-    def _rebuild_on_device(self, parity: int, forced: bool = False) -> None:
-        """Plan (count, decide the reorder), reorder if due, rebuild grid and list: all device work."""
-        wp = self.wp
-        wp.launch(self.kernels.plan_rebuild, 1, inputs=[self.rebuild_flag, self.counters, self.sort_due,
-                                                        int(forced), int(self.model.spatial_sort)], device=self.device)
-        if self.model.spatial_sort:
-            wp.capture_if(self.sort_due, on_true=lambda: self._sort(parity))
-        self.grid.build(self.x, self.cell_width)
-        self.active_count.zero_()
-        self._build_launches[parity].launch()
 
     def _rebuild(self, sort: bool = False) -> None:
         """Eager rebuild, reordering first if due, or if `sort`."""
-        self._rebuild_on_device(self._parity, forced=sort)
+        self.neighbor_list.rebuild_on_device(self.bridge_table.parity, forced=sort)
 
     @property
     def n_active(self) -> int:
         """Particles with a non-empty neighbour list since the last rebuild (a host read)."""
-        return int(self.active_count.numpy()[0])
+        return self.neighbor_list.n_active
 
     def _forces(self) -> None:
-        self._force_launches[self._parity].launch()
-        if self.model.wet:
-            self._parity = 1 - self._parity
+        self._force_launches[self.bridge_table.parity].launch()
+        self.bridge_table.flip()
 
     def step_once(self) -> None:
         """One eager velocity-Verlet step of length dt (one host read of the rebuild flag)."""
         mark = self._mark
         self._kick_drift.launch()
         mark("integration")
-        if self.rebuild_flag.numpy()[0]:
+        if self.neighbor_list.rebuild_flag.numpy()[0]:
             self._rebuild()
         mark("neighbours")
         self._forces()
@@ -324,7 +239,8 @@ class MDEngine:
             try:
                 for _ in range(GRAPH_STEPS):
                     self._kick_drift.launch()
-                    wp.capture_if(self.rebuild_flag, on_true=lambda p=parity: self._rebuild_on_device(p))
+                    wp.capture_if(self.neighbor_list.rebuild_flag,
+                                  on_true=lambda p=parity: self.neighbor_list.rebuild_on_device(p))
                     self._force_launches[parity].launch()
                     self._kick.launch()
                     if self.model.wet:
@@ -335,7 +251,7 @@ class MDEngine:
 
     def step_block(self) -> None:
         """GRAPH_STEPS device-resident steps: one graph launch, no host read."""
-        self.wp.capture_launch(self._block(self._parity))
+        self.wp.capture_launch(self._block(self.bridge_table.parity))
         self.steps_taken += GRAPH_STEPS
 
     def profile(self, enabled: bool = True) -> dict:
@@ -426,11 +342,7 @@ class MDEngine:
         engine.t_start = float(saved["t_start"])
         engine.steps_taken = int(saved["steps_taken"])
         engine.step_offset = int(saved["step_offset"])
-        from ..kernels.md import REBUILDS
-
-        counters = engine.counters.numpy()
-        counters[REBUILDS] = int(saved["rebuilds"])
-        engine.counters.assign(counters)
+        engine.neighbor_list.rebuilds = int(saved["rebuilds"])
         engine.ruptures_before = int(saved["ruptures"])
         engine.dissipated_before = float(saved["dissipated_before"])
         engine.wall_time = float(saved["wall_time"])
@@ -440,9 +352,7 @@ class MDEngine:
     @property
     def rebuilds(self) -> int:
         """Neighbour-list rebuilds so far (a device counter: read at samples)."""
-        from ..kernels.md import REBUILDS
-
-        return int(self.counters.numpy()[REBUILDS])
+        return self.neighbor_list.rebuilds
 
     @property
     def time(self) -> float:
@@ -462,14 +372,7 @@ class MDEngine:
 
     def state(self) -> State:
         """The current state as host arrays (float64), in particle order."""
-        pairs = np.zeros((0, 2), dtype=np.int64)
-        if self.model.wet:
-            table, count = self.bridges.numpy(), self.bridge_count.numpy()
-            rows = np.repeat(np.arange(self.n), count)
-            cols = table[np.arange(table.shape[1])[None, :] < count[:, None]]
-            ids = self.ids.numpy()
-            pairs = np.stack([ids[rows], ids[cols]], axis=1)
-            pairs = pairs[pairs[:, 0] < pairs[:, 1]]
+        pairs = self.bridge_table.pairs(self.ids.numpy())
         return State(
             self._by_id(self.x).astype(np.float64), self._by_id(self.v).astype(np.float64), self.box.length,
             self._by_id(self.image), pairs, self.time, self.step, self.rupture_count(),
@@ -493,7 +396,7 @@ class MDEngine:
             "kinetic_energy": 0.5 * MASS * float(np.einsum("ij,ij->", v, v)),
             "potential_energy": float(self._by_id(self.potential).astype(np.float64).sum()),
             "dissipated_energy": self.dissipated_energy(),
-            "bridge_count": int(self.bridge_count.numpy().sum()) // 2 if self.model.wet else 0,
+            "bridge_count": self.bridge_table.bridge_count(),
             "rupture_count": self.rupture_count(),
             "max_overlap": worst,
             "neighbor_rebuilds": self.rebuilds,

@@ -1,0 +1,110 @@
+"""The neighbour list on the device, host side: the hash grid, the Verlet list with the
+list of particles that have neighbours, the rebuild plan and the reorder of the particles
+by cell; the launcher of the kernels in `wetmd.kernels.neighbors`.
+
+A rebuild is all device work (`rebuild_on_device`): `plan_rebuild` clears the request
+flag that the drift set, counts the rebuild and decides the reorder (every
+`SORT_INTERVAL`-th rebuild, or when forced); the reorder runs under ``wp.capture_if``,
+then the grid and the list are rebuilt. Inside a captured graph nothing here reads the
+device from the host.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+class NeighborList:
+    """Verlet list of one engine's particles.
+
+    Args:
+        wp: the Warp module. kernels: the feature set's `Kernels`. model: the `MDModel`.
+        device: Warp device. params: the launch parameters. particles: the engine's
+            per-particle arrays a reorder moves, by name (``x`` among them, and ``ids``).
+        bridges: the `BridgeTable`, whose partners a reorder renames.
+    """
+
+    def __init__(self, wp, kernels, model, device, params, particles: dict, bridges):
+        from ..kernels.md import scalar_type
+
+        self.wp, self.kernels, self.model, self.device, self.params = wp, kernels, model, device, params
+        self.particles, self.bridges = particles, bridges
+        self.n = n = len(particles["x"])
+        self.neighbors = wp.zeros((n, model.max_neighbors), dtype=wp.int32, device=device)
+        self.neighbor_count = wp.zeros(n, dtype=wp.int32, device=device)
+        self.active = wp.zeros(n, dtype=wp.int32, device=device)  # particles with neighbours, any order
+        self.active_count = wp.zeros(1, dtype=wp.int32, device=device)
+        self.x_ref = wp.zeros_like(particles["x"])  # positions at the last build
+        self.rebuild_flag = wp.zeros(1, dtype=wp.int32, device=device)  # set by the drift
+        self.counters = wp.zeros(2, dtype=wp.int32, device=device)  # rebuilds, rebuilds since the last reorder
+        self.sort_due = wp.zeros(1, dtype=wp.int32, device=device)
+        if model.spatial_sort:
+            self._spare = {name: wp.empty_like(array) for name, array in particles.items()}
+            self._keys = wp.empty(2 * n, dtype=wp.int64, device=device)  # the radix sort's scratch: 2 n
+            self._order = wp.empty(2 * n, dtype=wp.int32, device=device)
+            self._inverse = wp.empty(n, dtype=wp.int32, device=device)
+        dim = model.grid_dim
+        self.grid = wp.HashGrid(dim, dim, dim, device=device, dtype=scalar_type(model.precision))
+        self._builds = {}
+
+    def record_build(self, f, potential, flags, old: int, new: int) -> None:
+        """Record the list launch for bridge buffers (old -> new): particles left without
+        neighbours get zero force and energy, and their bridges (none, unless lost) are cleared."""
+        counts = self.bridges.counts
+        self._builds[old] = self.wp.launch(self.kernels.build_neighbors, self.n, inputs=[
+            self.grid.id, self.particles["x"], self.x_ref, self.neighbors, self.neighbor_count, self.active,
+            self.active_count, f, potential, counts[old], counts[new], flags, self.params,
+        ], device=self.device, record_cmd=True)
+
+    def rebuild_on_device(self, parity: int, forced: bool = False) -> None:
+        """Plan (count, decide the reorder), reorder if due (or `forced`), rebuild grid and list."""
+        wp = self.wp
+        wp.launch(self.kernels.plan_rebuild, 1, inputs=[self.rebuild_flag, self.counters, self.sort_due,
+                                                        int(forced), int(self.model.spatial_sort)], device=self.device)
+        if self.model.spatial_sort:
+            wp.capture_if(self.sort_due, on_true=lambda: self._reorder(parity))
+        self.grid.build(self.particles["x"], self.model.cell_width)
+        self.active_count.zero_()
+        self._builds[parity].launch()
+
+    def _reorder(self, parity: int) -> None:
+        """Reorder the particles by (cell, id); bridge partners are renamed to their new slots.
+
+        The permuted arrays are copied back into place, so that recorded launches and
+        captured graphs stay valid.
+        """
+        wp, k, n, device = self.wp, self.kernels, self.n, self.device
+        x, ids = self.particles["x"], self.particles["ids"]
+        wp.launch(k.sort_keys, n, inputs=[x, ids, n, self._keys, self._order, self.params], device=device)
+        wp.utils.radix_sort_pairs(self._keys, self._order, n)
+        wp.launch(k.invert, n, inputs=[self._order, self._inverse], device=device)
+        current = list(self.particles.values())
+        spare = [self._spare[name] for name in self.particles]
+        wp.launch(k.permute, n, inputs=[self._order, *current, *spare], device=device)
+        for target, source in zip(current, spare):
+            wp.copy(target, source)
+        self.bridges.remap(self._order, self._inverse, parity)
+
+    @property
+    def rebuilds(self) -> int:
+        """List rebuilds so far (a device counter: a host read)."""
+        from ..kernels.md import REBUILDS
+
+        return int(self.counters.numpy()[REBUILDS])
+
+    @rebuilds.setter
+    def rebuilds(self, count: int) -> None:
+        from ..kernels.md import REBUILDS
+
+        counters = self.counters.numpy()
+        counters[REBUILDS] = count
+        self.counters.assign(counters)
+
+    @property
+    def n_active(self) -> int:
+        """Particles with a non-empty list since the last rebuild (a host read)."""
+        return int(self.active_count.numpy()[0])
+
+    def lists(self) -> tuple[np.ndarray, np.ndarray]:
+        """(neighbour slots, shape (N, max_neighbors); counts, shape (N,)) on the host."""
+        return self.neighbors.numpy(), self.neighbor_count.numpy()
