@@ -41,7 +41,7 @@ def test_initial_from_another_run(tmp_path, capsys):
     assert main(["run", "--engine", "ed", "--out", str(first), "--quiet", *SMALL]) == 0
     second = tmp_path / "second.h5"
     assert main(["run", "--engine", "md", "--out", str(second), "--quiet", "--initial", str(first),
-                 "--initial-snapshot", "-1", *SMALL]) == 0
+                 "--initial-snapshot", "-1", *SMALL, "--set", "run.t_end=0.04"]) == 0
     with RunFile(first) as a, RunFile(second) as b:
         np.testing.assert_array_equal(a.snapshot(-1).velocities, b.snapshot(0).velocities)
         # the MD continues the event count of its initial state, in samples and snapshots alike
@@ -50,6 +50,47 @@ def test_initial_from_another_run(tmp_path, capsys):
         f = b.file
         assert f["observables/temperature/step"][0] == f["particles/all/position/step"][0] == start.step
         assert b.snapshot(0).ruptures == start.ruptures
+
+
+@pytest.fixture(scope="module")
+def runs_to_continue(tmp_path_factory):
+    """One short run of each engine (200 particles, to 0.02 t0), to continue from its last snapshot."""
+    folder = tmp_path_factory.mktemp("continue")
+    paths = {}
+    for engine in ("ed", "md"):
+        paths[engine] = folder / f"{engine}.h5md"
+        assert main(["run", "--engine", engine, "--out", str(paths[engine]), "--quiet", *SMALL]) == 0
+    return paths
+
+
+@pytest.mark.parametrize("source", ["ed", "md"])
+@pytest.mark.parametrize("engine", ["ed", "md"])
+def test_continuation_from_a_snapshot_at_a_later_time(tmp_path, runs_to_continue, source, engine):
+    """Either engine continues a snapshot at t > 0 of either engine's run: its samples
+    start at the snapshot's time and follow the scene's sample grid after it, and the
+    counters carry on from the snapshot."""
+    out = tmp_path / "continued.h5md"
+    assert main(["run", "--engine", engine, "--out", str(out), "--quiet", "--initial", str(runs_to_continue[source]),
+                 "--initial-snapshot", "-1", *SMALL, "--set", "run.t_end=0.04"]) == 0
+    with RunFile(runs_to_continue[source]) as a, RunFile(out) as b:
+        start = a.snapshot(-1)
+        t0 = b.scene.t0
+        time, _ = b.observable("temperature")
+        step = 1e-3  # the MD's times lie on its step grid (dt < 1e-3 here)
+        assert start.time == pytest.approx(0.02 * t0, abs=step) and time[0] == start.time
+        np.testing.assert_allclose(time[1:], [0.025 * t0, 0.03 * t0, 0.035 * t0, 0.04 * t0], atol=step)
+        steps, ruptures = b.file["observables/rupture_count/step"][:], b.observable("rupture_count")[1]
+        assert steps[0] == start.step and np.all(np.diff(steps) > 0)
+        assert ruptures[0] >= start.ruptures and np.all(np.diff(ruptures) >= 0)
+        assert b.snapshot(0).time == start.time and b.snapshot(-1).time == pytest.approx(0.04 * t0, abs=step)
+        assert b.metadata["status"] == "complete"
+
+
+def test_continuation_must_start_before_the_end(tmp_path, runs_to_continue, capsys):
+    assert main(["run", "--engine", "ed", "--out", str(tmp_path / "x.h5md"), "--initial",
+                 str(runs_to_continue["ed"]), "--initial-snapshot", "-1", *SMALL]) == 2
+    assert not (tmp_path / "x.h5md").exists()
+    assert "at or after the run's end run.t_end = 0.02 t0" in capsys.readouterr().err
 
 
 @pytest.mark.parametrize("argv, message", [

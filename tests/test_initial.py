@@ -4,8 +4,9 @@ import numpy as np
 import pytest
 
 from wetmd.box import Box
-from wetmd.initial import initial_state
+from wetmd.initial import hard_sphere_state, initial_state
 from wetmd.scene import Scene
+from wetmd.state import State
 
 
 @pytest.mark.parametrize("phi, boundaries", [(0.0195, "walls-z"), (0.156, "periodic"), (0.25, "walls-z")])
@@ -50,3 +51,23 @@ def test_fcc_cluster_sites_bonds_and_energy():
         fcc_cluster(40.0, 1.1, 0.9, 0.5, np.random.default_rng(0))
     with pytest.raises(ValueError, match=r"radius = 12"):
         fcc_cluster(40.0, 12, 1.02, 0.5, np.random.default_rng(0))
+
+
+def test_hard_sphere_state_moves_overlaps_to_contact_and_ruptures_bridges_beyond_dc():
+    """Two overlapping cores (r = 0.98 d) end at contact, moved symmetrically (centre of
+    mass kept, velocities untouched); a bridge at 1.075 d > d_c = 1.07 ruptures with its
+    dE booked; the bridge at contact stays; a hard-sphere state comes back as it was."""
+    scene = Scene.from_dict({"system": {"n_particles": 4, "volume_fraction": 0.001}, "capillary": {"film": "thick"}})
+    c = scene.box_length / 2
+    x = np.array([[c, c, c], [c + 0.98, c, c], [c, c + 5.0, c], [c + 1.075, c + 5.0, c]])
+    v = np.arange(12.0).reshape(4, 3)
+    state = State(x, v, scene.box_length, bridges=[(0, 1), (2, 3)], ruptures=7, dissipated=7.0)
+    out, moved, ruptured = hard_sphere_state(state, scene)
+    assert (moved, ruptured) == (1, 1)
+    assert np.linalg.norm(out.positions[1] - out.positions[0]) == pytest.approx(1.0, abs=1e-9)
+    np.testing.assert_allclose(out.positions[:2].mean(axis=0), x[:2].mean(axis=0), atol=1e-12)
+    np.testing.assert_array_equal(out.velocities, v)
+    assert out.bridges.tolist() == [[0, 1]] and out.ruptures == 8 and out.dissipated == pytest.approx(8.0)
+    again, moved, ruptured = hard_sphere_state(out, scene)
+    assert (moved, ruptured) == (0, 0)
+    np.testing.assert_array_equal(again.positions, out.positions)

@@ -50,6 +50,7 @@ def fresh_output(stem: str, engine: str, folder: Path = Path("runs")) -> Path:
 
 
 def command_run(args) -> int:
+    from .initial import hard_sphere_state
     from .io.h5md import read_initial_state
     from .runner import resume_file, run_to_file
 
@@ -67,8 +68,13 @@ def command_run(args) -> int:
         state = None
         if args.initial:
             # the soft MD cores may overlap a little; the event-driven hard cores may not
-            tolerance = scene["md"]["max_overlap"] if args.engine == "md" else 1e-9
-            state = read_initial_state(args.initial, scene, args.initial_snapshot, DIAMETER * (1 - tolerance))
+            state = read_initial_state(args.initial, scene, args.initial_snapshot,
+                                       DIAMETER * (1 - scene["md"]["max_overlap"]))
+            if args.engine == "ed":
+                state, moved, ruptured = hard_sphere_state(state, scene)
+                if announce and (moved or ruptured):
+                    announce(f"wetmd: for the hard spheres, {moved} overlapping pair(s) moved apart to contact and "
+                             f"{ruptured} bridge(s) beyond d_c ruptured (booked, dE each)")
         stem = Path(args.scene).stem if args.scene else "default"
         out = Path(args.out) if args.out else fresh_output(stem, args.engine)
         summary = run_to_file(scene, args.engine, out, state, progress=not args.quiet, overwrite=args.force,
@@ -199,7 +205,8 @@ def build_parser() -> argparse.ArgumentParser:
     _scene_arguments(run)
     run.add_argument("--engine", choices=ENGINES, default="md", help="md (Warp soft spheres) or ed (event-driven)")
     run.add_argument("--out", help=f"output H5MD file (default: runs/<scene>-<engine>-NNN{EXTENSION})")
-    run.add_argument("--initial", metavar="FILE", help="start from a snapshot of an H5MD file (either engine)")
+    run.add_argument("--initial", metavar="FILE", help="start from a snapshot of an H5MD file (either engine); the run "
+                     "continues its time, from the snapshot's t to run.t_end")
     run.add_argument("--initial-snapshot", type=int, default=0, metavar="K",
                      help="which snapshot of --initial (0 the first, -1 the last)")
     run.add_argument("--resume", metavar="FILE", help="continue the run of FILE from its checkpoint FILE.checkpoint")

@@ -87,3 +87,46 @@ def fcc_cluster(box_length: float, radius: float, spacing: float, kinetic_energy
     v -= v.mean(axis=0)
     v *= np.sqrt(kinetic_energy / (0.5 * MASS * np.einsum("ij,ij->", v, v)))
     return State(sites + box_length / 2, v, box_length, bridges=pairs)
+
+
+def hard_sphere_state(state: State, scene: Scene, max_passes: int = 100) -> tuple[State, int, int]:
+    """A state of the soft-core MD made fit for the event-driven engine's hard spheres.
+
+    Overlapping cores (r < d, which the MD allows up to ``md.max_overlap``) are moved
+    apart symmetrically along their line of centres to contact, velocities unchanged,
+    repeated until no pair overlaps (a move can make a new overlap in a cluster).
+    Bridges beyond d_c (in the MD's rupture shell: the thick film's lies on
+    [d_c, d_c + w]) are ruptured, each counted with its dE. Returns (state, pairs
+    moved, bridges ruptured); a state of hard spheres comes back unchanged.
+
+    Raises:
+        ValueError: if overlaps remain after `max_passes` passes.
+    """
+    box = Box.of(scene)
+    out = state.copy()
+    moved = set()
+    contact = DIAMETER * (1.0 + 1e-12)  # a hair beyond d, so rounding leaves no overlap
+    for _ in range(max_passes):
+        close = box.pairs_within(out.positions, DIAMETER)
+        if not len(close):
+            break
+        dr = box.minimum_image(out.positions[close[:, 1]] - out.positions[close[:, 0]])
+        r = np.linalg.norm(dr, axis=1)
+        push = 0.5 * (contact - r)[:, None] * dr / r[:, None]
+        np.subtract.at(out.positions, close[:, 0], push)
+        np.add.at(out.positions, close[:, 1], push)
+        if not box.periodic_z:
+            out.positions[:, 2] = np.clip(out.positions[:, 2], box.wall_low, box.wall_high)
+        moved.update(map(tuple, close.tolist()))
+    else:
+        raise ValueError(f"cores still overlap after {max_passes} passes of moving them apart")
+    out.positions, out.images = box.wrap(out.positions, out.images)
+    ruptured = 0
+    if len(out.bridges):
+        dr = box.minimum_image(out.positions[out.bridges[:, 1]] - out.positions[out.bridges[:, 0]])
+        beyond = np.linalg.norm(dr, axis=1) >= scene.rupture_distance
+        ruptured = int(beyond.sum())
+        out.bridges = out.bridges[~beyond]
+        out.ruptures += ruptured
+        out.dissipated += ruptured * scene.rupture_energy
+    return out, len(moved), ruptured

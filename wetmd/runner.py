@@ -35,6 +35,7 @@ def run_to_file(scene: Scene, engine: str, out: str | Path, state: State | None 
     from .initial import initial_state
 
     state = initial_state(scene) if state is None else state
+    scene.sample_times(state.time)  # a state at or after the run's end: a ValueError before any file is made
     sim = engine_class(engine)(scene, state)
     with H5MDWriter(out, scene, engine, metadata=sim.metadata(), overwrite=overwrite) as writer:
         if announce:

@@ -336,14 +336,28 @@ class Scene:
         """End of the run [time]."""
         return self["run"]["t_end"] * self.time_unit
 
-    def sample_times(self) -> list[float]:
-        """Times [time] of the observable samples: 0, interval, ..., t_end."""
-        n = max(1, round(self["run"]["t_end"] / self["run"]["sample_interval"]))
-        return [self.t_end * k / n for k in range(n + 1)]
+    def sample_times(self, start: float = 0.0) -> list[float]:
+        """Times [time] of the observable samples: 0, interval, ..., t_end.
 
-    def snapshot_times(self) -> list[float]:
-        """Times [time] of the full snapshots, a subset of `sample_times`."""
-        samples = self.sample_times()
+        A run that continues a state at time `start` > 0 (a snapshot of another run)
+        samples at `start` and then at those of these times that come after it.
+        """
+        n = max(1, round(self["run"]["t_end"] / self["run"]["sample_interval"]))
+        times = [self.t_end * k / n for k in range(n + 1)]
+        if start <= 0.0:
+            return times
+        later = [t for t in times if t > start + 1e-9 * self.t_end]
+        if not later:
+            raise ValueError(
+                f"the initial state is at t = {start:.6g}, at or after the run's end run.t_end = "
+                f"{self['run']['t_end']:g} {self['run']['t_unit']} (t = {self.t_end:.6g}): raise run.t_end"
+            )
+        return [start] + later
+
+    def snapshot_times(self, start: float = 0.0) -> list[float]:
+        """Times [time] of the full snapshots, ``run.snapshots`` of `sample_times` (`start`)
+        spread evenly over them, the first and last included."""
+        samples = self.sample_times(start)
         count = self["run"]["snapshots"]
         if count == 0:
             return []

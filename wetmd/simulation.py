@@ -3,7 +3,8 @@
 An engine provides ``advance_to(t)``, ``observables()``, ``state()``, ``synchronize()``,
 ``checkpoint()``, ``metadata()``, ``step``, ``time``, ``energy_tolerance`` and
 ``wall_time``; this module does the rest, in this order at every sample time t
-(``scene.sample_times()``):
+(``scene.sample_times(start)``: a run that continues a state at t > 0 starts its
+samples there):
 
 1. ``engine.advance_to(t)``;
 2. observables, plus ``temperature`` = 2 E_kin / (3 N) and ``energy_error`` =
@@ -92,8 +93,9 @@ def run(engine, scene: Scene, writer: H5MDWriter, progress: bool = True, checkpo
         checkpoint: path of the checkpoint file, or None for no checkpoints.
         resume: the driver record of a checkpoint (``next_sample``, ``e0``) to continue from.
     """
-    times = scene.sample_times()
-    snapshots = set(scene.snapshot_times())
+    start_time = float(resume.get("start_time", 0.0)) if resume else engine.time
+    times = scene.sample_times(start_time)
+    snapshots = set(scene.snapshot_times(start_time))
     every = scene["run"]["checkpoint_every"]
     first = int(resume["next_sample"]) if resume else 0
     e0 = float(resume["e0"]) if resume else None
@@ -118,7 +120,7 @@ def run(engine, scene: Scene, writer: H5MDWriter, progress: bool = True, checkpo
                 engine.synchronize()
                 last = k == len(times) - 1
                 if checkpoint is not None and (last or stop.requested or (every and k % every == 0)):
-                    driver = {"next_sample": k + 1, "e0": e0, "step": engine.step}
+                    driver = {"next_sample": k + 1, "e0": e0, "step": engine.step, "start_time": start_time}
                     driver.update({f"last_{key}": value for key, value in obs.items()})
                     write_checkpoint(checkpoint, scene, engine.name, engine.checkpoint(), driver)
                 bar.update(engine.time, f"T/T0={obs['temperature'] / scene['system']['temperature']:.4f}")
