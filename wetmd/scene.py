@@ -119,6 +119,8 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "precision": _choice("float64", "float32"),
         "device": Key(str, "cpu", lambda s: s == "cpu" or s.startswith("cuda"), "'cpu', 'cuda' or 'cuda:N'"),
         "energy_tolerance": Key(float, 0.02, _positive, "a relative tolerance > 0 on E_kin + E_pot + E_diss"),
+        "drift_tolerance": Key(float, 0.05, _positive,
+                               "a tolerance > 0 on the balance's change over 0.25 t0 against the kinetic energy now"),
         "max_overlap": Key(float, 0.1, lambda x: 0 < x < 1, "0 < max_overlap < 1 [d]"),
     },
     "ed": {

@@ -7,11 +7,18 @@ An engine provides ``advance_to(t)``, ``observables()``, ``state()``, ``synchron
 samples there):
 
 1. ``engine.advance_to(t)``;
-2. observables, plus ``temperature`` = 2 E_kin / (3 N) and ``energy_error`` =
-   (E_kin + E_pot + E_diss - E_0) / E_0 with E_0 the first sample's total;
+2. observables, plus ``temperature`` = 2 E_kin / (3 N), ``energy_error`` =
+   (E - E_0) / E_0 with E = E_kin + E_pot + E_diss and E_0 the first sample's E, and
+   ``energy_drift`` = (E - E_ref) / E_kin: the change of the balance over the last
+   `DRIFT_WINDOW` t0 (since the latest sample at or before t - window; the first sample
+   while the run is younger) against the kinetic energy *now*. After t0 the gas keeps
+   a fraction of a per cent of E_0 as kinetic energy, so ``energy_error`` would not see
+   clusters heat up; ``energy_drift`` does, and does not carry the integration error
+   of the early, fast collisions (which stays in ``energy_error``);
 3. the row written (and flushed), and a snapshot where t is a snapshot time;
-4. the run stopped with `SimulationError` if the energy balance is broken beyond
-   the engine's tolerance or a value is not finite; the file stays readable;
+4. the run stopped with `SimulationError` if ``energy_error`` exceeds the engine's
+   ``energy_tolerance``, ``energy_drift`` its ``drift_tolerance``, or a value is not
+   finite; the file stays readable;
 5. ``engine.synchronize()``, so that every sample is a point the run can be restored
    to bit for bit; a checkpoint every ``run.checkpoint_every`` samples, at the end,
    and when SIGINT or SIGTERM asked the run to stop (it then stops with `Interrupted`).
@@ -19,16 +26,22 @@ samples there):
 
 from __future__ import annotations
 
+import collections
 import math
 import signal
 import threading
 import time as wallclock
 from dataclasses import dataclass
 
+import numpy as np
+
 from .io.checkpoint import write_checkpoint
 from .io.h5md import H5MDWriter
 from .progress import ProgressBar
 from .scene import Scene
+
+DRIFT_WINDOW = 0.25
+"""Window of the ``energy_drift`` check [t0] (a dry scene: [t_end])."""
 
 
 class SimulationError(RuntimeError):
@@ -49,6 +62,7 @@ class Summary:
     ruptures: int
     bridges: int
     energy_error: float
+    energy_drift: float
     wall_time: float
     steps: int
 
@@ -59,6 +73,7 @@ class Summary:
             f"T / T0 = {self.temperature_ratio:.6g}",
             f"ruptures = {self.ruptures}, bridges now = {self.bridges}",
             f"energy balance (E_kin + E_pot + E_diss - E_0) / E_0 = {self.energy_error:.3g}",
+            f"energy drift over the last {DRIFT_WINDOW} t0 / E_kin now = {self.energy_drift:.3g}",
         ]
 
 
@@ -94,6 +109,9 @@ def run(engine, scene: Scene, writer: H5MDWriter, progress: bool = True, checkpo
         resume: the driver record of a checkpoint (``next_sample``, ``e0``) to continue from.
     """
     start_time = float(resume.get("start_time", 0.0)) if resume else engine.time
+    window = DRIFT_WINDOW * (scene.t0 if math.isfinite(scene.t0) else scene.t_end)
+    history = collections.deque(zip(resume.get("drift_times", []), resume.get("drift_totals", []))) if resume else \
+        collections.deque()
     times = scene.sample_times(start_time)
     snapshots = set(scene.snapshot_times(start_time))
     every = scene["run"]["checkpoint_every"]
@@ -113,6 +131,11 @@ def run(engine, scene: Scene, writer: H5MDWriter, progress: bool = True, checkpo
                     e0 = total
                 obs["temperature"] = 2.0 * obs["kinetic_energy"] / (3.0 * n)
                 obs["energy_error"] = (total - e0) / e0 if e0 else 0.0
+                history.append((engine.time, total))
+                while len(history) > 1 and history[1][0] <= engine.time - window:
+                    history.popleft()
+                kinetic = obs["kinetic_energy"]
+                obs["energy_drift"] = (total - history[0][1]) / kinetic if kinetic > 0 else 0.0
                 writer.write_sample(engine.step, engine.time, obs)
                 if times[k] in snapshots:
                     writer.write_snapshot(engine.state())
@@ -120,7 +143,9 @@ def run(engine, scene: Scene, writer: H5MDWriter, progress: bool = True, checkpo
                 engine.synchronize()
                 last = k == len(times) - 1
                 if checkpoint is not None and (last or stop.requested or (every and k % every == 0)):
-                    driver = {"next_sample": k + 1, "e0": e0, "step": engine.step, "start_time": start_time}
+                    driver = {"next_sample": k + 1, "e0": e0, "step": engine.step, "start_time": start_time,
+                              "drift_times": np.array([t for t, _ in history]),
+                              "drift_totals": np.array([e for _, e in history])}
                     driver.update({f"last_{key}": value for key, value in obs.items()})
                     write_checkpoint(checkpoint, scene, engine.name, engine.checkpoint(), driver)
                 bar.update(engine.time, f"T/T0={obs['temperature'] / scene['system']['temperature']:.4f}")
@@ -139,6 +164,7 @@ def run(engine, scene: Scene, writer: H5MDWriter, progress: bool = True, checkpo
     return Summary(
         engine=engine.name, time=engine.time, temperature_ratio=obs["temperature"] / scene["system"]["temperature"],
         ruptures=int(obs["rupture_count"]), bridges=int(obs["bridge_count"]), energy_error=obs["energy_error"],
+        energy_drift=obs["energy_drift"],
         wall_time=engine.wall_time, steps=engine.step,
     )
 
@@ -151,4 +177,10 @@ def _check(obs: dict, engine) -> None:
         raise SimulationError(
             f"energy balance broken at t = {engine.time:.6g}: relative error {obs['energy_error']:.3g} "
             f"exceeds the tolerance {engine.energy_tolerance:.3g}; lower md.dt or raise md.stiffness"
+        )
+    if abs(obs["energy_drift"]) > engine.drift_tolerance:
+        raise SimulationError(
+            f"energy drift at t = {engine.time:.6g}: the balance changed by {obs['energy_drift']:.3g} times the "
+            f"kinetic energy now over the last {DRIFT_WINDOW} t0, more than md.drift_tolerance = "
+            f"{engine.drift_tolerance:.3g}; lower md.dt or raise md.stiffness"
         )

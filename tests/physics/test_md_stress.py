@@ -141,7 +141,7 @@ def test_non_finite_observable_stops_the_run(tmp_path, monkeypatch):
 
     monkeypatch.setattr(engine, "observables", observables)
     with H5MDWriter(tmp_path / "run.h5", scene, "md") as writer:
-        with pytest.raises(SimulationError, match=r"non-finite potential_energy, energy_error at t = 0\.0299"):
+        with pytest.raises(SimulationError, match=r"non-finite potential_energy, energy_error, energy_drift at t = 0\.0299"):
             run(engine, scene, writer, progress=False)
     with RunFile(tmp_path / "run.h5") as result:
         assert len(result.observable("temperature")[0]) == 4  # t = 0, 0.01, 0.02 and the bad sample

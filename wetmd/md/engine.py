@@ -139,7 +139,8 @@ class MDEngine:
         self.graph = graph
         self.n = state.n_particles
         self.dt = self.model.dt
-        self.energy_tolerance = md["energy_tolerance"]
+        self.energy_tolerance = self.model.energy_tolerance
+        self.drift_tolerance = self.model.drift_tolerance
         self.max_overlap = md["max_overlap"]
         self.rupture_energy = scene.rupture_energy
         self.t_start = state.time

@@ -57,6 +57,7 @@ class MDModel:
     max_bridges: int
     spatial_sort: bool
     energy_tolerance: float
+    drift_tolerance: float
     max_overlap: float
 
     @classmethod
@@ -85,7 +86,7 @@ class MDModel:
             dt=md["dt"] if md["dt"] is not None else t_c / DT_PER_CONTACT, skin=md["skin"],
             list_radius=(dc if wet else DIAMETER) + md["skin"], max_neighbors=md["max_neighbors"],
             max_bridges=md["max_bridges"], spatial_sort=md["spatial_sort"],
-            energy_tolerance=md["energy_tolerance"], max_overlap=md["max_overlap"],
+            energy_tolerance=md["energy_tolerance"], drift_tolerance=md["drift_tolerance"], max_overlap=md["max_overlap"],
         )
 
     @property
