@@ -48,3 +48,26 @@ def pair_state(scene, gap, speed, impact=0.0, bridged=False, axis=0):
 @pytest.fixture
 def rng():
     return np.random.default_rng(12345)
+
+
+CLUSTERED_REFERENCE = 64
+"""Particles of the test suite's clustered reference state (the product's is 1024)."""
+
+
+@pytest.fixture(scope="session")
+def clustered_cache(tmp_path_factory):
+    """WETMD_STATE_CACHE set to a folder that holds the 64-particle clustered reference at
+    1.5 t0 (made once per session by the event-driven engine, a few seconds)."""
+    import os
+
+    from wetmd.clustered import clustered
+
+    folder = tmp_path_factory.mktemp("clustered")
+    previous = os.environ.get("WETMD_STATE_CACHE")
+    os.environ["WETMD_STATE_CACHE"] = str(folder)
+    clustered(CLUSTERED_REFERENCE, reference=CLUSTERED_REFERENCE)
+    yield folder
+    if previous is None:
+        del os.environ["WETMD_STATE_CACHE"]
+    else:
+        os.environ["WETMD_STATE_CACHE"] = previous

@@ -11,7 +11,7 @@ from wetmd.md.model import MDModel
 
 def test_bench_reports_every_variant(tmp_path, capsys):
     out = tmp_path / "bench"
-    assert main(["bench", "--sizes", "300", "--steps", "10", "--repeats", "1", "--ed-sizes", "200",
+    assert main(["bench", "--sizes", "300", "--steps", "10", "--repeats", "1", "--ed-sizes", "200", "--regimes", "dilute",
                  "--out", str(out)]) == 0
     report = json.loads((out / "bench.json").read_text())
     row = report["md_throughput"][0]
@@ -37,7 +37,7 @@ def test_rupture_error_sweep_shrinks_with_dt():
 def test_bench_variants_ratios_and_output_cost(tmp_path):
     out = tmp_path / "bench"
     assert main(["bench", "--sizes", "300", "--steps", "10", "--repeats", "1", "--variants", "wet,wet_unsorted,dry",
-                 "--out", str(out)]) == 0
+                 "--regimes", "dilute", "--out", str(out)]) == 0
     report = json.loads((out / "bench.json").read_text())
     row = report["md_throughput"][0]
     assert "bare_particle_steps_per_s" not in row and row["wet_unsorted_particle_steps_per_s"] > 0
@@ -73,15 +73,46 @@ def test_lammps_comparison_skips_cleanly_when_absent(monkeypatch, tmp_path, caps
     assert "Skipped: LAMMPS not installed" in (out / "bench.md").read_text()
 
 
-def test_lammps_runs_the_same_scene():
+def test_lammps_runs_the_same_scene(clustered_cache):
     """Where the `bench` extra is installed: LAMMPS' gran/hooke and the bare kernel follow
-    the same trajectories (velocity Verlet, Hooke cores, same dt) to rounding."""
+    the same trajectories (velocity Verlet, Hooke cores, same dt) to rounding, from the
+    dilute gas and from the clustered reference (tiled to 512)."""
+    from conftest import CLUSTERED_REFERENCE
     from wetmd.bench import lammps_throughput, start_lammps
 
     lmp, why = start_lammps()
     if lmp is None:
         pytest.skip(why)
     lmp.close()
-    rows, skipped = lammps_throughput([400], steps=300, repeats=1, announce=None)
-    assert skipped == "" and rows[0]["particles_that_collided"] > 20
-    assert rows[0]["max_position_difference"] < 1e-9
+    rows, skipped = lammps_throughput([400], steps=300, repeats=1, announce=None, reference=CLUSTERED_REFERENCE)
+    assert skipped == "" and [(r["regime"], r["n"]) for r in rows] == [("dilute", 400), ("clustered", 512)]
+    for row in rows:
+        assert row["particles_that_collided"] > 20
+        assert row["max_position_difference"] < 1e-9
+
+
+def test_bench_times_both_regimes(tmp_path, clustered_cache):
+    """The clustered regime starts from the clustered reference (here of 64 particles, tiled
+    to 512 for N = 500): nearly every particle has list neighbours and bridges there, few
+    do in the dilute gas at t = 0; dry is not timed there (the reference is periodic: dry
+    would be bare)."""
+    from conftest import CLUSTERED_REFERENCE
+
+    out = tmp_path / "bench"
+    assert main(["bench", "--sizes", "500", "--steps", "10", "--repeats", "1", "--variants", "wet,dry,bare",
+                 "--clustered-reference", str(CLUSTERED_REFERENCE), "--out", str(out)]) == 0
+    report = json.loads((out / "bench.json").read_text())
+    dilute, clustered = report["md_throughput"]
+    assert (dilute["regime"], dilute["n"]) == ("dilute", 500)
+    assert (clustered["regime"], clustered["n"]) == ("clustered", 8 * CLUSTERED_REFERENCE)
+    assert "dry_particle_steps_per_s" in dilute and "dry_particle_steps_per_s" not in clustered
+    assert clustered["wet_particle_steps_per_s"] > 0 and clustered["bare_particle_steps_per_s"] > 0
+    assert clustered["active_fraction"] > 0.9 > 0.5 > dilute["active_fraction"]
+    assert clustered["bridges_per_particle"] > 2.0 > 0.5 > dilute["bridges_per_particle"]
+    text = (out / "bench.md").read_text()
+    assert "the dilute gas at t = 0" in text and "the clustered gas at 1.5 t0" in text
+
+
+def test_unknown_regime_is_a_clear_error(capsys):
+    assert main(["bench", "--sizes", "300", "--regimes", "dilute,late"]) == 2
+    assert "--regimes 'dilute,late': allowed are dilute, clustered" in capsys.readouterr().err

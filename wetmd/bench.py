@@ -1,5 +1,10 @@
 """Benchmarks: MD throughput per kernel variant, two-body error against dt, event-driven speed.
 
+MD throughput (and LAMMPS beside it) is timed in two regimes, which cost very
+differently: ``dilute``, the seeded gas at t = 0 (few particles have neighbours), and
+``clustered``, the reference gas at 1.5 t0 (`wetmd.clustered`: every particle in a
+cluster, about ten list neighbours and three bridges each), tiled for large N.
+
 Every figure is a ratio or a rate measured side by side in one process: variants are
 timed in alternating blocks, so they share the machine's load (these machines are
 shared and noisy). Results go to ``bench.json`` and ``bench.md``.
@@ -35,12 +40,43 @@ VARIANTS = {
 }
 
 
-def variant_scene(n: int, variant: str, precision: str = "float64", device: str = "cpu") -> Scene:
-    """The phi = 1.95 % benchmark scene of `variant` with n particles."""
-    data = {"system": {"n_particles": n}, "run": {"t_unit": "time"}, "md": {"precision": precision, "device": device}}
+REGIMES = ("dilute", "clustered")
+CLUSTERED_SKIPS = {"dry"}
+"""Variants not timed in the clustered regime: its reference gas is periodic, so dry is bare."""
+
+
+def variant_scene(n: int, variant: str, precision: str = "float64", device: str = "cpu",
+                  base: Scene | None = None) -> Scene:
+    """The benchmark scene of `variant` with n particles: `base` (default: the paper's phi =
+    1.95 % gas) with the variant's keys."""
+    data = base.to_dict() if base is not None else {}
+    data.setdefault("system", {})["n_particles"] = n
+    data.setdefault("run", {})["t_unit"] = "time"
+    data.setdefault("md", {}).update(precision=precision, device=device)
     for section, keys in VARIANTS[variant].items():
         data.setdefault(section, {}).update(keys)
     return Scene.from_dict(data)
+
+
+def regime_start(n: int, variant: str, regime: str, precision: str = "float64", device: str = "cpu",
+                 reference: int | None = None, announce=None):
+    """(scene, state) of `variant` in `regime`: the seeded gas of n particles at t = 0, or the
+    clustered reference at the size nearest to n that tiles it (`wetmd.clustered`)."""
+    from .initial import initial_state
+
+    if regime == "dilute":
+        scene = variant_scene(n, variant, precision, device)
+        return scene, initial_state(scene)
+    from .clustered import REFERENCE_PARTICLES, clustered, clustered_size
+
+    reference = reference or REFERENCE_PARTICLES
+    size = clustered_size(n, reference)
+    base, state = clustered(size, reference, announce=announce)
+    scene = variant_scene(size, variant, precision, device, base=base)
+    if scene.rupture_energy == 0:
+        state = state.copy()
+        state.bridges = np.zeros((0, 2), dtype=np.int64)
+    return scene, state
 
 
 def block_steps(n: int, steps: int, particle_steps: float | None) -> int:
@@ -57,26 +93,32 @@ def timed_rate(engine, steps: int) -> float:
 
 
 def md_throughput(sizes, steps: int = 400, repeats: int = 3, precision: str = "float64", device: str = "cpu",
-                  variants=tuple(VARIANTS), announce=print, particle_steps: float | None = None) -> list[dict]:
-    """Particle-steps per second of each variant at each size (median of `repeats` blocks of
-    `block_steps` steps)."""
-    from .initial import initial_state
+                  variants=tuple(VARIANTS), announce=print, particle_steps: float | None = None,
+                  regimes=REGIMES, reference: int | None = None) -> list[dict]:
+    """Particle-steps per second of each variant at each size in each regime (median of
+    `repeats` blocks of `block_steps` steps); the clustered regime runs at the size nearest
+    to each N that tiles its reference (`reference` particles, default 1024)."""
     from .md import MDEngine
 
     rows = []
-    for n in sizes:
-        steps_n = block_steps(n, steps, particle_steps)
+    for regime, n in [(regime, n) for regime in regimes for n in sizes]:
         engines = {}
         for variant in variants:
-            scene = variant_scene(n, variant, precision, device)
-            engine = MDEngine(scene, initial_state(scene))
+            if regime == "clustered" and variant in CLUSTERED_SKIPS:
+                continue
+            scene, state = regime_start(n, variant, regime, precision, device, reference, announce)
+            engine = MDEngine(scene, state)
             engine.advance_to(engine.time + 64 * engine.dt)  # compiled, graphs captured, caches warm
             engines[variant] = engine
-        rates = {v: [] for v in variants}
+        n = scene.n_particles
+        steps_n = block_steps(n, steps, particle_steps)
+        rates = {v: [] for v in engines}
         for _ in range(repeats):
             for variant, engine in engines.items():
                 rates[variant].append(timed_rate(engine, steps_n))
-        row = {"n": n, "steps_per_block": steps_n, **{f"{v}_particle_steps_per_s": statistics.median(r) for v, r in rates.items()}}
+        row = {"regime": regime, "n": n, "steps_per_block": steps_n,
+               **{f"{v}_particle_steps_per_s": statistics.median(r) for v, r in rates.items()},
+               "active_fraction": split_active(engines), "bridges_per_particle": bridges_per_particle(engines)}
         split_engine = engines.get("wet") or next(iter(engines.values()))
         phases = split_engine.profile()
         for _ in range(steps_n):
@@ -86,7 +128,7 @@ def md_throughput(sizes, steps: int = 400, repeats: int = 3, precision: str = "f
         row["wet_time_split"] = {phase: seconds / total for phase, seconds in phases.items()}
         row["output_cost_in_steps"] = output_cost(split_engine, total / steps_n)
         base = row.get("bare_particle_steps_per_s")
-        for v in variants:
+        for v in engines:
             if base and v != "bare":
                 row[f"{v}_over_bare"] = row[f"{v}_particle_steps_per_s"] / base
         if "wet_rebuild_every_step" in variants and "wet" in variants:
@@ -96,6 +138,18 @@ def md_throughput(sizes, steps: int = 400, repeats: int = 3, precision: str = "f
         if announce:
             announce(json.dumps(row))
     return rows
+
+
+def split_active(engines: dict) -> float:
+    """Fraction of the wet (else the first) engine's particles that have list neighbours now."""
+    engine = engines.get("wet") or next(iter(engines.values()))
+    return engine.n_active / engine.n
+
+
+def bridges_per_particle(engines: dict) -> float:
+    """Bridges per particle of the wet (else the first) engine now (0 for a dry one)."""
+    engine = engines.get("wet") or next(iter(engines.values()))
+    return 2.0 * engine.observables()["bridge_count"] / engine.n
 
 
 def output_cost(engine, seconds_per_step: float) -> dict:
@@ -248,23 +302,23 @@ CHECK_STEPS = 300  # steps over which LAMMPS and wetmd must agree to rounding
 
 
 def lammps_throughput(sizes, steps: int = 400, repeats: int = 3, announce=print,
-                      particle_steps: float | None = None) -> tuple[list[dict], str]:
-    """LAMMPS' gran/hooke against wetmd's bare kernel on the same scene, one core, timed in
-    alternating blocks; first, the largest position difference between them after
-    CHECK_STEPS steps (rounding only, if the scenes are the same). Returns (rows, why
-    skipped or "")."""
-    from .initial import initial_state
+                      particle_steps: float | None = None, regimes=REGIMES,
+                      reference: int | None = None) -> tuple[list[dict], str]:
+    """LAMMPS' gran/hooke against wetmd's bare kernel on the same positions (each regime's),
+    one core, timed in alternating blocks; first, the largest position difference between
+    them after CHECK_STEPS steps (rounding only, if the scenes are the same). Returns
+    (rows, why skipped or "")."""
     from .md import MDEngine
 
     os.environ.setdefault("OMP_NUM_THREADS", "1")
     rows = []
-    for n in sizes:
-        steps_n = block_steps(n, steps, particle_steps)
+    for regime, n in [(regime, n) for regime in regimes for n in sizes]:
         lmp, why = start_lammps()
         if lmp is None:
             return rows, why
-        scene = variant_scene(n, "bare")
-        state = initial_state(scene)
+        scene, state = regime_start(n, "bare", regime, reference=reference, announce=announce)
+        n = scene.n_particles
+        steps_n = block_steps(n, steps, particle_steps)
         lammps_scene(lmp, scene, state)
         engine = MDEngine(scene, state)
         # same scene: both follow the same trajectories over a short stretch (a chaotic gas
@@ -284,7 +338,7 @@ def lammps_throughput(sizes, steps: int = 400, repeats: int = 3, announce=print,
             rates["lammps"].append(n * steps_n / (time.perf_counter() - start))
             rates["wetmd_bare"].append(timed_rate(engine, steps_n))
         lmp.close()
-        row = {"n": n, "steps_per_block": steps_n,
+        row = {"regime": regime, "n": n, "steps_per_block": steps_n,
                **{f"{k}_particle_steps_per_s": statistics.median(v) for k, v in rates.items()},
                "check_steps": CHECK_STEPS, "max_position_difference": float(deviation),
                "particles_that_collided": collided}
@@ -303,6 +357,44 @@ RATIOS = [  # (numerator, denominator, what the ratio shows)
 ]
 
 
+REGIME_TITLES = {
+    "dilute": "the dilute gas at t = 0",
+    "clustered": "the clustered gas at 1.5 t0 (the event-driven reference, periodic, tiled for large N)",
+}
+
+
+def md_tables(regime: str, md_rows: list[dict]) -> list[str]:
+    """The Markdown tables of one regime's MD rows: rates, ratios, time split and output cost."""
+    variants = [k[: -len("_particle_steps_per_s")] for k in md_rows[0] if k.endswith("_particle_steps_per_s")]
+    lines = [f"## MD particle-steps per second [1e6]: {REGIME_TITLES[regime]}", "",
+             "| N | " + " | ".join(variants) + " | Verlet list gain | with neighbours | bridges per particle |",
+             "|" + " --- |" * (len(variants) + 4)]
+    for row in md_rows:
+        cells = [f"{row[f'{v}_particle_steps_per_s'] / 1e6:.2f}" for v in variants]
+        lines.append(f"| {row['n']} | " + " | ".join(cells) + f" | {row.get('verlet_list_gain', float('nan')):.2f} | "
+                     f"{row.get('active_fraction', float('nan')):.2f} | {row.get('bridges_per_particle', float('nan')):.2f} |")
+    rate = lambda row, v: row.get(f"{v}_particle_steps_per_s")  # noqa: E731
+    shown = [(a, b, why) for a, b, why in RATIOS if a in variants and b in variants]
+    if shown:
+        lines += ["", "Ratios of particle-steps per second (same run, alternating blocks):", "",
+                  "| N | " + " | ".join(f"{a} / {b} ({why})" for a, b, why in shown) + " |",
+                  "|" + " --- |" * (len(shown) + 1)]
+        lines += [f"| {row['n']} | " + " | ".join(f"{rate(row, a) / rate(row, b):.2f}" for a, b, _ in shown) + " |"
+                  for row in md_rows]
+    default = Scene.default()
+    lines += ["", "Time split of the wet step (fractions), and the output: one sample / snapshot / checkpoint "
+              "in steps, and the share of a default-scene run (100 samples, 5 snapshots) at that N:", "",
+              "| N | " + " | ".join(md_rows[0]["wet_time_split"]) + " | sample | snapshot | checkpoint | "
+              "output share |", "|" + " --- |" * 8]
+    for row in md_rows:
+        cost = row["output_cost_in_steps"]
+        share = output_fraction(cost, default.replace(system={"n_particles": row["n"]}))
+        lines.append(f"| {row['n']} | " + " | ".join(f"{v:.2f}" for v in row["wet_time_split"].values())
+                     + f" | {cost['sample']:.0f} | {cost['snapshot']:.0f} | {cost['checkpoint']:.0f} | "
+                     f"{share:.1e} |")
+    return lines + [""]
+
+
 def write(out: str | Path, command: str, md_rows, error_rows, ed_rows, lammps_rows=(), lammps_skipped="") -> None:
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
@@ -311,41 +403,16 @@ def write(out: str | Path, command: str, md_rows, error_rows, ed_rows, lammps_ro
          "lammps": list(lammps_rows), "lammps_skipped": lammps_skipped},
         indent=1) + "\n")
     lines = ["# wetmd bench", "", f"Command: `{command}`", ""]
-    if md_rows:
-        variants = [k[: -len("_particle_steps_per_s")] for k in md_rows[0] if k.endswith("_particle_steps_per_s")]
-        lines += ["## MD particle-steps per second [1e6]", "",
-                  "| N | " + " | ".join(variants) + " | Verlet list gain |", "|" + " --- |" * (len(variants) + 2)]
-        for row in md_rows:
-            cells = [f"{row[f'{v}_particle_steps_per_s'] / 1e6:.2f}" for v in variants]
-            lines.append(f"| {row['n']} | " + " | ".join(cells) + f" | {row.get('verlet_list_gain', float('nan')):.2f} |")
-        rate = lambda row, v: row.get(f"{v}_particle_steps_per_s")  # noqa: E731
-        shown = [(a, b, why) for a, b, why in RATIOS if a in variants and b in variants]
-        if shown:
-            lines += ["", "Ratios of particle-steps per second (same run, alternating blocks):", "",
-                      "| N | " + " | ".join(f"{a} / {b} ({why})" for a, b, why in shown) + " |",
-                      "|" + " --- |" * (len(shown) + 1)]
-            lines += [f"| {row['n']} | " + " | ".join(f"{rate(row, a) / rate(row, b):.2f}" for a, b, _ in shown) + " |"
-                      for row in md_rows]
-        default = Scene.default()
-        lines += ["", "Time split of the wet step (fractions), and the output: one sample / snapshot / checkpoint "
-                  "in steps, and the share of a default-scene run (100 samples, 5 snapshots) at that N:", "",
-                  "| N | " + " | ".join(md_rows[0]["wet_time_split"]) + " | sample | snapshot | checkpoint | "
-                  "output share |", "|" + " --- |" * 8]
-        for row in md_rows:
-            cost = row["output_cost_in_steps"]
-            share = output_fraction(cost, default.replace(system={"n_particles": row["n"]}))
-            lines.append(f"| {row['n']} | " + " | ".join(f"{v:.2f}" for v in row["wet_time_split"].values())
-                         + f" | {cost['sample']:.0f} | {cost['snapshot']:.0f} | {cost['checkpoint']:.0f} | "
-                         f"{share:.1e} |")
-        lines.append("")
+    for regime in dict.fromkeys(row["regime"] for row in md_rows):
+        lines += md_tables(regime, [row for row in md_rows if row["regime"] == regime])
     if lammps_rows or lammps_skipped:
         lines += ["## LAMMPS gran/hooke against wetmd's bare kernel (same scene, one core)", ""]
         if lammps_skipped:
             lines += [f"Skipped: {lammps_skipped}.", ""]
         else:
-            lines += ["| N | LAMMPS [1e6 particle-steps/s] | wetmd bare [1e6] | wetmd / LAMMPS | "
-                      f"max position difference after {CHECK_STEPS} steps [d] |", "| --- | --- | --- | --- | --- |"]
-            lines += [f"| {r['n']} | {r['lammps_particle_steps_per_s'] / 1e6:.2f} | "
+            lines += ["| regime | N | LAMMPS [1e6 particle-steps/s] | wetmd bare [1e6] | wetmd / LAMMPS | "
+                      f"max position difference after {CHECK_STEPS} steps [d] |", "| --- | --- | --- | --- | --- | --- |"]
+            lines += [f"| {r['regime']} | {r['n']} | {r['lammps_particle_steps_per_s'] / 1e6:.2f} | "
                       f"{r['wetmd_bare_particle_steps_per_s'] / 1e6:.2f} | {r['wetmd_bare_over_lammps']:.2f} | "
                       f"{r['max_position_difference']:.1e} |" for r in lammps_rows]
             lines.append("")

@@ -149,12 +149,17 @@ def command_bench(args) -> int:
     unknown = set(variants) - set(bench.VARIANTS)
     if unknown or not variants:
         raise ValueError(f"--variants {args.variants!r}: allowed are {', '.join(bench.VARIANTS)} (comma-separated)")
+    regimes = [r for r in args.regimes.split(",") if r]
+    if not regimes or set(regimes) - set(bench.REGIMES):
+        raise ValueError(f"--regimes {args.regimes!r}: allowed are {', '.join(bench.REGIMES)} (comma-separated)")
     md_rows = bench.md_throughput(ints(args.sizes), args.steps, args.repeats, args.precision, args.device,
-                                  variants, particle_steps=args.particle_steps) if args.sizes else []
+                                  variants, particle_steps=args.particle_steps, regimes=regimes,
+                                  reference=args.clustered_reference) if args.sizes else []
     error_rows = bench.rupture_error() if args.rupture_error else []
     ed_rows = bench.ed_throughput(ints(args.ed_sizes)) if args.ed_sizes else []
     lammps_rows, skipped = bench.lammps_throughput(ints(args.lammps_sizes), args.steps, args.repeats,
-                                                    particle_steps=args.particle_steps) \
+                                                    particle_steps=args.particle_steps, regimes=regimes,
+                                                    reference=args.clustered_reference) \
         if args.lammps_sizes else ([], "")
     if skipped:
         print(f"wetmd: LAMMPS comparison skipped: {skipped}")
@@ -268,6 +273,12 @@ def build_parser() -> argparse.ArgumentParser:
     be.add_argument("--device", default="cpu", help="Warp device, e.g. cuda")
     be.add_argument("--rupture-error", action="store_true", help="also the two-body error against dt sweep")
     be.add_argument("--variants", default=",".join(VARIANTS), help="MD variants to time, comma-separated")
+    be.add_argument("--regimes", default="dilute,clustered",
+                    help="dilute (the gas at t = 0) and/or clustered (the reference gas at 1.5 t0, made once by the "
+                         "event-driven engine, a few minutes, cached in ~/.cache/wetmd/clustered; at the nearest N "
+                         "= 1024 k^3)")
+    be.add_argument("--clustered-reference", type=int, default=1024, metavar="N",
+                    help="particles of the clustered reference state, tiled k^3 times for large N")
     be.add_argument("--ed-sizes", default="", help="event-driven particle counts, e.g. 1000,4096,16384")
     be.add_argument("--lammps-sizes", default="",
                     help="also LAMMPS' gran/hooke against the bare kernel at these N (pip install -e '.[bench]')")
