@@ -1,5 +1,6 @@
 """Pair forces on the device: the core and bridge force laws, and the force kernel that
-also carries the bridge table from step to step (formation, persistence, rupture).
+also carries the bridge state from step to step (formation, persistence, rupture), held
+per neighbour-list slot.
 
 The same formulas in plain Python, the reference the tests hold these to, are in
 `wetmd.kernels.laws`.
@@ -84,8 +85,7 @@ def forces_kernel(features: tuple, module: str, minimum_image):
     def forces(
         active: wp.array(dtype=wp.int32), active_count: wp.array(dtype=wp.int32),
         x: wp.array(dtype=V), neighbors: wp.array2d(dtype=wp.int32), neighbor_count: wp.array(dtype=wp.int32),
-        bridges_in: wp.array2d(dtype=wp.int32), bridge_count_in: wp.array(dtype=wp.int32),
-        bridges_out: wp.array2d(dtype=wp.int32), bridge_count_out: wp.array(dtype=wp.int32),
+        bridged: wp.array2d(dtype=wp.int8), bridges_now: wp.array(dtype=wp.int32),
         f: wp.array(dtype=V), potential: wp.array(dtype=T), ruptures: wp.array(dtype=wp.int64),
         overlap: wp.array(dtype=T), flags: wp.array(dtype=wp.int32), p: P, stride: int,
     ):
@@ -94,9 +94,14 @@ def forces_kernel(features: tuple, module: str, minimum_image):
         k = t, t + stride, ... (stride = the launch dimension), so the count need not be
         read on the host.
 
-        A bridge of (i, j) persists while r < d_c, ruptures at r >= d_c (counted by
-        the smaller index; dE leaves U_b), and forms when an unbridged pair comes
-        closer than the formation distance.
+        The bridge state of pair (i, neighbors[i, n]) is ``bridged[i, n]``, beside the
+        neighbour in its list slot, updated in place (each thread writes only its own
+        rows). A bridge persists while r < d_c, ruptures at r >= d_c (counted by the
+        smaller index; dE leaves U_b), and forms when an unbridged pair comes closer than
+        the formation distance. A pair beyond its reach (d or the formation distance;
+        d_c if bridged), or bridged in the force-free, energy-free part of the shell law
+        (between d and d_c - w), tested on r^2 with margins, costs no square root or
+        division and adds nothing (the sums are those of adding zeros, bit for bit).
         """
         k = wp.tid()
         count = active_count[0]
@@ -106,50 +111,53 @@ def forces_kernel(features: tuple, module: str, minimum_image):
             fi = V()
             ui = T(0.0)
             worst = overlap[i]
-            old_count = int(0)
-            if wp.static(WET):
-                old_count = bridge_count_in[i]
-            found = int(0)
-            new_count = int(0)
+            now = int(0)
             for n in range(neighbor_count[i]):
                 j = neighbors[i, n]
                 dr = minimum_image(x[j] - xi, p.length)
-                r = wp.length(dr)
-                unit = dr / r
-                pair = core_force(r, p)
-                magnitude = -pair[0]
-                energy = pair[1]
-                worst = wp.max(worst, T(D) - r)
+                r2 = wp.dot(dr, dr)
+                was = bool(False)
                 if wp.static(WET):
-                    was = bool(False)
-                    for b in range(old_count):
-                        if bridges_in[i, b] == j:
-                            was = True
-                    if was:
-                        found += 1
-                    bridged = bool(False)
-                    if was:
-                        if r < p.rupture_distance:
-                            bridged = True
-                        elif i < j:
-                            ruptures[i] = ruptures[i] + wp.int64(1)
-                    elif r < p.formation_distance:
-                        bridged = True
-                    if bridged:
-                        cap = bridge_force(r, p)
-                        magnitude = magnitude + cap[0]
-                        energy = energy + cap[1]
-                        if new_count < p.max_bridges:
-                            bridges_out[i, new_count] = j
-                        new_count += 1
-                fi = fi + unit * magnitude
-                ui = ui + T(0.5) * energy
+                    was = bridged[i, n] != wp.int8(0)
+                reach_sq = p.free_reach_sq
+                flat = bool(False)
+                if was:
+                    reach_sq = p.bridged_reach_sq
+                    flat = r2 > p.flat_low_sq and r2 < p.flat_high_sq
+                if flat:  # in the law's flat part: no force, no energy, stays bridged
+                    now += 1
+                elif r2 < reach_sq:
+                    r = wp.sqrt(r2)
+                    pair = core_force(r, p)
+                    magnitude = -pair[0]
+                    energy = pair[1]
+                    worst = wp.max(worst, T(D) - r)
+                    if wp.static(WET):
+                        bond = bool(False)
+                        if was:
+                            if r < p.rupture_distance:
+                                bond = True
+                            elif i < j:
+                                ruptures[i] = ruptures[i] + wp.int64(1)
+                        elif r < p.formation_distance:
+                            bond = True
+                        if bond:
+                            cap = bridge_force(r, p)
+                            magnitude = magnitude + cap[0]
+                            energy = energy + cap[1]
+                            now += 1
+                        if bond != was:
+                            bridged[i, n] = wp.int8(int(bond))
+                    fi = fi + (dr / r) * magnitude
+                    ui = ui + T(0.5) * energy
+                elif was:  # surely beyond d_c: the bridge ruptures
+                    bridged[i, n] = wp.int8(0)
+                    if i < j:
+                        ruptures[i] = ruptures[i] + wp.int64(1)
             if wp.static(WET):
-                if new_count > p.max_bridges:
-                    wp.atomic_max(flags, BRIDGE_OVERFLOW, new_count)
-                bridge_count_out[i] = wp.min(new_count, p.max_bridges)
-                if found < old_count:
-                    wp.atomic_add(flags, BRIDGE_LOST, old_count - found)
+                if now > p.max_bridges:
+                    wp.atomic_max(flags, BRIDGE_OVERFLOW, now)
+                bridges_now[i] = now
             f[i] = fi
             potential[i] = ui
             overlap[i] = worst

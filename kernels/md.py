@@ -1,13 +1,14 @@
 """Warp kernels of the MD engine, built per feature set by `build_kernels`.
 
 One module per concept: `params` (the launch parameters), `geometry` (the minimum
-image), `forces` (force laws and the force kernel with the bridge table update),
-`integrator` (velocity Verlet), `neighbors` (rebuild plan, Verlet list, reorder); this
+image), `forces` (force laws and the force kernel, which carries the bridge state per
+list slot), `integrator` (velocity Verlet), `neighbors` (rebuild plan, Verlet list,
+reorder), `bridges` (the bridge table that carries bridges through rebuilds); this
 module puts one feature set's kernels together into one Warp module. Three layers (as
 in Newton's and jax-md's soft-sphere code): `@wp.func` force laws on scalars,
 `@wp.kernel` loops over particles and their neighbours, and the host launchers in
 `wetmd.md`, the only callers: `neighbors.NeighborList` (the list kernels and the
-reorder), `bridges.BridgeTable` (the partner rename), `engine.MDEngine` (integrator and
+reorder), `bridges.BridgeTable` (the bridge table), `engine.MDEngine` (integrator and
 force kernel).
 
 Only structure is compiled in (`wetmd.md.model.MDModel.features`: precision, walls or
@@ -31,8 +32,9 @@ one host read); `plan_rebuild` counts rebuilds and decides the reorder.
 
 Error flags (an int32 array, host-checked at samples; kernels cannot raise):
 ``flags[NEIGHBOR_OVERFLOW]`` / ``flags[BRIDGE_OVERFLOW]`` hold the largest count asked
-for when a table is full, ``flags[BRIDGE_LOST]`` counts bridge rows (two per bridge)
-whose partner left the neighbour list unseen (never, while the skin criterion holds).
+for when a table is full (bridges: in the force kernel, at the first step with too
+many), ``flags[BRIDGE_LOST]`` counts bridge rows (two per bridge) whose partner is not in
+the rebuilt neighbour list (never, while the skin criterion holds).
 """
 
 
@@ -40,6 +42,7 @@ import hashlib
 from dataclasses import dataclass
 from functools import lru_cache
 
+from .bridges import bridge_kernels
 from .forces import BRIDGE_LOST, BRIDGE_OVERFLOW, NEIGHBOR_OVERFLOW, forces_kernel
 from .geometry import minimum_image_func
 from .integrator import integrator_kernels
@@ -65,6 +68,7 @@ class Kernels:
     sort_keys: object
     invert: object
     permute: object
+    collect_bridges: object
     remap_bridges: object
 
 
@@ -76,7 +80,8 @@ def build_kernels(features: tuple) -> Kernels:
     module = "wetmd_md_" + hashlib.sha1(repr(features).encode()).hexdigest()[:16]
     minimum_image = minimum_image_func(scalar_type(precision), vector_type(precision), periodic_z)
     kick_drift, kick = integrator_kernels(features, module, minimum_image)
-    plan_rebuild, build_neighbors, sort_keys, invert, permute, remap_bridges = neighbor_kernels(
-        features, module, minimum_image)
+    plan_rebuild, build_neighbors, sort_keys, invert, permute = neighbor_kernels(features, module, minimum_image)
     forces = forces_kernel(features, module, minimum_image)
-    return Kernels(kick_drift, kick, plan_rebuild, build_neighbors, forces, sort_keys, invert, permute, remap_bridges)
+    collect_bridges, remap_bridges = bridge_kernels(features, module)
+    return Kernels(kick_drift, kick, plan_rebuild, build_neighbors, forces, sort_keys, invert, permute,
+                   collect_bridges, remap_bridges)

@@ -1,7 +1,7 @@
-"""The neighbour list on the device: the rebuild plan, the Verlet list with the list of
-particles that have neighbours, and the reorder of the particles by cell (keys, the
-inverse permutation, the permuted arrays, the renamed bridge partners). Launched by
-`wetmd.md.neighbors.NeighborList` (and the rename by `wetmd.md.bridges.BridgeTable`)."""
+"""The neighbour list on the device: the rebuild plan, the Verlet list (with each slot's
+bridge state) and the list of particles that have neighbours, and the reorder of the
+particles by cell (keys, the inverse permutation, the permuted arrays). Launched by
+`wetmd.md.neighbors.NeighborList`."""
 
 import warp as wp
 
@@ -16,8 +16,8 @@ decays over many rebuilds, while a reorder costs about a rebuild."""
 
 
 def neighbor_kernels(features: tuple, module: str, minimum_image):
-    """(plan_rebuild, build_neighbors, sort_keys, invert, permute, remap_bridges) of one
-    feature set, in Warp module `module`."""
+    """(plan_rebuild, build_neighbors, sort_keys, invert, permute) of one feature set, in
+    Warp module `module`."""
     precision, PERIODIC_Z, WET, LAW, core = features
     T, V, P = kernel_types(precision)
     MODULE = module
@@ -43,20 +43,27 @@ def neighbor_kernels(features: tuple, module: str, minimum_image):
     def build_neighbors(
         grid: wp.uint64, x: wp.array(dtype=V), x_ref: wp.array(dtype=V),
         neighbors: wp.array2d(dtype=wp.int32), neighbor_count: wp.array(dtype=wp.int32),
+        bridged: wp.array2d(dtype=wp.int8), bridges_now: wp.array(dtype=wp.int32),
         active: wp.array(dtype=wp.int32), active_count: wp.array(dtype=wp.int32),
         f: wp.array(dtype=V), potential: wp.array(dtype=T),
-        bridge_count_in: wp.array(dtype=wp.int32), bridge_count_out: wp.array(dtype=wp.int32),
+        bridge_rows: wp.array2d(dtype=wp.int32), bridge_count: wp.array(dtype=wp.int32),
         flags: wp.array(dtype=wp.int32), p: P,
     ):
-        """Full Verlet list: every j != i within the list radius (minimum image).
+        """Full Verlet list: every j != i within the list radius (minimum image), each
+        slot with its bridge state (``bridged``) taken from the bridge table.
 
         Particles with a non-empty list are appended to `active`, the only ones the force
         kernel visits until the next rebuild; the others are in free flight: no force, no
-        energy, no bridge (a bridge partner is always within the list radius).
+        energy, no bridge (a bridge partner is always within the list radius: a partner
+        of the table not found here is counted as lost).
         """
         i = wp.tid()
         xi = x[i]
         count = int(0)
+        found = int(0)
+        partners = int(0)
+        if wp.static(WET):
+            partners = bridge_count[i]
         query = wp.hash_grid_query(grid, xi, p.list_radius)
         j = int(0)
         while wp.hash_grid_query_next(query, j):
@@ -65,20 +72,27 @@ def neighbor_kernels(features: tuple, module: str, minimum_image):
                 if wp.dot(dr, dr) < p.list_radius_sq:
                     if count < p.max_neighbors:
                         neighbors[i, count] = j
+                        if wp.static(WET):
+                            bond = int(0)
+                            for b in range(partners):
+                                if bridge_rows[i, b] == j:
+                                    bond = 1
+                            bridged[i, count] = wp.int8(bond)
+                            found += bond
                     count += 1
         if count > p.max_neighbors:
             wp.atomic_max(flags, NEIGHBOR_OVERFLOW, count)
         neighbor_count[i] = wp.min(count, p.max_neighbors)
         x_ref[i] = xi
+        if wp.static(WET):
+            if found < partners:
+                wp.atomic_add(flags, BRIDGE_LOST, partners - found)
+            bridges_now[i] = found
         if count > 0:
             active[wp.atomic_add(active_count, 0, 1)] = i
         else:
             f[i] = V()
             potential[i] = T(0.0)
-            if wp.static(WET):
-                if bridge_count_in[i] > 0:
-                    wp.atomic_add(flags, BRIDGE_LOST, bridge_count_in[i])
-                bridge_count_out[i] = 0
 
     @wp.kernel(module=MODULE, enable_backward=False)
     def sort_keys(
@@ -120,18 +134,4 @@ def neighbor_kernels(features: tuple, module: str, minimum_image):
         overlap_out[k] = overlap[i]
         ids_out[k] = ids[i]
 
-    @wp.kernel(module=MODULE, enable_backward=False)
-    def remap_bridges(
-        order: wp.array(dtype=wp.int32), inverse: wp.array(dtype=wp.int32),
-        bridges: wp.array2d(dtype=wp.int32), bridge_count: wp.array(dtype=wp.int32),
-        bridges_out: wp.array2d(dtype=wp.int32), bridge_count_out: wp.array(dtype=wp.int32),
-    ):
-        """The bridge rows of `permute`'s order, partners renamed to their new slots."""
-        k = wp.tid()
-        i = order[k]
-        count = bridge_count[i]
-        for b in range(count):
-            bridges_out[k, b] = inverse[bridges[i, b]]
-        bridge_count_out[k] = count
-
-    return plan_rebuild, build_neighbors, sort_keys, invert, permute, remap_bridges
+    return plan_rebuild, build_neighbors, sort_keys, invert, permute

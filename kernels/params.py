@@ -14,6 +14,11 @@ import warp as wp
 from ..scene import DIAMETER
 
 
+REACH_MARGIN = 1.0 + 1e-5
+"""Relative margin of the squared reaches: a pair skipped on r^2 is beyond its reach even
+after float32 rounding of r^2 and sqrt (so the skip changes no decision)."""
+
+
 def scalar_type(precision: str):
     """Warp's scalar of `precision` ('float64' or 'float32')."""
     return wp.float64 if precision == "float64" else wp.float32
@@ -55,6 +60,10 @@ def params_struct(precision: str):
         contact_force: T         # the attraction at r = d, held while the cores overlap
         willett_length: T        # lambda
         willett_scale: T         # 2 lambda / q
+        free_reach_sq: T         # beyond sqrt of this (with a margin) an unbridged pair does nothing
+        bridged_reach_sq: T      # beyond sqrt of this (with a margin) a bridged pair ruptures
+        flat_low_sq: T           # a bridged pair with r^2 in (flat_low_sq, flat_high_sq) has no force, no
+        flat_high_sq: T          # energy (the shell law between d and d_c - w; empty for the other laws)
         list_radius: T
         list_radius_sq: T
         rebuild_sq: T            # (skin / 2)^2
@@ -72,6 +81,9 @@ def fill_params(model):
 
     p = params_struct(model.precision)()
     low, high = 0.5 * DIAMETER, model.length - 0.5 * DIAMETER
+    free_reach = max(DIAMETER, model.formation_distance) if model.wet else DIAMETER
+    shell_start = model.rupture_distance - model.shell_width
+    flat = model.wet and model.force_law == "shell" and shell_start > DIAMETER
     values = {
         "length": model.length, "half_low": low, "two_low": 2.0 * low, "high": high, "two_high": 2.0 * high,
         "stiffness": model.stiffness, "half_stiffness": 0.5 * model.stiffness,
@@ -81,6 +93,8 @@ def fill_params(model):
         "capillary_scale": model.capillary_scale, "contact_force": model.contact_force,
         "willett_length": model.willett_length,
         "willett_scale": model.willett_length * 2.0 / WILLETT_Q, "list_radius": model.list_radius,
+        "free_reach_sq": free_reach**2 * REACH_MARGIN, "bridged_reach_sq": model.rupture_distance**2 * REACH_MARGIN,
+        "flat_low_sq": DIAMETER**2 * REACH_MARGIN, "flat_high_sq": shell_start**2 / REACH_MARGIN if flat else 0.0,
         "list_radius_sq": model.list_radius * model.list_radius, "rebuild_sq": model.rebuild_distance ** 2,
         "cell_width": model.cell_width, "grid_dim": model.grid_dim, "max_neighbors": model.max_neighbors,
         "max_bridges": model.max_bridges,

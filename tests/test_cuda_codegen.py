@@ -24,7 +24,6 @@ FEATURES = [
         ("float64", "float32"), (False, True), (True, False), LAWS, ("linear", "hertz"))
     if wet or law == LAWS[0]
 ]
-KERNELS = ("kick_drift", "kick", "build_neighbors", "forces", "sort_keys", "invert", "permute", "remap_bridges")
 
 
 def _name(features):
@@ -57,17 +56,21 @@ def test_every_feature_set_is_listed():
 @pytest.mark.parametrize("arch", [80, 90])
 @pytest.mark.parametrize("features", FEATURES, ids=_name)
 def test_kernels_compile_to_ptx(features, arch, ptx_folder):
+    from dataclasses import fields
+
     from wetmd.kernels.md import build_kernels
     from wetmd.md.engine import init_warp
 
     wp = init_warp()
     kernels = build_kernels(features)
+    names = [field.name for field in fields(kernels)]
+    assert len(names) == 10
     module = kernels.forces.module
-    assert all(getattr(kernels, name).module is module for name in KERNELS)  # one module per variant
+    assert all(getattr(kernels, name).module is module for name in names)  # one module per variant
     paths = [Path(p) for p in wp.compile_aot_module(module, arch=arch, module_dir=ptx_folder, use_ptx=True)]
     assert len(paths) == 1 and paths[0].suffix == ".ptx" and f"sm{arch}" in paths[0].name
     ptx = paths[0].read_bytes().decode("ascii", errors="replace")
     assert f".target sm_{arch}" in ptx
     entries = set(re.findall(r"\.entry (\w+)", ptx))
-    for name in KERNELS:  # one CUDA entry point per kernel
+    for name in names:  # one CUDA entry point per kernel
         assert any(re.fullmatch(rf"\w*__{name}_[0-9a-f]+_cuda_kernel_forward", e) for e in entries), (name, entries)

@@ -1,9 +1,10 @@
-"""The bridge table on the device, host side: two buffers of partner rows, the load of an
-initial state's pairs, the read-out, and the rename of partners after a reorder.
+"""The bridge state on the device, host side; the launcher of `wetmd.kernels.bridges`.
 
-The kernels that write it are the force kernel (`wetmd.kernels.forces`: formation,
-persistence, rupture; it reads one buffer and writes the other) and `remap_bridges`
-(`wetmd.kernels.neighbors`), launched from here.
+Two forms (see `wetmd.kernels.bridges`): between list rebuilds the force kernel keeps
+each pair's state beside the neighbour in its list slot (``bridged``, int8, shaped like
+the neighbour list; ``bridges_now`` counts each particle's bridges); the table of
+partners per particle (``rows``, ``counts``) carries bridges through a rebuild and a
+reorder, takes an initial state's pairs, and is what the read-out reads.
 """
 
 from __future__ import annotations
@@ -14,24 +15,27 @@ from ..state import normalise_pairs
 
 
 class BridgeTable:
-    """Bridged partners per slot, double-buffered: `parity` names the buffer that holds the
-    current bridges; each force launch reads it and writes the other, then `flip`.
+    """Bridges of one engine's particles.
 
     Args:
         wp: the Warp module. kernels: the feature set's `Kernels`. device: Warp device.
-        n: particles. capacity: ``md.max_bridges`` (a dry scene keeps a 1 x 1 stub).
+        params: the launch parameters. n: particles. capacity: ``md.max_bridges``.
+        max_neighbors: the list's slots per particle. wet: False keeps 1 x 1 stubs.
     """
 
-    def __init__(self, wp, kernels, device, n: int, capacity: int, wet: bool):
-        self.wp, self.kernels, self.device = wp, kernels, device
+    def __init__(self, wp, kernels, device, params, n: int, capacity: int, max_neighbors: int, wet: bool):
+        self.wp, self.kernels, self.device, self.params = wp, kernels, device, params
         self.n, self.capacity, self.wet = n, capacity, wet
-        shape = (n, capacity) if wet else (1, 1)
-        self.rows = [wp.zeros(shape, dtype=wp.int32, device=device) for _ in range(2)]
-        self.counts = [wp.zeros(shape[0], dtype=wp.int32, device=device) for _ in range(2)]
-        self.parity = 0
+        rows = n if wet else 1
+        self.rows = wp.zeros((rows, capacity if wet else 1), dtype=wp.int32, device=device)
+        self.counts = wp.zeros(rows, dtype=wp.int32, device=device)
+        self._spare_rows, self._spare_counts = wp.empty_like(self.rows), wp.empty_like(self.counts)
+        self.bridged = wp.zeros((rows, max_neighbors if wet else 1), dtype=wp.int8, device=device)
+        self.bridges_now = wp.zeros(rows, dtype=wp.int32, device=device)
 
     def load(self, pairs: np.ndarray) -> None:
-        """Fill the current buffer with `pairs` (particle ids = slots: call before any reorder)."""
+        """Fill the table with `pairs` (particle ids = slots: call before any reorder); the
+        list slots take them at the first build."""
         pairs = normalise_pairs(pairs)
         if not len(pairs):
             return
@@ -47,36 +51,38 @@ class BridgeTable:
                 )
             table[i, count[i]] = j
             count[i] += 1
-        self.rows[self.parity].assign(table)
-        self.counts[self.parity].assign(count)
+        self.rows.assign(table)
+        self.counts.assign(count)
 
-    def flip(self) -> None:
-        """After a force launch: the buffer it wrote is now the current one."""
+    def collect(self, neighbors, neighbor_count, flags) -> None:
+        """Write the list slots' bridge state into the table (before a rebuild, for a read-out)."""
         if self.wet:
-            self.parity = 1 - self.parity
+            self.wp.launch(self.kernels.collect_bridges, self.n, inputs=[
+                neighbors, neighbor_count, self.bridged, self.rows, self.counts, flags, self.params,
+            ], device=self.device)
 
-    def remap(self, order, inverse, parity: int) -> None:
-        """Rename the partners of buffer `parity` after a reorder (slot k took old slot
-        order[k]); the idle buffer is the scratch."""
+    def remap(self, order, inverse) -> None:
+        """Rename the partners after a reorder (slot k took old slot order[k])."""
         if not self.wet:
             return
-        wp, rows, counts = self.wp, self.rows, self.counts
+        wp = self.wp
         wp.launch(self.kernels.remap_bridges, self.n,
-                  inputs=[order, inverse, rows[parity], counts[parity], rows[1 - parity], counts[1 - parity]],
+                  inputs=[order, inverse, self.rows, self.counts, self._spare_rows, self._spare_counts],
                   device=self.device)
-        wp.copy(rows[parity], rows[1 - parity])
-        wp.copy(counts[parity], counts[1 - parity])
+        wp.copy(self.rows, self._spare_rows)
+        wp.copy(self.counts, self._spare_counts)
 
     def pairs(self, ids: np.ndarray) -> np.ndarray:
-        """The bridged pairs now, as particle ids (i < j), shape (B, 2); `ids[slot]` names each slot."""
+        """The bridged pairs of the table, as particle ids (i < j), shape (B, 2); `ids[slot]`
+        names each slot (call `collect` first for the state now)."""
         if not self.wet:
             return np.zeros((0, 2), dtype=np.int64)
-        table, count = self.rows[self.parity].numpy(), self.counts[self.parity].numpy()
+        table, count = self.rows.numpy(), self.counts.numpy()
         rows = np.repeat(np.arange(self.n), count)
         cols = table[np.arange(table.shape[1])[None, :] < count[:, None]]
         pairs = np.stack([ids[rows], ids[cols]], axis=1)
         return pairs[pairs[:, 0] < pairs[:, 1]]
 
     def bridge_count(self) -> int:
-        """Bridges now (a host read)."""
-        return int(self.counts[self.parity].numpy().sum()) // 2 if self.wet else 0
+        """Bridges now (a host read of the per-particle counts)."""
+        return int(self.bridges_now.numpy().sum()) // 2 if self.wet else 0

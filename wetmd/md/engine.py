@@ -15,11 +15,12 @@ One velocity-Verlet step, in this order:
 1. ``kick_drift``: v += F dt/2m, x += v dt, elastic walls, periodic wrap; sets the
    device flag ``rebuild`` if a particle moved more than half the skin since the last build;
 2. if that flag is set: `plan_rebuild` counts the rebuild and decides the reorder (every
-   tenth rebuild, and at every `synchronize`: ``md.spatial_sort``), the particles are
-   reordered, and the hash grid and the Verlet list are rebuilt, with the list of the
-   particles that have neighbours (the only ones step 3 works on);
+   tenth rebuild, and at every `synchronize`: ``md.spatial_sort``), the bridges go from
+   the list slots into the bridge table, the particles are reordered, and the hash grid
+   and the Verlet list are rebuilt, with the list of the particles that have neighbours
+   (the only ones step 3 works on), each slot taking its bridge state from the table;
 3. ``forces``: forces, potential energy, bridge formation and rupture from the
-   new positions (bridge rows double-buffered);
+   new positions (the bridge state of each list slot updated in place);
 4. ``kick``: v += F dt/2m.
 
 Two ways to run it, bit for bit the same trajectory: **eager** (`step_once`: recorded
@@ -60,7 +61,7 @@ from .neighbors import NeighborList
 
 PERMUTED = ("x", "v", "f", "image", "ruptures", "overlap", "ids")  # per-particle arrays a reorder moves
 GRAPH_STEPS = 32
-"""Steps per captured graph (even: the bridge buffers are back where they started)."""
+"""Steps per captured graph."""
 
 
 def init_warp():
@@ -166,46 +167,39 @@ class MDEngine:
         self.ids = wp.array(np.arange(self.n, dtype=np.int32), dtype=wp.int32, device=dev)
         self.flags = wp.zeros(FLAG_COUNT, dtype=wp.int32, device=dev)
         self._force_threads = 1 if self.device.is_cpu else self.n
-        self.bridge_table = BridgeTable(wp, self.kernels, dev, self.n, md["max_bridges"], self.model.wet)
+        self.bridge_table = BridgeTable(wp, self.kernels, dev, self.params, self.n, md["max_bridges"],
+                                        md["max_neighbors"], self.model.wet)
         self.bridge_table.load(state.bridges)
         particles = {name: getattr(self, name) for name in PERMUTED}
         self.neighbor_list = NeighborList(wp, self.kernels, self.model, dev, self.params, particles, self.bridge_table)
-        self._graphs = {}
+        self._graph = None
         self._record()
-        self._rebuild(sort=True)
+        self.neighbor_list.rebuild_on_device(forced=True, collect=False)  # the table holds the initial bridges
         self._forces()
 
     # ------------------------------------------------------------------ steps
     def _record(self) -> None:
         """Pack the arguments of the per-step launches once (packing costs more than a
-        small kernel). The force and list launches alternate between the two bridge
-        buffers: one recorded launch for each direction. The force kernel reads the active
-        count on the device (a grid-stride loop): N threads on CUDA, one on the CPU, where
-        threads run one after the other and each empty one would cost a call."""
-        wp, k, nl = self.wp, self.kernels, self.neighbor_list
-        rows, counts = self.bridge_table.rows, self.bridge_table.counts
+        small kernel). The force kernel reads the active count on the device (a
+        grid-stride loop): N threads on CUDA, one on the CPU, where threads run one after
+        the other and each empty one would cost a call."""
+        wp, k, nl, bt = self.wp, self.kernels, self.neighbor_list, self.bridge_table
 
         def record(kernel, inputs, dim=self.n):
             return wp.launch(kernel, dim, inputs=inputs, device=self.device, record_cmd=True)
 
-        def forces(old, new):
-            return record(k.forces, [
-                nl.active, nl.active_count, self.x, nl.neighbors, nl.neighbor_count, rows[old], counts[old],
-                rows[new], counts[new], self.f, self.potential, self.ruptures, self.overlap, self.flags, self.params,
-                self._force_threads,
-            ], dim=self._force_threads)
-
         self._kick_drift = record(k.kick_drift, [self.x, self.v, self.f, self.image, nl.x_ref, self.dt,
                                                  nl.rebuild_flag, self.params])
         self._kick = record(k.kick, [self.v, self.f, self.dt])
-        pairs = [(0, 1), (1, 0)] if self.model.wet else [(0, 0)]
-        for old, new in pairs:
-            nl.record_build(self.f, self.potential, self.flags, old, new)
-        self._force_launches = [forces(*pair) for pair in pairs]
+        self._force_launch = record(k.forces, [
+            nl.active, nl.active_count, self.x, nl.neighbors, nl.neighbor_count, bt.bridged, bt.bridges_now, self.f,
+            self.potential, self.ruptures, self.overlap, self.flags, self.params, self._force_threads,
+        ], dim=self._force_threads)
+        nl.record_build(self.f, self.potential, self.flags)
 
     def _rebuild(self, sort: bool = False) -> None:
         """Eager rebuild, reordering first if due, or if `sort`."""
-        self.neighbor_list.rebuild_on_device(self.bridge_table.parity, forced=sort)
+        self.neighbor_list.rebuild_on_device(forced=sort)
 
     @property
     def n_active(self) -> int:
@@ -213,8 +207,7 @@ class MDEngine:
         return self.neighbor_list.n_active
 
     def _forces(self) -> None:
-        self._force_launches[self.bridge_table.parity].launch()
-        self.bridge_table.flip()
+        self._force_launch.launch()
 
     def step_once(self) -> None:
         """One eager velocity-Verlet step of length dt (one host read of the rebuild flag)."""
@@ -230,29 +223,24 @@ class MDEngine:
         mark("integration")
         self.steps_taken += 1
 
-    def _block(self, parity: int):
-        """The captured graph of GRAPH_STEPS steps that starts from bridge buffer `parity`
-        (GRAPH_STEPS is even, so it ends there too)."""
-        start = parity
-        if start not in self._graphs:
+    def _block(self):
+        """The captured graph of GRAPH_STEPS steps (made at the first call)."""
+        if self._graph is None:
             wp = self.wp
             wp.capture_begin(device=self.device, force_module_load=False)
             try:
                 for _ in range(GRAPH_STEPS):
                     self._kick_drift.launch()
-                    wp.capture_if(self.neighbor_list.rebuild_flag,
-                                  on_true=lambda p=parity: self.neighbor_list.rebuild_on_device(p))
-                    self._force_launches[parity].launch()
+                    wp.capture_if(self.neighbor_list.rebuild_flag, on_true=self.neighbor_list.rebuild_on_device)
+                    self._force_launch.launch()
                     self._kick.launch()
-                    if self.model.wet:
-                        parity = 1 - parity
             finally:
-                self._graphs[start] = wp.capture_end(device=self.device)
-        return self._graphs[start]
+                self._graph = wp.capture_end(device=self.device)
+        return self._graph
 
     def step_block(self) -> None:
         """GRAPH_STEPS device-resident steps: one graph launch, no host read."""
-        self.wp.capture_launch(self._block(self.bridge_table.parity))
+        self.wp.capture_launch(self._block())
         self.steps_taken += GRAPH_STEPS
 
     def profile(self, enabled: bool = True) -> dict:
@@ -373,6 +361,7 @@ class MDEngine:
 
     def state(self) -> State:
         """The current state as host arrays (float64), in particle order."""
+        self.bridge_table.collect(self.neighbor_list.neighbors, self.neighbor_list.neighbor_count, self.flags)
         pairs = self.bridge_table.pairs(self.ids.numpy())
         return State(
             self._by_id(self.x).astype(np.float64), self._by_id(self.v).astype(np.float64), self.box.length,

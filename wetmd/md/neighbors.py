@@ -4,8 +4,9 @@ by cell; the launcher of the kernels in `wetmd.kernels.neighbors`.
 
 A rebuild is all device work (`rebuild_on_device`): `plan_rebuild` clears the request
 flag that the drift set, counts the rebuild and decides the reorder (every
-`SORT_INTERVAL`-th rebuild, or when forced); the reorder runs under ``wp.capture_if``,
-then the grid and the list are rebuilt. Inside a captured graph nothing here reads the
+`SORT_INTERVAL`-th rebuild, or when forced); the list slots' bridge state goes into the
+bridge table, the reorder runs under ``wp.capture_if``, then the grid and the list are
+rebuilt and the new slots take their bridge state from the table. Inside a captured graph nothing here reads the
 device from the host.
 """
 
@@ -21,7 +22,7 @@ class NeighborList:
         wp: the Warp module. kernels: the feature set's `Kernels`. model: the `MDModel`.
         device: Warp device. params: the launch parameters. particles: the engine's
             per-particle arrays a reorder moves, by name (``x`` among them, and ``ids``).
-        bridges: the `BridgeTable`, whose partners a reorder renames.
+        bridges: the `BridgeTable`: the list's slots carry its state between rebuilds.
     """
 
     def __init__(self, wp, kernels, model, device, params, particles: dict, bridges):
@@ -45,29 +46,34 @@ class NeighborList:
             self._inverse = wp.empty(n, dtype=wp.int32, device=device)
         dim = model.grid_dim
         self.grid = wp.HashGrid(dim, dim, dim, device=device, dtype=scalar_type(model.precision))
-        self._builds = {}
 
-    def record_build(self, f, potential, flags, old: int, new: int) -> None:
-        """Record the list launch for bridge buffers (old -> new): particles left without
-        neighbours get zero force and energy, and their bridges (none, unless lost) are cleared."""
-        counts = self.bridges.counts
-        self._builds[old] = self.wp.launch(self.kernels.build_neighbors, self.n, inputs=[
-            self.grid.id, self.particles["x"], self.x_ref, self.neighbors, self.neighbor_count, self.active,
-            self.active_count, f, potential, counts[old], counts[new], flags, self.params,
+    def record_build(self, f, potential, flags) -> None:
+        """Record the list launch (packing its arguments costs more than a small kernel):
+        particles left without neighbours get zero force and energy."""
+        self.flags = flags
+        bridges = self.bridges
+        self._build = self.wp.launch(self.kernels.build_neighbors, self.n, inputs=[
+            self.grid.id, self.particles["x"], self.x_ref, self.neighbors, self.neighbor_count, bridges.bridged,
+            bridges.bridges_now, self.active, self.active_count, f, potential, bridges.rows, bridges.counts, flags,
+            self.params,
         ], device=self.device, record_cmd=True)
 
-    def rebuild_on_device(self, parity: int, forced: bool = False) -> None:
-        """Plan (count, decide the reorder), reorder if due (or `forced`), rebuild grid and list."""
+    def rebuild_on_device(self, forced: bool = False, collect: bool = True) -> None:
+        """Plan (count, decide the reorder), collect the bridges into the table (unless it
+        holds them already: `collect` False, at the first build), reorder if due (or
+        `forced`), rebuild grid and list."""
         wp = self.wp
         wp.launch(self.kernels.plan_rebuild, 1, inputs=[self.rebuild_flag, self.counters, self.sort_due,
                                                         int(forced), int(self.model.spatial_sort)], device=self.device)
+        if collect:
+            self.bridges.collect(self.neighbors, self.neighbor_count, self.flags)
         if self.model.spatial_sort:
-            wp.capture_if(self.sort_due, on_true=lambda: self._reorder(parity))
+            wp.capture_if(self.sort_due, on_true=self._reorder)
         self.grid.build(self.particles["x"], self.model.cell_width)
         self.active_count.zero_()
-        self._builds[parity].launch()
+        self._build.launch()
 
-    def _reorder(self, parity: int) -> None:
+    def _reorder(self) -> None:
         """Reorder the particles by (cell, id); bridge partners are renamed to their new slots.
 
         The permuted arrays are copied back into place, so that recorded launches and
@@ -83,7 +89,7 @@ class NeighborList:
         wp.launch(k.permute, n, inputs=[self._order, *current, *spare], device=device)
         for target, source in zip(current, spare):
             wp.copy(target, source)
-        self.bridges.remap(self._order, self._inverse, parity)
+        self.bridges.remap(self._order, self._inverse)
 
     @property
     def rebuilds(self) -> int:

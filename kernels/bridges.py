@@ -1,0 +1,52 @@
+"""The bridge table on the device: bridged partners per particle, the form in which bridges
+outlive a list rebuild, a reorder and a sample. Between rebuilds the force kernel keeps
+the bridge state per neighbour slot (``bridged``, beside ``neighbors``); `collect_bridges`
+writes it into the table before each rebuild (and for a read-out), `build_neighbors`
+reads it back into the new list's slots, and `remap_bridges` renames partners after a
+reorder. Launched by `wetmd.md.bridges.BridgeTable`."""
+
+import warp as wp
+
+from .forces import BRIDGE_OVERFLOW
+from .params import kernel_types
+
+
+def bridge_kernels(features: tuple, module: str):
+    """(collect_bridges, remap_bridges) of one feature set, in Warp module `module`."""
+    precision = features[0]
+    T, V, P = kernel_types(precision)
+    MODULE = module
+
+    @wp.kernel(module=MODULE, enable_backward=False)
+    def collect_bridges(
+        neighbors: wp.array2d(dtype=wp.int32), neighbor_count: wp.array(dtype=wp.int32),
+        bridged: wp.array2d(dtype=wp.int8), bridge_rows: wp.array2d(dtype=wp.int32),
+        bridge_count: wp.array(dtype=wp.int32), flags: wp.array(dtype=wp.int32), p: P,
+    ):
+        """Row i of the table: the partners of i's bridged list slots, in slot order."""
+        i = wp.tid()
+        count = int(0)
+        for n in range(neighbor_count[i]):
+            if bridged[i, n] != wp.int8(0):
+                if count < p.max_bridges:
+                    bridge_rows[i, count] = neighbors[i, n]
+                count += 1
+        if count > p.max_bridges:
+            wp.atomic_max(flags, BRIDGE_OVERFLOW, count)
+        bridge_count[i] = wp.min(count, p.max_bridges)
+
+    @wp.kernel(module=MODULE, enable_backward=False)
+    def remap_bridges(
+        order: wp.array(dtype=wp.int32), inverse: wp.array(dtype=wp.int32),
+        bridges: wp.array2d(dtype=wp.int32), bridge_count: wp.array(dtype=wp.int32),
+        bridges_out: wp.array2d(dtype=wp.int32), bridge_count_out: wp.array(dtype=wp.int32),
+    ):
+        """The bridge rows of `permute`'s order, partners renamed to their new slots."""
+        k = wp.tid()
+        i = order[k]
+        count = bridge_count[i]
+        for b in range(count):
+            bridges_out[k, b] = inverse[bridges[i, b]]
+        bridge_count_out[k] = count
+
+    return collect_bridges, remap_bridges
