@@ -148,3 +148,44 @@ def test_signal_stops_cleanly_with_a_checkpoint(tmp_path, sig):
         samples = len(run.observable("temperature")[0])
     _, _, _, driver = read_checkpoint(checkpoint_path(out))
     assert int(driver["next_sample"]) == samples  # the checkpoint is at the last sample written
+
+
+ADAPTIVE = ["--set", "system.n_particles=200", "--set", "system.volume_fraction=0.2", "--set", "run.t_end=1.0",
+            "--set", "run.sample_interval=0.05", "--set", "run.checkpoint_every=3", "--set", "run.snapshots=2",
+            "--set", "md.adaptive_stiffness=true"]
+
+
+def test_adaptive_stiffness_run_resumes_bit_for_bit(tmp_path, monkeypatch):
+    """A dense gas cooling to a fraction of T0 by t0 softens its cores at samples; a
+    run killed after the first softening continues bit for bit, at the stiffness and dt
+    in force at its checkpoint."""
+    whole = tmp_path / "whole.h5md"
+    assert main(["run", "--engine", "md", "--out", str(whole), "--quiet", *ADAPTIVE]) == 0
+    with RunFile(whole) as run:
+        time, stiffness = run.observable("stiffness")
+        _, step = run.observable("time_step")
+    assert stiffness[0] == 1.25e5 and len(set(stiffness)) >= 3  # softened at least twice
+    assert np.all(np.diff(stiffness) <= 0) and np.all(stiffness[1:] * step[1:] ** 2 == pytest.approx(1.25e5 * step[0] ** 2))
+    crash_at = time[np.argmax(stiffness < 1.25e5) + 2]  # two samples after the first change
+
+    from wetmd import runner
+
+    real = runner.engine_class("md")
+
+    class Crashing(real):
+        def advance_to(self, t):
+            if t > crash_at:
+                raise OSError("simulated crash")
+            super().advance_to(t)
+
+    monkeypatch.setattr(runner, "engine_class", lambda name: Crashing)
+    broken = tmp_path / "broken.h5md"
+    assert main(["run", "--engine", "md", "--out", str(broken), "--quiet", *ADAPTIVE]) == 2
+    monkeypatch.undo()
+    saved = read_checkpoint(checkpoint_path(broken))[2]
+    assert int(saved["level"]) >= 1  # the checkpoint holds a softened core
+    assert main(["run", "--resume", str(broken), "--quiet"]) == 0
+    (a, last_a, _), (b, last_b, _) = contents(whole), contents(broken)
+    for name in a:
+        np.testing.assert_array_equal(a[name][1], b[name][1], err_msg=name)
+    np.testing.assert_array_equal(last_a.positions, last_b.positions)

@@ -101,3 +101,23 @@ def test_thick_shell_outside_forms_at_dc_and_ruptures_at_dc_plus_w():
     jump = MDModel.of(Scene.from_dict({"capillary": {"film": "thick"}, "md": {"force_law": "constant"}}))
     assert jump.formation_distance == pytest.approx(1.05) and jump.rupture_distance == 1.07  # inside, always
     assert Scene.default()["md"]["thick_shell"] == "outside"  # the default (validation/thick_shell)
+
+
+def test_adaptive_stiffness_levels_follow_the_temperature_down_to_the_floor():
+    """k = k_scene * max(T, floor dE) / T0 rounded down to a power of 2 (T0 = 45: T = 20
+    asks for k/2, T = 0.1 for k/32 since the floor is dE); a level moves back only when T
+    has left it by more than a factor 2; off, or dry, it stays 0."""
+    scene = Scene.from_dict({"md": {"adaptive_stiffness": True}})
+    model = MDModel.of(scene)
+    assert [model.stiffness_level(t) for t in (45.0, 30.0, 20.0, 5.0, 1.5, 0.1)] == [0, 0, 1, 3, 4, 5]
+    soft = model.at_level(3)
+    assert soft.stiffness == model.stiffness / 8 and soft.dt == pytest.approx(model.dt * 8**0.5, rel=1e-15)
+    assert soft.contact_time == pytest.approx(model.contact_time * 8**0.5, rel=1e-15)
+    assert soft.contact_time / soft.dt == pytest.approx(model.contact_time / model.dt, rel=1e-15)
+    assert [soft.stiffness_level(t) for t in (45 / 2**3.5, 45 / 2**2.5, 45 / 2**1.5, 45 / 2**4.5)] == [3, 3, 1, 4]
+    floor = MDModel.of(scene.replace(md={"adaptive_floor": 5.0}))
+    assert floor.stiffness_level(0.1) == 3  # T_eff = 5 dE
+    assert MDModel.of(Scene.default()).stiffness_level(0.1) == 0
+    dry = Scene.from_dict({"capillary": {"rupture_energy": 0.0}, "run": {"t_unit": "time"},
+                           "md": {"adaptive_stiffness": True}})
+    assert MDModel.of(dry).stiffness_level(0.1) == 0

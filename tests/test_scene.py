@@ -83,6 +83,8 @@ BAD_VALUES = [
     ({"ed": {"cell_size": 0.5}}, r"ed\.cell_size = 0\.5: allowed is rupture_distance = 1\.07 <= cell_size"),
     ({"system": {"n_particles": 2, "volume_fraction": 0.15}}, r"system\.n_particles = 2: box length .* too small"),
     ({"capillary": {"rupture_energy": 0.0}}, r"run\.t_unit = 't0' with capillary\.rupture_energy = 0"),
+    ({"md": {"adaptive_stiffness": "yes"}}, r"md\.adaptive_stiffness = 'yes': expected bool"),
+    ({"md": {"adaptive_floor": 0.0}}, r"md\.adaptive_floor = 0\.0: allowed is a temperature > 0 \[dE\]"),
     ({"md": {"drift_tolerance": -0.1}}, r"md\.drift_tolerance = -0\.1: allowed is a tolerance > 0 on the balance"),
     ({"systems": {}}, r"unknown scene section\(s\) \['systems'\]"),
     ({"system": {"particles": 3}}, r"unknown key\(s\) \['system\.particles'\]"),

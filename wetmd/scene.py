@@ -122,6 +122,12 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "drift_tolerance": Key(float, 0.05, _positive,
                                "a tolerance > 0 on the balance's change over 0.25 t0 against the kinetic energy now"),
         "max_overlap": Key(float, 0.1, lambda x: 0 < x < 1, "0 < max_overlap < 1 [d]"),
+        "adaptive_stiffness": Key(bool, False, None,
+                                  "true or false: the core stiffness follows the temperature at samples, "
+                                  "k = stiffness * max(T, adaptive_floor * dE) / T0 in steps of 2, dt with it"),
+        "adaptive_floor": Key(float, 1.0, _positive,
+                              "a temperature > 0 [dE] below which the stiffness no longer softens (bound pairs "
+                              "vibrate at up to dE whatever T)"),
     },
     "ed": {
         "cell_size": Key(float, None, _positive, "a cell edge >= rupture_distance [d]"),

@@ -50,7 +50,7 @@ UNIT_SYMBOLS = {
 LENGTH, TIME, ENERGY = "d", "tau", "dE"
 OBSERVABLE_UNITS = {
     "temperature": ENERGY, "kinetic_energy": ENERGY, "potential_energy": ENERGY, "dissipated_energy": ENERGY,
-    "max_overlap": LENGTH, "events_per_second": "s-1",
+    "max_overlap": LENGTH, "events_per_second": "s-1", "stiffness": "dE d-2", "time_step": TIME,
 }
 """Units of the observables; the others (counts, the relative energy error) are pure numbers."""
 

@@ -133,7 +133,7 @@ class MDEngine:
                 "only (allowed: 1.0); use --engine ed for restitution < 1"
             )
         self.box = Box.of(scene)
-        self.model = MDModel.of(scene)
+        self.model = self.base_model = MDModel.of(scene)
         self.kernels = build_kernels(self.model.features)
         self.params = fill_params(self.model)
         self.device = _device(wp, md["device"])
@@ -144,8 +144,9 @@ class MDEngine:
         self.drift_tolerance = self.model.drift_tolerance
         self.max_overlap = md["max_overlap"]
         self.rupture_energy = scene.rupture_energy
-        self.t_start = state.time
-        self.steps_taken = 0  # by this engine since t_start; `step` adds the initial state's count
+        self.t_start = state.time  # the time at steps_taken = steps_base: the last change of dt
+        self.steps_taken = 0  # by this engine; `step` adds the initial state's count
+        self.steps_base = 0
         self.step_offset = state.step
         self.wall_time = 0.0
         self._phase_time = None
@@ -262,7 +263,7 @@ class MDEngine:
 
     def advance_to(self, t: float) -> None:
         """Step until the step nearest to time `t` [time]; then check the error flags."""
-        target = round((t - self.t_start) / self.dt)
+        target = self.steps_base + round((t - self.t_start) / self.dt)
         start = time.perf_counter()
         while self.graph and self._phase_time is None and target - self.steps_taken >= GRAPH_STEPS:
             self.step_block()
@@ -302,6 +303,33 @@ class MDEngine:
                 "or raise md.stiffness"
             )
 
+    def adapt(self, temperature: float) -> None:
+        """At a sample: set the core stiffness and dt the adaptive rule asks for at granular
+        temperature `temperature` [dE] (`MDModel.stiffness_level`; nothing unless
+        ``md.adaptive_stiffness``). The cores' potential energy changes with k at these
+        positions; that change is booked in E_diss, so E_kin + E_pot + E_diss carries on
+        unbroken. Deterministic in the sampled state, so a restored run takes the same steps."""
+        level = self.model.stiffness_level(temperature)
+        if level == self.model.level:
+            return
+        before = self._potential_energy()
+        self.t_start, self.steps_base = self.time, self.steps_taken
+        self._set_level(level)
+        self._rebuild(sort=True)
+        self._forces()
+        self.dissipated_before -= self._potential_energy() - before
+
+    def _set_level(self, level: int) -> None:
+        """Softened `level` times (`MDModel.at_level`): new launch parameters and dt, the
+        launches recorded again and the graph captured again at its next use."""
+        from ..kernels.md import fill_params
+
+        self.model = self.base_model.at_level(level)
+        self.dt = self.model.dt
+        self.params = self.neighbor_list.params = self.bridge_table.params = fill_params(self.model)
+        self._graph = None
+        self._record()
+
     def synchronize(self) -> None:
         """Rebuild the neighbour list and recompute the forces at the present positions.
 
@@ -318,7 +346,8 @@ class MDEngine:
         state = self.state()
         return {
             "positions": self._by_id(self.x), "velocities": self._by_id(self.v), "images": state.images,
-            "bridges": state.bridges, "t_start": self.t_start, "steps_taken": self.steps_taken, "step_offset": self.step_offset,
+            "bridges": state.bridges, "t_start": self.t_start, "steps_taken": self.steps_taken,
+            "steps_base": self.steps_base, "level": self.model.level, "step_offset": self.step_offset,
             "rebuilds": self.rebuilds, "ruptures": state.ruptures, "dissipated_before": self.dissipated_before,
             "wall_time": self.wall_time,
         }
@@ -328,8 +357,12 @@ class MDEngine:
         """The engine as it was when `checkpoint` was taken."""
         state = State(saved["positions"], saved["velocities"], scene.box_length, saved["images"], saved["bridges"])
         engine = cls(scene, state)
+        if int(saved.get("level", 0)):
+            engine._set_level(int(saved["level"]))
+            engine.synchronize()  # the forces of the restored stiffness
         engine.t_start = float(saved["t_start"])
         engine.steps_taken = int(saved["steps_taken"])
+        engine.steps_base = int(saved.get("steps_base", 0))
         engine.step_offset = int(saved["step_offset"])
         engine.neighbor_list.rebuilds = int(saved["rebuilds"])
         engine.ruptures_before = int(saved["ruptures"])
@@ -345,7 +378,7 @@ class MDEngine:
 
     @property
     def time(self) -> float:
-        return self.t_start + self.steps_taken * self.dt
+        return self.t_start + (self.steps_taken - self.steps_base) * self.dt
 
     @property
     def step(self) -> int:
@@ -384,13 +417,19 @@ class MDEngine:
         self.overlap.zero_()  # the maximum is per sample interval
         return {
             "kinetic_energy": 0.5 * MASS * float(np.einsum("ij,ij->", v, v)),
-            "potential_energy": float(self._by_id(self.potential).astype(np.float64).sum()),
+            "potential_energy": self._potential_energy(),
             "dissipated_energy": self.dissipated_energy(),
             "bridge_count": self.bridge_table.bridge_count(),
             "rupture_count": self.rupture_count(),
             "max_overlap": worst,
             "neighbor_rebuilds": self.rebuilds,
+            "stiffness": self.model.stiffness,
+            "time_step": self.dt,
         }
+
+    def _potential_energy(self) -> float:
+        """E_pot now [dE], summed in particle order (a host read)."""
+        return float(self._by_id(self.potential).astype(np.float64).sum())
 
     def metadata(self) -> dict:
         """The device and the resolved model, field by field (`MDModel.metadata`)."""

@@ -19,7 +19,7 @@ Units: lengths [d], energies [dE], times [tau], stiffness [dE / d^2].
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass, fields
+from dataclasses import asdict, dataclass, fields, replace
 
 from ..kernels.laws import bridge_constants, contact_time, default_shell_width, profile, willett_length
 from ..scene import DIAMETER, Scene
@@ -59,6 +59,10 @@ class MDModel:
     energy_tolerance: float
     drift_tolerance: float
     max_overlap: float
+    adaptive_stiffness: bool
+    adaptive_floor: float  # [dE]
+    reference_temperature: float  # T0 [dE]: the stiffness and dt above are set for it
+    level: int = 0  # the stiffness is the scene's / 2^level, dt the scene's * 2^(level/2)
 
     @classmethod
     def of(cls, scene: Scene) -> "MDModel":
@@ -87,6 +91,8 @@ class MDModel:
             list_radius=(dc if wet else DIAMETER) + md["skin"], max_neighbors=md["max_neighbors"],
             max_bridges=md["max_bridges"], spatial_sort=md["spatial_sort"],
             energy_tolerance=md["energy_tolerance"], drift_tolerance=md["drift_tolerance"], max_overlap=md["max_overlap"],
+            adaptive_stiffness=md["adaptive_stiffness"], adaptive_floor=md["adaptive_floor"],
+            reference_temperature=scene["system"]["temperature"],
         )
 
     @property
@@ -112,6 +118,26 @@ class MDModel:
         """Displacement [d] since the last list build that triggers a rebuild: half the skin
         (as the list radius holds it: the reach subtracted back out)."""
         return 0.5 * (self.list_radius - (self.rupture_distance if self.wet else DIAMETER))
+
+    def at_level(self, level: int) -> "MDModel":
+        """The model with the core softened `level` times by 2: k / 2^level, and the time step
+        and contact time longer by 2^(level/2), so that at speeds sqrt(2^level) times lower the
+        deepest overlap and the steps per contact stay what they were (for either core law)."""
+        scale = 2.0 ** (0.5 * (level - self.level))
+        return replace(self, level=level, stiffness=self.stiffness * 2.0 ** (self.level - level),
+                       dt=self.dt * scale, contact_time=self.contact_time * scale)
+
+    def stiffness_level(self, temperature: float) -> int:
+        """The level the adaptive rule asks for at granular temperature `temperature` [dE]:
+        k = k_scene * T_eff / T0 rounded down to a power of 2, T_eff = max(T, adaptive_floor *
+        dE); never stiffer than the scene's. Hysteresis: from the current level the rule moves
+        down only when T_eff has left it by more than a factor 2 (a fluctuating T does not
+        toggle it). 0 when the rule is off or the gas is dry."""
+        if not self.adaptive_stiffness or not self.wet:
+            return 0
+        effective = max(temperature, self.adaptive_floor * self.rupture_energy)
+        target = max(0, math.floor(math.log2(self.reference_temperature / effective)))
+        return target if target > self.level or target < self.level - 1 else self.level
 
     def steps_to(self, duration: float) -> int:
         """Steps of `dt` in `duration` [tau], rounded up."""
