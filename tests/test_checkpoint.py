@@ -25,15 +25,12 @@ def contents(path):
         return data, last, run.snapshot_count
 
 
-@pytest.mark.parametrize("engine", ["ed", "md"])
-def test_resume_after_a_crash_is_bit_for_bit(engine, tmp_path, monkeypatch, capsys):
-    whole = tmp_path / "whole.h5"
-    assert main(["run", "--engine", engine, "--out", str(whole), "--quiet", *SCENE]) == 0
-
+def run_until_crash(engine: str, crash_at: float, arguments: list, monkeypatch) -> None:
+    """`wetmd run --engine engine *arguments` with an engine that raises OSError when asked
+    to go past time `crash_at` (the run exits with status 2, its checkpoint left behind)."""
     from wetmd import runner
 
     real = runner.engine_class(engine)
-    crash_at = Scene.default().with_overrides([s for s in SCENE if "=" in s]).t0 * 0.025
 
     class Crashing(real):
         def advance_to(self, t):
@@ -42,9 +39,18 @@ def test_resume_after_a_crash_is_bit_for_bit(engine, tmp_path, monkeypatch, caps
             super().advance_to(t)
 
     monkeypatch.setattr(runner, "engine_class", lambda name: Crashing)
-    broken = tmp_path / "broken.h5"
-    assert main(["run", "--engine", engine, "--out", str(broken), "--quiet", *SCENE]) == 2
+    assert main(["run", "--engine", engine, "--quiet", *arguments]) == 2
     monkeypatch.undo()
+
+
+@pytest.mark.parametrize("engine", ["ed", "md"])
+def test_resume_after_a_crash_is_bit_for_bit(engine, tmp_path, monkeypatch, capsys):
+    whole = tmp_path / "whole.h5"
+    assert main(["run", "--engine", engine, "--out", str(whole), "--quiet", *SCENE]) == 0
+
+    broken = tmp_path / "broken.h5"
+    crash_at = Scene.default().with_overrides([s for s in SCENE if "=" in s]).t0 * 0.025
+    run_until_crash(engine, crash_at, ["--out", str(broken), *SCENE], monkeypatch)
     _, _, driver = read_checkpoint(checkpoint_path(broken))[1:]
     assert 0 < driver["next_sample"] < 11  # a checkpoint midway
 
@@ -168,20 +174,8 @@ def test_adaptive_stiffness_run_resumes_bit_for_bit(tmp_path, monkeypatch):
     assert np.all(np.diff(stiffness) <= 0) and np.all(stiffness[1:] * step[1:] ** 2 == pytest.approx(1.25e5 * step[0] ** 2))
     crash_at = time[np.argmax(stiffness < 1.25e5) + 2]  # two samples after the first change
 
-    from wetmd import runner
-
-    real = runner.engine_class("md")
-
-    class Crashing(real):
-        def advance_to(self, t):
-            if t > crash_at:
-                raise OSError("simulated crash")
-            super().advance_to(t)
-
-    monkeypatch.setattr(runner, "engine_class", lambda name: Crashing)
     broken = tmp_path / "broken.h5md"
-    assert main(["run", "--engine", "md", "--out", str(broken), "--quiet", *ADAPTIVE]) == 2
-    monkeypatch.undo()
+    run_until_crash("md", crash_at, ["--out", str(broken), *ADAPTIVE], monkeypatch)
     saved = read_checkpoint(checkpoint_path(broken))[2]
     assert int(saved["level"]) >= 1  # the checkpoint holds a softened core
     assert main(["run", "--resume", str(broken), "--quiet"]) == 0
