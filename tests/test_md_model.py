@@ -121,3 +121,14 @@ def test_adaptive_stiffness_levels_follow_the_temperature_down_to_the_floor():
     dry = Scene.from_dict({"capillary": {"rupture_energy": 0.0}, "run": {"t_unit": "time"},
                            "md": {"adaptive_stiffness": True}})
     assert MDModel.of(dry).stiffness_level(0.1) == 0
+
+
+def test_thin_shell_outside_keeps_every_bridge_within_dc_in_the_flat_part():
+    inside = MDModel.of(Scene.default())
+    outside = MDModel.of(Scene.from_dict({"md": {"thin_shell": "outside"}}))
+    assert inside.rupture_distance == 1.07 and outside.rupture_distance == pytest.approx(1.09)
+    assert outside.formation_distance == inside.formation_distance == 1.0 and outside.shell_width == 0.02
+    assert bridge_potential(outside, 1.07) == pytest.approx(0.0, abs=1e-14)  # the well's bottom up to d_c
+    assert bridge_potential(inside, 1.06) == pytest.approx(0.5, rel=1e-12)  # half-way up the inside shell
+    assert bridge_potential(outside, 1.09) == pytest.approx(1.0, rel=1e-12)
+    assert outside.features == inside.features

@@ -111,6 +111,7 @@ SCHEMA: dict[str, dict[str, Key]] = {
                            "0 < shell_width < rupture_distance - 1 [d] (default min(0.02, or 0.01 for the thick "
                            "film's shell law, (rupture_distance - 1) / 2))"),
         "thick_shell": _choice("outside", "inside"),
+        "thin_shell": _choice("inside", "outside"),
         "dt": Key(float, None, _positive, "a finite time step > 0, below contact_time / 10"),
         "skin": Key(float, 0.3, _positive, "a finite Verlet skin > 0 [d]"),
         "max_neighbors": Key(int, 48, lambda n: 1 <= n <= 4096, "an integer 1 <= max_neighbors <= 4096"),

@@ -76,6 +76,10 @@ class MDModel:
             # the default (validation/thick_shell): form at d_c as the event-driven model does, rupture
             # at d_c + w; the laws with force jumps keep their attraction below d_c
             formation, dc = dc, dc + width
+        elif capillary["film"] == "thin" and md["force_law"] == "shell" and md["thin_shell"] == "outside":
+            # every pair of an event-driven state (all within d_c) then lies in the law's flat part:
+            # a continuation from such a state holds no bridge energy the event-driven one does not
+            dc = dc + width
         phi_f, scale = bridge_constants(md["force_law"], dc, width, formation, scene.rupture_energy) if wet \
             else (0.0, 0.0)
         t_c = contact_time(md["stiffness"], md["core"])

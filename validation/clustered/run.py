@@ -1,0 +1,230 @@
+"""The MD in the clustered regime: accuracy and cost from 1.5 t0 to 3 t0 against the event-driven model.
+
+    python validation/clustered/run.py [--n 2000] [--seeds 3] [--runs DIR] [--workers 2]
+
+For each seed, the event-driven engine runs the reference gas (phi = 1.95 %, thin film,
+d_c = 1.07, periodic) from t = 0 to 1.5 t0; from that shared state the event-driven
+engine and each MD variant (`VARIANTS`: today's default, the thin-film shell outside d_c,
+the adaptive stiffness at two floors, and with a doubled step) continue to 3 t0. Per variant, at 2, 2.5 and 3 t0:
+T, bridges per particle, ruptures per particle since 1.5 t0, the mean cluster mass and
+the mean coordination in the largest cluster, as the seed mean of MD / event-driven - 1
+(paired: same state), with the standard error of those paired differences and, beside
+it, the event-driven seed-to-seed spread of the statistic (relative standard deviation
+over seeds / sqrt(seeds)); and the wall time of the continuation. Writes report.json,
+report.md and clustered.png beside this file; exits 1 unless the chosen default
+(`CHOSEN`) is within TOLERANCE of the event-driven value in every statistic at 3 t0, and
+the MD is at least SPEEDUP_GOAL times faster than the event-driven engine there.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import subprocess
+from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
+
+import numpy as np
+
+HERE = Path(__file__).parent
+START, END = 1.5, 3.0  # [t0]
+CHECK_TIMES = (2.0, 2.5, 3.0)
+OUT = {"thin_shell": "outside"}
+ADAPTIVE = {"adaptive_stiffness": True}
+VARIANTS = {
+    "event-driven": ("ed", {}),
+    "k fixed, shell inside (default)": ("md", {}),
+    "k fixed, shell outside": ("md", OUT),
+    "adaptive, shell inside": ("md", ADAPTIVE),
+    "adaptive, shell outside": ("md", {**ADAPTIVE, **OUT}),
+    "adaptive, shell outside, floor dE / 4": ("md", {**ADAPTIVE, **OUT, "adaptive_floor": 0.25}),
+    "adaptive, shell outside, dt = t_c / 15": ("md", {**ADAPTIVE, **OUT, "dt_fraction": 15}),
+}
+CHOSEN = "adaptive, shell outside"
+STATISTICS = ("temperature", "bridges_per_particle", "ruptures_per_particle", "mean_cluster_mass",
+              "largest_cluster_coordination")
+TOLERANCE = 0.05
+"""Allowed |MD / event-driven - 1| of the seed means at 3 t0, per statistic, plus twice
+the paired standard error (the seeds' own scatter of the difference)."""
+SPEEDUP_GOAL = 5.0
+
+
+def scene_of(n: int, seed: int, t_end: float, md: dict):
+    from wetmd.md.model import MDModel
+    from wetmd.scene import Scene
+
+    md = dict(md)
+    fraction = md.pop("dt_fraction", None)
+    scene = Scene.from_dict({"system": {"n_particles": n, "seed": seed, "boundaries": "periodic"},
+                             "run": {"t_end": t_end, "sample_interval": 0.025, "snapshots": 4}, "md": md})
+    if fraction:
+        scene = scene.replace(md={"dt": MDModel.of(scene).contact_time / fraction})
+    return scene
+
+
+def start_state(job):
+    """The event-driven state of one seed at START t0 (its run file reused when complete)."""
+    from wetmd.initial import initial_state
+    from wetmd.io.h5md import RunFile
+    from wetmd.runner import is_complete, run_to_file
+
+    seed, n, folder = job
+    scene = scene_of(n, seed, START, {}).replace(run={"snapshots": 2})
+    path = Path(folder) / f"start-seed{seed}-ed.h5md"
+    if not is_complete(path, scene):
+        run_to_file(scene, "ed", path, initial_state(scene), overwrite=True)
+    with RunFile(path) as run:
+        return seed, float(run.metadata["wall_time"]), str(path)
+
+
+def statistics_of(state, scene, start) -> dict:
+    from wetmd.analysis import Clusters
+    from wetmd.box import Box
+
+    clusters = Clusters(Box.of(scene), scene.rupture_energy).compute(state)
+    largest = clusters.labels == np.argmax(clusters.masses)
+    n = state.n_particles
+    return {"temperature": 2.0 * state.kinetic_energy() / (3.0 * n),
+            "bridges_per_particle": 2.0 * len(state.bridges) / n,
+            "ruptures_per_particle": (state.ruptures - start.ruptures) / n,
+            "mean_cluster_mass": clusters.mean_mass,
+            "largest_cluster_coordination": float(clusters.coordination()[largest].mean())}
+
+
+def continuation(job):
+    """One variant's continuation of one seed from START to END t0; its statistics at CHECK_TIMES."""
+    from wetmd.io.h5md import RunFile
+    from wetmd.runner import is_complete, run_to_file
+
+    name, seed, n, start_path, folder = job
+    engine, md = VARIANTS[name]
+    scene = scene_of(n, seed, END, md)
+    with RunFile(start_path) as run:
+        start = run.snapshot(-1)
+    slug = "-".join(f"{k}={v}" for k, v in md.items()) or "default"
+    path = Path(folder) / f"{engine}-{slug}-seed{seed}.h5md"
+    if not is_complete(path, scene):
+        run_to_file(scene, engine, path, start, overwrite=True)
+    with RunFile(path) as run:
+        t, temperature = run.observable("temperature")
+        stats = {}
+        for k in range(run.snapshot_count):
+            state = run.snapshot(k)
+            stats[round(state.time / scene.t0, 3)] = statistics_of(state, scene, start)
+        return (name, seed, (t / scene.t0).tolist(), (temperature).tolist(), float(run.metadata["wall_time"]),
+                {time: stats[min(stats, key=lambda s: abs(s - time))] for time in CHECK_TIMES})
+
+
+def compare(results, seeds):
+    """Per variant and check time: each statistic's paired relative difference (seed mean,
+    its standard error) and the event-driven seed-to-seed spread."""
+    by = {(name, seed): r for name, seed, *r in results}
+    rows = []
+    for name in VARIANTS:
+        if name == "event-driven":
+            continue
+        row = {"variant": name, "wall_s": float(np.mean([by[(name, s)][2] for s in seeds])),
+               "speedup": float(np.mean([by[("event-driven", s)][2] for s in seeds]) /
+                                np.mean([by[(name, s)][2] for s in seeds]))}
+        for time in CHECK_TIMES:
+            for stat in STATISTICS:
+                ed = np.array([by[("event-driven", s)][3][time][stat] for s in seeds])
+                md = np.array([by[(name, s)][3][time][stat] for s in seeds])
+                diff = md / ed - 1
+                row[f"{stat}@{time}"] = {
+                    "md": float(md.mean()), "ed": float(ed.mean()), "relative_difference": float(diff.mean()),
+                    "paired_sem": float(diff.std(ddof=1) / math.sqrt(len(seeds))) if len(seeds) > 1 else math.nan,
+                    "ed_spread": float(ed.std(ddof=1) / ed.mean() / math.sqrt(len(seeds))) if len(seeds) > 1
+                    else math.nan}
+        rows.append(row)
+    return rows
+
+
+def passes(row) -> list[str]:
+    """The statistics at 3 t0 outside the tolerance, and a missed speed goal."""
+    failed = [stat for stat in STATISTICS
+              if abs(row[f"{stat}@{END}"]["relative_difference"]) > TOLERANCE + 2 * np.nan_to_num(
+                  row[f"{stat}@{END}"]["paired_sem"])]
+    if row["speedup"] < SPEEDUP_GOAL:
+        failed.append(f"speed-up {row['speedup']:.1f} < {SPEEDUP_GOAL}")
+    return failed
+
+
+def figure(results, rows, seeds, path):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, (ax, front) = plt.subplots(1, 2, figsize=(11, 4.2))
+    for k, name in enumerate(VARIANTS):
+        for name_, seed, t, temperature, *_ in results:
+            if name_ == name and seed == seeds[0]:
+                ax.plot(t, temperature, color=f"C{k}", lw=2.2 if name == "event-driven" else 1.2,
+                        ls="-" if name == "event-driven" else "--", label=name)
+    ax.set(xlabel="t / t0", ylabel="T [dE]", yscale="log", title=f"seed {seeds[0]}: T(t) from the shared state")
+    ax.legend(fontsize=7)
+    for k, row in enumerate(rows, start=1):
+        error = max(abs(row[f"{stat}@{END}"]["relative_difference"]) for stat in STATISTICS)
+        front.scatter(row["wall_s"], error, color=f"C{k}", s=40, label=row["variant"])
+    spread = max(rows[0][f"{stat}@{END}"]["ed_spread"] for stat in STATISTICS)
+    front.axhline(spread, color="gray", ls=":", label="event-driven seed spread (largest)")
+    front.set(xlabel="MD wall s per continuation (1.5 -> 3 t0)", ylabel="largest |MD / ED - 1| at 3 t0",
+              xscale="log", yscale="log", title="work against error")
+    front.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+
+
+def main(argv=None):
+    from wetmd import __version__
+
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--n", type=int, default=2000)
+    parser.add_argument("--seeds", type=int, default=3)
+    parser.add_argument("--runs", default="/tmp/wetmd-validation/clustered")
+    parser.add_argument("--workers", type=int, default=2)
+    args = parser.parse_args(argv)
+    Path(args.runs).mkdir(parents=True, exist_ok=True)
+    seeds = list(range(1, args.seeds + 1))
+    with ProcessPoolExecutor(args.workers) as pool:
+        starts = {seed: (wall, path) for seed, wall, path in pool.map(start_state, [(s, args.n, args.runs)
+                                                                                   for s in seeds])}
+        jobs = [(name, seed, args.n, starts[seed][1], args.runs) for seed in seeds for name in VARIANTS]
+        results = list(pool.map(continuation, jobs))
+    rows = compare(results, seeds)
+    figure(results, rows, seeds, HERE / "clustered.png")
+    commit = subprocess.run(["git", "-C", str(HERE), "rev-parse", "--short", "HEAD"], capture_output=True,
+                            text=True).stdout.strip()
+    report = {"command": "python validation/clustered/run.py " + " ".join(argv or []), "commit": commit,
+              "version": __version__, "scene": scene_of(args.n, 1, END, {}).to_dict(), "seeds": args.seeds,
+              "start_t0": START, "end_t0": END, "tolerance": TOLERANCE, "speedup_goal": SPEEDUP_GOAL,
+              "ed_wall_s_to_start": float(np.mean([w for w, _ in starts.values()])), "variants": rows}
+    (HERE / "report.json").write_text(json.dumps(report, indent=1) + "\n")
+    lines = ["# The MD past t0: continuations from shared event-driven states at 1.5 t0 to 3 t0", "",
+             f"N = {args.n}, phi = 1.95 %, thin film, d_c = 1.07, periodic, {args.seeds} seeds; commit {commit}, "
+             f"wetmd {__version__}. Each cell: MD / event-driven - 1 (seed mean) +- paired standard error "
+             "[event-driven seed spread].", ""]
+    for time in CHECK_TIMES:
+        lines += [f"At {time} t0:", "", "| variant | wall s | speed-up | " + " | ".join(STATISTICS) + " |",
+                  "|" + " --- |" * (len(STATISTICS) + 3)]
+        for row in rows:
+            cells = [f"{row[f'{s}@{time}']['relative_difference']:+.3f} +- {row[f'{s}@{time}']['paired_sem']:.3f} "
+                     f"[{row[f'{s}@{time}']['ed_spread']:.3f}]" for s in STATISTICS]
+            lines.append(f"| {row['variant']} | {row['wall_s']:.0f} | {row['speedup']:.1f} | " + " | ".join(cells) + " |")
+        lines.append("")
+    lines.append("Event-driven values (seed means): " + "; ".join(
+        f"{time} t0: " + ", ".join(f"{s} {rows[0][f'{s}@{time}']['ed']:.4g}" for s in STATISTICS)
+        for time in CHECK_TIMES))
+    chosen = next(r for r in rows if r["variant"] == CHOSEN)
+    failed = passes(chosen)
+    lines += ["", f"Chosen ({CHOSEN}): {'pass' if not failed else 'FAIL: ' + ', '.join(failed)} "
+              f"(tolerance {TOLERANCE} + 2 paired standard errors at {END} t0, speed-up >= {SPEEDUP_GOAL})."]
+    (HERE / "report.md").write_text("\n".join(lines) + "\n")
+    print("\n".join(lines))
+    return 1 if failed else 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
