@@ -39,7 +39,7 @@ def test_chain_has_dimension_one():
         radii.append(c.radius_of_gyration()[0])
         # r_g of m equally spaced points: sqrt((m^2 - 1) / 12)
         assert radii[-1] == pytest.approx(np.sqrt((m * m - 1) / 12), rel=1e-12)
-    assert fractal_dimension(masses, radii) == pytest.approx(1.0, abs=0.1)
+    assert fractal_dimension(masses, radii, min_mass=3, min_per_bin=1) == pytest.approx(1.0, abs=0.1)
 
 
 def test_compact_ball_has_dimension_three():
@@ -52,7 +52,7 @@ def test_compact_ball_has_dimension_three():
         assert c.count == 1
         masses.append(len(pts))
         radii.append(c.radius_of_gyration()[0])
-    assert fractal_dimension(masses, radii) == pytest.approx(3.0, abs=0.25)
+    assert fractal_dimension(masses, radii, min_mass=3, min_per_bin=1) == pytest.approx(3.0, abs=0.25)
 
 
 def test_flat_sheet_box_counting_dimension_two():
@@ -173,3 +173,53 @@ def test_partial_clusters_of_a_chain_grow_linearly(rng):
     mass, radius = partial_clusters(c, 0, starts=10, rng=rng)
     assert mass[0] == 1 and radius[0] == 0
     assert np.all(np.diff(mass) > 0)
+
+
+def test_partition_leaves_out_percolating_clusters():
+    """A chain that wraps around the box, drifting, beside a translating dimer: the
+    partition is that of the dimer alone (the wrapped chain has no inertia of its own)."""
+    m = int(L)
+    ring, ring_bonds = chain(m)
+    ring_bonds = ring_bonds + [(m - 1, 0)]
+    dimer = np.array([[20.0, 20.0, 20.0], [21.0, 20.0, 20.0]])
+    points = np.vstack([ring, dimer])
+    v = np.vstack([np.tile([0.1, 0.2, 0.0], (m, 1)), np.tile([0.3, 0.0, 0.1], (2, 1))])
+    box, state = structure(points, ring_bonds + [(m, m + 1)], v)
+    clusters = Clusters(box, 10.0).compute(state)
+    assert clusters.percolating.sum() == 1
+    p = energy_partition(clusters)
+    assert p.f_tr == 3 and p.f_rot == 2 and p.f_int == 1
+    assert p.E_tr == pytest.approx(0.5 * 2 * (0.3**2 + 0.1**2), rel=1e-12)
+    assert abs(p.E_rot) < 1e-12 and abs(p.E_int) < 1e-12
+
+
+def test_box_counting_is_fitted_between_its_saturations():
+    """Sheets of spacing d stacked every 8 d fill a box of 64 d: sheet-like (D = 2) below
+    8 d, every box full (D = 3) above. Below d every centre has its own box; the two-regime
+    fit over all sizes (the former method) reports D well below 2 at small l; between the
+    saturations the fit finds 2, 3 and the crossover at 8 d, with the window it used."""
+    from wetmd.analysis.structure import box_counting_fit
+
+    g = np.arange(64, dtype=float)
+    sheet = np.array(np.meshgrid(g, g, indexing="ij")).reshape(2, -1).T
+    pts = np.vstack([np.column_stack([sheet, np.full(len(sheet), z)]) for z in np.arange(0, 64, 8.0)]) + 0.25
+    sizes, counts = box_counting(pts, 64.0)
+    assert sizes.min() < 1.0 and counts.max() == len(pts)
+    assert -two_regime_fit(sizes, counts).slope_small < 1.7  # the lower saturation pulls it down
+    fit, window = box_counting_fit(sizes, counts, len(pts), 64.0)
+    assert -fit.slope_small == pytest.approx(2.0, abs=0.1) and -fit.slope_large == pytest.approx(3.0, abs=0.1)
+    assert fit.crossover == pytest.approx(8.0, rel=0.3)
+    assert 1.0 <= window[0] < 2.0 and 16.0 <= window[1] <= 32.0
+
+
+def test_fast_rotating_bridged_pair_is_counted_as_left_out():
+    """Bridged dimers with dE = 1: one spinning (relative speed 2.4 across the bond, kinetic
+    energy mu v^2 / 2 = 1.44 dE, radial 0): not a cluster bond by the paper's criterion,
+    counted as a bound pair left out; one separating at 2.4 (radial 1.44 dE): not bound."""
+    pts = np.array([[5.0, 5, 5], [6.0, 5, 5], [10.0, 5, 5], [11.0, 5, 5]])
+    v = np.array([[0, -1.2, 0], [0, 1.2, 0], [-1.2, 0, 0], [1.2, 0, 0]])
+    box, state = structure(pts, [(0, 1), (2, 3)], v)
+    c = Clusters(box, 1.0).compute(state)
+    assert c.count == 4 and c.bound_left_out == 1
+    slow = Clusters(box, 2.0).compute(state)  # with dE = 2 both are bonds
+    assert slow.count == 2 and slow.bound_left_out == 0

@@ -28,18 +28,28 @@ def test_fit_gamma_recovers_gamma():
     assert curve[-1] < 0.15  # it cools, logarithmically slowly
 
 
-def test_growth_exponent_of_a_power_law():
-    from wetmd.analysis.run import growth_exponent
+def test_growth_fit_finds_the_onset_and_the_exponent():
+    """n_cl = A (t - t*)^-2 with t* = 0.9 t0, 2 % noise: xi and t* come back within their
+    interval; a fit with t* = 0 (the former method) would report a slope of 4.9."""
+    from wetmd.analysis.growth import fit_growth
 
-    t = np.linspace(100, 250, 8)
-    assert growth_exponent(t, 3.0 * t**2, t0=100.0) == pytest.approx(2.0, rel=1e-12)
-    assert np.isnan(growth_exponent(t[:2], t[:2], t0=100.0))
+    t0 = 100.0
+    t = np.linspace(100, 300, 12)
+    n = 5e6 * (t - 90.0) ** -2.0 * np.exp(np.random.default_rng(1).normal(0, 0.02, len(t)))
+    fit = fit_growth(t, n, t0)
+    assert fit.xi == pytest.approx(2.0, abs=0.02) and fit.t_star == pytest.approx(90.0, abs=0.5)
+    assert fit.xi_interval[0] < 2.0 < fit.xi_interval[1] and fit.xi_interval[1] - fit.xi_interval[0] < 0.1
+    assert fit.window == (100.0, 300.0) and fit.points == 12
+    assert -np.polyfit(np.log(t), np.log(n), 1)[0] == pytest.approx(4.9, abs=0.1)
 
 
-def test_growth_exponent_ignores_saturated_sizes():
-    from wetmd.analysis.run import growth_exponent
+def test_growth_fit_window_leaves_out_early_and_finite_size_snapshots():
+    from wetmd.analysis.growth import fit_growth
 
-    t = np.linspace(100, 250, 8)
-    mass = np.minimum(t**2 / 1e3, 40.0)  # saturates at 40 of 400 particles
-    assert growth_exponent(t, t**2 / 1e3, t0=100.0, n_particles=10**6) == pytest.approx(2.0, rel=1e-12)
-    assert np.isnan(growth_exponent(t, mass, t0=100.0, n_particles=400))
+    t0 = 100.0
+    t = np.linspace(40, 400, 19)
+    n = 5e6 * np.clip(t - 90.0, 5.0, None) ** -2.0
+    largest = np.where(t > 300, 0.8, 0.1)  # percolated after t = 300
+    fit = fit_growth(t, n, t0, largest)
+    assert fit.window == (100.0, 300.0) and fit.xi == pytest.approx(2.0, abs=1e-6)
+    assert np.isnan(fit_growth(t[:7], n[:7], t0).xi)  # four snapshots after t0: too few

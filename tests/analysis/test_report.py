@@ -63,7 +63,8 @@ def test_analyze_refuses_to_overwrite_and_names_a_file_out(run_file, tmp_path, c
 
 
 def test_missing_values_say_why(run_file, tmp_path, capsys):
-    """The run ends at t0: no late regime and no percolation, and the summary says so."""
+    """The run ends at t0: no late regime, no percolation, too few clusters of mass >= 10
+    for the binned D_f (one snapshot at t0, 300 particles), and the summary says so."""
     out = tmp_path / "why"
     assert main(["analyze", str(run_file), "--out", str(out), "--starts", "2"]) == 0
     printed = capsys.readouterr().out
@@ -73,8 +74,8 @@ def test_missing_values_say_why(run_file, tmp_path, capsys):
     assert "gamma_late = not fitted: no late regime (T stays above 0.3 dE up to t = 1 t0)" in printed
     assert "no percolating cluster up to t = 1 t0" in (out / "summary.md").read_text()
     assert "no late-law fit" in (out / "summary.md").read_text()  # the cooling caption
-    low, high = summary["fractal_dimension_rg_ci"]
-    assert low < summary["fractal_dimension_rg"] < high
+    assert summary["fractal_dimension_rg"] is None and summary["fractal_dimension_rg_ci"] == [None, None]
+    assert "fractal_dimension_rg = not fitted (fewer than 2 bins of 3+ clusters of mass >= 10)" in printed
 
 
 def test_fractal_interval_covers_a_known_dimension():
@@ -83,8 +84,30 @@ def test_fractal_interval_covers_a_known_dimension():
     from wetmd.analysis.clusters import fractal_dimension, fractal_dimension_interval
 
     rng = np.random.default_rng(3)
-    masses = rng.integers(3, 300, 400).astype(float)
+    masses = rng.integers(10, 1000, 400).astype(float)
     radii = 0.4 * masses ** (1 / 2.5) * np.exp(rng.normal(0, 0.1, 400))  # D_f = 2.5, 10 % scatter
     low, high = fractal_dimension_interval(masses, radii)
     assert low < 2.5 < high and high - low < 0.2
     assert low < fractal_dimension(masses, radii) < high
+
+
+def test_binned_fit_is_not_set_by_the_many_small_clusters():
+    """Many small clusters that are more compact (r_g ~ m^(1/3) below m = 30) and fewer
+    large ones with D_f = 2: a fit over clusters from m = 3 (the former method) is pulled
+    towards 3; the binned fit over m >= 10 reports about 2 with an interval around it, and
+    its window."""
+    import numpy as np
+
+    from wetmd.analysis.clusters import fractal_dimension_interval, fractal_fit
+
+    rng = np.random.default_rng(5)
+    masses = np.round(3 * rng.pareto(1.0, 4000) + 3).clip(3, 3000)
+    radii = np.where(masses < 30, 0.55 * masses ** (1 / 3) * 30 ** (1 / 2 - 1 / 3), 0.55 * masses ** 0.5)
+    radii = radii * np.exp(rng.normal(0, 0.05, len(masses)))
+    over_clusters = 1 / np.polyfit(np.log(masses), np.log(radii), 1)[0]
+    fit = fractal_fit(masses, radii)
+    assert over_clusters > 2.5 and fit.d_f == pytest.approx(2.0, abs=0.25)
+    assert fit.window[0] >= 10 and fit.window[1] > 1000 and fit.bins >= 8
+    groups = rng.integers(0, 5, len(masses))  # five snapshots
+    low, high = fractal_dimension_interval(masses, radii, groups)
+    assert low < fit.d_f < high and high - low < 0.6

@@ -1,7 +1,10 @@
 """Clusters of bridged particles (docs/model.md): the graph, its components, their shape.
 
 Two particles are neighbours if they are bridged and their relative kinetic energy
-mu |v_i - v_j|^2 / 2 is below dE (so the bridge cannot break). Clusters are the
+mu |v_i - v_j|^2 / 2 is below dE (the paper's criterion: the bridge cannot break).
+It counts the tangential motion too, so a bridged pair that rotates fast but whose
+radial energy mu (v_ij . n)^2 / 2 is below dE — bound, since rotation alone does not
+stretch a bridge to d_c at once — is left out; `bound_left_out` counts those pairs. Clusters are the
 connected components (`scipy.sparse.csgraph`); singles are clusters of mass 1.
 
 Positions are unwrapped along the bonds (each particle placed at its parent's
@@ -12,6 +15,9 @@ that cluster percolates. Everything is vectorised: O(N log N).
 """
 
 from __future__ import annotations
+
+import math
+from dataclasses import dataclass
 
 import numpy as np
 from scipy.sparse import coo_matrix
@@ -38,9 +44,13 @@ class Clusters:
     def compute(self, state: State) -> "Clusters":
         n = state.n_particles
         pairs = state.bridges
+        self.bound_left_out = 0
         if len(pairs):
             dv = state.velocities[pairs[:, 1]] - state.velocities[pairs[:, 0]]
             kinetic = 0.5 * (MASS / 2.0) * np.einsum("ij,ij->i", dv, dv)
+            dr = self.box.minimum_image(state.positions[pairs[:, 1]] - state.positions[pairs[:, 0]])
+            radial = 0.5 * (MASS / 2.0) * np.einsum("ij,ij->i", dv, dr) ** 2 / np.einsum("ij,ij->i", dr, dr)
+            self.bound_left_out = int(np.sum((kinetic >= self.rupture_energy) & (radial < self.rupture_energy)))
             pairs = pairs[kinetic < self.rupture_energy]
         self.bonds = pairs
         graph = coo_matrix((np.ones(len(pairs)), (pairs[:, 0], pairs[:, 1])), shape=(n, n)).tocsr()
@@ -139,42 +149,70 @@ class Clusters:
         return np.diff(self.graph.indptr)
 
 
-def fractal_dimension(masses, radii, min_mass: int = 3) -> float:
-    """D_f from r_g ~ m^(1/D_f): least-squares slope of log r_g against log m.
-
-    Clusters of mass >= `min_mass` (percolating ones excluded by the caller). NaN if
-    fewer than two distinct masses.
-    """
-    return fractal_fit(masses, radii, min_mass)[0]
+FRACTAL_MIN_MASS = 10
+"""Smallest cluster mass in the r_g(m) fit: below it clusters are a few particles in a
+row or a ring, whose r_g follows no power law of m."""
+BINS_PER_DECADE = 5
+MIN_PER_BIN = 3
 
 
-def fractal_fit(masses, radii, min_mass: int = 3) -> tuple[float, float]:
-    """(D_f, log prefactor) of log r_g = log A + log m / D_f over clusters of mass >= `min_mass`."""
-    masses = np.asarray(masses, dtype=float)
-    radii = np.asarray(radii, dtype=float)
+@dataclass(frozen=True)
+class FractalFit:
+    """D_f and log A of r_g = A m^(1/D_f), fitted on bins of log m; the masses the used
+    bins span (the fit window) and how many bins."""
+
+    d_f: float
+    log_prefactor: float
+    window: tuple[float, float]
+    bins: int
+
+
+def fractal_fit(masses, radii, min_mass: int = FRACTAL_MIN_MASS, bins_per_decade: int = BINS_PER_DECADE,
+                min_per_bin: int = MIN_PER_BIN) -> FractalFit:
+    """Fit of log r_g against log m on bins of `bins_per_decade` per decade of m >= `min_mass`:
+    the mean log m and mean log r_g of each bin holding at least `min_per_bin` clusters,
+    every bin weighing the same, so the many small clusters do not set the slope as they
+    would in a fit over clusters. NaNs with fewer than two such bins."""
+    masses, radii = np.asarray(masses, dtype=float), np.asarray(radii, dtype=float)
     use = (masses >= min_mass) & (radii > 0)
-    if len(np.unique(masses[use])) < 2:
-        return float("nan"), float("nan")
-    slope, intercept = np.polyfit(np.log(masses[use]), np.log(radii[use]), 1)
-    return float(1.0 / slope), float(intercept)
+    lm, lr = np.log10(masses[use]), np.log10(radii[use])
+    if not len(lm):
+        return FractalFit(math.nan, math.nan, (math.nan, math.nan), 0)
+    index = np.floor((lm - math.log10(min_mass)) * bins_per_decade + 1e-9).astype(int)
+    counts = np.bincount(index)
+    full = np.flatnonzero(counts >= min_per_bin)
+    if len(full) < 2:
+        return FractalFit(math.nan, math.nan, (math.nan, math.nan), int(len(full)))
+    x = np.bincount(index, lm)[full] / counts[full]
+    y = np.bincount(index, lr)[full] / counts[full]
+    slope, intercept = np.polyfit(x, y, 1)
+    inside = np.isin(index, full)
+    window = (float(10 ** lm[inside].min()), float(10 ** lm[inside].max()))
+    return FractalFit(float(1.0 / slope), float(intercept * math.log(10)), window, int(len(full)))
 
 
-def fractal_dimension_interval(masses, radii, min_mass: int = 3, resamples: int = 400, seed: int = 0,
-                               level: float = 0.95) -> tuple[float, float]:
-    """Bootstrap interval of `fractal_dimension` over clusters: the (1 -/+ level)/2 quantiles
-    of D_f refitted on `resamples` resamplings of the clusters with replacement; NaNs if
-    the fit itself is undefined."""
-    masses = np.asarray(masses, dtype=float)
-    radii = np.asarray(radii, dtype=float)
-    keep = (masses >= min_mass) & (radii > 0)
-    masses, radii = masses[keep], radii[keep]
-    if len(np.unique(masses)) < 2:
+def fractal_dimension(masses, radii, **binning) -> float:
+    """D_f of `fractal_fit` (percolating clusters excluded by the caller)."""
+    return fractal_fit(masses, radii, **binning).d_f
+
+
+def fractal_dimension_interval(masses, radii, groups=None, resamples: int = 400, seed: int = 0,
+                               level: float = 0.95, **binning) -> tuple[float, float]:
+    """Bootstrap interval of `fractal_dimension`: the (1 -/+ level)/2 quantiles of D_f refitted
+    on `resamples` resamplings, first of the groups (snapshots, runs: `groups` labels each
+    cluster; one group if None), then of the clusters within each drawn group, both with
+    replacement. NaNs if the fit itself is undefined or fails on most resamplings."""
+    masses, radii = np.asarray(masses, dtype=float), np.asarray(radii, dtype=float)
+    groups = np.zeros(len(masses), dtype=int) if groups is None else np.asarray(groups)
+    if not np.isfinite(fractal_dimension(masses, radii, **binning)):
         return float("nan"), float("nan")
+    members = [np.flatnonzero(groups == g) for g in np.unique(groups)]
     rng = np.random.default_rng(seed)
     draws = []
     for _ in range(resamples):
-        pick = rng.integers(0, len(masses), len(masses))
-        value = fractal_dimension(masses[pick], radii[pick], min_mass)
+        chosen = [members[k] for k in rng.integers(0, len(members), len(members))]
+        pick = np.concatenate([group[rng.integers(0, len(group), len(group))] for group in chosen])
+        value = fractal_dimension(masses[pick], radii[pick], **binning)
         if np.isfinite(value) and value > 0:
             draws.append(value)
     if len(draws) < resamples // 2:

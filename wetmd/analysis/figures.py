@@ -47,7 +47,7 @@ def draw_all(runs, out: Path) -> FigureLog:
     _cooling(plt, log, runs, colours, xlabel)
     _partition(plt, log, runs, colours, xlabel)
     _mass_distribution(plt, log, runs)
-    _growth(plt, log, runs, colours, xlabel)
+    _growth(plt, log, runs, colours)
     _rg_mass(plt, log, runs, colours)
     if any("box_counting" in r for r in runs):
         _largest_cluster(plt, log, runs, colours)
@@ -149,17 +149,31 @@ def _mass_distribution(plt, log, runs):
     log.save(fig, "mass_distribution.png", caption)
 
 
-def _growth(plt, log, runs, colours, xlabel):
+def _growth(plt, log, runs, colours):
+    """n_cl against t - t* (t* fitted; t itself where there is no fit), the fit drawn over its window."""
     fig, ax = plt.subplots(figsize=(5.5, 4))
+    scaled = bool(runs[0]["t0_theory"])
     for run in runs:
-        x = _scaled_time(run, "snapshot_time")
-        label = f"{_label(run)}: xi = {run['growth_exponent']:.3g}" if run.get("growth_exponent") else _label(run)
-        ax.loglog(x[x > 0], np.asarray(run["cluster_mass_mean"])[x > 0], "o-", ms=3, color=colours[id(run)],
-                  label=label)
-    ax.set_xlabel(xlabel)
-    ax.set_ylabel(r"mean cluster mass $\bar m$")
+        unit = run["t0_theory"] or 1.0
+        t = np.asarray(run["snapshot_time"], dtype=float)
+        count = np.asarray(run["cluster_count"], dtype=float)
+        xi, t_star = run.get("growth_exponent"), run.get("growth_t_star")
+        shift = t_star if xi is not None else 0.0
+        x = (t - shift) / unit
+        label = _label(run)
+        if xi is not None:
+            low, high = run["growth_exponent_ci"]
+            label += f": xi = {xi:.3g} [{low:.3g}, {high:.3g}], t* = {t_star / unit:.3g}" + (" t0" if scaled else "")
+            lo, hi = run["growth_window"]
+            window = (t >= lo) & (t <= hi)
+            fit = count[window][0] * ((t[window] - t_star) / (t[window][0] - t_star)) ** -xi
+            ax.loglog(x[window], fit, "-", lw=0.8, color=colours[id(run)])
+        ax.loglog(x[x > 0], count[x > 0], "o", ms=3, color=colours[id(run)], label=label)
+    ax.set_xlabel(("(t - t*) / t0" if scaled else "t - t*") + " (t where not fitted)")
+    ax.set_ylabel(r"clusters $n_{cl}$ (singles included)")
     ax.legend(fontsize=7)
-    log.save(fig, "growth.png", "Cluster growth: mean mass against time (growth exponent xi over t0..2t0)")
+    log.save(fig, "growth.png", "Cluster growth: n_cl against t - t*, n_cl ~ (t - t*)^-xi fitted from t0 while the "
+             "largest cluster holds under half of the particles (line: the fit over its window)")
 
 
 def _rg_mass(plt, log, runs, colours):
@@ -175,8 +189,7 @@ def _rg_mass(plt, log, runs, colours):
             continue
         low, high = run.get("fractal_dimension_rg_ci") or (None, None)
         interval = f" [{low:.2f}, {high:.2f}]" if low is not None and high is not None else ""
-        fitted = m[m >= 3]
-        grid = np.geomspace(fitted.min(), fitted.max(), 50)
+        grid = np.geomspace(*run["fractal_fit_window"], 50)
         ax.loglog(grid, np.exp(run["rg_log_prefactor"]) * grid ** (1 / d_f), "-", color=c, lw=1.2,
                   label=f"{_label(run)}: D_f = {d_f:.2f}{interval}")
     _log_ticks(ax)
@@ -184,7 +197,8 @@ def _rg_mass(plt, log, runs, colours):
     ax.set_ylabel(r"radius of gyration $r_g$ [d]")
     ax.legend(fontsize=7)
     log.save(fig, "rg_mass.png", "Radius of gyration against mass, t0 <= t <= 2 t0: the line is the fit "
-             "r_g ~ m^(1/D_f) over m >= 3, D_f with its 95 % bootstrap interval")
+             "r_g ~ m^(1/D_f) on bins of log m over its window, D_f with its 95 % bootstrap interval "
+             "(snapshots, then clusters)")
 
 
 def _largest_cluster(plt, log, runs, colours):

@@ -8,6 +8,10 @@ For cluster i of mass M_i (particles of mass m) with centre-of-mass velocity V_i
     T_rot = 2 sum E_rot,i / sum f_rot,i;
   * internal: the rest of the kinetic energy over f_int,i = 3 m_i - 3 - f_rot,i
     degrees of freedom, T_int = 2 E_int / sum f_int,i.
+
+Percolating clusters (and their particles) are left out of all three: a cluster that
+wraps around the box has no centre of mass or inertia tensor of its own (its rotation
+would depend on the tree used to unwrap it).
 """
 
 from __future__ import annotations
@@ -46,15 +50,21 @@ def _per_cluster(labels, count, values):
 
 
 def energy_partition(clusters: Clusters) -> Partition:
-    """Partition of the kinetic energy of `clusters.state` (after `clusters.compute`)."""
-    labels, count, masses = clusters.labels, clusters.count, clusters.masses
-    v = clusters.state.velocities
+    """Partition of the kinetic energy of `clusters.state` (after `clusters.compute`), over
+    the clusters that do not percolate."""
+    whole = ~clusters.percolating
+    kept = whole[clusters.labels]
+    relabel = np.cumsum(whole) - 1
+    labels, count, masses = relabel[clusters.labels[kept]], int(whole.sum()), clusters.masses[whole]
+    v = clusters.state.velocities[kept]
+    if count == 0:
+        return Partition(0.0, 0.0, 0.0, 0, 0, 0, 0.0, 0.0, 0.0)
     cluster_mass = MASS * masses.astype(float)
     momentum = _per_cluster(labels, count, MASS * v)
     com_velocity = momentum / cluster_mass[:, None]
     e_tr = 0.5 * np.sum(cluster_mass * np.einsum("ij,ij->i", com_velocity, com_velocity))
 
-    r = clusters.unwrapped - clusters.centres_of_mass()[labels]
+    r = clusters.unwrapped[kept] - clusters.centres_of_mass()[whole][labels]
     u = v - com_velocity[labels]
     angular = _per_cluster(labels, count, MASS * np.cross(r, u))
     r2 = np.einsum("ij,ij->i", r, r)

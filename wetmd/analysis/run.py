@@ -14,10 +14,11 @@ from pathlib import Path
 import numpy as np
 
 from ..io.h5md import RunFile
-from .clusters import Clusters, fractal_dimension_interval, fractal_fit
+from .clusters import BINS_PER_DECADE, FRACTAL_MIN_MASS, MIN_PER_BIN, Clusters, fractal_dimension_interval, fractal_fit
 from .cooling import fit_gamma, fit_t0
+from .growth import fit_growth
 from .partition import energy_partition
-from .structure import box_counting, partial_clusters, two_regime_fit
+from .structure import box_counting, box_counting_fit, partial_clusters, two_regime_fit
 
 ASYMPTOTIC_TEMPERATURE = 0.06
 """The coordination number's asymptotic value is taken when T first drops below this [dE] (Fig. 19)."""
@@ -53,8 +54,9 @@ def _summarise(path, run, scene, box, time, temperature, snapshot_times, metadat
     rng = np.random.default_rng(seed)
 
     series = {k: [] for k in ("cluster_count", "cluster_mass_mean", "largest_cluster_fraction",
-                              "T_tr", "T_rot", "T_int", "coordination_mean", "percolating")}
-    pooled_m, pooled_rg, last = [], [], None
+                              "T_tr", "T_rot", "T_int", "coordination_mean", "percolating",
+                              "bound_pairs_left_out")}
+    pooled_m, pooled_rg, pooled_group, last = [], [], [], None
     distributions, coordination_at = [], None
     state = None
     for k, t in enumerate(snapshot_times):
@@ -70,21 +72,26 @@ def _summarise(path, run, scene, box, time, temperature, snapshot_times, metadat
         series["T_int"].append(part.T_int)
         series["coordination_mean"].append(float(coordination.mean()))
         series["percolating"].append(bool(clusters.percolating.any()))
+        series["bound_pairs_left_out"].append(clusters.bound_left_out)
         distributions.append(clusters.size_distribution.tolist())
         in_regime = math.isfinite(t0) and t0 <= t <= 2 * t0
         if in_regime or not math.isfinite(t0):
             keep = ~clusters.percolating
             pooled_m.append(clusters.masses[keep])
             pooled_rg.append(clusters.radius_of_gyration()[keep])
+            pooled_group.append(np.full(int(keep.sum()), k))
         if coordination_at is None and state.temperature() < ASYMPTOTIC_TEMPERATURE * de:
             coordination_at = (float(t), float(coordination.mean()), np.bincount(coordination).tolist())
         last = (clusters, coordination)
     if not pooled_m and last is not None:  # no snapshot in t0..2t0: use the last one
         clusters = last[0]
-        pooled_m, pooled_rg = [clusters.masses[~clusters.percolating]], [clusters.radius_of_gyration()[~clusters.percolating]]
+        keep = ~clusters.percolating
+        pooled_m, pooled_rg = [clusters.masses[keep]], [clusters.radius_of_gyration()[keep]]
+        pooled_group = [np.zeros(int(keep.sum()), dtype=int)]
     masses = np.concatenate(pooled_m) if pooled_m else np.zeros(0)
     radii = np.concatenate(pooled_rg) if pooled_rg else np.zeros(0)
-    d_f, log_prefactor = fractal_fit(masses, radii)
+    groups = np.concatenate(pooled_group) if pooled_group else np.zeros(0, dtype=int)
+    fractal = fractal_fit(masses, radii)
 
     summary = {
         "file": str(path), "engine": metadata.get("engine"), "n_particles": scene.n_particles,
@@ -92,9 +99,10 @@ def _summarise(path, run, scene, box, time, temperature, snapshot_times, metadat
         "volume_fraction": scene["system"]["volume_fraction"], "T0": t_init, "rupture_energy": de,
         "t0_theory": _finite(t0), "t0_fit": None, "gamma_late": None, "late_start_time": None,
         "percolation_time": next((float(t) for t, p in zip(snapshot_times, series["percolating"]) if p), None),
-        "fractal_dimension_rg": _finite(d_f),
-        "fractal_dimension_rg_ci": [_finite(v) for v in fractal_dimension_interval(masses, radii, seed=seed)],
-        "rg_log_prefactor": _finite(log_prefactor),
+        "fractal_dimension_rg": _finite(fractal.d_f),
+        "fractal_dimension_rg_ci": [_finite(v) for v in fractal_dimension_interval(masses, radii, groups, seed=seed)],
+        "fractal_fit_window": [_finite(v) for v in fractal.window], "fractal_fit_bins": fractal.bins,
+        "rg_log_prefactor": _finite(fractal.log_prefactor),
         "time": time.tolist(), "temperature": temperature.tolist(),
         "snapshot_time": snapshot_times.tolist(), **series, "size_distributions": distributions,
         "rg_mass": {"mass": masses.tolist(), "radius": radii.tolist()},
@@ -106,18 +114,22 @@ def _summarise(path, run, scene, box, time, temperature, snapshot_times, metadat
             pass
     gamma, t_late = fit_gamma(time, temperature, de) if de > 0 else (float("nan"), float("nan"))
     summary["gamma_late"], summary["late_start_time"] = _finite(gamma), _finite(t_late)
-    summary["growth_exponent"] = _finite(growth_exponent(snapshot_times, series["cluster_mass_mean"], t0,
-                                                         scene.n_particles))
+    growth = fit_growth(snapshot_times, series["cluster_count"], t0, series["largest_cluster_fraction"])
+    summary["growth_exponent"] = _finite(growth.xi)
+    summary["growth_t_star"] = _finite(growth.t_star)
+    summary["growth_exponent_ci"] = [_finite(v) for v in growth.xi_interval]
+    summary["growth_window"] = [_finite(v) for v in growth.window]
     if last is not None:
         clusters, coordination = last
         summary["largest_cluster_time"] = float(snapshot_times[-1])
         members = np.flatnonzero(clusters.labels == clusters.largest)
         sizes, counts = box_counting(state.positions[members], box.length)
-        box_fit = two_regime_fit(sizes, counts)
+        box_fit, window = box_counting_fit(sizes, counts, len(members), box.length)
         summary["box_counting"] = {"size": sizes.tolist(), "count": counts.tolist()}
-        summary["fractal_dimension_box"] = _finite(-box_fit.slope_small)
-        summary["fractal_dimension_box_large"] = _finite(-box_fit.slope_large)
-        summary["box_crossover_length"] = _finite(box_fit.crossover)
+        summary["box_counting_window"] = [_finite(v) for v in window]
+        summary["fractal_dimension_box"] = _finite(-box_fit.slope_small) if box_fit else None
+        summary["fractal_dimension_box_large"] = _finite(-box_fit.slope_large) if box_fit else None
+        summary["box_crossover_length"] = _finite(box_fit.crossover) if box_fit else None
         if len(members) >= 8:
             m, r = partial_clusters(clusters, clusters.largest, starts, rng)
             use = (m >= 2) & (r > 0)
@@ -131,19 +143,6 @@ def _summarise(path, run, scene, box, time, temperature, snapshot_times, metadat
         summary["coordination_final_reached_threshold"] = coordination_at is not None
         summary["coordination_histogram"] = final[2]
     return summary
-
-
-def growth_exponent(times, mean_mass, t0: float, n_particles: int | None = None) -> float:
-    """xi of m_bar ~ t^xi (t* = 0), least squares in log-log over the snapshots in the
-    aggregation regime t0 <= t <= 2 t0 and, given `n_particles`, before finite size sets in
-    (m_bar < N / 20); NaN with fewer than 3 such snapshots."""
-    times, mean_mass = np.asarray(times, dtype=float), np.asarray(mean_mass, dtype=float)
-    use = (times >= t0) & (times <= 2 * t0) & (mean_mass > 0) if math.isfinite(t0) else times > 0
-    if n_particles is not None:
-        use &= mean_mass < n_particles / 20
-    if use.sum() < 3:
-        return float("nan")
-    return float(np.polyfit(np.log(times[use]), np.log(mean_mass[use]), 1)[0])
 
 
 SUMMARY_KEYS = ("t0_theory", "t0_fit", "gamma_late", "percolation_time", "fractal_dimension_rg",
@@ -169,7 +168,8 @@ def describe_value(run: dict, key: str) -> str:
         "t0_fit": "not fitted (fewer than 2 samples in 0 < t <= t0/2, or no cooling)",
         "gamma_late": f"not fitted: no late regime (T stays above 0.3 dE up to {ends})",
         "percolation_time": f"no percolating cluster up to {ends}",
-        "fractal_dimension_rg": "not fitted (fewer than 2 distinct cluster masses >= 3)",
+        "fractal_dimension_rg": f"not fitted (fewer than 2 bins of {MIN_PER_BIN}+ clusters of mass >= "
+                                f"{FRACTAL_MIN_MASS})",
         "fractal_dimension_box": "not fitted (largest cluster too small for box counting)",
         "coordination_final": "none (no snapshot)",
     }
@@ -195,8 +195,9 @@ def write_report(paths, out_dir: str | Path, starts: int = 100) -> dict:
         cells = [describe_value(run, k) for k in SUMMARY_KEYS]
         lines.append(f"| {Path(run['file']).name} ({run['engine']}, {run['film']} film, N = {run['n_particles']}) | "
                      + " | ".join(cells) + " |")
-    lines += ["", "fractal_dimension_rg: D_f from r_g(m) over the clusters of mass >= 3 in t0 <= t <= 2 t0 "
-              "(percolating ones left out), with its 95 % bootstrap interval over clusters.", ""]
+    lines += ["", f"fractal_dimension_rg: D_f from r_g(m) of the clusters of mass >= {FRACTAL_MIN_MASS} in "
+              f"t0 <= t <= 2 t0 (percolating ones left out), fitted on {BINS_PER_DECADE} bins per decade of m, "
+              "with its 95 % bootstrap interval over snapshots and the clusters within them.", ""]
     lines += figures.markdown()
     (out / "summary.md").write_text("\n".join(lines))
     return summary

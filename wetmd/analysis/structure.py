@@ -5,7 +5,12 @@
   gyration r_g(i); averaged over many starts, r_g(m) shows D_f ~ 2 at small m and 3 at
   large m.
 * Box counting (Figs. 15, 16): the number of boxes of edge l that hold a particle
-  centre, N_box ~ l^-D.
+  centre, N_box ~ l^-D, fitted between its saturations (`box_counting_fit`): below
+  about d every centre has a box of its own (N_box = M, slope 0, which pulled D low),
+  and at the largest boxes the cluster lies in a few (N_box -> 1). In between, a
+  cluster that spans the box is sheet-like (D about 2) below a crossover length and
+  fills every box above it (N_box = (L / l)^3, D = 3): the two-regime fit finds both
+  and the crossover.
 Both dimensions come from `two_regime_fit`: two straight lines in log-log joined at
 the crossover that fits best.
 """
@@ -48,12 +53,13 @@ def partial_clusters(clusters: Clusters, cluster: int, starts: int, rng: np.rand
 
 
 def box_counting(positions: np.ndarray, length: float, sizes=None):
-    """N_box(l): boxes of edge l [d] holding a centre, for l from about d to L.
+    """N_box(l): boxes of edge l [d] holding a centre, by default for about 24 sizes from
+    d / 2 (below the lower saturation) to L.
 
     Returns (sizes, counts). Boxes tile the box exactly (l = L / k).
     """
     if sizes is None:
-        ks = np.unique(np.round(np.geomspace(1, length, 16)).astype(int))
+        ks = np.unique(np.round(np.geomspace(1, 2 * length, 24)).astype(int))
         sizes = length / ks
     counts = []
     wrapped = np.mod(positions, length)
@@ -62,6 +68,26 @@ def box_counting(positions: np.ndarray, length: float, sizes=None):
         cells = np.minimum((wrapped / (length / k)).astype(np.int64), k - 1)
         counts.append(len(np.unique(cells[:, 0] * k * k + cells[:, 1] * k + cells[:, 2])))
     return np.asarray(sizes, dtype=float), np.asarray(counts, dtype=float)
+
+
+SATURATION = 0.9
+"""Box counts above this fraction of M (the lower saturation) are left out."""
+MIN_BOXES = 8
+"""Box counts below this are left out (the upper saturation): the cluster then fits in a
+few boxes, and the count is the tiling's accident."""
+
+
+def box_counting_fit(sizes, counts, members: int, length: float, min_points: int = 3):
+    """The two-regime fit of N_box(l) (`two_regime_fit`) between the saturations, and that
+    window (l_min, l_max) [d]: counts below SATURATION * `members` and at least
+    MIN_BOXES. A window of fewer than 2 * `min_points` sizes gets one slope for both;
+    (None, (nan, nan)) with fewer than 2."""
+    sizes, counts = np.asarray(sizes, dtype=float), np.asarray(counts, dtype=float)
+    inside = (counts < SATURATION * members) & (counts >= MIN_BOXES)
+    if inside.sum() < 2:
+        return None, (float("nan"), float("nan"))
+    fit = two_regime_fit(sizes[inside], counts[inside], min_points)
+    return fit, (float(sizes[inside].min()), float(sizes[inside].max()))
 
 
 @dataclass(frozen=True)

@@ -1,0 +1,66 @@
+"""Cluster growth after t0: n_cl ~ (t - t*)^(-xi) (docs/model.md; xi about 2 in the paper).
+
+The number of clusters (singles included) falls as a power of the time since an onset
+t* near t0, which is fitted with the exponent rather than set to 0: with t* = 0 the
+local log-log slope is xi t / (t - t*), for t* = 0.9 t0 and xi = 2 about 4.9 over
+t0..3t0. The fit window: snapshots from t0 on, while the largest cluster holds under
+half of the particles (before percolation and finite size).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.optimize import curve_fit
+
+LARGEST_FRACTION_LIMIT = 0.5
+"""Snapshots whose largest cluster holds this fraction of the particles or more are left out."""
+
+
+@dataclass(frozen=True)
+class GrowthFit:
+    """xi and t* [time] of n_cl = A (t - t*)^(-xi), with xi's 95 % interval and the window."""
+
+    xi: float
+    t_star: float
+    xi_interval: tuple[float, float]
+    window: tuple[float, float]
+    points: int
+
+
+NOT_FITTED = GrowthFit(math.nan, math.nan, (math.nan, math.nan), (math.nan, math.nan), 0)
+
+
+def fit_growth(times, cluster_count, t0: float, largest_fraction=None) -> GrowthFit:
+    """Least squares of log n_cl = log A - xi log(t - t*) over the window (module doc).
+
+    t* is bounded to [0, first time of the window); the interval is xi +- 1.96 of its
+    standard error from the fit's covariance. `NOT_FITTED` (NaNs) with fewer than five
+    snapshots in the window or a fit that does not converge.
+    """
+    times = np.asarray(times, dtype=float)
+    counts = np.asarray(cluster_count, dtype=float)
+    use = (times >= t0) & (counts > 0) if math.isfinite(t0) else times > 0
+    if largest_fraction is not None:
+        use &= np.asarray(largest_fraction, dtype=float) < LARGEST_FRACTION_LIMIT
+    t, n = times[use], counts[use]
+    if len(t) < 5:
+        return NOT_FITTED
+    first = float(t.min())
+
+    def model(x, log_a, xi, t_star):
+        return log_a - xi * np.log(x - t_star)
+
+    start_star = 0.5 * first
+    start_xi = -np.polyfit(np.log(t - start_star), np.log(n), 1)[0]
+    try:
+        (log_a, xi, t_star), cov, *_ = curve_fit(
+            model, t, np.log(n), p0=(np.log(n[0]) + start_xi * np.log(first - start_star), start_xi, start_star),
+            bounds=([-np.inf, 0.0, 0.0], [np.inf, 20.0, first * (1 - 1e-6)]), full_output=True)
+    except (RuntimeError, ValueError):
+        return NOT_FITTED
+    error = math.sqrt(cov[1, 1]) if np.isfinite(cov[1, 1]) else math.nan
+    return GrowthFit(float(xi), float(t_star), (float(xi - 1.96 * error), float(xi + 1.96 * error)),
+                     (first, float(t.max())), int(len(t)))
