@@ -13,9 +13,21 @@ from .params import kernel_types
 
 def bridge_kernels(features: tuple, module: str):
     """(collect_bridges, remap_bridges) of one feature set, in Warp module `module`."""
-    precision = features[0]
+    precision, layout = features[0], features[5]
     T, V, P = kernel_types(precision)
     MODULE = module
+    HALF = layout == "half"
+
+    @wp.func
+    def append_partner(bridge_rows: wp.array2d(dtype=wp.int32), bridge_count: wp.array(dtype=wp.int32),
+                       owner: int, partner: int, flags: wp.array(dtype=wp.int32), p: P):
+        """Add `partner` to row `owner` (flagging an overflow instead where the row is full)."""
+        a = wp.atomic_add(bridge_count, owner, 1)
+        if a < p.max_bridges:
+            bridge_rows[owner, a] = partner
+        else:
+            wp.atomic_sub(bridge_count, owner, 1)
+            wp.atomic_max(flags, BRIDGE_OVERFLOW, a + 1)
 
     @wp.kernel(module=MODULE, enable_backward=False)
     def collect_bridges(
@@ -23,17 +35,26 @@ def bridge_kernels(features: tuple, module: str):
         bridged: wp.array2d(dtype=wp.int8), bridge_rows: wp.array2d(dtype=wp.int32),
         bridge_count: wp.array(dtype=wp.int32), flags: wp.array(dtype=wp.int32), p: P,
     ):
-        """Row i of the table: the partners of i's bridged list slots, in slot order."""
+        """Row i of the table: the partners of i's bridged list slots, in slot order. With
+        the half layout a slot holds the pair for both rows: the counts start at zero
+        (cleared by the launcher) and both rows take it (the CPU runs the threads in turn)."""
         i = wp.tid()
-        count = int(0)
-        for n in range(neighbor_count[i]):
-            if bridged[i, n] != wp.int8(0):
-                if count < p.max_bridges:
-                    bridge_rows[i, count] = neighbors[i, n]
-                count += 1
-        if count > p.max_bridges:
-            wp.atomic_max(flags, BRIDGE_OVERFLOW, count)
-        bridge_count[i] = wp.min(count, p.max_bridges)
+        if wp.static(HALF):
+            for n in range(neighbor_count[i]):
+                if bridged[i, n] != wp.int8(0):
+                    j = neighbors[i, n]
+                    append_partner(bridge_rows, bridge_count, i, j, flags, p)
+                    append_partner(bridge_rows, bridge_count, j, i, flags, p)
+        else:
+            count = int(0)
+            for n in range(neighbor_count[i]):
+                if bridged[i, n] != wp.int8(0):
+                    if count < p.max_bridges:
+                        bridge_rows[i, count] = neighbors[i, n]
+                    count += 1
+            if count > p.max_bridges:
+                wp.atomic_max(flags, BRIDGE_OVERFLOW, count)
+            bridge_count[i] = wp.min(count, p.max_bridges)
 
     @wp.kernel(module=MODULE, enable_backward=False)
     def remap_bridges(

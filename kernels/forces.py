@@ -20,10 +20,11 @@ NEIGHBOR_OVERFLOW, BRIDGE_OVERFLOW, BRIDGE_LOST = range(3)
 
 def forces_kernel(features: tuple, module: str, minimum_image):
     """The force kernel of one feature set, in Warp module `module`."""
-    precision, PERIODIC_Z, WET, LAW, core = features
+    precision, PERIODIC_Z, WET, LAW, core, layout = features
     T, V, P = kernel_types(precision)
     MODULE = module
     HERTZ = core == "hertz"
+    HALF = layout == "half"
     D = DIAMETER
     WA, WB, WQ = WILLETT_A, WILLETT_B, WILLETT_Q
     PI = math.pi
@@ -102,9 +103,23 @@ def forces_kernel(features: tuple, module: str, minimum_image):
         d_c if bridged), or bridged in the force-free, energy-free part of the shell law
         (between d and d_c - w), tested on r^2 with margins, costs no square root or
         division and adds nothing (the sums are those of adding zeros, bit for bit).
+
+        Half list (``layout == "half"``, the CPU, whose one thread runs the whole loop):
+        each pair sits in the row of its smaller slot only and is computed once, the
+        force, energy and overlap applied to both particles; the particles with
+        neighbours are cleared first, and a bridge counts for both.
         """
         k = wp.tid()
         count = active_count[0]
+        if wp.static(HALF):
+            c = k
+            while c < count:
+                i = active[c]
+                f[i] = V()
+                potential[i] = T(0.0)
+                if wp.static(WET):
+                    bridges_now[i] = 0
+                c += stride
         while k < count:  # a grid-stride loop: one thread per particle on CUDA, one for all on the CPU
             i = active[k]
             xi = x[i]
@@ -126,6 +141,8 @@ def forces_kernel(features: tuple, module: str, minimum_image):
                     flat = r2 > p.flat_low_sq and r2 < p.flat_high_sq
                 if flat:  # in the law's flat part: no force, no energy, stays bridged
                     now += 1
+                    if wp.static(HALF):
+                        bridges_now[j] = bridges_now[j] + 1
                 elif r2 < reach_sq:
                     r = wp.sqrt(r2)
                     pair = core_force(r, p)
@@ -146,21 +163,41 @@ def forces_kernel(features: tuple, module: str, minimum_image):
                             magnitude = magnitude + cap[0]
                             energy = energy + cap[1]
                             now += 1
+                            if wp.static(HALF):
+                                bridges_now[j] = bridges_now[j] + 1
                         if bond != was:
                             bridged[i, n] = wp.int8(int(bond))
-                    fi = fi + (dr / r) * magnitude
+                    force = (dr / r) * magnitude
+                    fi = fi + force
                     ui = ui + T(0.5) * energy
+                    if wp.static(HALF):
+                        f[j] = f[j] - force
+                        potential[j] = potential[j] + T(0.5) * energy
+                        overlap[j] = wp.max(overlap[j], T(D) - r)
                 elif was:  # surely beyond d_c: the bridge ruptures
                     bridged[i, n] = wp.int8(0)
                     if i < j:
                         ruptures[i] = ruptures[i] + wp.int64(1)
-            if wp.static(WET):
-                if now > p.max_bridges:
-                    wp.atomic_max(flags, BRIDGE_OVERFLOW, now)
-                bridges_now[i] = now
-            f[i] = fi
-            potential[i] = ui
+            if wp.static(HALF):
+                if wp.static(WET):
+                    bridges_now[i] = bridges_now[i] + now
+                f[i] = f[i] + fi
+                potential[i] = potential[i] + ui
+            else:
+                if wp.static(WET):
+                    if now > p.max_bridges:
+                        wp.atomic_max(flags, BRIDGE_OVERFLOW, now)
+                    bridges_now[i] = now
+                f[i] = fi
+                potential[i] = ui
             overlap[i] = worst
             k += stride
+        if wp.static(HALF and WET):  # a particle's bridges are complete only now
+            c = wp.tid()
+            while c < count:
+                i = active[c]
+                if bridges_now[i] > p.max_bridges:
+                    wp.atomic_max(flags, BRIDGE_OVERFLOW, bridges_now[i])
+                c += stride
 
     return forces

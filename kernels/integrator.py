@@ -9,7 +9,7 @@ from .params import kernel_types
 
 def integrator_kernels(features: tuple, module: str, minimum_image):
     """(kick_drift, kick) of one feature set, in Warp module `module`."""
-    precision, PERIODIC_Z, WET, LAW, core = features
+    precision, PERIODIC_Z, WET, LAW, core, layout = features
     T, V, P = kernel_types(precision)
     MODULE = module
     HALF_DT_OVER_M = 0.5 / MASS

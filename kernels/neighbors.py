@@ -18,9 +18,10 @@ decays over many rebuilds, while a reorder costs about a rebuild."""
 def neighbor_kernels(features: tuple, module: str, minimum_image):
     """(plan_rebuild, build_neighbors, sort_keys, invert, permute) of one feature set, in
     Warp module `module`."""
-    precision, PERIODIC_Z, WET, LAW, core = features
+    precision, PERIODIC_Z, WET, LAW, core, layout = features
     T, V, P = kernel_types(precision)
     MODULE = module
+    HALF = layout == "half"
 
     @wp.kernel(module=MODULE, enable_backward=False)
     def plan_rebuild(
@@ -49,8 +50,9 @@ def neighbor_kernels(features: tuple, module: str, minimum_image):
         bridge_rows: wp.array2d(dtype=wp.int32), bridge_count: wp.array(dtype=wp.int32),
         flags: wp.array(dtype=wp.int32), p: P,
     ):
-        """Full Verlet list: every j != i within the list radius (minimum image), each
-        slot with its bridge state (``bridged``) taken from the bridge table.
+        """Verlet list: every j != i within the list radius (minimum image) — with the
+        half layout only j > i — each slot with its bridge state (``bridged``) taken from
+        the bridge table.
 
         Particles with a non-empty list are appended to `active`, the only ones the force
         kernel visits until the next rebuild; the others are in free flight: no force, no
@@ -60,35 +62,48 @@ def neighbor_kernels(features: tuple, module: str, minimum_image):
         i = wp.tid()
         xi = x[i]
         count = int(0)
+        total = int(0)
         found = int(0)
         partners = int(0)
+        expected = int(0)
         if wp.static(WET):
-            partners = bridge_count[i]
+            partners = wp.min(bridge_count[i], p.max_bridges)
+            if wp.static(HALF):
+                for b in range(partners):
+                    if bridge_rows[i, b] > i:
+                        expected += 1
+            else:
+                expected = partners
         query = wp.hash_grid_query(grid, xi, p.list_radius)
         j = int(0)
         while wp.hash_grid_query_next(query, j):
             if j != i:
                 dr = minimum_image(x[j] - xi, p.length)
                 if wp.dot(dr, dr) < p.list_radius_sq:
-                    if count < p.max_neighbors:
-                        neighbors[i, count] = j
-                        if wp.static(WET):
-                            bond = int(0)
-                            for b in range(partners):
-                                if bridge_rows[i, b] == j:
-                                    bond = 1
-                            bridged[i, count] = wp.int8(bond)
-                            found += bond
-                    count += 1
-        if count > p.max_neighbors:
-            wp.atomic_max(flags, NEIGHBOR_OVERFLOW, count)
+                    total += 1
+                    keep = bool(True)
+                    if wp.static(HALF):
+                        keep = j > i
+                    if keep:
+                        if count < p.max_neighbors:
+                            neighbors[i, count] = j
+                            if wp.static(WET):
+                                bond = int(0)
+                                for b in range(partners):
+                                    if bridge_rows[i, b] == j:
+                                        bond = 1
+                                bridged[i, count] = wp.int8(bond)
+                                found += bond
+                        count += 1
+        if total > p.max_neighbors:  # all neighbours, in either layout: a scene that runs on the CPU runs on CUDA
+            wp.atomic_max(flags, NEIGHBOR_OVERFLOW, total)
         neighbor_count[i] = wp.min(count, p.max_neighbors)
         x_ref[i] = xi
         if wp.static(WET):
-            if found < partners:
-                wp.atomic_add(flags, BRIDGE_LOST, partners - found)
+            if found < expected:
+                wp.atomic_add(flags, BRIDGE_LOST, expected - found)
             bridges_now[i] = found
-        if count > 0:
+        if total > 0:
             active[wp.atomic_add(active_count, 0, 1)] = i
         else:
             f[i] = V()

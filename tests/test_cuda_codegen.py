@@ -18,8 +18,8 @@ import pytest
 pytestmark = pytest.mark.cuda_codegen
 
 LAWS = ("shell", "constant", "willett")
-FEATURES = [
-    (precision, periodic_z, wet, law if wet else "none", core)
+FEATURES = [  # CUDA runs the full list (the half list is the CPU's)
+    (precision, periodic_z, wet, law if wet else "none", core, "full")
     for precision, periodic_z, wet, law, core in itertools.product(
         ("float64", "float32"), (False, True), (True, False), LAWS, ("linear", "hertz"))
     if wet or law == LAWS[0]
@@ -27,7 +27,7 @@ FEATURES = [
 
 
 def _name(features):
-    precision, periodic_z, wet, law, core = features
+    precision, periodic_z, wet, law, core, _ = features
     return f"{precision}-{'periodic' if periodic_z else 'walls'}-{law if wet else 'dry'}-{core}"
 
 
@@ -47,7 +47,7 @@ def test_every_feature_set_is_listed():
     for film, law, core, boundaries, precision, de in itertools.product(
             ("thin", "thick"), LAWS, ("linear", "hertz"), ("walls-z", "periodic"), ("float64", "float32"), (1.0, 0.0)):
         scene = Scene.from_dict({"capillary": {"film": film, "rupture_energy": de}, "system": {"boundaries": boundaries},
-                                 "md": {"force_law": law, "core": core, "precision": precision},
+                                 "md": {"force_law": law, "core": core, "precision": precision, "device": "cuda"},
                                  "run": {"t_unit": "time"}})
         seen.add(MDModel.of(scene).features)
     assert seen == set(FEATURES) and len(FEATURES) == 32

@@ -132,3 +132,11 @@ def test_thin_shell_outside_keeps_every_bridge_within_dc_in_the_flat_part():
     assert bridge_potential(inside, 1.06) == pytest.approx(0.5, rel=1e-12)  # half-way up the inside shell
     assert bridge_potential(outside, 1.09) == pytest.approx(1.0, rel=1e-12)
     assert outside.features == inside.features
+
+
+def test_half_list_on_the_cpu_full_on_cuda():
+    assert MDModel.of(Scene.default()).features[-1] == "half"
+    assert MDModel.of(Scene.from_dict({"md": {"device": "cuda"}})).features[-1] == "full"
+    assert MDModel.of(Scene.from_dict({"md": {"neighbor_list": "full"}})).features[-1] == "full"
+    with pytest.raises(ValueError, match=r"md.neighbor_list = 'half' with md.device = 'cuda'"):
+        MDModel.of(Scene.from_dict({"md": {"neighbor_list": "half", "device": "cuda"}}))

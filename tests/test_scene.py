@@ -80,6 +80,7 @@ BAD_VALUES = [
     ({"md": {"max_overlap": 1.0}}, r"md\.max_overlap = 1\.0"),
     ({"md": {"spatial_sort": 1}}, r"md\.spatial_sort = 1: expected bool"),
     ({"md": {"thick_shell": "middle"}}, r"md\.thick_shell = 'middle': allowed values are 'outside', 'inside'"),
+    ({"md": {"neighbor_list": "quarter"}}, r"md\.neighbor_list = 'quarter': allowed values are 'auto', 'half', 'full'"),
     ({"md": {"thin_shell": "middle"}}, r"md\.thin_shell = 'middle': allowed values are 'inside', 'outside'"),
     ({"ed": {"cell_size": 0.5}}, r"ed\.cell_size = 0\.5: allowed is rupture_distance = 1\.07 <= cell_size"),
     ({"system": {"n_particles": 2, "volume_fraction": 0.15}}, r"system\.n_particles = 2: box length .* too small"),

@@ -117,6 +117,7 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "max_neighbors": Key(int, 48, lambda n: 1 <= n <= 4096, "an integer 1 <= max_neighbors <= 4096"),
         "max_bridges": Key(int, 16, lambda n: 1 <= n <= 4096, "an integer 1 <= max_bridges <= 4096"),
         "spatial_sort": Key(bool, True, None, "true or false: reorder the particles by cell at every tenth list rebuild"),
+        "neighbor_list": _choice("auto", "half", "full"),
         "precision": _choice("float64", "float32"),
         "device": Key(str, "cpu", lambda s: s == "cpu" or s.startswith("cuda"), "'cpu', 'cuda' or 'cuda:N'"),
         "energy_tolerance": Key(float, 0.02, _positive, "a relative tolerance > 0 on E_kin + E_pot + E_diss"),

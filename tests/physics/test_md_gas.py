@@ -101,11 +101,14 @@ def test_wet_gas_energy_bookkeeping(film):
     assert obs["bridge_count"] == len(before)
 
 
+@pytest.mark.parametrize("layout", ["full", "half"])
 @pytest.mark.parametrize("boundaries", ["walls-z", "periodic"])
-def test_neighbour_list_matches_brute_force(boundaries, rng):
+def test_neighbour_list_matches_brute_force(boundaries, layout, rng):
+    """Every pair within the list radius, minimum image, faces and walls included: in both
+    rows (full list) or in the row of its smaller slot only (half list)."""
     scene = Scene.from_dict({
         "system": {"n_particles": 400, "volume_fraction": 0.1, "boundaries": boundaries},
-        "md": {"skin": 0.5},
+        "md": {"skin": 0.5, "neighbor_list": layout},
     })
     state = initial_state(scene)
     length = scene.box_length
@@ -119,10 +122,14 @@ def test_neighbour_list_matches_brute_force(boundaries, rng):
     dr = box.minimum_image(state.positions[None, :, :] - state.positions[:, None, :])
     close = (np.einsum("ijk,ijk->ij", dr, dr) < radius**2) & ~np.eye(scene.n_particles, dtype=bool)
     neighbors, count, ids = *engine.neighbor_list.lists(), engine.ids.numpy()
+    slot_of = np.argsort(ids)
     crossing = 0
     for slot in range(scene.n_particles):  # slots hold particles in cell order: ids names them
         i = ids[slot]
-        assert set(ids[neighbors[slot, : count[slot]]].tolist()) == set(np.flatnonzero(close[i]).tolist()), i
+        expected = np.flatnonzero(close[i])
+        if layout == "half":
+            expected = expected[slot_of[expected] > slot]
+        assert set(ids[neighbors[slot, : count[slot]]].tolist()) == set(expected.tolist()), i
         crossing += np.any(np.abs(state.positions[close[i], :2] - state.positions[i, :2]) > length / 2)
     assert crossing > 5  # pairs across the periodic faces were tested
 
@@ -282,3 +289,27 @@ def test_softening_the_cores_books_their_energy_exactly():
     assert engine.steps_taken == 300 and engine.time == pytest.approx(t + 100 * 2**0.5 * dt, rel=1e-12)
     _, later = books()
     assert abs(later - total) < 1e-3 * total  # the softer run still conserves
+
+
+@pytest.mark.parametrize("film", ["thin", "thick"])
+def test_half_and_full_lists_give_the_same_gas(film):
+    """The CPU's half list computes each pair once and applies it to both particles; the
+    full list (CUDA's) computes it twice. In a dense gas with clusters (many-body
+    contacts, so the force sums are reordered) both give the same bridges, ruptures and
+    rebuilds, and positions equal to rounding."""
+    scene = Scene.from_dict({"system": {"n_particles": 400, "volume_fraction": 0.1, "temperature": 3.0},
+                             "capillary": {"film": film}, "run": {"t_unit": "time"}})
+    state = initial_state(scene)
+    runs = {}
+    for layout in ("half", "full"):
+        engine = MDEngine(scene.replace(md={"neighbor_list": layout}), state)
+        assert engine.model.half_list == (layout == "half")
+        engine.advance_to(1.0)
+        runs[layout] = engine
+    a, b = runs["half"].state(), runs["full"].state()
+    assert np.max(np.abs(a.positions - b.positions)) < 1e-9
+    assert np.array_equal(a.bridges, b.bridges) and len(a.bridges) > 50
+    assert a.ruptures == b.ruptures > 10 and runs["half"].rebuilds == runs["full"].rebuilds
+    oa, ob = runs["half"].observables(), runs["full"].observables()
+    assert oa["potential_energy"] == pytest.approx(ob["potential_energy"], rel=1e-9, abs=1e-9)
+    assert oa["bridge_count"] == ob["bridge_count"] and oa["max_overlap"] == pytest.approx(ob["max_overlap"], rel=1e-9)

@@ -4,8 +4,9 @@
 
 For each seed, the event-driven engine runs the reference gas (phi = 1.95 %, thin film,
 d_c = 1.07, periodic) from t = 0 to 1.5 t0; from that shared state the event-driven
-engine and each MD variant (`VARIANTS`: today's default, the thin-film shell outside d_c,
-the adaptive stiffness at two floors, and with a doubled step) continue to 3 t0. Per variant, at 2, 2.5 and 3 t0:
+engine and each MD variant (`VARIANTS`: today's default; the adaptive stiffness with the
+thin-film shell inside and outside d_c; outside, at a lower floor and with a doubled
+step) continue to 3 t0. Per variant, at 2, 2.5 and 3 t0:
 T, bridges per particle, ruptures per particle since 1.5 t0, the mean cluster mass and
 the mean coordination in the largest cluster, as the seed mean of MD / event-driven - 1
 (paired: same state), with the standard error of those paired differences and, beside
@@ -35,7 +36,6 @@ ADAPTIVE = {"adaptive_stiffness": True}
 VARIANTS = {
     "event-driven": ("ed", {}),
     "k fixed, shell inside (default)": ("md", {}),
-    "k fixed, shell outside": ("md", OUT),
     "adaptive, shell inside": ("md", ADAPTIVE),
     "adaptive, shell outside": ("md", {**ADAPTIVE, **OUT}),
     "adaptive, shell outside, floor dE / 4": ("md", {**ADAPTIVE, **OUT, "adaptive_floor": 0.25}),

@@ -21,11 +21,13 @@ class BridgeTable:
         wp: the Warp module. kernels: the feature set's `Kernels`. device: Warp device.
         params: the launch parameters. n: particles. capacity: ``md.max_bridges``.
         max_neighbors: the list's slots per particle. wet: False keeps 1 x 1 stubs.
+        half: the list holds each pair once (`MDModel.half_list`).
     """
 
-    def __init__(self, wp, kernels, device, params, n: int, capacity: int, max_neighbors: int, wet: bool):
+    def __init__(self, wp, kernels, device, params, n: int, capacity: int, max_neighbors: int, wet: bool,
+                 half: bool):
         self.wp, self.kernels, self.device, self.params = wp, kernels, device, params
-        self.n, self.capacity, self.wet = n, capacity, wet
+        self.n, self.capacity, self.wet, self.half = n, capacity, wet, half
         rows = n if wet else 1
         self.rows = wp.zeros((rows, capacity if wet else 1), dtype=wp.int32, device=device)
         self.counts = wp.zeros(rows, dtype=wp.int32, device=device)
@@ -57,6 +59,8 @@ class BridgeTable:
     def collect(self, neighbors, neighbor_count, flags) -> None:
         """Write the list slots' bridge state into the table (before a rebuild, for a read-out)."""
         if self.wet:
+            if self.half:
+                self.counts.zero_()  # the half list's slots add to both rows
             self.wp.launch(self.kernels.collect_bridges, self.n, inputs=[
                 neighbors, neighbor_count, self.bridged, self.rows, self.counts, flags, self.params,
             ], device=self.device)

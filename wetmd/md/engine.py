@@ -169,7 +169,7 @@ class MDEngine:
         self.flags = wp.zeros(FLAG_COUNT, dtype=wp.int32, device=dev)
         self._force_threads = 1 if self.device.is_cpu else self.n
         self.bridge_table = BridgeTable(wp, self.kernels, dev, self.params, self.n, md["max_bridges"],
-                                        md["max_neighbors"], self.model.wet)
+                                        md["max_neighbors"], self.model.wet, self.model.half_list)
         self.bridge_table.load(state.bridges)
         particles = {name: getattr(self, name) for name in PERMUTED}
         self.neighbor_list = NeighborList(wp, self.kernels, self.model, dev, self.params, particles, self.bridge_table)

@@ -28,6 +28,16 @@ DT_PER_CONTACT = 30
 """Default steps per core contact: dt = contact_time / 30 (validation/work_precision)."""
 
 
+def half_list(choice: str, device: str) -> bool:
+    """``md.neighbor_list``: "auto" is the half list on the CPU (its kernels run one thread
+    after the other, so a pair's force can go to both particles) and the full list on CUDA;
+    "half" on CUDA is refused (its threads would race on the partner's force)."""
+    if choice == "half" and device != "cpu":
+        raise ValueError(f"md.neighbor_list = 'half' with md.device = {device!r}: the half list is for the CPU; "
+                         "allowed on CUDA: 'auto' or 'full'")
+    return choice == "half" or (choice == "auto" and device == "cpu")
+
+
 @dataclass(frozen=True)
 class MDModel:
     """Resolved parameters of one MD run (see the module docstring)."""
@@ -56,6 +66,7 @@ class MDModel:
     max_neighbors: int
     max_bridges: int
     spatial_sort: bool
+    half_list: bool  # each pair once, in its smaller slot's row (the CPU); CUDA's threads need the full list
     energy_tolerance: float
     drift_tolerance: float
     max_overlap: float
@@ -94,6 +105,7 @@ class MDModel:
             dt=md["dt"] if md["dt"] is not None else t_c / DT_PER_CONTACT, skin=md["skin"],
             list_radius=(dc if wet else DIAMETER) + md["skin"], max_neighbors=md["max_neighbors"],
             max_bridges=md["max_bridges"], spatial_sort=md["spatial_sort"],
+            half_list=half_list(md["neighbor_list"], md["device"]),
             energy_tolerance=md["energy_tolerance"], drift_tolerance=md["drift_tolerance"], max_overlap=md["max_overlap"],
             adaptive_stiffness=md["adaptive_stiffness"], adaptive_floor=md["adaptive_floor"],
             reference_temperature=scene["system"]["temperature"],
@@ -102,10 +114,11 @@ class MDModel:
     @property
     def features(self) -> tuple:
         """What the generated code depends on, one compiled variant per distinct tuple:
-        (precision, periodic in z, wet, force law, core law). The film model is not among
-        them (it only sets the formation distance, a launch parameter), nor is the force
-        law of a dry gas."""
-        return (self.precision, self.periodic_z, self.wet, self.force_law if self.wet else "none", self.core)
+        (precision, periodic in z, wet, force law, core law, list layout "half" or "full").
+        The film model is not among them (it only sets the formation distance, a launch
+        parameter), nor is the force law of a dry gas."""
+        return (self.precision, self.periodic_z, self.wet, self.force_law if self.wet else "none", self.core,
+                "half" if self.half_list else "full")
 
     @property
     def grid_dim(self) -> int:
