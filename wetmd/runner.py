@@ -56,6 +56,19 @@ def resume_file(out: str | Path, progress: bool = False, announce=None):
         return simulation.run(sim, scene, writer, progress=progress, checkpoint=checkpoint, resume=driver)
 
 
+def ensure_run(scene: Scene, engine: str, out: str | Path, state: State | None = None) -> str:
+    """Make `out` a complete run of `scene`: reuse it if complete, resume it from its
+    checkpoint if a run of the same scene was killed, else run it (from `state`, else the
+    seeded initial state). Returns what was done: "skipped (complete)", "resumed" or "done"."""
+    if is_complete(out, scene):
+        return "skipped (complete)"
+    if resumable(out, scene, engine):  # a worker killed mid-run left a checkpoint
+        resume_file(out)
+        return "resumed"
+    run_to_file(scene, engine, out, state, overwrite=True)
+    return "done"
+
+
 def resumable(out: str | Path, scene: Scene, engine: str) -> bool:
     """True if `out` has a readable checkpoint of a run of `scene` with `engine` (the
     file itself interrupted or killed), so that `resume_file` continues it."""

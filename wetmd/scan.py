@@ -29,18 +29,11 @@ def run_one(scene_toml: str, engine: str, path: str) -> dict:
     """Worker task: run (unless complete) and analyse one scene; never raises."""
     from .analysis.run import analyze_run
     from .io.h5md import RunFile
-    from .runner import is_complete, resumable, resume_file, run_to_file
+    from .runner import ensure_run
 
     try:
         scene = Scene.from_toml(scene_toml)
-        status = "skipped (complete)"
-        if not is_complete(path, scene):
-            if resumable(path, scene, engine):  # a worker killed mid-run left a checkpoint
-                resume_file(path)
-                status = "resumed"
-            else:
-                run_to_file(scene, engine, path, overwrite=True)
-                status = "done"
+        status = ensure_run(scene, engine, path)
         summary = analyze_run(path, starts=20)
         with RunFile(path) as run:
             wall = float(run.metadata.get("wall_time", float("nan")))

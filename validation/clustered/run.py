@@ -65,15 +65,13 @@ def scene_of(n: int, seed: int, t_end: float, md: dict):
 
 def start_state(job):
     """The event-driven state of one seed at START t0 (its run file reused when complete)."""
-    from wetmd.initial import initial_state
     from wetmd.io.h5md import RunFile
-    from wetmd.runner import is_complete, run_to_file
+    from wetmd.runner import ensure_run
 
     seed, n, folder = job
     scene = scene_of(n, seed, START, {}).replace(run={"snapshots": 2})
     path = Path(folder) / f"start-seed{seed}-ed.h5md"
-    if not is_complete(path, scene):
-        run_to_file(scene, "ed", path, initial_state(scene), overwrite=True)
+    ensure_run(scene, "ed", path)
     with RunFile(path) as run:
         return seed, float(run.metadata["wall_time"]), str(path)
 
@@ -93,9 +91,20 @@ def statistics_of(state, scene, start) -> dict:
 
 
 def continuation(job):
-    """One variant's continuation of one seed from START to END t0; its statistics at CHECK_TIMES."""
+    """One variant's continuation of one seed from START to END t0; its statistics at
+    CHECK_TIMES. A failure is printed with its traceback and raised again."""
+    try:
+        return _continuation(job)
+    except Exception:
+        import traceback
+
+        print(f"clustered: {job[0]}, seed {job[1]} failed:\n{traceback.format_exc()}", flush=True)
+        raise
+
+
+def _continuation(job):
     from wetmd.io.h5md import RunFile
-    from wetmd.runner import is_complete, run_to_file
+    from wetmd.runner import ensure_run
 
     name, seed, n, start_path, folder = job
     engine, md = VARIANTS[name]
@@ -104,8 +113,8 @@ def continuation(job):
         start = run.snapshot(-1)
     slug = "-".join(f"{k}={v}" for k, v in md.items()) or "default"
     path = Path(folder) / f"{engine}-{slug}-seed{seed}.h5md"
-    if not is_complete(path, scene):
-        run_to_file(scene, engine, path, start, overwrite=True)
+    ensure_run(scene, engine, path, start)
+    print(f"clustered: {name}, seed {seed}: {path.name} complete", flush=True)
     with RunFile(path) as run:
         t, temperature = run.observable("temperature")
         stats = {}
