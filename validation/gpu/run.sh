@@ -13,9 +13,9 @@ mkdir -p "$out"
 {
     nvidia-smi --query-gpu=name,memory.total,driver_version --format=csv
     python3 -m wetmd.cli bench --device cuda --sizes 100000,1000000 --particle-steps 2e8 --repeats 3 \
-        --variants wet,dry,bare --out "$out/cuda"
+        --variants wet,dry,bare --regimes dilute --out "$out/cuda"
     python3 -m wetmd.cli bench --device cpu --sizes 100000,1000000 --particle-steps 1e7 --repeats 2 \
-        --variants wet,dry,bare --out "$out/cpu"
+        --variants wet,dry,bare --regimes dilute --out "$out/cpu"
     python3 validation/stress/run.py drift --device cuda --n 100000 --steps 20000 --out "$out"
     python3 validation/stress/run.py clusters --device cuda --steps 100000 --out "$out"
 } 2>&1 | tee "$out/log.txt"
