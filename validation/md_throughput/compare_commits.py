@@ -1,12 +1,16 @@
 """Particle-steps per second of two commits side by side, alternating runs.
 
     python validation/md_throughput/compare_commits.py REV_OLD REV_NEW [--sizes 1000,10000,100000]
-        [--variants wet,dry] [--repeats 2] [--particle-steps 1e7]
+        [--variants wet,dry] [--repeats 2] [--particle-steps 1e7] [--clustered]
 
 Each revision is checked out into a temporary git worktree; for every size, variant and
 repeat one process per revision times the same scene through ``advance_to``, the path a
-run takes (median of three blocks after a warm-up), the two revisions alternating so that they share the machine's load. Prints one
-line per measurement and a table of new / old ratios (median over repeats).
+run takes (median of three blocks after a warm-up), the two revisions alternating so
+that they share the machine's load. With ``--clustered`` both start from the clustered
+reference gas at 1.5 t0 (made by this checkout's `wetmd.clustered`, tiled to the nearest
+1024 k^3, handed to both as a state file, so an old revision without that module runs
+it too). Prints one line per measurement and a table of new / old ratios (median over
+repeats).
 """
 
 from __future__ import annotations
@@ -18,15 +22,25 @@ import sys
 import tempfile
 from pathlib import Path
 
+import numpy as np
+
 ROOT = Path(__file__).resolve().parents[2]
 TIMER = """
 import statistics, sys, time
 from wetmd.bench import variant_scene
 from wetmd.initial import initial_state
 from wetmd.md import MDEngine
+import numpy as np
+from wetmd.state import State
 n, variant, particle_steps = int(sys.argv[1]), sys.argv[2], float(sys.argv[3])
 scene = variant_scene(n, variant)
-engine = MDEngine(scene, initial_state(scene))
+state = initial_state(scene)
+if len(sys.argv) > 4:  # a clustered state: periodic, its bridges kept where the variant is wet
+    saved = np.load(sys.argv[4])
+    scene = scene.replace(system={"boundaries": "periodic"})
+    bridges = saved["bridges"] if scene.rupture_energy > 0 else np.zeros((0, 2), dtype=np.int64)
+    state = State(saved["positions"], saved["velocities"], scene.box_length, bridges=bridges)
+engine = MDEngine(scene, state)
 steps = max(10, round(particle_steps / n))
 engine.advance_to(engine.time + steps * engine.dt)  # warm-up (and graph capture, where there is one)
 rates = []
@@ -45,8 +59,10 @@ def checkout(rev: str, folder: Path) -> Path:
     return folder
 
 
-def rate(tree: Path, n: int, variant: str, particle_steps: float) -> float:
-    out = subprocess.run([sys.executable, "-c", TIMER, str(n), variant, str(particle_steps)], cwd=tempfile.gettempdir(),
+def rate(tree: Path, n: int, variant: str, particle_steps: float, state_file: str | None = None) -> float:
+    extra = [state_file] if state_file else []
+    out = subprocess.run([sys.executable, "-c", TIMER, str(n), variant, str(particle_steps), *extra],
+                         cwd=tempfile.gettempdir(),
                          env={"PYTHONPATH": str(tree), "PATH": "/usr/bin:/bin"}, capture_output=True, text=True)
     if out.returncode:
         raise SystemExit(f"{tree}: {out.stderr.strip().splitlines()[-1]}")
@@ -61,16 +77,26 @@ def main(argv=None):
     parser.add_argument("--variants", default="wet,dry")
     parser.add_argument("--repeats", type=int, default=2)
     parser.add_argument("--particle-steps", type=float, default=1e7)
+    parser.add_argument("--clustered", action="store_true", help="time the clustered reference gas at 1.5 t0")
     args = parser.parse_args(argv)
     with tempfile.TemporaryDirectory() as tmp:
         trees = {rev: checkout(rev, Path(tmp) / f"tree{k}") for k, rev in enumerate((args.old, args.new))}
         try:
             ratios = {}
             for n in [int(x) for x in args.sizes.split(",")]:
+                state_file = None
+                if args.clustered:
+                    from wetmd.clustered import clustered, clustered_size
+
+                    n = clustered_size(n)
+                    _, state = clustered(n)
+                    state_file = str(Path(tmp) / f"clustered-{n}.npz")
+                    np.savez(state_file, positions=state.positions, velocities=state.velocities, bridges=state.bridges)
                 for variant in args.variants.split(","):
                     pairs = []
                     for _ in range(args.repeats):
-                        old, new = (rate(trees[rev], n, variant, args.particle_steps) for rev in (args.old, args.new))
+                        old, new = (rate(trees[rev], n, variant, args.particle_steps, state_file)
+                                    for rev in (args.old, args.new))
                         pairs.append(new / old)
                         print(f"N = {n} {variant}: {args.old} {old / 1e6:.2f}e6, {args.new} {new / 1e6:.2f}e6 "
                               f"particle-steps/s", flush=True)
