@@ -5,8 +5,8 @@
 For each seed, the event-driven engine runs the reference gas (phi = 1.95 %, thin film,
 d_c = 1.07, periodic) from t = 0 to 1.5 t0; from that shared state the event-driven
 engine and each MD variant (`VARIANTS`: today's default; the adaptive stiffness with the
-thin-film shell inside and outside d_c; outside, at a lower floor and with a doubled
-step) continue to 3 t0. Per variant, at 2, 2.5 and 3 t0:
+thin-film shell inside and outside d_c; outside, at a lower floor, with a doubled step
+and with half the shell width) continue to 3 t0. Per variant, at 2, 2.5 and 3 t0:
 T, bridges per particle, ruptures per particle since 1.5 t0, the mean cluster mass and
 the mean coordination in the largest cluster, as the seed mean of MD / event-driven - 1
 (paired: same state), with the standard error of those paired differences and, beside
@@ -40,6 +40,7 @@ VARIANTS = {
     "adaptive, shell outside": ("md", {**ADAPTIVE, **OUT}),
     "adaptive, shell outside, floor dE / 4": ("md", {**ADAPTIVE, **OUT, "adaptive_floor": 0.25}),
     "adaptive, shell outside, dt = t_c / 15": ("md", {**ADAPTIVE, **OUT, "dt_fraction": 15}),
+    "adaptive, shell outside, w = 0.01": ("md", {**ADAPTIVE, **OUT, "shell_width": 0.01}),
 }
 CHOSEN = "adaptive, shell outside"
 STATISTICS = ("temperature", "bridges_per_particle", "ruptures_per_particle", "mean_cluster_mass",
