@@ -172,7 +172,8 @@ class MDEngine:
                                         md["max_neighbors"], self.model.wet, self.model.half_list)
         self.bridge_table.load(state.bridges)
         particles = {name: getattr(self, name) for name in PERMUTED}
-        self.neighbor_list = NeighborList(wp, self.kernels, self.model, dev, self.params, particles, self.bridge_table)
+        self.neighbor_list = NeighborList(wp, self.kernels, self.model, dev, self.params, particles, self.bridge_table,
+                                          self.flags)
         self._graph = None
         self._record()
         self.neighbor_list.rebuild_on_device(forced=True, collect=False)  # the table holds the initial bridges
@@ -196,7 +197,7 @@ class MDEngine:
             nl.active, nl.active_count, self.x, nl.neighbors, nl.neighbor_count, bt.bridged, bt.bridges_now, self.f,
             self.potential, self.ruptures, self.overlap, self.flags, self.params, self._force_threads,
         ], dim=self._force_threads)
-        nl.record_build(self.f, self.potential, self.flags)
+        nl.record_build(self.f, self.potential)
 
     def _rebuild(self, sort: bool = False) -> None:
         """Eager rebuild, reordering first if due, or if `sort`."""

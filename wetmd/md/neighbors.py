@@ -23,13 +23,14 @@ class NeighborList:
         device: Warp device. params: the launch parameters. particles: the engine's
             per-particle arrays a reorder moves, by name (``x`` among them, and ``ids``).
         bridges: the `BridgeTable`: the list's slots carry its state between rebuilds.
+        flags: the engine's error flags (overflow, lost bridges).
     """
 
-    def __init__(self, wp, kernels, model, device, params, particles: dict, bridges):
+    def __init__(self, wp, kernels, model, device, params, particles: dict, bridges, flags):
         from ..kernels.md import scalar_type
 
         self.wp, self.kernels, self.model, self.device, self.params = wp, kernels, model, device, params
-        self.particles, self.bridges = particles, bridges
+        self.particles, self.bridges, self.flags = particles, bridges, flags
         self.n = n = len(particles["x"])
         self.neighbors = wp.zeros((n, model.max_neighbors), dtype=wp.int32, device=device)
         self.neighbor_count = wp.zeros(n, dtype=wp.int32, device=device)
@@ -47,14 +48,13 @@ class NeighborList:
         dim = model.grid_dim
         self.grid = wp.HashGrid(dim, dim, dim, device=device, dtype=scalar_type(model.precision))
 
-    def record_build(self, f, potential, flags) -> None:
+    def record_build(self, f, potential) -> None:
         """Record the list launch (packing its arguments costs more than a small kernel):
         particles left without neighbours get zero force and energy."""
-        self.flags = flags
         bridges = self.bridges
         self._build = self.wp.launch(self.kernels.build_neighbors, self.n, inputs=[
             self.grid.id, self.particles["x"], self.x_ref, self.neighbors, self.neighbor_count, bridges.bridged,
-            bridges.bridges_now, self.active, self.active_count, f, potential, bridges.rows, bridges.counts, flags,
+            bridges.bridges_now, self.active, self.active_count, f, potential, bridges.rows, bridges.counts, self.flags,
             self.params,
         ], device=self.device, record_cmd=True)
 
