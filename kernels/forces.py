@@ -18,9 +18,11 @@ NEIGHBOR_OVERFLOW, BRIDGE_OVERFLOW, BRIDGE_LOST = range(3)
 """Indices of the error flags (see `wetmd.kernels.md`)."""
 
 
-def forces_kernel(features: tuple, module: str, minimum_image):
-    """The force kernel of one feature set, in Warp module `module`."""
+def forces_kernel(features: tuple, module: str, minimum_image, with_energy: bool):
+    """The force kernel of one feature set, in Warp module `module`; `with_energy` adds the
+    potential energy (the kernel of the read-outs: the steps need only the forces)."""
     precision, PERIODIC_Z, WET, LAW, core, layout = features
+    ENERGY = with_energy
     T, V, P = kernel_types(precision)
     MODULE = module
     HERTZ = core == "hertz"
@@ -76,13 +78,16 @@ def forces_kernel(features: tuple, module: str, minimum_image):
 
     @wp.func
     def bridge_force(r: T, p: P):
-        """Bridged pair: (attractive dU_b/dr, U_b) at distance r < d_c; while the cores
-        overlap the force is held at its contact value and U_b continues linearly."""
-        inside = p.contact_force * wp.min(r - T(D), T(0.0))
-        return wp.vector(p.capillary_scale * profile(r, p),
-                         p.capillary_scale * (cumulative(r, p) - p.phi_formation) + inside)
+        """Bridged pair: the attraction dU_b/dr at distance r < d_c, held at its contact
+        value while the cores overlap."""
+        return p.capillary_scale * profile(r, p)
 
-    @wp.kernel(module=MODULE, enable_backward=False)
+    @wp.func
+    def bridge_energy(r: T, p: P):
+        """Bridged pair: U_b at distance r < d_c, continued linearly while the cores overlap."""
+        inside = p.contact_force * wp.min(r - T(D), T(0.0))
+        return p.capillary_scale * (cumulative(r, p) - p.phi_formation) + inside
+
     def forces(
         active: wp.array(dtype=wp.int32), active_count: wp.array(dtype=wp.int32),
         x: wp.array(dtype=V), neighbors: wp.array2d(dtype=wp.int32), neighbor_count: wp.array(dtype=wp.int32),
@@ -90,16 +95,18 @@ def forces_kernel(features: tuple, module: str, minimum_image):
         f: wp.array(dtype=V), potential: wp.array(dtype=T), ruptures: wp.array(dtype=wp.int64),
         overlap: wp.array(dtype=T), flags: wp.array(dtype=wp.int32), p: P, stride: int,
     ):
-        """Forces, potential energy (half per pair), bridge formation and rupture of the
-        particles with neighbours, i = active[k] for k < active_count[0]: thread t takes
-        k = t, t + stride, ... (stride = the launch dimension), so the count need not be
-        read on the host.
+        """Forces, bridge formation and rupture (and with `with_energy` the potential
+        energy, half per pair) of the particles with neighbours, i = active[k] for
+        k < active_count[0]: thread t takes k = t, t + stride, ... (stride = the launch
+        dimension), so the count need not be read on the host.
 
         The bridge state of pair (i, neighbors[i, n]) is ``bridged[i, n]``, beside the
         neighbour in its list slot, updated in place (each thread writes only its own
         rows). A bridge persists while r < d_c, ruptures at r >= d_c (counted by the
         smaller index; dE leaves U_b), and forms when an unbridged pair comes closer than
-        the formation distance. A pair beyond its reach (d or the formation distance;
+        the formation distance. At fixed positions the kernel is idempotent (the bridge
+        decisions are already taken), so the energy kernel may run after the step's. A
+        pair beyond its reach (d or the formation distance;
         d_c if bridged), or bridged in the force-free, energy-free part of the shell law
         (between d and d_c - w), tested on r^2 with margins, costs no square root or
         division and adds nothing (the sums are those of adding zeros, bit for bit).
@@ -116,7 +123,8 @@ def forces_kernel(features: tuple, module: str, minimum_image):
             while c < count:
                 i = active[c]
                 f[i] = V()
-                potential[i] = T(0.0)
+                if wp.static(ENERGY):
+                    potential[i] = T(0.0)
                 if wp.static(WET):
                     bridges_now[i] = 0
                 c += stride
@@ -147,7 +155,9 @@ def forces_kernel(features: tuple, module: str, minimum_image):
                     r = wp.sqrt(r2)
                     pair = core_force(r, p)
                     magnitude = -pair[0]
-                    energy = pair[1]
+                    energy = T(0.0)
+                    if wp.static(ENERGY):
+                        energy = pair[1]
                     worst = wp.max(worst, T(D) - r)
                     if wp.static(WET):
                         bond = bool(False)
@@ -159,9 +169,9 @@ def forces_kernel(features: tuple, module: str, minimum_image):
                         elif r < p.formation_distance:
                             bond = True
                         if bond:
-                            cap = bridge_force(r, p)
-                            magnitude = magnitude + cap[0]
-                            energy = energy + cap[1]
+                            magnitude = magnitude + bridge_force(r, p)
+                            if wp.static(ENERGY):
+                                energy = energy + bridge_energy(r, p)
                             now += 1
                             if wp.static(HALF):
                                 bridges_now[j] = bridges_now[j] + 1
@@ -169,10 +179,12 @@ def forces_kernel(features: tuple, module: str, minimum_image):
                             bridged[i, n] = wp.int8(int(bond))
                     force = (dr / r) * magnitude
                     fi = fi + force
-                    ui = ui + T(0.5) * energy
+                    if wp.static(ENERGY):
+                        ui = ui + T(0.5) * energy
                     if wp.static(HALF):
                         f[j] = f[j] - force
-                        potential[j] = potential[j] + T(0.5) * energy
+                        if wp.static(ENERGY):
+                            potential[j] = potential[j] + T(0.5) * energy
                         overlap[j] = wp.max(overlap[j], T(D) - r)
                 elif was:  # surely beyond d_c: the bridge ruptures
                     bridged[i, n] = wp.int8(0)
@@ -182,14 +194,16 @@ def forces_kernel(features: tuple, module: str, minimum_image):
                 if wp.static(WET):
                     bridges_now[i] = bridges_now[i] + now
                 f[i] = f[i] + fi
-                potential[i] = potential[i] + ui
+                if wp.static(ENERGY):
+                    potential[i] = potential[i] + ui
             else:
                 if wp.static(WET):
                     if now > p.max_bridges:
                         wp.atomic_max(flags, BRIDGE_OVERFLOW, now)
                     bridges_now[i] = now
                 f[i] = fi
-                potential[i] = ui
+                if wp.static(ENERGY):
+                    potential[i] = ui
             overlap[i] = worst
             k += stride
         if wp.static(HALF and WET):  # a particle's bridges are complete only now
@@ -200,4 +214,6 @@ def forces_kernel(features: tuple, module: str, minimum_image):
                     wp.atomic_max(flags, BRIDGE_OVERFLOW, bridges_now[i])
                 c += stride
 
-    return forces
+    forces.__name__ = "forces_and_energy" if ENERGY else "forces"  # two kernels of one module
+    forces.__qualname__ = f"forces_kernel.<locals>.{forces.__name__}"
+    return wp.kernel(forces, module=MODULE, enable_backward=False)

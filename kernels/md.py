@@ -65,6 +65,7 @@ class Kernels:
     plan_rebuild: object
     build_neighbors: object
     forces: object
+    forces_and_energy: object
     sort_keys: object
     invert: object
     permute: object
@@ -81,7 +82,8 @@ def build_kernels(features: tuple) -> Kernels:
     minimum_image = minimum_image_func(scalar_type(precision), vector_type(precision), periodic_z)
     kick_drift, kick = integrator_kernels(features, module, minimum_image)
     plan_rebuild, build_neighbors, sort_keys, invert, permute = neighbor_kernels(features, module, minimum_image)
-    forces = forces_kernel(features, module, minimum_image)
+    forces = forces_kernel(features, module, minimum_image, with_energy=False)
+    forces_and_energy = forces_kernel(features, module, minimum_image, with_energy=True)
     collect_bridges, remap_bridges = bridge_kernels(features, module)
-    return Kernels(kick_drift, kick, plan_rebuild, build_neighbors, forces, sort_keys, invert, permute,
+    return Kernels(kick_drift, kick, plan_rebuild, build_neighbors, forces, forces_and_energy, sort_keys, invert, permute,
                    collect_bridges, remap_bridges)

@@ -11,6 +11,7 @@ import pytest
 from wetmd.cli import main
 from wetmd.io.checkpoint import checkpoint_path, read_checkpoint, write_checkpoint
 from wetmd.io.h5md import RunFile
+from wetmd.runner import is_complete
 from wetmd.scene import Scene
 
 SCENE = ["--set", "system.n_particles=200", "--set", "run.t_end=0.04", "--set", "run.sample_interval=0.004",
@@ -170,6 +171,8 @@ def test_adaptive_stiffness_run_resumes_bit_for_bit(tmp_path, monkeypatch):
     with RunFile(whole) as run:
         time, stiffness = run.observable("stiffness")
         _, step = run.observable("time_step")
+        scene = run.scene
+    assert is_complete(whole, scene)  # the file records the scene's model, not the last softened one
     assert stiffness[0] == 1.25e5 and len(set(stiffness)) >= 3  # softened at least twice
     assert np.all(np.diff(stiffness) <= 0) and np.all(stiffness[1:] * step[1:] ** 2 == pytest.approx(1.25e5 * step[0] ** 2))
     crash_at = time[np.argmax(stiffness < 1.25e5) + 2]  # two samples after the first change

@@ -27,7 +27,7 @@ def kernel_pair(scene, r, bridged):
     engine = MDEngine(scene, pair_state(scene, gap=r, speed=0.0, bridged=bridged))
     forces = engine._by_id(engine.f)
     assert forces[0, 0] == -forces[1, 0] and not forces[:, 1:].any()  # opposite, along the line
-    return float(engine._by_id(engine.potential).sum()), float(forces[1, 0])
+    return engine._potential_energy(), float(forces[1, 0])
 
 
 @pytest.mark.parametrize("core_law", ["linear", "hertz"])

@@ -19,8 +19,9 @@ One velocity-Verlet step, in this order:
    the list slots into the bridge table, the particles are reordered, and the hash grid
    and the Verlet list are rebuilt, with the list of the particles that have neighbours
    (the only ones step 3 works on), each slot taking its bridge state from the table;
-3. ``forces``: forces, potential energy, bridge formation and rupture from the
-   new positions (the bridge state of each list slot updated in place);
+3. ``forces``: forces, bridge formation and rupture from the new positions (the
+   bridge state of each list slot updated in place); the potential energy only where
+   it is read (``forces_and_energy``, at samples);
 4. ``kick``: v += F dt/2m.
 
 Two ways to run it, bit for bit the same trajectory: **eager** (`step_once`: recorded
@@ -193,10 +194,12 @@ class MDEngine:
         self._kick_drift = record(k.kick_drift, [self.x, self.v, self.f, self.image, nl.x_ref, self.dt,
                                                  nl.rebuild_flag, self.params])
         self._kick = record(k.kick, [self.v, self.f, self.dt])
-        self._force_launch = record(k.forces, [
+        force_inputs = [
             nl.active, nl.active_count, self.x, nl.neighbors, nl.neighbor_count, bt.bridged, bt.bridges_now, self.f,
             self.potential, self.ruptures, self.overlap, self.flags, self.params, self._force_threads,
-        ], dim=self._force_threads)
+        ]
+        self._force_launch = record(k.forces, force_inputs, dim=self._force_threads)
+        self._energy_launch = record(k.forces_and_energy, force_inputs, dim=self._force_threads)
         nl.record_build(self.f, self.potential)
 
     def _rebuild(self, sort: bool = False) -> None:
@@ -429,9 +432,13 @@ class MDEngine:
         }
 
     def _potential_energy(self) -> float:
-        """E_pot now [dE], summed in particle order (a host read)."""
+        """E_pot now [dE], summed in particle order (a host read). The steps compute
+        forces only; the energy kernel runs here, at the positions of the last step's
+        forces, which it leaves as they are (the force kernel is idempotent there)."""
+        self._energy_launch.launch()
         return float(self._by_id(self.potential).astype(np.float64).sum())
 
     def metadata(self) -> dict:
-        """The device and the resolved model, field by field (`MDModel.metadata`)."""
-        return {"device": str(self.device), **self.model.metadata()}
+        """The device and the scene's resolved model, field by field (`MDModel.metadata`; with
+        the adaptive stiffness the stiffness and dt in force are observables, per sample)."""
+        return {"device": str(self.device), **self.base_model.metadata()}
