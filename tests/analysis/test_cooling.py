@@ -53,3 +53,21 @@ def test_growth_fit_window_leaves_out_early_and_finite_size_snapshots():
     fit = fit_growth(t, n, t0, largest)
     assert fit.window == (100.0, 300.0) and fit.xi == pytest.approx(2.0, abs=1e-6)
     assert np.isnan(fit_growth(t[:7], n[:7], t0).xi)  # four snapshots after t0: too few
+
+
+def test_collapse_quality_tells_a_scaling_family_from_one_that_changes_shape():
+    """N_m = N m_bar^-2 exp(-m / m_bar) (the scaling form N_m = m^-2 f(m / m_bar)) for
+    m_bar = 4..32 collapses: its scatter is a small fraction of the unscaled one. A family
+    of power laws whose exponent changes with time does not (ratio 0.78); three
+    snapshots are the least the measure takes."""
+    from wetmd.analysis.growth import collapse_quality
+
+    n = 100000
+    m = np.arange(n + 1, dtype=float)
+    scaling = [np.where(m > 0, n / mbar**2 * np.exp(-m / mbar), 0.0) for mbar in (4.0, 8.0, 16.0, 32.0)]
+    means = [float((m**2 * d).sum() / (m * d).sum()) for d in scaling]
+    assert collapse_quality(scaling, means, n) < 0.1
+    shapes = [np.where(m > 0, n * np.maximum(m, 1.0) ** -tau, 0.0) for tau in (1.5, 2.0, 2.5, 3.0)]
+    shape_means = [float((m**2 * d).sum() / (m * d).sum()) for d in shapes]
+    assert collapse_quality(shapes, shape_means, n) > 0.5  # fails the structure study's tolerance
+    assert np.isnan(collapse_quality(scaling[:2], means[:2], n))

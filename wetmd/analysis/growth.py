@@ -64,3 +64,42 @@ def fit_growth(times, cluster_count, t0: float, largest_fraction=None) -> Growth
     error = math.sqrt(cov[1, 1]) if np.isfinite(cov[1, 1]) else math.nan
     return GrowthFit(float(xi), float(t_star), (float(xi - 1.96 * error), float(xi + 1.96 * error)),
                      (first, float(t.max())), int(len(t)))
+
+
+COLLAPSE_BINS = 12
+"""Log bins of the collapse measure, over m / m_bar in [10^-1.5, 10^1.5] and m in [1, N]."""
+
+
+def collapse_quality(distributions, mean_masses, n_particles: int) -> float:
+    """How well the size distributions N_m(t) collapse on the scaling form: the scatter of
+    log10(N_m m^2 / N) across snapshots against m / m_bar, over the same scatter of
+    log10(N_m / N) against m (unscaled). Each scatter is the standard deviation across
+    snapshots in a log bin, averaged over the bins three or more snapshots reach.
+    0: a perfect collapse; about 1 or more: no better than not scaling. NaN with fewer
+    than three snapshots.
+
+    distributions: N_m per snapshot (index m, counts); mean_masses: m_bar per snapshot.
+    """
+    if len(distributions) < 3:
+        return math.nan
+
+    def scatter(scaled: bool) -> float:
+        edges = (np.linspace(-1.5, 1.5, COLLAPSE_BINS + 1) if scaled
+                 else np.linspace(0.0, math.log10(n_particles), COLLAPSE_BINS + 1))
+        values = [[] for _ in range(COLLAPSE_BINS)]
+        for nm, mbar in zip(distributions, mean_masses):
+            nm = np.asarray(nm, dtype=float)
+            m = np.flatnonzero(nm)
+            m = m[m > 0]
+            x = np.log10(m / mbar) if scaled else np.log10(m)
+            y = nm[m] * m**2 / n_particles if scaled else nm[m] / n_particles
+            where = np.digitize(x, edges) - 1
+            for b in range(COLLAPSE_BINS):
+                inside = where == b
+                if inside.any():
+                    values[b].append(math.log10(float(np.mean(y[inside]))))
+        spreads = [np.std(v) for v in values if len(v) >= 3]
+        return float(np.mean(spreads)) if spreads else math.nan
+
+    collapsed, raw = scatter(True), scatter(False)
+    return collapsed / raw if raw > 0 else math.nan

@@ -1,0 +1,307 @@
+"""Structure formation past t0: percolation, fractal aggregates, the size-distribution
+collapse, the growth law and the largest cluster's two regimes (paper Figs. 4, 5, 8-16).
+
+    python validation/structure/run.py [--n 32768] [--seeds 3] [--phi 0.0195,0.039]
+        [--films thin,thick] [--small-n 0] [--workers 2] [--runs DIR]
+
+Each (phi, film, seed) is one MD run of the periodic gas from t = 0 to `T_END` t0 (past
+the paper's percolation time), with the settings the clustered-regime study recommends
+past t0 (the adaptive stiffness, the thin film's shell outside d_c), a snapshot every
+0.1 t0. `wetmd.analysis.analyze_run` reads each run; per (phi, film, N) the seeds are
+combined (mean, 95 % interval: Student's t over seeds, or the run's own interval for
+one seed). With `--small-n M` the thin film at the first phi is also run at M
+particles: the same quantities at two N, to show what is finite size.
+
+Writes report.json (a list, one entry per (phi, film, N)), report.md and structure.png
+beside this file; exits 1 when a result is outside its tolerance of the paper's value
+(`CHECKS`).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import subprocess
+import time
+from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
+
+import numpy as np
+
+HERE = Path(__file__).parent
+T_END = {0.0195: 5.0, 0.039: 4.0}
+"""Run length [t0] per volume fraction: past the paper's percolation time."""
+SNAPSHOT_SPACING = 0.1
+"""[t0] between snapshots: the resolution of the percolation time."""
+MD = {"adaptive_stiffness": True, "thin_shell": "outside"}
+COLLAPSE_WINDOW = (1.0, 2.0)
+"""[t0]: the paper's scaling regime of N_m(t) (Fig. 11)."""
+
+CHECKS = {
+    # key: (paper value, tolerance, what the paper says); None: reported, not checked
+    "percolation_time_over_t0": {0.0195: (4.0, 1.0, "Fig. 8: a spanning cluster at about 4 t0"),
+                                 0.039: (2.5, 1.0, "Fig. 10: the largest cluster leaves the distribution at "
+                                                   "about 2.5 t0 (an earlier event than spanning)")},
+    "fractal_dimension_rg": (2.0, 0.3, "Fig. 9: D_f about 2 for t0 < t < t_p"),
+    "xi": (2.0, 0.5, "Fig. 12: n_cl ~ (t - t*)^-xi, xi about 2"),
+    "collapse_scatter_ratio": (0.0, 0.5, "Fig. 11: N_m m^2 collapses on m / m_bar; scatter of the collapsed "
+                                         "curves over that of N_m(m), at most 0.5"),
+    "fractal_dimension_partial_small": (2.0, 0.4, "Fig. 13: partial clusters of the largest, D_f about 2 at small m"),
+    "fractal_dimension_partial_large": (3.0, 0.4, "Fig. 13: about 3 at large m"),
+    "fractal_dimension_box": (2.0, 0.4, "Figs. 15-16: box counting, about 2 below the crossover length"),
+    "fractal_dimension_box_large": (3.0, 0.4, "Figs. 15-16: about 3 above it"),
+}
+REPORTED = ("gamma_late", "box_crossover_length", "T_rot_over_T_tr_last_spread",
+            "T_int_over_T_tr_last_spread",
+            "largest_cluster_fraction_end", "coordination_final", "growth_t_star_over_t0")
+
+
+def scene_of(n: int, phi: float, film: str, seed: int):
+    from wetmd.scene import Scene
+
+    t_end = T_END[phi]
+    return Scene.from_dict({
+        "system": {"n_particles": n, "volume_fraction": phi, "seed": seed, "boundaries": "periodic"},
+        "capillary": {"film": film}, "md": MD,
+        "run": {"t_end": t_end, "sample_interval": 0.02, "snapshots": round(t_end / SNAPSHOT_SPACING) + 1}})
+
+
+def run_one(job):
+    """One run (reused when complete, resumed when killed) and its summary."""
+    from wetmd.analysis.run import analyze_run
+    from wetmd.io.h5md import RunFile
+    from wetmd.runner import ensure_run
+
+    n, phi, film, seed, folder = job
+    path = Path(folder) / f"md-n{n}-phi{phi}-{film}-seed{seed}.h5md"
+    start = time.perf_counter()
+    try:
+        what = ensure_run(scene_of(n, phi, film, seed), "md", path)
+    except Exception:
+        import traceback
+
+        print(f"structure: {path.name} failed:\n{traceback.format_exc()}", flush=True)
+        raise
+    with RunFile(path) as run:
+        wall = float(run.metadata["wall_time"])
+    print(f"structure: {path.name}: {what} ({time.perf_counter() - start:.0f} s here, run wall {wall:.0f} s)",
+          flush=True)
+    summary = analyze_run(path)
+    summary["wall_s"] = wall
+    return (n, phi, film, seed), summary
+
+
+def collapse_scatter_ratio(summary: dict, t0: float) -> float:
+    """`wetmd.analysis.growth.collapse_quality` of the snapshots in COLLAPSE_WINDOW before
+    percolation."""
+    from wetmd.analysis.growth import collapse_quality
+
+    times = np.array(summary["snapshot_time"]) / t0
+    use = [k for k, t in enumerate(times) if COLLAPSE_WINDOW[0] <= t <= COLLAPSE_WINDOW[1]
+           and not summary["percolating"][k]]
+    return collapse_quality([summary["size_distributions"][k] for k in use],
+                            [summary["cluster_mass_mean"][k] for k in use], summary["n_particles"])
+
+
+def derived(summary: dict) -> dict:
+    """The study's quantities of one run summary, times in t0."""
+    t0 = summary["t0_theory"]
+    perc = summary["percolation_time"]
+    t_star = summary.get("growth_t_star")
+    # the last snapshot where the largest cluster holds under half the particles: past it the
+    # clusters left are too few for a temperature (one cluster of all: V = 0, T_tr = 0)
+    spread = [k for k, f in enumerate(summary["largest_cluster_fraction"]) if f < 0.5]
+    before = spread[-1] if spread else 0
+    return {
+        "percolation_time_over_t0": perc / t0 if perc is not None else math.nan,
+        "fractal_dimension_rg": _nan(summary["fractal_dimension_rg"]),
+        "fractal_dimension_rg_ci": [_nan(v) for v in summary["fractal_dimension_rg_ci"]],
+        "xi": _nan(summary.get("growth_exponent")),
+        "xi_ci": [_nan(v) for v in summary.get("growth_exponent_ci", [None, None])],
+        "growth_t_star_over_t0": _nan(t_star) / t0 if t_star is not None else math.nan,
+        "collapse_scatter_ratio": collapse_scatter_ratio(summary, t0),
+        "fractal_dimension_partial_small": _nan(summary.get("fractal_dimension_partial_small")),
+        "fractal_dimension_partial_large": _nan(summary.get("fractal_dimension_partial_large")),
+        "fractal_dimension_box": _nan(summary.get("fractal_dimension_box")),
+        "fractal_dimension_box_large": _nan(summary.get("fractal_dimension_box_large")),
+        "box_crossover_length": _nan(summary.get("box_crossover_length")),
+        "box_counting_window": summary.get("box_counting_window"),
+        "gamma_late": _nan(summary["gamma_late"]),
+        "percolated": perc is not None,
+        "T_rot_over_T_tr_last_spread": _ratio(summary["T_rot"][before], summary["T_tr"][before]),
+        "T_int_over_T_tr_last_spread": _ratio(summary["T_int"][before], summary["T_tr"][before]),
+        "largest_cluster_fraction_end": summary["largest_cluster_fraction"][-1],
+        "coordination_final": _nan(summary.get("coordination_final")),
+    }
+
+
+def _nan(value):
+    return math.nan if value is None else float(value)
+
+
+def _ratio(a, b):
+    """a / b, NaN where either is missing or b is 0 (no cluster left outside the percolating one)."""
+    a, b = _nan(a), _nan(b)
+    return a / b if math.isfinite(b) and b != 0 else math.nan
+
+
+def combine(values: list[float], own_interval=None) -> tuple[float, list[float]]:
+    """(mean, 95 % interval) over seeds: Student's t for two or more finite values; for one,
+    the run's own interval if it has one."""
+    from scipy.stats import t as student
+
+    v = np.array([x for x in values if math.isfinite(x)])
+    if len(v) == 0:
+        return math.nan, [math.nan, math.nan]
+    if len(v) == 1:
+        return float(v[0]), list(own_interval) if own_interval is not None else [math.nan, math.nan]
+    half = student.ppf(0.975, len(v) - 1) * v.std(ddof=1) / math.sqrt(len(v))
+    return float(v.mean()), [float(v.mean() - half), float(v.mean() + half)]
+
+
+def entry(key: tuple, runs: list[dict]) -> dict:
+    """The report entry of one (phi, film, N) from its seeds' summaries."""
+    n, phi, film = key
+    quantities = [derived(s) for s in runs]
+    out = {"n_particles": n, "volume_fraction": phi, "film": film, "seeds": len(runs),
+           "t_end_over_t0": T_END[phi], "wall_s_per_run": float(np.mean([s["wall_s"] for s in runs])),
+           "largest_cluster_fraction": {"time_over_t0": (np.array(runs[0]["snapshot_time"]) / runs[0]["t0_theory"]).tolist(),
+                                        "fraction": np.mean([s["largest_cluster_fraction"] for s in runs], axis=0).tolist()}}
+    own = {"fractal_dimension_rg": "fractal_dimension_rg_ci", "xi": "xi_ci"}
+    for name in list(CHECKS) + list(REPORTED):
+        mean, interval = combine([q[name] for q in quantities],
+                                 quantities[0][own[name]] if name in own and len(quantities) == 1 else None)
+        out[name] = mean
+        out[f"{name}_interval"] = interval
+        out[f"{name}_per_seed"] = [q[name] for q in quantities]
+    out["fractal_dimension_rg_ci"] = out["fractal_dimension_rg_interval"]
+    out["seeds_percolated"] = int(sum(q["percolated"] for q in quantities))
+    out["verdicts"] = verdicts(out)
+    return out
+
+
+def check_of(name: str, phi: float):
+    spec = CHECKS[name]
+    return spec[phi] if isinstance(spec, dict) else spec
+
+
+def verdicts(out: dict) -> dict:
+    """Per checked quantity: pass when |ours - paper| <= tolerance (the collapse ratio:
+    ours <= tolerance); a quantity the run could not measure fails, and so does the
+    percolation time unless every seed percolated."""
+    result = {}
+    for name in CHECKS:
+        paper, tolerance, _ = check_of(name, out["volume_fraction"])
+        ours = out[name]
+        ok = math.isfinite(ours) and (ours <= tolerance if name == "collapse_scatter_ratio"
+                                      else abs(ours - paper) <= tolerance)
+        result[name] = "pass" if ok else "FAIL"
+    if out["seeds_percolated"] < out["seeds"]:
+        result["percolation_time_over_t0"] = "FAIL"
+    return result
+
+
+def figure(entries, summaries, path):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, (perc, growth, collapse) = plt.subplots(1, 3, figsize=(15, 4.3))
+    for k, e in enumerate(entries):
+        label = f"phi {e['volume_fraction']:.2%} {e['film']} N {e['n_particles']}"
+        perc.plot(e["largest_cluster_fraction"]["time_over_t0"], e["largest_cluster_fraction"]["fraction"],
+                  color=f"C{k}", label=label)
+        s = summaries[(e["n_particles"], e["volume_fraction"], e["film"])][0]
+        t0 = s["t0_theory"]
+        t = np.array(s["snapshot_time"]) / t0
+        t_star = e["growth_t_star_over_t0"] if math.isfinite(e["growth_t_star_over_t0"]) else 0.0
+        later = t > max(t_star, 0.0) + 1e-9
+        growth.loglog(t[later] - t_star, np.array(s["cluster_count"])[later], "o-", ms=2, color=f"C{k}",
+                      label=f"{label}: xi {e['xi']:.2f}")
+    perc.set(xlabel="t / t0", ylabel="largest cluster / N", title="largest-cluster fraction (seed mean)")
+    perc.legend(fontsize=7)
+    growth.set(xlabel="(t - t*) / t0", ylabel="clusters n_cl", title="growth law (first seed)")
+    growth.legend(fontsize=7)
+    first = entries[0]
+    s = summaries[(first["n_particles"], first["volume_fraction"], first["film"])][0]
+    t0, n = s["t0_theory"], s["n_particles"]
+    for k, t in enumerate(s["snapshot_time"]):
+        if COLLAPSE_WINDOW[0] <= t / t0 <= COLLAPSE_WINDOW[1] and not s["percolating"][k]:
+            nm = np.array(s["size_distributions"][k], dtype=float)
+            m = np.flatnonzero(nm)
+            collapse.loglog(m / s["cluster_mass_mean"][k], nm[m] * m**2 / n, ".", ms=3, label=f"{t / t0:.1f} t0")
+    collapse.set(xlabel="m / m_bar", ylabel="N_m m^2 / N",
+                 title=f"collapse, phi {first['volume_fraction']:.2%} {first['film']} (first seed)")
+    collapse.legend(fontsize=6, ncol=2)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+
+
+def markdown(entries, command, commit, version, wall) -> list[str]:
+    lines = ["# Structure formation past t0", "",
+             f"`{command}`; commit {commit}, wetmd {version}; {wall / 60:.0f} min wall here. MD, periodic, "
+             f"adaptive stiffness, thin-film shell outside d_c. Ours: seed mean [95 % interval].", ""]
+    for e in entries:
+        lines += [f"## phi = {e['volume_fraction']:.2%}, {e['film']} film, N = {e['n_particles']}, "
+                  f"{e['seeds']} seed(s), to {e['t_end_over_t0']} t0 ({e['wall_s_per_run']:.0f} s per run)", "",
+                  f"Percolated in {e['seeds_percolated']} of {e['seeds']} seed(s) by {e['t_end_over_t0']} t0.", "",
+                  "| quantity | paper | tolerance | ours | verdict |", "| --- | --- | --- | --- | --- |"]
+        for name in CHECKS:
+            paper, tolerance, what = check_of(name, e["volume_fraction"])
+            low, high = e[f"{name}_interval"]
+            lines.append(f"| {name} | {what} | {tolerance} | {e[name]:.3g} [{low:.3g}, {high:.3g}] | "
+                         f"{e['verdicts'][name]} |")
+        for name in REPORTED:
+            low, high = e[f"{name}_interval"]
+            lines.append(f"| {name} | reported | - | {e[name]:.3g} [{low:.3g}, {high:.3g}] | - |")
+        lines.append("")
+    return lines
+
+
+def main(argv=None):
+    from wetmd import __version__
+
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--n", type=int, default=32768)
+    parser.add_argument("--seeds", type=int, default=3)
+    parser.add_argument("--phi", default="0.0195,0.039")
+    parser.add_argument("--films", default="thin,thick")
+    parser.add_argument("--small-n", type=int, default=0, help="also the thin film at the first phi at this N")
+    parser.add_argument("--runs", default="/tmp/wetmd-validation/structure")
+    parser.add_argument("--workers", type=int, default=2)
+    args = parser.parse_args(argv)
+    phis = [float(p) for p in args.phi.split(",")]
+    unknown = [p for p in phis if p not in T_END]
+    if unknown:
+        parser.error(f"--phi {unknown}: run lengths are set for {sorted(T_END)} only")
+    Path(args.runs).mkdir(parents=True, exist_ok=True)
+    keys = [(args.n, phi, film) for phi in phis for film in args.films.split(",")]
+    if args.small_n:
+        keys.append((args.small_n, phis[0], "thin"))
+    jobs = [(n, phi, film, seed, args.runs) for n, phi, film in keys for seed in range(1, args.seeds + 1)]
+    start = time.perf_counter()
+    with ProcessPoolExecutor(args.workers) as pool:
+        results = list(pool.map(run_one, jobs))
+    summaries = {key: [s for (n, phi, film, _), s in results if (n, phi, film) == key] for key in keys}
+    entries = [entry(key, summaries[key]) for key in keys]
+    commit = subprocess.run(["git", "-C", str(HERE), "rev-parse", "--short", "HEAD"], capture_output=True,
+                            text=True).stdout.strip()
+    command = "python validation/structure/run.py " + " ".join(argv if argv is not None else [])
+    for e in entries:
+        e.update(commit=commit, version=__version__,
+                 scene=scene_of(e["n_particles"], e["volume_fraction"], e["film"], 1).to_dict())
+    (HERE / "report.json").write_text(json.dumps(entries, indent=1, default=float) + "\n")
+    figure(entries, summaries, HERE / "structure.png")
+    lines = markdown(entries, command.strip(), commit, __version__, time.perf_counter() - start)
+    failed = [f"{e['volume_fraction']}/{e['film']}/{e['n_particles']}: {name}"
+              for e in entries for name, v in e["verdicts"].items() if v != "pass"]
+    lines.append(f"Failed: {', '.join(failed)}." if failed else "Every check passed.")
+    (HERE / "report.md").write_text("\n".join(lines) + "\n")
+    print("\n".join(lines))
+    return 1 if failed else 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main(__import__("sys").argv[1:]))
