@@ -37,8 +37,9 @@ def run_one(scene_toml: str, engine: str, path: str) -> dict:
         summary = analyze_run(path, starts=20)
         with RunFile(path) as run:
             wall = float(run.metadata.get("wall_time", float("nan")))
-        keep = ("t0_theory", "t0_fit", "coordination_final", "fractal_dimension_rg", "percolation_time",
-                "gamma_late", "snapshot_time", "coordination_mean")
+        keep = ("t0_theory", "t0_fit", "coordination_final", "coordination_final_time",
+                "coordination_final_reached_threshold", "fractal_dimension_rg", "percolation_time", "gamma_late",
+                "snapshot_time", "coordination_mean")
         return {"status": status, "wall_time_s": wall, **{k: summary.get(k) for k in keep}}
     except Exception as err:  # a failed run is a row of the table, not the end of the scan
         return {"status": "failed", "error": f"{type(err).__name__}: {err}"}

@@ -2,15 +2,19 @@
 collapse, the growth law and the largest cluster's two regimes (paper Figs. 4, 5, 8-16).
 
     python validation/structure/run.py [--n 32768] [--seeds 3] [--phi 0.0195,0.039]
-        [--films thin,thick] [--small-n 0] [--workers 2] [--runs DIR]
+        [--films thin,thick] [--extra-n 0] [--extra-seeds 1] [--dc-values 1.01,1.035,1.07]
+        [--dc-n 2048] [--dc-t-end 6] [--workers 2] [--runs DIR]
 
 Each (phi, film, seed) is one MD run of the periodic gas from t = 0 to `T_END` t0 (past
 the paper's percolation time), with the settings the clustered-regime study recommends
 past t0 (the adaptive stiffness, the thin film's shell outside d_c), a snapshot every
 0.1 t0. `wetmd.analysis.analyze_run` reads each run; per (phi, film, N) the seeds are
 combined (mean, 95 % interval: Student's t over seeds, or the run's own interval for
-one seed). With `--small-n M` the thin film at the first phi is also run at M
-particles: the same quantities at two N, to show what is finite size.
+one seed). With `--extra-n M` the thin film at the first phi is also run at M
+particles (`--extra-seeds` seeds): the same quantities at two N, to show what is finite
+size. The coordination against d_c (Figs. 17-19) is a `wetmd scan` of
+capillary.rupture_distance on Dask for each film (`--dc-values`, N = `--dc-n`, to
+`--dc-t-end` t0, phi = 1.95 %, the same MD settings; `--dc-values ''` skips it).
 
 Writes report.json (a list, one entry per (phi, film, N)), report.md and structure.png
 beside this file; exits 1 when a result is outside its tolerance of the paper's value
@@ -52,15 +56,18 @@ CHECKS = {
     "fractal_dimension_box": (2.0, 0.4, "Figs. 15-16: box counting, about 2 below the crossover length"),
     "fractal_dimension_box_large": (3.0, 0.4, "Figs. 15-16: about 3 above it"),
 }
+DC_CHECK = (6.0, 1.0, "Fig. 19: the thin film's asymptotic coordination falls towards 6 as d_c -> d")
+"""The thin film's mean coordination in the largest cluster at the smallest d_c: within
+the tolerance of 6, and below its value at the largest d_c."""
 REPORTED = ("gamma_late", "box_crossover_length", "T_rot_over_T_tr_last_spread",
             "T_int_over_T_tr_last_spread",
             "largest_cluster_fraction_end", "coordination_final", "growth_t_star_over_t0")
 
 
-def scene_of(n: int, phi: float, film: str, seed: int):
+def scene_of(n: int, phi: float, film: str, seed: int, t_end: float | None = None):
     from wetmd.scene import Scene
 
-    t_end = T_END[phi]
+    t_end = t_end or T_END[phi]
     return Scene.from_dict({
         "system": {"n_particles": n, "volume_fraction": phi, "seed": seed, "boundaries": "periodic"},
         "capillary": {"film": film}, "md": MD,
@@ -202,6 +209,39 @@ def verdicts(out: dict) -> dict:
     return result
 
 
+def dc_scan(args) -> dict:
+    """Per film, the `wetmd.scan.scan` rows of capillary.rupture_distance (runs and tables in
+    dc_scan-FILM/ beside this file, the run files under `--runs`)."""
+    from wetmd.scan import scan
+
+    rows = {}
+    for film in ("thin", "thick"):
+        scene = scene_of(args.dc_n, 0.0195, film, 1, t_end=args.dc_t_end)
+        rows[film] = scan(scene, "capillary.rupture_distance", args.dc_values.split(","),
+                          Path(args.runs) / f"dc_scan-{film}", engine="md", workers=args.workers)
+    return rows
+
+
+def dc_table(rows: dict, args) -> tuple[list[str], list[str]]:
+    """The coordination against d_c as report lines, and the failed check (DC_CHECK)."""
+    lines = [f"## Coordination in the largest cluster against d_c (N = {args.dc_n}, phi = 1.95 %, to "
+             f"{args.dc_t_end} t0, `wetmd scan` on Dask)", "",
+             "| film | d_c | coordination | at t / t0 | T < 0.06 dE reached | status |", "| --- | --- | --- | --- | --- | --- |"]
+    for film, film_rows in rows.items():
+        for r in film_rows:
+            t0 = r.get("t0_theory") or math.nan
+            at = r.get("coordination_final_time")
+            lines.append(f"| {film} | {r['value']} | {_nan(r.get('coordination_final')):.3g} | "
+                         f"{_nan(at) / t0:.2f} | {r.get('coordination_final_reached_threshold')} | {r['status']} |")
+    thin = sorted((float(r["value"]), _nan(r.get("coordination_final"))) for r in rows["thin"])
+    paper, tolerance, what = DC_CHECK
+    ok = (len(thin) >= 2 and math.isfinite(thin[0][1]) and abs(thin[0][1] - paper) <= tolerance
+          and thin[0][1] < thin[-1][1])
+    lines += ["", f"{what}: at d_c = {thin[0][0]} ours {thin[0][1]:.3g} (tolerance {tolerance}), at d_c = "
+              f"{thin[-1][0]} {thin[-1][1]:.3g}: {'pass' if ok else 'FAIL'}", ""]
+    return lines, [] if ok else ["coordination against d_c"]
+
+
 def figure(entries, summaries, path):
     import matplotlib
 
@@ -268,7 +308,11 @@ def main(argv=None):
     parser.add_argument("--seeds", type=int, default=3)
     parser.add_argument("--phi", default="0.0195,0.039")
     parser.add_argument("--films", default="thin,thick")
-    parser.add_argument("--small-n", type=int, default=0, help="also the thin film at the first phi at this N")
+    parser.add_argument("--extra-n", type=int, default=0, help="also the thin film at the first phi at this N")
+    parser.add_argument("--extra-seeds", type=int, default=1)
+    parser.add_argument("--dc-values", default="1.01,1.035,1.07")
+    parser.add_argument("--dc-n", type=int, default=2048)
+    parser.add_argument("--dc-t-end", type=float, default=6.0)
     parser.add_argument("--runs", default="/tmp/wetmd-validation/structure")
     parser.add_argument("--workers", type=int, default=2)
     args = parser.parse_args(argv)
@@ -278,9 +322,10 @@ def main(argv=None):
         parser.error(f"--phi {unknown}: run lengths are set for {sorted(T_END)} only")
     Path(args.runs).mkdir(parents=True, exist_ok=True)
     keys = [(args.n, phi, film) for phi in phis for film in args.films.split(",")]
-    if args.small_n:
-        keys.append((args.small_n, phis[0], "thin"))
     jobs = [(n, phi, film, seed, args.runs) for n, phi, film in keys for seed in range(1, args.seeds + 1)]
+    if args.extra_n:
+        keys.append((args.extra_n, phis[0], "thin"))
+        jobs += [(args.extra_n, phis[0], "thin", seed, args.runs) for seed in range(1, args.extra_seeds + 1)]
     start = time.perf_counter()
     with ProcessPoolExecutor(args.workers) as pool:
         results = list(pool.map(run_one, jobs))
@@ -292,11 +337,16 @@ def main(argv=None):
     for e in entries:
         e.update(commit=commit, version=__version__,
                  scene=scene_of(e["n_particles"], e["volume_fraction"], e["film"], 1).to_dict())
+    dc_rows = dc_scan(args) if args.dc_values else []
     (HERE / "report.json").write_text(json.dumps(entries, indent=1, default=float) + "\n")
     figure(entries, summaries, HERE / "structure.png")
     lines = markdown(entries, command.strip(), commit, __version__, time.perf_counter() - start)
     failed = [f"{e['volume_fraction']}/{e['film']}/{e['n_particles']}: {name}"
               for e in entries for name, v in e["verdicts"].items() if v != "pass"]
+    if dc_rows:
+        dc_lines, dc_failed = dc_table(dc_rows, args)
+        lines += dc_lines
+        failed += dc_failed
     lines.append(f"Failed: {', '.join(failed)}." if failed else "Every check passed.")
     (HERE / "report.md").write_text("\n".join(lines) + "\n")
     print("\n".join(lines))
