@@ -123,6 +123,26 @@ def test_adaptive_stiffness_levels_follow_the_temperature_down_to_the_floor():
     assert MDModel.of(dry).stiffness_level(0.1) == 0
 
 
+def test_adaptive_stiffness_keeps_a_narrow_shell_resolved():
+    """At d_c = 1.01 the shell is w = 0.005: a pair escaping at (2 dE / mu)^(1/2) = 2
+    crosses it in w / (2 dt) = 11.9 steps at the scene's dt, so the rule stops at level 3
+    (12 / 2^(3/2) = 4.2 steps, level 4 would give 3.0) however cold the gas; the default
+    w = 0.02 leaves the floor's level 5 (8.5 steps) alone."""
+    from wetmd.md.model import MIN_SHELL_STEPS
+
+    narrow = MDModel.of(Scene.from_dict({"capillary": {"rupture_distance": 1.01}, "md": {"adaptive_stiffness": True}}))
+    steps = narrow.shell_width / (2.0 * narrow.dt)
+    assert steps == pytest.approx(11.94, abs=0.01) and MIN_SHELL_STEPS == 4
+    assert narrow.shell_level_limit() == 3 and narrow.stiffness_level(0.1) == 3
+    assert steps / 2 ** 1.5 >= MIN_SHELL_STEPS > steps / 2**2
+    assert narrow.at_level(3).shell_level_limit() == 3  # the same limit from any level
+    default = MDModel.of(Scene.from_dict({"md": {"adaptive_stiffness": True}}))
+    assert default.shell_level_limit() == 7 and default.stiffness_level(0.1) == 5
+    willett = MDModel.of(Scene.from_dict({"capillary": {"rupture_distance": 1.01},
+                                          "md": {"adaptive_stiffness": True, "force_law": "willett"}}))
+    assert willett.stiffness_level(0.1) == 5  # no shell, no limit
+
+
 def test_thin_shell_outside_keeps_every_bridge_within_dc_in_the_flat_part():
     inside = MDModel.of(Scene.default())
     outside = MDModel.of(Scene.from_dict({"md": {"thin_shell": "outside"}}))
