@@ -85,5 +85,5 @@ def build_kernels(features: tuple) -> Kernels:
     forces = forces_kernel(features, module, minimum_image, with_energy=False)
     forces_and_energy = forces_kernel(features, module, minimum_image, with_energy=True)
     collect_bridges, remap_bridges = bridge_kernels(features, module)
-    return Kernels(kick_drift, kick, plan_rebuild, build_neighbors, forces, forces_and_energy, sort_keys, invert, permute,
-                   collect_bridges, remap_bridges)
+    return Kernels(kick_drift, kick, plan_rebuild, build_neighbors, forces, forces_and_energy, sort_keys, invert,
+                   permute, collect_bridges, remap_bridges)

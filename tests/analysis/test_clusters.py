@@ -223,3 +223,19 @@ def test_fast_rotating_bridged_pair_is_counted_as_left_out():
     assert c.count == 4 and c.bound_left_out == 1
     slow = Clusters(box, 2.0).compute(state)  # with dE = 2 both are bonds
     assert slow.count == 2 and slow.bound_left_out == 0
+
+
+def test_fractal_trend_fits_each_half_t0_window_on_its_own(rng):
+    """Clusters with r_g = m^(1/2) for t < 1.5 t0 and m^(1/3) after: the windows of 0.5 t0
+    give D_f = 2, 3 and 3, each from its own snapshots; a window of a few clusters gives None."""
+    from wetmd.analysis.run import _fractal_trend
+
+    t0 = 100.0
+    times = [100.0, 125.0, 150.0, 175.0, 200.0, 225.0]
+    masses = [rng.integers(10, 2000, 300).astype(float) for _ in times]
+    radii = [m ** (0.5 if t < 150.0 else 1 / 3) for m, t in zip(masses, times)]
+    trend = _fractal_trend(masses, radii, times, t0)
+    assert [w[:2] for w in trend] == [[100.0, 150.0], [150.0, 200.0], [200.0, 250.0]]
+    assert [w[2] for w in trend] == pytest.approx([2.0, 3.0, 3.0], abs=1e-9)
+    few = _fractal_trend([np.array([10.0, 20.0])], [np.array([3.0, 4.0])], [100.0], t0)
+    assert few == [[100.0, 150.0, None]]

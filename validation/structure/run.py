@@ -59,7 +59,7 @@ CHECKS = {
 DC_CHECK = (6.0, 1.0, "Fig. 19: the thin film's asymptotic coordination falls towards 6 as d_c -> d")
 """The thin film's mean coordination in the largest cluster at the smallest d_c: within
 the tolerance of 6, and below its value at the largest d_c."""
-REPORTED = ("gamma_late", "box_crossover_length", "T_rot_over_T_tr_last_spread",
+REPORTED = ("fractal_dimension_rg_trend_range", "gamma_late", "box_crossover_length", "T_rot_over_T_tr_last_spread",
             "T_int_over_T_tr_last_spread",
             "largest_cluster_fraction_end", "coordination_final", "growth_t_star_over_t0")
 
@@ -133,6 +133,7 @@ def derived(summary: dict) -> dict:
         "fractal_dimension_box": _nan(summary.get("fractal_dimension_box")),
         "fractal_dimension_box_large": _nan(summary.get("fractal_dimension_box_large")),
         "box_crossover_length": _nan(summary.get("box_crossover_length")),
+        "fractal_dimension_rg_trend_range": _trend_range(summary.get("fractal_dimension_rg_trend", [])),
         "box_counting_window": summary.get("box_counting_window"),
         "gamma_late": _nan(summary["gamma_late"]),
         "percolated": perc is not None,
@@ -145,6 +146,12 @@ def derived(summary: dict) -> dict:
 
 def _nan(value):
     return math.nan if value is None else float(value)
+
+
+def _trend_range(trend) -> float:
+    """max - min of the windowed D_f (`fractal_dimension_rg_trend`): 0 for no trend in time."""
+    values = [w[2] for w in trend if w[2] is not None]
+    return max(values) - min(values) if len(values) >= 2 else math.nan
 
 
 def _ratio(a, b):
@@ -173,8 +180,9 @@ def entry(key: tuple, runs: list[dict]) -> dict:
     quantities = [derived(s) for s in runs]
     out = {"n_particles": n, "volume_fraction": phi, "film": film, "seeds": len(runs),
            "t_end_over_t0": T_END[phi], "wall_s_per_run": float(np.mean([s["wall_s"] for s in runs])),
-           "largest_cluster_fraction": {"time_over_t0": (np.array(runs[0]["snapshot_time"]) / runs[0]["t0_theory"]).tolist(),
-                                        "fraction": np.mean([s["largest_cluster_fraction"] for s in runs], axis=0).tolist()}}
+           "largest_cluster_fraction": {
+               "time_over_t0": (np.array(runs[0]["snapshot_time"]) / runs[0]["t0_theory"]).tolist(),
+               "fraction": np.mean([s["largest_cluster_fraction"] for s in runs], axis=0).tolist()}}
     own = {"fractal_dimension_rg": "fractal_dimension_rg_ci", "xi": "xi_ci"}
     for name in list(CHECKS) + list(REPORTED):
         mean, interval = combine([q[name] for q in quantities],
@@ -226,7 +234,8 @@ def dc_table(rows: dict, args) -> tuple[list[str], list[str]]:
     """The coordination against d_c as report lines, and the failed check (DC_CHECK)."""
     lines = [f"## Coordination in the largest cluster against d_c (N = {args.dc_n}, phi = 1.95 %, to "
              f"{args.dc_t_end} t0, `wetmd scan` on Dask)", "",
-             "| film | d_c | coordination | at t / t0 | T < 0.06 dE reached | status |", "| --- | --- | --- | --- | --- | --- |"]
+             "| film | d_c | coordination | at t / t0 | T < 0.06 dE reached | status |",
+             "| --- | --- | --- | --- | --- | --- |"]
     for film, film_rows in rows.items():
         for r in film_rows:
             t0 = r.get("t0_theory") or math.nan

@@ -196,8 +196,8 @@ def _rg_mass(plt, log, runs, colours):
     ax.set_xlabel("cluster mass m")
     ax.set_ylabel(r"radius of gyration $r_g$ [d]")
     ax.legend(fontsize=7)
-    log.save(fig, "rg_mass.png", "Radius of gyration against mass, t0 <= t <= 2 t0: the line is the fit "
-             "r_g ~ m^(1/D_f) on bins of log m over its window, D_f with its 95 % bootstrap interval "
+    log.save(fig, "rg_mass.png", "Radius of gyration against mass, t0 <= t < t_p (before percolation): the line "
+             "is the fit r_g ~ m^(1/D_f) on bins of log m over its window, D_f with its 95 % bootstrap interval "
              "(snapshots, then clusters)")
 
 

@@ -56,7 +56,7 @@ def _summarise(path, run, scene, box, time, temperature, snapshot_times, metadat
     series = {k: [] for k in ("cluster_count", "cluster_mass_mean", "largest_cluster_fraction",
                               "T_tr", "T_rot", "T_int", "coordination_mean", "percolating",
                               "bound_pairs_left_out")}
-    pooled_m, pooled_rg, pooled_group, last = [], [], [], None
+    pooled_m, pooled_rg, pooled_k, last = [], [], [], None  # per pooled snapshot k
     distributions, coordination_at = [], None
     state = None
     for k, t in enumerate(snapshot_times):
@@ -74,16 +74,23 @@ def _summarise(path, run, scene, box, time, temperature, snapshot_times, metadat
         series["percolating"].append(bool(clusters.percolating.any()))
         series["bound_pairs_left_out"].append(clusters.bound_left_out)
         distributions.append(clusters.size_distribution.tolist())
-        in_regime = math.isfinite(t0) and t0 <= t <= 2 * t0
-        if in_regime or not math.isfinite(t0):
+        if not math.isfinite(t0) or t >= t0:  # the aggregation regime (cut at percolation below)
             keep = ~clusters.percolating
             pooled_m.append(clusters.masses[keep])
             pooled_rg.append(clusters.radius_of_gyration()[keep])
-            pooled_group.append(np.full(int(keep.sum()), k))
+            pooled_k.append(k)
         if coordination_at is None and state.temperature() < ASYMPTOTIC_TEMPERATURE * de:
             coordination_at = (float(t), float(coordination.mean()), np.bincount(coordination).tolist())
         last = (clusters, coordination)
-    if not pooled_m and last is not None:  # no snapshot in t0..2t0: use the last one
+    percolation_time = next((float(t) for t, p in zip(snapshot_times, series["percolating"]) if p), None)
+    if percolation_time is not None:  # D_f of the aggregates: t0 <= t < t_p (Fig. 9)
+        before = [snapshot_times[k] < percolation_time for k in pooled_k]
+        pooled_m, pooled_rg, pooled_k = ([x for x, b in zip(pooled, before) if b]
+                                         for pooled in (pooled_m, pooled_rg, pooled_k))
+    pooled_times = [float(snapshot_times[k]) for k in pooled_k]
+    trend = _fractal_trend(pooled_m, pooled_rg, pooled_times, t0)
+    pooled_group = [np.full(len(m), k) for m, k in zip(pooled_m, pooled_k)]
+    if not pooled_m and last is not None:  # no snapshot in the regime: use the last one
         clusters = last[0]
         keep = ~clusters.percolating
         pooled_m, pooled_rg = [clusters.masses[keep]], [clusters.radius_of_gyration()[keep]]
@@ -98,7 +105,9 @@ def _summarise(path, run, scene, box, time, temperature, snapshot_times, metadat
         "film": scene["capillary"]["film"], "rupture_distance": scene.rupture_distance,
         "volume_fraction": scene["system"]["volume_fraction"], "T0": t_init, "rupture_energy": de,
         "t0_theory": _finite(t0), "t0_fit": None, "gamma_late": None, "late_start_time": None,
-        "percolation_time": next((float(t) for t, p in zip(snapshot_times, series["percolating"]) if p), None),
+        "percolation_time": percolation_time,
+        "fractal_time_window": [min(pooled_times), max(pooled_times)] if pooled_times else None,
+        "fractal_dimension_rg_trend": trend,
         "fractal_dimension_rg": _finite(fractal.d_f),
         "fractal_dimension_rg_ci": [_finite(v) for v in fractal_dimension_interval(masses, radii, groups, seed=seed)],
         "fractal_fit_window": [_finite(v) for v in fractal.window], "fractal_fit_bins": fractal.bins,
@@ -143,6 +152,27 @@ def _summarise(path, run, scene, box, time, temperature, snapshot_times, metadat
         summary["coordination_final_reached_threshold"] = coordination_at is not None
         summary["coordination_histogram"] = final[2]
     return summary
+
+
+TREND_WINDOW = 0.5
+"""[t0]: the width of the windows of `fractal_dimension_rg_trend`."""
+
+
+def _fractal_trend(masses, radii, times, t0) -> list:
+    """D_f from r_g(m) in successive windows of TREND_WINDOW t0 over the pooled snapshots
+    (`masses[k]`, `radii[k]` at `times[k]`): [[t_from, t_to, D_f], ...] [time], D_f None
+    where a window has too few clusters to fit."""
+    if not times or not math.isfinite(t0):
+        return []
+    width, out = TREND_WINDOW * t0, []
+    start = min(times)
+    while start <= max(times):
+        inside = [k for k, t in enumerate(times) if start <= t < start + width]
+        if inside:
+            fit = fractal_fit(np.concatenate([masses[k] for k in inside]), np.concatenate([radii[k] for k in inside]))
+            out.append([float(start), float(start + width), _finite(fit.d_f)])
+        start += width
+    return out
 
 
 SUMMARY_KEYS = ("t0_theory", "t0_fit", "gamma_late", "percolation_time", "fractal_dimension_rg",
@@ -196,7 +226,8 @@ def write_report(paths, out_dir: str | Path, starts: int = 100) -> dict:
         lines.append(f"| {Path(run['file']).name} ({run['engine']}, {run['film']} film, N = {run['n_particles']}) | "
                      + " | ".join(cells) + " |")
     lines += ["", f"fractal_dimension_rg: D_f from r_g(m) of the clusters of mass >= {FRACTAL_MIN_MASS} in "
-              f"t0 <= t <= 2 t0 (percolating ones left out), fitted on {BINS_PER_DECADE} bins per decade of m, "
+              f"t0 <= t < t_p (before percolation; percolating ones left out), fitted on {BINS_PER_DECADE} bins per "
+              "decade of m, "
               "with its 95 % bootstrap interval over snapshots and the clusters within them.", ""]
     lines += figures.markdown()
     (out / "summary.md").write_text("\n".join(lines))

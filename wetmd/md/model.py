@@ -150,9 +150,9 @@ class MDModel:
     def stiffness_level(self, temperature: float) -> int:
         """The level the adaptive rule asks for at granular temperature `temperature` [dE]:
         k = k_scene * T_eff / T0 rounded down to a power of 2, T_eff = max(T, adaptive_floor *
-        dE); never stiffer than the scene's, never softer than `shell_level_limit`. Hysteresis: from the current level the rule moves
-        down only when T_eff has left it by more than a factor 2 (a fluctuating T does not
-        toggle it). 0 when the rule is off or the gas is dry."""
+        dE); never stiffer than the scene's, never softer than `shell_level_limit` allows.
+        Hysteresis: from the current level the rule moves down only when T_eff has left it
+        by more than a factor 2 (a fluctuating T does not toggle it). 0 when the rule is off or the gas is dry."""
         if not self.adaptive_stiffness or not self.wet:
             return 0
         effective = max(temperature, self.adaptive_floor * self.rupture_energy)
