@@ -2,19 +2,25 @@
 collapse, the growth law and the largest cluster's two regimes (paper Figs. 4, 5, 8-16).
 
     python validation/structure/run.py [--n 32768] [--seeds 3] [--phi 0.0195,0.039]
-        [--films thin,thick] [--extra-n 0] [--extra-seeds 1] [--dc-values 1.01,1.035,1.07]
-        [--dc-n 2048] [--dc-t-end 6] [--workers 2] [--runs DIR]
+        [--films thin,thick] [--extra N:PHI:FILM:SEEDS,...] [--dc-values 1.01,1.035,1.07]
+        [--dc-n 2048] [--dc-t-end 6] [--cross-check DIR] [--workers 2] [--runs DIR]
 
 Each (phi, film, seed) is one MD run of the periodic gas from t = 0 to `T_END` t0 (past
 the paper's percolation time), with the settings the clustered-regime study recommends
 past t0 (the adaptive stiffness, the thin film's shell outside d_c), a snapshot every
 0.1 t0. `wetmd.analysis.analyze_run` reads each run; per (phi, film, N) the seeds are
 combined (mean, 95 % interval: Student's t over seeds, or the run's own interval for
-one seed). With `--extra-n M` the thin film at the first phi is also run at M
-particles (`--extra-seeds` seeds): the same quantities at two N, to show what is finite
-size. The coordination against d_c (Figs. 17-19) is a `wetmd scan` of
+one seed). `--extra` adds configurations at another N (e.g. 32768:0.0195:thin:1): the
+same quantities at two N, to show what is finite size. The coordination against d_c (Figs. 17-19) is a `wetmd scan` of
 capillary.rupture_distance on Dask for each film (`--dc-values`, N = `--dc-n`, to
 `--dc-t-end` t0, phi = 1.95 %, the same MD settings; `--dc-values ''` skips it).
+
+The event-driven cross-check reads the reference gas of validation/clustered (N = 4000,
+phi = 1.95 %, thin film, periodic, seed 1, both engines from t = 0 to 3 t0, made by
+``python validation/clustered/reference_gas.py --runs DIR``; `--cross-check DIR`) and
+compares the cluster statistics of its six snapshots, MD against event-driven, from the
+same initial state (the event-driven engine to the percolation time is out of reach here:
+0 to 3 t0 alone took it 83 minutes).
 
 Writes report.json (a list, one entry per (phi, film, N)), report.md and structure.png
 beside this file; exits 1 when a result is outside its tolerance of the paper's value
@@ -251,6 +257,30 @@ def dc_table(rows: dict, args) -> tuple[list[str], list[str]]:
     return lines, [] if ok else ["coordination against d_c"]
 
 
+CROSS_CHECK_KEYS = ("cluster_count", "cluster_mass_mean", "largest_cluster_fraction", "coordination_mean")
+
+
+def cross_check(folder: str) -> list[str]:
+    """Report lines: the reference gas's cluster statistics per snapshot, both engines."""
+    from wetmd.analysis.run import analyze_run
+
+    paths = {engine: Path(folder) / f"{engine}-4000.h5md" for engine in ("ed", "md")}
+    if not all(p.exists() for p in paths.values()):
+        return ["## Event-driven cross-check", "", f"Not found: {paths['ed']} and {paths['md']} "
+                "(make them with `python validation/clustered/reference_gas.py`).", ""]
+    runs = {engine: analyze_run(path) for engine, path in paths.items()}
+    t0 = runs["ed"]["t0_theory"]
+    lines = ["## Event-driven cross-check: the reference gas, N = 4000, phi = 1.95 %, thin film, seed 1", "",
+             "Both engines from the same initial state to 3 t0 (the MD with the settings above). Per snapshot, "
+             "event-driven / MD:", "",
+             "| t / t0 | " + " | ".join(CROSS_CHECK_KEYS) + " |", "|" + " --- |" * (len(CROSS_CHECK_KEYS) + 1)]
+    for k, t in enumerate(runs["ed"]["snapshot_time"]):
+        cells = [f"{runs['ed'][key][k]:.4g} / {runs['md'][key][k]:.4g}" for key in CROSS_CHECK_KEYS]
+        lines.append(f"| {t / t0:.2f} | " + " | ".join(cells) + " |")
+    lines.append("")
+    return lines
+
+
 def figure(entries, summaries, path):
     import matplotlib
 
@@ -317,24 +347,33 @@ def main(argv=None):
     parser.add_argument("--seeds", type=int, default=3)
     parser.add_argument("--phi", default="0.0195,0.039")
     parser.add_argument("--films", default="thin,thick")
-    parser.add_argument("--extra-n", type=int, default=0, help="also the thin film at the first phi at this N")
-    parser.add_argument("--extra-seeds", type=int, default=1)
+    parser.add_argument("--extra", default="", help="more configurations, N:PHI:FILM:SEEDS,...")
     parser.add_argument("--dc-values", default="1.01,1.035,1.07")
     parser.add_argument("--dc-n", type=int, default=2048)
     parser.add_argument("--dc-t-end", type=float, default=6.0)
     parser.add_argument("--runs", default="/tmp/wetmd-validation/structure")
+    parser.add_argument("--cross-check", default="/tmp/accept", help="the runs of validation/clustered/reference_gas.py")
     parser.add_argument("--workers", type=int, default=2)
     args = parser.parse_args(argv)
     phis = [float(p) for p in args.phi.split(",")]
     unknown = [p for p in phis if p not in T_END]
     if unknown:
         parser.error(f"--phi {unknown}: run lengths are set for {sorted(T_END)} only")
+    if args.n < 2 or args.seeds < 1:
+        parser.error(f"--n {args.n} / --seeds {args.seeds}: at least 2 particles and 1 seed")
     Path(args.runs).mkdir(parents=True, exist_ok=True)
     keys = [(args.n, phi, film) for phi in phis for film in args.films.split(",")]
     jobs = [(n, phi, film, seed, args.runs) for n, phi, film in keys for seed in range(1, args.seeds + 1)]
-    if args.extra_n:
-        keys.append((args.extra_n, phis[0], "thin"))
-        jobs += [(args.extra_n, phis[0], "thin", seed, args.runs) for seed in range(1, args.extra_seeds + 1)]
+    for item in filter(None, args.extra.split(",")):
+        try:
+            n, phi, film, seeds = item.split(":")
+            n, phi, seeds = int(n), float(phi), int(seeds)
+        except ValueError:
+            parser.error(f"--extra {item!r}: expected N:PHI:FILM:SEEDS, e.g. 32768:0.0195:thin:1")
+        if phi not in T_END or film not in ("thin", "thick"):
+            parser.error(f"--extra {item!r}: phi must be one of {sorted(T_END)}, film thin or thick")
+        keys.append((n, phi, film))
+        jobs += [(n, phi, film, seed, args.runs) for seed in range(1, seeds + 1)]
     start = time.perf_counter()
     with ProcessPoolExecutor(args.workers) as pool:
         results = list(pool.map(run_one, jobs))
@@ -352,6 +391,7 @@ def main(argv=None):
     lines = markdown(entries, command.strip(), commit, __version__, time.perf_counter() - start)
     failed = [f"{e['volume_fraction']}/{e['film']}/{e['n_particles']}: {name}"
               for e in entries for name, v in e["verdicts"].items() if v != "pass"]
+    lines += cross_check(args.cross_check)
     if dc_rows:
         dc_lines, dc_failed = dc_table(dc_rows, args)
         lines += dc_lines
