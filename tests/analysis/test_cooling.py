@@ -57,17 +57,22 @@ def test_growth_fit_window_leaves_out_early_and_finite_size_snapshots():
 
 def test_collapse_quality_tells_a_scaling_family_from_one_that_changes_shape():
     """N_m = N m_bar^-2 exp(-m / m_bar) (the scaling form N_m = m^-2 f(m / m_bar)) for
-    m_bar = 4..32 collapses: its scatter is a small fraction of the unscaled one. A family
-    of power laws whose exponent changes with time does not (ratio 0.78); three
-    snapshots are the least the measure takes."""
+    m_bar = 4..32 collapses: its scatter is a small fraction of the unscaled one, also as
+    Poisson counts (most masses then hold no cluster or one: the log bins of m, read
+    per unit mass, take that). A family of power laws whose exponent changes with time
+    does not collapse (ratio 1.6); three snapshots are the least the measure takes."""
     from wetmd.analysis.growth import collapse_quality
 
     n = 100000
     m = np.arange(n + 1, dtype=float)
+
+    def mean_mass(d):
+        return float((m**2 * d).sum() / (m * d).sum())
+
     scaling = [np.where(m > 0, n / mbar**2 * np.exp(-m / mbar), 0.0) for mbar in (4.0, 8.0, 16.0, 32.0)]
-    means = [float((m**2 * d).sum() / (m * d).sum()) for d in scaling]
-    assert collapse_quality(scaling, means, n) < 0.1
+    assert collapse_quality(scaling, [mean_mass(d) for d in scaling], n) < 0.1
+    counts = [np.random.default_rng(1).poisson(d) for d in scaling]
+    assert collapse_quality(counts, [mean_mass(d) for d in counts], n) < 0.1
     shapes = [np.where(m > 0, n * np.maximum(m, 1.0) ** -tau, 0.0) for tau in (1.5, 2.0, 2.5, 3.0)]
-    shape_means = [float((m**2 * d).sum() / (m * d).sum()) for d in shapes]
-    assert collapse_quality(shapes, shape_means, n) > 0.5  # fails the structure study's tolerance
-    assert np.isnan(collapse_quality(scaling[:2], means[:2], n))
+    assert collapse_quality(shapes, [mean_mass(d) for d in shapes], n) > 1.0  # fails the study's 0.5
+    assert np.isnan(collapse_quality(scaling[:2], [mean_mass(d) for d in scaling[:2]], n))

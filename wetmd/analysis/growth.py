@@ -68,15 +68,21 @@ def fit_growth(times, cluster_count, t0: float, largest_fraction=None) -> Growth
 
 COLLAPSE_BINS = 12
 """Log bins of the collapse measure, over m / m_bar in [10^-1.5, 10^1.5] and m in [1, N]."""
+COLLAPSE_MIN_CLUSTERS = 5
+"""A bin enters the collapse measure for a snapshot only with this many clusters in it
+(fewer: the counting noise, not the shape, would set the scatter)."""
 
 
 def collapse_quality(distributions, mean_masses, n_particles: int) -> float:
     """How well the size distributions N_m(t) collapse on the scaling form: the scatter of
     log10(N_m m^2 / N) across snapshots against m / m_bar, over the same scatter of
-    log10(N_m / N) against m (unscaled). Each scatter is the standard deviation across
-    snapshots in a log bin, averaged over the bins three or more snapshots reach.
-    0: a perfect collapse; about 1 or more: no better than not scaling. NaN with fewer
-    than three snapshots.
+    log10(N_m / N) against m (unscaled). N_m is the number of clusters per unit mass in
+    each log bin (its integer masses' counts summed, over the number of integers it
+    holds), m the bin's geometric middle; a bin with fewer than COLLAPSE_MIN_CLUSTERS
+    clusters is left out. Each
+    scatter is the standard deviation across snapshots in a bin, averaged over the bins
+    that three or more snapshots reach. 0: a perfect collapse; about 1 or more: no better
+    than not scaling. NaN with fewer than three snapshots.
 
     distributions: N_m per snapshot (index m, counts); mean_masses: m_bar per snapshot.
     """
@@ -85,19 +91,20 @@ def collapse_quality(distributions, mean_masses, n_particles: int) -> float:
 
     def scatter(scaled: bool) -> float:
         edges = (np.linspace(-1.5, 1.5, COLLAPSE_BINS + 1) if scaled
-                 else np.linspace(0.0, math.log10(n_particles), COLLAPSE_BINS + 1))
+                 else np.linspace(0.0, math.log10(n_particles + 1), COLLAPSE_BINS + 1))
         values = [[] for _ in range(COLLAPSE_BINS)]
         for nm, mbar in zip(distributions, mean_masses):
             nm = np.asarray(nm, dtype=float)
-            m = np.flatnonzero(nm)
-            m = m[m > 0]
-            x = np.log10(m / mbar) if scaled else np.log10(m)
-            y = nm[m] * m**2 / n_particles if scaled else nm[m] / n_particles
-            where = np.digitize(x, edges) - 1
+            bounds = 10.0 ** edges * (mbar if scaled else 1.0)  # bin edges in m
             for b in range(COLLAPSE_BINS):
-                inside = where == b
-                if inside.any():
-                    values[b].append(math.log10(float(np.mean(y[inside]))))
+                low, high = max(1, math.ceil(bounds[b])), min(len(nm), math.ceil(bounds[b + 1]))
+                if high <= low:
+                    continue
+                total = float(nm[low:high].sum())
+                if total >= COLLAPSE_MIN_CLUSTERS:
+                    middle = math.sqrt(low * (high - 1))
+                    density = total / (high - low) / n_particles
+                    values[b].append(math.log10(density * middle**2 if scaled else density))
         spreads = [np.std(v) for v in values if len(v) >= 3]
         return float(np.mean(spreads)) if spreads else math.nan
 
