@@ -224,15 +224,22 @@ def verdicts(out: dict) -> dict:
 
 
 def dc_scan(args) -> dict:
-    """Per film, the `wetmd.scan.scan` rows of capillary.rupture_distance (runs and tables in
-    dc_scan-FILM/ beside this file, the run files under `--runs`)."""
+    """Per film, the `wetmd.scan.scan` rows of capillary.rupture_distance (the scan under
+    `--runs`; its tables and figures copied to dc_scan-FILM/ beside this file)."""
+    import shutil
+
     from wetmd.scan import scan
 
     rows = {}
     for film in ("thin", "thick"):
         scene = scene_of(args.dc_n, 0.0195, film, 1, t_end=args.dc_t_end)
-        rows[film] = scan(scene, "capillary.rupture_distance", args.dc_values.split(","),
-                          Path(args.runs) / f"dc_scan-{film}", engine="md", workers=args.workers)
+        folder = Path(args.runs) / f"dc_scan-{film}"
+        rows[film] = scan(scene, "capillary.rupture_distance", args.dc_values.split(","), folder, engine="md",
+                          workers=args.workers)
+        (HERE / folder.name).mkdir(exist_ok=True)
+        for name in ("scan.md", "scan.csv", "scan.json", "scan.png", "coordination_time.png"):
+            if (folder / name).exists():
+                shutil.copy(folder / name, HERE / folder.name / name)
     return rows
 
 
