@@ -291,6 +291,8 @@ def cross_check(folder: str) -> list[str]:
 def figure(entries, summaries, path):
     import matplotlib
 
+    from wetmd.analysis.growth import COLLAPSE_BINS, binned_distribution
+
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
@@ -310,16 +312,18 @@ def figure(entries, summaries, path):
     perc.legend(fontsize=7)
     growth.set(xlabel="(t - t*) / t0", ylabel="clusters n_cl", title="growth law (first seed)")
     growth.legend(fontsize=7)
-    first = entries[0]
+    first = max(entries, key=lambda e: (e["volume_fraction"] == entries[0]["volume_fraction"], e["n_particles"]))
     s = summaries[(first["n_particles"], first["volume_fraction"], first["film"])][0]
     t0, n = s["t0_theory"], s["n_particles"]
+    edges = 10.0 ** np.linspace(0.0, math.log10(n + 1), COLLAPSE_BINS + 1)
     for k, t in enumerate(s["snapshot_time"]):
         if COLLAPSE_WINDOW[0] <= t / t0 <= COLLAPSE_WINDOW[1] and not s["percolating"][k]:
-            nm = np.array(s["size_distributions"][k], dtype=float)
-            m = np.flatnonzero(nm)
-            collapse.loglog(m / s["cluster_mass_mean"][k], nm[m] * m**2 / n, ".", ms=3, label=f"{t / t0:.1f} t0")
-    collapse.set(xlabel="m / m_bar", ylabel="N_m m^2 / N",
-                 title=f"collapse, phi {first['volume_fraction']:.2%} {first['film']} (first seed)")
+            bins = binned_distribution(s["size_distributions"][k], edges, n)
+            m, density = np.array([b[1] for b in bins]), np.array([b[2] for b in bins])
+            collapse.loglog(m / s["cluster_mass_mean"][k], density * m**2, "o-", ms=3, label=f"{t / t0:.1f} t0")
+    collapse.set(xlabel="m / m_bar", ylabel="N_m m^2 / N (N_m per unit mass, log bins of >= 5 clusters)",
+                 title=f"collapse, phi {first['volume_fraction']:.2%} {first['film']} N {first['n_particles']} "
+                       "(first seed)")
     collapse.legend(fontsize=6, ncol=2)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
@@ -359,7 +363,8 @@ def main(argv=None):
     parser.add_argument("--dc-n", type=int, default=2048)
     parser.add_argument("--dc-t-end", type=float, default=6.0)
     parser.add_argument("--runs", default="/tmp/wetmd-validation/structure")
-    parser.add_argument("--cross-check", default="/tmp/accept", help="the runs of validation/clustered/reference_gas.py")
+    parser.add_argument("--cross-check", default="/tmp/accept",
+                        help="the runs of validation/clustered/reference_gas.py")
     parser.add_argument("--workers", type=int, default=2)
     args = parser.parse_args(argv)
     phis = [float(p) for p in args.phi.split(",")]

@@ -73,16 +73,27 @@ COLLAPSE_MIN_CLUSTERS = 5
 (fewer: the counting noise, not the shape, would set the scatter)."""
 
 
+def binned_distribution(nm, bounds, n_particles: int):
+    """N_m per unit mass over N in the mass bins [bounds[b], bounds[b + 1]): (bin, m, density)
+    per bin holding at least COLLAPSE_MIN_CLUSTERS clusters, m the geometric middle of its
+    integer masses. nm: counts indexed by mass."""
+    nm = np.asarray(nm, dtype=float)
+    out = []
+    for b in range(len(bounds) - 1):
+        low, high = max(1, math.ceil(bounds[b])), min(len(nm), math.ceil(bounds[b + 1]))
+        if high > low and nm[low:high].sum() >= COLLAPSE_MIN_CLUSTERS:
+            out.append((b, math.sqrt(low * (high - 1)), float(nm[low:high].sum()) / (high - low) / n_particles))
+    return out
+
+
 def collapse_quality(distributions, mean_masses, n_particles: int) -> float:
     """How well the size distributions N_m(t) collapse on the scaling form: the scatter of
     log10(N_m m^2 / N) across snapshots against m / m_bar, over the same scatter of
-    log10(N_m / N) against m (unscaled). N_m is the number of clusters per unit mass in
-    each log bin (its integer masses' counts summed, over the number of integers it
-    holds), m the bin's geometric middle; a bin with fewer than COLLAPSE_MIN_CLUSTERS
-    clusters is left out. Each
-    scatter is the standard deviation across snapshots in a bin, averaged over the bins
-    that three or more snapshots reach. 0: a perfect collapse; about 1 or more: no better
-    than not scaling. NaN with fewer than three snapshots.
+    log10(N_m / N) against m (unscaled), N_m per unit mass in log bins
+    (`binned_distribution`). Each scatter is the standard deviation across snapshots in a
+    bin, averaged over the bins that three or more snapshots reach. 0: a perfect
+    collapse; about 1 or more: no better than not scaling. NaN with fewer than three
+    snapshots.
 
     distributions: N_m per snapshot (index m, counts); mean_masses: m_bar per snapshot.
     """
@@ -94,17 +105,9 @@ def collapse_quality(distributions, mean_masses, n_particles: int) -> float:
                  else np.linspace(0.0, math.log10(n_particles + 1), COLLAPSE_BINS + 1))
         values = [[] for _ in range(COLLAPSE_BINS)]
         for nm, mbar in zip(distributions, mean_masses):
-            nm = np.asarray(nm, dtype=float)
-            bounds = 10.0 ** edges * (mbar if scaled else 1.0)  # bin edges in m
-            for b in range(COLLAPSE_BINS):
-                low, high = max(1, math.ceil(bounds[b])), min(len(nm), math.ceil(bounds[b + 1]))
-                if high <= low:
-                    continue
-                total = float(nm[low:high].sum())
-                if total >= COLLAPSE_MIN_CLUSTERS:
-                    middle = math.sqrt(low * (high - 1))
-                    density = total / (high - low) / n_particles
-                    values[b].append(math.log10(density * middle**2 if scaled else density))
+            bounds = 10.0 ** edges * (mbar if scaled else 1.0)
+            for b, m, density in binned_distribution(nm, bounds, n_particles):
+                values[b].append(math.log10(density * m**2 if scaled else density))
         spreads = [np.std(v) for v in values if len(v) >= 3]
         return float(np.mean(spreads)) if spreads else math.nan
 
