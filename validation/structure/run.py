@@ -321,7 +321,7 @@ def figure(entries, summaries, path):
             bins = binned_distribution(s["size_distributions"][k], edges, n)
             m, density = np.array([b[1] for b in bins]), np.array([b[2] for b in bins])
             collapse.loglog(m / s["cluster_mass_mean"][k], density * m**2, "o-", ms=3, label=f"{t / t0:.1f} t0")
-    collapse.set(xlabel="m / m_bar", ylabel="N_m m^2 / N (N_m per unit mass, log bins of >= 5 clusters)",
+    collapse.set(xlabel="m / m_bar", ylabel="N_m m^2 / N (log bins of m)",
                  title=f"collapse, phi {first['volume_fraction']:.2%} {first['film']} N {first['n_particles']} "
                        "(first seed)")
     collapse.legend(fontsize=6, ncol=2)
