@@ -296,7 +296,7 @@ def figure(entries, summaries, path):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, (perc, growth, collapse) = plt.subplots(1, 3, figsize=(15, 4.3))
+    fig, (perc, growth, collapse, partition) = plt.subplots(1, 4, figsize=(20, 4.3))
     for k, e in enumerate(entries):
         label = f"phi {e['volume_fraction']:.2%} {e['film']} N {e['n_particles']}"
         perc.plot(e["largest_cluster_fraction"]["time_over_t0"], e["largest_cluster_fraction"]["fraction"],
@@ -325,6 +325,11 @@ def figure(entries, summaries, path):
                  title=f"collapse, phi {first['volume_fraction']:.2%} {first['film']} N {first['n_particles']} "
                        "(first seed)")
     collapse.legend(fontsize=6, ncol=2)
+    t = np.array(s["snapshot_time"]) / t0
+    for key in ("T_tr", "T_rot", "T_int"):
+        partition.semilogy(t, [np.nan if v is None or v <= 0 else v for v in s[key]], "o-", ms=2, label=key)
+    partition.set(xlabel="t / t0", ylabel="T [dE]", title="energy partition (Fig. 5), same run")
+    partition.legend(fontsize=7)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
 
