@@ -15,7 +15,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import subprocess
 from pathlib import Path
 
 import numpy as np
@@ -52,6 +51,7 @@ def at_times(path, scene) -> dict:
 
 def main(argv=None):
     from wetmd import __version__
+    from wetmd.provenance import source_commit
     from wetmd.runner import ensure_run
 
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
@@ -66,8 +66,7 @@ def main(argv=None):
         ensure_run(scene, engine, path)
         results[engine] = at_times(path, scene)
     ratio = results["md"]["wall_s"] / results["ed"]["wall_s"]
-    commit = subprocess.run(["git", "-C", str(HERE), "rev-parse", "--short", "HEAD"], capture_output=True,
-                            text=True).stdout.strip()
+    commit = source_commit(HERE)
     report = {"command": "python validation/clustered/reference_gas.py " + " ".join(argv or []), "commit": commit,
               "version": __version__, "scene": scene_of(args.n).to_dict(), "md_keys": MD_KEYS,
               "wall_ratio": ratio, "wall_ratio_goal": WALL_RATIO_GOAL, **results}

@@ -22,7 +22,6 @@ from __future__ import annotations
 import argparse
 import json
 import math
-import subprocess
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
@@ -189,6 +188,7 @@ def figure(results, rows, seeds, path):
 
 def main(argv=None):
     from wetmd import __version__
+    from wetmd.provenance import source_commit
 
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--n", type=int, default=2000)
@@ -205,8 +205,7 @@ def main(argv=None):
         results = list(pool.map(continuation, jobs))
     rows = compare(results, seeds)
     figure(results, rows, seeds, HERE / "clustered.png")
-    commit = subprocess.run(["git", "-C", str(HERE), "rev-parse", "--short", "HEAD"], capture_output=True,
-                            text=True).stdout.strip()
+    commit = source_commit(HERE)
     report = {"command": "python validation/clustered/run.py " + " ".join(argv or []), "commit": commit,
               "version": __version__, "scene": scene_of(args.n, 1, END, {}).to_dict(), "seeds": args.seeds,
               "start_t0": START, "end_t0": END, "tolerance": TOLERANCE, "speedup_goal": SPEEDUP_GOAL,

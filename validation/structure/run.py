@@ -32,7 +32,6 @@ from __future__ import annotations
 import argparse
 import json
 import math
-import subprocess
 import time
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
@@ -357,6 +356,7 @@ def markdown(entries, command, commit, version, wall) -> list[str]:
 
 def main(argv=None):
     from wetmd import __version__
+    from wetmd.provenance import source_commit
 
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--n", type=int, default=32768)
@@ -396,8 +396,7 @@ def main(argv=None):
         results = list(pool.map(run_one, jobs))
     summaries = {key: [s for (n, phi, film, _), s in results if (n, phi, film) == key] for key in keys}
     entries = [entry(key, summaries[key]) for key in keys]
-    commit = subprocess.run(["git", "-C", str(HERE), "rev-parse", "--short", "HEAD"], capture_output=True,
-                            text=True).stdout.strip()
+    commit = source_commit(HERE)
     command = "python validation/structure/run.py " + " ".join(argv if argv is not None else [])
     for e in entries:
         e.update(commit=commit, version=__version__,

@@ -17,7 +17,6 @@ from __future__ import annotations
 import argparse
 import json
 import math
-import subprocess
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
@@ -62,6 +61,7 @@ def one(job):
 
 def main(argv=None):
     from wetmd import __version__
+    from wetmd.provenance import source_commit
     from wetmd.analysis.cooling import fit_t0
 
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
@@ -99,8 +99,7 @@ def main(argv=None):
         rows.append({"variant": name, "t0": float(fits.mean()), "t0_error": float(fits.mean() / ed_t0 - 1),
                      "t0_error_in_sem": float((fits.mean() - ed_t0) / ed_sem), "rms_T_error": float(np.mean(rms)),
                      "wall_s": float(np.mean([curves[(name, s)][2] for s in seeds]))})
-    commit = subprocess.run(["git", "-C", str(HERE), "rev-parse", "--short", "HEAD"], capture_output=True,
-                            text=True).stdout.strip()
+    commit = source_commit(HERE)
     report = {"command": "python validation/thick_shell/run.py " + " ".join(argv or []), "commit": commit,
               "version": __version__, "scene": scene_of(args.n, 1, args.t_end, {}).to_dict(), "seeds": args.seeds,
               "t0_theory": t0_theory, "t0_ed": ed_t0, "t0_ed_sem": ed_sem, "rms_T_floor": floor,
