@@ -107,12 +107,10 @@ def make_up(engine) -> dict:
     nl, model = engine.neighbor_list, engine.model
     count, neighbors = nl.neighbor_count.numpy(), nl.neighbors.numpy()
     bridged = engine.bridge_table.bridged.numpy()
-    x, length = engine.x.numpy(), model.length
+    x = engine.x.numpy()
     rows = np.repeat(np.arange(engine.n), count)
     slots = np.concatenate([np.arange(c) for c in count])
-    dr = x[neighbors[rows, slots]] - x[rows]
-    dr -= length * np.round(dr / length)
-    r = np.linalg.norm(dr, axis=1)
+    r = np.linalg.norm(engine.box.minimum_image(x[neighbors[rows, slots]] - x[rows]), axis=1)
     bond = bridged[rows, slots] != 0 if bridged.shape[0] == engine.n else np.zeros(len(r), bool)
     shell = model.rupture_distance - model.shell_width
     return {"pairs": len(r) / engine.n, "bridged": bond.sum() / engine.n,

@@ -118,12 +118,15 @@ def collapse_scatter_ratio(summary: dict, t0: float) -> float:
 
 def derived(summary: dict) -> dict:
     """The study's quantities of one run summary, times in t0."""
+    from wetmd.analysis.growth import LARGEST_FRACTION_LIMIT
+
     t0 = summary["t0_theory"]
     perc = summary["percolation_time"]
     t_star = summary.get("growth_t_star")
-    # the last snapshot where the largest cluster holds under half the particles: past it the
-    # clusters left are too few for a temperature (one cluster of all: V = 0, T_tr = 0)
-    spread = [k for k, f in enumerate(summary["largest_cluster_fraction"]) if f < 0.5]
+    # the last snapshot where the largest cluster holds under half the particles (the growth
+    # fit's limit): past it the clusters left are too few for a temperature (one cluster of
+    # all: V = 0, T_tr = 0)
+    spread = [k for k, f in enumerate(summary["largest_cluster_fraction"]) if f < LARGEST_FRACTION_LIMIT]
     before = spread[-1] if spread else 0
     return {
         "percolation_time_over_t0": perc / t0 if perc is not None else math.nan,
@@ -139,7 +142,6 @@ def derived(summary: dict) -> dict:
         "fractal_dimension_box_large": _nan(summary.get("fractal_dimension_box_large")),
         "box_crossover_length": _nan(summary.get("box_crossover_length")),
         "fractal_dimension_rg_trend_range": _trend_range(summary.get("fractal_dimension_rg_trend", [])),
-        "box_counting_window": summary.get("box_counting_window"),
         "gamma_late": _nan(summary["gamma_late"]),
         "percolated": perc is not None,
         "T_rot_over_T_tr_last_spread": _ratio(summary["T_rot"][before], summary["T_tr"][before]),
@@ -244,9 +246,11 @@ def dc_scan(args) -> dict:
 
 def dc_table(rows: dict, args) -> tuple[list[str], list[str]]:
     """The coordination against d_c as report lines, and the failed check (DC_CHECK)."""
+    from wetmd.analysis.run import ASYMPTOTIC_TEMPERATURE
+
     lines = [f"## Coordination in the largest cluster against d_c (N = {args.dc_n}, phi = 1.95 %, to "
              f"{args.dc_t_end} t0, `wetmd scan` on Dask)", "",
-             "| film | d_c | coordination | at t / t0 | T < 0.06 dE reached | status |",
+             f"| film | d_c | coordination | at t / t0 | T < {ASYMPTOTIC_TEMPERATURE} dE reached | status |",
              "| --- | --- | --- | --- | --- | --- |"]
     for film, film_rows in rows.items():
         for r in film_rows:

@@ -152,25 +152,25 @@ class MDModel:
         k = k_scene * T_eff / T0 rounded down to a power of 2, T_eff = max(T, adaptive_floor *
         dE); never stiffer than the scene's, never softer than `shell_level_limit` allows.
         Hysteresis: from the current level the rule moves down only when T_eff has left it
-        by more than a factor 2 (a fluctuating T does not toggle it). 0 when the rule is off or the gas is dry."""
+        by more than a factor 2 (a fluctuating T does not toggle it). 0 when the rule is off
+        or the gas is dry."""
         if not self.adaptive_stiffness or not self.wet:
             return 0
         effective = max(temperature, self.adaptive_floor * self.rupture_energy)
         target = max(0, math.floor(math.log2(self.reference_temperature / effective)))
-        target = min(target, self.shell_level_limit())
+        if self.force_law == "shell":
+            target = min(target, self.shell_level_limit())
         return target if target > self.level or target < self.level - 1 else self.level
 
     def shell_level_limit(self) -> int:
         """The deepest level at which the shell law's shell is still crossed in
         MIN_SHELL_STEPS steps at the escape speed (2 dE / mu)^(1/2), the speed at which bound
         pairs reach d_c (narrow shells, d_c near d: w = 0.005 at d_c = 1.01 allows level 3;
-        the default w = 0.02 allows 7). Other laws have no shell: no limit."""
-        if self.force_law != "shell":
-            return math.inf
+        the default w = 0.02 allows 7). The shell law's only: the other laws have no shell."""
         escape = math.sqrt(2.0 * self.rupture_energy / (0.5 * MASS))
         level_zero_dt = self.dt / 2.0 ** (0.5 * self.level)
         steps = self.shell_width / (escape * level_zero_dt)
-        return max(0, math.floor(2.0 * math.log2(steps / MIN_SHELL_STEPS))) if steps > MIN_SHELL_STEPS else 0
+        return max(0, math.floor(2.0 * math.log2(steps / MIN_SHELL_STEPS)))
 
     def steps_to(self, duration: float) -> int:
         """Steps of `dt` in `duration` [tau], rounded up."""
