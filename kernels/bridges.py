@@ -21,12 +21,13 @@ def bridge_kernels(features: tuple, module: str):
     @wp.func
     def append_partner(bridge_rows: wp.array2d(dtype=wp.int32), bridge_count: wp.array(dtype=wp.int32),
                        owner: int, partner: int, flags: wp.array(dtype=wp.int32), p: P):
-        """Add `partner` to row `owner` (flagging an overflow instead where the row is full)."""
+        """Add `partner` to row `owner`; where the row is full, flag the overflow with the
+        count so far (the count goes on, so the flag ends at the row's true count; readers
+        take at most `max_bridges`)."""
         a = wp.atomic_add(bridge_count, owner, 1)
         if a < p.max_bridges:
             bridge_rows[owner, a] = partner
         else:
-            wp.atomic_sub(bridge_count, owner, 1)
             wp.atomic_max(flags, BRIDGE_OVERFLOW, a + 1)
 
     @wp.kernel(module=MODULE, enable_backward=False)
@@ -65,7 +66,7 @@ def bridge_kernels(features: tuple, module: str):
         """The bridge rows of `permute`'s order, partners renamed to their new slots."""
         k = wp.tid()
         i = order[k]
-        count = bridge_count[i]
+        count = wp.min(bridge_count[i], bridges.shape[1])  # an overflowed row: its first max_bridges
         for b in range(count):
             bridges_out[k, b] = inverse[bridges[i, b]]
         bridge_count_out[k] = count

@@ -93,10 +93,11 @@ def forces_kernel(features: tuple, module: str, minimum_image, with_energy: bool
         x: wp.array(dtype=V), neighbors: wp.array2d(dtype=wp.int32), neighbor_count: wp.array(dtype=wp.int32),
         bridged: wp.array2d(dtype=wp.int8), bridges_now: wp.array(dtype=wp.int32),
         f: wp.array(dtype=V), potential: wp.array(dtype=T), ruptures: wp.array(dtype=wp.int64),
-        overlap: wp.array(dtype=T), flags: wp.array(dtype=wp.int32), p: P, stride: int,
+        overlap: wp.array(dtype=T), p: P, stride: int,
     ):
         """Forces, bridge formation and rupture (and with `with_energy` the potential
-        energy, half per pair) of the particles with neighbours, i = active[k] for
+        energy, half per pair, and ``bridges_now``, each particle's bridges: the read-outs'
+        quantities) of the particles with neighbours, i = active[k] for
         k < active_count[0]: thread t takes k = t, t + stride, ... (stride = the launch
         dimension), so the count need not be read on the host.
 
@@ -115,6 +116,9 @@ def forces_kernel(features: tuple, module: str, minimum_image, with_energy: bool
         each pair sits in the row of its smaller slot only and is computed once, the
         force, energy and overlap applied to both particles; the particles with
         neighbours are cleared first, and a bridge counts for both.
+
+        A particle's bridges are not limited here (the slots hold them); `max_bridges`
+        bounds the table they are collected into, which flags an overflow.
         """
         k = wp.tid()
         count = active_count[0]
@@ -125,8 +129,8 @@ def forces_kernel(features: tuple, module: str, minimum_image, with_energy: bool
                 f[i] = V()
                 if wp.static(ENERGY):
                     potential[i] = T(0.0)
-                if wp.static(WET):
-                    bridges_now[i] = 0
+                    if wp.static(WET):
+                        bridges_now[i] = 0
                 c += stride
         while k < count:  # a grid-stride loop: one thread per particle on CUDA, one for all on the CPU
             i = active[k]
@@ -148,9 +152,10 @@ def forces_kernel(features: tuple, module: str, minimum_image, with_energy: bool
                     reach_sq = p.bridged_reach_sq
                     flat = r2 > p.flat_low_sq and r2 < p.flat_high_sq
                 if flat:  # in the law's flat part: no force, no energy, stays bridged
-                    now += 1
-                    if wp.static(HALF):
-                        bridges_now[j] = bridges_now[j] + 1
+                    if wp.static(ENERGY):
+                        now += 1
+                        if wp.static(HALF):
+                            bridges_now[j] = bridges_now[j] + 1
                 elif r2 < reach_sq:
                     r = wp.sqrt(r2)
                     pair = core_force(r, p)
@@ -172,9 +177,9 @@ def forces_kernel(features: tuple, module: str, minimum_image, with_energy: bool
                             magnitude = magnitude + bridge_force(r, p)
                             if wp.static(ENERGY):
                                 energy = energy + bridge_energy(r, p)
-                            now += 1
-                            if wp.static(HALF):
-                                bridges_now[j] = bridges_now[j] + 1
+                                now += 1
+                                if wp.static(HALF):
+                                    bridges_now[j] = bridges_now[j] + 1
                         if bond != was:
                             bridged[i, n] = wp.int8(int(bond))
                     force = (dr / r) * magnitude
@@ -191,28 +196,19 @@ def forces_kernel(features: tuple, module: str, minimum_image, with_energy: bool
                     if i < j:
                         ruptures[i] = ruptures[i] + wp.int64(1)
             if wp.static(HALF):
-                if wp.static(WET):
-                    bridges_now[i] = bridges_now[i] + now
                 f[i] = f[i] + fi
                 if wp.static(ENERGY):
                     potential[i] = potential[i] + ui
+                    if wp.static(WET):
+                        bridges_now[i] = bridges_now[i] + now
             else:
-                if wp.static(WET):
-                    if now > p.max_bridges:
-                        wp.atomic_max(flags, BRIDGE_OVERFLOW, now)
-                    bridges_now[i] = now
                 f[i] = fi
                 if wp.static(ENERGY):
                     potential[i] = ui
+                    if wp.static(WET):
+                        bridges_now[i] = now
             overlap[i] = worst
             k += stride
-        if wp.static(HALF and WET):  # a particle's bridges are complete only now
-            c = wp.tid()
-            while c < count:
-                i = active[c]
-                if bridges_now[i] > p.max_bridges:
-                    wp.atomic_max(flags, BRIDGE_OVERFLOW, bridges_now[i])
-                c += stride
 
     forces.__name__ = "forces_and_energy" if ENERGY else "forces"  # two kernels of one module
     forces.__qualname__ = f"forces_kernel.<locals>.{forces.__name__}"

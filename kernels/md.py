@@ -32,8 +32,8 @@ one host read); `plan_rebuild` counts rebuilds and decides the reorder.
 
 Error flags (an int32 array, host-checked at samples; kernels cannot raise):
 ``flags[NEIGHBOR_OVERFLOW]`` / ``flags[BRIDGE_OVERFLOW]`` hold the largest count asked
-for when a table is full (bridges: in the force kernel, at the first step with too
-many), ``flags[BRIDGE_LOST]`` counts bridge rows (two per bridge) whose partner is not in
+for when a table is full (bridges: where the bridge table is written, at a list rebuild
+or a read-out; between rebuilds the list slots hold any number), ``flags[BRIDGE_LOST]`` counts bridge rows (two per bridge) whose partner is not in
 the rebuilt neighbour list (never, while the skin criterion holds).
 """
 

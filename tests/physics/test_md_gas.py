@@ -197,10 +197,19 @@ def cluster_state(scene, partners):
 
 
 def test_bridge_table_overflow_is_reported():
+    """The four bridges form in the first step; the table that carries them through a
+    rebuild and into the output holds two per particle: the read-out (and the next
+    rebuild) says so."""
     scene = md_scene(few_body_scene(n=5, md={"max_bridges": 2}))
     engine = MDEngine(scene, cluster_state(scene, 4))
+    engine.advance_to(0.01)
     with pytest.raises(SimulationError, match=r"raise md.max_bridges to at least 4"):
-        engine.advance_to(0.01)
+        engine.state()
+    rebuilt = MDEngine(scene, cluster_state(scene, 4))
+    rebuilt.advance_to(0.01)
+    with pytest.raises(SimulationError, match=r"raise md.max_bridges to at least 4"):
+        rebuilt.synchronize()
+        rebuilt.advance_to(0.02)
 
 
 def test_initial_bridges_beyond_capacity_are_refused():

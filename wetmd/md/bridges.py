@@ -81,7 +81,7 @@ class BridgeTable:
         names each slot (call `collect` first for the state now)."""
         if not self.wet:
             return np.zeros((0, 2), dtype=np.int64)
-        table, count = self.rows.numpy(), self.counts.numpy()
+        table, count = self.rows.numpy(), np.minimum(self.counts.numpy(), self.capacity)
         rows = np.repeat(np.arange(self.n), count)
         cols = table[np.arange(table.shape[1])[None, :] < count[:, None]]
         pairs = np.stack([ids[rows], ids[cols]], axis=1)

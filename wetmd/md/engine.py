@@ -196,7 +196,7 @@ class MDEngine:
         self._kick = record(k.kick, [self.v, self.f, self.dt])
         force_inputs = [
             nl.active, nl.active_count, self.x, nl.neighbors, nl.neighbor_count, bt.bridged, bt.bridges_now, self.f,
-            self.potential, self.ruptures, self.overlap, self.flags, self.params, self._force_threads,
+            self.potential, self.ruptures, self.overlap, self.params, self._force_threads,
         ]
         self._force_launch = record(k.forces, force_inputs, dim=self._force_threads)
         self._energy_launch = record(k.forces_and_energy, force_inputs, dim=self._force_threads)
@@ -399,6 +399,7 @@ class MDEngine:
     def state(self) -> State:
         """The current state as host arrays (float64), in particle order."""
         self.bridge_table.collect(self.neighbor_list.neighbors, self.neighbor_list.neighbor_count, self.flags)
+        self._check()  # a table overflow is flagged where the table is written: at a rebuild, and here
         pairs = self.bridge_table.pairs(self.ids.numpy())
         return State(
             self._by_id(self.x).astype(np.float64), self._by_id(self.v).astype(np.float64), self.box.length,
