@@ -8,6 +8,7 @@ reorder. Launched by `wetmd.md.bridges.BridgeTable`."""
 import warp as wp
 
 from .forces import BRIDGE_OVERFLOW
+from .geometry import INDEX_MASK
 from .params import kernel_types
 
 
@@ -43,7 +44,7 @@ def bridge_kernels(features: tuple, module: str):
         if wp.static(HALF):
             for n in range(neighbor_count[i]):
                 if bridged[i, n] != wp.int8(0):
-                    j = neighbors[i, n]
+                    j = neighbors[i, n] & INDEX_MASK
                     append_partner(bridge_rows, bridge_count, i, j, flags, p)
                     append_partner(bridge_rows, bridge_count, j, i, flags, p)
         else:
@@ -51,7 +52,7 @@ def bridge_kernels(features: tuple, module: str):
             for n in range(neighbor_count[i]):
                 if bridged[i, n] != wp.int8(0):
                     if count < p.max_bridges:
-                        bridge_rows[i, count] = neighbors[i, n]
+                        bridge_rows[i, count] = neighbors[i, n] & INDEX_MASK
                     count += 1
             if count > p.max_bridges:
                 wp.atomic_max(flags, BRIDGE_OVERFLOW, count)

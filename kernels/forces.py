@@ -11,6 +11,7 @@ import math
 import warp as wp
 
 from ..scene import DIAMETER
+from .geometry import INDEX_MASK
 from .laws import WILLETT_A, WILLETT_B, WILLETT_Q
 from .params import kernel_types
 
@@ -18,7 +19,7 @@ NEIGHBOR_OVERFLOW, BRIDGE_OVERFLOW, BRIDGE_LOST = range(3)
 """Indices of the error flags (see `wetmd.kernels.md`)."""
 
 
-def forces_kernel(features: tuple, module: str, minimum_image, with_energy: bool):
+def forces_kernel(features: tuple, module: str, slot_displacement, with_energy: bool):
     """The force kernel of one feature set, in Warp module `module`; `with_energy` adds the
     potential energy (the kernel of the read-outs: the steps need only the forces)."""
     precision, PERIODIC_Z, WET, LAW, core, layout = features
@@ -140,8 +141,9 @@ def forces_kernel(features: tuple, module: str, minimum_image, with_energy: bool
             worst = overlap[i]
             now = int(0)
             for n in range(neighbor_count[i]):
-                j = neighbors[i, n]
-                dr = minimum_image(x[j] - xi, p.length)
+                slot = neighbors[i, n]
+                j = slot & INDEX_MASK
+                dr = slot_displacement(slot, x, xi, p.length)
                 r2 = wp.dot(dr, dr)
                 was = bool(False)
                 if wp.static(WET):

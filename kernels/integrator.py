@@ -1,5 +1,7 @@
-"""Velocity Verlet on the device: the two half kicks, the drift with walls and wrap, and
-the rebuild request when a particle has moved half the skin since the last list build."""
+"""Velocity Verlet on the device: the two half kicks, the drift with walls, and the
+rebuild request when a particle has moved half the skin since the last list build.
+Positions are wrapped into the periodic box at the rebuilds (`wetmd.kernels.neighbors`),
+not here: between rebuilds a particle may stand up to about half the skin outside it."""
 
 import warp as wp
 
@@ -7,7 +9,7 @@ from ..scene import MASS
 from .params import kernel_types
 
 
-def integrator_kernels(features: tuple, module: str, minimum_image):
+def integrator_kernels(features: tuple, module: str):
     """(kick_drift, kick) of one feature set, in Warp module `module`."""
     precision, PERIODIC_Z, WET, LAW, core, layout = features
     T, V, P = kernel_types(precision)
@@ -16,21 +18,13 @@ def integrator_kernels(features: tuple, module: str, minimum_image):
 
     @wp.kernel(module=MODULE, enable_backward=False)
     def kick_drift(
-        x: wp.array(dtype=V), v: wp.array(dtype=V), f: wp.array(dtype=V), image: wp.array(dtype=wp.vec3i),
-        x_ref: wp.array(dtype=V), dt: T, rebuild: wp.array(dtype=wp.int32), p: P,
+        x: wp.array(dtype=V), v: wp.array(dtype=V), f: wp.array(dtype=V), x_ref: wp.array(dtype=V), dt: T,
+        rebuild: wp.array(dtype=wp.int32), p: P,
     ):
-        """v += F dt / 2m; x += v dt; elastic walls; wrap; flag a rebuild if moved > skin/2."""
+        """v += F dt / 2m; x += v dt; elastic walls; flag a rebuild if moved > skin/2."""
         i = wp.tid()
         vi = v[i] + f[i] * (T(HALF_DT_OVER_M) * dt)
         xi = x[i] + vi * dt
-        img = image[i]
-        for k in range(wp.static(3 if PERIODIC_Z else 2)):
-            if xi[k] >= p.length:
-                xi[k] = xi[k] - p.length
-                img[k] = img[k] + 1
-            elif xi[k] < T(0.0):
-                xi[k] = xi[k] + p.length
-                img[k] = img[k] - 1
         if wp.static(not PERIODIC_Z):
             if xi[2] < p.half_low:
                 xi[2] = p.two_low - xi[2]
@@ -40,8 +34,7 @@ def integrator_kernels(features: tuple, module: str, minimum_image):
                 vi[2] = -vi[2]
         x[i] = xi
         v[i] = vi
-        image[i] = img
-        moved = minimum_image(xi - x_ref[i], p.length)
+        moved = xi - x_ref[i]
         if wp.dot(moved, moved) > p.rebuild_sq:
             rebuild[0] = 1
 

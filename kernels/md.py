@@ -1,9 +1,9 @@
 """Warp kernels of the MD engine, built per feature set by `build_kernels`.
 
 One module per concept: `params` (the launch parameters), `geometry` (the minimum
-image), `forces` (force laws and the force kernel, which carries the bridge state per
-list slot), `integrator` (velocity Verlet), `neighbors` (rebuild plan, Verlet list,
-reorder), `bridges` (the bridge table that carries bridges through rebuilds); this
+image, and the neighbour slot that keeps a pair's image), `forces` (force laws and the
+force kernel, which carries the bridge state per list slot), `integrator` (velocity
+Verlet), `neighbors` (rebuild plan, wrap into the box, Verlet list, reorder), `bridges` (the bridge table that carries bridges through rebuilds); this
 module puts one feature set's kernels together into one Warp module. Three layers (as
 in Newton's and jax-md's soft-sphere code): `@wp.func` force laws on scalars,
 `@wp.kernel` loops over particles and their neighbours, and the host launchers in
@@ -33,8 +33,9 @@ one host read); `plan_rebuild` counts rebuilds and decides the reorder.
 Error flags (an int32 array, host-checked at samples; kernels cannot raise):
 ``flags[NEIGHBOR_OVERFLOW]`` / ``flags[BRIDGE_OVERFLOW]`` hold the largest count asked
 for when a table is full (bridges: where the bridge table is written, at a list rebuild
-or a read-out; between rebuilds the list slots hold any number), ``flags[BRIDGE_LOST]`` counts bridge rows (two per bridge) whose partner is not in
-the rebuilt neighbour list (never, while the skin criterion holds).
+or a read-out; between rebuilds the list slots hold any number), ``flags[BRIDGE_LOST]``
+counts bridge rows (two per bridge) whose partner is not in the rebuilt neighbour list
+(never, while the skin criterion holds).
 """
 
 
@@ -44,7 +45,7 @@ from functools import lru_cache
 
 from .bridges import bridge_kernels
 from .forces import BRIDGE_LOST, BRIDGE_OVERFLOW, NEIGHBOR_OVERFLOW, forces_kernel
-from .geometry import minimum_image_func
+from .geometry import geometry_funcs
 from .integrator import integrator_kernels
 from .neighbors import REBUILDS, SINCE_SORT, SORT_INTERVAL, neighbor_kernels
 from .params import fill_params, params_struct, scalar_type, vector_type
@@ -63,6 +64,7 @@ class Kernels:
     kick_drift: object
     kick: object
     plan_rebuild: object
+    wrap: object
     build_neighbors: object
     forces: object
     forces_and_energy: object
@@ -79,11 +81,13 @@ def build_kernels(features: tuple) -> Kernels:
     one Warp module named by a digest of the features (Warp's disk cache finds it again)."""
     precision, periodic_z = features[0], features[1]
     module = "wetmd_md_" + hashlib.sha1(repr(features).encode()).hexdigest()[:16]
-    minimum_image = minimum_image_func(scalar_type(precision), vector_type(precision), periodic_z)
-    kick_drift, kick = integrator_kernels(features, module, minimum_image)
-    plan_rebuild, build_neighbors, sort_keys, invert, permute = neighbor_kernels(features, module, minimum_image)
-    forces = forces_kernel(features, module, minimum_image, with_energy=False)
-    forces_and_energy = forces_kernel(features, module, minimum_image, with_energy=True)
+    minimum_image, pack_slot, slot_displacement = geometry_funcs(
+        scalar_type(precision), vector_type(precision), periodic_z)
+    kick_drift, kick = integrator_kernels(features, module)
+    plan_rebuild, wrap, build_neighbors, sort_keys, invert, permute = neighbor_kernels(
+        features, module, minimum_image, pack_slot)
+    forces = forces_kernel(features, module, slot_displacement, with_energy=False)
+    forces_and_energy = forces_kernel(features, module, slot_displacement, with_energy=True)
     collect_bridges, remap_bridges = bridge_kernels(features, module)
-    return Kernels(kick_drift, kick, plan_rebuild, build_neighbors, forces, forces_and_energy, sort_keys, invert,
-                   permute, collect_bridges, remap_bridges)
+    return Kernels(kick_drift, kick, plan_rebuild, wrap, build_neighbors, forces, forces_and_energy, sort_keys,
+                   invert, permute, collect_bridges, remap_bridges)

@@ -1,6 +1,7 @@
-"""The neighbour list on the device: the rebuild plan, the Verlet list (with each slot's
-bridge state) and the list of particles that have neighbours, and the reorder of the
-particles by cell (keys, the inverse permutation, the permuted arrays). Launched by
+"""The neighbour list on the device: the rebuild plan, the wrap of the positions into the
+box, the Verlet list (each slot with its pair's periodic image and bridge state) and the
+list of particles that have neighbours, and the reorder of the particles by cell (keys,
+the inverse permutation, the permuted arrays). Launched by
 `wetmd.md.neighbors.NeighborList`."""
 
 import warp as wp
@@ -15,9 +16,9 @@ SORT_INTERVAL = 10
 decays over many rebuilds, while a reorder costs about a rebuild."""
 
 
-def neighbor_kernels(features: tuple, module: str, minimum_image):
-    """(plan_rebuild, build_neighbors, sort_keys, invert, permute) of one feature set, in
-    Warp module `module`."""
+def neighbor_kernels(features: tuple, module: str, minimum_image, pack_slot):
+    """(plan_rebuild, wrap, build_neighbors, sort_keys, invert, permute) of one feature
+    set, in Warp module `module`."""
     precision, PERIODIC_Z, WET, LAW, core, layout = features
     T, V, P = kernel_types(precision)
     MODULE = module
@@ -41,6 +42,23 @@ def neighbor_kernels(features: tuple, module: str, minimum_image):
         counters[REBUILDS] = counters[REBUILDS] + 1
 
     @wp.kernel(module=MODULE, enable_backward=False)
+    def wrap(x: wp.array(dtype=V), image: wp.array(dtype=wp.vec3i), p: P):
+        """Fold the positions into [0, L) on the periodic axes, counting the images (at a
+        rebuild: between rebuilds particles move less than the list radius)."""
+        i = wp.tid()
+        xi = x[i]
+        img = image[i]
+        for k in range(wp.static(3 if PERIODIC_Z else 2)):
+            if xi[k] >= p.length:
+                xi[k] = xi[k] - p.length
+                img[k] = img[k] + 1
+            elif xi[k] < T(0.0):
+                xi[k] = xi[k] + p.length
+                img[k] = img[k] - 1
+        x[i] = xi
+        image[i] = img
+
+    @wp.kernel(module=MODULE, enable_backward=False)
     def build_neighbors(
         grid: wp.uint64, x: wp.array(dtype=V), x_ref: wp.array(dtype=V),
         neighbors: wp.array2d(dtype=wp.int32), neighbor_count: wp.array(dtype=wp.int32),
@@ -51,8 +69,9 @@ def neighbor_kernels(features: tuple, module: str, minimum_image):
         flags: wp.array(dtype=wp.int32), p: P,
     ):
         """Verlet list: every j != i within the list radius (minimum image) — with the
-        half layout only j > i — each slot with its bridge state (``bridged``) taken from
-        the bridge table.
+        half layout only j > i — each slot holding j with the image of the pair
+        (`pack_slot`; positions just wrapped) and its bridge state (``bridged``) taken
+        from the bridge table.
 
         Particles with a non-empty list are appended to `active`, the only ones the force
         kernel visits until the next rebuild; the others are in free flight: no force, no
@@ -78,7 +97,8 @@ def neighbor_kernels(features: tuple, module: str, minimum_image):
         j = int(0)
         while wp.hash_grid_query_next(query, j):
             if j != i:
-                dr = minimum_image(x[j] - xi, p.length)
+                raw = x[j] - xi
+                dr = minimum_image(raw, p.length)
                 if wp.dot(dr, dr) < p.list_radius_sq:
                     total += 1
                     keep = bool(True)
@@ -86,7 +106,7 @@ def neighbor_kernels(features: tuple, module: str, minimum_image):
                         keep = j > i
                     if keep:
                         if count < p.max_neighbors:
-                            neighbors[i, count] = j
+                            neighbors[i, count] = pack_slot(j, raw, p.length)
                             if wp.static(WET):
                                 bond = int(0)
                                 for b in range(partners):
@@ -149,4 +169,4 @@ def neighbor_kernels(features: tuple, module: str, minimum_image):
         overlap_out[k] = overlap[i]
         ids_out[k] = ids[i]
 
-    return plan_rebuild, build_neighbors, sort_keys, invert, permute
+    return plan_rebuild, wrap, build_neighbors, sort_keys, invert, permute

@@ -13,7 +13,10 @@ TINY = ["--set", "system.n_particles=150", "--set", "run.t_end=0.1", "--set", "r
 
 def test_compare_writes_report_and_reuses_runs(tmp_path, capsys):
     out = tmp_path / "cmp"
-    assert main(["compare", "--seeds", "2", "--out", str(out), *TINY]) == 0
+    # N = 300: at 150 a rounding-level change of the MD moves its t0 fit over 0.1 t0 by 1-2 %,
+    # a third of the tolerance
+    scene = [*TINY, "--set", "system.n_particles=300"]
+    assert main(["compare", "--seeds", "2", "--out", str(out), *scene]) == 0
     result = json.loads((out / "comparison.json").read_text())
     for key in ("max_rel_dev_T", "t0_md", "t0_ed", "t0_theory", "noise_rel_T", "wall_time_s", "verdict",
                 "rel_dev_t0", "noise_rel_t0", "allowed_rel_dev_t0"):
@@ -26,7 +29,7 @@ def test_compare_writes_report_and_reuses_runs(tmp_path, capsys):
         assert (out / f"{name}.png").stat().st_size > 1000
     assert "verdict" in (out / "report.md").read_text()
     stamp = (out / "runs" / "seed1-md.h5md").stat().st_mtime
-    assert main(["compare", "--seeds", "2", "--out", str(out), *TINY]) == 0
+    assert main(["compare", "--seeds", "2", "--out", str(out), *scene]) == 0
     assert (out / "runs" / "seed1-md.h5md").stat().st_mtime == stamp  # complete runs are not redone
 
 

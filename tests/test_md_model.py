@@ -160,3 +160,13 @@ def test_half_list_on_the_cpu_full_on_cuda():
     assert MDModel.of(Scene.from_dict({"md": {"neighbor_list": "full"}})).features[-1] == "full"
     with pytest.raises(ValueError, match=r"md.neighbor_list = 'half' with md.device = 'cuda'"):
         MDModel.of(Scene.from_dict({"md": {"neighbor_list": "half", "device": "cuda"}}))
+
+
+def test_more_particles_than_a_list_slot_can_name_is_refused():
+    from wetmd.kernels.geometry import MAX_PARTICLES
+
+    scene = Scene.from_dict({"system": {"n_particles": MAX_PARTICLES + 1}})
+    with pytest.raises(ValueError, match=r"system.n_particles = 67108865: the MD engine holds at most 67108864"):
+        MDModel.of(scene)
+    assert MDModel.of(scene.replace(system={"n_particles": MAX_PARTICLES})).length == scene.replace(
+        system={"n_particles": MAX_PARTICLES}).box_length

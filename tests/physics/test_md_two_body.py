@@ -13,6 +13,7 @@ from conftest import few_body_scene, md_scene, pair_state
 from wetmd.md import MDEngine
 from wetmd.simulation import SimulationError
 from wetmd.md.model import MDModel
+from wetmd.state import State
 
 LAWS = ["shell", "constant", "willett"]
 SPEEDS = [2.3, 3.1, 4.4, 5.2, 6.7, 8.3]
@@ -112,6 +113,40 @@ def test_dry_elastic_collision(core):
     final = engine.state()
     np.testing.assert_allclose(final.velocities[:, 0], [-2.0, 2.0], rtol=2e-4)
     assert final.ruptures == 0 and len(final.bridges) == 0
+
+
+@pytest.mark.parametrize("axis", [0, 1, 2])
+def test_collision_across_the_periodic_face_as_in_the_box(axis):
+    """A pair that collides, and ruptures its bridge, across a periodic face while one of
+    them crosses it: the list keeps each pair's image from its last build (positions are
+    wrapped only then), so the outcome is that of the same pair in the middle of the box
+    (to rounding); the read-out positions are in the box, and the images count the
+    crossing."""
+    scene = md_scene(few_body_scene(), dt_fraction=60)
+    length = scene.box_length
+    e = np.eye(3)[axis]
+    drift = -2.0 * e
+    centre = pair_state(scene, gap=1.05, speed=4.0, axis=axis)
+    # particle 1 starts 0.02 beyond the face and crosses back during the collision
+    to_face = (0.02 - centre.positions[1]) * e
+    face = State((centre.positions + to_face) % length, centre.velocities + drift, length)
+    middle = State(centre.positions, centre.velocities + drift, length)
+    finals = []
+    for state in (face, middle):
+        engine = MDEngine(scene, state)
+        engine.advance_to(0.05)
+        assert engine.rebuilds == 1  # the first build only: the crossing falls between rebuilds
+        final = engine.state()
+        assert np.all((final.positions >= 0) & (final.positions < length))
+        unwrapped = final.positions + final.images * length
+        np.testing.assert_allclose(unwrapped.mean(axis=0), state.positions.mean(axis=0) + drift * engine.time,
+                                   rtol=0, atol=1e-9)
+        finals.append(final)
+    assert finals[0].images[:, axis].tolist() == [0, -1] and not finals[1].images.any()
+    assert finals[0].ruptures == finals[1].ruptures == 1
+    np.testing.assert_allclose(finals[0].velocities, finals[1].velocities, rtol=0, atol=1e-9)
+    separating = np.diff(finals[0].velocities, axis=0)[0][axis]
+    assert separating == pytest.approx(np.sqrt(4.0**2 - 4 * scene.rupture_energy), rel=0.02)
 
 
 @pytest.mark.parametrize("film", ["thin", "thick"])

@@ -7,8 +7,9 @@ On the clustered reference gas (`wetmd.clustered`, tiled to N) after a short MD 
 four loops over the same neighbour list and positions, timed in turn (`--repeats`
 rounds, median), in nanoseconds per particle and per list pair:
 
-* ``C``: the list walk in plain C (gcc -O2 -march=native): load the neighbour, its
-  position, fold the minimum image, r^2, a square root for pairs in contact. Needs gcc.
+* ``C``: the list walk in plain C (gcc -O2 -march=native): load the neighbour slot,
+  the partner's position, add the periodic image the slot carries (if any), r^2, a
+  square root for pairs in contact. Needs gcc.
 * ``warp walk``: the same walk as a Warp kernel.
 * ``bare forces``: wetmd's force kernel without bridges (the core-only variant).
 * ``wet forces``: wetmd's force kernel of the thin film (bridge state per slot, the
@@ -33,16 +34,21 @@ import numpy as np
 
 C_WALK = r"""
 #include <math.h>
+#define INDEX_BITS %(bits)d
+#define INDEX_MASK %(mask)d
 double walk(const double* x, const int* nb, const int* cnt, const int* active, int n_active, int stride,
             double L) {
-  double acc = 0.0, h = 0.5 * L;
+  double acc = 0.0;
   for (int k = 0; k < n_active; k++) {
     int i = active[k];
     double x0 = x[3 * i], x1 = x[3 * i + 1], x2 = x[3 * i + 2];
     for (int s = 0; s < cnt[i]; s++) {
-      int j = nb[i * stride + s];
+      int slot = nb[i * stride + s], j = slot & INDEX_MASK;
       double d[3] = {x[3 * j] - x0, x[3 * j + 1] - x1, x[3 * j + 2] - x2};
-      for (int a = 0; a < 3; a++) { if (d[a] >= h) d[a] -= L; else if (d[a] <= -h) d[a] += L; }
+      if (slot != j) {
+        int code = (slot >> INDEX_BITS) & 63;
+        for (int a = 0; a < 3; a++) { int c = (code >> (2 * a)) & 3; if (c == 1) d[a] += L; else if (c == 2) d[a] -= L; }
+      }
       double r2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
       if (r2 < 1.0) acc += sqrt(r2);
     }
@@ -66,22 +72,20 @@ def engines(n: int):
 
 
 def warp_walk(wp):
+    from wetmd.kernels.geometry import geometry_funcs
+
+    slot_displacement = geometry_funcs(wp.float64, wp.vec3d, True)[2]
+
     @wp.kernel(enable_backward=False, module="pair_loop_floor")
     def walk(x: wp.array(dtype=wp.vec3d), neighbors: wp.array2d(dtype=wp.int32),
              neighbor_count: wp.array(dtype=wp.int32), active: wp.array(dtype=wp.int32), n_active: int,
              length: wp.float64, out: wp.array(dtype=wp.float64)):
         acc = wp.float64(0.0)
-        half = wp.float64(0.5) * length
         for k in range(n_active):
             i = active[k]
             xi = x[i]
             for s in range(neighbor_count[i]):
-                d = x[neighbors[i, s]] - xi
-                for a in range(3):
-                    if d[a] >= half:
-                        d[a] = d[a] - length
-                    elif d[a] <= -half:
-                        d[a] = d[a] + length
+                d = slot_displacement(neighbors[i, s], x, xi, length)
                 r2 = wp.dot(d, d)
                 if r2 < wp.float64(1.0):
                     acc += wp.sqrt(r2)
@@ -94,7 +98,9 @@ def c_walk(folder: Path):
     if shutil.which("gcc") is None:
         return None
     source, library = folder / "walk.c", folder / "walk.so"
-    source.write_text(C_WALK)
+    from wetmd.kernels.geometry import INDEX_BITS, INDEX_MASK
+
+    source.write_text(C_WALK % {"bits": INDEX_BITS, "mask": INDEX_MASK})
     subprocess.run(["gcc", "-O2", "-march=native", "-shared", "-fPIC", "-o", str(library), str(source)], check=True)
     lib = ctypes.CDLL(str(library))
     lib.walk.restype = ctypes.c_double
@@ -105,7 +111,7 @@ def c_walk(folder: Path):
 def make_up(engine) -> dict:
     """Per particle: list pairs, bridged, bridged in the flat part, in the shell, in contact."""
     nl, model = engine.neighbor_list, engine.model
-    count, neighbors = nl.neighbor_count.numpy(), nl.neighbors.numpy()
+    neighbors, count = nl.lists()
     bridged = engine.bridge_table.bridged.numpy()
     x = engine.x.numpy()
     rows = np.repeat(np.arange(engine.n), count)

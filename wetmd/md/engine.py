@@ -191,8 +191,8 @@ class MDEngine:
         def record(kernel, inputs, dim=self.n):
             return wp.launch(kernel, dim, inputs=inputs, device=self.device, record_cmd=True)
 
-        self._kick_drift = record(k.kick_drift, [self.x, self.v, self.f, self.image, nl.x_ref, self.dt,
-                                                 nl.rebuild_flag, self.params])
+        self._kick_drift = record(k.kick_drift, [self.x, self.v, self.f, nl.x_ref, self.dt, nl.rebuild_flag,
+                                                 self.params])
         self._kick = record(k.kick, [self.v, self.f, self.dt])
         force_inputs = [
             nl.active, nl.active_count, self.x, nl.neighbors, nl.neighbor_count, bt.bridged, bt.bridges_now, self.f,
@@ -349,7 +349,7 @@ class MDEngine:
         """Everything `restore` needs (call right after `synchronize`), in native precision."""
         state = self.state()
         return {
-            "positions": self._by_id(self.x), "velocities": self._by_id(self.v), "images": state.images,
+            "positions": self._by_id(self.x), "velocities": self._by_id(self.v), "images": self._by_id(self.image),
             "bridges": state.bridges, "t_start": self.t_start, "steps_taken": self.steps_taken,
             "steps_base": self.steps_base, "level": self.model.level, "step_offset": self.step_offset,
             "rebuilds": self.rebuilds, "ruptures": state.ruptures, "dissipated_before": self.dissipated_before,
@@ -397,14 +397,15 @@ class MDEngine:
         return out
 
     def state(self) -> State:
-        """The current state as host arrays (float64), in particle order."""
+        """The current state as host arrays (float64), in particle order, positions in the
+        box (the device wraps them only at list rebuilds: here the host does)."""
         self.bridge_table.collect(self.neighbor_list.neighbors, self.neighbor_list.neighbor_count, self.flags)
         self._check()  # a table overflow is flagged where the table is written: at a rebuild, and here
         pairs = self.bridge_table.pairs(self.ids.numpy())
+        positions, images = self.box.wrap(self._by_id(self.x).astype(np.float64), self._by_id(self.image))
         return State(
-            self._by_id(self.x).astype(np.float64), self._by_id(self.v).astype(np.float64), self.box.length,
-            self._by_id(self.image), pairs, self.time, self.step, self.rupture_count(),
-            self.dissipated_energy(),
+            positions, self._by_id(self.v).astype(np.float64), self.box.length, images, pairs, self.time,
+            self.step, self.rupture_count(), self.dissipated_energy(),
         )
 
     def rupture_count(self) -> int:

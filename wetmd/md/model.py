@@ -21,6 +21,7 @@ from __future__ import annotations
 import math
 from dataclasses import asdict, dataclass, fields, replace
 
+from ..kernels.geometry import MAX_PARTICLES
 from ..kernels.laws import bridge_constants, contact_time, default_shell_width, profile, willett_length
 from ..scene import DIAMETER, MASS, Scene
 
@@ -82,6 +83,11 @@ class MDModel:
     def of(cls, scene: Scene) -> "MDModel":
         md, capillary = scene["md"], scene["capillary"]
         wet = scene.rupture_energy > 0
+        if scene.n_particles > MAX_PARTICLES:
+            raise ValueError(
+                f"system.n_particles = {scene.n_particles}: the MD engine holds at most {MAX_PARTICLES} particles "
+                "(a neighbour-list slot keeps its partner's index in 26 bits beside the pair's periodic image)"
+            )
         dc = scene.rupture_distance
         width = md["shell_width"] if md["shell_width"] is not None else default_shell_width(
             capillary["film"], md["force_law"], dc)

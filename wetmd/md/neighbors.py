@@ -5,9 +5,11 @@ by cell; the launcher of the kernels in `wetmd.kernels.neighbors`.
 A rebuild is all device work (`rebuild_on_device`): `plan_rebuild` clears the request
 flag that the drift set, counts the rebuild and decides the reorder (every
 `SORT_INTERVAL`-th rebuild, or when forced); the list slots' bridge state goes into the
-bridge table, the reorder runs under ``wp.capture_if``, then the grid and the list are
-rebuilt and the new slots take their bridge state from the table. Inside a captured graph nothing here reads the
-device from the host.
+bridge table, the positions are wrapped into the box (only here: the list's slots keep
+each pair's periodic image until the next rebuild), the reorder runs under
+``wp.capture_if``, then the grid and the list are rebuilt and the new slots take their
+bridge state from the table. Inside a captured graph nothing here reads the device from
+the host.
 """
 
 from __future__ import annotations
@@ -60,13 +62,15 @@ class NeighborList:
 
     def rebuild_on_device(self, forced: bool = False, collect: bool = True) -> None:
         """Plan (count, decide the reorder), collect the bridges into the table (unless it
-        holds them already: `collect` False, at the first build), reorder if due (or
+        holds them already: `collect` False, at the first build), wrap, reorder if due (or
         `forced`), rebuild grid and list."""
         wp = self.wp
         wp.launch(self.kernels.plan_rebuild, 1, inputs=[self.rebuild_flag, self.counters, self.sort_due,
                                                         int(forced), int(self.model.spatial_sort)], device=self.device)
         if collect:
             self.bridges.collect(self.neighbors, self.neighbor_count, self.flags)
+        wp.launch(self.kernels.wrap, self.n, inputs=[self.particles["x"], self.particles["image"], self.params],
+                  device=self.device)
         if self.model.spatial_sort:
             wp.capture_if(self.sort_due, on_true=self._reorder)
         self.grid.build(self.particles["x"], self.model.cell_width)
@@ -112,5 +116,8 @@ class NeighborList:
         return int(self.active_count.numpy()[0])
 
     def lists(self) -> tuple[np.ndarray, np.ndarray]:
-        """(neighbour slots, shape (N, max_neighbors); counts, shape (N,)) on the host."""
-        return self.neighbors.numpy(), self.neighbor_count.numpy()
+        """(partners' slots per list slot, shape (N, max_neighbors); counts, shape (N,)) on
+        the host (the pairs' images stripped: `wetmd.kernels.geometry`)."""
+        from ..kernels.geometry import INDEX_MASK
+
+        return self.neighbors.numpy() & INDEX_MASK, self.neighbor_count.numpy()
