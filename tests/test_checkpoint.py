@@ -186,3 +186,38 @@ def test_adaptive_stiffness_run_resumes_bit_for_bit(tmp_path, monkeypatch):
     for name in a:
         np.testing.assert_array_equal(a[name][1], b[name][1], err_msg=name)
     np.testing.assert_array_equal(last_a.positions, last_b.positions)
+
+
+def test_a_run_stopped_by_a_guard_continues_under_a_looser_one(tmp_path):
+    """The guards (energy and drift tolerances, max_overlap) decide whether a run stops,
+    never its trajectory: a run stopped by a stricter max_overlap continues from its last
+    checkpoint under the default one, bit for bit the uninterrupted run, and records the
+    scene it finished under; a finished run is reused under guards as loose or looser."""
+    from wetmd.runner import ensure_run, run_to_file
+    from wetmd.simulation import SimulationError
+
+    scene = Scene.default().with_overrides([s for s in SCENE if "=" in s])
+    whole = tmp_path / "whole.h5md"
+    run_to_file(scene, "md", whole)
+    with RunFile(whole) as run:
+        _, overlap = run.observable("max_overlap")
+    # a guard the run first breaks at a sample past a checkpoint (every second sample)
+    k = next(k for k in range(4, len(overlap)) if overlap[k] > overlap[:k].max())
+    strict = scene.replace(md={"max_overlap": float(overlap[:k].max() + overlap[k]) / 2})
+    assert is_complete(whole, scene) and is_complete(whole, scene.replace(md={"max_overlap": 0.5}))
+    assert not is_complete(whole, strict) and not is_complete(whole, scene.replace(system={"seed": 2}))
+
+    broken = tmp_path / "broken.h5md"
+    with pytest.raises(SimulationError, match="cores overlap"):
+        run_to_file(strict, "md", broken)
+    assert not is_complete(broken, scene)
+    assert ensure_run(scene, "md", broken) == "resumed"
+    assert is_complete(broken, scene) and not is_complete(broken, strict)
+    (a, last_a, _), (b, last_b, _) = contents(whole), contents(broken)
+    for name in a:
+        np.testing.assert_array_equal(a[name][1], b[name][1], err_msg=name)
+    np.testing.assert_array_equal(last_a.positions, last_b.positions)
+    with pytest.raises(ValueError, match="another scene"):
+        from wetmd.runner import resume_file
+
+        resume_file(broken, scene=scene.replace(system={"seed": 2}))

@@ -10,6 +10,8 @@ from .scene import Scene
 from .state import State
 
 ENGINES = ("md", "ed")
+GUARDS = ("energy_tolerance", "drift_tolerance", "max_overlap")
+"""The md keys that decide only whether a run stops with an error, never its trajectory."""
 
 
 def engine_class(name: str):
@@ -43,14 +45,32 @@ def run_to_file(scene: Scene, engine: str, out: str | Path, state: State | None 
         return simulation.run(sim, scene, writer, progress=progress, checkpoint=checkpoint_path(out))
 
 
-def resume_file(out: str | Path, progress: bool = False, announce=None):
-    """Continue the run of `out` from its checkpoint; returns the run's `Summary`."""
+def covers(made: Scene, wanted: Scene) -> bool:
+    """True if a run made (or begun) with scene `made` is a run of `wanted`: the same keys
+    but for the `GUARDS`, and those of `made` no looser than `wanted`'s (a run that kept
+    within a stricter guard keeps within the looser one)."""
+    a, b = made.to_dict(), wanted.to_dict()
+    for key in GUARDS:
+        if a["md"].pop(key) > b["md"].pop(key):
+            return False
+    return a == b
+
+
+def resume_file(out: str | Path, progress: bool = False, announce=None, scene: Scene | None = None):
+    """Continue the run of `out` from its checkpoint; returns the run's `Summary`. Given a
+    `scene` that the checkpoint's `covers`, the run goes on under its guards (a run that
+    stopped on a guard continues under a looser one), and the file records it."""
     from . import simulation
 
     checkpoint = checkpoint_path(out)
-    scene, engine, saved, driver = read_checkpoint(checkpoint)
+    saved_scene, engine, saved, driver = read_checkpoint(checkpoint)
+    if scene is None:
+        scene = saved_scene
+    elif not covers(saved_scene, scene):
+        raise ValueError(f"{str(out)!r}: its checkpoint is of another scene; it cannot continue as this one")
     sim = engine_class(engine).restore(scene, saved)
     with H5MDWriter.reopen(out, int(driver["step"])) as writer:
+        writer.record_scene(scene)
         if announce:
             announce(f"wetmd: resuming {engine} run {out} at t = {sim.time:.6g} of {scene.t_end:.6g}")
         return simulation.run(sim, scene, writer, progress=progress, checkpoint=checkpoint, resume=driver)
@@ -62,40 +82,45 @@ def ensure_run(scene: Scene, engine: str, out: str | Path, state: State | None =
     seeded initial state). Returns what was done: "skipped (complete)", "resumed" or "done"."""
     if is_complete(out, scene):
         return "skipped (complete)"
-    if resumable(out, scene, engine):  # a worker killed mid-run left a checkpoint
-        resume_file(out)
+    if resumable(out, scene, engine):  # a worker killed mid-run (or a stricter guard) left a checkpoint
+        resume_file(out, scene=scene)
         return "resumed"
     run_to_file(scene, engine, out, state, overwrite=True)
     return "done"
 
 
 def resumable(out: str | Path, scene: Scene, engine: str) -> bool:
-    """True if `out` has a readable checkpoint of a run of `scene` with `engine` (the
-    file itself interrupted or killed), so that `resume_file` continues it."""
+    """True if `out` has a readable checkpoint of a run of `scene` (`covers`) with
+    `engine` (the file itself interrupted, killed or stopped), so that `resume_file`
+    continues it."""
     try:
         saved_scene, saved_engine, _, _ = read_checkpoint(checkpoint_path(out), arrays=False)
     except ValueError:
         return False
-    return Path(out).exists() and saved_scene == scene and saved_engine == engine
+    return Path(out).exists() and covers(saved_scene, scene) and saved_engine == engine
 
 
 def is_complete(path: str | Path, scene: Scene | None = None) -> bool:
     """True if `path` is a readable run file whose status says it finished — and, given
-    `scene`, was made with it: the same keys and, for MD, the same resolved model
-    (`wetmd.md.model.MDModel`: defaults can change between versions). A rerun reuses
-    only such files."""
+    `scene`, was made with it (`covers`: the same keys, guards no looser) and, for MD, the
+    same resolved model but for the guards (`wetmd.md.model.MDModel`: defaults can change
+    between versions). A rerun reuses only such files."""
     try:
         with RunFile(path) as run:
             if run.metadata.get("status") != "complete":
                 return False
             if scene is None:
                 return True
-            if run.scene != scene:
+            if not covers(run.scene, scene):
                 return False
             if run.metadata.get("engine") != "md":
                 return True
+            from dataclasses import replace
+
             from .md.model import MDModel
 
-            return MDModel.from_metadata(run.metadata) == MDModel.of(scene)
+            made = MDModel.from_metadata(run.metadata)
+            unguarded = {key: 0.0 for key in GUARDS}
+            return made is not None and replace(made, **unguarded) == replace(MDModel.of(scene), **unguarded)
     except ValueError:
         return False

@@ -123,7 +123,7 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "energy_tolerance": Key(float, 0.02, _positive, "a relative tolerance > 0 on E_kin + E_pot + E_diss"),
         "drift_tolerance": Key(float, 0.05, _positive,
                                "a tolerance > 0 on the balance's change over 0.25 t0 against the kinetic energy now"),
-        "max_overlap": Key(float, 0.1, lambda x: 0 < x < 1, "0 < max_overlap < 1 [d]"),
+        "max_overlap": Key(float, 0.2, lambda x: 0 < x < 1, "0 < max_overlap < 1 [d]"),
         "adaptive_stiffness": Key(bool, False, None,
                                   "true or false: the core stiffness follows the temperature at samples, "
                                   "k = stiffness * max(T, adaptive_floor * dE) / T0 in steps of 2, dt with it"),

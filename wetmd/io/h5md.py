@@ -124,10 +124,7 @@ class H5MDWriter(_OpenFile):
         _set_unit(diameter, LENGTH)
         self.edges = np.full(3, box.length)
         params = self.file.create_group("parameters/wetmd")
-        params.attrs["scene"] = scene.to_toml()
-        for section, keys in scene.to_dict().items():
-            for key, value in keys.items():
-                params.attrs[f"{section}.{key}"] = value
+        self.record_scene(scene)
         params.attrs["engine"] = engine
         params.attrs["python"] = platform.python_version()
         params.attrs["numpy"] = np.__version__
@@ -158,6 +155,14 @@ class H5MDWriter(_OpenFile):
                 group[name].resize(keep, axis=0)
         writer.file.flush()
         return writer
+
+    def record_scene(self, scene: Scene) -> None:
+        """The scene in /parameters/wetmd: as TOML (``scene``) and key by key."""
+        params = self.file["parameters/wetmd"]
+        params.attrs["scene"] = scene.to_toml()
+        for section, keys in scene.to_dict().items():
+            for key, value in keys.items():
+                params.attrs[f"{section}.{key}"] = value
 
     # ------------------------------------------------------------- elements
     def _element(self, parent: str, name: str, shape: tuple, dtype, fill=None, unit: str | None = None) -> h5py.Group:
