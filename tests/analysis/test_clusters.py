@@ -130,16 +130,25 @@ def test_percolation_for_a_chain_that_wraps():
     box, state = structure(wrapping, bonds)
     c = Clusters(box, 1.0).compute(state)
     assert c.percolating.tolist() == [True] and c.spanning_axes[0].tolist() == [True, False, False]
+    assert c.reaches_across.tolist() == [True]
     open_chain, open_bonds = chain(m - 3)
     box, state = structure(open_chain, open_bonds)
-    assert not Clusters(box, 1.0).compute(state).percolating.any()
+    c = Clusters(box, 1.0).compute(state)
+    assert not c.percolating.any() and not c.reaches_across.any()
+    # L particles in a row, the loop left open: the spheres cover the width, no wrap-around
+    box, state = structure(*chain(m))
+    c = Clusters(box, 1.0).compute(state)
+    assert not c.percolating.any() and c.reaches_across.tolist() == [True]
+    box, state = structure(*chain(m - 1))
+    assert not Clusters(box, 1.0).compute(state).reaches_across.any()
 
 
 def test_walls_axis_never_percolates():
     m = int(L)
     pts, bonds = chain(m, axis=2)
     box, state = structure(pts, bonds + [(m - 1, 0)], box=Box(L, periodic_z=False))
-    assert not Clusters(box, 1.0).compute(state).percolating.any()
+    c = Clusters(box, 1.0).compute(state)
+    assert not c.percolating.any() and not c.reaches_across.any()
 
 
 def test_sizes_and_mean_mass(rng):

@@ -69,7 +69,7 @@ def test_missing_values_say_why(run_file, tmp_path, capsys):
     assert main(["analyze", str(run_file), "--out", str(out), "--starts", "2"]) == 0
     printed = capsys.readouterr().out
     summary = json.loads((out / "summary.json").read_text())
-    assert summary["gamma_late"] is None and summary["percolation_time"] is None
+    assert summary["gamma_late"] is None and summary["percolation_time"] is None and summary["reach_across_time"] is None
     assert "None" not in printed
     assert "gamma_late = not fitted: no late regime (T stays above 0.3 dE up to t = 1 t0)" in printed
     assert "no percolating cluster up to t = 1 t0" in (out / "summary.md").read_text()

@@ -64,9 +64,9 @@ CHECKS = {
 DC_CHECK = (6.0, 1.0, "Fig. 19: the thin film's asymptotic coordination falls towards 6 as d_c -> d")
 """The thin film's mean coordination in the largest cluster at the smallest d_c: within
 the tolerance of 6, and below its value at the largest d_c."""
-REPORTED = ("fractal_dimension_rg_trend_range", "gamma_late", "box_crossover_length", "T_rot_over_T_tr_last_spread",
-            "T_int_over_T_tr_last_spread",
-            "largest_cluster_fraction_end", "coordination_final", "growth_t_star_over_t0")
+REPORTED = ("reach_across_time_over_t0", "fractal_dimension_rg_trend_range", "gamma_late", "box_crossover_length",
+            "T_rot_over_T_tr_last_spread", "T_int_over_T_tr_last_spread", "largest_cluster_fraction_end",
+            "coordination_final", "growth_t_star_over_t0")
 
 
 def scene_of(n: int, phi: float, film: str, seed: int, t_end: float | None = None):
@@ -130,6 +130,8 @@ def derived(summary: dict) -> dict:
     before = spread[-1] if spread else 0
     return {
         "percolation_time_over_t0": perc / t0 if perc is not None else math.nan,
+        # the weaker criterion: a cluster whose spheres cover the box's width, loop or not
+        "reach_across_time_over_t0": _nan(summary["reach_across_time"]) / t0,
         "fractal_dimension_rg": _nan(summary["fractal_dimension_rg"]),
         "fractal_dimension_rg_ci": [_nan(v) for v in summary["fractal_dimension_rg_ci"]],
         "xi": _nan(summary.get("growth_exponent")),

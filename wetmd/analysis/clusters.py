@@ -24,7 +24,7 @@ from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import breadth_first_order, connected_components
 
 from ..box import Box
-from ..scene import MASS
+from ..scene import DIAMETER, MASS
 from ..state import State
 
 
@@ -130,6 +130,22 @@ class Clusters:
         """Per cluster: True if it wraps around the box along some periodic axis."""
         self._require()
         return self.spanning_axes.any(axis=1)
+
+    @property
+    def reaches_across(self) -> np.ndarray:
+        """Per cluster: True if it percolates, or if its spheres cover the box's width along
+        some periodic axis without closing a loop (unwrapped extent of the centres + d >= L):
+        a cluster that would join opposite faces of a box with walls."""
+        self._require()
+        extent = np.zeros((self.count, 3))
+        for k in range(3):
+            high = np.full(self.count, -np.inf)
+            low = np.full(self.count, np.inf)
+            np.maximum.at(high, self._labels, self.unwrapped[:, k])
+            np.minimum.at(low, self._labels, self.unwrapped[:, k])
+            extent[:, k] = high - low
+        across = (extent + DIAMETER >= self.box.length) & self.box.periodic
+        return self.percolating | across.any(axis=1)
 
     # ------------------------------------------------------------- shape
     def centres_of_mass(self) -> np.ndarray:

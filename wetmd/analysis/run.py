@@ -55,7 +55,7 @@ def _summarise(path, run, scene, box, time, temperature, snapshot_times, metadat
 
     series = {k: [] for k in ("cluster_count", "cluster_mass_mean", "largest_cluster_fraction",
                               "T_tr", "T_rot", "T_int", "coordination_mean", "percolating",
-                              "bound_pairs_left_out")}
+                              "reaches_across", "bound_pairs_left_out")}
     pooled_m, pooled_rg, pooled_k, last = [], [], [], None  # per pooled snapshot k
     distributions, coordination_at = [], None
     state = None
@@ -72,6 +72,7 @@ def _summarise(path, run, scene, box, time, temperature, snapshot_times, metadat
         series["T_int"].append(part.T_int)
         series["coordination_mean"].append(float(coordination.mean()))
         series["percolating"].append(bool(clusters.percolating.any()))
+        series["reaches_across"].append(bool(clusters.reaches_across.any()))
         series["bound_pairs_left_out"].append(clusters.bound_left_out)
         distributions.append(clusters.size_distribution.tolist())
         if not math.isfinite(t0) or t >= t0:  # the aggregation regime (cut at percolation below)
@@ -83,6 +84,7 @@ def _summarise(path, run, scene, box, time, temperature, snapshot_times, metadat
             coordination_at = (float(t), float(coordination.mean()), np.bincount(coordination).tolist())
         last = (clusters, coordination)
     percolation_time = next((float(t) for t, p in zip(snapshot_times, series["percolating"]) if p), None)
+    across_time = next((float(t) for t, p in zip(snapshot_times, series["reaches_across"]) if p), None)
     if percolation_time is not None:  # D_f of the aggregates: t0 <= t < t_p (Fig. 9)
         before = [snapshot_times[k] < percolation_time for k in pooled_k]
         pooled_m, pooled_rg, pooled_k = ([x for x, b in zip(pooled, before) if b]
@@ -105,7 +107,7 @@ def _summarise(path, run, scene, box, time, temperature, snapshot_times, metadat
         "film": scene["capillary"]["film"], "rupture_distance": scene.rupture_distance,
         "volume_fraction": scene["system"]["volume_fraction"], "T0": t_init, "rupture_energy": de,
         "t0_theory": _finite(t0), "t0_fit": None, "gamma_late": None, "late_start_time": None,
-        "percolation_time": percolation_time,
+        "percolation_time": percolation_time, "reach_across_time": across_time,
         "fractal_time_window": [min(pooled_times), max(pooled_times)] if pooled_times else None,
         "fractal_dimension_rg_trend": trend,
         "fractal_dimension_rg": _finite(fractal.d_f),
