@@ -101,14 +101,17 @@ def test_wet_gas_energy_bookkeeping(film):
     assert obs["bridge_count"] == len(before)
 
 
+@pytest.mark.parametrize("skin, cells", [(0.5, 4), (1.2, 5)])
 @pytest.mark.parametrize("layout", ["full", "half"])
 @pytest.mark.parametrize("boundaries", ["walls-z", "periodic"])
-def test_neighbour_list_matches_brute_force(boundaries, layout, rng):
+def test_neighbour_list_matches_brute_force(boundaries, layout, skin, cells, rng):
     """Every pair within the list radius, minimum image, faces and walls included: in both
-    rows (full list) or in the row of its smaller slot only (half list)."""
+    rows (full list) or in the row of its smaller slot only (half list). L = 12.8: grid
+    cells of twice the list radius (skin 0.5), and of one radius where the box holds
+    fewer than three of twice (skin 1.2)."""
     scene = Scene.from_dict({
         "system": {"n_particles": 400, "volume_fraction": 0.1, "boundaries": boundaries},
-        "md": {"skin": 0.5, "neighbor_list": layout},
+        "md": {"skin": skin, "neighbor_list": layout},
     })
     state = initial_state(scene)
     length = scene.box_length
@@ -118,6 +121,7 @@ def test_neighbour_list_matches_brute_force(boundaries, layout, rng):
     state.positions[8:12, 2] = [0.5, 0.5 + 1e-9, length - 0.5, length - 0.6]
     engine = MDEngine(scene, state)
     radius = engine.model.list_radius
+    assert engine.model.grid_dim == cells
     box = Box.of(scene)
     dr = box.minimum_image(state.positions[None, :, :] - state.positions[:, None, :])
     close = (np.einsum("ijk,ijk->ij", dr, dr) < radius**2) & ~np.eye(scene.n_particles, dtype=bool)

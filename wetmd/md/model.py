@@ -131,8 +131,13 @@ class MDModel:
 
     @property
     def grid_dim(self) -> int:
-        """Cells per edge of the hash grid: the largest count whose cells are >= the list radius."""
-        return max(1, int(self.length // self.list_radius))
+        """Cells per edge of the hash grid: the largest count whose cells are at least twice
+        the list radius, so that a query visits 2^3 cells rather than 3^3 (a cell visit costs
+        more than the distance tests it saves: the dilute gas's list build is twice as fast,
+        the clustered gas's no slower); in a box under six list radii, cells of one radius
+        (a query must not visit a cell twice)."""
+        coarse = int(self.length // (2.0 * self.list_radius))
+        return coarse if coarse >= 3 else max(1, int(self.length // self.list_radius))
 
     @property
     def cell_width(self) -> float:
