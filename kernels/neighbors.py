@@ -134,12 +134,14 @@ def neighbor_kernels(features: tuple, module: str, minimum_image, pack_slot):
         x: wp.array(dtype=V), ids: wp.array(dtype=wp.int32), n: wp.int64,
         keys: wp.array(dtype=wp.int64), slots: wp.array(dtype=wp.int32), p: P,
     ):
-        """keys[i] = cell(x[i]) * n + ids[i] (cells row-major, z fastest; ties by particle id)."""
+        """keys[i] = cell(x[i]) * n + ids[i] (the sort cells, row-major, z fastest; ties by
+        particle id)."""
         i = wp.tid()
         cell = wp.int64(0)
         for k in range(3):
-            c = wp.clamp(wp.int32(wp.floor(x[i][k] / p.cell_width)), wp.int32(0), wp.int32(p.grid_dim - 1))
-            cell = cell * wp.int64(p.grid_dim) + wp.int64(c)
+            c = wp.clamp(wp.int32(wp.floor(x[i][k] / p.sort_cell_width)), wp.int32(0),
+                         wp.int32(p.sort_grid_dim - 1))
+            cell = cell * wp.int64(p.sort_grid_dim) + wp.int64(c)
         keys[i] = cell * n + wp.int64(ids[i])
         slots[i] = i
 

@@ -67,8 +67,8 @@ def params_struct(precision: str):
         list_radius: T
         list_radius_sq: T
         rebuild_sq: T            # (skin / 2)^2
-        cell_width: T
-        grid_dim: int
+        sort_cell_width: T       # the reorder's cells (`MDModel.sort_grid_dim`), not the hash grid's
+        sort_grid_dim: int
         max_neighbors: int
         max_bridges: int
 
@@ -96,7 +96,7 @@ def fill_params(model):
         "free_reach_sq": free_reach**2 * REACH_MARGIN, "bridged_reach_sq": model.rupture_distance**2 * REACH_MARGIN,
         "flat_low_sq": DIAMETER**2 * REACH_MARGIN, "flat_high_sq": shell_start**2 / REACH_MARGIN if flat else 0.0,
         "list_radius_sq": model.list_radius * model.list_radius, "rebuild_sq": model.rebuild_distance ** 2,
-        "cell_width": model.cell_width, "grid_dim": model.grid_dim, "max_neighbors": model.max_neighbors,
+        "sort_cell_width": model.sort_cell_width, "sort_grid_dim": model.sort_grid_dim, "max_neighbors": model.max_neighbors,
         "max_bridges": model.max_bridges,
     }
     for name, value in values.items():

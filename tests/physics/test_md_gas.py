@@ -155,8 +155,8 @@ def test_spatial_sort_moves_particles_not_physics():
     ids = sorted_run.ids.numpy()
     assert not np.array_equal(ids, np.arange(scene.n_particles))  # the sort did move particles
     assert np.array_equal(np.sort(ids), np.arange(scene.n_particles))
-    cell = np.floor(sorted_run.x.numpy() / sorted_run.model.cell_width).astype(np.int64)
-    dim = sorted_run.model.grid_dim
+    cell = np.floor(sorted_run.x.numpy() / sorted_run.model.sort_cell_width).astype(np.int64)
+    dim = sorted_run.model.sort_grid_dim
     keys = (cell[:, 0] * dim + cell[:, 1]) * dim + cell[:, 2]
     assert np.all(np.diff(keys) >= 0)  # slots in cell order
     ties = np.diff(keys) == 0

@@ -145,6 +145,17 @@ class MDModel:
         return self.length / self.grid_dim
 
     @property
+    def sort_grid_dim(self) -> int:
+        """Cells per edge of the reorder's keys: cells of about one list radius (finer than
+        the hash grid's: the clustered gas's force loop keeps the better locality)."""
+        return max(1, int(self.length // self.list_radius))
+
+    @property
+    def sort_cell_width(self) -> float:
+        """The reorder's cell edge [d]."""
+        return self.length / self.sort_grid_dim
+
+    @property
     def rebuild_distance(self) -> float:
         """Displacement [d] since the last list build that triggers a rebuild: half the skin
         (as the list radius holds it: the reach subtracted back out)."""
