@@ -136,8 +136,8 @@ class MDModel:
         more than the distance tests it saves: the dilute gas's list build is twice as fast,
         the clustered gas's no slower); in a box under six list radii, cells of one radius
         (a query must not visit a cell twice)."""
-        coarse = int(self.length // (2.0 * self.list_radius))
-        return coarse if coarse >= 3 else max(1, int(self.length // self.list_radius))
+        coarse = self._cells_per_edge(2.0 * self.list_radius)
+        return coarse if coarse >= 3 else self._cells_per_edge(self.list_radius)
 
     @property
     def cell_width(self) -> float:
@@ -148,7 +148,11 @@ class MDModel:
     def sort_grid_dim(self) -> int:
         """Cells per edge of the reorder's keys: cells of about one list radius (finer than
         the hash grid's: the clustered gas's force loop keeps the better locality)."""
-        return max(1, int(self.length // self.list_radius))
+        return self._cells_per_edge(self.list_radius)
+
+    def _cells_per_edge(self, at_least: float) -> int:
+        """The largest count of cells per box edge whose cells are at least `at_least` [d] (1 at the fewest)."""
+        return max(1, int(self.length // at_least))
 
     @property
     def sort_cell_width(self) -> float:
