@@ -86,6 +86,43 @@ def test_continuation_from_a_snapshot_at_a_later_time(tmp_path, runs_to_continue
         assert b.metadata["status"] == "complete"
 
 
+@pytest.mark.parametrize("engine", ["ed", "md"])
+def test_extend_run_continues_a_finished_run_from_its_last_snapshot(tmp_path, runs_to_continue, engine):
+    """`wetmd.runner.extend_run`: the continuation starts at the source's last snapshot
+    (the same state, bit for bit, counters included), runs the source's scene to the later
+    end, books every rupture (the event-driven energy balance K + U + E_diss holds to
+    rounding across it) and is reused once complete."""
+    from wetmd.runner import extend_run
+
+    source, late = runs_to_continue[engine], tmp_path / "late.h5md"
+    assert extend_run(source, late, ["run.t_end=0.04"]) == "done"
+    assert extend_run(source, late, ["run.t_end=0.04"]) == "skipped (complete)"
+    with RunFile(source) as a, RunFile(late) as b:
+        start, first = a.snapshot(-1), b.snapshot(0)
+        for name in ("positions", "velocities", "images", "bridges"):
+            np.testing.assert_array_equal(getattr(start, name), getattr(first, name), err_msg=name)
+        assert (first.time, first.ruptures, first.dissipated) == (start.time, start.ruptures, start.dissipated)
+        assert b.scene == a.scene.with_overrides(["run.t_end=0.04"])
+        assert b.metadata["engine"] == engine and b.metadata["status"] == "complete"
+        energy = sum(b.observable(name)[1] for name in ("kinetic_energy", "potential_energy", "dissipated_energy"))
+        assert b.observable("rupture_count")[1][-1] > start.ruptures
+        if engine == "ed":
+            np.testing.assert_allclose(energy, energy[0], rtol=1e-9)
+
+
+def test_extend_run_needs_a_finished_run(tmp_path, runs_to_continue):
+    from wetmd.runner import extend_run
+
+    unfinished = tmp_path / "unfinished.h5md"
+    unfinished.write_bytes(runs_to_continue["ed"].read_bytes())
+    import h5py
+
+    with h5py.File(unfinished, "r+") as f:
+        f["parameters/wetmd"].attrs["status"] = "running"
+    with pytest.raises(ValueError, match="not a finished run"):
+        extend_run(unfinished, tmp_path / "late.h5md", ["run.t_end=0.04"])
+
+
 def test_continuation_must_start_before_the_end(tmp_path, runs_to_continue, capsys):
     assert main(["run", "--engine", "ed", "--out", str(tmp_path / "x.h5md"), "--initial",
                  str(runs_to_continue["ed"]), "--initial-snapshot", "-1", *SMALL]) == 2

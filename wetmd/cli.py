@@ -27,7 +27,7 @@ from pathlib import Path
 from .bench import VARIANTS
 from .io.h5md import EXTENSION
 from .runner import ENGINES
-from .scene import DIAMETER, Scene
+from .scene import Scene
 
 
 def default_scene() -> Scene:
@@ -50,8 +50,7 @@ def fresh_output(stem: str, engine: str, folder: Path = Path("runs")) -> Path:
 
 
 def command_run(args) -> int:
-    from .initial import hard_sphere_state
-    from .io.h5md import read_initial_state
+    from .initial import snapshot_state
     from .runner import resume_file, run_to_file
 
     announce = None if args.quiet else print
@@ -67,14 +66,10 @@ def command_run(args) -> int:
         scene = load_scene(args.scene, args.set)
         state = None
         if args.initial:
-            # the soft MD cores may overlap a little; the event-driven hard cores may not
-            state = read_initial_state(args.initial, scene, args.initial_snapshot,
-                                       DIAMETER * (1 - scene["md"]["max_overlap"]))
-            if args.engine == "ed":
-                state, moved, ruptured = hard_sphere_state(state, scene)
-                if announce and (moved or ruptured):
-                    announce(f"wetmd: for the hard spheres, {moved} overlapping pair(s) moved apart to contact and "
-                             f"{ruptured} bridge(s) beyond d_c ruptured (booked, dE each)")
+            state, moved, ruptured = snapshot_state(args.initial, scene, args.engine, args.initial_snapshot)
+            if announce and (moved or ruptured):
+                announce(f"wetmd: for the hard spheres, {moved} overlapping pair(s) moved apart to contact and "
+                         f"{ruptured} bridge(s) beyond d_c ruptured (booked, dE each)")
         stem = Path(args.scene).stem if args.scene else "default"
         out = Path(args.out) if args.out else fresh_output(stem, args.engine)
         summary = run_to_file(scene, args.engine, out, state, progress=not args.quiet, overwrite=args.force,

@@ -13,6 +13,7 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from .box import Box
+from .io.h5md import read_initial_state
 from .scene import DIAMETER, MASS, Scene
 from .state import State
 
@@ -130,3 +131,19 @@ def hard_sphere_state(state: State, scene: Scene, max_passes: int = 100) -> tupl
         out.ruptures += ruptured
         out.dissipated += ruptured * scene.rupture_energy
     return out, len(moved), ruptured
+
+
+def snapshot_state(path, scene: Scene, engine: str, index: int = 0) -> tuple[State, int, int]:
+    """The state at snapshot `index` of the H5MD file `path` (either engine), made fit to
+    start `engine` ('md' or 'ed') on `scene`: the soft MD cores may overlap up to
+    ``md.max_overlap``; for the event-driven hard spheres `hard_sphere_state` moves
+    overlapping pairs to contact and ruptures bridges beyond d_c. Returns (state, pairs
+    moved, bridges ruptured); both counts are 0 for the MD.
+
+    Raises:
+        ValueError: when the file does not fit the scene (`read_initial_state`).
+    """
+    state = read_initial_state(path, scene, index, DIAMETER * (1 - scene["md"]["max_overlap"]))
+    if engine == "ed":
+        return hard_sphere_state(state, scene)
+    return state, 0, 0

@@ -89,6 +89,28 @@ def ensure_run(scene: Scene, engine: str, out: str | Path, state: State | None =
     return "done"
 
 
+def extend_run(source: str | Path, out: str | Path, overrides: list[str]) -> str:
+    """Make `out` the continuation of the finished run `source`: the same engine and scene
+    but for `overrides` (``section.key=value``, e.g. a later ``run.t_end``), from the
+    state at `source`'s last snapshot (`wetmd.initial.snapshot_state`). Reused when
+    complete, resumed when killed (`ensure_run`). Returns what `ensure_run` did.
+
+    The continuation restarts the engine from the snapshot, so it is the same physics, not
+    the same steps as one run to the later end (the MD's neighbour lists, and its adaptive
+    stiffness level, are set anew from the snapshot).
+    """
+    from .initial import snapshot_state
+
+    with RunFile(source) as run:
+        if run.metadata.get("status") != "complete":
+            raise ValueError(f"{str(source)!r}: not a finished run (status {run.metadata.get('status')!r}); "
+                             "resume it before extending it")
+        scene = run.scene.with_overrides(overrides)
+        engine = run.metadata["engine"]
+    state, _, _ = snapshot_state(source, scene, engine, -1)
+    return ensure_run(scene, engine, out, state)
+
+
 def resumable(out: str | Path, scene: Scene, engine: str) -> bool:
     """True if `out` has a readable checkpoint of a run of `scene` (`covers`) with
     `engine` (the file itself interrupted, killed or stopped), so that `resume_file`

@@ -41,6 +41,9 @@ import numpy as np
 HERE = Path(__file__).parent
 T_END = {0.0195: 5.0, 0.039: 4.0}
 """Run length [t0] per volume fraction: past the paper's percolation time."""
+LATE_END = {0.0195: 8.0}
+"""[t0]: how far a run that has not percolated by T_END goes on, as a continuation from
+its last snapshot (`wetmd.runner.extend_run`), so that every seed has a percolation time."""
 SNAPSHOT_SPACING = 0.1
 """[t0] between snapshots: the resolution of the percolation time."""
 MD = {"adaptive_stiffness": True, "thin_shell": "outside"}
@@ -79,6 +82,18 @@ def scene_of(n: int, phi: float, film: str, seed: int, t_end: float | None = Non
         "run": {"t_end": t_end, "sample_interval": 0.02, "snapshots": round(t_end / SNAPSHOT_SPACING) + 1}})
 
 
+def continued(path: Path, start: float, end: float) -> Path:
+    """`path`'s continuation from its last snapshot at `start` to `end` [t0], a snapshot
+    every SNAPSHOT_SPACING (made or reused by `wetmd.runner.extend_run`)."""
+    from wetmd.runner import extend_run
+
+    late = path.with_name(f"{path.stem}-to{end:g}t0{path.suffix}")
+    snapshots = round((end - start) / SNAPSHOT_SPACING) + 1
+    what = extend_run(path, late, [f"run.t_end={end}", f"run.snapshots={snapshots}"])
+    print(f"structure: {late.name}: {what}", flush=True)
+    return late
+
+
 def run_one(job):
     """One run (reused when complete, resumed when killed) and its summary."""
     from wetmd.analysis.run import analyze_run
@@ -101,6 +116,13 @@ def run_one(job):
           flush=True)
     summary = analyze_run(path)
     summary["wall_s"] = wall
+    summary["continued_to_over_t0"] = None
+    if summary["percolation_time"] is None and phi in LATE_END:
+        later = analyze_run(continued(path, T_END[phi], LATE_END[phi]))
+        summary["continued_to_over_t0"] = LATE_END[phi]
+        for key in ("percolation_time", "reach_across_time"):
+            summary[key] = summary[key] if summary[key] is not None else later[key]
+        summary["largest_cluster_fraction_continued"] = later["largest_cluster_fraction"][-1]
     return (n, phi, film, seed), summary
 
 
@@ -270,25 +292,53 @@ def dc_table(rows: dict, args) -> tuple[list[str], list[str]]:
 
 
 CROSS_CHECK_KEYS = ("cluster_count", "cluster_mass_mean", "largest_cluster_fraction", "coordination_mean")
+CROSS_CHECK_START = 3.0
+"""[t0]: the end of the reference gas's runs (validation/clustered/reference_gas.py); the
+cross-check continues both to T_END[0.0195], the study's run length at that phi."""
+CROSS_CHECK_EVERY = 5
+"""Rows of the continuation's table: every fifth snapshot (0.5 t0)."""
+
+
+def reference_paths(folder: str, engine: str) -> tuple[Path, Path]:
+    """The reference gas's run of `engine` and its continuation to T_END[0.0195]."""
+    base = Path(folder) / f"{engine}-4000.h5md"
+    return base, base.with_name(f"{base.stem}-to{T_END[0.0195]:g}t0{base.suffix}")
+
+
+def extend_reference(job) -> str:
+    """Continue the reference gas's run of one engine to T_END[0.0195] (`continued`)."""
+    folder, engine = job
+    return continued(reference_paths(folder, engine)[0], CROSS_CHECK_START, T_END[0.0195]).name
 
 
 def cross_check(folder: str) -> list[str]:
-    """Report lines: the reference gas's cluster statistics per snapshot, both engines."""
+    """Report lines: the reference gas's cluster statistics per snapshot, both engines,
+    and each engine's percolation and reach-across times."""
     from wetmd.analysis.run import analyze_run
 
-    paths = {engine: Path(folder) / f"{engine}-4000.h5md" for engine in ("ed", "md")}
-    if not all(p.exists() for p in paths.values()):
-        return ["## Event-driven cross-check", "", f"Not found: {paths['ed']} and {paths['md']} "
-                "(make them with `python validation/clustered/reference_gas.py`).", ""]
-    runs = {engine: analyze_run(path) for engine, path in paths.items()}
-    t0 = runs["ed"]["t0_theory"]
-    lines = ["## Event-driven cross-check: the reference gas, N = 4000, phi = 1.95 %, thin film, seed 1", "",
-             "Both engines from the same initial state to 3 t0 (the MD with the settings above). Per snapshot, "
-             "event-driven / MD:", "",
+    paths = {engine: reference_paths(folder, engine) for engine in ("ed", "md")}
+    if not all(p.exists() for pair in paths.values() for p in pair):
+        return ["## Event-driven cross-check", "", f"Not found: the runs {', '.join(str(p) for pair in paths.values() for p in pair)} "
+                "(make the first two with `python validation/clustered/reference_gas.py`, then rerun this "
+                "script with --cross-check DIR).", ""]
+    runs = {engine: [analyze_run(p) for p in pair] for engine, pair in paths.items()}
+    t0 = runs["ed"][0]["t0_theory"]
+    end = T_END[0.0195]
+    lines = [f"## Event-driven cross-check: the reference gas, N = 4000, phi = 1.95 %, thin film, seed 1", "",
+             f"Both engines from the same initial state to {CROSS_CHECK_START:g} t0 (the MD with the settings above), "
+             f"each continued from its own last snapshot to {end:g} t0. Per snapshot, event-driven / MD:", "",
              "| t / t0 | " + " | ".join(CROSS_CHECK_KEYS) + " |", "|" + " --- |" * (len(CROSS_CHECK_KEYS) + 1)]
-    for k, t in enumerate(runs["ed"]["snapshot_time"]):
-        cells = [f"{runs['ed'][key][k]:.4g} / {runs['md'][key][k]:.4g}" for key in CROSS_CHECK_KEYS]
-        lines.append(f"| {t / t0:.2f} | " + " | ".join(cells) + " |")
+    rows = [(0, k) for k in range(len(runs["ed"][0]["snapshot_time"]))]
+    rows += [(1, k) for k in range(CROSS_CHECK_EVERY, len(runs["ed"][1]["snapshot_time"]), CROSS_CHECK_EVERY)]
+    for part, k in rows:
+        cells = [f"{runs['ed'][part][key][k]:.4g} / {runs['md'][part][key][k]:.4g}" for key in CROSS_CHECK_KEYS]
+        lines.append(f"| {runs['ed'][part]['snapshot_time'][k] / t0:.2f} | " + " | ".join(cells) + " |")
+    lines += ["", "| engine | percolation time / t0 (wrap-around) | reach-across time / t0 |", "| --- | --- | --- |"]
+    for engine, (base, late) in runs.items():
+        times = [next((s[key] for s in (base, late) if s[key] is not None), None)
+                 for key in ("percolation_time", "reach_across_time")]
+        cells = [f"{t / t0:.2f}" if t is not None else f"none by {end:g}" for t in times]
+        lines.append(f"| {'event-driven' if engine == 'ed' else 'MD'} | {cells[0]} | {cells[1]} |")
     lines.append("")
     return lines
 
@@ -399,7 +449,12 @@ def main(argv=None):
         jobs += [(n, phi, film, seed, args.runs) for seed in range(1, seeds + 1)]
     start = time.perf_counter()
     with ProcessPoolExecutor(args.workers) as pool:
+        # the event-driven continuation first: the longest job
+        reference = [pool.submit(extend_reference, (args.cross_check, engine)) for engine in ("ed", "md")
+                     if reference_paths(args.cross_check, engine)[0].exists()]
         results = list(pool.map(run_one, jobs))
+        for job in reference:
+            job.result()
     summaries = {key: [s for (n, phi, film, _), s in results if (n, phi, film) == key] for key in keys}
     entries = [entry(key, summaries[key]) for key in keys]
     commit = source_commit(HERE)
