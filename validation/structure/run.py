@@ -265,7 +265,25 @@ def dc_scan(args) -> dict:
         for name in ("scan.md", "scan.csv", "scan.json", "scan.png", "coordination_time.png"):
             if (folder / name).exists():
                 shutil.copy(folder / name, HERE / folder.name / name)
+    cold = [r for r in rows["thin"] if r["status"] != "failed" and not r.get("coordination_final_reached_threshold")]
+    if cold and args.dc_late_end > args.dc_t_end:
+        with ProcessPoolExecutor(args.workers) as pool:
+            later = pool.map(continued_coordination, [(r["file"], args.dc_t_end, args.dc_late_end) for r in cold])
+            for r, late in zip(cold, later):
+                r["coordination_at_t_end"] = r["coordination_final"]
+                r.update(late)
     return rows
+
+
+def continued_coordination(job) -> dict:
+    """A thin-film d_c scan run whose T stayed above ASYMPTOTIC_TEMPERATURE, continued
+    (`continued`): its coordination where T first falls below, or at the continuation's end."""
+    from wetmd.analysis.run import analyze_run
+
+    path, start, end = job
+    summary = analyze_run(continued(Path(path), start, end))
+    keys = ("coordination_final", "coordination_final_time", "coordination_final_reached_threshold")
+    return {key: summary.get(key) for key in keys} | {"continued_to_over_t0": end}
 
 
 def dc_table(rows: dict, args) -> tuple[list[str], list[str]]:
@@ -273,14 +291,17 @@ def dc_table(rows: dict, args) -> tuple[list[str], list[str]]:
     from wetmd.analysis.run import ASYMPTOTIC_TEMPERATURE
 
     lines = [f"## Coordination in the largest cluster against d_c (N = {args.dc_n}, phi = 1.95 %, to "
-             f"{args.dc_t_end} t0, `wetmd scan` on Dask)", "",
-             f"| film | d_c | coordination | at t / t0 | T < {ASYMPTOTIC_TEMPERATURE} dE reached | status |",
-             "| --- | --- | --- | --- | --- | --- |"]
+             f"{args.dc_t_end} t0, `wetmd scan` on Dask; the thin film's runs whose T stays above "
+             f"{ASYMPTOTIC_TEMPERATURE} dE continued to {args.dc_late_end} t0)", "",
+             f"| film | d_c | coordination at {args.dc_t_end} t0 | coordination (asymptotic) | at t / t0 | "
+             f"T < {ASYMPTOTIC_TEMPERATURE} dE reached | status |",
+             "| --- | --- | --- | --- | --- | --- | --- |"]
     for film, film_rows in rows.items():
         for r in film_rows:
             t0 = r.get("t0_theory") or math.nan
             at = r.get("coordination_final_time")
-            lines.append(f"| {film} | {r['value']} | {_nan(r.get('coordination_final')):.3g} | "
+            first = r.get("coordination_at_t_end", r.get("coordination_final"))
+            lines.append(f"| {film} | {r['value']} | {_nan(first):.3g} | {_nan(r.get('coordination_final')):.3g} | "
                          f"{_nan(at) / t0:.2f} | {r.get('coordination_final_reached_threshold')} | {r['status']} |")
     thin = sorted((float(r["value"]), _nan(r.get("coordination_final"))) for r in rows["thin"])
     paper, tolerance, what = DC_CHECK
@@ -423,6 +444,8 @@ def main(argv=None):
     parser.add_argument("--dc-values", default="1.01,1.035,1.07")
     parser.add_argument("--dc-n", type=int, default=2048)
     parser.add_argument("--dc-t-end", type=float, default=6.0)
+    parser.add_argument("--dc-late-end", type=float, default=20.0,
+                        help="[t0] continue the thin-film scan runs whose T stays above 0.06 dE to here")
     parser.add_argument("--runs", default="/tmp/wetmd-validation/structure")
     parser.add_argument("--cross-check", default="/tmp/accept",
                         help="the runs of validation/clustered/reference_gas.py")
