@@ -3,24 +3,30 @@ collapse, the growth law and the largest cluster's two regimes (paper Figs. 4, 5
 
     python validation/structure/run.py [--n 32768] [--seeds 3] [--phi 0.0195,0.039]
         [--films thin,thick] [--extra N:PHI:FILM:SEEDS,...] [--dc-values 1.01,1.035,1.07]
-        [--dc-n 2048] [--dc-t-end 6] [--cross-check DIR] [--workers 2] [--runs DIR]
+        [--dc-n 2048] [--dc-t-end 6] [--dc-late-end 20] [--cross-check DIR] [--workers 2] [--runs DIR]
 
 Each (phi, film, seed) is one MD run of the periodic gas from t = 0 to `T_END` t0 (past
 the paper's percolation time), with the settings the clustered-regime study recommends
 past t0 (the adaptive stiffness, the thin film's shell outside d_c), a snapshot every
-0.1 t0. `wetmd.analysis.analyze_run` reads each run; per (phi, film, N) the seeds are
+0.1 t0. A run with no percolating cluster by then is continued from its last snapshot to
+`LATE_END` t0 (`wetmd.runner.extend_run`): its percolation time comes from the
+continuation, and its largest cluster is analysed at the continuation's end.
+`wetmd.analysis.analyze_run` reads each run; per (phi, film, N) the seeds are
 combined (mean, 95 % interval: Student's t over seeds, or the run's own interval for
 one seed). `--extra` adds configurations at another N (e.g. 32768:0.0195:thin:1): the
-same quantities at two N, to show what is finite size. The coordination against d_c (Figs. 17-19) is a `wetmd scan` of
-capillary.rupture_distance on Dask for each film (`--dc-values`, N = `--dc-n`, to
-`--dc-t-end` t0, phi = 1.95 %, the same MD settings; `--dc-values ''` skips it).
+same quantities at two N, to show what is finite size. The coordination against d_c
+(Figs. 17-19) is a `wetmd scan` of capillary.rupture_distance on Dask for each film
+(`--dc-values`, N = `--dc-n`, to `--dc-t-end` t0, phi = 1.95 %, the same MD settings;
+`--dc-values ''` skips it); the thin film's runs whose T is still above 0.06 dE there
+(the paper's asymptotic value is taken where T first falls below) are continued to
+`--dc-late-end` t0.
 
 The event-driven cross-check reads the reference gas of validation/clustered (N = 4000,
 phi = 1.95 %, thin film, periodic, seed 1, both engines from t = 0 to 3 t0, made by
-``python validation/clustered/reference_gas.py --runs DIR``; `--cross-check DIR`) and
-compares the cluster statistics of its six snapshots, MD against event-driven, from the
-same initial state (the event-driven engine to the percolation time is out of reach here:
-0 to 3 t0 alone took it 83 minutes).
+``python validation/clustered/reference_gas.py --runs DIR``; `--cross-check DIR`),
+continues both engines from their own 3 t0 snapshots to T_END[0.0195] = 5 t0, the
+study's run length at that phi, and compares the cluster statistics, MD against
+event-driven, and each engine's percolation and reach-across times.
 
 Writes report.json (a list, one entry per (phi, film, N)), report.md and structure.png
 beside this file; exits 1 when a result is outside its tolerance of the paper's value
@@ -44,6 +50,9 @@ T_END = {0.0195: 5.0, 0.039: 4.0}
 LATE_END = {0.0195: 8.0}
 """[t0]: how far a run that has not percolated by T_END goes on, as a continuation from
 its last snapshot (`wetmd.runner.extend_run`), so that every seed has a percolation time."""
+LARGEST_CLUSTER_KEYS = ("fractal_dimension_partial_small", "fractal_dimension_partial_large", "fractal_dimension_box",
+                        "fractal_dimension_box_large", "box_crossover_length")
+"""The summary keys of the largest cluster at a run's last snapshot (Figs. 13-16)."""
 SNAPSHOT_SPACING = 0.1
 """[t0] between snapshots: the resolution of the percolation time."""
 MD = {"adaptive_stiffness": True, "thin_shell": "outside"}
@@ -122,6 +131,9 @@ def run_one(job):
         summary["continued_to_over_t0"] = LATE_END[phi]
         for key in ("percolation_time", "reach_across_time"):
             summary[key] = summary[key] if summary[key] is not None else later[key]
+        # the largest cluster's structure at the continuation's end, as for the runs that percolated
+        for key in LARGEST_CLUSTER_KEYS:
+            summary[key] = later.get(key)
         summary["largest_cluster_fraction_continued"] = later["largest_cluster_fraction"][-1]
     return (n, phi, film, seed), summary
 
@@ -168,9 +180,11 @@ def derived(summary: dict) -> dict:
         "fractal_dimension_rg_trend_range": _trend_range(summary.get("fractal_dimension_rg_trend", [])),
         "gamma_late": _nan(summary["gamma_late"]),
         "percolated": perc is not None,
+        "continued": summary.get("continued_to_over_t0") is not None,
         "T_rot_over_T_tr_last_spread": _ratio(summary["T_rot"][before], summary["T_tr"][before]),
         "T_int_over_T_tr_last_spread": _ratio(summary["T_int"][before], summary["T_tr"][before]),
-        "largest_cluster_fraction_end": summary["largest_cluster_fraction"][-1],
+        "largest_cluster_fraction_end": summary.get("largest_cluster_fraction_continued",
+                                                    summary["largest_cluster_fraction"][-1]),
         "coordination_final": _nan(summary.get("coordination_final")),
     }
 
@@ -223,6 +237,8 @@ def entry(key: tuple, runs: list[dict]) -> dict:
         out[f"{name}_per_seed"] = [q[name] for q in quantities]
     out["fractal_dimension_rg_ci"] = out["fractal_dimension_rg_interval"]
     out["seeds_percolated"] = int(sum(q["percolated"] for q in quantities))
+    out["seeds_continued"] = int(sum(q["continued"] for q in quantities))
+    out["continued_to_over_t0"] = LATE_END.get(phi)
     out["verdicts"] = verdicts(out)
     return out
 
@@ -417,7 +433,10 @@ def markdown(entries, command, commit, version, wall) -> list[str]:
     for e in entries:
         lines += [f"## phi = {e['volume_fraction']:.2%}, {e['film']} film, N = {e['n_particles']}, "
                   f"{e['seeds']} seed(s), to {e['t_end_over_t0']} t0 ({e['wall_s_per_run']:.0f} s per run)", "",
-                  f"Percolated in {e['seeds_percolated']} of {e['seeds']} seed(s) by {e['t_end_over_t0']} t0.", "",
+                  f"Percolated in {e['seeds_percolated']} of {e['seeds']} seed(s)"
+                  + (f"; {e['seeds_continued']} seed(s) continued from {e['t_end_over_t0']} to "
+                     f"{e['continued_to_over_t0']} t0 (not percolated by then; their largest cluster analysed "
+                     "at the continuation's end)." if e["seeds_continued"] else f" by {e['t_end_over_t0']} t0."), "",
                   "| quantity | paper | tolerance | ours | verdict |", "| --- | --- | --- | --- | --- |"]
         for name in CHECKS:
             paper, tolerance, what = check_of(name, e["volume_fraction"])
