@@ -1,9 +1,9 @@
 """The bridge table on the device: bridged partners per particle, the form in which bridges
 outlive a list rebuild, a reorder and a sample. Between rebuilds the force kernel keeps
-the bridge state per neighbour slot (``bridged``, beside ``neighbors``); `collect_bridges`
-writes it into the table before each rebuild (and for a read-out), `build_neighbors`
-reads it back into the new list's slots, and `remap_bridges` renames partners after a
-reorder. Launched by `wetmd.md.bridges.BridgeTable`."""
+the bridge state in the order of each neighbour row (its first ``bridged_slots[i]`` slots
+are the bridged pairs); `collect_bridges` writes them into the table before each rebuild
+(and for a read-out), `build_neighbors` puts the table's pairs first in the new rows,
+and `remap_bridges` renames partners after a reorder. Launched by `wetmd.md.bridges.BridgeTable`."""
 
 import warp as wp
 
@@ -33,27 +33,22 @@ def bridge_kernels(features: tuple, module: str):
 
     @wp.kernel(module=MODULE, enable_backward=False)
     def collect_bridges(
-        neighbors: wp.array2d(dtype=wp.int32), neighbor_count: wp.array(dtype=wp.int32),
-        bridged: wp.array2d(dtype=wp.int8), bridge_rows: wp.array2d(dtype=wp.int32),
+        neighbors: wp.array2d(dtype=wp.int32), bridged_slots: wp.array(dtype=wp.int32), bridge_rows: wp.array2d(dtype=wp.int32),
         bridge_count: wp.array(dtype=wp.int32), flags: wp.array(dtype=wp.int32), p: P,
     ):
-        """Row i of the table: the partners of i's bridged list slots, in slot order. With
+        """Row i of the table: the partners in i's bridged list slots, in slot order. With
         the half layout a slot holds the pair for both rows: the counts start at zero
         (cleared by the launcher) and both rows take it (the CPU runs the threads in turn)."""
         i = wp.tid()
         if wp.static(HALF):
-            for n in range(neighbor_count[i]):
-                if bridged[i, n] != wp.int8(0):
-                    j = neighbors[i, n] & INDEX_MASK
-                    append_partner(bridge_rows, bridge_count, i, j, flags, p)
-                    append_partner(bridge_rows, bridge_count, j, i, flags, p)
+            for n in range(bridged_slots[i]):
+                j = neighbors[i, n] & INDEX_MASK
+                append_partner(bridge_rows, bridge_count, i, j, flags, p)
+                append_partner(bridge_rows, bridge_count, j, i, flags, p)
         else:
-            count = int(0)
-            for n in range(neighbor_count[i]):
-                if bridged[i, n] != wp.int8(0):
-                    if count < p.max_bridges:
-                        bridge_rows[i, count] = neighbors[i, n] & INDEX_MASK
-                    count += 1
+            count = bridged_slots[i]
+            for n in range(wp.min(count, p.max_bridges)):
+                bridge_rows[i, n] = neighbors[i, n] & INDEX_MASK
             if count > p.max_bridges:
                 wp.atomic_max(flags, BRIDGE_OVERFLOW, count)
             bridge_count[i] = wp.min(count, p.max_bridges)

@@ -1,6 +1,6 @@
 """Pair forces on the device: the core and bridge force laws, and the force kernel that
 also carries the bridge state from step to step (formation, persistence, rupture), held
-per neighbour-list slot.
+in the order of each particle's neighbour list: its bridged pairs first.
 
 The same formulas in plain Python, the reference the tests hold these to, are in
 `wetmd.kernels.laws`.
@@ -89,10 +89,25 @@ def forces_kernel(features: tuple, module: str, slot_displacement, with_energy: 
         inside = p.contact_force * wp.min(r - T(D), T(0.0))
         return p.capillary_scale * (cumulative(r, p) - p.phi_formation) + inside
 
+    @wp.func
+    def move_slot(neighbors: wp.array2d(dtype=wp.int32), i: int, n: int, nb: int, bond: bool):
+        """Slot n of row i changes its bridge state (`bond`: formed): it swaps places with
+        the first unbridged slot (a formation) or the last bridged one (a rupture), so the
+        row keeps its bridged pairs first. Returns the new count of bridged slots."""
+        if bond:
+            slot = neighbors[i, n]
+            neighbors[i, n] = neighbors[i, nb]
+            neighbors[i, nb] = slot
+            return nb + 1
+        slot = neighbors[i, n]
+        neighbors[i, n] = neighbors[i, nb - 1]
+        neighbors[i, nb - 1] = slot
+        return nb - 1
+
     def forces(
         active: wp.array(dtype=wp.int32), active_count: wp.array(dtype=wp.int32),
         x: wp.array(dtype=V), neighbors: wp.array2d(dtype=wp.int32), neighbor_count: wp.array(dtype=wp.int32),
-        bridged: wp.array2d(dtype=wp.int8), bridges_now: wp.array(dtype=wp.int32),
+        bridged_slots: wp.array(dtype=wp.int32), bridges_now: wp.array(dtype=wp.int32),
         f: wp.array(dtype=V), potential: wp.array(dtype=T), ruptures: wp.array(dtype=wp.int64),
         overlap: wp.array(dtype=T), p: P, stride: int,
     ):
@@ -102,9 +117,11 @@ def forces_kernel(features: tuple, module: str, slot_displacement, with_energy: 
         k < active_count[0]: thread t takes k = t, t + stride, ... (stride = the launch
         dimension), so the count need not be read on the host.
 
-        The bridge state of pair (i, neighbors[i, n]) is ``bridged[i, n]``, beside the
-        neighbour in its list slot, updated in place (each thread writes only its own
-        rows). A bridge persists while r < d_c, ruptures at r >= d_c (counted by the
+        Row i's first ``bridged_slots[i]`` slots hold its bridged pairs, the rest the
+        others: no state to load per pair, and the test "bridged?" is n < that count,
+        which a branch predictor follows. A bridge that forms moves its slot to the end
+        of the bridged block, one that ruptures to the start of the unbridged block (a
+        swap within the row; each thread writes only its own rows). A bridge persists while r < d_c, ruptures at r >= d_c (counted by the
         smaller index; dE leaves U_b), and forms when an unbridged pair comes closer than
         the formation distance. At fixed positions the kernel is idempotent (the bridge
         decisions are already taken), so the energy kernel may run after the step's. A
@@ -140,14 +157,18 @@ def forces_kernel(features: tuple, module: str, slot_displacement, with_energy: 
             ui = T(0.0)
             worst = overlap[i]
             now = int(0)
-            for n in range(neighbor_count[i]):
+            row_count = neighbor_count[i]
+            nb = int(0)
+            if wp.static(WET):
+                nb = bridged_slots[i]
+            n = int(0)
+            while n < row_count:
                 slot = neighbors[i, n]
                 j = slot & INDEX_MASK
                 dr = slot_displacement(slot, x, xi, p.length)
                 r2 = wp.dot(dr, dr)
-                was = bool(False)
-                if wp.static(WET):
-                    was = bridged[i, n] != wp.int8(0)
+                was = n < nb
+                step = int(1)
                 reach_sq = p.free_reach_sq
                 flat = bool(False)
                 if was:
@@ -183,7 +204,8 @@ def forces_kernel(features: tuple, module: str, slot_displacement, with_energy: 
                                 if wp.static(HALF):
                                     bridges_now[j] = bridges_now[j] + 1
                         if bond != was:
-                            bridged[i, n] = wp.int8(int(bond))
+                            nb = move_slot(neighbors, i, n, nb, bond)
+                            step = int(bond)  # a rupture brings an unvisited bridged pair into slot n
                     force = (dr / r) * magnitude
                     fi = fi + force
                     if wp.static(ENERGY):
@@ -194,9 +216,13 @@ def forces_kernel(features: tuple, module: str, slot_displacement, with_energy: 
                             potential[j] = potential[j] + T(0.5) * energy
                         overlap[j] = wp.max(overlap[j], T(D) - r)
                 elif was:  # surely beyond d_c: the bridge ruptures
-                    bridged[i, n] = wp.int8(0)
+                    nb = move_slot(neighbors, i, n, nb, False)
+                    step = 0
                     if i < j:
                         ruptures[i] = ruptures[i] + wp.int64(1)
+                n += step
+            if wp.static(WET):
+                bridged_slots[i] = nb
             if wp.static(HALF):
                 f[i] = f[i] + fi
                 if wp.static(ENERGY):

@@ -62,7 +62,7 @@ def neighbor_kernels(features: tuple, module: str, minimum_image, pack_slot):
     def build_neighbors(
         grid: wp.uint64, x: wp.array(dtype=V), x_ref: wp.array(dtype=V),
         neighbors: wp.array2d(dtype=wp.int32), neighbor_count: wp.array(dtype=wp.int32),
-        bridged: wp.array2d(dtype=wp.int8), bridges_now: wp.array(dtype=wp.int32),
+        bridged_slots: wp.array(dtype=wp.int32), bridges_now: wp.array(dtype=wp.int32),
         active: wp.array(dtype=wp.int32), active_count: wp.array(dtype=wp.int32),
         f: wp.array(dtype=V), potential: wp.array(dtype=T),
         bridge_rows: wp.array2d(dtype=wp.int32), bridge_count: wp.array(dtype=wp.int32),
@@ -70,8 +70,8 @@ def neighbor_kernels(features: tuple, module: str, minimum_image, pack_slot):
     ):
         """Verlet list: every j != i within the list radius (minimum image) — with the
         half layout only j > i — each slot holding j with the image of the pair
-        (`pack_slot`; positions just wrapped) and its bridge state (``bridged``) taken
-        from the bridge table.
+        (`pack_slot`; positions just wrapped); the pairs bridged in the bridge table first
+        (``bridged_slots[i]`` of them, the order the force kernel keeps).
 
         Particles with a non-empty list are appended to `active`, the only ones the force
         kernel visits until the next rebuild; the others are in free flight: no force, no
@@ -106,13 +106,16 @@ def neighbor_kernels(features: tuple, module: str, minimum_image, pack_slot):
                         keep = j > i
                     if keep:
                         if count < p.max_neighbors:
-                            neighbors[i, count] = pack_slot(j, raw, p.length)
+                            slot = pack_slot(j, raw, p.length)
+                            neighbors[i, count] = slot
                             if wp.static(WET):
                                 bond = int(0)
                                 for b in range(partners):
                                     if bridge_rows[i, b] == j:
                                         bond = 1
-                                bridged[i, count] = wp.int8(bond)
+                                if bond == 1:  # to the end of the bridged block
+                                    neighbors[i, count] = neighbors[i, found]
+                                    neighbors[i, found] = slot
                                 found += bond
                         count += 1
         if total > p.max_neighbors:  # all neighbours, in either layout: a scene that runs on the CPU runs on CUDA
@@ -123,6 +126,7 @@ def neighbor_kernels(features: tuple, module: str, minimum_image, pack_slot):
             if found < expected:
                 wp.atomic_add(flags, BRIDGE_LOST, expected - found)
             bridges_now[i] = found
+            bridged_slots[i] = found
         if total > 0:
             active[wp.atomic_add(active_count, 0, 1)] = i
         else:

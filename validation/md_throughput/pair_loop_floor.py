@@ -112,12 +112,12 @@ def make_up(engine) -> dict:
     """Per particle: list pairs, bridged, bridged in the flat part, in the shell, in contact."""
     nl, model = engine.neighbor_list, engine.model
     neighbors, count = nl.lists()
-    bridged = engine.bridge_table.bridged.numpy()
+    bridged = engine.bridge_table.bridged_slots.numpy()  # each row's first slots: its bridged pairs
     x = engine.x.numpy()
     rows = np.repeat(np.arange(engine.n), count)
     slots = np.concatenate([np.arange(c) for c in count])
     r = np.linalg.norm(engine.box.minimum_image(x[neighbors[rows, slots]] - x[rows]), axis=1)
-    bond = bridged[rows, slots] != 0 if bridged.shape[0] == engine.n else np.zeros(len(r), bool)
+    bond = slots < bridged[rows] if bridged.shape[0] == engine.n else np.zeros(len(r), bool)
     shell = model.rupture_distance - model.shell_width
     return {"pairs": len(r) / engine.n, "bridged": bond.sum() / engine.n,
             "bridged flat": (bond & (r > 1.0) & (r < shell)).sum() / engine.n,

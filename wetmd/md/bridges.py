@@ -1,8 +1,8 @@
 """The bridge state on the device, host side; the launcher of `wetmd.kernels.bridges`.
 
 Two forms (see `wetmd.kernels.bridges`): between list rebuilds the force kernel keeps
-each pair's state beside the neighbour in its list slot (``bridged``, int8, shaped like
-the neighbour list; ``bridges_now`` counts each particle's bridges); the table of
+the bridged pairs first in each particle's neighbour row (``bridged_slots`` of them;
+``bridges_now`` counts each particle's bridges at a read-out); the table of
 partners per particle (``rows``, ``counts``) carries bridges through a rebuild and a
 reorder, takes an initial state's pairs, and is what the read-out reads.
 """
@@ -20,19 +20,18 @@ class BridgeTable:
     Args:
         wp: the Warp module. kernels: the feature set's `Kernels`. device: Warp device.
         params: the launch parameters. n: particles. capacity: ``md.max_bridges``.
-        max_neighbors: the list's slots per particle. wet: False keeps 1 x 1 stubs.
+        wet: False keeps 1 x 1 stubs.
         half: the list holds each pair once (`MDModel.half_list`).
     """
 
-    def __init__(self, wp, kernels, device, params, n: int, capacity: int, max_neighbors: int, wet: bool,
-                 half: bool):
+    def __init__(self, wp, kernels, device, params, n: int, capacity: int, wet: bool, half: bool):
         self.wp, self.kernels, self.device, self.params = wp, kernels, device, params
         self.n, self.capacity, self.wet, self.half = n, capacity, wet, half
         rows = n if wet else 1
         self.rows = wp.zeros((rows, capacity if wet else 1), dtype=wp.int32, device=device)
         self.counts = wp.zeros(rows, dtype=wp.int32, device=device)
         self._spare_rows, self._spare_counts = wp.empty_like(self.rows), wp.empty_like(self.counts)
-        self.bridged = wp.zeros((rows, max_neighbors if wet else 1), dtype=wp.int8, device=device)
+        self.bridged_slots = wp.zeros(rows, dtype=wp.int32, device=device)
         self.bridges_now = wp.zeros(rows, dtype=wp.int32, device=device)
 
     def load(self, pairs: np.ndarray) -> None:
@@ -56,13 +55,13 @@ class BridgeTable:
         self.rows.assign(table)
         self.counts.assign(count)
 
-    def collect(self, neighbors, neighbor_count, flags) -> None:
+    def collect(self, neighbors, flags) -> None:
         """Write the list slots' bridge state into the table (before a rebuild, for a read-out)."""
         if self.wet:
             if self.half:
                 self.counts.zero_()  # the half list's slots add to both rows
             self.wp.launch(self.kernels.collect_bridges, self.n, inputs=[
-                neighbors, neighbor_count, self.bridged, self.rows, self.counts, flags, self.params,
+                neighbors, self.bridged_slots, self.rows, self.counts, flags, self.params,
             ], device=self.device)
 
     def remap(self, order, inverse) -> None:

@@ -169,8 +169,8 @@ class MDEngine:
         self.ids = wp.array(np.arange(self.n, dtype=np.int32), dtype=wp.int32, device=dev)
         self.flags = wp.zeros(FLAG_COUNT, dtype=wp.int32, device=dev)
         self._force_threads = 1 if self.device.is_cpu else self.n
-        self.bridge_table = BridgeTable(wp, self.kernels, dev, self.params, self.n, md["max_bridges"],
-                                        md["max_neighbors"], self.model.wet, self.model.half_list)
+        self.bridge_table = BridgeTable(wp, self.kernels, dev, self.params, self.n, md["max_bridges"], self.model.wet,
+                                        self.model.half_list)
         self.bridge_table.load(state.bridges)
         particles = {name: getattr(self, name) for name in PERMUTED}
         self.neighbor_list = NeighborList(wp, self.kernels, self.model, dev, self.params, particles, self.bridge_table,
@@ -195,7 +195,7 @@ class MDEngine:
                                                  self.params])
         self._kick = record(k.kick, [self.v, self.f, self.dt])
         force_inputs = [
-            nl.active, nl.active_count, self.x, nl.neighbors, nl.neighbor_count, bt.bridged, bt.bridges_now, self.f,
+            nl.active, nl.active_count, self.x, nl.neighbors, nl.neighbor_count, bt.bridged_slots, bt.bridges_now, self.f,
             self.potential, self.ruptures, self.overlap, self.params, self._force_threads,
         ]
         self._force_launch = record(k.forces, force_inputs, dim=self._force_threads)
@@ -399,7 +399,7 @@ class MDEngine:
     def state(self) -> State:
         """The current state as host arrays (float64), in particle order, positions in the
         box (the device wraps them only at list rebuilds: here the host does)."""
-        self.bridge_table.collect(self.neighbor_list.neighbors, self.neighbor_list.neighbor_count, self.flags)
+        self.bridge_table.collect(self.neighbor_list.neighbors, self.flags)
         self._check()  # a table overflow is flagged where the table is written: at a rebuild, and here
         pairs = self.bridge_table.pairs(self.ids.numpy())
         positions, images = self.box.wrap(self._by_id(self.x).astype(np.float64), self._by_id(self.image))

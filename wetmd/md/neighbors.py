@@ -55,7 +55,7 @@ class NeighborList:
         particles left without neighbours get zero force and energy."""
         bridges = self.bridges
         self._build = self.wp.launch(self.kernels.build_neighbors, self.n, inputs=[
-            self.grid.id, self.particles["x"], self.x_ref, self.neighbors, self.neighbor_count, bridges.bridged,
+            self.grid.id, self.particles["x"], self.x_ref, self.neighbors, self.neighbor_count, bridges.bridged_slots,
             bridges.bridges_now, self.active, self.active_count, f, potential, bridges.rows, bridges.counts, self.flags,
             self.params,
         ], device=self.device, record_cmd=True)
@@ -68,7 +68,7 @@ class NeighborList:
         wp.launch(self.kernels.plan_rebuild, 1, inputs=[self.rebuild_flag, self.counters, self.sort_due,
                                                         int(forced), int(self.model.spatial_sort)], device=self.device)
         if collect:
-            self.bridges.collect(self.neighbors, self.neighbor_count, self.flags)
+            self.bridges.collect(self.neighbors, self.flags)
         wp.launch(self.kernels.wrap, self.n, inputs=[self.particles["x"], self.particles["image"], self.params],
                   device=self.device)
         if self.model.spatial_sort:
