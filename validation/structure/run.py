@@ -348,9 +348,10 @@ def extend_reference(job) -> str:
     return continued(reference_paths(folder, engine)[0], CROSS_CHECK_START, T_END[0.0195]).name
 
 
-def cross_check(folder: str) -> list[str]:
+def cross_check(folder: str, entries: list[dict]) -> list[str]:
     """Report lines: the reference gas's cluster statistics per snapshot, both engines,
-    and each engine's percolation and reach-across times."""
+    and each engine's percolation and reach-across times, beside the seed-to-seed spread
+    of the study's MD runs at the N nearest 4000 (phi = 1.95 %, thin film) in `entries`."""
     from wetmd.analysis.run import analyze_run
 
     paths = {engine: reference_paths(folder, engine) for engine in ("ed", "md")}
@@ -376,6 +377,13 @@ def cross_check(folder: str) -> list[str]:
                  for key in ("percolation_time", "reach_across_time")]
         cells = [f"{t / t0:.2f}" if t is not None else f"none by {end:g}" for t in times]
         lines.append(f"| {'event-driven' if engine == 'ed' else 'MD'} | {cells[0]} | {cells[1]} |")
+    seeds = [e for e in entries if e["volume_fraction"] == 0.0195 and e["film"] == "thin"]
+    if seeds:
+        e = min(seeds, key=lambda e: abs(e["n_particles"] - 4000))
+        per_seed = [", ".join(f"{v:.2f}" if math.isfinite(v) else "none" for v in e[f"{key}_per_seed"])
+                    for key in ("percolation_time_over_t0", "reach_across_time_over_t0")]
+        lines.append(f"| MD, the study's {e['seeds']} seeds at N = {e['n_particles']} (other initial states) | "
+                     f"{per_seed[0]} | {per_seed[1]} |")
     lines.append("")
     return lines
 
@@ -510,7 +518,7 @@ def main(argv=None):
     lines = markdown(entries, command.strip(), commit, __version__, time.perf_counter() - start)
     failed = [f"{e['volume_fraction']}/{e['film']}/{e['n_particles']}: {name}"
               for e in entries for name, v in e["verdicts"].items() if v != "pass"]
-    lines += cross_check(args.cross_check)
+    lines += cross_check(args.cross_check, entries)
     if dc_rows:
         dc_lines, dc_failed = dc_table(dc_rows, args)
         lines += dc_lines
