@@ -127,7 +127,10 @@ def run_one(job):
     summary["wall_s"] = wall
     summary["continued_to_over_t0"] = None
     if summary["percolation_time"] is None and phi in LATE_END:
-        later = analyze_run(continued(path, T_END[phi], LATE_END[phi]))
+        late = continued(path, T_END[phi], LATE_END[phi])
+        later = analyze_run(late)
+        with RunFile(late) as run:
+            summary["continuation_wall_s"] = float(run.metadata["wall_time"])
         summary["continued_to_over_t0"] = LATE_END[phi]
         for key in ("percolation_time", "reach_across_time"):
             summary[key] = summary[key] if summary[key] is not None else later[key]
@@ -238,6 +241,7 @@ def entry(key: tuple, runs: list[dict]) -> dict:
     out["fractal_dimension_rg_ci"] = out["fractal_dimension_rg_interval"]
     out["seeds_percolated"] = int(sum(q["percolated"] for q in quantities))
     out["seeds_continued"] = int(sum(q["continued"] for q in quantities))
+    out["continuation_wall_s"] = [s["continuation_wall_s"] for s in runs if "continuation_wall_s" in s]
     out["continued_to_over_t0"] = LATE_END.get(phi)
     out["verdicts"] = verdicts(out)
     return out
