@@ -447,8 +447,8 @@ def markdown(entries, command, commit, version, wall) -> list[str]:
                   f"{e['seeds']} seed(s), to {e['t_end_over_t0']} t0 ({e['wall_s_per_run']:.0f} s per run)", "",
                   f"Percolated in {e['seeds_percolated']} of {e['seeds']} seed(s)"
                   + (f"; {e['seeds_continued']} seed(s) continued from {e['t_end_over_t0']} to "
-                     f"{e['continued_to_over_t0']} t0 (not percolated by then; their largest cluster analysed "
-                     "at the continuation's end)." if e["seeds_continued"] else f" by {e['t_end_over_t0']} t0."), "",
+                     f"{e['continued_to_over_t0']} t0 (no wrap-around by {e['t_end_over_t0']} t0; their largest "
+                     "cluster analysed at the continuation's end)." if e["seeds_continued"] else f" by {e['t_end_over_t0']} t0."), "",
                   "| quantity | paper | tolerance | ours | verdict |", "| --- | --- | --- | --- | --- |"]
         for name in CHECKS:
             paper, tolerance, what = check_of(name, e["volume_fraction"])
