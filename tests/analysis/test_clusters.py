@@ -184,6 +184,22 @@ def test_partial_clusters_of_a_chain_grow_linearly(rng):
     assert np.all(np.diff(mass) > 0)
 
 
+def test_partial_clusters_follow_the_bonds_around_the_box(rng):
+    """A closed ring of 40 particles wrapping around the box (L = 40): from every seed the
+    partial cluster of i bond steps is a straight line of 2i + 1 particles, r_g =
+    ((2i + 1)^2 - 1)^(1/2) / 12^(1/2), up to the half ring; it does not fold back at the
+    box's faces (each partial cluster is unwrapped from its own seed)."""
+    m = int(L)
+    ring, bonds = chain(m)
+    box, state = structure(ring, bonds + [(m - 1, 0)])
+    c = Clusters(box, 1.0).compute(state)
+    assert c.percolating[0]
+    mass, radius = partial_clusters(c, 0, starts=m, rng=rng)
+    shells = np.arange(m // 2)
+    np.testing.assert_allclose(mass[: m // 2], 2 * shells + 1)
+    np.testing.assert_allclose(radius[: m // 2], np.sqrt(((2 * shells + 1) ** 2 - 1) / 12), rtol=1e-12)
+
+
 def test_partition_leaves_out_percolating_clusters():
     """A chain that wraps around the box, drifting, beside a translating dimer: the
     partition is that of the dimer alone (the wrapped chain has no inertia of its own)."""

@@ -2,8 +2,8 @@
 
 * Partial clusters (Fig. 13): from a random particle of the cluster, the particles
   reached in at most i bond steps form a partial cluster of mass m(i) and radius of
-  gyration r_g(i); averaged over many starts, r_g(m) shows D_f ~ 2 at small m and 3 at
-  large m.
+  gyration r_g(i), unwrapped from that particle along the bonds; averaged over many
+  starts, r_g(m) gives D_f at small and at large m (the paper: 2 and 3).
 * Box counting (Figs. 15, 16): the number of boxes of edge l that hold a particle
   centre, N_box ~ l^-D, fitted between its saturations (`box_counting_fit`): below
   about d every centre has a box of its own (N_box = M, slope 0, which pulled D low),
@@ -20,7 +20,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.sparse.csgraph import shortest_path
+from scipy.sparse.csgraph import breadth_first_order
 
 from .clusters import Clusters
 
@@ -28,20 +28,38 @@ from .clusters import Clusters
 def partial_clusters(clusters: Clusters, cluster: int, starts: int, rng: np.random.Generator):
     """Mean r_g [d] of the partial clusters against their mean mass, over `starts` seeds.
 
+    Each partial cluster is unwrapped from its own seed along the bonds of a
+    breadth-first tree (each particle at its parent's position plus the minimum-image
+    bond vector), so in a cluster that wraps around the box a partial cluster larger than
+    the box keeps growing on the periodic network instead of folding back onto the
+    cluster's one global unwrapping.
+
     Returns (mass, radius): arrays over the shell index i = 0, 1, ... up to the largest
     shell reached by every start.
     """
     members = np.flatnonzero(clusters.labels == cluster)
     graph = clusters.graph[members][:, members]
-    positions = clusters.unwrapped[members]
+    positions = clusters.state.positions[members]
+    root = len(members)  # a virtual parent of the seed
     seeds = rng.choice(len(members), size=min(starts, len(members)), replace=False)
     curves = []
     for seed in seeds:  # one BFS at a time: memory O(cluster size)
-        hops = shortest_path(graph, unweighted=True, directed=False, indices=seed)
-        order = np.argsort(hops, kind="stable")
+        _, parent = breadth_first_order(graph, seed, directed=False, return_predecessors=True)
+        parent = np.where(parent < 0, root, parent)
+        offset = np.zeros((root + 1, 3))
+        hops = np.zeros(root + 1)
+        tree = parent[:root] != root
+        offset[:root][tree] = clusters.box.minimum_image(positions[tree] - positions[parent[tree]])
+        offset[seed] = positions[seed]
+        hops[:root][tree] = 1.0
+        up = np.append(parent, root)
+        while np.any(up[:root] != root):  # pointer jumping: sums up to the seed in log2(depth) passes
+            offset, hops = offset + offset[up], hops + hops[up]
+            up = up[up]
+        order = np.argsort(hops[:root], kind="stable")
         shell = hops[order]
-        depth = int(shell[np.isfinite(shell)].max())
-        x = positions[order]
+        depth = int(shell.max())
+        x = offset[order]
         cum_x = np.cumsum(x, axis=0)
         cum_x2 = np.cumsum(np.einsum("ij,ij->i", x, x))
         ends = np.searchsorted(shell, np.arange(depth + 1), side="right") - 1
