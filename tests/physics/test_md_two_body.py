@@ -1,10 +1,12 @@
-"""MD engine, two bodies: energy lost per rupture, bound pairs, thick-film passes.
+"""MD engine, two bodies (and three in one row): energy lost per rupture, bound pairs, thick-film passes.
 
 Outcomes by hand (docs/model.md): a pair with normal kinetic energy mu v^2 / 2 > dE
 separates with mu v'^2 / 2 = mu v^2 / 2 - dE (m = 1, mu = 1/2: v'^2 = v^2 - 4 dE);
 below that it stays bound. The MD reaches this as dt -> 0: O(dt^2) for the smooth
 shell law, O(dt) for the constant and Willett laws, whose forces jump at d and d_c.
 """
+
+import itertools
 
 import numpy as np
 import pytest
@@ -209,3 +211,34 @@ def test_pair_leaving_the_list_right_after_rupture_keeps_no_stale_bridge():
         assert len(engine.state().bridges) == 0
     engine.advance_to(engine.time)  # checks the flags
     assert engine.rupture_count() == 1 and engine.n_active == 0
+
+
+@pytest.mark.parametrize("far", [1.08, 1.07 * (1 + 1e-9)])
+@pytest.mark.parametrize("order", list(itertools.permutations(range(3))))
+def test_rupture_beside_another_bridge_of_the_same_particle(order, far):
+    """A particle bridged to two others, at rest: one partner beyond d_c = 1.07 (1.08: past
+    the margin of the r^2 test; just past d_c: decided on r), the other overlapping by
+    0.02. The first force evaluation ruptures the first bridge and moves its slot out of
+    the row's bridged block; the bridged slot that takes its place must still be computed
+    in that evaluation. In every labelling (which row holds the pairs, and in what order),
+    the remaining pair's force is the core's k delta less the bridge's pull, equal and
+    opposite, and the far particle feels nothing."""
+    from wetmd.kernels.laws import bridge_force
+
+    scene = few_body_scene(n=3)
+    model = MDModel.of(scene)
+    centre = np.full(3, scene.box_length / 2)
+    placed = [centre, centre + [far, 0.0, 0.0], centre + [0.0, 0.98, 0.0]]
+    x = np.empty((3, 3))
+    for label, position in zip(order, placed):
+        x[label] = position
+    middle, beyond, near = order
+    state = State(x, np.zeros((3, 3)), scene.box_length, bridges=[(middle, beyond), (middle, near)])
+    engine = MDEngine(scene, state)
+    force = engine._by_id(engine.f)
+    after = engine.state()
+    assert after.ruptures == 1 and after.bridges.tolist() == [sorted([middle, near])]
+    push = model.stiffness * 0.02 - bridge_force(model, 0.98)
+    np.testing.assert_allclose(force[near], [0.0, push, 0.0], rtol=1e-12)
+    np.testing.assert_allclose(force[middle], [0.0, -push, 0.0], rtol=1e-12)
+    assert not force[beyond].any()
