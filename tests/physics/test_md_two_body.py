@@ -1,4 +1,4 @@
-"""MD engine, two bodies (and three in one row): energy lost per rupture, bound pairs, thick-film passes.
+"""MD engine, two and three bodies: energy lost per rupture, bound pairs, thick-film passes.
 
 Outcomes by hand (docs/model.md): a pair with normal kinetic energy mu v^2 / 2 > dE
 separates with mu v'^2 / 2 = mu v^2 / 2 - dE (m = 1, mu = 1/2: v'^2 = v^2 - 4 dE);
