@@ -167,7 +167,9 @@ def forces_kernel(features: tuple, module: str, slot_displacement, with_energy: 
                 j = slot & INDEX_MASK
                 dr = slot_displacement(slot, x, xi, p.length)
                 r2 = wp.dot(dr, dr)
-                was = n < nb
+                was = bool(False)
+                if wp.static(WET):
+                    was = n < nb
                 step = int(1)
                 reach_sq = p.free_reach_sq
                 flat = bool(False)
