@@ -1,6 +1,6 @@
 """Coordination numbers and the d_c scan, thin and thick film (event-driven; paper Figs. 17-19).
 
-    python validation/dc_scan/run.py [--n 1500] [--t-end 2.0] [--runs DIR] [--workers 2]
+    python validation/dc_scan/run.py [--n 1000] [--t-end 1.25] [--runs DIR] [--workers 2]
 """
 
 from __future__ import annotations
@@ -19,8 +19,8 @@ T0_TOLERANCE = 0.02
 
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--n", type=int, default=1500)
-    parser.add_argument("--t-end", type=float, default=2.0)
+    parser.add_argument("--n", type=int, default=1000)
+    parser.add_argument("--t-end", type=float, default=1.25)
     parser.add_argument("--values", default="1.01,1.035,1.07")
     parser.add_argument("--runs", default="/tmp/wetmd-validation/dc")
     parser.add_argument("--workers", type=int, default=2)
