@@ -28,6 +28,28 @@ from ..scene import DIAMETER, MASS
 from ..state import State
 
 
+def unwrap_tree(box: Box, positions: np.ndarray, parent: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Positions [d] unwrapped along a forest, and each particle's depth in it (bond steps).
+
+    `parent[v]` is v's parent, or len(positions) for a root, which keeps its position;
+    every other particle sits at its parent's unwrapped position plus the minimum-image
+    bond vector. The sums up to the roots take log2(depth) vectorised passes (pointer
+    jumping).
+    """
+    n = len(positions)
+    offset = np.zeros((n + 1, 3))
+    depth = np.zeros(n + 1, dtype=np.int64)
+    tree = parent != n
+    offset[:n][tree] = box.minimum_image(positions[tree] - positions[parent[tree]])
+    offset[:n][~tree] = positions[~tree]
+    depth[:n][tree] = 1
+    up = np.append(parent, n)
+    while np.any(up[:n] != n):
+        offset, depth = offset + offset[up], depth + depth[up]
+        up = up[up]
+    return offset[:n], depth[:n]
+
+
 class Clusters:
     """Cluster decomposition of one state; call `compute`, then read the properties.
 
@@ -83,17 +105,7 @@ class Clusters:
         cols = np.concatenate([self.bonds[:, 1], self.bonds[:, 0], first])
         forest = coo_matrix((np.ones(len(rows)), (rows, cols)), shape=(n + 1, n + 1)).tocsr()
         _, parent = breadth_first_order(forest, n, directed=True, return_predecessors=True)
-        parent = parent[:n]
-        offset = np.zeros((n + 1, 3))
-        tree = parent != n
-        offset[:n][tree] = self.box.minimum_image(state.positions[tree] - state.positions[parent[tree]])
-        offset[:n][~tree] = state.positions[~tree]
-        # pointer jumping: sum the offsets up to the root in log2(depth) vectorised passes
-        up = np.append(parent, n)
-        while np.any(up[:n] != n):
-            offset = offset + offset[up]
-            up = up[up]
-        unwrapped = offset[:n]
+        unwrapped, _ = unwrap_tree(self.box, state.positions, parent[:n])
         spans = np.zeros((self.count, 3), dtype=bool)
         if len(self.bonds):
             i, j = self.bonds[:, 0], self.bonds[:, 1]

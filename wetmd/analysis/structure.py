@@ -22,7 +22,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.sparse.csgraph import breadth_first_order
 
-from .clusters import Clusters
+from .clusters import Clusters, unwrap_tree
 
 
 def partial_clusters(clusters: Clusters, cluster: int, starts: int, rng: np.random.Generator):
@@ -40,26 +40,15 @@ def partial_clusters(clusters: Clusters, cluster: int, starts: int, rng: np.rand
     members = np.flatnonzero(clusters.labels == cluster)
     graph = clusters.graph[members][:, members]
     positions = clusters.state.positions[members]
-    root = len(members)  # a virtual parent of the seed
     seeds = rng.choice(len(members), size=min(starts, len(members)), replace=False)
     curves = []
     for seed in seeds:  # one BFS at a time: memory O(cluster size)
         _, parent = breadth_first_order(graph, seed, directed=False, return_predecessors=True)
-        parent = np.where(parent < 0, root, parent)
-        offset = np.zeros((root + 1, 3))
-        hops = np.zeros(root + 1)
-        tree = parent[:root] != root
-        offset[:root][tree] = clusters.box.minimum_image(positions[tree] - positions[parent[tree]])
-        offset[seed] = positions[seed]
-        hops[:root][tree] = 1.0
-        up = np.append(parent, root)
-        while np.any(up[:root] != root):  # pointer jumping: sums up to the seed in log2(depth) passes
-            offset, hops = offset + offset[up], hops + hops[up]
-            up = up[up]
-        order = np.argsort(hops[:root], kind="stable")
+        unwrapped, hops = unwrap_tree(clusters.box, positions, np.where(parent < 0, len(members), parent))
+        order = np.argsort(hops, kind="stable")
         shell = hops[order]
         depth = int(shell.max())
-        x = offset[order]
+        x = unwrapped[order]
         cum_x = np.cumsum(x, axis=0)
         cum_x2 = np.cumsum(np.einsum("ij,ij->i", x, x))
         ends = np.searchsorted(shell, np.arange(depth + 1), side="right") - 1
