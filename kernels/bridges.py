@@ -3,7 +3,8 @@ outlive a list rebuild, a reorder and a sample. Between rebuilds the force kerne
 the bridge state in the order of each neighbour row (its first ``bridged_slots[i]`` slots
 are the bridged pairs); `collect_bridges` writes them into the table before each rebuild
 (and for a read-out), `build_neighbors` puts the table's pairs first in the new rows,
-and `remap_bridges` renames partners after a reorder. Launched by `wetmd.md.bridges.BridgeTable`."""
+and `remap_bridges` renames partners after a reorder. Launched by
+`wetmd.md.bridges.BridgeTable`."""
 
 import warp as wp
 
@@ -33,8 +34,9 @@ def bridge_kernels(features: tuple, module: str):
 
     @wp.kernel(module=MODULE, enable_backward=False)
     def collect_bridges(
-        neighbors: wp.array2d(dtype=wp.int32), bridged_slots: wp.array(dtype=wp.int32), bridge_rows: wp.array2d(dtype=wp.int32),
-        bridge_count: wp.array(dtype=wp.int32), flags: wp.array(dtype=wp.int32), p: P,
+        neighbors: wp.array2d(dtype=wp.int32), bridged_slots: wp.array(dtype=wp.int32),
+        bridge_rows: wp.array2d(dtype=wp.int32), bridge_count: wp.array(dtype=wp.int32),
+        flags: wp.array(dtype=wp.int32), p: P,
     ):
         """Row i of the table: the partners in i's bridged list slots, in slot order. With
         the half layout a slot holds the pair for both rows: the counts start at zero

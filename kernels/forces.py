@@ -94,15 +94,11 @@ def forces_kernel(features: tuple, module: str, slot_displacement, with_energy: 
         """Slot n of row i changes its bridge state (`bond`: formed): it swaps places with
         the first unbridged slot (a formation) or the last bridged one (a rupture), so the
         row keeps its bridged pairs first. Returns the new count of bridged slots."""
-        if bond:
-            slot = neighbors[i, n]
-            neighbors[i, n] = neighbors[i, nb]
-            neighbors[i, nb] = slot
-            return nb + 1
+        boundary = wp.where(bond, nb, nb - 1)
         slot = neighbors[i, n]
-        neighbors[i, n] = neighbors[i, nb - 1]
-        neighbors[i, nb - 1] = slot
-        return nb - 1
+        neighbors[i, n] = neighbors[i, boundary]
+        neighbors[i, boundary] = slot
+        return wp.where(bond, nb + 1, nb - 1)
 
     def forces(
         active: wp.array(dtype=wp.int32), active_count: wp.array(dtype=wp.int32),
@@ -121,14 +117,15 @@ def forces_kernel(features: tuple, module: str, slot_displacement, with_energy: 
         others: no state to load per pair, and the test "bridged?" is n < that count,
         which a branch predictor follows. A bridge that forms moves its slot to the end
         of the bridged block, one that ruptures to the start of the unbridged block (a
-        swap within the row; each thread writes only its own rows). A bridge persists while r < d_c, ruptures at r >= d_c (counted by the
-        smaller index; dE leaves U_b), and forms when an unbridged pair comes closer than
-        the formation distance. At fixed positions the kernel is idempotent (the bridge
-        decisions are already taken), so the energy kernel may run after the step's. A
-        pair beyond its reach (d or the formation distance;
-        d_c if bridged), or bridged in the force-free, energy-free part of the shell law
-        (between d and d_c - w), tested on r^2 with margins, costs no square root or
-        division and adds nothing (the sums are those of adding zeros, bit for bit).
+        swap within the row; each thread writes only its own rows). A bridge persists
+        while r < d_c, ruptures at r >= d_c (counted by the smaller index; dE leaves U_b),
+        and forms when an unbridged pair comes closer than the formation distance. At
+        fixed positions the kernel is idempotent (the bridge decisions are already taken),
+        so the energy kernel may run after the step's. A pair beyond its reach (d or the
+        formation distance; d_c if bridged), or bridged in the force-free, energy-free
+        part of the shell law (between d and d_c - w), tested on r^2 with margins, costs
+        no square root or division and adds nothing (the sums are those of adding zeros,
+        bit for bit).
 
         Half list (``layout == "half"``, the CPU, whose one thread runs the whole loop):
         each pair sits in the row of its smaller slot only and is computed once, the

@@ -96,8 +96,8 @@ def fill_params(model):
         "free_reach_sq": free_reach**2 * REACH_MARGIN, "bridged_reach_sq": model.rupture_distance**2 * REACH_MARGIN,
         "flat_low_sq": DIAMETER**2 * REACH_MARGIN, "flat_high_sq": shell_start**2 / REACH_MARGIN if flat else 0.0,
         "list_radius_sq": model.list_radius * model.list_radius, "rebuild_sq": model.rebuild_distance ** 2,
-        "sort_cell_width": model.sort_cell_width, "sort_grid_dim": model.sort_grid_dim, "max_neighbors": model.max_neighbors,
-        "max_bridges": model.max_bridges,
+        "sort_cell_width": model.sort_cell_width, "sort_grid_dim": model.sort_grid_dim,
+        "max_neighbors": model.max_neighbors, "max_bridges": model.max_bridges,
     }
     for name, value in values.items():
         setattr(p, name, value)

@@ -195,8 +195,8 @@ class MDEngine:
                                                  self.params])
         self._kick = record(k.kick, [self.v, self.f, self.dt])
         force_inputs = [
-            nl.active, nl.active_count, self.x, nl.neighbors, nl.neighbor_count, bt.bridged_slots, bt.bridges_now, self.f,
-            self.potential, self.ruptures, self.overlap, self.params, self._force_threads,
+            nl.active, nl.active_count, self.x, nl.neighbors, nl.neighbor_count, bt.bridged_slots, bt.bridges_now,
+            self.f, self.potential, self.ruptures, self.overlap, self.params, self._force_threads,
         ]
         self._force_launch = record(k.forces, force_inputs, dim=self._force_threads)
         self._energy_launch = record(k.forces_and_energy, force_inputs, dim=self._force_threads)
