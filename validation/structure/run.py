@@ -359,8 +359,9 @@ def cross_check(folder: str, entries: list[dict]) -> list[str]:
     from wetmd.analysis.run import analyze_run
 
     paths = {engine: reference_paths(folder, engine) for engine in ("ed", "md")}
-    if not all(p.exists() for pair in paths.values() for p in pair):
-        return ["## Event-driven cross-check", "", f"Not found: the runs {', '.join(str(p) for pair in paths.values() for p in pair)} "
+    files = [path for pair in paths.values() for path in pair]
+    if not all(path.exists() for path in files):
+        return ["## Event-driven cross-check", "", f"Not found: the runs {', '.join(map(str, files))} "
                 "(make the first two with `python validation/clustered/reference_gas.py`, then rerun this "
                 "script with --cross-check DIR).", ""]
     runs = {engine: [analyze_run(p) for p in pair] for engine, pair in paths.items()}
@@ -448,7 +449,8 @@ def markdown(entries, command, commit, version, wall) -> list[str]:
                   f"Percolated in {e['seeds_percolated']} of {e['seeds']} seed(s)"
                   + (f"; {e['seeds_continued']} seed(s) continued from {e['t_end_over_t0']} to "
                      f"{e['continued_to_over_t0']} t0 (no wrap-around by {e['t_end_over_t0']} t0; their largest "
-                     "cluster analysed at the continuation's end)." if e["seeds_continued"] else f" by {e['t_end_over_t0']} t0."), "",
+                     "cluster analysed at the continuation's end)." if e["seeds_continued"]
+                     else f" by {e['t_end_over_t0']} t0."), "",
                   "| quantity | paper | tolerance | ours | verdict |", "| --- | --- | --- | --- | --- |"]
         for name in CHECKS:
             paper, tolerance, what = check_of(name, e["volume_fraction"])
