@@ -13,8 +13,9 @@ past t0 (the adaptive stiffness, the thin film's shell outside d_c), a snapshot 
 continuation, and its largest cluster is analysed at the continuation's end.
 `wetmd.analysis.analyze_run` reads each run; per (phi, film, N) the seeds are
 combined (mean, 95 % interval: Student's t over seeds, or the run's own interval for
-one seed). `--extra` adds configurations at another N (e.g. 32768:0.0195:thin:1): the
-same quantities at two N, to show what is finite size. The coordination against d_c
+one seed). `--extra` adds configurations (e.g. 4096:0.0195:thin:3, 32768:0.156:thin:3):
+the same quantities at a second N, to show what is finite size, or at 15.6 %, where the
+paper's Fig. 13 shows the largest cluster's D = 3 regime. The coordination against d_c
 (Figs. 17-19) is a `wetmd scan` of capillary.rupture_distance on Dask for each film
 (`--dc-values`, N = `--dc-n`, to `--dc-t-end` t0, phi = 1.95 %, the same MD settings;
 `--dc-values ''` skips it); the thin film's runs whose T is still above 0.06 dE there
@@ -29,8 +30,9 @@ study's run length at that phi, and compares the cluster statistics, MD against
 event-driven, and each engine's percolation and reach-across times.
 
 Writes report.json (a list, one entry per (phi, film, N)), report.md and structure.png
-beside this file; exits 1 when a result is outside its tolerance of the paper's value
-(`CHECKS`).
+beside this file; exits 1 when a result at the study's N (`--n`) is outside its tolerance
+of the paper's value (`CHECKS`). The other N's verdicts are reported beside them, to show
+what is finite size, and do not set the exit status.
 """
 
 from __future__ import annotations
@@ -45,13 +47,15 @@ from pathlib import Path
 import numpy as np
 
 HERE = Path(__file__).parent
-T_END = {0.0195: 5.0, 0.039: 4.0}
-"""Run length [t0] per volume fraction: past the paper's percolation time."""
+T_END = {0.0195: 5.0, 0.039: 4.0, 0.156: 4.0}
+"""Run length [t0] per volume fraction: past the paper's percolation time. At 15.6 % (the
+volume fraction of Fig. 13 where the partial clusters' D = 3 is plain) the gas percolates
+near 1.2 t0: only the largest cluster's checks apply there (`AGGREGATION_PHIS`)."""
 LATE_END = {0.0195: 8.0}
 """[t0]: how far a run that has not percolated by T_END goes on, as a continuation from
 its last snapshot (`wetmd.runner.extend_run`), so that every seed has a percolation time."""
 LARGEST_CLUSTER_KEYS = ("fractal_dimension_partial_small", "fractal_dimension_partial_large", "fractal_dimension_box",
-                        "fractal_dimension_box_large", "box_crossover_length")
+                        "fractal_dimension_box_large", "box_crossover_length", "partial_clusters", "box_counting")
 """The summary keys of the largest cluster at a run's last snapshot (Figs. 13-16)."""
 SNAPSHOT_SPACING = 0.1
 """[t0] between snapshots: the resolution of the percolation time."""
@@ -76,6 +80,17 @@ CHECKS = {
 DC_CHECK = (6.0, 1.0, "Fig. 19: the thin film's asymptotic coordination falls towards 6 as d_c -> d")
 """The thin film's mean coordination in the largest cluster at the smallest d_c: within
 the tolerance of 6, and below its value at the largest d_c."""
+AGGREGATION_PHIS = (0.0195, 0.039)
+"""The volume fractions of the paper's aggregation results (Figs. 8-12), where the
+percolation time, D_f, xi and the collapse are checked; elsewhere they are reported."""
+AGGREGATION_CHECKS = ("percolation_time_over_t0", "fractal_dimension_rg", "xi", "collapse_scatter_ratio")
+PARTIAL_REACH = 10.0
+"""The partial clusters' D_f at large m is checked where the box is at least this many
+box-counting crossover lengths L_c wide, and reported as out of reach elsewhere. At
+15.6 %, N = 32768 (L = 13 L_c), the local slope of r_g(m) is 3 (>= 2.95) from r_g of about
+2.9 L_c to 0.41 L, where a partial cluster (a ball about its seed) starts to meet its own
+periodic images and its mass saturates: a box of 10 L_c leaves that regime a factor 1.4
+in r_g, a box under 7 L_c none."""
 REPORTED = ("reach_across_time_over_t0", "fractal_dimension_rg_trend_range", "gamma_late", "box_crossover_length",
             "T_rot_over_T_tr_last_spread", "T_int_over_T_tr_last_spread", "largest_cluster_fraction_end",
             "coordination_final", "growth_t_star_over_t0")
@@ -248,23 +263,44 @@ def entry(key: tuple, runs: list[dict]) -> dict:
 
 
 def check_of(name: str, phi: float):
+    """(paper value, tolerance, what the paper says) of check `name` at `phi`, or None
+    where the paper gives no value to check at that phi."""
+    if name in AGGREGATION_CHECKS and phi not in AGGREGATION_PHIS:
+        return None
     spec = CHECKS[name]
     return spec[phi] if isinstance(spec, dict) else spec
+
+
+def box_widths_over_crossover(out: dict) -> float:
+    """L / L_c: the box's edge over the seed-mean box-counting crossover length."""
+    from wetmd.scene import DIAMETER
+
+    length = (out["n_particles"] * math.pi * DIAMETER**3 / 6.0 / out["volume_fraction"]) ** (1.0 / 3.0)
+    return length / out["box_crossover_length"]
 
 
 def verdicts(out: dict) -> dict:
     """Per checked quantity: pass when |ours - paper| <= tolerance (the collapse ratio:
     ours <= tolerance); a quantity the run could not measure fails, and so does the
-    percolation time unless every seed percolated."""
+    percolation time unless every seed percolated. "reported" where the paper gives no
+    value at this phi; the partial clusters' large-m D_f is "out of reach" where the box is
+    under PARTIAL_REACH crossover lengths wide."""
     result = {}
     for name in CHECKS:
-        paper, tolerance, _ = check_of(name, out["volume_fraction"])
+        spec = check_of(name, out["volume_fraction"])
+        if spec is None:
+            result[name] = "reported"
+            continue
+        paper, tolerance, _ = spec
         ours = out[name]
         ok = math.isfinite(ours) and (ours <= tolerance if name == "collapse_scatter_ratio"
                                       else abs(ours - paper) <= tolerance)
         result[name] = "pass" if ok else "FAIL"
-    if out["seeds_percolated"] < out["seeds"]:
+    if result["percolation_time_over_t0"] == "pass" and out["seeds_percolated"] < out["seeds"]:
         result["percolation_time_over_t0"] = "FAIL"
+    widths = box_widths_over_crossover(out)
+    if not widths >= PARTIAL_REACH:  # NaN (no crossover) included
+        result["fractal_dimension_partial_large"] = f"out of reach (L = {widths:.1f} L_c)"
     return result
 
 
@@ -401,7 +437,7 @@ def figure(entries, summaries, path):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, (perc, growth, collapse, partition) = plt.subplots(1, 4, figsize=(20, 4.3))
+    fig, ((perc, growth, collapse), (partition, partial, boxes)) = plt.subplots(2, 3, figsize=(18, 9))
     for k, e in enumerate(entries):
         label = f"phi {e['volume_fraction']:.2%} {e['film']} N {e['n_particles']}"
         perc.plot(e["largest_cluster_fraction"]["time_over_t0"], e["largest_cluster_fraction"]["fraction"],
@@ -435,8 +471,39 @@ def figure(entries, summaries, path):
         partition.semilogy(t, [np.nan if v is None or v <= 0 else v for v in s[key]], "o-", ms=2, label=key)
     partition.set(xlabel="t / t0", ylabel="T [dE]", title="energy partition (Fig. 5), same run")
     partition.legend(fontsize=7)
+    largest_cluster_panels(entries, summaries, partial, boxes)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
+
+
+def largest_cluster_panels(entries, summaries, partial, boxes):
+    """Figs. 13 and 15 of the first seed of each thin-film (phi, N): r_g of the partial clusters
+    against their mass, and the box count against the box edge, each over the mass of the
+    largest cluster, with guides of D = 2 and 3."""
+    for k, e in enumerate(entries):
+        s = summaries[(e["n_particles"], e["volume_fraction"], e["film"])][0]
+        if "partial_clusters" not in s or e["film"] != "thin":
+            continue
+        label = f"phi {e['volume_fraction']:.2%} {e['film']} N {e['n_particles']}"
+        m, r = np.array(s["partial_clusters"]["mass"]), np.array(s["partial_clusters"]["radius"])
+        partial.loglog(m[1:], r[1:], "o-", ms=2, color=f"C{k}",
+                       label=f"{label}: D {e['fractal_dimension_partial_small_per_seed'][0]:.2f} / "
+                             f"{e['fractal_dimension_partial_large_per_seed'][0]:.2f}")
+        sizes, counts = np.array(s["box_counting"]["size"]), np.array(s["box_counting"]["count"])
+        boxes.loglog(sizes, counts / counts.max(), "o-", ms=2, color=f"C{k}",
+                     label=f"{label}: D {e['fractal_dimension_box_per_seed'][0]:.2f} / "
+                           f"{e['fractal_dimension_box_large_per_seed'][0]:.2f}")
+    m = np.geomspace(10.0, 3e4, 2)
+    partial.loglog(m, 0.5 * m**0.5, "k--", lw=0.8, label="D = 2")
+    partial.loglog(m, 0.7 * m ** (1 / 3), "k:", lw=0.8, label="D = 3")
+    partial.set(xlabel="partial cluster mass m", ylabel="r_g [d]", title="partial clusters of the largest (Fig. 13)")
+    partial.legend(fontsize=6)
+    sizes = np.geomspace(1.0, 100.0, 2)
+    boxes.loglog(sizes, 0.5 * sizes**-2.0, "k--", lw=0.8, label="D = 2")
+    boxes.loglog(sizes, 2.0 * sizes**-3.0, "k:", lw=0.8, label="D = 3")
+    boxes.set(xlabel="box edge l [d]", ylabel="boxes holding a centre / cluster mass",
+              title="box counting of the largest (Fig. 15)")
+    boxes.legend(fontsize=6)
 
 
 def markdown(entries, command, commit, version, wall) -> list[str]:
@@ -453,7 +520,7 @@ def markdown(entries, command, commit, version, wall) -> list[str]:
                      else f" by {e['t_end_over_t0']} t0."), "",
                   "| quantity | paper | tolerance | ours | verdict |", "| --- | --- | --- | --- | --- |"]
         for name in CHECKS:
-            paper, tolerance, what = check_of(name, e["volume_fraction"])
+            paper, tolerance, what = check_of(name, e["volume_fraction"]) or (None, "-", "no value at this phi")
             low, high = e[f"{name}_interval"]
             lines.append(f"| {name} | {what} | {tolerance} | {e[name]:.3g} [{low:.3g}, {high:.3g}] | "
                          f"{e['verdicts'][name]} |")
@@ -522,14 +589,20 @@ def main(argv=None):
     (HERE / "report.json").write_text(json.dumps(entries, indent=1, default=float) + "\n")
     figure(entries, summaries, HERE / "structure.png")
     lines = markdown(entries, command.strip(), commit, __version__, time.perf_counter() - start)
+    # the study's N sets the exit status; the --extra entries show what is finite size
     failed = [f"{e['volume_fraction']}/{e['film']}/{e['n_particles']}: {name}"
-              for e in entries for name, v in e["verdicts"].items() if v != "pass"]
+              for e in entries if e["n_particles"] == args.n for name, v in e["verdicts"].items() if v == "FAIL"]
+    finite_size = [f"{e['volume_fraction']}/{e['film']}/{e['n_particles']}: {name}"
+                   for e in entries if e["n_particles"] != args.n for name, v in e["verdicts"].items() if v == "FAIL"]
     lines += cross_check(args.cross_check, entries)
     if dc_rows:
         dc_lines, dc_failed = dc_table(dc_rows, args)
         lines += dc_lines
         failed += dc_failed
-    lines.append(f"Failed: {', '.join(failed)}." if failed else "Every check passed.")
+    if finite_size:
+        lines.append(f"Outside the tolerance at the other N (shown for what is finite size; they do not set the "
+                     f"exit status): {', '.join(finite_size)}.")
+    lines.append(f"Failed at N = {args.n}: {', '.join(failed)}." if failed else f"Every check passed at N = {args.n}.")
     (HERE / "report.md").write_text("\n".join(lines) + "\n")
     print("\n".join(lines))
     return 1 if failed else 0
