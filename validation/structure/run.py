@@ -540,7 +540,8 @@ def main(argv=None):
     parser.add_argument("--seeds", type=int, default=3)
     parser.add_argument("--phi", default="0.0195,0.039")
     parser.add_argument("--films", default="thin,thick")
-    parser.add_argument("--extra", default="", help="more configurations, N:PHI:FILM:SEEDS,...")
+    parser.add_argument("--extra", default="",
+                        help="more configurations, N:PHI:FILM:SEEDS,... (one given above: its number of seeds)")
     parser.add_argument("--dc-values", default="1.01,1.035,1.07")
     parser.add_argument("--dc-n", type=int, default=2048)
     parser.add_argument("--dc-t-end", type=float, default=6.0)
@@ -558,18 +559,19 @@ def main(argv=None):
     if args.n < 2 or args.seeds < 1:
         parser.error(f"--n {args.n} / --seeds {args.seeds}: at least 2 particles and 1 seed")
     Path(args.runs).mkdir(parents=True, exist_ok=True)
-    keys = [(args.n, phi, film) for phi in phis for film in args.films.split(",")]
-    jobs = [(n, phi, film, seed, args.runs) for n, phi, film in keys for seed in range(1, args.seeds + 1)]
+    seeds_of = {(args.n, phi, film): args.seeds for phi in phis for film in args.films.split(",")}
     for item in filter(None, args.extra.split(",")):
         try:
             n, phi, film, seeds = item.split(":")
             n, phi, seeds = int(n), float(phi), int(seeds)
         except ValueError:
             parser.error(f"--extra {item!r}: expected N:PHI:FILM:SEEDS, e.g. 32768:0.0195:thin:1")
-        if phi not in T_END or film not in ("thin", "thick"):
-            parser.error(f"--extra {item!r}: phi must be one of {sorted(T_END)}, film thin or thick")
-        keys.append((n, phi, film))
-        jobs += [(n, phi, film, seed, args.runs) for seed in range(1, seeds + 1)]
+        if phi not in T_END or film not in ("thin", "thick") or n < 2 or seeds < 1:
+            parser.error(f"--extra {item!r}: phi must be one of {sorted(T_END)}, film thin or thick, "
+                         "N at least 2, seeds at least 1")
+        seeds_of[(n, phi, film)] = seeds  # an --extra of a configuration above sets its seeds
+    keys = list(seeds_of)
+    jobs = [(*key, seed, args.runs) for key in keys for seed in range(1, seeds_of[key] + 1)]
     start = time.perf_counter()
     with ProcessPoolExecutor(args.workers) as pool:
         # the event-driven continuation first: the longest job
