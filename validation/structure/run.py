@@ -403,7 +403,7 @@ def cross_check(folder: str, entries: list[dict]) -> list[str]:
     runs = {engine: [analyze_run(p) for p in pair] for engine, pair in paths.items()}
     t0 = runs["ed"][0]["t0_theory"]
     end = T_END[0.0195]
-    lines = [f"## Event-driven cross-check: the reference gas, N = 4000, phi = 1.95 %, thin film, seed 1", "",
+    lines = ["## Event-driven cross-check: the reference gas, N = 4000, phi = 1.95 %, thin film, seed 1", "",
              f"Both engines from the same initial state to {CROSS_CHECK_START:g} t0 (the MD with the settings above), "
              f"each continued from its own last snapshot to {end:g} t0. Per snapshot, event-driven / MD:", "",
              "| t / t0 | " + " | ".join(CROSS_CHECK_KEYS) + " |", "|" + " --- |" * (len(CROSS_CHECK_KEYS) + 1)]
