@@ -87,15 +87,21 @@ def test_continuation_from_a_snapshot_at_a_later_time(tmp_path, runs_to_continue
 
 
 @pytest.mark.parametrize("engine", ["ed", "md"])
-def test_extend_run_continues_a_finished_run_from_its_last_snapshot(tmp_path, runs_to_continue, engine):
+def test_extend_run_continues_a_finished_run_from_its_last_snapshot(tmp_path, runs_to_continue, engine, monkeypatch):
     """`wetmd.runner.extend_run`: the continuation starts at the source's last snapshot
     (the same state, bit for bit, counters included), runs the source's scene to the later
     end, books every rupture (the event-driven energy balance K + U + E_diss holds to
-    rounding across it) and is reused once complete."""
+    rounding across it) and is reused once complete, without reading the start state again."""
+    import wetmd.initial
     from wetmd.runner import extend_run
 
     source, late = runs_to_continue[engine], tmp_path / "late.h5md"
     assert extend_run(source, late, ["run.t_end=0.04"]) == "done"
+
+    def unread(*args):
+        raise AssertionError("the reuse read the source's snapshot")
+
+    monkeypatch.setattr(wetmd.initial, "snapshot_state", unread)
     assert extend_run(source, late, ["run.t_end=0.04"]) == "skipped (complete)"
     with RunFile(source) as a, RunFile(late) as b:
         start, first = a.snapshot(-1), b.snapshot(0)

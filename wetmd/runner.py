@@ -107,6 +107,8 @@ def extend_run(source: str | Path, out: str | Path, overrides: list[str]) -> str
                              "resume it before extending it")
         scene = run.scene.with_overrides(overrides)
         engine = run.metadata["engine"]
+    if is_complete(out, scene) or resumable(out, scene, engine):  # reused or resumed: no start state read
+        return ensure_run(scene, engine, out)
     state, _, _ = snapshot_state(source, scene, engine, -1)
     return ensure_run(scene, engine, out, state)
 
