@@ -87,10 +87,10 @@ AGGREGATION_CHECKS = ("percolation_time_over_t0", "fractal_dimension_rg", "xi", 
 PARTIAL_REACH = 10.0
 """The partial clusters' D_f at large m is checked where the box is at least this many
 box-counting crossover lengths L_c wide, and reported as out of reach elsewhere. At
-15.6 %, N = 32768 (L = 13 L_c), the local slope of r_g(m) is 3 (>= 2.95) from r_g of about
-2.9 L_c to 0.41 L, where a partial cluster (a ball about its seed) starts to meet its own
-periodic images and its mass saturates: a box of 10 L_c leaves that regime a factor 1.4
-in r_g, a box under 7 L_c none."""
+15.6 %, N = 32768 (L = 13 L_c), the local slope of log m against log r_g is 3 (>= 2.95)
+from r_g of 3.0-4.0 L_c to 0.40-0.42 L (three seeds), where a partial cluster (a ball
+about its seed) starts to meet its own periodic images and its mass saturates: a box
+under about 8.5 L_c leaves no D = 3 regime, one of 10 L_c a factor 1.2 in r_g."""
 REPORTED = ("reach_across_time_over_t0", "fractal_dimension_rg_trend_range", "gamma_late", "box_crossover_length",
             "T_rot_over_T_tr_last_spread", "T_int_over_T_tr_last_spread", "largest_cluster_fraction_end",
             "coordination_final", "growth_t_star_over_t0")
