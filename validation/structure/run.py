@@ -3,7 +3,8 @@ collapse, the growth law and the largest cluster's two regimes (paper Figs. 4, 5
 
     python validation/structure/run.py [--n 32768] [--seeds 3] [--phi 0.0195,0.039]
         [--films thin,thick] [--extra N:PHI:FILM:SEEDS,...] [--dc-values 1.01,1.035,1.07]
-        [--dc-n 2048] [--dc-t-end 6] [--dc-late-end 20] [--cross-check DIR] [--workers 2] [--runs DIR]
+        [--dc-n 2048] [--dc-t-end 6] [--dc-late-end 20] [--cross-check DIR] [--engine-pairs N:SEEDS]
+        [--workers 2] [--runs DIR]
 
 Each (phi, film, seed) is one MD run of the periodic gas from t = 0 to `T_END` t0 (past
 the paper's percolation time), with the settings the clustered-regime study recommends
@@ -27,7 +28,9 @@ phi = 1.95 %, thin film, periodic, seed 1, both engines from t = 0 to 3 t0, made
 ``python validation/clustered/reference_gas.py --runs DIR``; `--cross-check DIR`),
 continues both engines from their own 3 t0 snapshots to T_END[0.0195] = 5 t0, the
 study's run length at that phi, and compares the cluster statistics, MD against
-event-driven, and each engine's percolation and reach-across times.
+event-driven, and each engine's percolation and reach-across times. `--engine-pairs N:SEEDS`
+adds pairs at N particles (1.95 %, thin film): the MD study run of each seed and the
+event-driven run from the same initial state, to 5 t0.
 
 Writes report.json (a list, one entry per (phi, film, N)), report.md and structure.png
 beside this file; exits 1 when a result at the study's N (`--n`) is outside its tolerance
@@ -154,6 +157,23 @@ def run_one(job):
             summary[key] = later.get(key)
         summary["largest_cluster_fraction_continued"] = later["largest_cluster_fraction"][-1]
     return (n, phi, film, seed), summary
+
+
+def run_event_driven(job):
+    """The event-driven run of one study configuration: the same scene as the MD's, so the
+    same seeded initial state (reused when complete, resumed when killed), and its summary.
+    No continuation: past 5 t0 it costs hours."""
+    from wetmd.analysis.run import analyze_run
+    from wetmd.io.h5md import RunFile
+    from wetmd.runner import ensure_run
+
+    n, phi, film, seed, folder = job
+    path = Path(folder) / f"ed-n{n}-phi{phi}-{film}-seed{seed}.h5md"
+    what = ensure_run(scene_of(n, phi, film, seed), "ed", path)
+    with RunFile(path) as run:
+        wall = float(run.metadata["wall_time"])
+    print(f"structure: {path.name}: {what} (run wall {wall:.0f} s)", flush=True)
+    return analyze_run(path) | {"wall_s": wall}
 
 
 def collapse_scatter_ratio(summary: dict, t0: float) -> float:
@@ -429,6 +449,35 @@ def cross_check(folder: str, entries: list[dict]) -> list[str]:
     return lines
 
 
+PAIR_TIMES = (3.0, 4.0, 5.0)
+"""[t0]: the times of the engine pairs' largest-cluster fraction."""
+
+
+def engine_pairs(pairs: list[tuple[dict, dict]]) -> list[str]:
+    """Report lines: per seed, the MD run and the event-driven run from the same initial
+    state (`--engine-pairs`), their wrap-around and reach-across times, the largest
+    cluster's fraction at PAIR_TIMES and its coordination at the end."""
+    if not pairs:
+        return []
+    n = pairs[0][0]["n_particles"]
+    lines = [f"## Engine pairs: the MD and the event-driven engine from the same initial states (N = {n}, "
+             f"phi = 1.95 %, thin film, to {T_END[0.0195]:g} t0)", "",
+             "| seed | engine | wrap-around / t0 | reach-across / t0 | largest fraction at "
+             + " / ".join(f"{t:g}" for t in PAIR_TIMES) + " t0 | coordination at the end | run wall [s] |",
+             "| --- | --- | --- | --- | --- | --- | --- |"]
+    for seed, pair in enumerate(pairs, start=1):
+        for engine, s in zip(("MD", "event-driven"), pair):
+            t0, times = s["t0_theory"], np.array(s["snapshot_time"]) / s["t0_theory"]
+            end = s.get("continued_to_over_t0") or times[-1]
+            when = [f"{s[key] / t0:.2f}" if s[key] is not None else f"none by {end:.0f}"
+                    for key in ("percolation_time", "reach_across_time")]
+            fractions = " / ".join(f"{s['largest_cluster_fraction'][int(np.argmin(abs(times - t)))]:.2f}"
+                                   for t in PAIR_TIMES)
+            lines.append(f"| {seed} | {engine} | {when[0]} | {when[1]} | {fractions} | "
+                         f"{_nan(s.get('coordination_final')):.3g} | {s['wall_s']:.0f} |")
+    return lines + [""]
+
+
 def figure(entries, summaries, path):
     import matplotlib
 
@@ -550,6 +599,9 @@ def main(argv=None):
     parser.add_argument("--runs", default="/tmp/wetmd-validation/structure")
     parser.add_argument("--cross-check", default="/tmp/accept",
                         help="the runs of validation/clustered/reference_gas.py")
+    parser.add_argument("--engine-pairs", default="", metavar="N:SEEDS",
+                        help="also run the event-driven engine from the MD's initial states at phi = 1.95 %%, "
+                             "thin film, N particles, seeds 1..SEEDS (hours each past t0)")
     parser.add_argument("--workers", type=int, default=2)
     args = parser.parse_args(argv)
     phis = [float(p) for p in args.phi.split(",")]
@@ -570,6 +622,15 @@ def main(argv=None):
             parser.error(f"--extra {item!r}: phi must be one of {sorted(T_END)}, film thin or thick, "
                          "N at least 2, seeds at least 1")
         seeds_of[(n, phi, film)] = seeds  # an --extra of a configuration above sets its seeds
+    pair_jobs = []
+    if args.engine_pairs:
+        try:
+            n, seeds = (int(v) for v in args.engine_pairs.split(":"))
+        except ValueError:
+            parser.error(f"--engine-pairs {args.engine_pairs!r}: expected N:SEEDS, e.g. 2000:1")
+        if n < 2 or seeds < 1:
+            parser.error(f"--engine-pairs {args.engine_pairs!r}: N at least 2, seeds at least 1")
+        pair_jobs = [(n, 0.0195, "thin", seed, args.runs) for seed in range(1, seeds + 1)]
     keys = list(seeds_of)
     jobs = [(*key, seed, args.runs) for key in keys for seed in range(1, seeds_of[key] + 1)]
     start = time.perf_counter()
@@ -577,7 +638,10 @@ def main(argv=None):
         # the event-driven continuation first: the longest job
         reference = [pool.submit(extend_reference, (args.cross_check, engine)) for engine in ("ed", "md")
                      if reference_paths(args.cross_check, engine)[0].exists()]
+        event_driven = [pool.submit(run_event_driven, job) for job in pair_jobs]
+        md_of_pairs = [pool.submit(run_one, job) for job in pair_jobs]
         results = list(pool.map(run_one, jobs))
+        pairs = [(md.result()[1], ed.result()) for md, ed in zip(md_of_pairs, event_driven)]
         for job in reference:
             job.result()
     summaries = {key: [s for (n, phi, film, _), s in results if (n, phi, film) == key] for key in keys}
@@ -597,6 +661,7 @@ def main(argv=None):
     finite_size = [f"{e['volume_fraction']}/{e['film']}/{e['n_particles']}: {name}"
                    for e in entries if e["n_particles"] != args.n for name, v in e["verdicts"].items() if v == "FAIL"]
     lines += cross_check(args.cross_check, entries)
+    lines += engine_pairs(pairs)
     if dc_rows:
         dc_lines, dc_failed = dc_table(dc_rows, args)
         lines += dc_lines
