@@ -264,3 +264,18 @@ def test_fractal_trend_fits_each_half_t0_window_on_its_own(rng):
     assert [w[2] for w in trend] == pytest.approx([2.0, 3.0, 3.0], abs=1e-9)
     few = _fractal_trend([np.array([10.0, 20.0])], [np.array([3.0, 4.0])], [100.0], t0)
     assert few == [[100.0, 150.0, None]]
+
+
+def test_fractal_trend_joins_a_lone_end_snapshot_to_the_window_before(rng):
+    """Snapshots every 0.1 t0 from t0 to 2 t0, D_f = 2 before 1.5 t0 and 3 after: the last
+    snapshot, on the edge of a third window, joins the second (a window of one end
+    snapshot with few clusters gave D_f = 4.7 beside 2.0 in a run of the structure study)."""
+    from wetmd.analysis.run import _fractal_trend
+
+    t0 = 100.0
+    times = [100.0 + 10.0 * k for k in range(11)]
+    masses = [rng.integers(10, 2000, 300).astype(float) for _ in times]
+    radii = [m ** (0.5 if t < 150.0 else 1 / 3) for m, t in zip(masses, times)]
+    trend = _fractal_trend(masses, radii, times, t0)
+    assert [w[:2] for w in trend] == [[100.0, 150.0], [150.0, 250.0]]
+    assert [w[2] for w in trend] == pytest.approx([2.0, 3.0], abs=1e-9)

@@ -163,17 +163,25 @@ TREND_WINDOW = 0.5
 def _fractal_trend(masses, radii, times, t0) -> list:
     """D_f from r_g(m) in successive windows of TREND_WINDOW t0 over the pooled snapshots
     (`masses[k]`, `radii[k]` at `times[k]`): [[t_from, t_to, D_f], ...] [time], D_f None
-    where a window has too few clusters to fit."""
+    where a window has too few clusters to fit. A last window holding under half the
+    snapshots of the one before it joins that one, so that no D_f rests on a lone end
+    snapshot (the last snapshot on a window's edge made a window of its own)."""
     if not times or not math.isfinite(t0):
         return []
-    width, out = TREND_WINDOW * t0, []
+    width, windows = TREND_WINDOW * t0, []
     start = min(times)
     while start <= max(times):
         inside = [k for k, t in enumerate(times) if start <= t < start + width]
         if inside:
-            fit = fractal_fit(np.concatenate([masses[k] for k in inside]), np.concatenate([radii[k] for k in inside]))
-            out.append([float(start), float(start + width), _finite(fit.d_f)])
+            windows.append([start, start + width, inside])
         start += width
+    if len(windows) >= 2 and 2 * len(windows[-1][2]) < len(windows[-2][2]):
+        last = windows.pop()
+        windows[-1] = [windows[-1][0], last[1], windows[-1][2] + last[2]]
+    out = []
+    for start, end, inside in windows:
+        fit = fractal_fit(np.concatenate([masses[k] for k in inside]), np.concatenate([radii[k] for k in inside]))
+        out.append([float(start), float(end), _finite(fit.d_f)])
     return out
 
 
