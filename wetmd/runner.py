@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from pathlib import Path
 
 from .io.checkpoint import checkpoint_path, read_checkpoint
@@ -76,16 +77,17 @@ def resume_file(out: str | Path, progress: bool = False, announce=None, scene: S
         return simulation.run(sim, scene, writer, progress=progress, checkpoint=checkpoint, resume=driver)
 
 
-def ensure_run(scene: Scene, engine: str, out: str | Path, state: State | None = None) -> str:
+def ensure_run(scene: Scene, engine: str, out: str | Path, state: State | Callable[[], State] | None = None) -> str:
     """Make `out` a complete run of `scene`: reuse it if complete, resume it from its
-    checkpoint if a run of the same scene was killed, else run it (from `state`, else the
-    seeded initial state). Returns what was done: "skipped (complete)", "resumed" or "done"."""
+    checkpoint if a run of the same scene was killed, else run it (from `state`, or the
+    state a callable `state` returns, called only then; else the seeded initial state).
+    Returns what was done: "skipped (complete)", "resumed" or "done"."""
     if is_complete(out, scene):
         return "skipped (complete)"
     if resumable(out, scene, engine):  # a worker killed mid-run (or a stricter guard) left a checkpoint
         resume_file(out, scene=scene)
         return "resumed"
-    run_to_file(scene, engine, out, state, overwrite=True)
+    run_to_file(scene, engine, out, state() if callable(state) else state, overwrite=True)
     return "done"
 
 
@@ -107,10 +109,7 @@ def extend_run(source: str | Path, out: str | Path, overrides: list[str]) -> str
                              "resume it before extending it")
         scene = run.scene.with_overrides(overrides)
         engine = run.metadata["engine"]
-    if is_complete(out, scene) or resumable(out, scene, engine):  # reused or resumed: no start state read
-        return ensure_run(scene, engine, out)
-    state, _, _ = snapshot_state(source, scene, engine, -1)
-    return ensure_run(scene, engine, out, state)
+    return ensure_run(scene, engine, out, lambda: snapshot_state(source, scene, engine, -1)[0])
 
 
 def resumable(out: str | Path, scene: Scene, engine: str) -> bool:
