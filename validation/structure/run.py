@@ -121,17 +121,19 @@ def continued(path: Path, start: float, end: float) -> Path:
     return late
 
 
-def run_one(job):
-    """One run (reused when complete, resumed when killed) and its summary."""
+def run_one(job, engine: str = "md"):
+    """One run of `engine` (reused when complete, resumed when killed) and its summary.
+    The same scene gives both engines the same seeded initial state. Only the MD's runs
+    are continued past T_END: the event-driven engine's would cost hours."""
     from wetmd.analysis.run import analyze_run
     from wetmd.io.h5md import RunFile
     from wetmd.runner import ensure_run
 
     n, phi, film, seed, folder = job
-    path = Path(folder) / f"md-n{n}-phi{phi}-{film}-seed{seed}.h5md"
+    path = Path(folder) / f"{engine}-n{n}-phi{phi}-{film}-seed{seed}.h5md"
     start = time.perf_counter()
     try:
-        what = ensure_run(scene_of(n, phi, film, seed), "md", path)
+        what = ensure_run(scene_of(n, phi, film, seed), engine, path)
     except Exception:
         import traceback
 
@@ -144,7 +146,7 @@ def run_one(job):
     summary = analyze_run(path)
     summary["wall_s"] = wall
     summary["continued_to_over_t0"] = None
-    if summary["percolation_time"] is None and phi in LATE_END:
+    if summary["percolation_time"] is None and phi in LATE_END and engine == "md":
         late = continued(path, T_END[phi], LATE_END[phi])
         later = analyze_run(late)
         with RunFile(late) as run:
@@ -157,23 +159,6 @@ def run_one(job):
             summary[key] = later.get(key)
         summary["largest_cluster_fraction_continued"] = later["largest_cluster_fraction"][-1]
     return (n, phi, film, seed), summary
-
-
-def run_event_driven(job):
-    """The event-driven run of one study configuration: the same scene as the MD's, so the
-    same seeded initial state (reused when complete, resumed when killed), and its summary.
-    No continuation: past 5 t0 it costs hours."""
-    from wetmd.analysis.run import analyze_run
-    from wetmd.io.h5md import RunFile
-    from wetmd.runner import ensure_run
-
-    n, phi, film, seed, folder = job
-    path = Path(folder) / f"ed-n{n}-phi{phi}-{film}-seed{seed}.h5md"
-    what = ensure_run(scene_of(n, phi, film, seed), "ed", path)
-    with RunFile(path) as run:
-        wall = float(run.metadata["wall_time"])
-    print(f"structure: {path.name}: {what} (run wall {wall:.0f} s)", flush=True)
-    return analyze_run(path) | {"wall_s": wall}
 
 
 def collapse_scatter_ratio(summary: dict, t0: float) -> float:
@@ -293,9 +278,7 @@ def check_of(name: str, phi: float):
 
 def box_widths_over_crossover(out: dict) -> float:
     """L / L_c: the box's edge over the seed-mean box-counting crossover length."""
-    from wetmd.scene import DIAMETER
-
-    length = (out["n_particles"] * math.pi * DIAMETER**3 / 6.0 / out["volume_fraction"]) ** (1.0 / 3.0)
+    length = scene_of(out["n_particles"], out["volume_fraction"], out["film"], 1).box_length
     return length / out["box_crossover_length"]
 
 
@@ -638,10 +621,10 @@ def main(argv=None):
         # the event-driven continuation first: the longest job
         reference = [pool.submit(extend_reference, (args.cross_check, engine)) for engine in ("ed", "md")
                      if reference_paths(args.cross_check, engine)[0].exists()]
-        event_driven = [pool.submit(run_event_driven, job) for job in pair_jobs]
+        event_driven = [pool.submit(run_one, job, "ed") for job in pair_jobs]
         md_of_pairs = [pool.submit(run_one, job) for job in pair_jobs]
         results = list(pool.map(run_one, jobs))
-        pairs = [(md.result()[1], ed.result()) for md, ed in zip(md_of_pairs, event_driven)]
+        pairs = [(md.result()[1], ed.result()[1]) for md, ed in zip(md_of_pairs, event_driven)]
         for job in reference:
             job.result()
     summaries = {key: [s for (n, phi, film, _), s in results if (n, phi, film) == key] for key in keys}
@@ -656,10 +639,12 @@ def main(argv=None):
     figure(entries, summaries, HERE / "structure.png")
     lines = markdown(entries, command.strip(), commit, __version__, time.perf_counter() - start)
     # the study's N sets the exit status; the --extra entries show what is finite size
-    failed = [f"{e['volume_fraction']}/{e['film']}/{e['n_particles']}: {name}"
-              for e in entries if e["n_particles"] == args.n for name, v in e["verdicts"].items() if v == "FAIL"]
-    finite_size = [f"{e['volume_fraction']}/{e['film']}/{e['n_particles']}: {name}"
-                   for e in entries if e["n_particles"] != args.n for name, v in e["verdicts"].items() if v == "FAIL"]
+    failed, finite_size = [], []
+    for e in entries:
+        for name, verdict in e["verdicts"].items():
+            if verdict == "FAIL":
+                (failed if e["n_particles"] == args.n else finite_size).append(
+                    f"{e['volume_fraction']}/{e['film']}/{e['n_particles']}: {name}")
     lines += cross_check(args.cross_check, entries)
     lines += engine_pairs(pairs)
     if dc_rows:
