@@ -32,6 +32,10 @@ START, END = 1.5, 3.0  # [t0]
 CHECK_TIMES = (2.0, 2.5, 3.0)
 OUT = {"thin_shell": "outside"}
 ADAPTIVE = {"adaptive_stiffness": True}
+MATCHED = {"match_temperature": True}
+"""Not a scene key: the MD starts from `wetmd.initial.soft_sphere_state` of the shared
+state (velocities scaled once so that the MD's potential energy does not come out of the
+kinetic energy), not from the state as it is."""
 VARIANTS = {
     "event-driven": ("ed", {}),
     "k fixed, shell inside (default)": ("md", {}),
@@ -40,8 +44,15 @@ VARIANTS = {
     "adaptive, shell outside, floor dE / 4": ("md", {**ADAPTIVE, **OUT, "adaptive_floor": 0.25}),
     "adaptive, shell outside, dt = t_c / 15": ("md", {**ADAPTIVE, **OUT, "dt_fraction": 15}),
     "adaptive, shell outside, w = 0.01": ("md", {**ADAPTIVE, **OUT, "shell_width": 0.01}),
+    "k fixed, shell outside, T matched": ("md", {**OUT, **MATCHED}),
+    "adaptive, shell outside, T matched": ("md", {**ADAPTIVE, **OUT, **MATCHED}),
+    "adaptive, shell outside, floor 4 dE, T matched": ("md", {**ADAPTIVE, **OUT, "adaptive_floor": 4.0, **MATCHED}),
+    "adaptive, shell outside, floor dE / 4, T matched": ("md", {**ADAPTIVE, **OUT, "adaptive_floor": 0.25,
+                                                               **MATCHED}),
+    "adaptive, shell outside, dt = t_c / 15, T matched": ("md", {**ADAPTIVE, **OUT, "dt_fraction": 15, **MATCHED}),
+    "adaptive, shell outside, w = 0.01, T matched": ("md", {**ADAPTIVE, **OUT, "shell_width": 0.01, **MATCHED}),
 }
-CHOSEN = "adaptive, shell outside"
+CHOSEN = "adaptive, shell outside, T matched"
 STATISTICS = ("temperature", "bridges_per_particle", "ruptures_per_particle", "mean_cluster_mass",
               "largest_cluster_coordination")
 TOLERANCE = 0.05
@@ -55,6 +66,7 @@ def scene_of(n: int, seed: int, t_end: float, md: dict):
     from wetmd.scene import Scene
 
     md = dict(md)
+    md.pop("match_temperature", None)
     fraction = md.pop("dt_fraction", None)
     scene = Scene.from_dict({"system": {"n_particles": n, "seed": seed, "boundaries": "periodic"},
                              "run": {"t_end": t_end, "sample_interval": 0.025, "snapshots": 4}, "md": md})
@@ -103,6 +115,7 @@ def continuation(job):
 
 
 def _continuation(job):
+    from wetmd.initial import soft_sphere_state
     from wetmd.io.h5md import RunFile
     from wetmd.runner import ensure_run
 
@@ -113,7 +126,8 @@ def _continuation(job):
         start = run.snapshot(-1)
     slug = "-".join(f"{k}={v}" for k, v in md.items()) or "default"
     path = Path(folder) / f"{engine}-{slug}-seed{seed}.h5md"
-    ensure_run(scene, engine, path, start)
+    matched = (lambda: soft_sphere_state(start, scene)[0]) if md.get("match_temperature") else start
+    ensure_run(scene, engine, path, matched)
     print(f"clustered: {name}, seed {seed}: {path.name} complete", flush=True)
     with RunFile(path) as run:
         t, temperature = run.observable("temperature")
