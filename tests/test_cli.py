@@ -129,6 +129,21 @@ def test_extend_run_needs_a_finished_run(tmp_path, runs_to_continue):
         extend_run(unfinished, tmp_path / "late.h5md", ["run.t_end=0.04"])
 
 
+def test_match_temperature_scales_the_velocities_once(tmp_path, runs_to_continue, capsys):
+    """The event-driven snapshot's velocities, all scaled by one factor above 1 (the MD's
+    cores hold some potential energy even in the dilute gas), the positions as they were."""
+    out = tmp_path / "matched.h5md"
+    assert main(["run", "--engine", "md", "--out", str(out), "--initial", str(runs_to_continue["ed"]),
+                 "--initial-snapshot", "-1", "--match-temperature", *SMALL, "--set", "run.t_end=0.04"]) == 0
+    assert "wetmd: velocities scaled by 1.0" in capsys.readouterr().out
+    with RunFile(runs_to_continue["ed"]) as a, RunFile(out) as b:
+        before, after = a.snapshot(-1), b.snapshot(0)
+        ratio = after.velocities / before.velocities
+        np.testing.assert_allclose(ratio, ratio[0, 0], rtol=1e-12)
+        assert 1.0 < ratio[0, 0] < 1.01
+        np.testing.assert_allclose(after.positions, before.positions, rtol=0, atol=1e-12)
+
+
 def test_continuation_must_start_before_the_end(tmp_path, runs_to_continue, capsys):
     assert main(["run", "--engine", "ed", "--out", str(tmp_path / "x.h5md"), "--initial",
                  str(runs_to_continue["ed"]), "--initial-snapshot", "-1", *SMALL]) == 2
@@ -141,6 +156,7 @@ def test_continuation_must_start_before_the_end(tmp_path, runs_to_continue, caps
     (["run", "missing.toml"], "cannot read scene file 'missing.toml'"),
     (["run", "--set", "capillary.film=wet"], "capillary.film = 'wet'"),
     (["run", "--initial", "nothing.h5"], "'nothing.h5': no such file"),
+    (["run", "--match-temperature"], "--match-temperature: needs --initial and --engine md"),
 ])
 def test_bad_input_is_one_line_exit_2(argv, message, capsys):
     assert main(argv) == 2

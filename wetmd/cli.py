@@ -1,7 +1,7 @@
 """The `wetmd` command line.
 
     wetmd run [SCENE.toml] [--engine md|ed] [--out FILE.h5md] [--set key=value ...]
-              [--initial FILE.h5md [--initial-snapshot K]] [--force] [--quiet] [--debug]
+              [--initial FILE.h5md [--initial-snapshot K] [--match-temperature]] [--force] [--quiet] [--debug]
     wetmd run --resume FILE.h5md
     wetmd scene [SCENE.toml] [--set key=value ...] [--resolved]
     wetmd analyze RUN.h5md [RUN.h5md ...] [--out DIR] [--starts K] [--force]
@@ -50,7 +50,7 @@ def fresh_output(stem: str, engine: str, folder: Path = Path("runs")) -> Path:
 
 
 def command_run(args) -> int:
-    from .initial import snapshot_state
+    from .initial import snapshot_state, soft_sphere_state
     from .runner import resume_file, run_to_file
 
     announce = None if args.quiet else print
@@ -65,11 +65,20 @@ def command_run(args) -> int:
     else:
         scene = load_scene(args.scene, args.set)
         state = None
+        if args.match_temperature and not (args.initial and args.engine == "md"):
+            raise ValueError("--match-temperature: needs --initial and --engine md (it fits a hard-sphere state "
+                             "to the MD's soft cores)")
         if args.initial:
             state, moved, ruptured = snapshot_state(args.initial, scene, args.engine, args.initial_snapshot)
             if announce and (moved or ruptured):
                 announce(f"wetmd: for the hard spheres, {moved} overlapping pair(s) moved apart to contact and "
                          f"{ruptured} bridge(s) beyond d_c ruptured (booked, dE each)")
+            if args.match_temperature:
+                kinetic = state.kinetic_energy()
+                state, factor = soft_sphere_state(state, scene)
+                if announce:
+                    announce(f"wetmd: velocities scaled by {factor:.5f} for T = {state.temperature():.6g} in the MD: "
+                             f"{(factor**2 - 1) * kinetic:.6g} energy added for its potential energy")
         stem = Path(args.scene).stem if args.scene else "default"
         out = Path(args.out) if args.out else fresh_output(stem, args.engine)
         summary = run_to_file(scene, args.engine, out, state, progress=not args.quiet, overwrite=args.force,
@@ -209,6 +218,10 @@ def build_parser() -> argparse.ArgumentParser:
                      "continues its time, from the snapshot's t to run.t_end")
     run.add_argument("--initial-snapshot", type=int, default=0, metavar="K",
                      help="which snapshot of --initial (0 the first, -1 the last)")
+    run.add_argument("--match-temperature", action="store_true",
+                     help="with --engine md and an event-driven --initial: scale the velocities once so that the "
+                     "MD's potential energy (soft cores, rupture shells) does not come out of the kinetic energy "
+                     "(wetmd.initial.soft_sphere_state; for a clustered state past t0)")
     run.add_argument("--resume", metavar="FILE", help="continue the run of FILE from its checkpoint FILE.checkpoint")
     run.add_argument("--force", action="store_true", help="overwrite an existing --out file")
     run.add_argument("--quiet", action="store_true", help="print nothing but errors")

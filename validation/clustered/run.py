@@ -6,7 +6,10 @@ For each seed, the event-driven engine runs the reference gas (phi = 1.95 %, thi
 d_c = 1.07, periodic) from t = 0 to 1.5 t0; from that shared state the event-driven
 engine and each MD variant (`VARIANTS`: today's default; the adaptive stiffness with the
 thin-film shell inside and outside d_c; outside, at a lower floor, with a doubled step
-and with half the shell width) continue to 3 t0. Per variant, at 2, 2.5 and 3 t0:
+and with half the shell width) continue to 3 t0, the MD from the state as it is and,
+for the variants marked "T matched", from `wetmd.initial.soft_sphere_state` of it (the
+velocities scaled once so that the MD's potential energy does not come out of the
+kinetic energy). Per variant, at 2, 2.5 and 3 t0:
 T, bridges per particle, ruptures per particle since 1.5 t0, the mean cluster mass and
 the mean coordination in the largest cluster, as the seed mean of MD / event-driven - 1
 (paired: same state), with the standard error of those paired differences and, beside
@@ -174,28 +177,40 @@ def passes(row) -> list[str]:
     return failed
 
 
+FIGURE_T = ("event-driven", "k fixed, shell inside (default)", "adaptive, shell outside", CHOSEN)
+"""The variants whose T(t) the figure shows: the handoff's transient and its removal."""
+RESOLVED = ("temperature", "bridges_per_particle", "ruptures_per_particle", "largest_cluster_coordination")
+"""The statistics of the work-precision panel: the mean cluster mass is left out there, its
+event-driven seed spread (27 % at 3 t0) being larger than any variant's difference."""
+
+
 def figure(results, rows, seeds, path):
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    from matplotlib.ticker import NullFormatter
 
-    fig, (ax, front) = plt.subplots(1, 2, figsize=(11, 4.2))
-    for k, name in enumerate(VARIANTS):
+    colours = plt.get_cmap("tab20").colors
+    fig, (ax, front) = plt.subplots(1, 2, figsize=(12, 4.6))
+    for k, name in enumerate(FIGURE_T):
         for name_, seed, t, temperature, *_ in results:
             if name_ == name and seed == seeds[0]:
                 ax.plot(t, temperature, color=f"C{k}", lw=2.2 if name == "event-driven" else 1.2,
                         ls="-" if name == "event-driven" else "--", label=name)
     ax.set(xlabel="t / t0", ylabel="T [dE]", yscale="log", title=f"seed {seeds[0]}: T(t) from the shared state")
     ax.legend(fontsize=7)
-    for k, row in enumerate(rows, start=1):
-        error = max(abs(row[f"{stat}@{END}"]["relative_difference"]) for stat in STATISTICS)
-        front.scatter(row["wall_s"], error, color=f"C{k}", s=40, label=row["variant"])
-    spread = max(rows[0][f"{stat}@{END}"]["ed_spread"] for stat in STATISTICS)
-    front.axhline(spread, color="gray", ls=":", label="event-driven seed spread (largest)")
-    front.set(xlabel="MD wall s per continuation (1.5 -> 3 t0)", ylabel="largest |MD / ED - 1| at 3 t0",
-              xscale="log", yscale="log", title="work against error")
-    front.legend(fontsize=7)
+    for k, row in enumerate(rows):
+        error = max(abs(row[f"{stat}@{END}"]["relative_difference"]) for stat in RESOLVED)
+        matched = VARIANTS[row["variant"]][1].get("match_temperature", False)
+        front.scatter(row["wall_s"], error, color=colours[k % len(colours)], marker="s" if matched else "o", s=40,
+                      label=row["variant"])
+    front.axhline(TOLERANCE, color="gray", ls=":", label=f"tolerance {TOLERANCE}")
+    front.set(xlabel="MD wall s per continuation (1.5 -> 3 t0)",
+              ylabel="largest |MD / ED - 1| at 3 t0\n(T, bridges, ruptures, coordination)",
+              xscale="log", yscale="log", title="work against error (squares: T matched at the handoff)")
+    front.xaxis.set_minor_formatter(NullFormatter())
+    front.legend(fontsize=6, loc="upper left", bbox_to_anchor=(1.01, 1.0))
     fig.tight_layout()
     fig.savefig(path, dpi=110)
 

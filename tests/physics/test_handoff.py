@@ -1,0 +1,63 @@
+"""A hard-sphere (event-driven) state continued by the soft-core MD at its temperature."""
+
+import numpy as np
+import pytest
+
+from wetmd.initial import fcc_cluster, soft_sphere_state
+from wetmd.md import MDEngine
+from wetmd.scene import Scene
+
+TEMPERATURE = 0.05  # [dE]: clustered-gas cold, so that no bridge ruptures (rate ~ exp(-dE / T))
+SPACING = 1.035  # [d]: mid-well, where the thin film's bridge exerts no force and the cores do not touch
+RADIUS = 3.1  # [d]: 141 particles
+
+
+def cluster_scene(**md):
+    probe = fcc_cluster(40.0, RADIUS, SPACING, 1.0, np.random.default_rng(5))
+    n = probe.n_particles
+    scene = Scene.from_dict({"system": {"n_particles": n, "boundaries": "periodic",
+                                        "volume_fraction": n * np.pi / 6 / 40.0**3},
+                             "run": {"t_unit": "time"}, "md": md})
+    return scene, fcc_cluster(scene.box_length, RADIUS, SPACING, 1.5 * n * TEMPERATURE, np.random.default_rng(5))
+
+
+def mean_temperature(scene, state, samples=40, skip=8, interval=0.25) -> float:
+    """The MD's kinetic temperature [dE], averaged over samples `skip`..`samples` (after
+    the first 2 time units) of a run from `state`; no rupture allowed on the way."""
+    engine = MDEngine(scene, state.copy())
+    engine.adapt(state.temperature())
+    temperatures = []
+    for k in range(1, samples + 1):
+        engine.advance_to(state.time + k * interval)
+        obs = engine.observables()
+        temperatures.append(2.0 * obs["kinetic_energy"] / (3.0 * state.n_particles))
+    assert obs["rupture_count"] == 0
+    return float(np.mean(temperatures[skip:]))
+
+
+def test_soft_sphere_state_keeps_a_bridged_clusters_temperature():
+    """A bridged fcc cluster at T = 0.05 dE with every pair mid-well holds no MD potential
+    energy. As it is, the MD moves 8 % of its kinetic energy into core overlaps and
+    stretched bridges within a few cage times (measured 0.918 T); scaled by
+    `soft_sphere_state`, T stays within 2 % (measured 0.992), and the energy it added,
+    (factor^2 - 1) E_kin, is the kinetic energy the unscaled run lost, within 2 %."""
+    scene, cluster = cluster_scene(adaptive_stiffness=True, thin_shell="outside")
+    matched, factor = soft_sphere_state(cluster, scene)
+    as_it_is = mean_temperature(scene, cluster) / TEMPERATURE
+    kept = mean_temperature(scene, matched) / TEMPERATURE
+    assert as_it_is < 0.95
+    assert kept == pytest.approx(1.0, abs=0.02)
+    assert factor**2 - 1 == pytest.approx(1 - as_it_is, abs=0.02)
+    np.testing.assert_array_equal(matched.positions, cluster.positions)
+    np.testing.assert_array_equal(matched.bridges, cluster.bridges)
+
+
+def test_soft_sphere_state_refuses_a_state_the_md_holds_more_energy_in():
+    """Bridged pairs at 1.06 d lie in the default thin-film shell (inside d_c: [1.05, 1.07]),
+    each holding part of dE in the MD: far more than the cluster's kinetic energy."""
+    probe = fcc_cluster(40.0, 1.1, 1.06, 0.01, np.random.default_rng(5))
+    scene = Scene.from_dict({"system": {"n_particles": probe.n_particles, "boundaries": "periodic",
+                                        "volume_fraction": probe.n_particles * np.pi / 6 / 40.0**3},
+                             "run": {"t_unit": "time"}})
+    with pytest.raises(ValueError, match="holds E_pot = .* more than the relaxed MD stores"):
+        soft_sphere_state(probe, scene)
