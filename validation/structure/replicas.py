@@ -1,0 +1,157 @@
+"""Is the late wrap-around the MD's? MD replicas from the event-driven engine pairs' states at 1.5 t0.
+
+    python validation/structure/replicas.py [--seeds 3] [--replicas 8] [--ed-replicas 0] [--workers 2]
+
+The engine pairs of `run.py --engine-pairs 2000:3` (N = 2000, phi = 1.95 %, thin film, both
+engines from the same initial state to 5 t0) scatter too much seed to seed to order the
+engines. Here the structure is shared instead: from each event-driven run's snapshot at
+START t0 the MD (the study's settings) continues to the same end in `--replicas` replicas,
+each started at the state's temperature (`wetmd.initial.soft_sphere_state`) with the
+velocities multiplied by 1 + 1e-9 xi (xi standard normal, replica 0 unperturbed): after a
+few collision times they are independent trajectories from one state. The event-driven
+run's own continuation of that state is one more sample of the same question, and
+`--ed-replicas K` adds K event-driven replicas of it (perturbed alike, about 40 minutes
+each). If the MD
+wrapped around the box later than the event-driven model, the event-driven wrap-around
+time would sit low in the distribution of the MD replicas' times, seed after seed.
+Writes replicas.md and replicas.json beside this file; reports, checks no tolerance.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
+
+import numpy as np
+
+HERE = Path(__file__).parent
+START = 1.5  # [t0]
+PERTURBATION = 1e-9
+N = 2000
+
+
+def event_driven_path(folder: str, seed: int) -> Path:
+    return Path(folder) / f"ed-n{N}-phi0.0195-thin-seed{seed}.h5md"
+
+
+def replica(job):
+    """One replica of `engine` from the event-driven state at START: (engine, seed, replica,
+    wrap-around and reach-across times [t0] or None, wall s). The MD starts at the state's
+    temperature, the event-driven engine from the state as it is; replica 0 unperturbed."""
+    from wetmd.analysis.run import analyze_run
+    from wetmd.initial import soft_sphere_state
+    from wetmd.io.h5md import RunFile
+    from wetmd.runner import ensure_run
+
+    engine, seed, k, folder = job
+    with RunFile(event_driven_path(folder, seed)) as run:
+        scene = run.scene
+        index = int(np.argmin(np.abs(run.snapshot_times() / scene.t0 - START)))
+        start = run.snapshot(index)
+    spacing = 0.1
+    scene = scene.replace(run={"snapshots": round((scene["run"]["t_end"] - START) / spacing) + 1})
+
+    def perturbed():
+        state = soft_sphere_state(start, scene)[0] if engine == "md" else start.copy()
+        noise = np.random.default_rng(1000 * seed + k).normal(size=state.velocities.shape)
+        state.velocities = state.velocities * (1.0 + PERTURBATION * noise * (k > 0))
+        return state
+
+    path = Path(folder) / "replicas" / f"{engine}-n{N}-seed{seed}-from{START:g}t0-replica{k}.h5md"
+    path.parent.mkdir(parents=True, exist_ok=True)
+    ensure_run(scene, engine, path, perturbed)
+    summary = analyze_run(path)
+    with RunFile(path) as run:
+        wall = float(run.metadata["wall_time"])
+    t0 = scene.t0
+    times = [summary[key] / t0 if summary[key] is not None else None for key in ("percolation_time",
+                                                                                 "reach_across_time")]
+    print(f"replicas: {engine}, seed {seed}, replica {k}: wrap-around {times[0]}, reach-across {times[1]} "
+          f"({wall:.0f} s)", flush=True)
+    return engine, seed, k, *times, wall
+
+
+def event_driven_times(folder: str, seed: int):
+    """The event-driven run's own times [t0] (None: not by its end)."""
+    from wetmd.analysis.run import analyze_run
+
+    path = event_driven_path(folder, seed)
+    summary = analyze_run(path)
+    t0 = summary["t0_theory"]
+    return [summary[key] / t0 if summary[key] is not None else None for key in ("percolation_time",
+                                                                                "reach_across_time")]
+
+
+def earlier_fraction(times: list, x) -> float:
+    """The fraction of `times` before `x`, ties counted half; None (no wrap-around by the
+    end) is later than any time."""
+    def key(v):
+        return np.inf if v is None else v
+
+    return float(np.mean([1.0 if key(w) < key(x) else 0.5 if key(w) == key(x) else 0.0 for w in times]))
+
+
+def fmt(value) -> str:
+    return f"{value:.1f}" if value is not None else "none"
+
+
+def main(argv=None):
+    from wetmd import __version__
+    from wetmd.provenance import source_commit
+
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--seeds", type=int, default=3)
+    parser.add_argument("--replicas", type=int, default=8)
+    parser.add_argument("--ed-replicas", type=int, default=0)
+    parser.add_argument("--runs", default="/tmp/wetmd-validation/structure")
+    parser.add_argument("--workers", type=int, default=2)
+    args = parser.parse_args(argv)
+    seeds = list(range(1, args.seeds + 1))
+    jobs = [("ed", seed, k, args.runs) for seed in seeds for k in range(1, args.ed_replicas + 1)]
+    jobs += [("md", seed, k, args.runs) for seed in seeds for k in range(args.replicas)]
+    with ProcessPoolExecutor(args.workers) as pool:
+        results = list(pool.map(replica, jobs))
+        reference = dict(zip(seeds, pool.map(event_driven_times, [args.runs] * len(seeds), seeds)))
+    rows = []
+    for seed in seeds:
+        mine = [r for r in results if r[0] == "md" and r[1] == seed]
+        wrap = [r[3] for r in mine]
+        ed_wrap = [reference[seed][0]] + [r[3] for r in results if r[0] == "ed" and r[1] == seed]
+        rows.append({"seed": seed, "event_driven_wrap_t0": ed_wrap, "event_driven_reach_t0": reference[seed][1],
+                     "md_wrap_t0": wrap, "md_reach_t0": [r[4] for r in mine],
+                     "md_wrapped_by_end": int(sum(w is not None for w in wrap)),
+                     "fraction_of_md_wrapping_before_event_driven": [earlier_fraction(wrap, x) for x in ed_wrap],
+                     "md_wall_s": float(np.mean([r[5] for r in mine]))})
+    from wetmd.io.h5md import RunFile
+
+    with RunFile(event_driven_path(args.runs, seeds[0])) as run:
+        end = run.scene["run"]["t_end"]
+        scene = run.scene.to_dict()
+    commit = source_commit(HERE)
+    report = {"command": "python validation/structure/replicas.py " + " ".join(argv or []), "commit": commit,
+              "version": __version__, "scene": scene, "start_t0": START, "end_t0": end,
+              "perturbation": PERTURBATION, "seeds": rows}
+    (HERE / "replicas.json").write_text(json.dumps(report, indent=1) + "\n")
+    lines = [f"# MD replicas from the event-driven states at {START} t0 (N = {N}, 1.95 %, thin film)", "",
+             f"Commit {commit}, wetmd {__version__}; {args.replicas} MD replicas per seed to {end} t0, "
+             f"T matched, velocities perturbed by {PERTURBATION:g} (replica 0: none); {args.ed_replicas} "
+             "event-driven replicas per seed beside the event-driven run itself.", "",
+             "| seed | event-driven wrap-around [t0] (the run; its replicas) / the run's reach-across | "
+             "MD replicas' wrap-around [t0] | "
+             f"MD wrapped by {end} t0 | MD replicas wrapping before the event-driven run | "
+             "MD reach-across [t0] |", "| --- | --- | --- | --- | --- | --- |"]
+    for row in rows:
+        lines.append(f"| {row['seed']} | " + ", ".join(fmt(w) for w in row["event_driven_wrap_t0"])
+                     + f" / {fmt(row['event_driven_reach_t0'])} | " + ", ".join(fmt(w) for w in row["md_wrap_t0"])
+                     + f" | {row['md_wrapped_by_end']} of {args.replicas} | "
+                     + ", ".join(f"{x:.2f}" for x in row["fraction_of_md_wrapping_before_event_driven"]) + " | "
+                     + ", ".join(fmt(w) for w in row["md_reach_t0"]) + " |")
+    (HERE / "replicas.md").write_text("\n".join(lines) + "\n")
+    print("\n".join(lines))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
