@@ -144,6 +144,14 @@ def test_match_temperature_scales_the_velocities_once(tmp_path, runs_to_continue
         np.testing.assert_allclose(after.positions, before.positions, rtol=0, atol=1e-12)
 
 
+def test_md_from_an_event_driven_snapshot_points_to_match_temperature(tmp_path, runs_to_continue, capsys):
+    for source, hint in (("ed", True), ("md", False)):
+        assert main(["run", "--engine", "md", "--out", str(tmp_path / f"from-{source}.h5md"), "--initial",
+                     str(runs_to_continue[source]), "--initial-snapshot", "-1", *SMALL,
+                     "--set", "run.t_end=0.04"]) == 0
+        assert ("--match-temperature starts it at the snapshot's temperature" in capsys.readouterr().out) == hint
+
+
 def test_continuation_must_start_before_the_end(tmp_path, runs_to_continue, capsys):
     assert main(["run", "--engine", "ed", "--out", str(tmp_path / "x.h5md"), "--initial",
                  str(runs_to_continue["ed"]), "--initial-snapshot", "-1", *SMALL]) == 2

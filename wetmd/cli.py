@@ -49,6 +49,14 @@ def fresh_output(stem: str, engine: str, folder: Path = Path("runs")) -> Path:
     raise ValueError(f"no free output name under {folder}/; pass --out")
 
 
+def source_engine(path) -> str:
+    """The engine that wrote the H5MD run file `path`."""
+    from .io.h5md import RunFile
+
+    with RunFile(path) as run:
+        return run.metadata["engine"]
+
+
 def command_run(args) -> int:
     from .initial import snapshot_state, soft_sphere_state
     from .runner import resume_file, run_to_file
@@ -79,6 +87,10 @@ def command_run(args) -> int:
                 if announce:
                     announce(f"wetmd: velocities scaled by {factor:.5f} for T = {state.temperature():.6g} in the MD: "
                              f"{(factor**2 - 1) * kinetic:.6g} energy added for its potential energy")
+            elif announce and args.engine == "md" and source_engine(args.initial) == "ed":
+                announce("wetmd: an event-driven snapshot holds no potential energy; the MD takes its share from "
+                         "the kinetic energy (in a clustered gas up to a tenth): --match-temperature starts it at "
+                         "the snapshot's temperature")
         stem = Path(args.scene).stem if args.scene else "default"
         out = Path(args.out) if args.out else fresh_output(stem, args.engine)
         summary = run_to_file(scene, args.engine, out, state, progress=not args.quiet, overwrite=args.force,
