@@ -1,6 +1,7 @@
 """Is the late wrap-around the MD's? MD replicas from the event-driven engine pairs' states at 1.5 t0.
 
-    python validation/structure/replicas.py [--seeds 3] [--replicas 8] [--ed-replicas 0] [--workers 2]
+    python validation/structure/replicas.py [--seeds 3] [--replicas 8] [--ed-replicas 0]
+        [--fixed-core-replicas 0] [--workers 2]
 
 The engine pairs of `run.py --engine-pairs 2000:3` (N = 2000, phi = 1.95 %, thin film, both
 engines from the same initial state to 5 t0) scatter too much seed to seed to order the
@@ -11,7 +12,8 @@ velocities multiplied by 1 + 1e-9 xi (xi standard normal, replica 0 unperturbed)
 few collision times they are independent trajectories from one state. The event-driven
 run's own continuation of that state is one more sample of the same question, and
 `--ed-replicas K` adds K event-driven replicas of it (perturbed alike, about 40 minutes
-each). If the MD
+each), and `--fixed-core-replicas K` K MD replicas with the core at the scene's stiffness
+throughout (no adaptive softening: the fewest extra bonds, at four times the cost). If the MD
 wrapped around the box later than the event-driven model, the event-driven wrap-around
 time would sit low in the distribution of the MD replicas' times, seed after seed.
 Writes replicas.md and replicas.json beside this file; reports, checks no tolerance.
@@ -29,6 +31,9 @@ import numpy as np
 HERE = Path(__file__).parent
 START = 1.5  # [t0]
 PERTURBATION = 1e-9
+KINDS = {"ed": {}, "md": {}, "md-fixed": {"adaptive_stiffness": False}}
+"""Replica kinds: the md keys each sets over the study's scene. "md-fixed": the MD with
+its core at the scene's stiffness throughout (validation/clustered: the fewest extra bonds)."""
 N = 2000
 
 
@@ -45,13 +50,15 @@ def replica(job):
     from wetmd.io.h5md import RunFile
     from wetmd.runner import ensure_run
 
-    engine, seed, k, folder = job
+    kind, seed, k, folder = job
+    engine = "ed" if kind == "ed" else "md"
     with RunFile(event_driven_path(folder, seed)) as run:
         scene = run.scene
         index = int(np.argmin(np.abs(run.snapshot_times() / scene.t0 - START)))
         start = run.snapshot(index)
     spacing = 0.1
-    scene = scene.replace(run={"snapshots": round((scene["run"]["t_end"] - START) / spacing) + 1})
+    scene = scene.replace(run={"snapshots": round((scene["run"]["t_end"] - START) / spacing) + 1},
+                          md=KINDS[kind])
 
     def perturbed():
         state = soft_sphere_state(start, scene)[0] if engine == "md" else start.copy()
@@ -59,7 +66,7 @@ def replica(job):
         state.velocities = state.velocities * (1.0 + PERTURBATION * noise * (k > 0))
         return state
 
-    path = Path(folder) / "replicas" / f"{engine}-n{N}-seed{seed}-from{START:g}t0-replica{k}.h5md"
+    path = Path(folder) / "replicas" / f"{kind}-n{N}-seed{seed}-from{START:g}t0-replica{k}.h5md"
     path.parent.mkdir(parents=True, exist_ok=True)
     ensure_run(scene, engine, path, perturbed)
     summary = analyze_run(path)
@@ -68,9 +75,9 @@ def replica(job):
     t0 = scene.t0
     times = [summary[key] / t0 if summary[key] is not None else None for key in ("percolation_time",
                                                                                  "reach_across_time")]
-    print(f"replicas: {engine}, seed {seed}, replica {k}: wrap-around {times[0]}, reach-across {times[1]} "
+    print(f"replicas: {kind}, seed {seed}, replica {k}: wrap-around {times[0]}, reach-across {times[1]} "
           f"({wall:.0f} s)", flush=True)
-    return engine, seed, k, *times, wall
+    return kind, seed, k, *times, wall
 
 
 def event_driven_times(folder: str, seed: int):
@@ -106,11 +113,13 @@ def main(argv=None):
     parser.add_argument("--replicas", type=int, default=8)
     parser.add_argument("--ed-replicas", type=int, default=0)
     parser.add_argument("--runs", default="/tmp/wetmd-validation/structure")
+    parser.add_argument("--fixed-core-replicas", type=int, default=0)
     parser.add_argument("--workers", type=int, default=2)
     args = parser.parse_args(argv)
     seeds = list(range(1, args.seeds + 1))
     jobs = [("ed", seed, k, args.runs) for seed in seeds for k in range(1, args.ed_replicas + 1)]
     jobs += [("md", seed, k, args.runs) for seed in seeds for k in range(args.replicas)]
+    jobs += [("md-fixed", seed, k, args.runs) for seed in seeds for k in range(args.fixed_core_replicas)]
     with ProcessPoolExecutor(args.workers) as pool:
         results = list(pool.map(replica, jobs))
         reference = dict(zip(seeds, pool.map(event_driven_times, [args.runs] * len(seeds), seeds)))
@@ -123,7 +132,8 @@ def main(argv=None):
                      "md_wrap_t0": wrap, "md_reach_t0": [r[4] for r in mine],
                      "md_wrapped_by_end": int(sum(w is not None for w in wrap)),
                      "fraction_of_md_wrapping_before_event_driven": [earlier_fraction(wrap, x) for x in ed_wrap],
-                     "md_wall_s": float(np.mean([r[5] for r in mine]))})
+                     "md_wall_s": float(np.mean([r[5] for r in mine])),
+                     "md_fixed_core_wrap_t0": [r[3] for r in results if r[0] == "md-fixed" and r[1] == seed]})
     from wetmd.io.h5md import RunFile
 
     with RunFile(event_driven_path(args.runs, seeds[0])) as run:
@@ -141,13 +151,15 @@ def main(argv=None):
              "| seed | event-driven wrap-around [t0] (the run; its replicas) / the run's reach-across | "
              "MD replicas' wrap-around [t0] | "
              f"MD wrapped by {end} t0 | MD replicas wrapping before the event-driven run | "
-             "MD reach-across [t0] |", "| --- | --- | --- | --- | --- | --- |"]
+             "MD reach-across [t0] | MD replicas with the fixed core: wrap-around [t0] |",
+             "| --- | --- | --- | --- | --- | --- | --- |"]
     for row in rows:
         lines.append(f"| {row['seed']} | " + ", ".join(fmt(w) for w in row["event_driven_wrap_t0"])
                      + f" / {fmt(row['event_driven_reach_t0'])} | " + ", ".join(fmt(w) for w in row["md_wrap_t0"])
                      + f" | {row['md_wrapped_by_end']} of {args.replicas} | "
                      + ", ".join(f"{x:.2f}" for x in row["fraction_of_md_wrapping_before_event_driven"]) + " | "
-                     + ", ".join(fmt(w) for w in row["md_reach_t0"]) + " |")
+                     + ", ".join(fmt(w) for w in row["md_reach_t0"]) + " | "
+                     + (", ".join(fmt(w) for w in row["md_fixed_core_wrap_t0"]) or "-") + " |")
     (HERE / "replicas.md").write_text("\n".join(lines) + "\n")
     print("\n".join(lines))
     return 0
