@@ -1,7 +1,7 @@
 """Is the late wrap-around the MD's? MD replicas from the event-driven engine pairs' states at 1.5 t0.
 
     python validation/structure/replicas.py [--seeds 3] [--replicas 8] [--ed-replicas 0]
-        [--fixed-core-replicas 0] [--workers 2]
+        [--fixed-core-replicas 0] [--costly-seeds 1,2] [--workers 2]
 
 The engine pairs of `run.py --engine-pairs 2000:3` (N = 2000, phi = 1.95 %, thin film, both
 engines from the same initial state to 5 t0) scatter too much seed to seed to order the
@@ -114,12 +114,15 @@ def main(argv=None):
     parser.add_argument("--ed-replicas", type=int, default=0)
     parser.add_argument("--runs", default="/tmp/wetmd-validation/structure")
     parser.add_argument("--fixed-core-replicas", type=int, default=0)
+    parser.add_argument("--costly-seeds", default="",
+                        help="comma-separated seeds given the event-driven and fixed-core replicas (default: all)")
     parser.add_argument("--workers", type=int, default=2)
     args = parser.parse_args(argv)
     seeds = list(range(1, args.seeds + 1))
-    jobs = [("ed", seed, k, args.runs) for seed in seeds for k in range(1, args.ed_replicas + 1)]
+    costly = [int(s) for s in args.costly_seeds.split(",") if s] or seeds
+    jobs = [("ed", seed, k, args.runs) for seed in costly for k in range(1, args.ed_replicas + 1)]
     jobs += [("md", seed, k, args.runs) for seed in seeds for k in range(args.replicas)]
-    jobs += [("md-fixed", seed, k, args.runs) for seed in seeds for k in range(args.fixed_core_replicas)]
+    jobs += [("md-fixed", seed, k, args.runs) for seed in costly for k in range(args.fixed_core_replicas)]
     with ProcessPoolExecutor(args.workers) as pool:
         results = list(pool.map(replica, jobs))
         reference = dict(zip(seeds, pool.map(event_driven_times, [args.runs] * len(seeds), seeds)))
@@ -146,8 +149,9 @@ def main(argv=None):
     (HERE / "replicas.json").write_text(json.dumps(report, indent=1) + "\n")
     lines = [f"# MD replicas from the event-driven states at {START} t0 (N = {N}, 1.95 %, thin film)", "",
              f"Commit {commit}, wetmd {__version__}; {args.replicas} MD replicas per seed to {end} t0, "
-             f"T matched, velocities perturbed by {PERTURBATION:g} (replica 0: none); {args.ed_replicas} "
-             "event-driven replicas per seed beside the event-driven run itself.", "",
+             f"T matched, velocities perturbed by {PERTURBATION:g} (replica 0: none); for seeds "
+             f"{', '.join(map(str, costly))}: {args.ed_replicas} event-driven replica(s) beside the event-driven "
+             f"run itself, {args.fixed_core_replicas} fixed-core MD replica(s).", "",
              "| seed | event-driven wrap-around [t0] (the run; its replicas) / the run's reach-across | "
              "MD replicas' wrap-around [t0] | "
              f"MD wrapped by {end} t0 | MD replicas wrapping before the event-driven run | "
