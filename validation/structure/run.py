@@ -68,9 +68,10 @@ COLLAPSE_WINDOW = (1.0, 2.0)
 
 CHECKS = {
     # key: (paper value, tolerance, what the paper says); None: reported, not checked
-    "percolation_time_over_t0": {0.0195: (4.0, 1.0, "Fig. 8: a spanning cluster at about 4 t0"),
-                                 0.039: (2.5, 1.0, "Fig. 10: the largest cluster leaves the distribution at "
-                                                   "about 2.5 t0 (an earlier event than spanning)")},
+    "percolation_time_over_t0": {0.0195: (4.0, 1.0, "Sec. IV with Fig. 10 (N = 1 048 576): t_c, when a spanning "
+                                                    "cluster is first observed, about 4 t0"),
+                                 0.039: (2.5, 1.0, "Fig. 8 (N = 262 144): the largest cluster leaves the "
+                                                   "distribution at about 2.5 t0 (an earlier event than spanning)")},
     "fractal_dimension_rg": (2.0, 0.3, "Fig. 9: D_f about 2 for t0 < t < t_p"),
     "xi": (2.0, 0.5, "Fig. 12: n_cl ~ (t - t*)^-xi, xi about 2"),
     "collapse_scatter_ratio": (0.0, 0.5, "Fig. 11: N_m m^2 collapses on m / m_bar; scatter of the collapsed "
