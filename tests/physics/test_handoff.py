@@ -61,3 +61,17 @@ def test_soft_sphere_state_refuses_a_state_the_md_holds_more_energy_in():
                              "run": {"t_unit": "time"}})
     with pytest.raises(ValueError, match="holds E_pot = .* more than the relaxed MD stores"):
         soft_sphere_state(probe, scene)
+
+
+def test_soft_sphere_state_adds_nothing_to_a_state_the_md_has_relaxed():
+    """An MD state already carries the potential energy its cores and shells hold at its
+    temperature: the factor is 1 to within the fluctuation of that energy (0.6 % of E_kin
+    here, so the factor within 0.5 %)."""
+    scene, cluster = cluster_scene(adaptive_stiffness=True, thin_shell="outside")
+    matched, _ = soft_sphere_state(cluster, scene)
+    engine = MDEngine(scene, matched)
+    engine.adapt(matched.temperature())
+    engine.advance_to(3.0)
+    relaxed = engine.state()
+    _, factor = soft_sphere_state(relaxed, scene)
+    assert factor == pytest.approx(1.0, abs=0.005)
