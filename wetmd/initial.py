@@ -157,11 +157,15 @@ def soft_sphere_state(state: State, scene: Scene, cage_times: float = RELAXATION
     added is (factor^2 - 1) K_0; ``state.dissipated`` is left as it was.
 
     Raises:
-        ValueError: when the state holds more MD potential energy than the relaxed MD
-            (bridged pairs inside a shell law's shell, which rupture on the first steps).
+        ValueError: when the state is at rest (T = 0), or holds more MD potential energy
+            than the relaxed MD (bridged pairs inside a shell law's shell, which rupture
+            on the first steps).
     """
     from .md import MDEngine
 
+    if not state.temperature() > 0.0:
+        raise ValueError(f"soft_sphere_state: the state's temperature is {state.temperature()!r}; a state at rest "
+                         "has no temperature to match")
     engine = MDEngine(scene, state.copy())
     engine.adapt(state.temperature())
     k0 = state.kinetic_energy()
@@ -175,7 +179,7 @@ def soft_sphere_state(state: State, scene: Scene, cage_times: float = RELAXATION
         kinetic.append(obs["kinetic_energy"])
         potential.append(obs["potential_energy"])
     target = k0 + float(np.mean(potential)) * k0 / float(np.mean(kinetic)) - u0
-    if target <= 0.0 or k0 <= 0.0:
+    if target <= 0.0:
         raise ValueError(f"soft_sphere_state: the state holds E_pot = {u0:.4g} in the MD, more than the "
                          f"relaxed MD stores ({np.mean(potential):.4g}) plus E_kin = {k0:.4g}: it is no "
                          "hard-sphere state of this MD model (a shell law's shell inside d_c?)")

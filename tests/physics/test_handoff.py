@@ -61,6 +61,9 @@ def test_soft_sphere_state_refuses_a_state_the_md_holds_more_energy_in():
                              "run": {"t_unit": "time"}})
     with pytest.raises(ValueError, match="holds E_pot = .* more than the relaxed MD stores"):
         soft_sphere_state(probe, scene)
+    probe.velocities[:] = 0.0
+    with pytest.raises(ValueError, match="the state's temperature is 0.0; a state at rest"):
+        soft_sphere_state(probe, scene)
 
 
 def test_soft_sphere_state_adds_nothing_to_a_state_the_md_has_relaxed():
