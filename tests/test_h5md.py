@@ -102,6 +102,11 @@ def test_bad_initial_files(tmp_path, scene):
         read_initial_state(tmp_path / "overlap.h5", scene)
 
     with h5py.File(run, "a") as f:
+        f["particles/all/position/value"][0, 3, 1] = 1e300  # finite, but no image count holds it
+    with pytest.raises(ValueError, match="beyond 2\\^52 box lengths"):
+        read_initial_state(run, scene)
+
+    with h5py.File(run, "a") as f:
         f["particles/all/velocity/value"][0, 3, 1] = np.nan
     with pytest.raises(ValueError, match="NaN"):
         read_initial_state(run, scene)

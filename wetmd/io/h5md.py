@@ -376,6 +376,9 @@ class RunFile(_OpenFile):
             bridges = pairs[(pairs != PAIR_FILL).all(axis=1)]
         if not (np.all(np.isfinite(positions)) and np.all(np.isfinite(velocities))):
             raise ValueError(f"{str(self.path)!r}: snapshot {index} holds NaN or infinite positions/velocities")
+        if len(positions) and np.abs(positions).max() >= 2.0**52 * box.length:
+            raise ValueError(f"{str(self.path)!r}: snapshot {index} holds positions beyond 2^52 box lengths, where "
+                             "float64 no longer resolves the box")
         positions, shift = box.wrap(positions)
         images = shift if images is None else images + shift
         extra = self._counters(step)
