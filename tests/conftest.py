@@ -3,6 +3,7 @@
 import numpy as np
 import pytest
 
+from wetmd.initial import fcc_cluster
 from wetmd.scene import Scene
 from wetmd.state import State
 from wetmd.md.model import MDModel
@@ -27,6 +28,22 @@ def md_scene(scene, dt_fraction=30, **md):
     """`scene` with `md` keys changed and dt = contact_time / dt_fraction."""
     scene = scene.replace(md=md)
     return scene.replace(md={"dt": MDModel.of(scene).contact_time / dt_fraction})
+
+
+CLUSTER_BOX = 40.0
+"""Edge [d] of the periodic box of `cluster_scene`."""
+
+
+def cluster_scene(radius, spacing, kinetic_energy, seed, **md):
+    """A bridged fcc cluster (`wetmd.initial.fcc_cluster`: sites within `radius` [d],
+    nearest neighbours `spacing` [d] apart, total kinetic energy `kinetic_energy`, velocities
+    from `seed`) at the centre of a periodic box of edge CLUSTER_BOX, and its scene (times
+    in tau, the `md` keys set): (scene, state)."""
+    n = fcc_cluster(CLUSTER_BOX, radius, spacing, kinetic_energy, np.random.default_rng(seed)).n_particles
+    scene = Scene.from_dict({"system": {"n_particles": n, "boundaries": "periodic",
+                                        "volume_fraction": n * np.pi / 6 / CLUSTER_BOX**3},
+                             "run": {"t_unit": "time"}, "md": md})
+    return scene, fcc_cluster(scene.box_length, radius, spacing, kinetic_energy, np.random.default_rng(seed))
 
 
 def pair_state(scene, gap, speed, impact=0.0, bridged=False, axis=0):

@@ -3,22 +3,20 @@
 import numpy as np
 import pytest
 
+from conftest import cluster_scene
 from wetmd.initial import fcc_cluster, soft_sphere_state
 from wetmd.md import MDEngine
-from wetmd.scene import Scene
 
 TEMPERATURE = 0.05  # [dE]: clustered-gas cold, so that no bridge ruptures (rate ~ exp(-dE / T))
 SPACING = 1.035  # [d]: mid-well, where the thin film's bridge exerts no force and the cores do not touch
 RADIUS = 3.1  # [d]: 141 particles
 
 
-def cluster_scene(**md):
-    probe = fcc_cluster(40.0, RADIUS, SPACING, 1.0, np.random.default_rng(5))
-    n = probe.n_particles
-    scene = Scene.from_dict({"system": {"n_particles": n, "boundaries": "periodic",
-                                        "volume_fraction": n * np.pi / 6 / 40.0**3},
-                             "run": {"t_unit": "time"}, "md": md})
-    return scene, fcc_cluster(scene.box_length, RADIUS, SPACING, 1.5 * n * TEMPERATURE, np.random.default_rng(5))
+def cold_cluster(**md):
+    """The bridged fcc cluster of RADIUS at SPACING with T = TEMPERATURE, and its scene."""
+    scene, probe = cluster_scene(RADIUS, SPACING, 1.0, seed=5, **md)
+    kinetic = 1.5 * probe.n_particles * TEMPERATURE
+    return scene, fcc_cluster(scene.box_length, RADIUS, SPACING, kinetic, np.random.default_rng(5))
 
 
 def mean_temperature(scene, state, samples=40, skip=8, interval=0.25) -> float:
@@ -41,7 +39,7 @@ def test_soft_sphere_state_keeps_a_bridged_clusters_temperature():
     stretched bridges within a few cage times (measured 0.918 T); scaled by
     `soft_sphere_state`, T stays within 2 % (measured 0.992), and the energy it added,
     (factor^2 - 1) E_kin, is the kinetic energy the unscaled run lost, within 2 %."""
-    scene, cluster = cluster_scene(adaptive_stiffness=True, thin_shell="outside")
+    scene, cluster = cold_cluster(adaptive_stiffness=True, thin_shell="outside")
     matched, factor = soft_sphere_state(cluster, scene)
     as_it_is = mean_temperature(scene, cluster) / TEMPERATURE
     kept = mean_temperature(scene, matched) / TEMPERATURE
@@ -55,10 +53,7 @@ def test_soft_sphere_state_keeps_a_bridged_clusters_temperature():
 def test_soft_sphere_state_refuses_a_state_the_md_holds_more_energy_in():
     """Bridged pairs at 1.06 d lie in the default thin-film shell (inside d_c: [1.05, 1.07]),
     each holding part of dE in the MD: far more than the cluster's kinetic energy."""
-    probe = fcc_cluster(40.0, 1.1, 1.06, 0.01, np.random.default_rng(5))
-    scene = Scene.from_dict({"system": {"n_particles": probe.n_particles, "boundaries": "periodic",
-                                        "volume_fraction": probe.n_particles * np.pi / 6 / 40.0**3},
-                             "run": {"t_unit": "time"}})
+    scene, probe = cluster_scene(1.1, 1.06, 0.01, seed=5)
     with pytest.raises(ValueError, match="holds E_pot = .* more than the relaxed MD stores"):
         soft_sphere_state(probe, scene)
     probe.velocities[:] = 0.0
@@ -70,7 +65,7 @@ def test_soft_sphere_state_adds_nothing_to_a_state_the_md_has_relaxed():
     """An MD state already carries the potential energy its cores and shells hold at its
     temperature: the factor is 1 to within the fluctuation of that energy (0.6 % of E_kin
     here, so the factor within 0.5 %)."""
-    scene, cluster = cluster_scene(adaptive_stiffness=True, thin_shell="outside")
+    scene, cluster = cold_cluster(adaptive_stiffness=True, thin_shell="outside")
     matched, _ = soft_sphere_state(cluster, scene)
     engine = MDEngine(scene, matched)
     engine.adapt(matched.temperature())

@@ -3,9 +3,9 @@
 import numpy as np
 import pytest
 
-from conftest import few_body_scene, md_scene, pair_state
+from conftest import cluster_scene, few_body_scene, md_scene, pair_state
 from wetmd.cli import main
-from wetmd.initial import fcc_cluster, initial_state
+from wetmd.initial import initial_state
 from wetmd.io.h5md import RunFile
 from wetmd.md import MDEngine
 from wetmd.scene import Scene
@@ -86,13 +86,7 @@ def test_bridged_cluster_never_ruptures_spuriously(radius):
     of the shell law) with 0.5 dE of kinetic energy in all: a rupture needs dE in one pair,
     so none may happen; the energy stays within 2e-3 dE while the particles rattle
     between their cores and the shells."""
-    probe = fcc_cluster(40.0, radius, 1.02, 0.5, np.random.default_rng(3))
-    scene = Scene.from_dict({
-        "system": {"n_particles": probe.n_particles, "boundaries": "periodic",
-                   "volume_fraction": probe.n_particles * np.pi / 6 / 40.0**3},
-        "run": {"t_unit": "time"},
-    })
-    cluster = fcc_cluster(scene.box_length, radius, 1.02, 0.5, np.random.default_rng(3))
+    scene, cluster = cluster_scene(radius, 1.02, 0.5, seed=3)
     engine = MDEngine(scene, cluster)
     e0 = cluster.kinetic_energy() + engine.observables()["potential_energy"]
     stretched = 0
