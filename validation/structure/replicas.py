@@ -45,7 +45,6 @@ def replica(job):
     """One replica of `engine` from the event-driven state at START: (engine, seed, replica,
     wrap-around and reach-across times [t0] or None, wall s). The MD starts at the state's
     temperature, the event-driven engine from the state as it is; replica 0 unperturbed."""
-    from wetmd.analysis.run import analyze_run
     from wetmd.initial import soft_sphere_state
     from wetmd.io.h5md import RunFile
     from wetmd.runner import ensure_run
@@ -69,22 +68,18 @@ def replica(job):
     path = Path(folder) / "replicas" / f"{kind}-n{N}-seed{seed}-from{START:g}t0-replica{k}.h5md"
     path.parent.mkdir(parents=True, exist_ok=True)
     ensure_run(scene, engine, path, perturbed)
-    summary = analyze_run(path)
+    times = percolation_times(path)
     with RunFile(path) as run:
         wall = float(run.metadata["wall_time"])
-    t0 = scene.t0
-    times = [summary[key] / t0 if summary[key] is not None else None for key in ("percolation_time",
-                                                                                 "reach_across_time")]
     print(f"replicas: {kind}, seed {seed}, replica {k}: wrap-around {times[0]}, reach-across {times[1]} "
           f"({wall:.0f} s)", flush=True)
     return kind, seed, k, *times, wall
 
 
-def event_driven_times(folder: str, seed: int):
-    """The event-driven run's own times [t0] (None: not by its end)."""
+def percolation_times(path) -> list:
+    """The wrap-around and reach-across times [t0] of the run `path` (None: not by its end)."""
     from wetmd.analysis.run import analyze_run
 
-    path = event_driven_path(folder, seed)
     summary = analyze_run(path)
     t0 = summary["t0_theory"]
     return [summary[key] / t0 if summary[key] is not None else None for key in ("percolation_time",
@@ -125,7 +120,7 @@ def main(argv=None):
     jobs += [("md-fixed", seed, k, args.runs) for seed in costly for k in range(args.fixed_core_replicas)]
     with ProcessPoolExecutor(args.workers) as pool:
         results = list(pool.map(replica, jobs))
-        reference = dict(zip(seeds, pool.map(event_driven_times, [args.runs] * len(seeds), seeds)))
+        reference = dict(zip(seeds, pool.map(percolation_times, [event_driven_path(args.runs, s) for s in seeds])))
     rows = []
     for seed in seeds:
         mine = [r for r in results if r[0] == "md" and r[1] == seed]
