@@ -119,7 +119,7 @@ def default_shell_width(film: str, law: str, rupture_distance: float) -> float:
     for the thick film with the shell law, else 0.02. With the shell inside d_c, thick-film
     bridges formed at d_c - w, a t0 bias that w = 0.02 made +3.5 % and w = 0.01 +1.5 %
     (validation/work_precision); with the shell outside d_c (the default) 0.01 still beats
-    0.02 (validation/thick_shell); the laws with force jumps (dE / w in the shell) lose more
+    0.02 (validation/md_defaults); the laws with force jumps (dE / w in the shell) lose more
     than they gain from a narrow shell."""
     widest = 0.01 if film == "thick" and law == "shell" else 0.02
     return min(widest, (rupture_distance - DIAMETER) / 2.0)

@@ -202,7 +202,7 @@ def test_a_run_stopped_by_a_guard_continues_under_a_looser_one(tmp_path):
     with RunFile(whole) as run:
         _, overlap = run.observable("max_overlap")
     # a guard the run first breaks at a sample past a checkpoint (every second sample)
-    k = next(k for k in range(4, len(overlap)) if overlap[k] > overlap[:k].max())
+    k = next(k for k in range(3, len(overlap)) if overlap[k] > overlap[:k].max())
     strict = scene.replace(md={"max_overlap": float(overlap[:k].max() + overlap[k]) / 2})
     assert is_complete(whole, scene) and is_complete(whole, scene.replace(md={"max_overlap": 0.5}))
     assert not is_complete(whole, strict) and not is_complete(whole, scene.replace(system={"seed": 2}))

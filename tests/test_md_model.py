@@ -96,11 +96,11 @@ def test_thick_shell_outside_forms_at_dc_and_ruptures_at_dc_plus_w():
     assert model.features == MDModel.of(scene.replace(md={"thick_shell": "inside"})).features  # a launch value
     inside = MDModel.of(scene.replace(md={"thick_shell": "inside"}))
     assert inside.formation_distance == pytest.approx(1.06) and inside.rupture_distance == 1.07
-    thin = MDModel.of(Scene.from_dict({"md": {"thick_shell": "outside"}}))
+    thin = MDModel.of(Scene.from_dict({"md": {"thick_shell": "outside", "thin_shell": "inside"}}))
     assert thin.formation_distance == 1.0 and thin.rupture_distance == 1.07  # the thin film ignores it
     jump = MDModel.of(Scene.from_dict({"capillary": {"film": "thick"}, "md": {"force_law": "constant"}}))
     assert jump.formation_distance == pytest.approx(1.05) and jump.rupture_distance == 1.07  # inside, always
-    assert Scene.default()["md"]["thick_shell"] == "outside"  # the default (validation/thick_shell)
+    assert Scene.default()["md"]["thick_shell"] == "outside"  # the default (validation/md_defaults)
 
 
 def test_adaptive_stiffness_levels_follow_the_temperature_down_to_the_floor():
@@ -117,7 +117,8 @@ def test_adaptive_stiffness_levels_follow_the_temperature_down_to_the_floor():
     assert [soft.stiffness_level(t) for t in (45 / 2**3.5, 45 / 2**2.5, 45 / 2**1.5, 45 / 2**4.5)] == [3, 3, 1, 4]
     floor = MDModel.of(scene.replace(md={"adaptive_floor": 5.0}))
     assert floor.stiffness_level(0.1) == 3  # T_eff = 5 dE
-    assert MDModel.of(Scene.default()).stiffness_level(0.1) == 0
+    assert MDModel.of(Scene.from_dict({"md": {"adaptive_stiffness": False}})).stiffness_level(0.1) == 0
+    assert Scene.default()["md"]["adaptive_stiffness"]  # the default (validation/clustered, validation/md_defaults)
     dry = Scene.from_dict({"capillary": {"rupture_energy": 0.0}, "run": {"t_unit": "time"},
                            "md": {"adaptive_stiffness": True}})
     assert MDModel.of(dry).stiffness_level(0.1) == 0
@@ -144,8 +145,9 @@ def test_adaptive_stiffness_keeps_a_narrow_shell_resolved():
 
 
 def test_thin_shell_outside_keeps_every_bridge_within_dc_in_the_flat_part():
-    inside = MDModel.of(Scene.default())
-    outside = MDModel.of(Scene.from_dict({"md": {"thin_shell": "outside"}}))
+    inside = MDModel.of(Scene.from_dict({"md": {"thin_shell": "inside"}}))
+    outside = MDModel.of(Scene.default())
+    assert Scene.default()["md"]["thin_shell"] == "outside"  # the default (validation/md_defaults)
     assert inside.rupture_distance == 1.07 and outside.rupture_distance == pytest.approx(1.09)
     assert outside.formation_distance == inside.formation_distance == 1.0 and outside.shell_width == 0.02
     assert bridge_potential(outside, 1.07) == pytest.approx(0.0, abs=1e-14)  # the well's bottom up to d_c

@@ -81,7 +81,7 @@ BAD_VALUES = [
     ({"md": {"spatial_sort": 1}}, r"md\.spatial_sort = 1: expected bool"),
     ({"md": {"thick_shell": "middle"}}, r"md\.thick_shell = 'middle': allowed values are 'outside', 'inside'"),
     ({"md": {"neighbor_list": "quarter"}}, r"md\.neighbor_list = 'quarter': allowed values are 'auto', 'half', 'full'"),
-    ({"md": {"thin_shell": "middle"}}, r"md\.thin_shell = 'middle': allowed values are 'inside', 'outside'"),
+    ({"md": {"thin_shell": "middle"}}, r"md\.thin_shell = 'middle': allowed values are 'outside', 'inside'"),
     ({"ed": {"cell_size": 0.5}}, r"ed\.cell_size = 0\.5: allowed is rupture_distance = 1\.07 <= cell_size"),
     ({"system": {"n_particles": 2, "volume_fraction": 0.15}}, r"system\.n_particles = 2: box length .* too small"),
     ({"capillary": {"rupture_energy": 0.0}}, r"run\.t_unit = 't0' with capillary\.rupture_energy = 0"),

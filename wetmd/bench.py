@@ -108,6 +108,7 @@ def md_throughput(sizes, steps: int = 400, repeats: int = 3, precision: str = "f
                 continue
             scene, state = regime_start(n, variant, regime, precision, device, reference, announce)
             engine = MDEngine(scene, state)
+            engine.adapt(state.temperature())  # the stiffness a run takes at its first sample
             engine.advance_to(engine.time + 64 * engine.dt)  # compiled, graphs captured, caches warm
             engines[variant] = engine
         n = scene.n_particles
@@ -118,7 +119,8 @@ def md_throughput(sizes, steps: int = 400, repeats: int = 3, precision: str = "f
                 rates[variant].append(timed_rate(engine, steps_n))
         row = {"regime": regime, "n": n, "steps_per_block": steps_n,
                **{f"{v}_particle_steps_per_s": statistics.median(r) for v, r in rates.items()},
-               "active_fraction": split_active(engines), "bridges_per_particle": bridges_per_particle(engines)}
+               "active_fraction": split_active(engines), "bridges_per_particle": bridges_per_particle(engines),
+               "wet_dt": engines["wet"].dt if "wet" in engines else float("nan")}
         split_engine = engines.get("wet") or next(iter(engines.values()))
         phases = split_engine.profile()
         for _ in range(steps_n):
@@ -367,12 +369,14 @@ def md_tables(regime: str, md_rows: list[dict]) -> list[str]:
     """The Markdown tables of one regime's MD rows: rates, ratios, time split and output cost."""
     variants = [k[: -len("_particle_steps_per_s")] for k in md_rows[0] if k.endswith("_particle_steps_per_s")]
     lines = [f"## MD particle-steps per second [1e6]: {REGIME_TITLES[regime]}", "",
-             "| N | " + " | ".join(variants) + " | Verlet list gain | with neighbours | bridges per particle |",
-             "|" + " --- |" * (len(variants) + 4)]
+             "| N | " + " | ".join(variants) + " | Verlet list gain | with neighbours | bridges per particle | "
+             "wet dt [tau] |",
+             "|" + " --- |" * (len(variants) + 5)]
     for row in md_rows:
         cells = [f"{row[f'{v}_particle_steps_per_s'] / 1e6:.2f}" for v in variants]
         lines.append(f"| {row['n']} | " + " | ".join(cells) + f" | {row.get('verlet_list_gain', float('nan')):.2f} | "
-                     f"{row.get('active_fraction', float('nan')):.2f} | {row.get('bridges_per_particle', float('nan')):.2f} |")
+                     f"{row.get('active_fraction', float('nan')):.2f} | {row.get('bridges_per_particle', float('nan')):.2f} | "
+                     f"{row.get('wet_dt', float('nan')):.3g} |")
     rate = lambda row, v: row.get(f"{v}_particle_steps_per_s")  # noqa: E731
     shown = [(a, b, why) for a, b, why in RATIOS if a in variants and b in variants]
     if shown:

@@ -111,7 +111,7 @@ SCHEMA: dict[str, dict[str, Key]] = {
                            "0 < shell_width < rupture_distance - 1 [d] (default min(0.02, or 0.01 for the thick "
                            "film's shell law, (rupture_distance - 1) / 2))"),
         "thick_shell": _choice("outside", "inside"),
-        "thin_shell": _choice("inside", "outside"),
+        "thin_shell": _choice("outside", "inside"),
         "dt": Key(float, None, _positive, "a finite time step > 0, below contact_time / 10"),
         "skin": Key(float, 0.3, _positive, "a finite Verlet skin > 0 [d]"),
         "max_neighbors": Key(int, 48, lambda n: 1 <= n <= 4096, "an integer 1 <= max_neighbors <= 4096"),
@@ -124,7 +124,7 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "drift_tolerance": Key(float, 0.05, _positive,
                                "a tolerance > 0 on the balance's change over 0.25 t0 against the kinetic energy now"),
         "max_overlap": Key(float, 0.2, lambda x: 0 < x < 1, "0 < max_overlap < 1 [d]"),
-        "adaptive_stiffness": Key(bool, False, None,
+        "adaptive_stiffness": Key(bool, True, None,
                                   "true or false: the core stiffness follows the temperature at samples, "
                                   "k = stiffness * max(T, adaptive_floor * dE) / T0 in steps of 2, dt with it"),
         "adaptive_floor": Key(float, 1.0, _positive,

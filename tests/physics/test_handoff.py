@@ -51,9 +51,9 @@ def test_soft_sphere_state_keeps_a_bridged_clusters_temperature():
 
 
 def test_soft_sphere_state_refuses_a_state_the_md_holds_more_energy_in():
-    """Bridged pairs at 1.06 d lie in the default thin-film shell (inside d_c: [1.05, 1.07]),
-    each holding part of dE in the MD: far more than the cluster's kinetic energy."""
-    scene, probe = cluster_scene(1.1, 1.06, 0.01, seed=5)
+    """Bridged pairs at 1.06 d lie in the thin-film shell inside d_c ([1.05, 1.07]), each
+    holding part of dE in the MD: far more than the cluster's kinetic energy."""
+    scene, probe = cluster_scene(1.1, 1.06, 0.01, seed=5, thin_shell="inside")
     with pytest.raises(ValueError, match="holds E_pot = .* more than the relaxed MD stores"):
         soft_sphere_state(probe, scene)
     probe.velocities[:] = 0.0

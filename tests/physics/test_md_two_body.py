@@ -213,11 +213,11 @@ def test_pair_leaving_the_list_right_after_rupture_keeps_no_stale_bridge():
     assert engine.rupture_count() == 1 and engine.n_active == 0
 
 
-@pytest.mark.parametrize("far", [1.08, 1.07 * (1 + 1e-9)])
+@pytest.mark.parametrize("past", [0.01, 1e-9])
 @pytest.mark.parametrize("order", list(itertools.permutations(range(3))))
-def test_rupture_beside_another_bridge_of_the_same_particle(order, far):
-    """A particle bridged to two others, at rest: one partner beyond d_c = 1.07 (1.08: past
-    the margin of the r^2 test; just past d_c: decided on r), the other overlapping by
+def test_rupture_beside_another_bridge_of_the_same_particle(order, past):
+    """A particle bridged to two others, at rest: one partner beyond the MD's rupture
+    distance r_c (by 0.01: past the margin of the r^2 test; by 1e-9 r_c: decided on r), the other overlapping by
     0.02. The first force evaluation ruptures the first bridge and moves its slot out of
     the row's bridged block; the bridged slot that takes its place must still be computed
     in that evaluation. In every labelling (which row holds the pairs, and in what order),
@@ -227,6 +227,7 @@ def test_rupture_beside_another_bridge_of_the_same_particle(order, far):
 
     scene = few_body_scene(n=3)
     model = MDModel.of(scene)
+    far = model.rupture_distance + 0.01 if past == 0.01 else model.rupture_distance * (1 + past)
     centre = np.full(3, scene.box_length / 2)
     placed = [centre, centre + [far, 0.0, 0.0], centre + [0.0, 0.98, 0.0]]
     x = np.empty((3, 3))

@@ -33,21 +33,21 @@ import numpy as np
 HERE = Path(__file__).parent
 START, END = 1.5, 3.0  # [t0]
 CHECK_TIMES = (2.0, 2.5, 3.0)
-OUT = {"thin_shell": "outside"}
-ADAPTIVE = {"adaptive_stiffness": True}
+OUT, IN = {"thin_shell": "outside"}, {"thin_shell": "inside"}
+ADAPTIVE, FIXED = {"adaptive_stiffness": True}, {"adaptive_stiffness": False}
 MATCHED = {"match_temperature": True}
 """Not a scene key: the MD starts from `wetmd.initial.soft_sphere_state` of the shared
 state (velocities scaled once so that the MD's potential energy does not come out of the
 kinetic energy), not from the state as it is."""
 VARIANTS = {
     "event-driven": ("ed", {}),
-    "k fixed, shell inside (default)": ("md", {}),
-    "adaptive, shell inside": ("md", ADAPTIVE),
+    "k fixed, shell inside (the defaults before)": ("md", {**FIXED, **IN}),
+    "adaptive, shell inside": ("md", {**ADAPTIVE, **IN}),
     "adaptive, shell outside": ("md", {**ADAPTIVE, **OUT}),
     "adaptive, shell outside, floor dE / 4": ("md", {**ADAPTIVE, **OUT, "adaptive_floor": 0.25}),
     "adaptive, shell outside, dt = t_c / 15": ("md", {**ADAPTIVE, **OUT, "dt_fraction": 15}),
     "adaptive, shell outside, w = 0.01": ("md", {**ADAPTIVE, **OUT, "shell_width": 0.01}),
-    "k fixed, shell outside, T matched": ("md", {**OUT, **MATCHED}),
+    "k fixed, shell outside, T matched": ("md", {**FIXED, **OUT, **MATCHED}),
     "adaptive, shell outside, T matched": ("md", {**ADAPTIVE, **OUT, **MATCHED}),
     "adaptive, shell outside, floor 4 dE, T matched": ("md", {**ADAPTIVE, **OUT, "adaptive_floor": 4.0, **MATCHED}),
     "adaptive, shell outside, floor dE / 4, T matched": ("md", {**ADAPTIVE, **OUT, "adaptive_floor": 0.25,
@@ -177,7 +177,7 @@ def passes(row) -> list[str]:
     return failed
 
 
-FIGURE_T = ("event-driven", "k fixed, shell inside (default)", "adaptive, shell outside", CHOSEN)
+FIGURE_T = ("event-driven", "k fixed, shell inside (the defaults before)", "adaptive, shell outside", CHOSEN)
 """The variants whose T(t) the figure shows: the handoff's transient and its removal."""
 RESOLVED = ("temperature", "bridges_per_particle", "ruptures_per_particle", "largest_cluster_coordination")
 """The statistics of the work-precision panel: the mean cluster mass is left out there, its

@@ -117,7 +117,10 @@ def main(argv=None):
         return write(merged, Path(args.out))
     results = {"command": " ".join(sys.argv), "n": args.n, "t_end_t0": args.t_end, "films": {}}
     for film in args.films.split(","):
-        base = Scene.from_dict({"system": {"n_particles": args.n}, "capillary": {"film": film}})
+        # the core stiffness fixed and the thin film's shell inside d_c, as this study was made (the
+        # adaptive stiffness and the shell outside, the defaults since: validation/md_defaults)
+        base = Scene.from_dict({"system": {"n_particles": args.n}, "capillary": {"film": film},
+                                "md": {"adaptive_stiffness": False, "thin_shell": "inside"}})
         times = np.linspace(0, args.t_end, 81)[1:] * base.t0
         t_fit = EARLY * base.t0
         ed_t, ed_r, ed_wall = [], [], []

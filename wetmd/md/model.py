@@ -93,7 +93,7 @@ class MDModel:
             capillary["film"], md["force_law"], dc)
         formation = DIAMETER if capillary["film"] == "thin" else dc - width
         if capillary["film"] == "thick" and md["force_law"] == "shell" and md["thick_shell"] == "outside":
-            # the default (validation/thick_shell): form at d_c as the event-driven model does, rupture
+            # the default (validation/md_defaults): form at d_c as the event-driven model does, rupture
             # at d_c + w; the laws with force jumps keep their attraction below d_c
             formation, dc = dc, dc + width
         elif capillary["film"] == "thin" and md["force_law"] == "shell" and md["thin_shell"] == "outside":
