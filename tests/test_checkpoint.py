@@ -11,7 +11,7 @@ import pytest
 from wetmd.cli import main
 from wetmd.io.checkpoint import checkpoint_path, read_checkpoint, write_checkpoint
 from wetmd.io.h5md import RunFile
-from wetmd.runner import is_complete
+from wetmd.runner import is_complete, run_to_file
 from wetmd.scene import Scene
 
 SCENE = ["--set", "system.n_particles=200", "--set", "run.t_end=0.04", "--set", "run.sample_interval=0.004",
@@ -188,12 +188,26 @@ def test_adaptive_stiffness_run_resumes_bit_for_bit(tmp_path, monkeypatch):
     np.testing.assert_array_equal(last_a.positions, last_b.positions)
 
 
+def test_a_finished_run_is_reused_whatever_the_other_engine_section_says(tmp_path):
+    """An event-driven run reads no md key, an MD run no ed key: a change there (a new MD
+    default, say) leaves a finished run reusable, while a key the engine reads does not."""
+    scene = Scene.default().with_overrides([s for s in SCENE if "=" in s])
+    for engine, other, own in (("ed", {"md": {"adaptive_stiffness": False, "stiffness": 2e5}},
+                                {"ed": {"cell_size": 1.5}}),
+                               ("md", {"ed": {"cell_size": 1.5}}, {"md": {"stiffness": 2e5}})):
+        path = tmp_path / f"{engine}.h5md"
+        run_to_file(scene, engine, path)
+        assert is_complete(path, scene) and is_complete(path, scene.replace(**other))
+        assert not is_complete(path, scene.replace(**own))
+        assert not is_complete(path, scene.replace(system={"seed": 2}))
+
+
 def test_a_run_stopped_by_a_guard_continues_under_a_looser_one(tmp_path):
     """The guards (energy and drift tolerances, max_overlap) decide whether a run stops,
     never its trajectory: a run stopped by a stricter max_overlap continues from its last
     checkpoint under the default one, bit for bit the uninterrupted run, and records the
     scene it finished under; a finished run is reused under guards as loose or looser."""
-    from wetmd.runner import ensure_run, run_to_file
+    from wetmd.runner import ensure_run
     from wetmd.simulation import SimulationError
 
     scene = Scene.default().with_overrides([s for s in SCENE if "=" in s])

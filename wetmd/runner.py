@@ -46,14 +46,22 @@ def run_to_file(scene: Scene, engine: str, out: str | Path, state: State | None 
         return simulation.run(sim, scene, writer, progress=progress, checkpoint=checkpoint_path(out))
 
 
-def covers(made: Scene, wanted: Scene) -> bool:
-    """True if a run made (or begun) with scene `made` is a run of `wanted`: the same keys
-    but for the `GUARDS`, and those of `made` no looser than `wanted`'s (a run that kept
-    within a stricter guard keeps within the looser one)."""
+OTHER_ENGINE_SECTION = {"ed": "md", "md": "ed"}
+"""The scene section an engine does not read: a change there (a new MD default) leaves its
+runs valid."""
+
+
+def covers(made: Scene, wanted: Scene, engine: str) -> bool:
+    """True if a run of `engine` made (or begun) with scene `made` is a run of `wanted`: the
+    same keys but for the `GUARDS` and the other engine's section, and the guards of `made`
+    no looser than `wanted`'s (a run that kept within a stricter guard keeps within the
+    looser one)."""
     a, b = made.to_dict(), wanted.to_dict()
     for key in GUARDS:
         if a["md"].pop(key) > b["md"].pop(key):
             return False
+    a.pop(OTHER_ENGINE_SECTION[engine], None)
+    b.pop(OTHER_ENGINE_SECTION[engine], None)
     return a == b
 
 
@@ -67,7 +75,7 @@ def resume_file(out: str | Path, progress: bool = False, announce=None, scene: S
     saved_scene, engine, saved, driver = read_checkpoint(checkpoint)
     if scene is None:
         scene = saved_scene
-    elif not covers(saved_scene, scene):
+    elif not covers(saved_scene, scene, engine):
         raise ValueError(f"{str(out)!r}: its checkpoint is of another scene; it cannot continue as this one")
     sim = engine_class(engine).restore(scene, saved)
     with H5MDWriter.reopen(out, int(driver["step"])) as writer:
@@ -120,12 +128,13 @@ def resumable(out: str | Path, scene: Scene, engine: str) -> bool:
         saved_scene, saved_engine, _, _ = read_checkpoint(checkpoint_path(out), arrays=False)
     except ValueError:
         return False
-    return Path(out).exists() and covers(saved_scene, scene) and saved_engine == engine
+    return Path(out).exists() and saved_engine == engine and covers(saved_scene, scene, engine)
 
 
 def is_complete(path: str | Path, scene: Scene | None = None) -> bool:
     """True if `path` is a readable run file whose status says it finished — and, given
-    `scene`, was made with it (`covers`: the same keys, guards no looser) and, for MD, the
+    `scene`, was made with it (`covers`: the same keys but for the other engine's section,
+    guards no looser) and, for MD, the
     same resolved model but for the guards (`wetmd.md.model.MDModel`: defaults can change
     between versions). A rerun reuses only such files."""
     try:
@@ -134,9 +143,10 @@ def is_complete(path: str | Path, scene: Scene | None = None) -> bool:
                 return False
             if scene is None:
                 return True
-            if not covers(run.scene, scene):
+            engine = run.metadata.get("engine")
+            if engine not in OTHER_ENGINE_SECTION or not covers(run.scene, scene, engine):
                 return False
-            if run.metadata.get("engine") != "md":
+            if engine != "md":
                 return True
             from dataclasses import replace
 
