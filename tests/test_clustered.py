@@ -27,6 +27,26 @@ def test_reference_is_a_hard_sphere_state_at_one_and_a_half_t0(clustered_cache):
     np.testing.assert_array_equal(again.bridges, state.bridges)
 
 
+def test_the_cached_reference_serves_any_md_keys(clustered_cache, monkeypatch):
+    """The event-driven engine reads no md key: a scene that differs only there (a new MD
+    default) takes the cached state, and one that differs in a key it reads does not."""
+    import wetmd.ed
+    from wetmd.clustered import reference_state
+
+    scene = reference_scene(N_REF)
+    cached = reference_state(scene)
+
+    def refuse(*args):
+        raise AssertionError("the event-driven engine ran")
+
+    monkeypatch.setattr(wetmd.ed, "EventDrivenEngine", refuse)
+    other = reference_state(scene.replace(md={"adaptive_stiffness": not scene["md"]["adaptive_stiffness"],
+                                              "stiffness": 2e5}))
+    np.testing.assert_array_equal(other.positions, cached.positions)
+    with pytest.raises(AssertionError, match="the event-driven engine ran"):
+        reference_state(scene.replace(system={"seed": 2}))
+
+
 def test_tiling_copies_the_structure_per_particle(clustered_cache):
     """Two copies a side: 8 N particles in a box twice as wide (same phi); every bridge
     still shorter than d_c in the large box, each particle with as many bridges as its
