@@ -19,8 +19,10 @@ from pathlib import Path
 
 import numpy as np
 
+from wetmd import __version__
 from wetmd.initial import initial_state
 from wetmd.md import MDEngine
+from wetmd.provenance import source_commit
 from wetmd.scene import Scene
 
 HERE = Path(__file__).parent
@@ -34,7 +36,7 @@ def measure(engine, steps: int) -> dict:
         force = np.any(engine.f.numpy() != 0, axis=1)
         free_steps += not force.any()
         forced.append(force.mean())
-        empty.append(np.mean(engine.neighbor_count.numpy() == 0))
+        empty.append(1.0 - engine.n_active / engine.n)  # no neighbour in the list radius, either layout
     return {"steps_without_interaction": free_steps / steps, "particles_with_force": float(np.mean(forced)),
             "particles_with_empty_list": float(np.mean(empty))}
 
@@ -54,8 +56,11 @@ def main(argv=None):
                    **measure(engine, args.steps)}
             rows.append(row)
             print(json.dumps(row), flush=True)
-    (HERE / "report.json").write_text(json.dumps({"command": " ".join(sys.argv), "rows": rows}, indent=1) + "\n")
-    lines = ["# Free flight in the reference gas", "", f"Command: `{' '.join(sys.argv)}`", "",
+    commit = source_commit(HERE)
+    (HERE / "report.json").write_text(json.dumps({"command": " ".join(sys.argv), "commit": commit,
+                                                  "version": __version__, "rows": rows}, indent=1) + "\n")
+    lines = ["# Free flight in the reference gas", "",
+             f"Command: `{' '.join(sys.argv)}`; commit {commit}, wetmd {__version__}.", "",
              "| N | when | T / T0 | steps with no interacting pair | particles feeling a force | "
              "particles with an empty list |", "| --- | --- | --- | --- | --- | --- |"]
     lines += [f"| {r['n']} | {r['when']} | {r['T_over_T0']:.3f} | {r['steps_without_interaction']:.3g} | "
