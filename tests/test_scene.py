@@ -113,3 +113,11 @@ def test_malformed_toml(tmp_path):
         Scene.load(path)
     with pytest.raises(ValueError, match=r"cannot read scene file"):
         Scene.load(tmp_path / "missing.toml")
+
+
+def test_read_by_leaves_out_the_section_only_the_other_engine_reads():
+    scene = Scene.default()
+    assert "md" not in scene.read_by("ed") and scene.read_by("ed")["ed"] == scene.to_dict()["ed"]
+    assert "ed" not in scene.read_by("md") and scene.read_by("md")["md"] == scene.to_dict()["md"]
+    with pytest.raises(ValueError, match="engine 'lammps': allowed values are 'md', 'ed'"):
+        scene.read_by("lammps")

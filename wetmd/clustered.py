@@ -5,11 +5,11 @@ The dilute gas at t = 0 and the clustered gas after t0 cost the MD very differen
 studies need a state of the second kind. `reference_state` runs the event-driven engine
 (the reference model) on the reference scene — phi = 1.95 %, T0 = 45 dE, thin film,
 d_c = 1.07, periodic, seed 1 — to `age` t0 and caches the state under
-``~/.cache/wetmd/clustered`` (``WETMD_STATE_CACHE`` moves it), keyed by the scene and
-the age (the scene without its md section, which the event-driven engine does not
-read). `clustered` tiles it k x k x k times for large N (N = n_ref k^3, bridges
-across the reference box's faces joined to the neighbouring copy), so the structure
-per particle, which sets the cost, is the reference's.
+``~/.cache/wetmd/clustered`` (``WETMD_STATE_CACHE`` moves it), keyed by what the
+event-driven engine reads of the scene (`Scene.read_by`) and the age. `clustered` tiles
+it k x k x k times for large N (N = n_ref k^3, bridges across the reference box's faces
+joined to the neighbouring copy), so the structure per particle, which sets the cost, is
+the reference's.
 """
 
 from __future__ import annotations
@@ -46,8 +46,7 @@ def reference_state(scene: Scene, age: float = REFERENCE_AGE, announce=None) -> 
 
     Making the default one (N = 1024 to 1.5 t0) takes a few minutes on one core.
     """
-    event_driven = {section: keys for section, keys in scene.to_dict().items() if section != "md"}
-    key = hashlib.sha1(f"{json.dumps(event_driven, sort_keys=True)}\nage={age!r}".encode()).hexdigest()[:16]
+    key = hashlib.sha1(f"{json.dumps(scene.read_by('ed'), sort_keys=True)}\nage={age!r}".encode()).hexdigest()[:16]
     path = cache_folder() / f"reference-{scene.n_particles}-{scene['capillary']['film']}-{key}.npz"
     if path.exists():
         saved = np.load(path)

@@ -7,7 +7,7 @@ from pathlib import Path
 
 from .io.checkpoint import checkpoint_path, read_checkpoint
 from .io.h5md import H5MDWriter, RunFile
-from .scene import Scene
+from .scene import ENGINE_SECTIONS, Scene
 from .state import State
 
 ENGINES = ("md", "ed")
@@ -46,23 +46,14 @@ def run_to_file(scene: Scene, engine: str, out: str | Path, state: State | None 
         return simulation.run(sim, scene, writer, progress=progress, checkpoint=checkpoint_path(out))
 
 
-OTHER_ENGINE_SECTION = {"ed": "md", "md": "ed"}
-"""The scene section an engine does not read: a change there (a new MD default) leaves its
-runs valid."""
-
-
 def covers(made: Scene, wanted: Scene, engine: str) -> bool:
     """True if a run of `engine` made (or begun) with scene `made` is a run of `wanted`: the
-    same keys but for the `GUARDS` and the other engine's section, and the guards of `made`
-    no looser than `wanted`'s (a run that kept within a stricter guard keeps within the
-    looser one)."""
-    a, b = made.to_dict(), wanted.to_dict()
-    for key in GUARDS:
-        if a["md"].pop(key) > b["md"].pop(key):
-            return False
-    a.pop(OTHER_ENGINE_SECTION[engine], None)
-    b.pop(OTHER_ENGINE_SECTION[engine], None)
-    return a == b
+    same keys that `engine` reads (`Scene.read_by`) but for the MD's `GUARDS`, and the
+    guards of `made` no looser than `wanted`'s (a run that kept within a stricter guard
+    keeps within the looser one)."""
+    a, b = made.read_by(engine), wanted.read_by(engine)
+    looser = [a["md"].pop(key) > b["md"].pop(key) for key in GUARDS] if "md" in a else []
+    return not any(looser) and a == b
 
 
 def resume_file(out: str | Path, progress: bool = False, announce=None, scene: Scene | None = None):
@@ -133,10 +124,9 @@ def resumable(out: str | Path, scene: Scene, engine: str) -> bool:
 
 def is_complete(path: str | Path, scene: Scene | None = None) -> bool:
     """True if `path` is a readable run file whose status says it finished — and, given
-    `scene`, was made with it (`covers`: the same keys but for the other engine's section,
-    guards no looser) and, for MD, the
-    same resolved model but for the guards (`wetmd.md.model.MDModel`: defaults can change
-    between versions). A rerun reuses only such files."""
+    `scene`, was made with it (`covers`: the same keys the engine reads, guards no looser)
+    and, for MD, the same resolved model but for the guards (`wetmd.md.model.MDModel`:
+    defaults can change between versions). A rerun reuses only such files."""
     try:
         with RunFile(path) as run:
             if run.metadata.get("status") != "complete":
@@ -144,7 +134,7 @@ def is_complete(path: str | Path, scene: Scene | None = None) -> bool:
             if scene is None:
                 return True
             engine = run.metadata.get("engine")
-            if engine not in OTHER_ENGINE_SECTION or not covers(run.scene, scene, engine):
+            if engine not in ENGINE_SECTIONS or not covers(run.scene, scene, engine):
                 return False
             if engine != "md":
                 return True

@@ -27,6 +27,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Callable
 
+ENGINE_SECTIONS = ("md", "ed")
+"""The engines, each with the scene section that only it reads."""
 DIAMETER = 1.0
 """Particle diameter d [length]; the unit of length."""
 MASS = 1.0
@@ -240,6 +242,17 @@ class Scene:
     def to_dict(self) -> dict[str, dict[str, Any]]:
         """Nested dicts of every key that has a value (None values left out)."""
         return {s: {k: v for k, v in keys.items() if v is not None} for s, keys in copy.deepcopy(self._values).items()}
+
+    def read_by(self, engine: str) -> dict[str, dict[str, Any]]:
+        """`to_dict` without the section that only the other engine reads ("md" or "ed"):
+        what a run of `engine` depends on (a new MD default leaves event-driven runs valid)."""
+        if engine not in ENGINE_SECTIONS:
+            raise ValueError(f"engine {engine!r}: allowed values are {', '.join(map(repr, ENGINE_SECTIONS))}")
+        values = self.to_dict()
+        for other in ENGINE_SECTIONS:
+            if other != engine:
+                values.pop(other, None)
+        return values
 
     def to_toml(self) -> str:
         lines = []

@@ -213,11 +213,12 @@ def test_pair_leaving_the_list_right_after_rupture_keeps_no_stale_bridge():
     assert engine.rupture_count() == 1 and engine.n_active == 0
 
 
-@pytest.mark.parametrize("past", [0.01, 1e-9])
+@pytest.mark.parametrize("factor, offset", [(1.0, 0.01), (1.0 + 1e-9, 0.0)])
 @pytest.mark.parametrize("order", list(itertools.permutations(range(3))))
-def test_rupture_beside_another_bridge_of_the_same_particle(order, past):
+def test_rupture_beside_another_bridge_of_the_same_particle(order, factor, offset):
     """A particle bridged to two others, at rest: one partner beyond the MD's rupture
-    distance r_c (by 0.01: past the margin of the r^2 test; by 1e-9 r_c: decided on r), the other overlapping by
+    distance r_c, at factor r_c + offset (r_c + 0.01: past the margin of the r^2 test;
+    (1 + 1e-9) r_c: decided on r), the other overlapping by
     0.02. The first force evaluation ruptures the first bridge and moves its slot out of
     the row's bridged block; the bridged slot that takes its place must still be computed
     in that evaluation. In every labelling (which row holds the pairs, and in what order),
@@ -227,7 +228,7 @@ def test_rupture_beside_another_bridge_of_the_same_particle(order, past):
 
     scene = few_body_scene(n=3)
     model = MDModel.of(scene)
-    far = model.rupture_distance + 0.01 if past == 0.01 else model.rupture_distance * (1 + past)
+    far = factor * model.rupture_distance + offset
     centre = np.full(3, scene.box_length / 2)
     placed = [centre, centre + [far, 0.0, 0.0], centre + [0.0, 0.98, 0.0]]
     x = np.empty((3, 3))
