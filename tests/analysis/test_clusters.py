@@ -107,6 +107,33 @@ def test_translating_cluster_and_singles():
     assert p.f_tr == 6 and p.T_tr == pytest.approx(2 * state.kinetic_energy() / 6)
 
 
+def test_partition_of_a_mass_class_is_that_of_its_clusters_alone():
+    """A spinning triangle, a translating dimer and a single: the partition of each mass
+    class is computed by hand, and the classes add up to the whole."""
+    from wetmd.analysis.partition import cluster_energies
+
+    triangle = np.array([[5.0, 5, 5], [6.0, 5, 5], [5.5, 5 + np.sqrt(3) / 2, 5]])
+    dimer = np.array([[20.0, 20, 20], [21.0, 20, 20]])
+    single = np.array([[30.0, 10, 10]])
+    v = np.vstack([rigid_rotation(triangle, np.array([0.0, 0.0, 0.5])), np.tile([0.0, 0.2, 0.0], (2, 1)),
+                   [[0.0, 0.0, 0.6]]])
+    box, state = structure(np.vstack([triangle, dimer, single]), [(0, 1), (1, 2), (0, 2), (3, 4)], v)
+    energies = cluster_energies(Clusters(box, 10.0).compute(state))
+    assert sorted(energies.masses) == [1, 2, 3]
+    # the triangle: I_z = 3 * (1 / sqrt(3))^2 = 1 about its centre, E_rot = I_z w^2 / 2
+    spinning = energies.partition(energies.masses == 3)
+    assert spinning.E_rot == pytest.approx(0.5 * 1.0 * 0.5**2, rel=1e-12) and spinning.f_rot == 3
+    assert spinning.T_rot == pytest.approx(2 * 0.125 / 3, rel=1e-12) and abs(spinning.E_tr) < 1e-14
+    moving = energies.partition(energies.masses == 2)
+    assert moving.T_tr == pytest.approx(2 * 0.2**2 / 3, rel=1e-12) and moving.f_rot == 2 and moving.f_int == 1
+    alone = energies.partition(energies.masses == 1)
+    assert alone.T_tr == pytest.approx(0.6**2 / 3, rel=1e-12) and alone.f_rot == 0 and alone.T_rot == 0.0
+    whole = energies.partition()
+    assert whole.E_tr + whole.E_rot + whole.E_int == pytest.approx(state.kinetic_energy(), rel=1e-12)
+    assert whole.E_rot == pytest.approx(spinning.E_rot + moving.E_rot + alone.E_rot, rel=1e-12)
+    assert whole.f_tr == 9 and whole.f_rot == 5
+
+
 def test_cluster_cut_by_the_faces_has_the_same_radius_of_gyration(rng):
     # a random walk cluster, placed in the middle and across the corner of the box
     steps = rng.normal(size=(30, 3))

@@ -24,7 +24,8 @@ from ..scene import MASS
 from .clusters import Clusters
 
 COLLINEAR_TOLERANCE = 1e-8
-"""Relative size of the smallest principal moment below which a cluster counts as straight."""
+"""Relative size of the smallest principal moment below which a cluster counts as straight
+(the default of `cluster_energies`)."""
 
 
 @dataclass(frozen=True)
@@ -49,20 +50,49 @@ def _per_cluster(labels, count, values):
     return out.reshape((count,) + values.shape[1:])
 
 
-def energy_partition(clusters: Clusters) -> Partition:
-    """Partition of the kinetic energy of `clusters.state` (after `clusters.compute`), over
-    the clusters that do not percolate."""
+@dataclass(frozen=True)
+class ClusterEnergies:
+    """Kinetic energy [energy] of each cluster that does not percolate, split three ways,
+    with its mass [particles] and rotational degrees of freedom (arrays of one row per cluster)."""
+
+    masses: np.ndarray
+    E_tr: np.ndarray
+    E_rot: np.ndarray
+    E_kin: np.ndarray
+    f_rot: np.ndarray
+
+    def partition(self, select: np.ndarray | None = None) -> Partition:
+        """The partition over the clusters `select` picks (a boolean mask; default: all)."""
+        keep = np.ones(len(self.masses), dtype=bool) if select is None else np.asarray(select, dtype=bool)
+        masses, f_rot = self.masses[keep], self.f_rot[keep]
+        e_tr, e_rot = float(self.E_tr[keep].sum()), float(self.E_rot[keep].sum())
+        e_int = float(self.E_kin[keep].sum()) - e_tr - e_rot
+        f_tr, f_rot_total = 3 * len(masses), int(f_rot.sum())
+        f_int = int(np.sum(3 * masses - 3 - f_rot))
+        return Partition(
+            T_tr=2 * e_tr / f_tr if f_tr else 0.0, T_rot=2 * e_rot / f_rot_total if f_rot_total else 0.0,
+            T_int=2 * e_int / f_int if f_int else 0.0, f_tr=f_tr, f_rot=f_rot_total, f_int=f_int,
+            E_tr=e_tr, E_rot=e_rot, E_int=e_int,
+        )
+
+
+def cluster_energies(clusters: Clusters, collinear_tolerance: float = COLLINEAR_TOLERANCE) -> ClusterEnergies:
+    """Per-cluster translational, rotational and total kinetic energy of `clusters.state`
+    (after `clusters.compute`), over the clusters that do not percolate; a cluster whose
+    smallest principal moment is under `collinear_tolerance` times its largest counts as
+    straight (f_rot = 2, no rotation about its axis)."""
     whole = ~clusters.percolating
     kept = whole[clusters.labels]
     relabel = np.cumsum(whole) - 1
     labels, count, masses = relabel[clusters.labels[kept]], int(whole.sum()), clusters.masses[whole]
     v = clusters.state.velocities[kept]
     if count == 0:
-        return Partition(0.0, 0.0, 0.0, 0, 0, 0, 0.0, 0.0, 0.0)
+        empty = np.zeros(0)
+        return ClusterEnergies(masses, empty, empty, empty, np.zeros(0, dtype=int))
     cluster_mass = MASS * masses.astype(float)
     momentum = _per_cluster(labels, count, MASS * v)
     com_velocity = momentum / cluster_mass[:, None]
-    e_tr = 0.5 * np.sum(cluster_mass * np.einsum("ij,ij->i", com_velocity, com_velocity))
+    e_tr = 0.5 * cluster_mass * np.einsum("ij,ij->i", com_velocity, com_velocity)
 
     r = clusters.unwrapped[kept] - clusters.centres_of_mass()[whole][labels]
     u = v - com_velocity[labels]
@@ -71,20 +101,18 @@ def energy_partition(clusters: Clusters) -> Partition:
     inertia = _per_cluster(labels, count, MASS * (r2[:, None, None] * np.eye(3) - r[:, :, None] * r[:, None, :]))
     moments = np.linalg.eigvalsh(inertia)
     scale = np.maximum(moments[:, -1], 1e-300)
-    rank = np.sum(moments > COLLINEAR_TOLERANCE * scale[:, None], axis=1)
-    rank[masses == 1] = 0
+    rank = np.sum(moments > collinear_tolerance * scale[:, None], axis=1)
     f_rot = np.where(masses == 1, 0, np.where(rank >= 3, 3, 2))
     multi = masses > 1
-    e_rot = 0.0
+    e_rot = np.zeros(count)
     if multi.any():
-        pinv = np.linalg.pinv(inertia[multi], rcond=COLLINEAR_TOLERANCE, hermitian=True)
-        e_rot = 0.5 * float(np.einsum("ci,cij,cj->", angular[multi], pinv, angular[multi]))
-    e_kin = 0.5 * MASS * float(np.einsum("ij,ij->", v, v))
-    e_int = e_kin - e_tr - e_rot
-    f_tr, f_rot_total = 3 * count, int(f_rot.sum())
-    f_int = int(np.sum(3 * masses - 3 - f_rot))
-    return Partition(
-        T_tr=2 * e_tr / f_tr, T_rot=2 * e_rot / f_rot_total if f_rot_total else 0.0,
-        T_int=2 * e_int / f_int if f_int else 0.0, f_tr=f_tr, f_rot=f_rot_total, f_int=f_int,
-        E_tr=e_tr, E_rot=e_rot, E_int=e_int,
-    )
+        pinv = np.linalg.pinv(inertia[multi], rcond=collinear_tolerance, hermitian=True)
+        e_rot[multi] = 0.5 * np.einsum("ci,cij,cj->c", angular[multi], pinv, angular[multi])
+    e_kin = 0.5 * MASS * np.bincount(labels, np.einsum("ij,ij->i", v, v), count)
+    return ClusterEnergies(masses, e_tr, e_rot, e_kin, f_rot)
+
+
+def energy_partition(clusters: Clusters) -> Partition:
+    """Partition of the kinetic energy of `clusters.state` (after `clusters.compute`), over
+    the clusters that do not percolate."""
+    return cluster_energies(clusters).partition()

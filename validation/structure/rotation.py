@@ -1,0 +1,145 @@
+"""Where does T_rot exceed T_tr? The energy partition by cluster mass, in both engines.
+
+    python validation/structure/rotation.py [--runs /tmp/wetmd-validation/structure]
+        [--seeds 3] [--large-seeds 5]
+
+Reads the runs `run.py` made (it runs nothing): the engine pairs (N = 2000, phi = 1.95 %,
+thin film, both engines from one initial state, `run.py --engine-pairs 2000:3`) and the
+MD's thin-film seeds at N = 32768. At TIMES (the nearest snapshot) each run's clusters
+that do not percolate are split by mass into CLASSES; per class, pooled over the seeds
+(energies and degrees of freedom summed, as `wetmd.analysis.partition` defines the
+temperatures), the number of clusters, T_tr and T_rot of that class alone, and for the
+whole gas T_rot / T_tr and T_int / T_tr. Also, for the largest class, how its rotational
+energy compares with what incoherent internal motion alone would put into rotation
+(T_rot = T_int of that class: velocities at random about the centre of mass share their
+energy evenly among all 3 m - 3 degrees of freedom).
+
+Writes rotation.md and rotation.json beside this file; a diagnosis: it checks no tolerance.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+import numpy as np
+
+HERE = Path(__file__).parent
+TIMES = (1.0, 1.5, 2.0, 2.5, 3.0)  # [t0]
+CLASSES = ((1, 1), (2, 2), (3, 9), (10, None))
+"""Cluster masses [particles], inclusive; None: no upper bound."""
+NEARLY_STRAIGHT = 0.05
+"""A second reading: clusters count as straight up to this smallest-to-largest principal
+moment (the analysis takes 1e-8), to see whether near-straight clusters set T_rot."""
+
+
+def class_label(low: int, high: int | None) -> str:
+    return f"{low}" if high == low else f"{low}+" if high is None else f"{low}-{high}"
+
+
+def snapshot_energies(path: Path, times) -> dict:
+    """{t/t0: (the run's `ClusterEnergies` at the nearest snapshot, the same with clusters
+    counted straight up to NEARLY_STRAIGHT, the snapshot's t/t0)}."""
+    from wetmd.analysis.clusters import Clusters
+    from wetmd.analysis.partition import cluster_energies
+    from wetmd.io.h5md import RunFile
+
+    out = {}
+    with RunFile(path) as run:
+        scene, box = run.scene, run.box()
+        when = run.snapshot_times() / scene.t0
+        for t in times:
+            index = int(np.argmin(np.abs(when - t)))
+            clusters = Clusters(box, scene.rupture_energy).compute(run.snapshot(index))
+            out[t] = (cluster_energies(clusters), cluster_energies(clusters, NEARLY_STRAIGHT), float(when[index]))
+    return out
+
+
+def pooled(energies: list):
+    """One `ClusterEnergies` of the clusters of several snapshots (seeds): the rows joined."""
+    from wetmd.analysis.partition import ClusterEnergies
+
+    return ClusterEnergies(*(np.concatenate([getattr(e, name) for e in energies])
+                             for name in ("masses", "E_tr", "E_rot", "E_kin", "f_rot")))
+
+
+def summarise(energies) -> dict:
+    """The whole gas's ratios and each mass class's count, T_tr and T_rot [energy]."""
+    whole = energies.partition()
+    row = {"T_tr": whole.T_tr, "T_rot_over_T_tr": whole.T_rot / whole.T_tr if whole.T_tr else None,
+           "T_int_over_T_tr": whole.T_int / whole.T_tr if whole.T_tr else None, "classes": {}}
+    for low, high in CLASSES:
+        select = (energies.masses >= low) & (energies.masses <= (high if high is not None else np.inf))
+        part = energies.partition(select)
+        row["classes"][class_label(low, high)] = {
+            "clusters": int(select.sum()), "T_tr": part.T_tr, "T_rot": part.T_rot, "T_int": part.T_int,
+            "rotation_share": part.E_rot / whole.E_rot if whole.E_rot else None,
+        }
+    return row
+
+
+def fmt(value, digits: int = 2) -> str:
+    return "-" if value is None else f"{value:.{digits}f}"
+
+
+def main(argv=None):
+    from wetmd import __version__
+    from wetmd.provenance import source_commit
+
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--runs", default="/tmp/wetmd-validation/structure")
+    parser.add_argument("--seeds", type=int, default=3, help="engine-pair seeds (N = 2000)")
+    parser.add_argument("--large-seeds", type=int, default=5, help="MD seeds at N = 32768")
+    args = parser.parse_args(argv)
+    folder = Path(args.runs)
+    groups = {("ed", 2000): [folder / f"ed-n2000-phi0.0195-thin-seed{s}.h5md" for s in range(1, args.seeds + 1)],
+              ("md", 2000): [folder / f"md-n2000-phi0.0195-thin-seed{s}.h5md" for s in range(1, args.seeds + 1)],
+              ("md", 32768): [folder / f"md-n32768-phi0.0195-thin-seed{s}.h5md"
+                              for s in range(1, args.large_seeds + 1)]}
+    rows = []
+    for (engine, n), paths in groups.items():
+        per_run = [snapshot_energies(path, TIMES) for path in paths]
+        for t in TIMES:
+            row = summarise(pooled([run[t][0] for run in per_run]))
+            straight = pooled([run[t][1] for run in per_run]).partition()
+            row.update(engine=engine, n_particles=n, seeds=len(paths), t_over_t0=t,
+                       snapshot_t_over_t0=[run[t][2] for run in per_run],
+                       T_rot_over_T_tr_nearly_straight=straight.T_rot / straight.T_tr if straight.T_tr else None)
+            rows.append(row)
+    commit = source_commit(HERE)
+    largest = class_label(*CLASSES[-1])
+    report = {"command": "python validation/structure/rotation.py " + " ".join(argv or []), "commit": commit,
+              "version": __version__, "runs": {f"{e}-{n}": [p.name for p in paths] for (e, n), paths in groups.items()},
+              "classes": [class_label(*c) for c in CLASSES], "rows": rows}
+    (HERE / "rotation.json").write_text(json.dumps(report, indent=1) + "\n")
+    names = [class_label(*c) for c in CLASSES[1:]]
+    lines = ["# The energy partition by cluster mass (phi = 1.95 %, thin film, periodic)", "",
+             f"Commit {commit}, wetmd {__version__}. Seeds pooled (energies and degrees of freedom summed); "
+             "percolating clusters left out. Temperatures in dE; 'share': the class's part of all rotational "
+             f"energy; 'T_rot / T_int ({largest})': its rotation against what incoherent internal motion "
+             f"alone would give (1); 'nearly straight': T_rot / T_tr with clusters counted straight up to a "
+             f"smallest principal moment of {NEARLY_STRAIGHT:g} of the largest (the analysis: 1e-8).", "",
+             "| engine | N | seeds | t / t0 | T_tr | T_rot / T_tr (nearly straight) | T_int / T_tr | clusters "
+             + " / ".join(names) + " | T_rot " + " / ".join(names) + f" | T_tr ({largest}) | T_rot / T_tr ({largest}) | share ({largest}) "
+             f"| T_rot / T_int ({largest}) |",
+             "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
+    for row in rows:
+        classes = row["classes"]
+        big = classes[largest]
+        lines.append(
+            f"| {row['engine']} | {row['n_particles']} | {row['seeds']} | {row['t_over_t0']:g} | {fmt(row['T_tr'])} "
+            f"| {fmt(row['T_rot_over_T_tr'])} ({fmt(row['T_rot_over_T_tr_nearly_straight'])}) "
+            f"| {fmt(row['T_int_over_T_tr'])} | "
+            + " / ".join(str(classes[c]["clusters"]) for c in names) + " | "
+            + " / ".join(fmt(classes[c]["T_rot"]) if classes[c]["clusters"] else "-" for c in names)
+            + f" | {fmt(big['T_tr'])} | {fmt(big['T_rot'] / big['T_tr'] if big['clusters'] and big['T_tr'] else None)} "
+            f"| {fmt(big['rotation_share'])} | "
+            f"{fmt(big['T_rot'] / big['T_int'] if big['clusters'] and big['T_int'] else None, 1)} |")
+    (HERE / "rotation.md").write_text("\n".join(lines) + "\n")
+    print("\n".join(lines))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
