@@ -170,6 +170,21 @@ def test_percolation_for_a_chain_that_wraps():
     assert not Clusters(box, 1.0).compute(state).reaches_across.any()
 
 
+def test_a_cluster_joins_the_walls_when_its_spheres_touch_both():
+    """With walls in z a chain of L spheres from z = d/2 touches both walls (centre extent
+    L - d); one sphere fewer, or the same chain in a periodic box, does not."""
+    m = int(L)
+    walls = Box(L, periodic_z=False)
+    pts, bonds = chain(m, start=(5.0, 5.0, 0.5), axis=2)
+    c = Clusters(walls, 1.0).compute(structure(pts, bonds, box=walls)[1])
+    assert c.joins_walls.tolist() == [True] and not c.reaches_across.any()
+    pts, bonds = chain(m - 1, start=(5.0, 5.0, 0.5), axis=2)
+    assert not Clusters(walls, 1.0).compute(structure(pts, bonds, box=walls)[1]).joins_walls.any()
+    periodic = Box(L, periodic_z=True)
+    pts, bonds = chain(m, start=(5.0, 5.0, 0.5), axis=2)
+    assert not Clusters(periodic, 1.0).compute(structure(pts, bonds, box=periodic)[1]).joins_walls.any()
+
+
 def test_walls_axis_never_percolates():
     m = int(L)
     pts, bonds = chain(m, axis=2)

@@ -17,7 +17,6 @@ checks no tolerance.
 from __future__ import annotations
 
 import argparse
-import json
 import math
 from pathlib import Path
 
@@ -66,7 +65,7 @@ def fmt(value) -> str:
 
 def main(argv=None):
     from wetmd import __version__
-    from wetmd.provenance import source_commit
+    from wetmd.provenance import source_commit, write_report
 
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--runs", default="/tmp/wetmd-validation/structure")
@@ -84,7 +83,6 @@ def main(argv=None):
     report = {"command": "python validation/structure/bond_criterion.py " + " ".join(argv or []),
               "commit": commit, "version": __version__, "n_particles": args.n, "film": args.film,
               "volume_fraction": 0.0195, "from_t0": FROM, "seeds": rows}
-    (HERE / "bond_criterion.json").write_text(json.dumps(report, indent=1) + "\n")
     names = list(CRITERIA)
     lines = [f"# Percolation times by bond criterion (N = {args.n}, phi = 1.95 %, {args.film} film)", "",
              f"Commit {commit}, wetmd {__version__}. First snapshot (about every 0.1 t0) with a cluster that wraps around "
@@ -99,8 +97,7 @@ def main(argv=None):
         wraps = [row[name][0] for row in rows]
         mean = float(np.mean(wraps)) if None not in wraps else None
         lines.append(f"\n{name}: mean wrap-around {'none' if mean is None else f'{mean:.2f}'} t0 over {len(rows)} seeds")
-    (HERE / "bond_criterion.md").write_text("\n".join(lines) + "\n")
-    print("\n".join(lines))
+    write_report(HERE, "bond_criterion", report, lines)
     return 0
 
 

@@ -22,7 +22,6 @@ Writes replicas.md and replicas.json beside this file; reports, checks no tolera
 from __future__ import annotations
 
 import argparse
-import json
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
@@ -101,7 +100,7 @@ def fmt(value) -> str:
 
 def main(argv=None):
     from wetmd import __version__
-    from wetmd.provenance import source_commit
+    from wetmd.provenance import source_commit, write_report
 
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seeds", type=int, default=3)
@@ -141,7 +140,6 @@ def main(argv=None):
     report = {"command": "python validation/structure/replicas.py " + " ".join(argv or []), "commit": commit,
               "version": __version__, "scene": scene, "start_t0": START, "end_t0": end,
               "perturbation": PERTURBATION, "seeds": rows}
-    (HERE / "replicas.json").write_text(json.dumps(report, indent=1) + "\n")
     lines = [f"# MD replicas from the event-driven states at {START} t0 (N = {N}, 1.95 %, thin film)", "",
              f"Commit {commit}, wetmd {__version__}; {args.replicas} MD replicas per seed to {end} t0, "
              f"T matched, velocities perturbed by {PERTURBATION:g} (replica 0: none); for seeds "
@@ -159,8 +157,7 @@ def main(argv=None):
                      + ", ".join(f"{x:.2f}" for x in row["fraction_of_md_wrapping_before_event_driven"]) + " | "
                      + ", ".join(fmt(w) for w in row["md_reach_t0"]) + " | "
                      + (", ".join(fmt(w) for w in row["md_fixed_core_wrap_t0"]) or "-") + " |")
-    (HERE / "replicas.md").write_text("\n".join(lines) + "\n")
-    print("\n".join(lines))
+    write_report(HERE, "replicas", report, lines)
     return 0
 
 

@@ -20,7 +20,6 @@ Writes rotation.md and rotation.json beside this file; a diagnosis: it checks no
 from __future__ import annotations
 
 import argparse
-import json
 from pathlib import Path
 
 import numpy as np
@@ -85,7 +84,7 @@ def fmt(value, digits: int = 2) -> str:
 
 def main(argv=None):
     from wetmd import __version__
-    from wetmd.provenance import source_commit
+    from wetmd.provenance import source_commit, write_report
 
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--runs", default="/tmp/wetmd-validation/structure")
@@ -112,7 +111,6 @@ def main(argv=None):
     report = {"command": "python validation/structure/rotation.py " + " ".join(argv or []), "commit": commit,
               "version": __version__, "runs": {f"{e}-{n}": [p.name for p in paths] for (e, n), paths in groups.items()},
               "classes": [class_label(*c) for c in CLASSES], "rows": rows}
-    (HERE / "rotation.json").write_text(json.dumps(report, indent=1) + "\n")
     names = [class_label(*c) for c in CLASSES[1:]]
     lines = ["# The energy partition by cluster mass (phi = 1.95 %, thin film, periodic)", "",
              f"Commit {commit}, wetmd {__version__}. Seeds pooled (energies and degrees of freedom summed); "
@@ -136,8 +134,7 @@ def main(argv=None):
             + f" | {fmt(big['T_tr'])} | {fmt(big['T_rot'] / big['T_tr'] if big['clusters'] and big['T_tr'] else None)} "
             f"| {fmt(big['rotation_share'])} | "
             f"{fmt(big['T_rot'] / big['T_int'] if big['clusters'] and big['T_int'] else None, 1)} |")
-    (HERE / "rotation.md").write_text("\n".join(lines) + "\n")
-    print("\n".join(lines))
+    write_report(HERE, "rotation", report, lines)
     return 0
 
 

@@ -100,12 +100,12 @@ REPORTED = ("reach_across_time_over_t0", "fractal_dimension_rg_trend_range", "ga
             "coordination_final", "growth_t_star_over_t0")
 
 
-def scene_of(n: int, phi: float, film: str, seed: int, t_end: float | None = None):
+def scene_of(n: int, phi: float, film: str, seed: int, t_end: float | None = None, boundaries: str = "periodic"):
     from wetmd.scene import Scene
 
     t_end = t_end or T_END[phi]
     return Scene.from_dict({
-        "system": {"n_particles": n, "volume_fraction": phi, "seed": seed, "boundaries": "periodic"},
+        "system": {"n_particles": n, "volume_fraction": phi, "seed": seed, "boundaries": boundaries},
         "capillary": {"film": film}, "md": MD,
         "run": {"t_end": t_end, "sample_interval": 0.02, "snapshots": round(t_end / SNAPSHOT_SPACING) + 1}})
 
@@ -122,19 +122,22 @@ def continued(path: Path, start: float, end: float) -> Path:
     return late
 
 
-def run_one(job, engine: str = "md"):
+def run_one(job, engine: str = "md", boundaries: str = "periodic"):
     """One run of `engine` (reused when complete, resumed when killed) and its summary.
     The same scene gives both engines the same seeded initial state. Only the MD's runs
-    are continued past T_END: the event-driven engine's would cost hours."""
+    are continued past T_END: the event-driven engine's would cost hours. `boundaries`
+    other than the study's "periodic" (validation/structure/boundaries.py) is named in
+    the file's name."""
     from wetmd.analysis.run import analyze_run
     from wetmd.io.h5md import RunFile
     from wetmd.runner import ensure_run
 
     n, phi, film, seed, folder = job
-    path = Path(folder) / f"{engine}-n{n}-phi{phi}-{film}-seed{seed}.h5md"
+    tag = "" if boundaries == "periodic" else f"-{boundaries}"
+    path = Path(folder) / f"{engine}-n{n}-phi{phi}-{film}{tag}-seed{seed}.h5md"
     start = time.perf_counter()
     try:
-        what = ensure_run(scene_of(n, phi, film, seed), engine, path)
+        what = ensure_run(scene_of(n, phi, film, seed, boundaries=boundaries), engine, path)
     except Exception:
         import traceback
 

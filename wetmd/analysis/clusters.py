@@ -148,6 +148,18 @@ class Clusters:
         """Per cluster: True if it percolates, or if its spheres cover the box's width along
         some periodic axis without closing a loop (unwrapped extent of the centres + d >= L):
         a cluster that would join opposite faces of a box with walls."""
+        across = (self.extents() + DIAMETER >= self.box.length) & self.box.periodic
+        return self.percolating | across.any(axis=1)
+
+    @property
+    def joins_walls(self) -> np.ndarray:
+        """Per cluster: True if its spheres touch both walls (a box with walls in z: the
+        centres' extent in z + d >= L); all False in a periodic box."""
+        touching = self.extents()[:, 2] + DIAMETER >= self.box.length
+        return touching & (not self.box.periodic_z)
+
+    def extents(self) -> np.ndarray:
+        """Extent of each cluster's unwrapped centres along each axis [d], shape (count, 3)."""
         self._require()
         extent = np.zeros((self.count, 3))
         for k in range(3):
@@ -156,8 +168,7 @@ class Clusters:
             np.maximum.at(high, self._labels, self.unwrapped[:, k])
             np.minimum.at(low, self._labels, self.unwrapped[:, k])
             extent[:, k] = high - low
-        across = (extent + DIAMETER >= self.box.length) & self.box.periodic
-        return self.percolating | across.any(axis=1)
+        return extent
 
     # ------------------------------------------------------------- shape
     def centres_of_mass(self) -> np.ndarray:
