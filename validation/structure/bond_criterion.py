@@ -85,7 +85,8 @@ def main(argv=None):
               "volume_fraction": 0.0195, "from_t0": FROM, "seeds": rows}
     names = list(CRITERIA)
     lines = [f"# Percolation times by bond criterion (N = {args.n}, phi = 1.95 %, {args.film} film)", "",
-             f"Commit {commit}, wetmd {__version__}. First snapshot (about every 0.1 t0) with a cluster that wraps around "
+             f"Commit {commit}, wetmd {__version__}. First snapshot (about every 0.1 t0) with a cluster that "
+             "wraps around "
              "the box / reaches across it, in t0; 'bound': bridged pairs with relative kinetic energy below dE "
              "(the study's), 'every bridge': no cut.", "",
              "| seed | " + " | ".join(f"{name}: wrap-around / reach-across" for name in names) + " |",
@@ -96,7 +97,8 @@ def main(argv=None):
     for name in names:
         wraps = [row[name][0] for row in rows]
         mean = float(np.mean(wraps)) if None not in wraps else None
-        lines.append(f"\n{name}: mean wrap-around {'none' if mean is None else f'{mean:.2f}'} t0 over {len(rows)} seeds")
+        shown = "none" if mean is None else f"{mean:.2f}"
+        lines.append(f"\n{name}: mean wrap-around {shown} t0 over {len(rows)} seeds")
     write_report(HERE, "bond_criterion", report, lines)
     return 0
 

@@ -1,14 +1,16 @@
 """Do the paper's walls set an earlier percolation time? The study's gas with walls in z.
 
-    python validation/structure/boundaries.py [--n 4096] [--seeds 5] [--workers 2]
+    python validation/structure/boundaries.py [--configs 4096:5,32768:2] [--workers 2]
         [--runs /tmp/wetmd-validation/structure]
 
 The paper's boxes have elastic walls in z (periodic in x and y); the study's are periodic.
 Here the study's MD runs (`run.py`'s `run_one`: 1.95 %, thin film, to 5 t0, continued to
-8 t0 while no cluster wraps around the box) are made at N = `--n` for seeds 1..`--seeds`
-in both boxes (the periodic runs are the study's, reused). Per box, the seed mean [95 %
-interval] of the wrap-around time (around x or y with walls), of the reach-across time
-(spheres across x or y) and, with walls, of the time a cluster first touches both walls.
+8 t0 while no cluster wraps around the box) are made for each N:SEEDS of `--configs`,
+seeds 1..SEEDS, in both boxes (the periodic runs are the study's, reused). Per N and box,
+the seed mean [95 % interval] of the wrap-around time (around x or y with walls), of the
+reach-across time (spheres across x or y) and, with walls, of the time a cluster first
+touches both walls, and the share of the particles in the layers within 2 d of a wall at
+the end of the runs to 5 t0 (4 / L of them at t = 0).
 
 Writes boundaries.md and boundaries.json beside this file; a diagnosis: it checks no
 tolerance.
@@ -30,6 +32,19 @@ import run as study  # noqa: E402  (the study's run_one, scene and seed statisti
 
 PHI, FILM = 0.0195, "thin"
 BOXES = ("periodic", "walls-z")
+
+
+WALL_LAYER = 2.0
+"""[d]: the layers next to each wall whose share of the particles is reported."""
+
+
+def near_walls(path: Path) -> float:
+    """The share of the particles within WALL_LAYER of a wall at the last snapshot of `path`."""
+    from wetmd.io.h5md import RunFile
+
+    with RunFile(path) as run:
+        z, length = run.snapshot(-1).positions[:, 2], run.box().length
+    return float(np.mean((z < WALL_LAYER) | (z > length - WALL_LAYER)))
 
 
 def walls_joined(path: Path) -> float | None:
@@ -69,42 +84,48 @@ def main(argv=None):
     from wetmd.provenance import source_commit, write_report
 
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--n", type=int, default=4096)
-    parser.add_argument("--seeds", type=int, default=5)
+    parser.add_argument("--configs", default="4096:5,32768:2", help="N:SEEDS,... (seeds 1..SEEDS of each N)")
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--runs", default="/tmp/wetmd-validation/structure")
     args = parser.parse_args(argv)
     Path(args.runs).mkdir(parents=True, exist_ok=True)
-    jobs = [(args.n, PHI, FILM, seed, args.runs) for seed in range(1, args.seeds + 1)]
+    configs = [tuple(int(v) for v in item.split(":")) for item in args.configs.split(",")]
+    rows = []
     with ProcessPoolExecutor(args.workers) as pool:
-        done = {box: list(pool.map(partial(study.run_one, boundaries=box), jobs)) for box in BOXES}
-    rows = {}
-    for box in BOXES:
-        summaries = [summary for _, summary in done[box]]
-        t0 = summaries[0]["t0_theory"]
-        times = {key: [s[key] / t0 if s[key] is not None else None for s in summaries]
-                 for key in ("percolation_time", "reach_across_time")}
-        rows[box] = {"wrap_around_t0": seed_mean(times["percolation_time"]),
-                     "reach_across_t0": seed_mean(times["reach_across_time"]),
-                     "wall_s_per_run": float(np.mean([s["wall_s"] for s in summaries]))}
-        if box != "periodic":
-            tag = f"-{box}"
-            paths = [Path(args.runs) / f"md-n{args.n}-phi{PHI}-{FILM}{tag}-seed{seed}.h5md"
-                     for seed in range(1, args.seeds + 1)]
-            rows[box]["joins_walls_t0"] = seed_mean([walls_joined(p) for p in paths])
+        for n, seeds in configs:
+            jobs = [(n, PHI, FILM, seed, args.runs) for seed in range(1, seeds + 1)]
+            for box in BOXES:
+                summaries = [summary for _, summary in pool.map(partial(study.run_one, boundaries=box), jobs)]
+                t0 = summaries[0]["t0_theory"]
+                times = {key: [s[key] / t0 if s[key] is not None else None for s in summaries]
+                         for key in ("percolation_time", "reach_across_time")}
+                tag = "" if box == "periodic" else f"-{box}"
+                paths = [Path(args.runs) / f"md-n{n}-phi{PHI}-{FILM}{tag}-seed{seed}.h5md"
+                         for seed in range(1, seeds + 1)]
+                row = {"n_particles": n, "box": box, "seeds": seeds,
+                       "wrap_around_t0": seed_mean(times["percolation_time"]),
+                       "reach_across_t0": seed_mean(times["reach_across_time"]),
+                       "near_walls_at_5t0": float(np.mean([near_walls(p) for p in paths])),
+                       "wall_s_per_run": float(np.mean([s["wall_s"] for s in summaries]))}
+                if box != "periodic":
+                    row["joins_walls_t0"] = seed_mean([walls_joined(p) for p in paths])
+                rows.append(row)
     commit = source_commit(HERE)
-    scene = study.scene_of(args.n, PHI, FILM, 1, boundaries="walls-z").to_dict()
+    scene = study.scene_of(configs[0][0], PHI, FILM, 1, boundaries="walls-z").to_dict()
     report = {"command": "python validation/structure/boundaries.py " + " ".join(argv or []), "commit": commit,
-              "version": __version__, "n_particles": args.n, "volume_fraction": PHI, "film": FILM,
-              "seeds": args.seeds, "scene_with_walls": scene, "boxes": rows}
-    lines = [f"# Percolation with walls in z against the periodic box (N = {args.n}, phi = 1.95 %, thin film)", "",
-             f"Commit {commit}, wetmd {__version__}; {args.seeds} seeds per box, the study's MD settings, a snapshot "
-             "every 0.1 t0. Seed mean [95 % interval] (per seed), in t0.", "",
-             "| box | wrap-around | reach-across | touches both walls | wall s per run |",
-             "| --- | --- | --- | --- | --- |"]
-    for box, row in rows.items():
+              "version": __version__, "volume_fraction": PHI, "film": FILM, "wall_layer_d": WALL_LAYER,
+              "scene_with_walls": scene, "rows": rows}
+    lines = ["# Percolation with walls in z against the periodic box (phi = 1.95 %, thin film)", "",
+             f"Commit {commit}, wetmd {__version__}; the study's MD settings, a snapshot every 0.1 t0. Seed mean "
+             f"[95 % interval] (per seed), in t0; 'near the walls': the particles within {WALL_LAYER:g} d of "
+             "either wall (of z = 0 or L in the periodic box) at 5 t0, mean over the seeds.", "",
+             "| N | box | seeds | wrap-around | reach-across | touches both walls | near the walls at 5 t0 "
+             "| wall s per run |",
+             "| --- | --- | --- | --- | --- | --- | --- | --- |"]
+    for row in rows:
         joins = fmt(row["joins_walls_t0"]) if "joins_walls_t0" in row else "-"
-        lines.append(f"| {box} | {fmt(row['wrap_around_t0'])} | {fmt(row['reach_across_t0'])} | {joins} "
+        lines.append(f"| {row['n_particles']} | {row['box']} | {row['seeds']} | {fmt(row['wrap_around_t0'])} "
+                     f"| {fmt(row['reach_across_t0'])} | {joins} | {row['near_walls_at_5t0']:.3f} "
                      f"| {row['wall_s_per_run']:.0f} |")
     write_report(HERE, "boundaries", report, lines)
     return 0

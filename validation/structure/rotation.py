@@ -119,7 +119,8 @@ def main(argv=None):
              f"alone would give (1); 'nearly straight': T_rot / T_tr with clusters counted straight up to a "
              f"smallest principal moment of {NEARLY_STRAIGHT:g} of the largest (the analysis: 1e-8).", "",
              "| engine | N | seeds | t / t0 | T_tr | T_rot / T_tr (nearly straight) | T_int / T_tr | clusters "
-             + " / ".join(names) + " | T_rot " + " / ".join(names) + f" | T_tr ({largest}) | T_rot / T_tr ({largest}) | share ({largest}) "
+             + " / ".join(names) + " | T_rot " + " / ".join(names)
+             + f" | T_tr ({largest}) | T_rot / T_tr ({largest}) | share ({largest}) "
              f"| T_rot / T_int ({largest}) |",
              "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
     for row in rows:
