@@ -1,6 +1,6 @@
 """Do the paper's walls set an earlier percolation time? The study's gas with walls in z.
 
-    python validation/structure/boundaries.py [--configs 4096:5,32768:2] [--workers 2]
+    python validation/structure/boundaries.py [--configs 4096:5,32768:3] [--workers 2]
         [--runs /tmp/wetmd-validation/structure]
 
 The paper's boxes have elastic walls in z (periodic in x and y); the study's are periodic.
@@ -12,8 +12,10 @@ reach-across time (spheres across x or y) and, with walls, of the time a cluster
 touches both walls, and the share of the particles in the layers within 2 d of a wall at
 the end of the runs to 5 t0 (4 / L of them at t = 0).
 
-Writes boundaries.md and boundaries.json beside this file; a diagnosis: it checks no
-tolerance.
+Each row's wrap-around mean is held to the paper's t_c (about 4 t0, Fig. 10, walls in z,
+N = 1 048 576) with run.py's tolerance of 1 t0. Writes boundaries.md and boundaries.json
+beside this file; exits 1 when the box with walls at the largest N misses it (the
+periodic rows and the smaller N are reported and do not set the exit status).
 """
 
 from __future__ import annotations
@@ -32,6 +34,8 @@ import run as study  # noqa: E402  (the study's run_one, scene and seed statisti
 
 PHI, FILM = 0.0195, "thin"
 BOXES = ("periodic", "walls-z")
+PAPER_WRAP, TOLERANCE = study.CHECKS["percolation_time_over_t0"][PHI][:2]
+"""[t0]: the paper's percolation time at 1.95 % and run.py's tolerance on the seed mean."""
 
 
 WALL_LAYER = 2.0
@@ -84,7 +88,7 @@ def main(argv=None):
     from wetmd.provenance import source_commit, write_report
 
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--configs", default="4096:5,32768:2", help="N:SEEDS,... (seeds 1..SEEDS of each N)")
+    parser.add_argument("--configs", default="4096:5,32768:3", help="N:SEEDS,... (seeds 1..SEEDS of each N)")
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--runs", default="/tmp/wetmd-validation/structure")
     args = parser.parse_args(argv)
@@ -109,26 +113,35 @@ def main(argv=None):
                        "wall_s_per_run": float(np.mean([s["wall_s"] for s in summaries]))}
                 if box != "periodic":
                     row["joins_walls_t0"] = seed_mean([walls_joined(p) for p in paths])
+                mean = row["wrap_around_t0"]["mean"]
+                row["passes"] = bool(mean is not None and abs(mean - PAPER_WRAP) <= TOLERANCE
+                                     and not row["wrap_around_t0"]["not_by_end"])
                 rows.append(row)
+    largest = max(n for n, _ in configs)
+    decisive = next(row for row in rows if row["n_particles"] == largest and row["box"] == "walls-z")
     commit = source_commit(HERE)
     scene = study.scene_of(configs[0][0], PHI, FILM, 1, boundaries="walls-z").to_dict()
     report = {"command": "python validation/structure/boundaries.py " + " ".join(argv or []), "commit": commit,
               "version": __version__, "volume_fraction": PHI, "film": FILM, "wall_layer_d": WALL_LAYER,
-              "scene_with_walls": scene, "rows": rows}
+              "scene_with_walls": scene, "paper_wrap_around_t0": PAPER_WRAP, "tolerance_t0": TOLERANCE,
+              "checked": {"n_particles": largest, "box": "walls-z", "passes": decisive["passes"]}, "rows": rows}
     lines = ["# Percolation with walls in z against the periodic box (phi = 1.95 %, thin film)", "",
              f"Commit {commit}, wetmd {__version__}; the study's MD settings, a snapshot every 0.1 t0. Seed mean "
              f"[95 % interval] (per seed), in t0; 'near the walls': the particles within {WALL_LAYER:g} d of "
-             "either wall (of z = 0 or L in the periodic box) at 5 t0, mean over the seeds.", "",
+             "either wall (of z = 0 or L in the periodic box) at 5 t0, mean over the seeds. Paper: "
+             f"{PAPER_WRAP:g} t0 (walls in z); tolerance {TOLERANCE:g} t0 on the wrap-around mean, every seed "
+             f"wrapped; checked: walls at N = {largest} (the other rows reported).", "",
              "| N | box | seeds | wrap-around | reach-across | touches both walls | near the walls at 5 t0 "
-             "| wall s per run |",
-             "| --- | --- | --- | --- | --- | --- | --- | --- |"]
+             "| wall s per run | wrap-around within the tolerance |",
+             "| --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
     for row in rows:
         joins = fmt(row["joins_walls_t0"]) if "joins_walls_t0" in row else "-"
         lines.append(f"| {row['n_particles']} | {row['box']} | {row['seeds']} | {fmt(row['wrap_around_t0'])} "
                      f"| {fmt(row['reach_across_t0'])} | {joins} | {row['near_walls_at_5t0']:.3f} "
-                     f"| {row['wall_s_per_run']:.0f} |")
+                     f"| {row['wall_s_per_run']:.0f} | {'pass' if row['passes'] else 'FAIL'}"
+                     f"{' (checked)' if row is decisive else ''} |")
     write_report(HERE, "boundaries", report, lines)
-    return 0
+    return 0 if decisive["passes"] else 1
 
 
 if __name__ == "__main__":
