@@ -18,21 +18,20 @@ from __future__ import annotations
 
 import argparse
 import math
+import sys
 from pathlib import Path
 
 import numpy as np
 
 HERE = Path(__file__).parent
+sys.path.insert(0, str(HERE))
+import run as study  # noqa: E402  (the study's file names)
+
+PHI = 0.0195
 FROM = 2.0  # [t0]: no run of the study percolates earlier at 1.95 %
 CRITERIA = {"bound": None, "every bridge": math.inf}
 """Bond criterion -> the rupture energy `Clusters` cuts the relative kinetic energy at
 (None: the scene's dE)."""
-
-
-def seed_paths(folder: Path, n: int, film: str, seed: int) -> list[Path]:
-    """The seed's run to 5 t0 and, where it was continued, its continuation."""
-    base = f"md-n{n}-phi0.0195-{film}-seed{seed}"
-    return [p for p in (folder / f"{base}.h5md", folder / f"{base}-to8t0.h5md") if p.exists()]
 
 
 def first_times(paths: list[Path]) -> dict:
@@ -75,14 +74,15 @@ def main(argv=None):
     args = parser.parse_args(argv)
     rows = []
     for seed in range(1, args.seeds + 1):
-        paths = seed_paths(Path(args.runs), args.n, args.film, seed)
-        if not paths:
+        path = study.run_path(args.runs, "md", args.n, PHI, args.film, seed)
+        if not path.exists():
             raise SystemExit(f"bond_criterion.py: no run of seed {seed} under {args.runs} (run run.py first)")
+        paths = study.with_continuation(path)
         rows.append({"seed": seed, "runs": [p.name for p in paths], **first_times(paths)})
     commit = source_commit(HERE)
     report = {"command": "python validation/structure/bond_criterion.py " + " ".join(argv or []),
               "commit": commit, "version": __version__, "n_particles": args.n, "film": args.film,
-              "volume_fraction": 0.0195, "from_t0": FROM, "seeds": rows}
+              "volume_fraction": PHI, "from_t0": FROM, "seeds": rows}
     names = list(CRITERIA)
     lines = [f"# Percolation times by bond criterion (N = {args.n}, phi = 1.95 %, {args.film} film)", "",
              f"Commit {commit}, wetmd {__version__}. First snapshot (about every 0.1 t0) with a cluster that "

@@ -34,7 +34,8 @@ import run as study  # noqa: E402  (the study's run_one, scene and seed statisti
 
 PHI, FILM = 0.0195, "thin"
 BOXES = ("periodic", "walls-z")
-PAPER_WRAP, TOLERANCE = study.CHECKS["percolation_time_over_t0"][PHI][:2]
+CHECK = "percolation_time_over_t0"
+PAPER_WRAP, TOLERANCE, _ = study.check_of(CHECK, PHI)
 """[t0]: the paper's percolation time at 1.95 % and run.py's tolerance on the seed mean."""
 
 
@@ -57,8 +58,7 @@ def walls_joined(path: Path) -> float | None:
     from wetmd.analysis.clusters import Clusters
     from wetmd.io.h5md import RunFile
 
-    late = path.with_name(f"{path.stem}-to{study.LATE_END[PHI]:g}t0{path.suffix}")
-    for part in [path] + ([late] if late.exists() else []):
+    for part in study.with_continuation(path):
         with RunFile(part) as run:
             scene, box = run.scene, run.box()
             times = run.snapshot_times() / scene.t0
@@ -103,9 +103,7 @@ def main(argv=None):
                 t0 = summaries[0]["t0_theory"]
                 times = {key: [s[key] / t0 if s[key] is not None else None for s in summaries]
                          for key in ("percolation_time", "reach_across_time")}
-                tag = "" if box == "periodic" else f"-{box}"
-                paths = [Path(args.runs) / f"md-n{n}-phi{PHI}-{FILM}{tag}-seed{seed}.h5md"
-                         for seed in range(1, seeds + 1)]
+                paths = [study.run_path(args.runs, "md", *job[:4], box) for job in jobs]
                 row = {"n_particles": n, "box": box, "seeds": seeds,
                        "wrap_around_t0": seed_mean(times["percolation_time"]),
                        "reach_across_t0": seed_mean(times["reach_across_time"]),
@@ -113,9 +111,9 @@ def main(argv=None):
                        "wall_s_per_run": float(np.mean([s["wall_s"] for s in summaries]))}
                 if box != "periodic":
                     row["joins_walls_t0"] = seed_mean([walls_joined(p) for p in paths])
-                mean = row["wrap_around_t0"]["mean"]
-                row["passes"] = bool(mean is not None and abs(mean - PAPER_WRAP) <= TOLERANCE
-                                     and not row["wrap_around_t0"]["not_by_end"])
+                wrap = row["wrap_around_t0"]
+                row["passes"] = bool(wrap["mean"] is not None and not wrap["not_by_end"]
+                                     and study.within(CHECK, wrap["mean"], study.check_of(CHECK, PHI)))
                 rows.append(row)
     largest = max(n for n, _ in configs)
     decisive = next(row for row in rows if row["n_particles"] == largest and row["box"] == "walls-z")

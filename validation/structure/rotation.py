@@ -20,11 +20,15 @@ Writes rotation.md and rotation.json beside this file; a diagnosis: it checks no
 from __future__ import annotations
 
 import argparse
+import dataclasses
+import sys
 from pathlib import Path
 
 import numpy as np
 
 HERE = Path(__file__).parent
+sys.path.insert(0, str(HERE))
+import run as study  # noqa: E402  (the study's file names)
 TIMES = (1.0, 1.5, 2.0, 2.5, 3.0)  # [t0]
 CLASSES = ((1, 1), (2, 2), (3, 9), (10, None))
 """Cluster masses [particles], inclusive; None: no upper bound."""
@@ -59,8 +63,8 @@ def pooled(energies: list):
     """One `ClusterEnergies` of the clusters of several snapshots (seeds): the rows joined."""
     from wetmd.analysis.partition import ClusterEnergies
 
-    return ClusterEnergies(*(np.concatenate([getattr(e, name) for e in energies])
-                             for name in ("masses", "E_tr", "E_rot", "E_kin", "f_rot")))
+    return ClusterEnergies(*(np.concatenate([getattr(e, field.name) for e in energies])
+                             for field in dataclasses.fields(ClusterEnergies)))
 
 
 def summarise(energies) -> dict:
@@ -92,10 +96,9 @@ def main(argv=None):
     parser.add_argument("--large-seeds", type=int, default=5, help="MD seeds at N = 32768")
     args = parser.parse_args(argv)
     folder = Path(args.runs)
-    groups = {("ed", 2000): [folder / f"ed-n2000-phi0.0195-thin-seed{s}.h5md" for s in range(1, args.seeds + 1)],
-              ("md", 2000): [folder / f"md-n2000-phi0.0195-thin-seed{s}.h5md" for s in range(1, args.seeds + 1)],
-              ("md", 32768): [folder / f"md-n32768-phi0.0195-thin-seed{s}.h5md"
-                              for s in range(1, args.large_seeds + 1)]}
+    seeds = {("ed", 2000): args.seeds, ("md", 2000): args.seeds, ("md", 32768): args.large_seeds}
+    groups = {(engine, n): [study.run_path(folder, engine, n, 0.0195, "thin", s) for s in range(1, count + 1)]
+              for (engine, n), count in seeds.items()}
     rows = []
     for (engine, n), paths in groups.items():
         per_run = [snapshot_energies(path, TIMES) for path in paths]

@@ -110,12 +110,31 @@ def scene_of(n: int, phi: float, film: str, seed: int, t_end: float | None = Non
         "run": {"t_end": t_end, "sample_interval": 0.02, "snapshots": round(t_end / SNAPSHOT_SPACING) + 1}})
 
 
+def run_path(folder, engine: str, n: int, phi: float, film: str, seed: int, boundaries: str = "periodic") -> Path:
+    """The study's file of one run; `boundaries` other than the study's "periodic"
+    (validation/structure/boundaries.py) is named in it."""
+    tag = "" if boundaries == "periodic" else f"-{boundaries}"
+    return Path(folder) / f"{engine}-n{n}-phi{phi}-{film}{tag}-seed{seed}.h5md"
+
+
+def continuation_path(path: Path, end: float) -> Path:
+    """The file of `path`'s continuation to `end` [t0] (`continued`)."""
+    return path.with_name(f"{path.stem}-to{end:g}t0{path.suffix}")
+
+
+def with_continuation(path: Path) -> list[Path]:
+    """`path` and, where it was made, its continuation to LATE_END (a 1.95 % run that had
+    not wrapped around the box by T_END)."""
+    late = continuation_path(path, LATE_END[0.0195])
+    return [path] + ([late] if late.exists() else [])
+
+
 def continued(path: Path, start: float, end: float) -> Path:
     """`path`'s continuation from its last snapshot at `start` to `end` [t0], a snapshot
     every SNAPSHOT_SPACING (made or reused by `wetmd.runner.extend_run`)."""
     from wetmd.runner import extend_run
 
-    late = path.with_name(f"{path.stem}-to{end:g}t0{path.suffix}")
+    late = continuation_path(path, end)
     snapshots = round((end - start) / SNAPSHOT_SPACING) + 1
     what = extend_run(path, late, [f"run.t_end={end}", f"run.snapshots={snapshots}"])
     print(f"structure: {late.name}: {what}", flush=True)
@@ -125,16 +144,14 @@ def continued(path: Path, start: float, end: float) -> Path:
 def run_one(job, engine: str = "md", boundaries: str = "periodic"):
     """One run of `engine` (reused when complete, resumed when killed) and its summary.
     The same scene gives both engines the same seeded initial state. Only the MD's runs
-    are continued past T_END: the event-driven engine's would cost hours. `boundaries`
-    other than the study's "periodic" (validation/structure/boundaries.py) is named in
-    the file's name."""
+    are continued past T_END: the event-driven engine's would cost hours. `boundaries`:
+    "periodic" (the study's) or "walls-z" (validation/structure/boundaries.py)."""
     from wetmd.analysis.run import analyze_run
     from wetmd.io.h5md import RunFile
     from wetmd.runner import ensure_run
 
     n, phi, film, seed, folder = job
-    tag = "" if boundaries == "periodic" else f"-{boundaries}"
-    path = Path(folder) / f"{engine}-n{n}-phi{phi}-{film}{tag}-seed{seed}.h5md"
+    path = run_path(folder, engine, n, phi, film, seed, boundaries)
     start = time.perf_counter()
     try:
         what = ensure_run(scene_of(n, phi, film, seed, boundaries=boundaries), engine, path)
@@ -286,6 +303,14 @@ def box_widths_over_crossover(out: dict) -> float:
     return length / out["box_crossover_length"]
 
 
+def within(name: str, ours: float, spec) -> bool:
+    """Whether `ours` meets check `name` of `spec` (`check_of`): |ours - paper| <= tolerance
+    (the collapse ratio: ours <= tolerance); a value not measured (NaN) does not."""
+    paper, tolerance, _ = spec
+    return math.isfinite(ours) and (ours <= tolerance if name == "collapse_scatter_ratio"
+                                    else abs(ours - paper) <= tolerance)
+
+
 def verdicts(out: dict) -> dict:
     """Per checked quantity: pass when |ours - paper| <= tolerance (the collapse ratio:
     ours <= tolerance); a quantity the run could not measure fails, and so does the
@@ -298,11 +323,7 @@ def verdicts(out: dict) -> dict:
         if spec is None:
             result[name] = "reported"
             continue
-        paper, tolerance, _ = spec
-        ours = out[name]
-        ok = math.isfinite(ours) and (ours <= tolerance if name == "collapse_scatter_ratio"
-                                      else abs(ours - paper) <= tolerance)
-        result[name] = "pass" if ok else "FAIL"
+        result[name] = "pass" if within(name, out[name], spec) else "FAIL"
     if result["percolation_time_over_t0"] == "pass" and out["seeds_percolated"] < out["seeds"]:
         result["percolation_time_over_t0"] = "FAIL"
     widths = box_widths_over_crossover(out)
@@ -386,7 +407,7 @@ CROSS_CHECK_EVERY = 5
 def reference_paths(folder: str, engine: str) -> tuple[Path, Path]:
     """The reference gas's run of `engine` and its continuation to T_END[0.0195]."""
     base = Path(folder) / f"{engine}-4000.h5md"
-    return base, base.with_name(f"{base.stem}-to{T_END[0.0195]:g}t0{base.suffix}")
+    return base, continuation_path(base, T_END[0.0195])
 
 
 def extend_reference(job) -> str:

@@ -108,7 +108,7 @@ def cluster_energies(clusters: Clusters, collinear_tolerance: float = COLLINEAR_
     if multi.any():
         pinv = np.linalg.pinv(inertia[multi], rcond=collinear_tolerance, hermitian=True)
         e_rot[multi] = 0.5 * np.einsum("ci,cij,cj->c", angular[multi], pinv, angular[multi])
-    e_kin = 0.5 * MASS * np.bincount(labels, np.einsum("ij,ij->i", v, v), count)
+    e_kin = 0.5 * MASS * _per_cluster(labels, count, np.einsum("ij,ij->i", v, v))
     return ClusterEnergies(masses, e_tr, e_rot, e_kin, f_rot)
 
 
