@@ -22,12 +22,15 @@ Writes replicas.md and replicas.json beside this file; reports, checks no tolera
 from __future__ import annotations
 
 import argparse
+import sys
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 import numpy as np
 
 HERE = Path(__file__).parent
+sys.path.insert(0, str(HERE))
+import run as study  # noqa: E402  (the study's file names)
 START = 1.5  # [t0]
 PERTURBATION = 1e-9
 KINDS = {"ed": {}, "md": {}, "md-fixed": {"adaptive_stiffness": False}}
@@ -37,7 +40,7 @@ N = 2000
 
 
 def event_driven_path(folder: str, seed: int) -> Path:
-    return Path(folder) / f"ed-n{N}-phi0.0195-thin-seed{seed}.h5md"
+    return study.run_path(folder, "ed", N, 0.0195, "thin", seed)
 
 
 def replica(job):
