@@ -24,6 +24,8 @@ def forces_kernel(features: tuple, module: str, slot_displacement, with_energy: 
     potential energy (the kernel of the read-outs: the steps need only the forces)."""
     precision, PERIODIC_Z, WET, LAW, core, layout = features
     ENERGY = with_energy
+    WELL = LAW == "well"
+    EVENTS = WELL and not ENERGY  # the well's impulses: in the steps' kernel only
     T, V, P = kernel_types(precision)
     MODULE = module
     HERTZ = core == "hertz"
@@ -90,6 +92,36 @@ def forces_kernel(features: tuple, module: str, slot_displacement, with_energy: 
         return p.capillary_scale * (cumulative(r, p) - p.phi_formation) + inside
 
     @wp.func
+    def well_event(dr: V, r2: T, vrel: V, p: P):
+        """The event-driven rule at d_c for a bridged pair found at r^2 = |dr|^2 >= d_c^2 after
+        a drift with relative velocity `vrel` (dr = x_j - x_i, vrel = v_j - v_i, both of the
+        drift): the crossing is located on the straight flight, tau = the time since it;
+        there, with n the unit vector of the line of centres and v_n = vrel . n > 0, the pair
+        ruptures if v_n^2 > 2 dE / mu (v_n' = (v_n^2 - 2 dE / mu)^(1/2): exactly dE taken
+        from the normal motion, none from the tangential) and is otherwise reflected
+        (v_n' = -v_n). Returns (the change of vrel, 1 for a rupture / 0, tau); the change of
+        dr that puts the pair where that flight puts it is (the change of vrel) * tau.
+        Odd in (i, j) bit for bit (every product of two negated factors is unchanged), so
+        both rows of the pair take the same decision."""
+        b = wp.dot(dr, vrel)
+        v2 = wp.dot(vrel, vrel)
+        over = r2 - p.rupture_distance * p.rupture_distance
+        tau = over / (b + wp.sqrt(wp.max(b * b - v2 * over, T(0.0))))
+        crossing = dr - vrel * tau
+        n = crossing / wp.length(crossing)
+        vn = wp.dot(vrel, n)
+        change = V()
+        broke = int(0)
+        if vn > T(0.0):
+            vn2 = vn * vn
+            after = -vn
+            if vn2 > p.escape_speed_sq:
+                after = wp.sqrt(vn2 - p.escape_speed_sq)
+                broke = 1
+            change = n * (after - vn)
+        return change, broke, tau
+
+    @wp.func
     def move_slot(neighbors: wp.array2d(dtype=wp.int32), i: int, n: int, nb: int, bond: bool):
         """Slot n of row i changes its bridge state (`bond`: formed): it swaps places with
         the first unbridged slot (a formation) or the last bridged one (a rupture), so the
@@ -105,7 +137,8 @@ def forces_kernel(features: tuple, module: str, slot_displacement, with_energy: 
         x: wp.array(dtype=V), neighbors: wp.array2d(dtype=wp.int32), neighbor_count: wp.array(dtype=wp.int32),
         bridged_slots: wp.array(dtype=wp.int32), bridges_now: wp.array(dtype=wp.int32),
         f: wp.array(dtype=V), potential: wp.array(dtype=T), ruptures: wp.array(dtype=wp.int64),
-        overlap: wp.array(dtype=T), p: P, stride: int,
+        overlap: wp.array(dtype=T), v: wp.array(dtype=V), impulse: wp.array(dtype=V), shift: wp.array(dtype=V),
+        p: P, stride: int,
     ):
         """Forces, bridge formation and rupture (and with `with_energy` the potential
         energy, half per pair, and ``bridges_now``, each particle's bridges: the read-outs'
@@ -134,6 +167,14 @@ def forces_kernel(features: tuple, module: str, slot_displacement, with_energy: 
 
         A particle's bridges are not limited here (the slots hold them); `max_bridges`
         bounds the table they are collected into, which flags an overflow.
+
+        The well law (no bridge force): a bridged pair beyond d_c moving apart has crossed
+        d_c in the drift just done; the steps' kernel applies the event-driven rule there
+        (`well_event`), adding each particle's share of the velocity change to
+        ``impulse`` and of the position correction to ``shift`` (half each: equal
+        masses), which the closing kick applies (`wetmd.kernels.integrator`). The read-out
+        kernel (``with_energy``) takes no decision for such a pair: it stays bridged until
+        the next step's kernel sees it.
         """
         k = wp.tid()
         count = active_count[0]
@@ -191,6 +232,22 @@ def forces_kernel(features: tuple, module: str, slot_displacement, with_energy: 
                         if was:
                             if r < p.rupture_distance:
                                 bond = True
+                            elif wp.static(WELL):
+                                bond = True
+                                if wp.static(EVENTS):
+                                    vrel = v[j] - v[i]
+                                    if wp.dot(dr, vrel) > T(0.0):
+                                        change, broke, tau = well_event(dr, r2, vrel, p)
+                                        half = change * T(0.5)
+                                        impulse[i] = impulse[i] - half
+                                        shift[i] = shift[i] - half * tau
+                                        if wp.static(HALF):
+                                            impulse[j] = impulse[j] + half
+                                            shift[j] = shift[j] + half * tau
+                                        if broke == 1:
+                                            bond = False
+                                            if i < j:
+                                                ruptures[i] = ruptures[i] + wp.int64(1)
                             elif i < j:
                                 ruptures[i] = ruptures[i] + wp.int64(1)
                         elif r < p.formation_distance:

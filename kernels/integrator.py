@@ -15,6 +15,7 @@ def integrator_kernels(features: tuple, module: str):
     T, V, P = kernel_types(precision)
     MODULE = module
     HALF_DT_OVER_M = 0.5 / MASS
+    WELL = WET and LAW == "well"
 
     @wp.kernel(module=MODULE, enable_backward=False)
     def kick_drift(
@@ -39,9 +40,18 @@ def integrator_kernels(features: tuple, module: str):
             rebuild[0] = 1
 
     @wp.kernel(module=MODULE, enable_backward=False)
-    def kick(v: wp.array(dtype=V), f: wp.array(dtype=V), dt: T):
-        """v += F dt / 2m (second half of velocity Verlet)."""
+    def kick(v: wp.array(dtype=V), f: wp.array(dtype=V), dt: T, x: wp.array(dtype=V), impulse: wp.array(dtype=V),
+             shift: wp.array(dtype=V)):
+        """v += F dt / 2m (second half of velocity Verlet); with the well law also the
+        step's impulses at d_c: v += impulse, x += shift, both then cleared
+        (`wetmd.kernels.forces`)."""
         i = wp.tid()
-        v[i] = v[i] + f[i] * (T(HALF_DT_OVER_M) * dt)
+        vi = v[i] + f[i] * (T(HALF_DT_OVER_M) * dt)
+        if wp.static(WELL):
+            vi = vi + impulse[i]
+            x[i] = x[i] + shift[i]
+            impulse[i] = V()
+            shift[i] = V()
+        v[i] = vi
 
     return kick_drift, kick

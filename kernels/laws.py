@@ -26,6 +26,14 @@ bound dimer's energy wander by a third of dE. (A thick film cannot let the
 attraction reach below r_f: a fixed potential would then take less than dE between
 formation and rupture.)
 
+  * well:     no force at all (f = 0): the event-driven square well, applied as an
+              impulse inside the step. A bridged pair whose centres cross d_c outward
+              during a drift ruptures if its normal kinetic energy at d_c exceeds dE,
+              leaving with exactly dE less of it; otherwise it is reflected elastically
+              at d_c. The crossing is located on the drift and the pair's positions are
+              corrected to where the event-driven flight puts them
+              (`wetmd.kernels.forces`). No shell, no width, no tangential help: only the
+              radial energy at d_c decides, as in the event-driven model;
   * shell:    f = sin^2(pi x), x = (r - d_c + w) / w in [0, 1]: a smooth bump in the
               shell [d_c - w, d_c] (continuous force: bound pairs conserve energy);
               the event-driven square well as w -> 0;
@@ -55,7 +63,7 @@ def willett_length(rupture_distance: float) -> float:
 
 def profile(law: str, r: float, rupture_distance: float, shell_width: float) -> float:
     """The dimensionless force profile f(r) of `law` on [d, d_c] (0 outside)."""
-    if not DIAMETER <= r <= rupture_distance:
+    if law == "well" or not DIAMETER <= r <= rupture_distance:
         return 0.0
     if law == "shell":
         x = (r - rupture_distance + shell_width) / shell_width
@@ -69,6 +77,8 @@ def profile(law: str, r: float, rupture_distance: float, shell_width: float) -> 
 def cumulative(law: str, r: float, rupture_distance: float, shell_width: float) -> float:
     """Phi(r) = integral of f from d to r [d], in closed form."""
     r = min(max(r, DIAMETER), rupture_distance)
+    if law == "well":
+        return 0.0
     if law == "shell":
         x = max((r - rupture_distance + shell_width) / shell_width, 0.0)
         return shell_width * (x / 2.0 - math.sin(2.0 * math.pi * x) / (4.0 * math.pi))
@@ -83,7 +93,10 @@ def cumulative(law: str, r: float, rupture_distance: float, shell_width: float) 
 
 def bridge_constants(law: str, rupture_distance: float, shell_width: float, formation_distance: float,
                      rupture_energy: float) -> tuple[float, float]:
-    """(Phi(r_f), dE / (Phi(d_c) - Phi(r_f))) of `law` for a bridge formed at `formation_distance`."""
+    """(Phi(r_f), dE / (Phi(d_c) - Phi(r_f))) of `law` for a bridge formed at `formation_distance`;
+    (0, 0) for the well, whose dE is taken by the impulse at d_c, not by a force."""
+    if law == "well":
+        return 0.0, 0.0
     at_formation = cumulative(law, formation_distance, rupture_distance, shell_width)
     return at_formation, rupture_energy / (cumulative(law, rupture_distance, rupture_distance, shell_width)
                                            - at_formation)

@@ -11,12 +11,17 @@ from functools import lru_cache
 
 import warp as wp
 
-from ..scene import DIAMETER
+from ..scene import DIAMETER, MASS
 
 
 REACH_MARGIN = 1.0 + 1e-5
 """Relative margin of the squared reaches: a pair skipped on r^2 is beyond its reach even
 after float32 rounding of r^2 and sqrt (so the skip changes no decision)."""
+
+WELL_REACH_SQ = 1e30
+"""The well's bridged reach (squared): every bridged pair beyond d_c is looked at, since
+only its velocity decides whether it ruptures."""
+REDUCED_MASS = MASS / 2.0
 
 
 def scalar_type(precision: str):
@@ -58,10 +63,12 @@ def params_struct(precision: str):
         phi_formation: T         # Phi(r_f)
         capillary_scale: T       # dE / (Phi(d_c) - Phi(r_f))
         contact_force: T         # the attraction at r = d, held while the cores overlap
+        escape_speed_sq: T       # 2 dE / mu: the well's bridged pair ruptures if v_n^2 at d_c exceeds it
         willett_length: T        # lambda
         willett_scale: T         # 2 lambda / q
         free_reach_sq: T         # beyond sqrt of this (with a margin) an unbridged pair does nothing
-        bridged_reach_sq: T      # beyond sqrt of this (with a margin) a bridged pair ruptures
+        bridged_reach_sq: T      # beyond sqrt of this (with a margin) a bridged pair ruptures (the well: never
+                                 # by position alone, its velocity decides)
         flat_low_sq: T           # a bridged pair with r^2 in (flat_low_sq, flat_high_sq) has no force, no
         flat_high_sq: T          # energy (the shell law between d and d_c - w; empty for the other laws)
         list_radius: T
@@ -83,7 +90,9 @@ def fill_params(model):
     low, high = 0.5 * DIAMETER, model.length - 0.5 * DIAMETER
     free_reach = max(DIAMETER, model.formation_distance) if model.wet else DIAMETER
     shell_start = model.rupture_distance - model.shell_width
-    flat = model.wet and model.force_law == "shell" and shell_start > DIAMETER
+    well = model.wet and model.force_law == "well"
+    flat = well or model.wet and model.force_law == "shell" and shell_start > DIAMETER
+    bridged_reach_sq = WELL_REACH_SQ if well else model.rupture_distance**2 * REACH_MARGIN
     values = {
         "length": model.length, "half_low": low, "two_low": 2.0 * low, "high": high, "two_high": 2.0 * high,
         "stiffness": model.stiffness, "half_stiffness": 0.5 * model.stiffness,
@@ -91,9 +100,10 @@ def fill_params(model):
         "formation_distance": model.formation_distance, "shell_width": model.shell_width,
         "shell_start": model.rupture_distance - model.shell_width, "phi_formation": model.phi_formation,
         "capillary_scale": model.capillary_scale, "contact_force": model.contact_force,
+        "escape_speed_sq": 2.0 * model.rupture_energy / REDUCED_MASS,
         "willett_length": model.willett_length,
         "willett_scale": model.willett_length * 2.0 / WILLETT_Q, "list_radius": model.list_radius,
-        "free_reach_sq": free_reach**2 * REACH_MARGIN, "bridged_reach_sq": model.rupture_distance**2 * REACH_MARGIN,
+        "free_reach_sq": free_reach**2 * REACH_MARGIN, "bridged_reach_sq": bridged_reach_sq,
         "flat_low_sq": DIAMETER**2 * REACH_MARGIN, "flat_high_sq": shell_start**2 / REACH_MARGIN if flat else 0.0,
         "list_radius_sq": model.list_radius * model.list_radius, "rebuild_sq": model.rebuild_distance ** 2,
         "sort_cell_width": model.sort_cell_width, "sort_grid_dim": model.sort_grid_dim,

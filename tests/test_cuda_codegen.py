@@ -15,9 +15,10 @@ from pathlib import Path
 
 import pytest
 
+from wetmd.scene import FORCE_LAWS as LAWS
+
 pytestmark = pytest.mark.cuda_codegen
 
-LAWS = ("shell", "constant", "willett")
 FEATURES = [  # CUDA runs the full list (the half list is the CPU's)
     (precision, periodic_z, wet, law if wet else "none", core, "full")
     for precision, periodic_z, wet, law, core in itertools.product(
@@ -50,7 +51,7 @@ def test_every_feature_set_is_listed():
                                  "md": {"force_law": law, "core": core, "precision": precision, "device": "cuda"},
                                  "run": {"t_unit": "time"}})
         seen.add(MDModel.of(scene).features)
-    assert seen == set(FEATURES) and len(FEATURES) == 32
+    assert seen == set(FEATURES) and len(FEATURES) == 2 * 2 * (2 * len(LAWS) + 2)
 
 
 @pytest.mark.parametrize("arch", [80, 90])

@@ -1,4 +1,4 @@
-"""The run loop's energy checks: against E_0, and the drift against the kinetic energy now."""
+"""The run loop's energy checks: against E_0, and the drift against the window's mean kinetic energy."""
 
 import numpy as np
 import pytest
@@ -40,9 +40,10 @@ def late_gas(heating: float, tmp_path):
 
 def test_heating_of_a_cold_gas_is_caught_by_the_drift_not_by_the_balance(tmp_path):
     """10 % of the kinetic energy appearing from nowhere is 1e-4 of E_0: far inside the
-    2 % balance check, about 0.1 / 1.1 of the kinetic energy now for the drift check."""
+    2 % balance check, about 0.1 / (1 + 0.1 / 6) of the window's mean kinetic energy (six
+    samples, the last one heated) for the drift check."""
     with pytest.raises(SimulationError, match=r"energy drift at t = .*: the balance changed by 0\.09\d* times the "
-                                              r"kinetic energy now over the last 0\.25 t0"):
+                                              r"mean kinetic energy over the last 0\.25 t0"):
         late_gas(0.10, tmp_path)
     with RunFile(tmp_path / "late.h5md") as result:
         time, error = result.observable("energy_error")
@@ -50,7 +51,24 @@ def test_heating_of_a_cold_gas_is_caught_by_the_drift_not_by_the_balance(tmp_pat
         _, kinetic = result.observable("kinetic_energy")
     assert np.max(np.abs(error)) < 2e-4  # the balance against E_0 never noticed
     assert np.all(np.abs(drift[time <= 0.5 * Scene.from_dict(LATE).t0]) < 1e-9)  # exact before the heating
-    assert drift[-1] == pytest.approx(0.1 * kinetic[0] / kinetic[-1], rel=1e-6)
+    assert drift[-1] == pytest.approx(0.1 * kinetic[0] / window_mean(time, kinetic, len(time) - 1), rel=1e-6)
+
+
+def window_mean(time, kinetic, k):
+    """The mean kinetic energy of the drift window of sample k: from the latest sample at or
+    before t_k - DRIFT_WINDOW t0 to sample k, by hand."""
+    window = DRIFT_WINDOW * Scene.from_dict(LATE).t0
+    start = max(i for i in range(k + 1) if i == 0 or time[i] <= time[k] - window)
+    return np.mean(kinetic[start:k + 1])
+
+
+def test_a_bound_pair_turning_does_not_trip_the_drift():
+    """The same balance error (1e-3 dE) against a pair's kinetic energy: now 1e-4 dE as it
+    turns, 1 dE on average over the window: the drift is 1e-3, not 10."""
+    from wetmd.simulation import drift_of
+
+    history = [(0.0, 5.0, 1.0), (0.1, 5.0, 1.9), (0.2, 5.0, 0.1), (0.3, 5.001, 1e-4)]
+    assert drift_of(history) == pytest.approx(0.001 / np.mean([1.0, 1.9, 0.1, 1e-4]))
 
 
 def test_drift_is_measured_over_the_window_only(tmp_path):
@@ -64,6 +82,7 @@ def test_drift_is_measured_over_the_window_only(tmp_path):
         _, kinetic = result.observable("kinetic_energy")
     t = time / scene.t0
     jumped = (t > 0.5 + 1e-9) & (t <= 0.5 + DRIFT_WINDOW + 1e-9)  # 0.55 ... 0.75: the reference is t = 0.5
-    assert jumped.sum() == 5 and np.allclose(drift[jumped], extra / kinetic[jumped], rtol=1e-6)
+    means = [window_mean(time, kinetic, k) for k in np.flatnonzero(jumped)]
+    assert jumped.sum() == 5 and np.allclose(drift[jumped], extra / np.array(means), rtol=1e-6)
     assert np.all(np.abs(drift[t > 0.5 + DRIFT_WINDOW + 1e-9]) < 1e-9)
     assert error[-1] == pytest.approx(error[jumped][0], rel=1e-6) == pytest.approx(extra / (1001 * kinetic[0]))

@@ -73,6 +73,10 @@ def _positive(x):
     return math.isfinite(x) and x > 0
 
 
+FORCE_LAWS = ("shell", "well", "constant", "willett")
+"""The MD's bridge force laws (`wetmd.kernels.laws`), the default first."""
+
+
 def _choice(default: str, *choices: str) -> Key:
     return Key(str, default, choices=(default, *choices))
 
@@ -106,7 +110,7 @@ SCHEMA: dict[str, dict[str, Key]] = {
                                 "an integer >= 0: samples between checkpoints (0: at exit only)"),
     },
     "md": {
-        "force_law": _choice("shell", "constant", "willett"),
+        "force_law": _choice(*FORCE_LAWS),
         "core": _choice("linear", "hertz"),
         "stiffness": Key(float, 1.25e5, _positive, "a finite core stiffness > 0 [dE / d^2]"),
         "shell_width": Key(float, None, _positive,
@@ -124,7 +128,7 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "device": Key(str, "cpu", lambda s: s == "cpu" or s.startswith("cuda"), "'cpu', 'cuda' or 'cuda:N'"),
         "energy_tolerance": Key(float, 0.02, _positive, "a relative tolerance > 0 on E_kin + E_pot + E_diss"),
         "drift_tolerance": Key(float, 0.05, _positive,
-                               "a tolerance > 0 on the balance's change over 0.25 t0 against the kinetic energy now"),
+                               "a tolerance > 0 on the balance's change over 0.25 t0 against the mean kinetic energy there"),
         "max_overlap": Key(float, 0.2, lambda x: 0 < x < 1, "0 < max_overlap < 1 [d]"),
         "adaptive_stiffness": Key(bool, True, None,
                                   "true or false: the core stiffness follows the temperature at samples, "

@@ -9,9 +9,11 @@ samples there):
 1. ``engine.advance_to(t)``;
 2. observables, plus ``temperature`` = 2 E_kin / (3 N), ``energy_error`` =
    (E - E_0) / E_0 with E = E_kin + E_pot + E_diss and E_0 the first sample's E, and
-   ``energy_drift`` = (E - E_ref) / E_kin: the change of the balance over the last
+   ``energy_drift`` = (E - E_ref) / <E_kin>: the change of the balance over the last
    `DRIFT_WINDOW` t0 (since the latest sample at or before t - window; the first sample
-   while the run is younger) against the kinetic energy *now*. After t0 the gas keeps
+   while the run is younger) against the mean kinetic energy of the samples in that
+   window (a bound pair's kinetic energy vanishes where it turns; the window's mean
+   does not, while it still falls with the gas's temperature). After t0 the gas keeps
    a fraction of a per cent of E_0 as kinetic energy, so ``energy_error`` would not see
    clusters heat up; ``energy_drift`` does, and does not carry the integration error
    of the early, fast collisions (which stays in ``energy_error``);
@@ -74,7 +76,7 @@ class Summary:
             f"T / T0 = {self.temperature_ratio:.6g}",
             f"ruptures = {self.ruptures}, bridges now = {self.bridges}",
             f"energy balance (E_kin + E_pot + E_diss - E_0) / E_0 = {self.energy_error:.3g}",
-            f"energy drift over the last {DRIFT_WINDOW} t0 / E_kin now = {self.energy_drift:.3g}",
+            f"energy drift over the last {DRIFT_WINDOW} t0 / mean E_kin there = {self.energy_drift:.3g}",
         ]
 
 
@@ -111,8 +113,8 @@ def run(engine, scene: Scene, writer: H5MDWriter, progress: bool = True, checkpo
     """
     start_time = float(resume.get("start_time", 0.0)) if resume else engine.time
     window = DRIFT_WINDOW * (scene.t0 if math.isfinite(scene.t0) else scene.t_end)
-    history = collections.deque(zip(resume.get("drift_times", []), resume.get("drift_totals", []))) if resume else \
-        collections.deque()
+    history = collections.deque(zip(resume.get("drift_times", []), resume.get("drift_totals", []),
+                                    resume.get("drift_kinetic", []))) if resume else collections.deque()
     times = scene.sample_times(start_time)
     snapshots = set(scene.snapshot_times(start_time))
     every = scene["run"]["checkpoint_every"]
@@ -132,11 +134,10 @@ def run(engine, scene: Scene, writer: H5MDWriter, progress: bool = True, checkpo
                     e0 = total
                 obs["temperature"] = 2.0 * obs["kinetic_energy"] / (3.0 * n)
                 obs["energy_error"] = (total - e0) / e0 if e0 else 0.0
-                history.append((engine.time, total))
+                history.append((engine.time, total, obs["kinetic_energy"]))
                 while len(history) > 1 and history[1][0] <= engine.time - window:
                     history.popleft()
-                kinetic = obs["kinetic_energy"]
-                obs["energy_drift"] = (total - history[0][1]) / kinetic if kinetic > 0 else 0.0
+                obs["energy_drift"] = drift_of(history)
                 writer.write_sample(engine.step, engine.time, obs)
                 if times[k] in snapshots:
                     writer.write_snapshot(engine.state())
@@ -146,8 +147,9 @@ def run(engine, scene: Scene, writer: H5MDWriter, progress: bool = True, checkpo
                 last = k == len(times) - 1
                 if checkpoint is not None and (last or stop.requested or (every and k % every == 0)):
                     driver = {"next_sample": k + 1, "e0": e0, "step": engine.step, "start_time": start_time,
-                              "drift_times": np.array([t for t, _ in history]),
-                              "drift_totals": np.array([e for _, e in history])}
+                              "drift_times": np.array([t for t, _, _ in history]),
+                              "drift_totals": np.array([e for _, e, _ in history]),
+                              "drift_kinetic": np.array([k for _, _, k in history])}
                     driver.update({f"last_{key}": value for key, value in obs.items()})
                     write_checkpoint(checkpoint, scene, engine.name, engine.checkpoint(), driver)
                 bar.update(engine.time, f"T/T0={obs['temperature'] / scene['system']['temperature']:.4f}")
@@ -171,6 +173,14 @@ def run(engine, scene: Scene, writer: H5MDWriter, progress: bool = True, checkpo
     )
 
 
+def drift_of(window) -> float:
+    """``energy_drift`` of a window of samples, each (time, E_kin + E_pot + E_diss, E_kin):
+    the change of the balance from the first to the last, over the window's mean kinetic
+    energy (0 where that is 0: a gas at rest)."""
+    kinetic = sum(k for _, _, k in window) / len(window)
+    return (window[-1][1] - window[0][1]) / kinetic if kinetic > 0 else 0.0
+
+
 def _check(obs: dict, engine) -> None:
     bad = [k for k, v in obs.items() if not math.isfinite(v)]
     if bad:
@@ -183,6 +193,6 @@ def _check(obs: dict, engine) -> None:
     if abs(obs["energy_drift"]) > engine.drift_tolerance:
         raise SimulationError(
             f"energy drift at t = {engine.time:.6g}: the balance changed by {obs['energy_drift']:.3g} times the "
-            f"kinetic energy now over the last {DRIFT_WINDOW} t0, more than md.drift_tolerance = "
+            f"mean kinetic energy over the last {DRIFT_WINDOW} t0, more than md.drift_tolerance = "
             f"{engine.drift_tolerance:.3g}; lower md.dt or raise md.stiffness"
         )

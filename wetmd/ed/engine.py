@@ -408,7 +408,7 @@ class EventDrivenEngine:
     energy_tolerance = 1e-9
     """Relative tolerance on E_kin + E_diss = E_kin(0): rounding only."""
     drift_tolerance = 1e-6
-    """Tolerance on the balance's change over 0.25 t0 against the kinetic energy now: rounding only."""
+    """Tolerance on the balance's change over 0.25 t0 against the mean kinetic energy there: rounding only."""
 
     def metadata(self) -> dict:
         return {"device": "python", "cell_width": self.cell_width}

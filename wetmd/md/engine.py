@@ -166,6 +166,8 @@ class MDEngine:
         self.potential = wp.zeros(self.n, dtype=T, device=dev)
         self.overlap = wp.zeros(self.n, dtype=T, device=dev)
         self.ruptures = wp.zeros(self.n, dtype=wp.int64, device=dev)
+        self.impulse = wp.zeros(self.n, dtype=V, device=dev)  # the well law's events of a step (kick clears them)
+        self.shift = wp.zeros(self.n, dtype=V, device=dev)
         self.ids = wp.array(np.arange(self.n, dtype=np.int32), dtype=wp.int32, device=dev)
         self.flags = wp.zeros(FLAG_COUNT, dtype=wp.int32, device=dev)
         self._force_threads = 1 if self.device.is_cpu else self.n
@@ -193,10 +195,11 @@ class MDEngine:
 
         self._kick_drift = record(k.kick_drift, [self.x, self.v, self.f, nl.x_ref, self.dt, nl.rebuild_flag,
                                                  self.params])
-        self._kick = record(k.kick, [self.v, self.f, self.dt])
+        self._kick = record(k.kick, [self.v, self.f, self.dt, self.x, self.impulse, self.shift])
         force_inputs = [
             nl.active, nl.active_count, self.x, nl.neighbors, nl.neighbor_count, bt.bridged_slots, bt.bridges_now,
-            self.f, self.potential, self.ruptures, self.overlap, self.params, self._force_threads,
+            self.f, self.potential, self.ruptures, self.overlap, self.v, self.impulse, self.shift, self.params,
+            self._force_threads,
         ]
         self._force_launch = record(k.forces, force_inputs, dim=self._force_threads)
         self._energy_launch = record(k.forces_and_energy, force_inputs, dim=self._force_threads)
@@ -212,7 +215,11 @@ class MDEngine:
         return self.neighbor_list.n_active
 
     def _forces(self) -> None:
-        self._force_launch.launch()
+        """Forces at the present positions outside a step (at the start, a sample, a change of
+        level): the read-out kernel, which takes the same decisions as the steps' kernel
+        except the well law's impulses, which belong to a drift (the next step's kernel
+        takes them: it locates the crossing on the flight however long ago it was)."""
+        self._energy_launch.launch()
 
     def step_once(self) -> None:
         """One eager velocity-Verlet step of length dt (one host read of the rebuild flag)."""
@@ -222,7 +229,7 @@ class MDEngine:
         if self.neighbor_list.rebuild_flag.numpy()[0]:
             self._rebuild()
         mark("neighbours")
-        self._forces()
+        self._force_launch.launch()
         mark("forces")
         self._kick.launch()
         mark("integration")

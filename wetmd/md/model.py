@@ -55,7 +55,7 @@ class MDModel:
     device: str
     length: float
     stiffness: float
-    rupture_distance: float  # where the MD's bridges rupture: d_c, or d_c + w with the thick shell outside
+    rupture_distance: float  # where the MD's bridges rupture: d_c, or d_c + w with the shell law's shell outside
     rupture_energy: float
     formation_distance: float
     shell_width: float
@@ -92,7 +92,11 @@ class MDModel:
         width = md["shell_width"] if md["shell_width"] is not None else default_shell_width(
             capillary["film"], md["force_law"], dc)
         formation = DIAMETER if capillary["film"] == "thin" else dc - width
-        if capillary["film"] == "thick" and md["force_law"] == "shell" and md["thick_shell"] == "outside":
+        if md["force_law"] == "well":
+            # the event-driven square well: no shell; the thick film forms its bridges at d_c
+            width = 0.0
+            formation = DIAMETER if capillary["film"] == "thin" else dc
+        elif capillary["film"] == "thick" and md["force_law"] == "shell" and md["thick_shell"] == "outside":
             # the default (validation/md_defaults): form at d_c as the event-driven model does, rupture
             # at d_c + w; the laws with force jumps keep their attraction below d_c
             formation, dc = dc, dc + width
