@@ -1,0 +1,206 @@
+"""The MD's exact rules, two bodies by hand: the well law's rupture rule at d_c, and the
+adaptive core's contacts, which keep the stiffness they began with.
+
+The well law (docs/model.md) applies the event-driven square well inside the step: a
+bridged pair that crosses d_c outward ruptures if its normal kinetic energy there,
+mu v_n^2 / 2 (mu = m / 2 = 1/2), exceeds dE, and leaves with exactly dE less of it; else it
+is reflected. Between d and d_c it feels no force, so a pair that starts bridged inside the
+well and never touches cores flies freely to d_c: its outcome is exact to rounding.
+"""
+
+import numpy as np
+import pytest
+
+from conftest import few_body_scene, md_scene, pair_state
+from wetmd.md import MDEngine
+from wetmd.md.engine import ADAPT_STEPS
+from wetmd.md.model import MDModel
+from wetmd.state import State
+
+DC = 1.07
+
+
+def well_scene(film="thin", **md):
+    return few_body_scene(film=film, md={"force_law": "well", **md})
+
+
+def leaving_pair(scene, radial_energy, tangential_energy, start=1.05):
+    """A bridged pair at distance `start` < d_c, free inside the well, that reaches d_c with
+    normal and tangential kinetic energies `radial_energy` and `tangential_energy` [dE]:
+    placed by running the free flight back from the crossing."""
+    mu = 0.5
+    vn, vt = np.sqrt(2 * radial_energy / mu), np.sqrt(2 * tangential_energy / mu)
+    crossing, velocity = np.array([DC, 0.0, 0.0]), np.array([vn, vt, 0.0])
+    # |crossing - velocity s| = start: the flight time s back from d_c
+    a, b, c = velocity @ velocity, crossing @ velocity, DC**2 - start**2
+    s = (b - np.sqrt(b * b - a * c)) / a
+    relative = crossing - velocity * s
+    centre = np.full(3, scene.box_length / 2)
+    x = np.array([centre - relative / 2, centre + relative / 2])
+    v = np.array([-velocity / 2, velocity / 2])
+    return State(x, v, scene.box_length, bridges=[(0, 1)]), s
+
+
+@pytest.mark.parametrize("film", ["thin", "thick"])
+@pytest.mark.parametrize("radial, tangential, ruptures", [
+    (0.985, 0.48, 0), (1.015, 0.48, 1), (2.5, 3.0, 1), (0.2, 1.5, 0), (1.0 + 1e-6, 0.0, 1)])
+def test_only_the_radial_energy_at_dc_decides(film, radial, tangential, ruptures):
+    """E_r = 0.985 dE with E_t = 0.48 dE stays bound (a shell of width w = 0.02 would add
+    c E_t = 0.036 * 0.48 = 0.017 dE and rupture it); 1.015 dE ruptures and leaves with
+    E_r - dE = 0.015 dE beside the unchanged E_t. Momentum is unchanged, the books balance."""
+    scene = md_scene(well_scene(film), force_law="well")
+    state, flight = leaving_pair(scene, radial, tangential)
+    engine = MDEngine(scene, state)
+    engine.advance_to(flight + 0.004)  # just past d_c: no core reached yet
+    final = engine.state()
+    kinetic = final.kinetic_energy()
+    assert final.ruptures == ruptures and len(final.bridges) == 1 - ruptures
+    assert kinetic == pytest.approx(radial + tangential - ruptures, abs=1e-12)
+    np.testing.assert_allclose(final.velocities.sum(axis=0), 0.0, atol=1e-13)
+    obs = engine.observables()
+    assert obs["kinetic_energy"] + obs["potential_energy"] + obs["dissipated_energy"] == pytest.approx(
+        radial + tangential, abs=1e-12)
+    # where the event-driven flight puts the pair: the crossing, then the new velocity
+    relative = final.positions[1] - final.positions[0]
+    vrel = final.velocities[1] - final.velocities[0]
+    after = engine.time - flight
+    crossing = relative - vrel * after
+    assert np.linalg.norm(crossing) == pytest.approx(DC, abs=1e-12)
+    normal = crossing / DC
+    radial_after = 0.25 * (vrel @ normal) ** 2
+    assert radial_after == pytest.approx(radial - 1.0 if ruptures else radial, abs=1e-12)
+    assert (vrel @ normal > 0) == bool(ruptures)  # outward after a rupture, inward after a reflection
+
+
+@pytest.mark.parametrize("level", range(0, 7))
+def test_rupture_energy_and_criterion_at_every_stiffness_level(level):
+    """The rule at d_c does not depend on the core: at each level the adaptive core uses,
+    a pair leaving at 1.2 dE loses exactly dE, one at 0.8 dE is turned back."""
+    scene = md_scene(well_scene(), force_law="well")
+    for radial, ruptures in ((1.2, 1), (0.8, 0)):
+        state, flight = leaving_pair(scene, radial, 0.1)
+        engine = MDEngine(scene, state, level=level)
+        assert engine.model.level == level and engine.model.stiffness == scene["md"]["stiffness"] / 2**level
+        engine.advance_to(flight + 0.004)
+        final = engine.state()
+        assert final.ruptures == ruptures
+        assert final.kinetic_energy() == pytest.approx(radial + 0.1 - ruptures, abs=1e-12)
+
+
+COLLISIONS = [(4.0, 0.0), (5.0, 0.6), (2.3, 0.0), (3.1, 0.3), (6.7, 0.0), (10.0, 0.2)]
+"""(relative speed, impact parameter [d]) of the two-body cases: from near the threshold (2)
+to 10, head-on and oblique."""
+
+
+def collision_error(scene, speed, impact):
+    """|E_kin lost - dE| [dE] of one collision from 0.02 d apart, after the pair separated
+    beyond d_c (before the periodic box brings it round again); one rupture asserted."""
+    state = pair_state(scene, gap=1.02, speed=speed, impact=impact)
+    engine = MDEngine(scene, state)
+    engine.advance_to(0.02 / speed + 0.3)
+    final = engine.state()
+    assert final.ruptures == 1 and len(final.bridges) == 0
+    np.testing.assert_allclose(final.velocities.sum(axis=0), 0.0, atol=1e-12)
+    return abs(state.kinetic_energy() - final.kinetic_energy() - 1.0), state.kinetic_energy()
+
+
+@pytest.mark.parametrize("film", ["thin", "thick"])
+def test_collisions_at_the_defaults_lose_exactly_dE(film):
+    """Head-on and oblique pairs at the defaults (well law, adaptive core): one rupture each,
+    E_kin' = E_kin - dE to the core's integration error, the rupture itself exact. Verlet
+    at contact_time / 30 (the default) leaves up to 1e-3 of the collision's kinetic energy
+    (the oblique contacts the most; its sign and size swing with the phase at which the
+    contact ends); at contact_time / 240 the largest error is over ten times smaller
+    (measured: 5.8e-3 against 3.3e-4 dE)."""
+    scene = few_body_scene(film=film)
+    assert MDModel.of(scene).force_law == "well"  # the default
+    default = [collision_error(scene, *case) for case in COLLISIONS]
+    assert all(error < 1e-3 * kinetic for error, kinetic in default), default
+    fine = [collision_error(md_scene(scene, dt_fraction=240), *case)[0] for case in COLLISIONS]
+    assert max(fine) < max(e for e, _ in default) / 10, (default, fine)
+
+
+@pytest.mark.parametrize("film", ["thin", "thick"])
+def test_bound_pair_at_the_defaults_keeps_its_energy_and_runs_to_the_end(film, tmp_path):
+    """Head-on at 0.5 dE, bound: 3 time units through the run loop at the defaults (the drift
+    check once stopped this run where the pair turns); no rupture, energy conserved."""
+    from wetmd.io.h5md import H5MDWriter
+    from wetmd.simulation import run
+
+    scene = few_body_scene(film=film, run={"t_end": 3.0, "sample_interval": 0.01})
+    state = pair_state(scene, gap=1.02, speed=np.sqrt(2.0))  # mu v^2 / 2 = 0.5 dE
+    engine = MDEngine(scene, state)
+    with H5MDWriter(tmp_path / "bound.h5md", scene, "md") as writer:
+        summary = run(engine, scene, writer, progress=False)
+    assert summary.ruptures == 0 and summary.bridges == 1
+    obs = engine.observables()
+    assert abs(obs["kinetic_energy"] + obs["potential_energy"] - 0.5) < 1e-3
+
+
+def test_a_contact_spanning_a_change_of_stiffness_stays_elastic():
+    """A bound pair (0.5625 dE) whose cores touch when the core is softened four times:
+    the contact keeps its stiffness, so it ends with the kinetic energy it began with
+    (to the integrator's error), and nothing is booked as dissipated. Softening the core
+    under the contact used to take the energy stored in it."""
+    scene = md_scene(well_scene(adaptive_stiffness=True), force_law="well", dt_fraction=60)
+    state = pair_state(scene, gap=1.001, speed=1.5)
+    engine = MDEngine(scene, state, level=0)
+    t_c = engine.model.contact_time
+    engine.advance_to(0.5 * t_c)  # mid-contact
+    stored = engine.observables()["potential_energy"]
+    assert stored > 0.1
+    engine._set_level(4)  # what the rule does: k / 16, dt * 4 (the contact then runs at contact_time / 15)
+    engine.advance_to(0.5 * t_c + 0.1)  # the contact over, the pair apart
+    final = engine.state()
+    obs = engine.observables()
+    assert obs["potential_energy"] == 0.0 and obs["dissipated_energy"] == 0.0 and final.ruptures == 0
+    # softened under the contact, the core would have lost 15/16 of `stored`; latched, only
+    # the coarser step's integration error remains
+    assert abs(final.kinetic_energy() - state.kinetic_energy()) < 0.05 * stored
+    # a contact that begins after the change takes the new stiffness: it lasts 2^2 longer
+    assert engine.model.stiffness == scene["md"]["stiffness"] / 16
+
+
+def ruptured_pair_run(sample_times):
+    """A head-on pair (1.21 dE) that ruptures, run through `sample_times` with the run loop's
+    synchronisation at each: its temperature falls by six, so the adaptive core softens
+    (floor 0.01 dE) on the engine's clock."""
+    scene = few_body_scene(md={"adaptive_floor": 0.01})
+    engine = MDEngine(scene, pair_state(scene, gap=1.02, speed=2.2))
+    start = engine.model.level
+    for t in sample_times:
+        engine.advance_to(t)
+        engine.observables()
+        engine.synchronize()
+    return engine, start
+
+
+def test_two_sample_intervals_give_the_same_trajectory():
+    """The adaptive rule runs on the engine's clock (every ADAPT_STEPS steps), not at the
+    samples: sampling every 0.05 or every 0.37 time units gives the same levels at the same
+    steps, and the same positions and velocities bit for bit."""
+    fine, start = ruptured_pair_run(np.arange(1, 41) * 0.05)
+    coarse, _ = ruptured_pair_run([0.37, 0.74, 1.11, 1.48, 1.85, 2.0])
+    assert fine.model.level > start  # the rule did act on the way
+    assert fine.steps_taken == coarse.steps_taken > ADAPT_STEPS
+    assert fine.model.level == coarse.model.level and fine.time == coarse.time
+    a, b = fine.state(), coarse.state()
+    np.testing.assert_array_equal(a.positions, b.positions)
+    np.testing.assert_array_equal(a.velocities, b.velocities)
+
+
+def test_a_continuation_keeps_its_source_level(tmp_path):
+    """A state from an MD run records its core's stiffness; an engine built from it (or from
+    the run file's last snapshot) starts at the source's level, not at the scene's core."""
+    from wetmd.io.h5md import H5MDWriter, read_initial_state
+    from wetmd.simulation import run
+
+    scene = few_body_scene(md={"adaptive_floor": 0.01}, run={"t_end": 2.0, "sample_interval": 0.5, "snapshots": 2})
+    source = MDEngine(scene, pair_state(scene, gap=1.02, speed=2.2))
+    with H5MDWriter(tmp_path / "source.h5md", scene, "md") as writer:
+        run(source, scene, writer, progress=False)
+    assert source.model.level > 0
+    assert MDEngine(scene, source.state()).model.level == source.model.level
+    continued = read_initial_state(tmp_path / "source.h5md", scene, index=-1)
+    assert continued.stiffness == source.model.stiffness
+    assert MDEngine(scene, continued).model.level == source.model.level
