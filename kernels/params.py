@@ -78,7 +78,6 @@ def params_struct(precision: str):
         sort_grid_dim: int
         max_neighbors: int
         max_bridges: int
-        level: int               # the adaptive core's level now: k = the scene's / 2^level
 
     return Params
 
@@ -108,7 +107,7 @@ def fill_params(model):
         "flat_low_sq": DIAMETER**2 * REACH_MARGIN, "flat_high_sq": shell_start**2 / REACH_MARGIN if flat else 0.0,
         "list_radius_sq": model.list_radius * model.list_radius, "rebuild_sq": model.rebuild_distance ** 2,
         "sort_cell_width": model.sort_cell_width, "sort_grid_dim": model.sort_grid_dim,
-        "max_neighbors": model.max_neighbors, "max_bridges": model.max_bridges, "level": model.level,
+        "max_neighbors": model.max_neighbors, "max_bridges": model.max_bridges,
     }
     for name, value in values.items():
         setattr(p, name, value)

@@ -73,7 +73,7 @@ def _positive(x):
     return math.isfinite(x) and x > 0
 
 
-FORCE_LAWS = ("well", "shell", "constant", "willett")
+FORCE_LAWS = ("shell", "well", "constant", "willett")
 """The MD's bridge force laws (`wetmd.kernels.laws`), the default first."""
 
 

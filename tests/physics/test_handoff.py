@@ -23,6 +23,7 @@ def mean_temperature(scene, state, samples=40, skip=8, interval=0.25) -> float:
     """The MD's kinetic temperature [dE], averaged over samples `skip`..`samples` (after
     the first 2 time units) of a run from `state`; no rupture allowed on the way."""
     engine = MDEngine(scene, state.copy())
+    engine.adapt(state.temperature())
     temperatures = []
     for k in range(1, samples + 1):
         engine.advance_to(state.time + k * interval)
@@ -67,6 +68,7 @@ def test_soft_sphere_state_adds_nothing_to_a_state_the_md_has_relaxed():
     scene, cluster = cold_cluster(adaptive_stiffness=True, thin_shell="outside")
     matched, _ = soft_sphere_state(cluster, scene)
     engine = MDEngine(scene, matched)
+    engine.adapt(matched.temperature())
     engine.advance_to(3.0)
     relaxed = engine.state()
     _, factor = soft_sphere_state(relaxed, scene)

@@ -178,8 +178,7 @@ class MDModel:
                        dt=self.dt * scale, contact_time=self.contact_time * scale)
 
     def stiffness_level(self, temperature: float) -> int:
-        """The level the adaptive rule asks for at temperature `temperature` [dE] (looked at
-        every `wetmd.md.engine.ADAPT_STEPS` steps):
+        """The level the adaptive rule asks for at granular temperature `temperature` [dE]:
         k = k_scene * T_eff / T0 rounded down to a power of 2, T_eff = max(T, adaptive_floor *
         dE); never stiffer than the scene's, never softer than `shell_level_limit` allows.
         Hysteresis: from the current level the rule moves down only when T_eff has left it
@@ -192,19 +191,6 @@ class MDModel:
         if self.force_law == "shell":
             target = min(target, self.shell_level_limit())
         return target if target > self.level or target < self.level - 1 else self.level
-
-    def start_level(self, state) -> int:
-        """The level a run from `state` starts at: that of the core stiffness the state
-        records (`State.stiffness`: a continuation keeps its source's core) where it is the
-        scene's over a power of 2, else the rule's at the state's temperature (its kinetic
-        energy: an initial state's cores rarely touch). 0 when the rule is off or the gas is dry."""
-        if not self.adaptive_stiffness or not self.wet:
-            return 0
-        if state.stiffness is not None and state.stiffness > 0:
-            ratio = math.log2(self.stiffness / state.stiffness)
-            if round(ratio) >= 0 and abs(ratio - round(ratio)) < 1e-9:
-                return round(ratio)
-        return self.stiffness_level(state.temperature())
 
     def shell_level_limit(self) -> int:
         """The deepest level at which the shell law's shell is still crossed in
