@@ -99,7 +99,10 @@ def forces_kernel(features: tuple, module: str, slot_displacement, with_energy: 
         there, with n the unit vector of the line of centres and v_n = vrel . n > 0, the pair
         ruptures if v_n^2 > 2 dE / mu (v_n' = (v_n^2 - 2 dE / mu)^(1/2): exactly dE taken
         from the normal motion, none from the tangential) and is otherwise reflected
-        (v_n' = -v_n). Returns (the change of vrel, 1 for a rupture / 0, tau); the change of
+        (v_n' = -v_n). Where the flight has no such crossing (a wall turned one of the pair
+        during the drift), the rule acts on the present line of centres with tau = 0, so a
+        bridged pair moving apart beyond d_c is always decided. Returns (the change of vrel,
+        1 for a rupture / 0, tau); the change of
         dr that puts the pair where that flight puts it is (the change of vrel) * tau.
         Odd in (i, j) bit for bit (every product of two negated factors is unchanged), so
         both rows of the pair take the same decision."""
@@ -110,16 +113,20 @@ def forces_kernel(features: tuple, module: str, slot_displacement, with_energy: 
         crossing = dr - vrel * tau
         n = crossing / wp.length(crossing)
         vn = wp.dot(vrel, n)
-        change = V()
+        if vn <= T(0.0) or b * b < v2 * over:
+            # no crossing on this straight flight (a wall turned one of the pair in the drift,
+            # or a correction moved it): decide at the pair's present line of centres, where
+            # it moves apart (dr . vrel > 0), and leave the positions as they are
+            n = dr / wp.sqrt(r2)
+            vn = wp.dot(vrel, n)
+            tau = T(0.0)
+        vn2 = vn * vn
+        after = -vn
         broke = int(0)
-        if vn > T(0.0):
-            vn2 = vn * vn
-            after = -vn
-            if vn2 > p.escape_speed_sq:
-                after = wp.sqrt(vn2 - p.escape_speed_sq)
-                broke = 1
-            change = n * (after - vn)
-        return change, broke, tau
+        if vn2 > p.escape_speed_sq:
+            after = wp.sqrt(vn2 - p.escape_speed_sq)
+            broke = 1
+        return n * (after - vn), broke, tau
 
     @wp.func
     def move_slot(neighbors: wp.array2d(dtype=wp.int32), i: int, n: int, nb: int, bond: bool):

@@ -28,12 +28,16 @@ def cooling(engine_type, scene, state):
     return np.array(out)
 
 
+@pytest.mark.parametrize("law", ["shell", "well"])
 @pytest.mark.parametrize("film, tolerance", [("thin", 0.015), ("thick", 0.03)])
-def test_md_follows_event_driven_cooling(film, tolerance):
+def test_md_follows_event_driven_cooling(film, tolerance, law):
+    """Both shell and well laws, walls in z (the well law's rule must decide every bridged
+    pair beyond d_c, also where a wall turned one of it during the drift: a bridge lost
+    from the list stops the run)."""
     scene = Scene.from_dict({"system": {"n_particles": 600}, "capillary": {"film": film}})
     state = initial_state(scene)
     ed = cooling(EventDrivenEngine, scene, state)
-    md = cooling(MDEngine, scene, state)
+    md = cooling(MDEngine, scene.replace(md={"force_law": law}), state)
     np.testing.assert_allclose(md, ed, rtol=tolerance)
     # and both lie on the early law
     np.testing.assert_allclose(ed, [(1 - f) ** 2 for f in FRACTIONS], rtol=0.02)
