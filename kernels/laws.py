@@ -49,7 +49,7 @@ from __future__ import annotations
 
 import math
 
-from ..scene import DIAMETER, MASS
+from ..scene import DIAMETER, REDUCED_MASS
 
 WILLETT_A = 1.05
 WILLETT_B = 2.5
@@ -76,9 +76,9 @@ def profile(law: str, r: float, rupture_distance: float, shell_width: float) -> 
 
 def cumulative(law: str, r: float, rupture_distance: float, shell_width: float) -> float:
     """Phi(r) = integral of f from d to r [d], in closed form."""
-    r = min(max(r, DIAMETER), rupture_distance)
     if law == "well":
         return 0.0
+    r = min(max(r, DIAMETER), rupture_distance)
     if law == "shell":
         x = max((r - rupture_distance + shell_width) / shell_width, 0.0)
         return shell_width * (x / 2.0 - math.sin(2.0 * math.pi * x) / (4.0 * math.pi))
@@ -121,7 +121,7 @@ def bridge_potential(model, r: float) -> float:
 def contact_time(stiffness: float, core: str) -> float:
     """Duration [tau] of an elastic core collision at relative speed 10: pi (mu / k)^(1/2) for the
     linear core; 3.2145 (mu^2 / (k^2 v))^(1/5) for Hertz (Landau & Lifshitz), mu = m / 2."""
-    mu = MASS / 2.0
+    mu = REDUCED_MASS
     if core == "linear":
         return math.pi * math.sqrt(mu / stiffness)
     return 3.2145 * (mu**2 / (stiffness**2 * 10.0)) ** 0.2

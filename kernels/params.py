@@ -11,7 +11,7 @@ from functools import lru_cache
 
 import warp as wp
 
-from ..scene import DIAMETER, MASS
+from ..scene import DIAMETER, REDUCED_MASS
 
 
 REACH_MARGIN = 1.0 + 1e-5
@@ -21,7 +21,6 @@ after float32 rounding of r^2 and sqrt (so the skip changes no decision)."""
 WELL_REACH_SQ = 1e30
 """The well's bridged reach (squared): every bridged pair beyond d_c is looked at, since
 only its velocity decides whether it ruptures."""
-REDUCED_MASS = MASS / 2.0
 
 
 def scalar_type(precision: str):
@@ -70,7 +69,8 @@ def params_struct(precision: str):
         bridged_reach_sq: T      # beyond sqrt of this (with a margin) a bridged pair ruptures (the well: never
                                  # by position alone, its velocity decides)
         flat_low_sq: T           # a bridged pair with r^2 in (flat_low_sq, flat_high_sq) has no force, no
-        flat_high_sq: T          # energy (the shell law between d and d_c - w; empty for the other laws)
+        flat_high_sq: T          # energy (the shell law between d and d_c - w, the well between d and d_c;
+                                 # empty for the other laws)
         list_radius: T
         list_radius_sq: T
         rebuild_sq: T            # (skin / 2)^2

@@ -33,6 +33,8 @@ DIAMETER = 1.0
 """Particle diameter d [length]; the unit of length."""
 MASS = 1.0
 """Particle mass m [mass]; the unit of mass."""
+REDUCED_MASS = MASS / 2.0
+"""Reduced mass mu = m / 2 [mass] of a pair of equal particles."""
 
 MAX_SAMPLES = 10**7
 """Most observable samples one run may ask for."""

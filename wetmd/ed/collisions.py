@@ -11,9 +11,7 @@ from __future__ import annotations
 
 import math
 
-from ..scene import MASS
-
-REDUCED_MASS = MASS / 2.0
+from ..scene import REDUCED_MASS
 
 
 def core_collision(vn: float, restitution: float = 1.0) -> float:

@@ -24,9 +24,9 @@ import time as wallclock
 import numpy as np
 
 from ..box import Box
-from ..scene import DIAMETER, MASS, Scene
+from ..scene import DIAMETER, MASS, REDUCED_MASS, Scene
 from ..state import State, normalise_pairs
-from .collisions import REDUCED_MASS, core_collision, well_edge
+from .collisions import core_collision, well_edge
 from .flight import INF, time_to_reach_inward, time_to_reach_outward
 
 CORE, EDGE, FORM, WALL, CELL = range(5)
