@@ -10,7 +10,7 @@ import math
 
 import warp as wp
 
-from ..scene import DIAMETER
+from ..units import DIAMETER
 from .geometry import INDEX_MASK
 from .laws import WILLETT_A, WILLETT_B, WILLETT_Q
 from .params import kernel_types

@@ -5,7 +5,7 @@ not here: between rebuilds a particle may stand up to about half the skin outsid
 
 import warp as wp
 
-from ..scene import MASS
+from ..units import MASS
 from .params import kernel_types
 
 

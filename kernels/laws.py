@@ -49,7 +49,7 @@ from __future__ import annotations
 
 import math
 
-from ..scene import DIAMETER, REDUCED_MASS
+from ..units import DIAMETER, REDUCED_MASS
 
 WILLETT_A = 1.05
 WILLETT_B = 2.5

@@ -11,8 +11,7 @@ from functools import lru_cache
 
 import warp as wp
 
-from ..scene import DIAMETER, REDUCED_MASS
-
+from ..units import DIAMETER, REDUCED_MASS
 
 REACH_MARGIN = 1.0 + 1e-5
 """Relative margin of the squared reaches: a pair skipped on r^2 is beyond its reach even

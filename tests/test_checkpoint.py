@@ -225,13 +225,14 @@ def test_a_run_stopped_by_a_guard_continues_under_a_looser_one(tmp_path):
     with pytest.raises(SimulationError, match="cores overlap"):
         run_to_file(strict, "md", broken)
     assert not is_complete(broken, scene)
-    assert ensure_run(scene, "md", broken) == "resumed"
-    assert is_complete(broken, scene) and not is_complete(broken, strict)
-    (a, last_a, _), (b, last_b, _) = contents(whole), contents(broken)
-    for name in a:
-        np.testing.assert_array_equal(a[name][1], b[name][1], err_msg=name)
-    np.testing.assert_array_equal(last_a.positions, last_b.positions)
     with pytest.raises(ValueError, match="another scene"):
         from wetmd.runner import resume_file
 
         resume_file(broken, scene=scene.replace(system={"seed": 2}))
+    assert ensure_run(scene, "md", broken) == "resumed"
+    assert is_complete(broken, scene) and not is_complete(broken, strict)
+    assert not checkpoint_path(broken).exists() and not checkpoint_path(whole).exists()  # complete: removed
+    (a, last_a, _), (b, last_b, _) = contents(whole), contents(broken)
+    for name in a:
+        np.testing.assert_array_equal(a[name][1], b[name][1], err_msg=name)
+    np.testing.assert_array_equal(last_a.positions, last_b.positions)

@@ -6,14 +6,15 @@ import sys
 import numpy as np
 import pytest
 
-from wetmd.cli import default_scene, main
+from wetmd.cli import main
 from wetmd.io.h5md import RunFile
+from wetmd.scene import Scene
 
 SMALL = ["--set", "system.n_particles=200", "--set", "run.t_end=0.02", "--set", "run.sample_interval=0.005"]
 
 
 def test_default_scene_is_the_papers_thin_film_gas():
-    scene = default_scene()
+    scene = Scene.default()
     assert scene["capillary"]["film"] == "thin"
     assert scene["system"]["volume_fraction"] == 0.0195
     assert scene["system"]["temperature"] == 45.0
@@ -220,7 +221,7 @@ def test_scene_command_prints_a_scene_that_loads_back(tmp_path, capsys):
 
     assert main(["scene"]) == 0
     text = capsys.readouterr().out
-    assert Scene.from_toml(text) == default_scene()
+    assert Scene.from_toml(text) == Scene.default()
     assert main(["scene", "--resolved", "--set", "capillary.film=thick"]) == 0
     resolved = capsys.readouterr().out
     scene = Scene.from_toml(resolved)  # the resolved values are comments: it still loads
@@ -238,9 +239,16 @@ def test_every_command_has_a_description_and_every_option_help():
     commands = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
     for name, command in commands.choices.items():
         assert command.description and len(command.description) > 40, name
+        formatter = command._get_formatter()
         for action in command._actions:
             assert action.help, f"wetmd {name} {action.option_strings or action.dest}: no help text"
-        assert "(default:" in command.format_help(), name
+            shown = formatter._expand_help(action) if action.help != argparse.SUPPRESS else ""
+            assert shown.count("default") <= 1 and "(default: None)" not in shown, (name, shown)
+    run = commands.choices["run"]._get_formatter()
+    engine = next(a for a in commands.choices["run"]._actions if "--engine" in a.option_strings)
+    assert run._expand_help(engine).endswith("(default: md)")
+    scan_engine = next(a for a in commands.choices["scan"]._actions if "--engine" in a.option_strings)
+    assert scan_engine.default == engine.default == "md"  # one default engine
 
 
 def test_untrustworthy_run_stops_with_exit_3_and_a_readable_file(tmp_path, capsys):

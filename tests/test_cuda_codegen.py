@@ -60,7 +60,7 @@ def test_kernels_compile_to_ptx(features, arch, ptx_folder):
     from dataclasses import fields
 
     from wetmd.kernels.md import build_kernels
-    from wetmd.md.engine import init_warp
+    from wetmd.md.warp_runtime import init_warp
 
     wp = init_warp()
     kernels = build_kernels(features)

@@ -88,9 +88,10 @@ def test_ase_reads_the_xyz_export(run_file, tmp_path):
     for atoms, state in zip(frames, states):
         assert set(atoms.get_chemical_symbols()) == {"X"}
         np.testing.assert_array_equal(atoms.get_masses(), np.ones(120))
-        np.testing.assert_allclose(atoms.positions, state.positions, rtol=1e-9, atol=1e-9)
-        np.testing.assert_allclose(atoms.get_velocities(), state.velocities, rtol=1e-9, atol=1e-9)
-        assert atoms.get_kinetic_energy() == pytest.approx(1.5 * 120 * state.temperature(), rel=1e-8)
+        np.testing.assert_allclose(atoms.positions, state.positions, rtol=0, atol=5e-9)  # ASE: 8 decimals
+        np.testing.assert_allclose(atoms.get_velocities(), state.velocities, rtol=0, atol=5e-9)
+        np.testing.assert_allclose(atoms.arrays["velo"], state.velocities, rtol=0, atol=5e-9)  # OVITO's column
+        assert atoms.get_kinetic_energy() == pytest.approx(1.5 * 120 * state.temperature(), rel=1e-7)
         np.testing.assert_allclose(atoms.cell.lengths(), [length] * 3)
         assert atoms.pbc.tolist() == [True, True, False]
         assert atoms.info["Time"] == pytest.approx(state.time)

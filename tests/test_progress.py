@@ -1,5 +1,7 @@
 """The progress bar's rate and time left: from the recent rate, in one fixed unit."""
 
+import io
+
 import pytest
 
 from wetmd.progress import ProgressBar, RecentRate
@@ -31,10 +33,30 @@ def test_no_estimate_before_two_points_or_without_progress():
     assert rate.rate == 0.0 and rate.remaining(1.0) is None
 
 
-def test_bar_shows_simulated_time_per_second_never_inverted(capsys):
-    bar = ProgressBar(total=10.0, initial=0.0, enabled=True)
+class Terminal(io.StringIO):
+    def isatty(self):
+        return True
+
+
+def test_bar_shows_simulated_time_per_second_never_inverted():
+    bar = ProgressBar(total=10.0, initial=0.0, enabled=True, stream=Terminal())
     for t in (0.001, 0.002):  # a slow run: far below one unit per second
         bar.update(t, "T/T0=1")
     text = bar.bar.format_meter(**bar.bar.format_dict)
     bar.close()
     assert "tau/s" in text and "s/tau" not in text and "T/T0=1" in text
+
+
+def test_a_log_file_gets_plain_lines_not_carriage_returns():
+    log = io.StringIO()  # not a terminal: a batch job's stderr
+    clock = iter([0.0, 1.0, 40.0, 41.0, 90.0])
+    bar = ProgressBar(total=10.0, initial=0.0, enabled=True, stream=log, clock=lambda: next(clock))  # t = 0 s
+    bar.update(1.0, "T/T0=0.9")  # 1 s: too soon for a line
+    bar.update(5.0, "T/T0=0.5")  # 40 s: a line
+    bar.update(6.0)  # 41 s: too soon
+    bar.update(10.0)  # the end: always a line
+    bar.close()
+    lines = log.getvalue().splitlines()
+    assert "\r" not in log.getvalue() and len(lines) == 2
+    assert lines[0].startswith("wetmd: t = 5 of 10 tau (50 %)") and "T/T0=0.5" in lines[0]
+    assert lines[1].startswith("wetmd: t = 10 of 10 tau (100 %)") and "tau/s" in lines[1]

@@ -14,7 +14,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .scene import DIAMETER, Scene
+from .scene import Scene
+from .units import DIAMETER
 
 
 @dataclass(frozen=True)

@@ -19,9 +19,9 @@ as untrustworthy; 130 interrupted. ``--quiet`` prints nothing but errors.
 from __future__ import annotations
 
 import argparse
-import os
+import math
 import sys
-from importlib import resources
+from importlib.metadata import version
 from pathlib import Path
 
 from .bench import VARIANTS
@@ -30,14 +30,44 @@ from .runner import ENGINES
 from .scene import Scene
 
 
-def default_scene() -> Scene:
-    """The embedded default scene (`wetmd/default_scene.toml`)."""
-    return Scene.from_toml(resources.files("wetmd").joinpath("default_scene.toml").read_text())
-
-
 def load_scene(path: str | None, overrides: list[str]) -> Scene:
-    scene = Scene.load(path) if path else default_scene()
+    """The scene file `path` (the default scene without one) with `--set` `overrides` applied."""
+    scene = Scene.load(path) if path else Scene.default()
     return scene.with_overrides(overrides) if overrides else scene
+
+
+def resolved_scene(scene: Scene) -> str:
+    """The scene as TOML with the MD defaults it leaves open filled in as comments, and the
+    derived values: what `wetmd scene --resolved` prints."""
+    from .md.model import MDModel
+
+    model = MDModel.of(scene)
+    text = scene.to_toml()
+    for key, value in (("dt", model.dt), ("shell_width", model.shell_width)):
+        if scene["md"][key] is None:
+            text = text.replace("[md]\n", f"[md]\n# {key} = {value!r}  (default, resolved)\n", 1)
+    steps = model.steps_to(scene.t_end)
+    softest = model.stiffness_level(model.adaptive_floor * scene.rupture_energy)
+    derived = [
+        ("box edge L [d]", scene.box_length),
+        ("number density n [1/d^3]", scene.number_density),
+        ("g(d)", scene.contact_value),
+        ("t0 (early law) [tau]", scene.t0),
+        ("t_end [tau]", scene.t_end),
+        ("samples", len(scene.sample_times())),
+        ("snapshots", len(scene.snapshot_times())),
+        ("MD contact time at t = 0 [tau]", model.contact_time),
+        ("MD time step at t = 0 [tau]", model.dt),
+        ("MD bridge formation distance [d]", model.formation_distance),
+        ("MD bridge rupture distance [d]", model.rupture_distance),
+    ]
+    lines = ["# derived (not scene keys)"] + [f"#   {name} = {value:.6g}" for name, value in derived]
+    if softest:
+        lines.append(f"#   MD steps to t_end: at most {steps} (the core at the scene's stiffness), at least "
+                     f"{math.ceil(steps / 2 ** (softest / 2))} (the adaptive core at its softest, level {softest})")
+    else:
+        lines.append(f"#   MD steps to t_end = {steps}")
+    return text + "\n".join(lines) + "\n"
 
 
 def fresh_output(stem: str, engine: str, folder: Path = Path("runs")) -> Path:
@@ -49,26 +79,49 @@ def fresh_output(stem: str, engine: str, folder: Path = Path("runs")) -> Path:
     raise ValueError(f"no free output name under {folder}/; pass --out")
 
 
-def source_engine(path) -> str:
-    """The engine that wrote the H5MD run file `path`."""
+def source_facts(path: str, index: int) -> tuple[str | None, list[str]]:
+    """The engine that wrote the H5MD file `path` (None for another program's file) and,
+    as ``--set`` assignments, the particle count, volume fraction and boundaries of its
+    snapshot `index`: what a run started from it takes unless the user sets them."""
     from .io.h5md import RunFile
 
     with RunFile(path) as run:
-        return run.metadata["engine"]
+        engine = run.metadata.get("engine")
+        n = run.snapshot(index).n_particles
+        box = run.box()
+    phi = math.pi * n / (6.0 * box.length**3)  # d = 1
+    return engine, [f"system.n_particles={n}", f"system.volume_fraction={phi!r}",
+                    f"system.boundaries={'periodic' if box.periodic_z else 'walls-z'}"]
+
+
+def given_keys(path: str | None, overrides: list[str]) -> set[str]:
+    """The ``section.key`` names that the scene file `path` or the `overrides` set."""
+    import tomllib
+
+    keys = {item.partition("=")[0].strip() for item in overrides}
+    if path:
+        try:
+            data = tomllib.loads(Path(path).read_text())
+        except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError):
+            return keys  # Scene.load has named the problem already
+        keys |= {f"{section}.{key}" for section, table in data.items() if isinstance(table, dict) for key in table}
+    return keys
 
 
 def command_run(args) -> int:
     from .initial import snapshot_state, soft_sphere_state
-    from .runner import resume_file, run_to_file
+    from .runner import is_complete, resume_file, run_to_file
 
     announce = None if args.quiet else print
-    if args.quiet:
-        os.environ["WETMD_QUIET"] = "1"  # Warp's start-up messages too (wetmd.md.engine.init_warp)
     if args.resume:
         if args.scene or args.set or args.initial or args.out:
             raise ValueError("--resume takes the scene, engine and output from the checkpoint: drop SCENE, --set, "
                              "--initial and --out")
         out = Path(args.resume)
+        if is_complete(out):
+            if announce:
+                announce(f"wetmd: {out} is already complete; nothing to resume")
+            return 0
         summary = resume_file(out, progress=not args.quiet, announce=announce)
     else:
         scene = load_scene(args.scene, args.set)
@@ -77,7 +130,13 @@ def command_run(args) -> int:
             raise ValueError("--match-temperature: needs --initial and --engine md (it fits a hard-sphere state "
                              "to the MD's soft cores)")
         if args.initial:
+            source, facts = source_facts(args.initial, args.initial_snapshot)
+            given = given_keys(args.scene, args.set)
+            taken = [fact for fact in facts if fact.partition("=")[0] not in given]
+            scene = load_scene(args.scene, taken + args.set)
             state, moved, ruptured = snapshot_state(args.initial, scene, args.engine, args.initial_snapshot)
+            if announce and taken:
+                announce("wetmd: from --initial: " + ", ".join(taken))
             if announce and (moved or ruptured):
                 announce(f"wetmd: for the hard spheres, {moved} overlapping pair(s) moved apart to contact and "
                          f"{ruptured} bridge(s) beyond d_c ruptured (booked, dE each)")
@@ -85,9 +144,10 @@ def command_run(args) -> int:
                 kinetic = state.kinetic_energy()
                 state, factor = soft_sphere_state(state, scene)
                 if announce:
-                    announce(f"wetmd: velocities scaled by {factor:.5f} for T = {state.temperature():.6g} in the MD: "
-                             f"{(factor**2 - 1) * kinetic:.6g} energy added for its potential energy")
-            elif announce and args.engine == "md" and source_engine(args.initial) == "ed":
+                    announce(f"wetmd: velocities scaled by {factor:.5f} for T = {state.temperature():.6g} dE in the "
+                             f"MD: {(factor**2 - 1) * kinetic:.6g} dE of kinetic energy added for its potential "
+                             "energy")
+            elif announce and args.engine == "md" and source == "ed":
                 announce("wetmd: an event-driven snapshot holds no potential energy; the MD takes its share from "
                          "the kinetic energy (in a clustered gas up to a tenth): --match-temperature starts it at "
                          "the snapshot's temperature")
@@ -104,7 +164,7 @@ def command_run(args) -> int:
 
 def command_scene(args) -> int:
     scene = load_scene(args.scene, args.set)
-    print(scene.describe() if args.resolved else scene.to_toml(), end="")
+    print(resolved_scene(scene) if args.resolved else scene.to_toml(), end="")
     return 0
 
 
@@ -129,8 +189,6 @@ def command_compare(args) -> int:
 
     scene = load_scene(args.scene, args.set)
     out = Path(args.out)
-    if args.quiet:
-        os.environ["WETMD_QUIET"] = "1"
     result = compare(scene, args.seeds, out, tolerance=args.tolerance, t0_tolerance=args.t0_tolerance,
                      progress=not args.quiet, announce=None if args.quiet else print)
     if not args.quiet:
@@ -145,8 +203,6 @@ def command_scan(args) -> int:
     values = [v.strip() for v in args.values.split(",") if v.strip()]
     for value in values:  # a bad key or value fails here, early, naming the flags it came from
         scene.with_overrides([f"{args.param}={value}"], source="--param/--values")
-    if args.quiet:
-        os.environ["WETMD_QUIET"] = "1"
     out = Path(args.out)
     rows = scan(scene, args.param, values, out, engine=args.engine, seeds=args.seeds, scheduler=args.scheduler,
                 workers=args.workers, announce=None if args.quiet else print)
@@ -186,15 +242,25 @@ def command_bench(args) -> int:
 
 
 def command_export(args) -> int:
-    from .io.xyz import export_xyz
+    from .export import export_xyz
 
     frames = export_xyz(args.run, args.xyz, overwrite=args.force)
     print(f"wetmd: {frames} frame(s) of {args.run} written to {args.xyz} (extended XYZ)")
     return 0
 
 
-class _HelpFormatter(argparse.ArgumentDefaultsHelpFormatter, argparse.RawDescriptionHelpFormatter):
-    """Help that shows each option's default and keeps the descriptions' line breaks."""
+class _HelpFormatter(argparse.RawDescriptionHelpFormatter):
+    """Help that keeps the descriptions' line breaks and shows an option's default once:
+    where it has one (not None, not a flag's False) and its help text names none."""
+
+    def _get_help_string(self, action):
+        text = action.help or ""
+        default = action.default
+        if default is None or default is False or default == argparse.SUPPRESS or default == [] or "default" in text:
+            return text
+        if action.option_strings or action.nargs in (argparse.OPTIONAL, argparse.ZERO_OR_MORE):
+            return f"{text} (default: %(default)s)"
+        return text
 
 
 def _command(sub, name: str, summary: str, description: str, handler) -> argparse.ArgumentParser:
@@ -207,8 +273,8 @@ def _command(sub, name: str, summary: str, description: str, handler) -> argpars
 
 
 def _scene_arguments(command: argparse.ArgumentParser) -> None:
-    command.add_argument("scene", nargs="?", help="scene TOML file (default: the embedded default scene, "
-                                                  "printed by `wetmd scene`)")
+    command.add_argument("scene", nargs="?", help="scene TOML file; keys it leaves out, and a missing "
+                                                  "file, take the default scene (`wetmd scene` prints it)")
     command.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                          help="override a scene key, e.g. --set system.n_particles=8192 (repeatable)")
 
@@ -217,6 +283,7 @@ def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="wetmd", description=__doc__.split("\n\n")[0],
                                      formatter_class=_HelpFormatter)
     parser.add_argument("--debug", action="store_true", help="show tracebacks instead of one-line errors")
+    parser.add_argument("--version", action="version", version=f"wetmd {version('wetmd')}")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
     run = _command(sub, "run", "Run one simulation into an H5MD file",
@@ -274,7 +341,8 @@ def build_parser() -> argparse.ArgumentParser:
     _scene_arguments(sc)
     sc.add_argument("--param", required=True, help="scene key to scan, e.g. capillary.rupture_distance")
     sc.add_argument("--values", required=True, help="comma-separated values, e.g. 1.01,1.035,1.07")
-    sc.add_argument("--engine", choices=ENGINES, default="ed", help="engine of every run")
+    sc.add_argument("--engine", choices=ENGINES, default="md", help="md (Warp soft spheres) or ed (event-driven), "
+                    "for every run")
     sc.add_argument("--seeds", type=int, default=1, help="seeds per value (system.seed, system.seed + 1, ...)")
     sc.add_argument("--scheduler", help="address of a running Dask scheduler (default: a LocalCluster)")
     sc.add_argument("--workers", type=int, help="LocalCluster workers (default: one per core, at most one per run)")

@@ -14,8 +14,9 @@ from scipy.spatial import cKDTree
 
 from .box import Box
 from .io.h5md import read_initial_state
-from .scene import DIAMETER, MASS, Scene
+from .scene import Scene
 from .state import State
+from .units import DIAMETER, MASS
 
 
 def random_positions(box: Box, n: int, rng: np.random.Generator, max_rounds: int = 10_000) -> np.ndarray:

@@ -4,12 +4,19 @@ The rate is always simulated time per wall-clock second (``tau/s``, tau = d (m/d
 never inverted, and the estimate of the time left uses the rate over the recent past
 (`RecentRate`), not the mean since the start: the event-driven engine slows several
 fold as clusters form, and the mean rate made its ETA about three times too short.
+
+On a terminal the progress is a tqdm bar; where stderr is a file or a pipe (a batch
+job's log) it is a plain line every `LINE_INTERVAL` seconds, without carriage returns.
 """
 
 from __future__ import annotations
 
+import sys
 import time as wallclock
 from collections import deque
+
+LINE_INTERVAL = 30.0
+"""Wall-clock seconds between the plain progress lines written where stderr is not a terminal."""
 
 
 class RecentRate:
@@ -56,25 +63,40 @@ def _clock(seconds: float | None) -> str:
 
 
 class ProgressBar:
-    """tqdm bar over simulated time [tau], with `RecentRate`'s rate and time left; a no-op when disabled."""
+    """Progress over simulated time [tau] with `RecentRate`'s rate and time left: a tqdm bar
+    on a terminal, plain lines elsewhere (`stream`, stderr by default, not a tty); a no-op
+    when disabled. `clock` gives wall-clock seconds."""
 
-    def __init__(self, total: float, initial: float, enabled: bool):
+    def __init__(self, total: float, initial: float, enabled: bool, stream=None, clock=wallclock.perf_counter):
         from tqdm import tqdm
 
         self.total = total
+        self.clock = clock
         self.recent = RecentRate()
-        self.bar = tqdm(total=total, initial=min(initial, total), disable=not enabled, dynamic_ncols=True,
-                        bar_format="{l_bar}{bar}| t={n:.4g}/{total:.4g} tau [{elapsed}{postfix}]")
-        self.recent.add(wallclock.perf_counter(), initial)
+        self.stream = sys.stderr if stream is None else stream
+        self.lines = enabled and not self.stream.isatty()
+        self.last_line = clock()
+        self.bar = None if self.lines else tqdm(
+            total=total, initial=min(initial, total), disable=not enabled, dynamic_ncols=True, file=self.stream,
+            bar_format="{l_bar}{bar}| t={n:.4g}/{total:.4g} tau [{elapsed}{postfix}]")
+        self.recent.add(self.last_line, initial)
 
     def update(self, time: float, note: str = "") -> None:
         """Move to simulated time `time` [tau]; `note` (e.g. T/T0) is shown after the rate."""
-        self.recent.add(wallclock.perf_counter(), time)
+        now = self.clock()
+        self.recent.add(now, time)
         rate = self.recent.rate
         shown = f"{rate:.3g} tau/s" if rate is not None else "? tau/s"
-        self.bar.set_postfix_str(f"<{_clock(self.recent.remaining(self.total))}, {shown}"
-                                 + (f", {note}" if note else ""), refresh=False)
-        self.bar.update(min(time, self.total) - self.bar.n)
+        left = _clock(self.recent.remaining(self.total))
+        if self.bar is not None:
+            self.bar.set_postfix_str(f"<{left}, {shown}" + (f", {note}" if note else ""), refresh=False)
+            self.bar.update(min(time, self.total) - self.bar.n)
+        elif now - self.last_line >= LINE_INTERVAL or time >= self.total:
+            self.last_line = now
+            self.stream.write(f"wetmd: t = {time:.4g} of {self.total:.4g} tau ({100 * time / self.total:.0f} %), "
+                              f"{shown}, {left} left" + (f", {note}" if note else "") + "\n")
+            self.stream.flush()
 
     def close(self) -> None:
-        self.bar.close()
+        if self.bar is not None:
+            self.bar.close()

@@ -45,7 +45,7 @@ def run_one(scene_toml: str, engine: str, path: str) -> dict:
         return {"status": "failed", "error": f"{type(err).__name__}: {err}"}
 
 
-def scan(scene: Scene, param: str, values: list[str], out_dir: str | Path, engine: str = "ed", seeds: int = 1,
+def scan(scene: Scene, param: str, values: list[str], out_dir: str | Path, engine: str = "md", seeds: int = 1,
          scheduler: str | None = None, workers: int | None = None, announce=print) -> list[dict]:
     """Run the scan and write scan.csv, scan.md, scan.json and figures to `out_dir`."""
     from dask.distributed import Client, LocalCluster, as_completed
@@ -72,7 +72,7 @@ def scan(scene: Scene, param: str, values: list[str], out_dir: str | Path, engin
         rows = []
         for future in as_completed(futures):
             job = futures[future]
-            row = {"value": job["value"], "seed": job["seed"], "file": job["file"], **future.result()}
+            row = {"value": _number(job["value"]), "seed": job["seed"], "file": job["file"], **future.result()}
             rows.append(row)
             if announce:
                 announce(f"wetmd scan: {param} = {job['value']} seed {job['seed']}: {row['status']}"
@@ -81,7 +81,7 @@ def scan(scene: Scene, param: str, values: list[str], out_dir: str | Path, engin
         client.close()
         if cluster is not None:
             cluster.close()
-    rows.sort(key=lambda r: (float(r["value"]) if _is_number(r["value"]) else str(r["value"]), r["seed"]))
+    rows.sort(key=lambda r: (isinstance(r["value"], str), r["value"], r["seed"]))
     _write_tables(out, param, rows)
     _figures(out, param, rows, scene)
     return rows
@@ -104,12 +104,29 @@ def t0_within_tolerance(rows: list[dict], tolerance: float, label: str) -> int:
     return status
 
 
+def _number(text: str) -> int | float | str:
+    """A scanned value as it goes into scan.json: an int or float where it reads as one."""
+    for kind in (int, float):
+        try:
+            return kind(text)
+        except ValueError:
+            pass
+    return text
+
+
 def _is_number(text) -> bool:
     try:
         float(text)
         return True
     except (TypeError, ValueError):
         return False
+
+
+def _plain(value):
+    """A numpy scalar or array as its Python number or list (json.dumps' `default`)."""
+    if hasattr(value, "tolist"):
+        return value.tolist()
+    raise TypeError(f"{type(value).__name__} is not JSON serialisable")
 
 
 def _write_tables(out: Path, param: str, rows: list[dict]) -> None:
@@ -127,7 +144,7 @@ def _write_tables(out: Path, param: str, rows: list[dict]) -> None:
         lines += ["", "Failed runs:", ""] + [f"- {r['value']} seed {r['seed']}: {r['error']}" for r in failed]
     lines += ["", "![scan](scan.png)", "", "![coordination against time](coordination_time.png)", ""]
     (out / "scan.md").write_text("\n".join(lines))
-    (out / "scan.json").write_text(json.dumps(rows, indent=1, default=str) + "\n")
+    (out / "scan.json").write_text(json.dumps(rows, indent=1, default=_plain) + "\n")
 
 
 def _figures(out: Path, param: str, rows: list[dict], scene: Scene) -> None:

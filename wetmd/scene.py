@@ -27,14 +27,13 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Callable
 
+import tomli_w
+
+from .kernels.laws import contact_time
+from .units import DIAMETER, MASS
+
 ENGINE_SECTIONS = ("md", "ed")
 """The engines, each with the scene section that only it reads."""
-DIAMETER = 1.0
-"""Particle diameter d [length]; the unit of length."""
-MASS = 1.0
-"""Particle mass m [mass]; the unit of mass."""
-REDUCED_MASS = MASS / 2.0
-"""Reduced mass mu = m / 2 [mass] of a pair of equal particles."""
 
 MAX_SAMPLES = 10**7
 """Most observable samples one run may ask for."""
@@ -85,7 +84,7 @@ def _choice(default: str, *choices: str) -> Key:
 
 SCHEMA: dict[str, dict[str, Key]] = {
     "system": {
-        "n_particles": Key(int, 4096, lambda n: 2 <= n < 2**31, "an integer 2 <= n_particles < 2**31"),
+        "n_particles": Key(int, 1000, lambda n: 2 <= n < 2**31, "an integer 2 <= n_particles < 2**31"),
         "volume_fraction": Key(
             float, 0.0195, lambda p: 0 < p <= RANDOM_INSERTION_LIMIT,
             f"0 < volume_fraction <= {RANDOM_INSERTION_LIMIT} (random insertion; close packing is 0.64)",
@@ -103,10 +102,10 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "restitution": Key(float, 1.0, lambda e: 0 < e <= 1, "0 < restitution <= 1"),
     },
     "run": {
-        "t_end": Key(float, 2.0, _positive, "a finite time > 0 [t_unit]"),
+        "t_end": Key(float, 1.0, _positive, "a finite time > 0 [t_unit]"),
         "t_unit": _choice("t0", "time"),
-        "sample_interval": Key(float, 0.02, _positive, "a finite interval > 0 [t_unit], at most t_end"),
-        "snapshots": Key(int, 5, lambda n: 0 <= n <= MAX_SAMPLES,
+        "sample_interval": Key(float, 0.01, _positive, "a finite interval > 0 [t_unit], at most t_end"),
+        "snapshots": Key(int, 6, lambda n: 0 <= n <= MAX_SAMPLES,
                          f"an integer 0 <= snapshots <= {MAX_SAMPLES} (evenly spaced, t = 0 and t_end included)"),
         "checkpoint_every": Key(int, 10, lambda n: 0 <= n < 2**63,
                                 "an integer >= 0: samples between checkpoints (0: at exit only)"),
@@ -187,7 +186,9 @@ class Scene:
 
     @classmethod
     def default(cls) -> "Scene":
-        """The paper's defaults (docs/model.md)."""
+        """The default scene, what `wetmd run` runs without a scene file: the paper's
+        thin-film gas (phi = 1.95 %, T0 = 45 dE, d_c = 1.07 d, walls in z) at N = 1000,
+        to t0 (docs/model.md). A scene file fills the keys it leaves out from it."""
         return cls.from_dict({})
 
     @classmethod
@@ -261,37 +262,8 @@ class Scene:
         return values
 
     def to_toml(self) -> str:
-        lines = []
-        for section, keys in self.to_dict().items():
-            lines.append(f"[{section}]")
-            lines += [f"{k} = {_toml_value(v)}" for k, v in keys.items()]
-            lines.append("")
-        return "\n".join(lines)
-
-    def describe(self) -> str:
-        """`to_toml` with the defaults the scene leaves open filled in as comments, and the
-        derived values (what `wetmd scene --resolved` prints)."""
-        from .md.model import MDModel
-
-        model = MDModel.of(self)
-        text = self.to_toml()
-        for key, value in (("dt", model.dt), ("shell_width", model.shell_width)):
-            if self["md"][key] is None:
-                text = text.replace("[md]\n", f"[md]\n# {key} = {value!r}  (default, resolved)\n", 1)
-        derived = [
-            ("box edge L [d]", self.box_length),
-            ("number density n [1/d^3]", self.number_density),
-            ("g(d)", self.contact_value),
-            ("t0 (early law) [tau]", self.t0),
-            ("t_end [tau]", self.t_end),
-            ("samples", len(self.sample_times())),
-            ("MD contact time [tau]", model.contact_time),
-            ("MD steps to t_end", model.steps_to(self.t_end)),
-            ("MD bridge formation distance [d]", model.formation_distance),
-            ("MD bridge rupture distance [d]", model.rupture_distance),
-        ]
-        lines = ["# derived (not scene keys)"] + [f"#   {name} = {value:.6g}" for name, value in derived]
-        return text + "\n".join(lines) + "\n"
+        """The scene as a TOML document (every key that has a value), via tomli-w."""
+        return tomli_w.dumps(self.to_dict())
 
     def __eq__(self, other):
         return isinstance(other, Scene) and self.to_dict() == other.to_dict()
@@ -418,8 +390,6 @@ class Scene:
                 f"run.sample_interval = {self['run']['sample_interval']!r}: must be at most run.t_end = "
                 f"{self['run']['t_end']!r}"
             )
-        from .kernels.laws import contact_time  # the MD's core law; imported here: it imports this module
-
         t_c = contact_time(md["stiffness"], md["core"])
         if md["dt"] is not None and md["dt"] > t_c / 10.0:
             raise ValueError(
@@ -449,11 +419,3 @@ def _parse_value(raw: str, item: str, source: str) -> Any:
         if raw and all(c.isalnum() or c in "-_:" for c in raw):
             return raw
         raise ValueError(f"{source} {item!r}: cannot parse the value {raw!r}") from None
-
-
-def _toml_value(value: Any) -> str:
-    if isinstance(value, bool):
-        return "true" if value else "false"
-    if isinstance(value, str):
-        return '"' + value.replace("\\", "\\\\").replace('"', '\\"') + '"'
-    return repr(value)

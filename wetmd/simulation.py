@@ -23,8 +23,9 @@ samples there):
    finite; the file stays readable;
 5. ``engine.adapt(T)`` (the MD's adaptive stiffness may change k and dt here), then
    ``engine.synchronize()``, so that every sample is a point the run can be restored
-   to bit for bit; a checkpoint every ``run.checkpoint_every`` samples, at the end,
-   and when SIGINT or SIGTERM asked the run to stop (it then stops with `Interrupted`).
+   to bit for bit; a checkpoint every ``run.checkpoint_every`` samples and when SIGINT
+   or SIGTERM asked the run to stop (it then stops with `Interrupted`). A run that
+   completes removes its checkpoint: only unfinished runs keep one.
 """
 
 from __future__ import annotations
@@ -35,6 +36,7 @@ import signal
 import threading
 import time as wallclock
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 
@@ -57,9 +59,13 @@ class Interrupted(RuntimeError):
 
 @dataclass
 class Summary:
-    """What a finished run reports: final T over T0, counters, energy balance, wall time."""
+    """What a finished run reports: final T over T0, counters, energy balance, wall time.
+
+    `steps` counts this run's own steps (MD) or events (event-driven) from `start_time`,
+    not those of a run it continues."""
 
     engine: str
+    start_time: float
     time: float
     temperature_ratio: float
     ruptures: int
@@ -70,11 +76,12 @@ class Summary:
     steps: int
 
     def lines(self) -> list[str]:
+        span = f"t = {self.start_time:.6g} to {self.time:.6g} tau" if self.start_time else f"t = {self.time:.6g} tau"
         return [
-            f"engine {self.engine}: t = {self.time:.6g}, {self.steps} {'events' if self.engine == 'ed' else 'steps'}"
-            f" in {self.wall_time:.1f} s",
+            f"engine {self.engine}: {span}, {self.steps} {'events' if self.engine == 'ed' else 'steps'} "
+            f"in {self.wall_time:.1f} s of wall time",
             f"T / T0 = {self.temperature_ratio:.6g}",
-            f"ruptures = {self.ruptures}, bridges now = {self.bridges}",
+            f"bridge ruptures since t = 0: {self.ruptures}; bridges now: {self.bridges}",
             f"energy balance (E_kin + E_pot + E_diss - E_0) / E_0 = {self.energy_error:.3g}",
             f"energy drift over the last {DRIFT_WINDOW} t0 / mean E_kin there = {self.energy_drift:.3g}",
         ]
@@ -112,6 +119,7 @@ def run(engine, scene: Scene, writer: H5MDWriter, progress: bool = True, checkpo
         resume: the driver record of a checkpoint (``next_sample``, ``e0``) to continue from.
     """
     start_time = float(resume.get("start_time", 0.0)) if resume else engine.time
+    start_step = int(resume.get("start_step", 0)) if resume else engine.step
     window = DRIFT_WINDOW * (scene.t0 if math.isfinite(scene.t0) else scene.t_end)
     history = collections.deque(zip(resume.get("drift_times", []), resume.get("drift_totals", []),
                                     resume.get("drift_kinetic", []))) if resume else collections.deque()
@@ -145,8 +153,9 @@ def run(engine, scene: Scene, writer: H5MDWriter, progress: bool = True, checkpo
                 engine.adapt(obs["temperature"])
                 engine.synchronize()
                 last = k == len(times) - 1
-                if checkpoint is not None and (last or stop.requested or (every and k % every == 0)):
+                if checkpoint is not None and not last and (stop.requested or (every and k % every == 0)):
                     driver = {"next_sample": k + 1, "e0": e0, "step": engine.step, "start_time": start_time,
+                              "start_step": start_step,
                               "drift_times": np.array([t for t, _, _ in history]),
                               "drift_totals": np.array([e for _, e, _ in history]),
                               "drift_kinetic": np.array([k for _, _, k in history])}
@@ -165,11 +174,13 @@ def run(engine, scene: Scene, writer: H5MDWriter, progress: bool = True, checkpo
     finally:
         bar.close()
     writer.set_metadata(status="complete", wall_time=engine.wall_time, **engine.metadata())
+    if checkpoint is not None:  # a complete run needs none: --resume and reruns read the run file
+        Path(checkpoint).unlink(missing_ok=True)
     return Summary(
-        engine=engine.name, time=engine.time, temperature_ratio=obs["temperature"] / scene["system"]["temperature"],
-        ruptures=int(obs["rupture_count"]), bridges=int(obs["bridge_count"]), energy_error=obs["energy_error"],
+        engine=engine.name, start_time=start_time, time=engine.time,
+        temperature_ratio=obs["temperature"] / scene["system"]["temperature"], ruptures=int(obs["rupture_count"]), bridges=int(obs["bridge_count"]), energy_error=obs["energy_error"],
         energy_drift=obs["energy_drift"],
-        wall_time=engine.wall_time, steps=engine.step,
+        wall_time=engine.wall_time, steps=engine.step - start_step,
     )
 
 

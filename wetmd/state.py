@@ -10,7 +10,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .scene import MASS
+from .units import MASS
 
 
 @dataclass

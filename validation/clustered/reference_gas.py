@@ -26,10 +26,10 @@ TIMES = (1.0, 2.0, 3.0)  # [t0]
 
 
 def scene_of(n: int, extra=()):
-    """The scene `wetmd run --set ...` makes from the embedded default scene."""
-    from wetmd.cli import default_scene
+    """The scene `wetmd run --set ...` makes from the default scene."""
+    from wetmd.scene import Scene
 
-    return default_scene().with_overrides([f"system.n_particles={n}", "system.boundaries=periodic", "run.t_end=3",
+    return Scene.default().with_overrides([f"system.n_particles={n}", "system.boundaries=periodic", "run.t_end=3",
                                            "run.sample_interval=0.025", *extra])
 
 

@@ -130,7 +130,7 @@ def main(argv=None):
     parser.add_argument("--repeats", type=int, default=5)
     parser.add_argument("--launches", type=int, default=200)
     args = parser.parse_args(argv)
-    from wetmd.md.engine import init_warp
+    from wetmd.md.warp_runtime import init_warp
 
     wp = init_warp()
     by_variant = engines(args.n)

@@ -24,8 +24,8 @@ from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import breadth_first_order, connected_components
 
 from ..box import Box
-from ..scene import DIAMETER, MASS
 from ..state import State
+from ..units import DIAMETER, MASS
 
 
 def unwrap_tree(box: Box, positions: np.ndarray, parent: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

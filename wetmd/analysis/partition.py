@@ -20,7 +20,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..scene import MASS
+from ..units import MASS
 from .clusters import Clusters
 
 COLLINEAR_TOLERANCE = 1e-8

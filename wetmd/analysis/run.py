@@ -14,7 +14,14 @@ from pathlib import Path
 import numpy as np
 
 from ..io.h5md import RunFile
-from .clusters import BINS_PER_DECADE, FRACTAL_MIN_MASS, MIN_PER_BIN, Clusters, fractal_dimension_interval, fractal_fit
+from .clusters import (
+    BINS_PER_DECADE,
+    FRACTAL_MIN_MASS,
+    MIN_PER_BIN,
+    Clusters,
+    fractal_dimension_interval,
+    fractal_fit,
+)
 from .cooling import fit_gamma, fit_t0
 from .growth import fit_growth
 from .partition import energy_partition

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import math
 
-from ..scene import REDUCED_MASS
+from ..units import REDUCED_MASS
 
 
 def core_collision(vn: float, restitution: float = 1.0) -> float:

@@ -24,8 +24,9 @@ import time as wallclock
 import numpy as np
 
 from ..box import Box
-from ..scene import DIAMETER, MASS, REDUCED_MASS, Scene
+from ..scene import Scene
 from ..state import State, normalise_pairs
+from ..units import DIAMETER, MASS, REDUCED_MASS
 from .collisions import core_collision, well_edge
 from .flight import INF, time_to_reach_inward, time_to_reach_outward
 

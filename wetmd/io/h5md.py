@@ -31,8 +31,9 @@ import h5py
 import numpy as np
 
 from ..box import Box
-from ..scene import DIAMETER, Scene
+from ..scene import Scene
 from ..state import State, normalise_pairs
+from ..units import DIAMETER
 
 H5MD_VERSION = (1, 1)
 PAIR_FILL = -1
@@ -101,8 +102,9 @@ class H5MDWriter(_OpenFile):
         if self.path.exists() and not overwrite:
             raise FileExistsError(f"output {str(self.path)!r} exists; pass --force to overwrite it")
         self.path.parent.mkdir(parents=True, exist_ok=True)
-        # default (earliest) file format: no consistency flags, so a killed writer leaves a file others can open
-        self.file = h5py.File(self.path, "w")
+        # default (earliest) file format: no consistency flags, so a killed writer leaves a file others can open;
+        # no lock, so that h5py (another process, or this one) can read the run while it is written
+        self.file = h5py.File(self.path, "w", locking=False)
         box = Box.of(scene)
         n = scene.n_particles
         meta = self.file.create_group("h5md")
@@ -131,6 +133,7 @@ class H5MDWriter(_OpenFile):
         params.attrs["h5py"] = h5py.__version__
         for key, value in (metadata or {}).items():
             params.attrs[key] = value
+        params.attrs["status"] = "running"  # then "complete", "interrupted at t = ...", "failed: ..."
         self.n_particles = n
         self.file.flush()
 
@@ -141,7 +144,7 @@ class H5MDWriter(_OpenFile):
         writer = cls.__new__(cls)
         writer.path = Path(path)
         try:
-            writer.file = h5py.File(writer.path, "r+")
+            writer.file = h5py.File(writer.path, "r+", locking=False)
         except OSError as err:
             raise ValueError(f"cannot reopen {str(path)!r} to resume ({err})") from None
         writer.n_particles = len(writer.file["particles/all/diameter"])
@@ -153,6 +156,7 @@ class H5MDWriter(_OpenFile):
             keep = int(np.searchsorted(group["step"][:], last_step, side="right"))
             for name in ("step", "time", "value"):
                 group[name].resize(keep, axis=0)
+        writer.file["parameters/wetmd"].attrs["status"] = "running"
         writer.file.flush()
         return writer
 
@@ -261,8 +265,7 @@ class RunFile(_OpenFile):
     def __init__(self, path: str | Path):
         self.path = Path(path)
         try:
-            # no lock: a run still being written can be read (rows are complete up to the last flush)
-            self.file = h5py.File(self.path, "r", locking=False)
+            self.file = _open_for_reading(self.path)
         except FileNotFoundError:
             raise ValueError(f"{str(self.path)!r}: no such file") from None
         except OSError as err:
@@ -394,6 +397,20 @@ class RunFile(_OpenFile):
                 if len(hits):
                     out[key] = cast(group["value"][hits[-1]])
         return out
+
+
+def _open_for_reading(path: Path) -> h5py.File:
+    """`path` opened read-only with h5py's default file locking, so that a plain
+    ``h5py.File(path, "r")`` in the same process opens it too; without a lock where another
+    writer holds one (a run still being written reads up to its last flush)."""
+    try:
+        return h5py.File(path, "r")
+    except FileNotFoundError:
+        raise
+    except OSError as err:
+        if "lock" not in str(err).lower():
+            raise
+        return h5py.File(path, "r", locking=False)
 
 
 def _text(value) -> str:

@@ -44,70 +44,24 @@ sample and raise `SimulationError` with the fix.
 
 from __future__ import annotations
 
-import contextlib
 import math
-import os
-import sys
 import time
 
 import numpy as np
 
 from ..box import Box
-from ..scene import DIAMETER, MASS, Scene
+from ..scene import Scene
 from ..simulation import SimulationError
 from ..state import State
+from ..units import DIAMETER, MASS
 from .bridges import BridgeTable
 from .model import MDModel
 from .neighbors import NeighborList
+from .warp_runtime import device, init_warp
 
 PERMUTED = ("x", "v", "f", "image", "ruptures", "overlap", "ids")  # per-particle arrays a reorder moves
 GRAPH_STEPS = 32
 """Steps per captured graph."""
-
-
-def init_warp():
-    """Import and initialise Warp quietly; ``WETMD_KERNEL_CACHE`` moves its kernel cache.
-
-    With ``WETMD_QUIET=1`` (what ``--quiet`` sets) the messages Warp's native library
-    prints to stderr while it starts (the missing-CUDA-driver warning) are dropped too.
-    """
-    import warp as wp
-
-    if not getattr(init_warp, "done", False):
-        wp.config.log_level = wp.LOG_WARNING
-        wp.config.verbose = False
-        cache = os.environ.get("WETMD_KERNEL_CACHE")
-        if cache:
-            wp.config.kernel_cache_dir = cache
-        with _native_stderr_dropped(os.environ.get("WETMD_QUIET") == "1"):
-            wp.init()
-        init_warp.done = True
-    return wp
-
-
-@contextlib.contextmanager
-def _native_stderr_dropped(drop: bool):
-    """While active and `drop` is true, file descriptor 2 points to /dev/null."""
-    if not drop:
-        yield
-        return
-    sys.stderr.flush()
-    saved = os.dup(2)
-    try:
-        with open(os.devnull, "w") as null:
-            os.dup2(null.fileno(), 2)
-        yield
-    finally:
-        os.dup2(saved, 2)
-        os.close(saved)
-
-
-def _device(wp, name: str):
-    """The Warp device `name`, or a ValueError that lists the devices there are."""
-    available = [str(d) for d in wp.get_devices()]
-    if name == "cuda" and any(d.startswith("cuda") for d in available) or name in available:
-        return wp.get_device(name)
-    raise ValueError(f"md.device = {name!r}: not available on this machine; Warp found {available}")
 
 
 class MDEngine:
@@ -123,7 +77,13 @@ class MDEngine:
 
     def __init__(self, scene: Scene, state: State, graph: bool = True):
         wp = init_warp()
-        from ..kernels.md import FLAG_COUNT, build_kernels, fill_params, scalar_type, vector_type
+        from ..kernels.md import (
+            FLAG_COUNT,
+            build_kernels,
+            fill_params,
+            scalar_type,
+            vector_type,
+        )
 
         self.wp = wp
         self.scene = scene
@@ -137,7 +97,7 @@ class MDEngine:
         self.model = self.base_model = MDModel.of(scene)
         self.kernels = build_kernels(self.model.features)
         self.params = fill_params(self.model)
-        self.device = _device(wp, md["device"])
+        self.device = device(wp, md["device"])
         self.graph = graph
         self.n = state.n_particles
         self.dt = self.model.dt

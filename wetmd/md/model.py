@@ -22,8 +22,15 @@ import math
 from dataclasses import asdict, dataclass, fields, replace
 
 from ..kernels.geometry import MAX_PARTICLES
-from ..kernels.laws import bridge_constants, contact_time, default_shell_width, profile, willett_length
-from ..scene import DIAMETER, MASS, Scene
+from ..kernels.laws import (
+    bridge_constants,
+    contact_time,
+    default_shell_width,
+    profile,
+    willett_length,
+)
+from ..scene import Scene
+from ..units import DIAMETER, MASS
 
 DT_PER_CONTACT = 30
 """Default steps per core contact: dt = contact_time / 30 (validation/work_precision)."""
