@@ -1,7 +1,11 @@
 """Scene -> run -> analysis from Python (docs/api.md walks through it).
 
 A thick-film gas run to t0 with the event-driven engine, then the MD from the
-event-driven state at t0/2 for the second half, and both analysed:
+event-driven state at t0/2 for the second half, and both analysed. At the handoff the
+velocities are scaled once (`soft_sphere_state`) so that the MD's potential energy (its
+soft cores and rupture shells) does not come out of the kinetic energy: without it the
+MD's T falls below the event-driven T from the first steps on (a few per cent in a
+clustered gas), which the cooling figure would show as a difference between the engines:
 
     python examples/scene_to_analysis.py [--particles 500] [--out example]
 """
@@ -10,6 +14,7 @@ import argparse
 from pathlib import Path
 
 from wetmd.analysis.run import analyze_run, write_report
+from wetmd.initial import soft_sphere_state
 from wetmd.io.h5md import RunFile
 from wetmd.runner import run_to_file
 from wetmd.scene import Scene
@@ -31,15 +36,18 @@ def main(particles: int = 500, out: str = "example", t_end: float = 1.0) -> dict
         middle = run.snapshot(1)  # the snapshot at t_end / 2
     print(f"T/T0 at t = {middle.time:.4g}: {middle.temperature() / 45:.3f}, {len(middle.bridges)} bridges")
 
-    # the MD from that state for the second half (t_unit = "time": t_end in tau)
+    # the MD from that state for the second half (t_unit = "time": t_end in tau), at the
+    # event-driven temperature once its soft cores have taken their potential energy
     later = scene.replace(run={"t_end": 2 * middle.time, "t_unit": "time", "sample_interval": middle.time / 25})
-    run_to_file(later, "md", folder / "md.h5md", state=middle, overwrite=True)
+    handoff, factor = soft_sphere_state(middle, later)
+    print(f"velocities scaled by {factor:.5f} at the handoff for the MD's potential energy")
+    run_to_file(later, "md", folder / "md.h5md", state=handoff, overwrite=True)
 
     result = analyze_run(folder / "ed.h5md")
     print(f"t0 fitted {result['t0_fit']:.1f} against {result['t0_theory']:.1f} from theory; "
           f"mean cluster mass per snapshot {result['cluster_mass_mean']}")
     write_report([folder / "ed.h5md", folder / "md.h5md"], folder / "analysis")  # figures + summary.md
-    return result
+    return {**result, "handoff_factor": factor, "handoff_kinetic_energy": middle.kinetic_energy()}
 
 
 if __name__ == "__main__":

@@ -181,7 +181,9 @@ def test_existing_output_needs_force(tmp_path, capsys):
     assert main(["run", "--engine", "ed", "--out", str(out), "--quiet", "--force", *SMALL]) == 0
 
 
-def test_entry_point_runs_in_a_fresh_process(tmp_path):
+def test_entry_point_runs_in_a_fresh_process_without_warps_cuda_warning(tmp_path):
+    """An MD run on a CPU machine (a fresh process, so that Warp starts inside it): the
+    summary, plain progress lines on a piped stderr, and nothing of Warp's start-up."""
     out = tmp_path / "run.h5md"
     result = subprocess.run(
         [sys.executable, "-m", "wetmd.cli", "run", "--engine", "md", "--out", str(out), *SMALL],
@@ -189,6 +191,8 @@ def test_entry_point_runs_in_a_fresh_process(tmp_path):
     )
     assert result.returncode == 0, result.stderr
     assert "T / T0" in result.stdout and out.exists()
+    assert "CUDA" not in result.stderr and "Warp" not in result.stderr and "\r" not in result.stderr
+    assert result.stderr.splitlines()[-1].startswith("wetmd: t = ")
 
 
 def test_quiet_prints_nothing_not_even_warps_messages(tmp_path):
@@ -261,3 +265,159 @@ def test_untrustworthy_run_stops_with_exit_3_and_a_readable_file(tmp_path, capsy
     with RunFile(out) as run:
         assert run.metadata["status"].startswith("failed: cores overlap")
         assert len(run.observable("temperature")[0]) >= 1
+
+
+def foreign_h5md(path, n=64, length=12.0, boundary=("periodic", "periodic", "none"), seed=3):
+    """An H5MD file as another program writes one: particles/all position, velocity and a
+    box, no /parameters/wetmd. Particles on a lattice (no overlaps, inside the walls)."""
+    import h5py
+
+    side = round(n ** (1 / 3))
+    grid = (np.indices((side,) * 3).reshape(3, -1).T + 0.5) * (length / side)
+    velocities = np.random.default_rng(seed).normal(0.0, 3.0, (n, 3))
+    with h5py.File(path, "w") as f:
+        f.create_group("h5md").attrs["version"] = np.array([1, 1])
+        particles = f.create_group("particles/all")
+        box = particles.create_group("box")
+        box.attrs["dimension"] = 3
+        box.attrs["boundary"] = np.array(boundary, dtype="S8")
+        box.create_dataset("edges", data=np.full(3, length))
+        for name, data in (("position", grid), ("velocity", velocities)):
+            group = particles.create_group(name)
+            group["value"] = data[None]
+            group["step"] = np.array([0])
+            group["time"] = np.array([0.0])
+    return grid, velocities
+
+
+@pytest.mark.parametrize("engine", ["ed", "md"])
+def test_initial_reads_another_programs_h5md_and_takes_its_particles_and_box(tmp_path, capsys, engine):
+    source = tmp_path / "foreign.h5"
+    positions, velocities = foreign_h5md(source)
+    out = tmp_path / "run.h5md"
+    # no --set of N, phi or the boundaries: they come from the file (64 particles, L = 12, walls in z)
+    assert main(["run", "--engine", engine, "--out", str(out), "--initial", str(source),
+                 "--set", "run.t_unit=time", "--set", "run.t_end=0.5", "--set", "run.sample_interval=0.25"]) == 0
+    captured = capsys.readouterr()
+    assert "Traceback" not in captured.err and "from --initial: system.n_particles=64" in captured.out
+    with RunFile(out) as run:
+        scene, first = run.scene, run.snapshot(0)
+    assert scene.n_particles == 64 and scene["system"]["boundaries"] == "walls-z"
+    assert scene.box_length == pytest.approx(12.0, rel=1e-12)
+    np.testing.assert_allclose(first.positions, positions, rtol=0, atol=1e-12)
+    np.testing.assert_array_equal(first.velocities, velocities)
+
+
+def test_initial_from_a_periodic_run_keeps_the_sources_box_unless_set(tmp_path, capsys):
+    first = tmp_path / "periodic.h5md"
+    assert main(["run", "--engine", "ed", "--out", str(first), "--quiet", *SMALL,
+                 "--set", "system.boundaries=periodic"]) == 0
+    second = tmp_path / "second.h5md"
+    # the scene file says N = 1000 (the default) and walls; the source has 200 particles, periodic
+    assert main(["run", "--engine", "ed", "--out", str(second), "--quiet", "--initial", str(first),
+                 "--initial-snapshot", "-1", "--set", "run.t_end=0.04", "--set", "run.sample_interval=0.01"]) == 0
+    with RunFile(second) as run:
+        assert run.scene.n_particles == 200 and run.scene["system"]["boundaries"] == "periodic"
+    # what the user sets wins, and is then checked against the source
+    assert main(["run", "--engine", "ed", "--out", str(tmp_path / "x.h5md"), "--quiet", "--initial", str(first),
+                 "--set", "system.n_particles=300", "--set", "run.t_end=0.04"]) == 2
+    assert "200 particles; the scene has system.n_particles = 300" in capsys.readouterr().err
+
+
+def test_a_partial_scene_file_fills_in_the_default_scene(tmp_path, capsys):
+    path = tmp_path / "thick.toml"
+    path.write_text('[capillary]\nfilm = "thick"\n')
+    assert main(["scene", str(path)]) == 0
+    printed = Scene.from_toml(capsys.readouterr().out)
+    assert printed == Scene.default().replace(capillary={"film": "thick"})
+    assert printed.n_particles == 1000 and printed["run"]["t_end"] == 1.0 and printed["run"]["snapshots"] == 6
+
+
+@pytest.mark.parametrize("make", ["missing", "not hdf5"])
+def test_a_failed_analysis_leaves_no_folder_behind(tmp_path, capsys, make):
+    run = tmp_path / "run.h5md"
+    if make == "not hdf5":
+        run.write_text("not an HDF5 file")
+    for out in ([], ["--out", str(tmp_path / "x")]):
+        assert main(["analyze", str(run), *out]) == 2
+        assert "wetmd: error:" in capsys.readouterr().err
+        assert sorted(p.name for p in tmp_path.iterdir()) == ([] if make == "missing" else ["run.h5md"])
+
+
+def test_h5py_opens_a_run_file_that_wetmd_holds_open(tmp_path):
+    import h5py
+
+    out = tmp_path / "run.h5md"
+    assert main(["run", "--engine", "ed", "--out", str(out), "--quiet", *SMALL]) == 0
+    with RunFile(out) as run, h5py.File(out, "r") as f:
+        assert f["parameters/wetmd"].attrs["status"] == run.metadata["status"] == "complete"
+
+
+def test_a_file_being_written_has_a_status_and_h5py_reads_it(tmp_path):
+    """From the first write on: status "running", readable by h5py in another process."""
+    from wetmd.io.h5md import H5MDWriter
+
+    out = tmp_path / "live.h5md"
+    with H5MDWriter(out, Scene.default().with_overrides(SMALL[1::2]), "ed"):
+        code = f"import h5py; print(h5py.File({str(out)!r}, 'r')['parameters/wetmd'].attrs['status'])"
+        result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
+        assert result.returncode == 0 and result.stdout.strip() == "running", result.stderr
+        with RunFile(out) as run:
+            assert run.metadata["status"] == "running"
+
+
+def test_version():
+    result = subprocess.run([sys.executable, "-m", "wetmd.cli", "--version"], capture_output=True, text=True,
+                            timeout=60)
+    from importlib.metadata import version
+
+    assert result.returncode == 0 and result.stdout.strip() == f"wetmd {version('wetmd')}"
+
+
+def test_resume_of_a_complete_run_says_so(tmp_path, capsys):
+    out = tmp_path / "run.h5md"
+    assert main(["run", "--engine", "ed", "--out", str(out), "--quiet", *SMALL]) == 0
+    assert not (tmp_path / "run.h5md.checkpoint").exists()  # a complete run keeps no checkpoint
+    assert main(["run", "--resume", str(out)]) == 0
+    assert f"{out} is already complete; nothing to resume" in capsys.readouterr().out
+
+
+def test_a_continuations_summary_counts_its_own_steps_with_units(tmp_path, capsys):
+    first = tmp_path / "first.h5md"
+    assert main(["run", "--engine", "ed", "--out", str(first), "--quiet", *SMALL]) == 0
+    with RunFile(first) as run:
+        source_events = run.snapshot(-1).step
+    second = tmp_path / "second.h5md"
+    assert main(["run", "--engine", "md", "--out", str(second), "--initial", str(first), "--initial-snapshot", "-1",
+                 *SMALL, "--set", "run.t_end=0.04", "--match-temperature"]) == 0
+    out = capsys.readouterr().out
+    with RunFile(second) as run:
+        start, end = run.snapshot(0), run.snapshot(-1)
+    assert source_events > 0 and start.step == source_events  # the file continues the source's count
+    line = next(s for s in out.splitlines() if "engine md:" in s)
+    assert f"t = {start.time:.6g} to {end.time:.6g} tau, {end.step - source_events} steps in" in line
+    assert "s of wall time" in line and "dE of kinetic energy added" in out
+
+
+def test_scene_resolved_is_true_to_the_run(tmp_path, capsys):
+    """The counts `scene --resolved` prints are the run's: its samples, its snapshots (S =
+    15 samples into 11 snapshots: not evenly spaced, as docs/output.md says), and MD steps
+    within the printed bounds of the adaptive core."""
+    import re
+
+    short = ["--set", "system.n_particles=200", "--set", "run.t_end=0.15", "--set", "run.sample_interval=0.01",
+             "--set", "run.snapshots=11"]
+    assert main(["scene", "--resolved", *short]) == 0
+    resolved = capsys.readouterr().out
+    number = lambda name: int(re.search(rf"{name} = (\d+)", resolved).group(1))  # noqa: E731
+    most, least = map(int, re.search(r"MD steps to t_end: at most (\d+) .* at least (\d+)", resolved).groups())
+    out = tmp_path / "run.h5md"
+    assert main(["run", "--engine", "md", "--out", str(out), "--quiet", *short]) == 0
+    with RunFile(out) as run:
+        samples, _ = run.observable("temperature")
+        snapshots = run.snapshot_times()
+        steps = run.snapshot(-1).step
+    assert len(samples) == number("samples") == 16 and len(snapshots) == number("snapshots") == 11
+    gaps = np.round(np.diff(snapshots) / np.diff(samples)[0]).astype(int)
+    assert sorted(set(gaps.tolist())) == [1, 2]  # 15 samples over 10 gaps
+    assert least <= steps <= most

@@ -43,6 +43,9 @@ def test_scan_on_a_local_cluster_with_a_failing_run(tmp_path, capsys):
     assert rows["125000.0"]["status"] == "done" and float(rows["125000.0"]["t0_fit"]) > 100
     assert rows["100.0"]["status"] == "failed" and "cores overlap" in rows["100.0"]["error"]
     assert (out / "scan.png").exists() and "Failed runs" in (out / "scan.md").read_text()
+    stored = json.loads((out / "scan.json").read_text())
+    assert [row["value"] for row in stored] == [100.0, 125000.0]  # numbers, in numeric order
+    assert isinstance(stored[1]["t0_fit"], float) and isinstance(stored[1]["coordination_mean"], list)
     # a rerun skips what is complete and retries what failed
     assert main(argv) == 1
     with open(out / "scan.csv") as f:

@@ -33,3 +33,8 @@ def test_python_example_runs(tmp_path, monkeypatch, capsys):
     assert (tmp_path / "example" / "analysis" / "summary.md").exists()
     with RunFile(tmp_path / "example" / "md.h5md") as run:
         assert run.metadata["status"] == "complete"
+        _, kinetic = run.observable("kinetic_energy")
+    # the handoff matched the temperature: the MD starts with the event-driven kinetic energy
+    # scaled by factor^2 > 1, the share its soft cores then take as potential energy
+    assert result["handoff_factor"] > 1.0
+    assert kinetic[0] == pytest.approx(result["handoff_factor"] ** 2 * result["handoff_kinetic_energy"], rel=1e-12)

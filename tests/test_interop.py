@@ -110,3 +110,36 @@ def test_export_does_not_overwrite_without_force(run_file, tmp_path, capsys):
     assert "pass --force" in capsys.readouterr().err and target.read_text() == "keep"
     assert main(["export", str(run_file), "--xyz", str(target), "--force"]) == 0
     assert target.read_text().startswith("120\n")
+
+
+def test_mdanalysis_distances_respect_the_walls_with_the_documented_recipe(run_file):
+    """MDAnalysis takes every H5MD box as periodic in x, y and z; docs/output.md's
+    transformation doubles the frame's z edge, after which its minimum-image distances
+    are wetmd's (periodic in x and y only) and none wraps across the walls."""
+    mda = pytest.importorskip("MDAnalysis")
+    from MDAnalysis.lib.distances import self_distance_array
+
+    from wetmd.box import Box
+
+    with RunFile(run_file) as run:
+        box, state = run.box(), run.snapshot(-1)
+    assert not box.periodic_z  # the fixture is a walls-z run
+
+    def walls_in_z(ts):  # docs/output.md, "Walls in z"
+        dims = ts.dimensions
+        dims[2] *= 2
+        ts.dimensions = dims
+        return ts
+
+    universe = mda.Universe.empty(state.n_particles, trajectory=False)
+    universe.load_new(str(run_file), convert_units=False)
+    universe.trajectory[-1]
+    naive = self_distance_array(universe.atoms.positions, box=universe.dimensions)
+    universe.trajectory.add_transformations(walls_in_z)
+    universe.trajectory[-1]
+    recipe = self_distance_array(universe.atoms.positions, box=universe.dimensions)
+    i, j = np.triu_indices(state.n_particles, k=1)  # self_distance_array's order
+    true = np.linalg.norm(box.minimum_image(state.positions[j] - state.positions[i]), axis=1)
+    np.testing.assert_allclose(recipe, true, rtol=0, atol=1e-4)  # float32 positions
+    assert (np.abs(naive - true) > 1.0).any()  # without it, pairs across the walls come out too close
+    universe.trajectory.close()

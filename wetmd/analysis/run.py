@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import json
 import math
+import shutil
 from pathlib import Path
 
 import numpy as np
@@ -224,10 +225,24 @@ def describe_value(run: dict, key: str) -> str:
 
 
 def write_report(paths, out_dir: str | Path, starts: int = 100) -> dict:
-    """Analyse each run file; write summary.json, summary.md and PNG figures to `out_dir`."""
+    """Analyse each run file; write summary.json, summary.md and PNG figures to `out_dir`.
+
+    The folder is made only once every run has been read, and removed again if the
+    report fails after that (where this call made it): a failed analysis leaves nothing.
+    """
     out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
     runs = [analyze_run(p, starts=starts) for p in paths]
+    made = not out.exists()
+    out.mkdir(parents=True, exist_ok=True)
+    try:
+        return _write_summary(runs, out)
+    except BaseException:
+        if made:
+            shutil.rmtree(out, ignore_errors=True)
+        raise
+
+
+def _write_summary(runs: list[dict], out: Path) -> dict:
     summary = {"runs": runs}
     if len(runs) == 1:
         summary.update(runs[0])
