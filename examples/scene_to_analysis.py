@@ -14,7 +14,7 @@ import argparse
 from pathlib import Path
 
 from wetmd.analysis.run import analyze_run, write_report
-from wetmd.initial import soft_sphere_state
+from wetmd.handoff import soft_sphere_state
 from wetmd.io.h5md import RunFile
 from wetmd.runner import run_to_file
 from wetmd.scene import Scene

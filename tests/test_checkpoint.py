@@ -208,7 +208,7 @@ def test_a_run_stopped_by_a_guard_continues_under_a_looser_one(tmp_path):
     checkpoint under the default one, bit for bit the uninterrupted run, and records the
     scene it finished under; a finished run is reused under guards as loose or looser."""
     from wetmd.runner import ensure_run
-    from wetmd.simulation import SimulationError
+    from wetmd.errors import SimulationError
 
     scene = Scene.default().with_overrides([s for s in SCENE if "=" in s])
     whole = tmp_path / "whole.h5md"

@@ -27,7 +27,7 @@ def test_mdanalysis_reads_frames_positions_box_and_times(run_file):
         times = f["particles/all/position/time"][:]
         edges = f["particles/all/box/edges/value"][:]
     universe = mda.Universe.empty(positions.shape[1], trajectory=False)
-    universe.load_new(str(run_file), convert_units=False)  # the README's recipe
+    universe.load_new(str(run_file), convert_units=False)  # docs/output.md's recipe
     assert universe.trajectory.n_frames == len(times) == 4
     for k, frame in enumerate(universe.trajectory):
         assert frame.time == pytest.approx(times[k], rel=1e-12)

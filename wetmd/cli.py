@@ -37,15 +37,30 @@ def load_scene(path: str | None, overrides: list[str]) -> Scene:
 
 
 def resolved_scene(scene: Scene) -> str:
-    """The scene as TOML with the MD defaults it leaves open filled in as comments, and the
-    derived values: what `wetmd scene --resolved` prints."""
+    """The scene as TOML, each key with what it allows as a comment, the MD defaults it
+    leaves open filled in as comments, and the derived values: what `wetmd scene
+    --resolved` prints (a scene file still)."""
+    import tomli_w
+
     from .md.model import MDModel
+    from .scene import SCHEMA
 
     model = MDModel.of(scene)
-    text = scene.to_toml()
-    for key, value in (("dt", model.dt), ("shell_width", model.shell_width)):
-        if scene["md"][key] is None:
-            text = text.replace("[md]\n", f"[md]\n# {key} = {value!r}  (default, resolved)\n", 1)
+    resolved = {("md", "dt"): model.dt, ("md", "shell_width"): model.shell_width}
+    lines = []
+    for section, keys in SCHEMA.items():
+        lines.append(f"[{section}]")
+        for name, key in keys.items():
+            value = scene[section][name]
+            meaning = key.allowed or ", ".join(map(repr, key.choices))
+            if value is None:
+                shown = f"{resolved[section, name]!r}  (default, resolved)" if (section, name) in resolved else \
+                    "(default, resolved by the engine)"
+                lines.append(f"# {name} = {shown}; {meaning}")
+            else:
+                lines.append(f"{tomli_w.dumps({name: value}).strip():<40} # {meaning}")
+        lines.append("")
+    text = "\n".join(lines)
     steps = model.steps_to(scene.t_end)
     softest = model.stiffness_level(model.adaptive_floor * scene.rupture_energy)
     derived = [
@@ -109,7 +124,8 @@ def given_keys(path: str | None, overrides: list[str]) -> set[str]:
 
 
 def command_run(args) -> int:
-    from .initial import snapshot_state, soft_sphere_state
+    from .handoff import soft_sphere_state
+    from .initial import snapshot_state
     from .runner import is_complete, resume_file, run_to_file
 
     announce = None if args.quiet else print
@@ -300,7 +316,7 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--match-temperature", action="store_true",
                      help="with --engine md and an event-driven --initial: scale the velocities once so that the "
                      "MD's potential energy (soft cores, rupture shells) does not come out of the kinetic energy "
-                     "(wetmd.initial.soft_sphere_state; for a clustered state past t0)")
+                     "(wetmd.handoff.soft_sphere_state; for a clustered state past t0)")
     run.add_argument("--resume", metavar="FILE", help="continue the run of FILE from its checkpoint FILE.checkpoint")
     run.add_argument("--force", action="store_true", help="overwrite an existing --out file")
     run.add_argument("--quiet", action="store_true", help="print nothing but errors")
@@ -382,7 +398,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
-    from .simulation import Interrupted, SimulationError
+    from .errors import Interrupted, SimulationError
 
     args = build_parser().parse_args(argv)
     try:

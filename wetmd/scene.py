@@ -106,7 +106,8 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "t_unit": _choice("t0", "time"),
         "sample_interval": Key(float, 0.01, _positive, "a finite interval > 0 [t_unit], at most t_end"),
         "snapshots": Key(int, 6, lambda n: 0 <= n <= MAX_SAMPLES,
-                         f"an integer 0 <= snapshots <= {MAX_SAMPLES} (evenly spaced, t = 0 and t_end included)"),
+                         f"an integer 0 <= snapshots <= {MAX_SAMPLES}: full states, spread over the samples, the "
+                         "first and last included"),
         "checkpoint_every": Key(int, 10, lambda n: 0 <= n < 2**63,
                                 "an integer >= 0: samples between checkpoints (0: at exit only)"),
     },

@@ -40,6 +40,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .errors import Interrupted, SimulationError
 from .io.checkpoint import write_checkpoint
 from .io.h5md import H5MDWriter
 from .progress import ProgressBar
@@ -47,14 +48,6 @@ from .scene import Scene
 
 DRIFT_WINDOW = 0.25
 """Window of the ``energy_drift`` check [t0] (a dry scene: [t_end])."""
-
-
-class SimulationError(RuntimeError):
-    """A run that can no longer be trusted (NaN, energy balance broken, overlap, overflow)."""
-
-
-class Interrupted(RuntimeError):
-    """The run stopped cleanly on SIGINT or SIGTERM after writing a checkpoint."""
 
 
 @dataclass
@@ -178,8 +171,8 @@ def run(engine, scene: Scene, writer: H5MDWriter, progress: bool = True, checkpo
         Path(checkpoint).unlink(missing_ok=True)
     return Summary(
         engine=engine.name, start_time=start_time, time=engine.time,
-        temperature_ratio=obs["temperature"] / scene["system"]["temperature"], ruptures=int(obs["rupture_count"]), bridges=int(obs["bridge_count"]), energy_error=obs["energy_error"],
-        energy_drift=obs["energy_drift"],
+        temperature_ratio=obs["temperature"] / scene["system"]["temperature"], ruptures=int(obs["rupture_count"]),
+        bridges=int(obs["bridge_count"]), energy_error=obs["energy_error"], energy_drift=obs["energy_drift"],
         wall_time=engine.wall_time, steps=engine.step - start_step,
     )
 

@@ -4,7 +4,8 @@ import numpy as np
 import pytest
 
 from conftest import cluster_scene
-from wetmd.initial import fcc_cluster, soft_sphere_state
+from wetmd.handoff import soft_sphere_state
+from wetmd.initial import fcc_cluster
 from wetmd.md import MDEngine
 
 TEMPERATURE = 0.05  # [dE]: clustered-gas cold, so that no bridge ruptures (rate ~ exp(-dE / T))

@@ -8,7 +8,7 @@ from wetmd.box import Box
 from wetmd.initial import initial_state
 from wetmd.md import MDEngine
 from wetmd.scene import Scene
-from wetmd.simulation import SimulationError
+from wetmd.errors import SimulationError
 from wetmd.state import State
 from wetmd.md.model import MDModel
 

@@ -9,7 +9,7 @@ from wetmd.initial import initial_state
 from wetmd.io.h5md import RunFile
 from wetmd.md import MDEngine
 from wetmd.scene import Scene
-from wetmd.simulation import SimulationError
+from wetmd.errors import SimulationError
 from wetmd.md.model import MDModel
 
 

@@ -13,7 +13,7 @@ import pytest
 
 from conftest import few_body_scene, md_scene, pair_state
 from wetmd.md import MDEngine
-from wetmd.simulation import SimulationError
+from wetmd.errors import SimulationError
 from wetmd.md.model import MDModel
 from wetmd.state import State
 

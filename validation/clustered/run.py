@@ -7,7 +7,7 @@ d_c = 1.07, periodic) from t = 0 to 1.5 t0; from that shared state the event-dri
 engine and each MD variant (`VARIANTS`: today's default; the adaptive stiffness with the
 thin-film shell inside and outside d_c; outside, at a lower floor, with a doubled step
 and with half the shell width) continue to 3 t0, the MD from the state as it is and,
-for the variants marked "T matched", from `wetmd.initial.soft_sphere_state` of it (the
+for the variants marked "T matched", from `wetmd.handoff.soft_sphere_state` of it (the
 velocities scaled once so that the MD's potential energy does not come out of the
 kinetic energy). Per variant, at 2, 2.5 and 3 t0:
 T, bridges per particle, ruptures per particle since 1.5 t0, the mean cluster mass and
@@ -36,7 +36,7 @@ CHECK_TIMES = (2.0, 2.5, 3.0)
 OUT, IN = {"thin_shell": "outside"}, {"thin_shell": "inside"}
 ADAPTIVE, FIXED = {"adaptive_stiffness": True}, {"adaptive_stiffness": False}
 MATCHED = {"match_temperature": True}
-"""Not a scene key: the MD starts from `wetmd.initial.soft_sphere_state` of the shared
+"""Not a scene key: the MD starts from `wetmd.handoff.soft_sphere_state` of the shared
 state (velocities scaled once so that the MD's potential energy does not come out of the
 kinetic energy), not from the state as it is."""
 VARIANTS = {
@@ -118,7 +118,7 @@ def continuation(job):
 
 
 def _continuation(job):
-    from wetmd.initial import soft_sphere_state
+    from wetmd.handoff import soft_sphere_state
     from wetmd.io.h5md import RunFile
     from wetmd.runner import ensure_run
 

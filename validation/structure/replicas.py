@@ -7,7 +7,7 @@ The engine pairs of `run.py --engine-pairs 2000:3` (N = 2000, phi = 1.95 %, thin
 engines from the same initial state to 5 t0) scatter too much seed to seed to order the
 engines. Here the structure is shared instead: from each event-driven run's snapshot at
 START t0 the MD (the study's settings) continues to the same end in `--replicas` replicas,
-each started at the state's temperature (`wetmd.initial.soft_sphere_state`) with the
+each started at the state's temperature (`wetmd.handoff.soft_sphere_state`) with the
 velocities multiplied by 1 + 1e-9 xi (xi standard normal, replica 0 unperturbed): after a
 few collision times they are independent trajectories from one state. The event-driven
 run's own continuation of that state is one more sample of the same question, and
@@ -47,7 +47,7 @@ def replica(job):
     """One replica of `engine` from the event-driven state at START: (engine, seed, replica,
     wrap-around and reach-across times [t0] or None, wall s). The MD starts at the state's
     temperature, the event-driven engine from the state as it is; replica 0 unperturbed."""
-    from wetmd.initial import soft_sphere_state
+    from wetmd.handoff import soft_sphere_state
     from wetmd.io.h5md import RunFile
     from wetmd.runner import ensure_run
 

@@ -51,7 +51,7 @@ import numpy as np
 
 from ..box import Box
 from ..scene import Scene
-from ..simulation import SimulationError
+from ..errors import SimulationError
 from ..state import State
 from ..units import DIAMETER, MASS
 from .bridges import BridgeTable

@@ -1,0 +1,33 @@
+"""The front door: the README stays short, cites the paper, and links only to what exists."""
+
+import re
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+DOI = "10.1103/PhysRevE.80.031306"
+
+
+def test_readme_is_a_front_door_of_at_most_150_lines():
+    assert len((ROOT / "README.md").read_text().splitlines()) <= 150
+
+
+def test_the_paper_is_cited_in_the_readme_the_model_and_citation_cff():
+    for name in ("README.md", "docs/model.md", "CITATION.cff"):
+        text = (ROOT / name).read_text()
+        assert DOI in text and "Ulrich" in text and "031306" in text, name
+    citation = (ROOT / "CITATION.cff").read_text()
+    assert citation.startswith("cff-version: 1.2.0") and "preferred-citation:" in citation
+
+
+def test_every_relative_link_in_the_readme_and_docs_exists():
+    for page in [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))]:
+        for target in re.findall(r"\]\(([^)#]+)\)", page.read_text()):
+            if "://" not in target:
+                assert (page.parent / target).exists(), f"{page.name}: {target}"
+
+
+def test_nothing_points_outside_the_repository():
+    for path in ROOT.rglob("*.md"):
+        if ".venv" in path.parts or "site-packages" in path.parts:
+            continue
+        assert "../shared" not in path.read_text(), path
