@@ -387,7 +387,8 @@ def md_tables(regime: str, md_rows: list[dict]) -> list[str]:
                   for row in md_rows]
     default = Scene.default()
     lines += ["", "Time split of the wet step (fractions), and the output: one sample / snapshot / checkpoint "
-              "in steps, and the share of a default-scene run (100 samples, 5 snapshots) at that N:", "",
+              f"in steps, and the share of a default-scene run ({len(default.sample_times())} samples, "
+              f"{len(default.snapshot_times())} snapshots) at that N:", "",
               "| N | " + " | ".join(md_rows[0]["wet_time_split"]) + " | sample | snapshot | checkpoint | "
               "output share |", "|" + " --- |" * 8]
     for row in md_rows:
