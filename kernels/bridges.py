@@ -9,7 +9,7 @@ and `remap_bridges` renames partners after a reorder. Launched by
 import warp as wp
 
 from .forces import BRIDGE_OVERFLOW
-from .geometry import INDEX_MASK
+from .geometry import INDEX_BITS, INDEX_MASK
 from .params import kernel_types
 
 
@@ -19,6 +19,7 @@ def bridge_kernels(features: tuple, module: str):
     T, V, P = kernel_types(precision)
     MODULE = module
     HALF = layout == "half"
+    LATCH_MASK = ~INDEX_MASK
 
     @wp.func
     def append_partner(bridge_rows: wp.array2d(dtype=wp.int32), bridge_count: wp.array(dtype=wp.int32),
@@ -35,22 +36,26 @@ def bridge_kernels(features: tuple, module: str):
     @wp.kernel(module=MODULE, enable_backward=False)
     def collect_bridges(
         neighbors: wp.array2d(dtype=wp.int32), bridged_slots: wp.array(dtype=wp.int32),
+        latches: wp.array2d(dtype=wp.int32),
         bridge_rows: wp.array2d(dtype=wp.int32), bridge_count: wp.array(dtype=wp.int32),
         flags: wp.array(dtype=wp.int32), p: P,
     ):
-        """Row i of the table: the partners in i's bridged list slots, in slot order. With
-        the half layout a slot holds the pair for both rows: the counts start at zero
+        """Row i of the table: the partners in i's bridged list slots, in slot order, each
+        entry the partner's index with the slot's stiffness latch above it (bits
+        INDEX_BITS and up: a contact in progress keeps its stiffness through a rebuild).
+        With the half layout a slot holds the pair for both rows: the counts start at zero
         (cleared by the launcher) and both rows take it (the CPU runs the threads in turn)."""
         i = wp.tid()
         if wp.static(HALF):
             for n in range(bridged_slots[i]):
                 j = neighbors[i, n] & INDEX_MASK
-                append_partner(bridge_rows, bridge_count, i, j, flags, p)
-                append_partner(bridge_rows, bridge_count, j, i, flags, p)
+                latch = latches[i, n] << INDEX_BITS
+                append_partner(bridge_rows, bridge_count, i, j | latch, flags, p)
+                append_partner(bridge_rows, bridge_count, j, i | latch, flags, p)
         else:
             count = bridged_slots[i]
             for n in range(wp.min(count, p.max_bridges)):
-                bridge_rows[i, n] = neighbors[i, n] & INDEX_MASK
+                bridge_rows[i, n] = (neighbors[i, n] & INDEX_MASK) | (latches[i, n] << INDEX_BITS)
             if count > p.max_bridges:
                 wp.atomic_max(flags, BRIDGE_OVERFLOW, count)
             bridge_count[i] = wp.min(count, p.max_bridges)
@@ -61,12 +66,13 @@ def bridge_kernels(features: tuple, module: str):
         bridges: wp.array2d(dtype=wp.int32), bridge_count: wp.array(dtype=wp.int32),
         bridges_out: wp.array2d(dtype=wp.int32), bridge_count_out: wp.array(dtype=wp.int32),
     ):
-        """The bridge rows of `permute`'s order, partners renamed to their new slots."""
+        """The bridge rows of `permute`'s order, partners renamed to their new slots (latches kept)."""
         k = wp.tid()
         i = order[k]
         count = wp.min(bridge_count[i], bridges.shape[1])  # an overflowed row: its first max_bridges
         for b in range(count):
-            bridges_out[k, b] = inverse[bridges[i, b]]
+            entry = bridges[i, b]
+            bridges_out[k, b] = inverse[entry & INDEX_MASK] | (entry & LATCH_MASK)
         bridge_count_out[k] = count
 
     return collect_bridges, remap_bridges

@@ -39,13 +39,19 @@ def forces_kernel(features: tuple, module: str, slot_displacement, with_energy: 
     WILLETT_SLOPE, WILLETT_OFFSET = 2.0 * WB, math.atan(WA / WQ)
 
     @wp.func
-    def core_force(r: T, p: P):
-        """Repulsive core: (|F| along the line of centres, U) for r < d."""
+    def core_force(r: T, scale: T, p: P):
+        """Repulsive core of stiffness `scale` * k: (|F| along the line of centres, U) for r < d."""
         delta = wp.max(T(D) - r, T(0.0))
         if wp.static(HERTZ):
             root = wp.sqrt(delta)
-            return wp.vector(p.stiffness * delta * root, p.two_fifths_stiffness * delta * delta * root)
-        return wp.vector(p.stiffness * delta, p.half_stiffness * delta * delta)
+            return wp.vector(scale * p.stiffness * delta * root, scale * p.two_fifths_stiffness * delta * delta * root)
+        return wp.vector(scale * p.stiffness * delta, scale * p.half_stiffness * delta * delta)
+
+    @wp.func
+    def latched_scale(latch: int, p: P):
+        """The stiffness of a contact latched at level latch - 1 over the present one's:
+        2^(level now - level latched) (`wetmd.md.model.MDModel.at_level`)."""
+        return wp.pow(T(2.0), T(p.level + 1 - latch))
 
     @wp.func
     def cumulative(r: T, p: P):
@@ -99,9 +105,11 @@ def forces_kernel(features: tuple, module: str, slot_displacement, with_energy: 
         there, with n the unit vector of the line of centres and v_n = vrel . n > 0, the pair
         ruptures if v_n^2 > 2 dE / mu (v_n' = (v_n^2 - 2 dE / mu)^(1/2): exactly dE taken
         from the normal motion, none from the tangential) and is otherwise reflected
-        (v_n' = -v_n). Where the flight has no such crossing (a wall turned one of the pair
-        during the drift), the rule acts on the present line of centres with tau = 0, so a
-        bridged pair moving apart beyond d_c is always decided. Returns (the change of vrel,
+        (v_n' = -v_n). Where the drift has no such crossing (a wall turned one of the pair
+        during it, or the pair was already beyond d_c when it began: another event's
+        correction or the closing kick left it there), the rule acts on the present line of
+        centres with tau = 0, so a bridged pair moving apart beyond d_c is always decided
+        and no correction reaches back before the drift. Returns (the change of vrel,
         1 for a rupture / 0, tau); the change of
         dr that puts the pair where that flight puts it is (the change of vrel) * tau.
         Odd in (i, j) bit for bit (every product of two negated factors is unchanged), so
@@ -113,10 +121,10 @@ def forces_kernel(features: tuple, module: str, slot_displacement, with_energy: 
         crossing = dr - vrel * tau
         n = crossing / wp.length(crossing)
         vn = wp.dot(vrel, n)
-        if vn <= T(0.0) or b * b < v2 * over:
-            # no crossing on this straight flight (a wall turned one of the pair in the drift,
-            # or a correction moved it): decide at the pair's present line of centres, where
-            # it moves apart (dr . vrel > 0), and leave the positions as they are
+        if vn <= T(0.0) or b * b < v2 * over or tau > p.dt:
+            # no crossing in this drift (a wall turned one of the pair, or it began beyond
+            # d_c): decide at the pair's present line of centres, where it moves apart
+            # (dr . vrel > 0), and leave the positions as they are
             n = dr / wp.sqrt(r2)
             vn = wp.dot(vrel, n)
             tau = T(0.0)
@@ -129,20 +137,27 @@ def forces_kernel(features: tuple, module: str, slot_displacement, with_energy: 
         return n * (after - vn), broke, tau
 
     @wp.func
-    def move_slot(neighbors: wp.array2d(dtype=wp.int32), i: int, n: int, nb: int, bond: bool):
-        """Slot n of row i changes its bridge state (`bond`: formed): it swaps places with
-        the first unbridged slot (a formation) or the last bridged one (a rupture), so the
-        row keeps its bridged pairs first. Returns the new count of bridged slots."""
+    def move_slot(neighbors: wp.array2d(dtype=wp.int32), latches: wp.array2d(dtype=wp.int32), i: int, n: int,
+                  nb: int, bond: bool):
+        """Slot n of row i changes its bridge state (`bond`: formed): it swaps places, with
+        its latch, with the first unbridged slot (a formation) or the last bridged one (a
+        rupture), so the row keeps its bridged pairs first. Returns the new count of
+        bridged slots."""
         boundary = wp.where(bond, nb, nb - 1)
         slot = neighbors[i, n]
         neighbors[i, n] = neighbors[i, boundary]
         neighbors[i, boundary] = slot
+        if wp.static(WET):
+            latch = latches[i, n]
+            latches[i, n] = latches[i, boundary]
+            latches[i, boundary] = latch
         return wp.where(bond, nb + 1, nb - 1)
 
     def forces(
         active: wp.array(dtype=wp.int32), active_count: wp.array(dtype=wp.int32),
         x: wp.array(dtype=V), neighbors: wp.array2d(dtype=wp.int32), neighbor_count: wp.array(dtype=wp.int32),
         bridged_slots: wp.array(dtype=wp.int32), bridges_now: wp.array(dtype=wp.int32),
+        latches: wp.array2d(dtype=wp.int32),
         f: wp.array(dtype=V), potential: wp.array(dtype=T), ruptures: wp.array(dtype=wp.int64),
         overlap: wp.array(dtype=T), v: wp.array(dtype=V), impulse: wp.array(dtype=V), shift: wp.array(dtype=V),
         p: P, stride: int,
@@ -174,6 +189,13 @@ def forces_kernel(features: tuple, module: str, slot_displacement, with_energy: 
 
         A particle's bridges are not limited here (the slots hold them); `max_bridges`
         bounds the table they are collected into, which flags an overflow.
+
+        Stiffness latched per contact (``latches``, beside the slots): a bridged pair
+        whose cores touch keeps the stiffness level at which the contact began (latch =
+        level + 1; 0 while the cores are apart), so a change of `p.level` (the adaptive
+        core) never acts on a contact in progress: every collision stays elastic. Every
+        core contact of a wet gas is bridged (the thin film forms at contact, the thick
+        film before it); the dry gas has one level.
 
         The well law (no bridge force): a bridged pair beyond d_c moving apart has crossed
         d_c in the drift just done; the steps' kernel applies the event-driven rule there
@@ -221,14 +243,26 @@ def forces_kernel(features: tuple, module: str, slot_displacement, with_energy: 
                 if was:
                     reach_sq = p.bridged_reach_sq
                     flat = r2 > p.flat_low_sq and r2 < p.flat_high_sq
-                if flat:  # in the law's flat part: no force, no energy, stays bridged
+                if flat:  # in the law's flat part: no force, no energy, stays bridged, cores apart
+                    if latches[i, n] != 0:
+                        latches[i, n] = 0
                     if wp.static(ENERGY):
                         now += 1
                         if wp.static(HALF):
                             bridges_now[j] = bridges_now[j] + 1
                 elif r2 < reach_sq:
                     r = wp.sqrt(r2)
-                    pair = core_force(r, p)
+                    scale = T(1.0)
+                    if wp.static(WET):
+                        latch = int(0)
+                        if r < T(D) and (was or r < p.formation_distance):  # a bridged contact
+                            latch = latches[i, n]
+                            if latch == 0:
+                                latch = p.level + 1
+                            scale = latched_scale(latch, p)
+                        if was or latch != 0:
+                            latches[i, n] = latch
+                    pair = core_force(r, scale, p)
                     magnitude = -pair[0]
                     energy = T(0.0)
                     if wp.static(ENERGY):
@@ -267,7 +301,7 @@ def forces_kernel(features: tuple, module: str, slot_displacement, with_energy: 
                                 if wp.static(HALF):
                                     bridges_now[j] = bridges_now[j] + 1
                         if bond != was:
-                            nb = move_slot(neighbors, i, n, nb, bond)
+                            nb = move_slot(neighbors, latches, i, n, nb, bond)
                             step = int(bond)  # a rupture brings an unvisited bridged pair into slot n
                     force = (dr / r) * magnitude
                     fi = fi + force
@@ -279,7 +313,8 @@ def forces_kernel(features: tuple, module: str, slot_displacement, with_energy: 
                             potential[j] = potential[j] + T(0.5) * energy
                         overlap[j] = wp.max(overlap[j], T(D) - r)
                 elif was:  # surely beyond d_c: the bridge ruptures
-                    nb = move_slot(neighbors, i, n, nb, False)
+                    latches[i, n] = 0
+                    nb = move_slot(neighbors, latches, i, n, nb, False)
                     step = 0
                     if i < j:
                         ruptures[i] = ruptures[i] + wp.int64(1)

@@ -7,6 +7,7 @@ the inverse permutation, the permuted arrays). Launched by
 import warp as wp
 
 from .forces import BRIDGE_LOST, NEIGHBOR_OVERFLOW
+from .geometry import INDEX_BITS, INDEX_MASK
 from .params import kernel_types
 
 REBUILDS, SINCE_SORT = range(2)
@@ -63,6 +64,7 @@ def neighbor_kernels(features: tuple, module: str, minimum_image, pack_slot):
         grid: wp.uint64, x: wp.array(dtype=V), x_ref: wp.array(dtype=V),
         neighbors: wp.array2d(dtype=wp.int32), neighbor_count: wp.array(dtype=wp.int32),
         bridged_slots: wp.array(dtype=wp.int32), bridges_now: wp.array(dtype=wp.int32),
+        latches: wp.array2d(dtype=wp.int32),
         active: wp.array(dtype=wp.int32), active_count: wp.array(dtype=wp.int32),
         f: wp.array(dtype=V), potential: wp.array(dtype=T),
         bridge_rows: wp.array2d(dtype=wp.int32), bridge_count: wp.array(dtype=wp.int32),
@@ -71,7 +73,8 @@ def neighbor_kernels(features: tuple, module: str, minimum_image, pack_slot):
         """Verlet list: every j != i within the list radius (minimum image) — with the
         half layout only j > i — each slot holding j with the image of the pair
         (`pack_slot`; positions just wrapped); the pairs bridged in the bridge table first
-        (``bridged_slots[i]`` of them, the order the force kernel keeps).
+        (``bridged_slots[i]`` of them, the order the force kernel keeps), each with the
+        stiffness latch its table entry carries (`wetmd.kernels.bridges`), the others with none.
 
         Particles with a non-empty list are appended to `active`, the only ones the force
         kernel visits until the next rebuild; the others are in free flight: no force, no
@@ -89,7 +92,7 @@ def neighbor_kernels(features: tuple, module: str, minimum_image, pack_slot):
             partners = wp.min(bridge_count[i], p.max_bridges)
             if wp.static(HALF):
                 for b in range(partners):
-                    if bridge_rows[i, b] > i:
+                    if (bridge_rows[i, b] & INDEX_MASK) > i:
                         expected += 1
             else:
                 expected = partners
@@ -110,12 +113,18 @@ def neighbor_kernels(features: tuple, module: str, minimum_image, pack_slot):
                             neighbors[i, count] = slot
                             if wp.static(WET):
                                 bond = int(0)
+                                latch = int(0)
                                 for b in range(partners):
-                                    if bridge_rows[i, b] == j:
+                                    entry = bridge_rows[i, b]
+                                    if (entry & INDEX_MASK) == j:
                                         bond = 1
+                                        latch = entry >> INDEX_BITS
+                                latches[i, count] = 0
                                 if bond == 1:  # to the end of the bridged block
                                     neighbors[i, count] = neighbors[i, found]
+                                    latches[i, count] = latches[i, found]
                                     neighbors[i, found] = slot
+                                    latches[i, found] = latch
                                 found += bond
                         count += 1
         if total > p.max_neighbors:  # all neighbours, in either layout: a scene that runs on the CPU runs on CUDA

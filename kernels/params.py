@@ -62,6 +62,7 @@ def params_struct(precision: str):
         capillary_scale: T       # dE / (Phi(d_c) - Phi(r_f))
         contact_force: T         # the attraction at r = d, held while the cores overlap
         escape_speed_sq: T       # 2 dE / mu: the well's bridged pair ruptures if v_n^2 at d_c exceeds it
+        dt: T                    # the time step: the well's crossing must lie within the last drift
         willett_length: T        # lambda
         willett_scale: T         # 2 lambda / q
         free_reach_sq: T         # beyond sqrt of this (with a margin) an unbridged pair does nothing
@@ -77,6 +78,7 @@ def params_struct(precision: str):
         sort_grid_dim: int
         max_neighbors: int
         max_bridges: int
+        level: int               # the adaptive core's level now: k = the scene's / 2^level
 
     return Params
 
@@ -99,14 +101,14 @@ def fill_params(model):
         "formation_distance": model.formation_distance, "shell_width": model.shell_width,
         "shell_start": model.rupture_distance - model.shell_width, "phi_formation": model.phi_formation,
         "capillary_scale": model.capillary_scale, "contact_force": model.contact_force,
-        "escape_speed_sq": 2.0 * model.rupture_energy / REDUCED_MASS,
+        "escape_speed_sq": 2.0 * model.rupture_energy / REDUCED_MASS, "dt": model.dt,
         "willett_length": model.willett_length,
         "willett_scale": model.willett_length * 2.0 / WILLETT_Q, "list_radius": model.list_radius,
         "free_reach_sq": free_reach**2 * REACH_MARGIN, "bridged_reach_sq": bridged_reach_sq,
         "flat_low_sq": DIAMETER**2 * REACH_MARGIN, "flat_high_sq": shell_start**2 / REACH_MARGIN if flat else 0.0,
         "list_radius_sq": model.list_radius * model.list_radius, "rebuild_sq": model.rebuild_distance ** 2,
         "sort_cell_width": model.sort_cell_width, "sort_grid_dim": model.sort_grid_dim,
-        "max_neighbors": model.max_neighbors, "max_bridges": model.max_bridges,
+        "max_neighbors": model.max_neighbors, "max_bridges": model.max_bridges, "level": model.level,
     }
     for name, value in values.items():
         setattr(p, name, value)

@@ -77,7 +77,7 @@ def test_lammps_runs_the_same_scene(clustered_cache):
     """Where the `bench` extra is installed: LAMMPS' gran/hooke and the bare kernel follow
     the same trajectories (velocity Verlet, Hooke cores, same dt) to rounding, from the
     dilute gas and from the clustered reference (tiled to 512)."""
-    from conftest import CLUSTERED_REFERENCE
+    from helpers import CLUSTERED_REFERENCE
     from wetmd.bench import lammps_throughput, start_lammps
 
     lmp, why = start_lammps()
@@ -96,7 +96,7 @@ def test_bench_times_both_regimes(tmp_path, clustered_cache):
     to 512 for N = 500): nearly every particle has list neighbours and bridges there, few
     do in the dilute gas at t = 0; dry is not timed there (the reference is periodic: dry
     would be bare)."""
-    from conftest import CLUSTERED_REFERENCE
+    from helpers import CLUSTERED_REFERENCE
 
     out = tmp_path / "bench"
     assert main(["bench", "--sizes", "500", "--steps", "10", "--repeats", "1", "--variants", "wet,dry,bare",

@@ -8,14 +8,14 @@ import time
 import numpy as np
 import pytest
 
+from helpers import assignments, small_run
 from wetmd.cli import main
 from wetmd.io.checkpoint import checkpoint_path, read_checkpoint, write_checkpoint
 from wetmd.io.h5md import RunFile
 from wetmd.runner import is_complete, run_to_file
 from wetmd.scene import Scene
 
-SCENE = ["--set", "system.n_particles=200", "--set", "run.t_end=0.04", "--set", "run.sample_interval=0.004",
-         "--set", "run.checkpoint_every=2", "--set", "run.snapshots=3"]
+SCENE = small_run(200, 0.04, sample_interval=0.004, checkpoint_every=2, snapshots=3)
 
 
 def contents(path):
@@ -50,7 +50,7 @@ def test_resume_after_a_crash_is_bit_for_bit(engine, tmp_path, monkeypatch, caps
     assert main(["run", "--engine", engine, "--out", str(whole), "--quiet", *SCENE]) == 0
 
     broken = tmp_path / "broken.h5"
-    crash_at = Scene.default().with_overrides([s for s in SCENE if "=" in s]).t0 * 0.025
+    crash_at = Scene.default().with_overrides(assignments(SCENE)).t0 * 0.025
     run_until_crash(engine, crash_at, ["--out", str(broken), *SCENE], monkeypatch)
     _, _, driver = read_checkpoint(checkpoint_path(broken))[1:]
     assert 0 < driver["next_sample"] < 11  # a checkpoint midway
@@ -191,7 +191,7 @@ def test_adaptive_stiffness_run_resumes_bit_for_bit(tmp_path, monkeypatch):
 def test_a_finished_run_is_reused_whatever_the_other_engine_section_says(tmp_path):
     """An event-driven run reads no md key, an MD run no ed key: a change there (a new MD
     default, say) leaves a finished run reusable, while a key the engine reads does not."""
-    scene = Scene.default().with_overrides([s for s in SCENE if "=" in s])
+    scene = Scene.default().with_overrides(assignments(SCENE))
     for engine, other, own in (("ed", {"md": {"adaptive_stiffness": False, "stiffness": 2e5}},
                                 {"ed": {"cell_size": 1.5}}),
                                ("md", {"ed": {"cell_size": 1.5}}, {"md": {"stiffness": 2e5}})):
@@ -210,7 +210,7 @@ def test_a_run_stopped_by_a_guard_continues_under_a_looser_one(tmp_path):
     from wetmd.runner import ensure_run
     from wetmd.errors import SimulationError
 
-    scene = Scene.default().with_overrides([s for s in SCENE if "=" in s])
+    scene = Scene.default().with_overrides(assignments(SCENE))
     whole = tmp_path / "whole.h5md"
     run_to_file(scene, "md", whole)
     with RunFile(whole) as run:

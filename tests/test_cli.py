@@ -6,11 +6,12 @@ import sys
 import numpy as np
 import pytest
 
+from helpers import assignments, small_run
 from wetmd.cli import main
 from wetmd.io.h5md import RunFile
 from wetmd.scene import Scene
 
-SMALL = ["--set", "system.n_particles=200", "--set", "run.t_end=0.02", "--set", "run.sample_interval=0.005"]
+SMALL = small_run(200, 0.02, sample_interval=0.005)
 
 
 def test_default_scene_is_the_papers_thin_film_gas():
@@ -358,7 +359,7 @@ def test_a_file_being_written_has_a_status_and_h5py_reads_it(tmp_path):
     from wetmd.io.h5md import H5MDWriter
 
     out = tmp_path / "live.h5md"
-    with H5MDWriter(out, Scene.default().with_overrides(SMALL[1::2]), "ed"):
+    with H5MDWriter(out, Scene.default().with_overrides(assignments(SMALL)), "ed"):
         code = f"import h5py; print(h5py.File({str(out)!r}, 'r')['parameters/wetmd'].attrs['status'])"
         result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
         assert result.returncode == 0 and result.stdout.strip() == "running", result.stderr

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from conftest import CLUSTERED_REFERENCE as N_REF
+from helpers import CLUSTERED_REFERENCE as N_REF
 from wetmd.analysis import Clusters
 from wetmd.box import Box
 from wetmd.clustered import clustered, clustered_size, reference_scene

@@ -6,9 +6,10 @@ import json
 import numpy as np
 import pytest
 
+from helpers import small_run
 from wetmd.cli import main
 
-TINY = ["--set", "system.n_particles=150", "--set", "run.t_end=0.1", "--set", "run.snapshots=2", "--quiet"]
+TINY = small_run(150, 0.1, quiet=True, snapshots=2)
 
 
 def test_compare_writes_report_and_reuses_runs(tmp_path, capsys):

@@ -3,13 +3,12 @@
 Warp runs NVRTC on a CPU-only machine (`wp.compile_aot_module(..., use_ptx=True)`), so
 each feature set (`MDModel.features`: precision x boundaries x wet/dry x force law x
 core law) is compiled for sm_80 (A100) and sm_90 (H100, H200). This checks the
-generated CUDA code, not its execution. The PTX is kept in a cache folder (beside
-Warp's kernel cache, or under ``WETMD_KERNEL_CACHE``), so later runs compile only what
-changed.
+generated CUDA code, not its execution. The PTX is kept in pytest's cache folder of the
+project (``.pytest_cache/d/ptx``; a temporary folder where that cache is off), never in
+the user's home, so later runs compile only what changed.
 """
 
 import itertools
-import os
 import re
 from pathlib import Path
 
@@ -33,11 +32,9 @@ def _name(features):
 
 
 @pytest.fixture(scope="module")
-def ptx_folder():
-    root = os.environ.get("WETMD_KERNEL_CACHE") or Path.home() / ".cache" / "wetmd"
-    folder = Path(root) / "ptx"
-    folder.mkdir(parents=True, exist_ok=True)
-    return folder
+def ptx_folder(request, tmp_path_factory):
+    cache = getattr(request.config, "cache", None)
+    return Path(cache.mkdir("ptx")) if cache is not None else tmp_path_factory.mktemp("ptx")
 
 
 def test_every_feature_set_is_listed():

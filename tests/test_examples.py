@@ -6,13 +6,13 @@ from pathlib import Path
 
 import pytest
 
+from helpers import assignments, small_run
 from wetmd.cli import main
 from wetmd.io.h5md import RunFile
 from wetmd.scene import Scene
 
 EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
-SHORT = ["--set", "system.n_particles=200", "--set", "run.t_end=0.02", "--set", "run.sample_interval=0.01",
-         "--quiet"]
+SHORT = small_run(200, 0.02, quiet=True, sample_interval=0.01)
 
 
 @pytest.mark.parametrize("path", sorted(EXAMPLES.glob("*.toml")), ids=lambda p: p.name)
@@ -22,7 +22,7 @@ def test_example_scene_runs(path, tmp_path):
     assert main(["run", str(path), "--engine", "ed", "--out", str(out), *SHORT]) == 0
     with RunFile(out) as run:
         assert run.metadata["status"] == "complete" and run.scene == Scene.load(path).with_overrides(
-            [s for s in SHORT if "=" in s])
+            assignments(SHORT))
 
 
 def test_python_example_runs(tmp_path, monkeypatch, capsys):

@@ -4,11 +4,11 @@ import h5py
 import numpy as np
 import pytest
 
+from helpers import small_run
 from wetmd.cli import main
 from wetmd.io.h5md import RunFile
 
-SMALL = ["--set", "system.n_particles=120", "--set", "run.t_end=0.3", "--set", "run.sample_interval=0.05",
-         "--set", "run.snapshots=4", "--quiet"]
+SMALL = small_run(120, 0.3, quiet=True, sample_interval=0.05, snapshots=4)
 
 
 @pytest.fixture(scope="module")
@@ -118,8 +118,6 @@ def test_mdanalysis_distances_respect_the_walls_with_the_documented_recipe(run_f
     are wetmd's (periodic in x and y only) and none wraps across the walls."""
     mda = pytest.importorskip("MDAnalysis")
     from MDAnalysis.lib.distances import self_distance_array
-
-    from wetmd.box import Box
 
     with RunFile(run_file) as run:
         box, state = run.box(), run.snapshot(-1)

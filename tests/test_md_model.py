@@ -4,8 +4,9 @@ import math
 
 import h5py
 import pytest
+from scipy.integrate import quad
 
-from wetmd.kernels.laws import bridge_potential, cumulative
+from wetmd.kernels.laws import bridge_force, bridge_potential
 from wetmd.md.model import MDModel
 from wetmd.scene import Scene
 
@@ -21,12 +22,14 @@ def test_default_dt_is_a_thirtieth_of_the_contact_time():
 
 
 def test_default_shell_width_fits_any_rupture_distance():
-    assert MDModel.of(Scene.default()).shell_width == 0.02
-    assert MDModel.of(Scene.from_dict({"capillary": {"film": "thick"}})).shell_width == 0.01
+    shell = {"force_law": "shell"}
+    assert MDModel.of(Scene.default()).shell_width == MDModel.of(Scene.from_dict({"md": shell})).shell_width == 0.02
+    assert MDModel.of(Scene.from_dict({"md": {"force_law": "well"}})).shell_width == 0.0  # no shell
+    assert MDModel.of(Scene.from_dict({"capillary": {"film": "thick"}, "md": shell})).shell_width == 0.01
     assert MDModel.of(Scene.from_dict({"capillary": {"film": "thick"}, "md": {"force_law": "constant"}})).shell_width \
         == 0.02
     narrow = MDModel.of(Scene.from_dict({"capillary": {"rupture_distance": 1.01, "film": "thick"},
-                                         "md": {"thick_shell": "inside"}}))
+                                         "md": {"thick_shell": "inside", **shell}}))
     assert narrow.shell_width == pytest.approx(0.005)
     assert narrow.formation_distance == pytest.approx(1.005)
 
@@ -38,8 +41,12 @@ def test_bridge_climbs_exactly_de_from_formation_to_rupture(law, film):
     model = MDModel.of(scene)
     assert bridge_potential(model, model.formation_distance) == pytest.approx(0.0, abs=1e-14)
     assert bridge_potential(model, model.rupture_distance) == pytest.approx(1.7, rel=1e-12)
-    work = cumulative(law, model.rupture_distance, model.rupture_distance, model.shell_width) - model.phi_formation
-    assert model.capillary_scale * work == pytest.approx(1.7, rel=1e-12)
+    # an independent route: the work of the force law's profile, integrated numerically
+    # from formation to rupture (not the primitive `cumulative` the constants are built on)
+    points = [model.rupture_distance - model.shell_width] if law == "shell" else None
+    work, _ = quad(lambda r: bridge_force(model, r), model.formation_distance, model.rupture_distance,
+                   points=points, epsabs=1e-13, epsrel=1e-12, limit=200)
+    assert work == pytest.approx(1.7, rel=1e-9)
 
 
 def test_features_hold_structure_only():
@@ -75,7 +82,7 @@ def test_run_file_records_the_model_whole(tmp_path):
     from wetmd.runner import run_to_file
 
     scene = Scene.from_dict({"system": {"n_particles": 50}, "run": {"t_end": 0.01, "sample_interval": 0.01},
-                             "capillary": {"film": "thick"}})
+                             "capillary": {"film": "thick"}, "md": {"force_law": "shell"}})
     path = tmp_path / "run.h5md"
     run_to_file(scene, "md", path)
     with RunFile(path) as run:
@@ -87,7 +94,7 @@ def test_run_file_records_the_model_whole(tmp_path):
 
 
 def test_thick_shell_outside_forms_at_dc_and_ruptures_at_dc_plus_w():
-    scene = Scene.from_dict({"capillary": {"film": "thick"}, "md": {"thick_shell": "outside"}})
+    scene = Scene.from_dict({"capillary": {"film": "thick"}, "md": {"thick_shell": "outside", "force_law": "shell"}})
     model = MDModel.of(scene)
     assert model.formation_distance == 1.07 and model.rupture_distance == pytest.approx(1.08)
     assert model.list_radius == pytest.approx(1.08 + 0.3)
@@ -96,7 +103,7 @@ def test_thick_shell_outside_forms_at_dc_and_ruptures_at_dc_plus_w():
     assert model.features == MDModel.of(scene.replace(md={"thick_shell": "inside"})).features  # a launch value
     inside = MDModel.of(scene.replace(md={"thick_shell": "inside"}))
     assert inside.formation_distance == pytest.approx(1.06) and inside.rupture_distance == 1.07
-    thin = MDModel.of(Scene.from_dict({"md": {"thick_shell": "outside", "thin_shell": "inside"}}))
+    thin = MDModel.of(Scene.from_dict({"md": {"thick_shell": "outside", "thin_shell": "inside", "force_law": "shell"}}))
     assert thin.formation_distance == 1.0 and thin.rupture_distance == 1.07  # the thin film ignores it
     jump = MDModel.of(Scene.from_dict({"capillary": {"film": "thick"}, "md": {"force_law": "constant"}}))
     assert jump.formation_distance == pytest.approx(1.05) and jump.rupture_distance == 1.07  # inside, always
@@ -107,7 +114,7 @@ def test_adaptive_stiffness_levels_follow_the_temperature_down_to_the_floor():
     """k = k_scene * max(T, floor dE) / T0 rounded down to a power of 2 (T0 = 45: T = 20
     asks for k/2, T = 0.1 for k/32 since the floor is dE); a level moves back only when T
     has left it by more than a factor 2; off, or dry, it stays 0."""
-    scene = Scene.from_dict({"md": {"adaptive_stiffness": True}})
+    scene = Scene.from_dict({"md": {"adaptive_stiffness": True, "force_law": "well"}})  # no bump limit
     model = MDModel.of(scene)
     assert [model.stiffness_level(t) for t in (45.0, 30.0, 20.0, 5.0, 1.5, 0.1)] == [0, 0, 1, 3, 4, 5]
     soft = model.at_level(3)
@@ -126,27 +133,33 @@ def test_adaptive_stiffness_levels_follow_the_temperature_down_to_the_floor():
 
 def test_adaptive_stiffness_keeps_a_narrow_shell_resolved():
     """At d_c = 1.01 the shell is w = 0.005: a pair escaping at (2 dE / mu)^(1/2) = 2
-    crosses it in w / (2 dt) = 11.9 steps at the scene's dt, so the rule stops at level 3
-    (12 / 2^(3/2) = 4.2 steps, level 4 would give 3.0) however cold the gas; the default
-    w = 0.02 leaves the floor's level 5 (8.5 steps) alone."""
+    crosses it in w / (2 dt) = 11.9 steps at the scene's dt, so the rule keeps level 0
+    (level 1 would give 11.9 / 2^(1/2) = 8.4 steps) however cold the gas; the thin film's
+    default w = 0.02 (47.7 steps) stops it at level 4 (11.9 steps), before the floor's 5
+    (8.4), and the thick film's w = 0.01 (23.9 steps) at level 2."""
     from wetmd.md.model import MIN_SHELL_STEPS
 
-    narrow = MDModel.of(Scene.from_dict({"capillary": {"rupture_distance": 1.01}, "md": {"adaptive_stiffness": True}}))
+    shell = {"adaptive_stiffness": True, "force_law": "shell"}
+    narrow = MDModel.of(Scene.from_dict({"capillary": {"rupture_distance": 1.01}, "md": shell}))
     steps = narrow.shell_width / (2.0 * narrow.dt)
-    assert steps == pytest.approx(11.94, abs=0.01) and MIN_SHELL_STEPS == 4
-    assert narrow.shell_level_limit() == 3 and narrow.stiffness_level(0.1) == 3
-    assert steps / 2 ** 1.5 >= MIN_SHELL_STEPS > steps / 2**2
-    assert narrow.at_level(3).shell_level_limit() == 3  # the same limit from any level
-    default = MDModel.of(Scene.from_dict({"md": {"adaptive_stiffness": True}}))
-    assert default.shell_level_limit() == 7 and default.stiffness_level(0.1) == 5
+    assert steps == pytest.approx(11.94, abs=0.01) and MIN_SHELL_STEPS == 11
+    assert narrow.shell_level_limit() == 0 and narrow.stiffness_level(0.1) == 0
+    assert steps >= MIN_SHELL_STEPS > steps / 2**0.5
+    assert narrow.at_level(2).shell_level_limit() == 0  # the same limit from any level
+    default = MDModel.of(Scene.from_dict({"md": shell}))
+    assert default.shell_level_limit() == 4 and default.stiffness_level(0.1) == 4
+    thick = MDModel.of(Scene.from_dict({"capillary": {"film": "thick"}, "md": shell}))
+    assert thick.shell_level_limit() == 2 and thick.stiffness_level(0.1) == 2
+    well = MDModel.of(Scene.from_dict({"capillary": {"rupture_distance": 1.01}, "md": {"force_law": "well"}}))
+    assert well.stiffness_level(0.1) == 5  # no bump: the floor's level
     willett = MDModel.of(Scene.from_dict({"capillary": {"rupture_distance": 1.01},
                                           "md": {"adaptive_stiffness": True, "force_law": "willett"}}))
     assert willett.stiffness_level(0.1) == 5  # no shell, no limit
 
 
 def test_thin_shell_outside_keeps_every_bridge_within_dc_in_the_flat_part():
-    inside = MDModel.of(Scene.from_dict({"md": {"thin_shell": "inside"}}))
-    outside = MDModel.of(Scene.default())
+    inside = MDModel.of(Scene.from_dict({"md": {"thin_shell": "inside", "force_law": "shell"}}))
+    outside = MDModel.of(Scene.from_dict({"md": {"force_law": "shell"}}))
     assert Scene.default()["md"]["thin_shell"] == "outside"  # the default (validation/md_defaults)
     assert inside.rupture_distance == 1.07 and outside.rupture_distance == pytest.approx(1.09)
     assert outside.formation_distance == inside.formation_distance == 1.0 and outside.shell_width == 0.02

@@ -107,8 +107,7 @@ def md_throughput(sizes, steps: int = 400, repeats: int = 3, precision: str = "f
             if regime == "clustered" and variant in CLUSTERED_SKIPS:
                 continue
             scene, state = regime_start(n, variant, regime, precision, device, reference, announce)
-            engine = MDEngine(scene, state)
-            engine.adapt(state.temperature())  # the stiffness a run takes at its first sample
+            engine = MDEngine(scene, state)  # at the stiffness a run from this state takes
             engine.advance_to(engine.time + 64 * engine.dt)  # compiled, graphs captured, caches warm
             engines[variant] = engine
         n = scene.n_particles

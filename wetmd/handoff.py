@@ -48,7 +48,6 @@ def soft_sphere_state(state: State, scene: Scene, cage_times: float = RELAXATION
         raise ValueError(f"soft_sphere_state: the state's temperature is {state.temperature()!r}; a state at rest "
                          "has no temperature to match")
     engine = MDEngine(scene, state.copy())
-    engine.adapt(state.temperature())
     k0 = state.kinetic_energy()
     u0 = engine.observables()["potential_energy"]
     cage = (scene.rupture_distance - DIAMETER) / np.sqrt(state.temperature() / MASS)

@@ -133,8 +133,9 @@ SCHEMA: dict[str, dict[str, Key]] = {
                                "a tolerance > 0 on the balance's change over 0.25 t0 against the mean kinetic energy there"),
         "max_overlap": Key(float, 0.2, lambda x: 0 < x < 1, "0 < max_overlap < 1 [d]"),
         "adaptive_stiffness": Key(bool, True, None,
-                                  "true or false: the core stiffness follows the temperature at samples, "
-                                  "k = stiffness * max(T, adaptive_floor * dE) / T0 in steps of 2, dt with it"),
+                                  "true or false: the core stiffness follows the temperature, k = stiffness * "
+                                  "max(T, adaptive_floor * dE) / T0 in steps of 2, dt with it; every 1024 steps, "
+                                  "each contact keeping the stiffness it began with"),
         "adaptive_floor": Key(float, 1.0, _positive,
                               "a temperature > 0 [dE] below which the stiffness no longer softens (bound pairs "
                               "vibrate at up to dE whatever T)"),

@@ -1,6 +1,6 @@
 """The run loop shared by both engines: sample, check, write, checkpoint, show progress.
 
-An engine provides ``advance_to(t)``, ``observables()``, ``state()``, ``adapt(T)``, ``synchronize()``,
+An engine provides ``advance_to(t)``, ``observables()``, ``state()``, ``synchronize()``,
 ``checkpoint()``, ``metadata()``, ``step``, ``time``, ``energy_tolerance`` and
 ``wall_time``; this module does the rest, in this order at every sample time t
 (``scene.sample_times(start)``: a run that continues a state at t > 0 starts its
@@ -21,11 +21,11 @@ samples there):
 4. the run stopped with `SimulationError` if ``energy_error`` exceeds the engine's
    ``energy_tolerance``, ``energy_drift`` its ``drift_tolerance``, or a value is not
    finite; the file stays readable;
-5. ``engine.adapt(T)`` (the MD's adaptive stiffness may change k and dt here), then
-   ``engine.synchronize()``, so that every sample is a point the run can be restored
-   to bit for bit; a checkpoint every ``run.checkpoint_every`` samples and when SIGINT
-   or SIGTERM asked the run to stop (it then stops with `Interrupted`). A run that
-   completes removes its checkpoint: only unfinished runs keep one.
+5. ``engine.synchronize()`` (the MD's adaptive core runs on the engine's own clock, not
+   here), so that every sample is a point the run can be restored to bit for bit; a
+   checkpoint every ``run.checkpoint_every`` samples and when SIGINT or SIGTERM asked the
+   run to stop (it then stops with `Interrupted`). A run that completes removes its
+   checkpoint: only unfinished runs keep one.
 """
 
 from __future__ import annotations
@@ -143,7 +143,6 @@ def run(engine, scene: Scene, writer: H5MDWriter, progress: bool = True, checkpo
                 if times[k] in snapshots:
                     writer.write_snapshot(engine.state())
                 _check(obs, engine)
-                engine.adapt(obs["temperature"])
                 engine.synchronize()
                 last = k == len(times) - 1
                 if checkpoint is not None and not last and (stop.requested or (every and k % every == 0)):

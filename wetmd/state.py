@@ -27,6 +27,8 @@ class State:
         step: MD steps or ED events processed so far.
         ruptures: bridges ruptured so far.
         dissipated: energy dissipated so far [energy] (ruptures, plus core losses if e < 1).
+        stiffness: the MD's core stiffness in force at this state [dE / d^2] (its adaptive
+            core), where the source records it; None otherwise.
     """
 
     positions: np.ndarray
@@ -38,6 +40,7 @@ class State:
     step: int = 0
     ruptures: int = 0
     dissipated: float = 0.0
+    stiffness: float | None = None
 
     def __post_init__(self):
         self.positions = np.ascontiguousarray(self.positions, dtype=np.float64)
@@ -72,7 +75,7 @@ class State:
     def copy(self) -> "State":
         return State(
             self.positions.copy(), self.velocities.copy(), self.box_length, self.images.copy(),
-            self.bridges.copy(), self.time, self.step, self.ruptures, self.dissipated,
+            self.bridges.copy(), self.time, self.step, self.ruptures, self.dissipated, self.stiffness,
         )
 
 

@@ -79,19 +79,19 @@ def rigid_rotation(points, omega):
     return np.cross(omega, points - centre)
 
 
-@pytest.mark.parametrize("points, f_rot", [
-    ([[5.0, 5, 5], [6.0, 5, 5]], 2),  # dimer
-    ([[5.0, 5, 5], [6.0, 5, 5], [5.5, 5 + np.sqrt(3) / 2, 5]], 3),  # triangle
-    ([[5.0, 5, 5], [6.0, 5, 5], [7.0, 5, 5]], 2),  # straight trimer
+@pytest.mark.parametrize("points, f_rot, f_int", [
+    ([[5.0, 5, 5], [6.0, 5, 5]], 2, 1),  # dimer: the bond's stretch
+    ([[5.0, 5, 5], [6.0, 5, 5], [5.5, 5 + np.sqrt(3) / 2, 5]], 3, 3),  # triangle
+    ([[5.0, 5, 5], [6.0, 5, 5], [7.0, 5, 5]], 2, 4),  # straight trimer: no spin about its axis
 ])
-def test_rigid_rotation_is_all_rotational(points, f_rot):
+def test_rigid_rotation_is_all_rotational(points, f_rot, f_int):
     points = np.array(points)
     v = rigid_rotation(points, np.array([0.0, 0.3, 0.4]))
     bonds = lattice_bonds(points)
     box, state = structure(points, bonds, v)
     c = Clusters(box, 10.0).compute(state)
     p = energy_partition(c)
-    assert p.f_rot == f_rot and p.f_int == 3 * len(points) - 3 - f_rot
+    assert p.f_rot == f_rot and p.f_int == f_int
     assert p.E_rot == pytest.approx(state.kinetic_energy(), rel=1e-10)
     assert abs(p.E_int) < 1e-12 and p.E_tr == pytest.approx(0.0, abs=1e-14)
 
@@ -193,16 +193,18 @@ def test_walls_axis_never_percolates():
     assert not c.percolating.any() and not c.reaches_across.any()
 
 
-def test_sizes_and_mean_mass(rng):
-    pts = rng.uniform(0, L, size=(200, 3))
-    bonds = rng.integers(0, 200, size=(120, 2))
-    bonds = bonds[bonds[:, 0] != bonds[:, 1]]
-    box, state = structure(pts, bonds)
+def test_sizes_and_mean_mass():
+    """Clusters of masses 1, 2 and 5 (a monomer, a dimer, a pentamer chain) far apart:
+    n_m = 1 at m = 1, 2, 5, and the mass-weighted mean mass (1 + 4 + 25) / 8 = 3.75."""
+    monomer, _ = chain(1, start=(2.0, 2.0, 2.0))
+    dimer, dimer_bonds = chain(2, start=(2.0, 12.0, 2.0))
+    pentamer, pentamer_bonds = chain(5, start=(2.0, 2.0, 12.0))
+    points = np.vstack([monomer, dimer, pentamer])
+    bonds = [(a + 1, b + 1) for a, b in dimer_bonds] + [(a + 3, b + 3) for a, b in pentamer_bonds]
+    box, state = structure(points, bonds)
     c = Clusters(box, 1.0).compute(state)
-    n_m = c.size_distribution
-    m = np.arange(len(n_m))
-    assert np.sum(m * n_m) == 200
-    assert c.mean_mass == pytest.approx(np.sum(m**2 * n_m) / np.sum(m * n_m))
+    assert c.size_distribution.tolist() == [0, 1, 1, 0, 0, 1]
+    assert c.mean_mass == pytest.approx(3.75, rel=1e-15)
 
 
 def test_fast_pair_is_not_a_neighbour():

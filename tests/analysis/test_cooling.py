@@ -18,11 +18,22 @@ def test_late_primitive_is_an_antiderivative_of_exp_one_over_x():
     assert late_primitive(0.3) - late_primitive(0.1) == pytest.approx(exact, rel=1e-10)
 
 
+def test_late_law_solves_its_differential_equation():
+    """late_law is the solution of dT/dt = -gamma exp(-dE / T) from T(t_start): checked
+    against a numerical integration of that equation, not against its own inverse."""
+    from scipy.integrate import solve_ivp
+
+    t = np.linspace(0, 5000, 80)
+    curve = late_law(t, gamma=0.02, t_start=0.0, t_start_temperature=0.25, rupture_energy=1.0)
+    ode = solve_ivp(lambda _, T: -0.02 * np.exp(-1.0 / T), (0.0, 5000.0), [0.25], t_eval=t, rtol=1e-11, atol=1e-14)
+    np.testing.assert_allclose(curve, ode.y[0], rtol=1e-8)
+    # the integral that linearises the law, applied to the numerical solution: gamma t
+    np.testing.assert_allclose(late_law_integral(ode.y[0], 0.25, 1.0), 0.02 * t, rtol=1e-6, atol=1e-8)
+
+
 def test_fit_gamma_recovers_gamma():
     t = np.linspace(0, 5000, 80)
     curve = late_law(t, gamma=0.02, t_start=0.0, t_start_temperature=0.25, rupture_energy=1.0)
-    # on the law, the integral is linear in time
-    np.testing.assert_allclose(late_law_integral(curve, 0.25, 1.0), 0.02 * t, rtol=1e-6, atol=1e-9)
     gamma, start = fit_gamma(t, curve, 1.0, below=0.3)
     assert gamma == pytest.approx(0.02, rel=1e-6) and start == 0.0
     assert curve[-1] < 0.15  # it cools, logarithmically slowly

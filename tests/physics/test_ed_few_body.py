@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from conftest import few_body_scene, pair_state
+from helpers import few_body_scene, pair_state
 from wetmd.ed import EventDrivenEngine
 from wetmd.state import State
 

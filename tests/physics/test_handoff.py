@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from conftest import cluster_scene
+from helpers import cluster_scene
 from wetmd.handoff import soft_sphere_state
 from wetmd.initial import fcc_cluster
 from wetmd.md import MDEngine
@@ -24,7 +24,6 @@ def mean_temperature(scene, state, samples=40, skip=8, interval=0.25) -> float:
     """The MD's kinetic temperature [dE], averaged over samples `skip`..`samples` (after
     the first 2 time units) of a run from `state`; no rupture allowed on the way."""
     engine = MDEngine(scene, state.copy())
-    engine.adapt(state.temperature())
     temperatures = []
     for k in range(1, samples + 1):
         engine.advance_to(state.time + k * interval)
@@ -69,7 +68,6 @@ def test_soft_sphere_state_adds_nothing_to_a_state_the_md_has_relaxed():
     scene, cluster = cold_cluster(adaptive_stiffness=True, thin_shell="outside")
     matched, _ = soft_sphere_state(cluster, scene)
     engine = MDEngine(scene, matched)
-    engine.adapt(matched.temperature())
     engine.advance_to(3.0)
     relaxed = engine.state()
     _, factor = soft_sphere_state(relaxed, scene)

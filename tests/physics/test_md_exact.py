@@ -1,4 +1,5 @@
-"""The well law's exact rule, two bodies by hand: the event-driven square well at d_c.
+"""The MD's exact rules, two bodies by hand: the well law's rupture rule at d_c, and the
+adaptive core's contacts, which keep the stiffness they began with.
 
 The well law (docs/model.md) applies the event-driven square well inside the step: a
 bridged pair that crosses d_c outward ruptures if its normal kinetic energy there,
@@ -10,8 +11,10 @@ well and never touches cores flies freely to d_c: its outcome is exact to roundi
 import numpy as np
 import pytest
 
-from conftest import few_body_scene, md_scene, pair_state
+from helpers import few_body_scene, md_scene, pair_state
 from wetmd.md import MDEngine
+from wetmd.md.engine import ADAPT_STEPS
+from wetmd.md.model import MDModel
 from wetmd.state import State
 
 DC = 1.07
@@ -76,8 +79,7 @@ def test_rupture_energy_and_criterion_at_every_stiffness_level(level):
     scene = md_scene(well_scene(), force_law="well")
     for radial, ruptures in ((1.2, 1), (0.8, 0)):
         state, flight = leaving_pair(scene, radial, 0.1)
-        engine = MDEngine(scene, state)
-        engine._set_level(level)  # what the adaptive rule does at a sample
+        engine = MDEngine(scene, state, level=level)
         assert engine.model.level == level and engine.model.stiffness == scene["md"]["stiffness"] / 2**level
         engine.advance_to(flight + 0.004)
         final = engine.state()
@@ -103,16 +105,125 @@ def collision_error(scene, speed, impact):
 
 
 @pytest.mark.parametrize("film", ["thin", "thick"])
-def test_collisions_at_the_default_step_lose_exactly_dE(film):
-    """Head-on and oblique pairs at the default step (well law): one rupture each,
+def test_collisions_at_the_defaults_lose_exactly_dE(film):
+    """Head-on and oblique pairs at the defaults (well law, adaptive core): one rupture each,
     E_kin' = E_kin - dE to the core's integration error, the rupture itself exact. Verlet
     at contact_time / 30 (the default) leaves up to 1e-3 of the collision's kinetic energy
     (the oblique contacts the most; its sign and size swing with the phase at which the
     contact ends); at contact_time / 240 the largest error is over ten times smaller
     (measured: 5.8e-3 against 3.3e-4 dE)."""
     scene = well_scene(film)
+    assert MDModel.of(scene).adaptive_stiffness  # the default core
     default = [collision_error(scene, *case) for case in COLLISIONS]
     assert all(error < 1e-3 * kinetic for error, kinetic in default), default
     fine = [collision_error(md_scene(scene, dt_fraction=240), *case)[0] for case in COLLISIONS]
     assert max(fine) < max(e for e, _ in default) / 10, (default, fine)
 
+
+@pytest.mark.parametrize("film", ["thin", "thick"])
+def test_bound_pair_at_the_defaults_keeps_its_energy_and_runs_to_the_end(film, tmp_path):
+    """Head-on at 0.5 dE, bound: 3 time units through the run loop at the defaults (the drift
+    check once stopped this run where the pair turns); no rupture, energy conserved."""
+    from wetmd.io.h5md import H5MDWriter
+    from wetmd.simulation import run
+
+    scene = few_body_scene(film=film, run={"t_end": 3.0, "sample_interval": 0.01})  # the defaults: shell law
+    state = pair_state(scene, gap=1.02, speed=np.sqrt(2.0))  # mu v^2 / 2 = 0.5 dE
+    engine = MDEngine(scene, state)
+    with H5MDWriter(tmp_path / "bound.h5md", scene, "md") as writer:
+        summary = run(engine, scene, writer, progress=False)
+    assert summary.ruptures == 0 and summary.bridges == 1
+    obs = engine.observables()
+    assert abs(obs["kinetic_energy"] + obs["potential_energy"] - 0.5) < 1e-3
+
+
+def test_a_contact_spanning_a_change_of_stiffness_stays_elastic():
+    """A bound pair (0.5625 dE) whose cores touch when the core is softened four times:
+    the contact keeps its stiffness, so it ends with the kinetic energy it began with
+    (to the integrator's error), and nothing is booked as dissipated. Softening the core
+    under the contact used to take the energy stored in it."""
+    scene = md_scene(well_scene(adaptive_stiffness=True), force_law="well", dt_fraction=60)
+    state = pair_state(scene, gap=1.001, speed=1.5)
+    engine = MDEngine(scene, state, level=0)
+    t_c = engine.model.contact_time
+    engine.advance_to(0.5 * t_c)  # mid-contact
+    stored = engine.observables()["potential_energy"]
+    assert stored > 0.1
+    engine._set_level(4)  # what the rule does: k / 16, dt * 4 (the contact then runs at contact_time / 15)
+    engine.advance_to(0.5 * t_c + 0.1)  # the contact over, the pair apart
+    final = engine.state()
+    obs = engine.observables()
+    assert obs["potential_energy"] == 0.0 and obs["dissipated_energy"] == 0.0 and final.ruptures == 0
+    # softened under the contact, the core would have lost 15/16 of `stored`; latched, only
+    # the coarser step's integration error remains
+    assert abs(final.kinetic_energy() - state.kinetic_energy()) < 0.05 * stored
+    # a contact that begins after the change takes the new stiffness: it lasts 2^2 longer
+    assert engine.model.stiffness == scene["md"]["stiffness"] / 16
+
+
+def ruptured_pair_run(sample_times):
+    """A head-on pair (1.21 dE) that ruptures, run through `sample_times` with the run loop's
+    synchronisation at each: its temperature falls by six, so the adaptive core softens
+    (floor 0.01 dE) on the engine's clock."""
+    scene = well_scene(adaptive_floor=0.01)  # no bump to limit the level: the floor's 0.01 dE does
+    engine = MDEngine(scene, pair_state(scene, gap=1.02, speed=2.2))
+    start = engine.model.level
+    for t in sample_times:
+        engine.advance_to(t)
+        engine.observables()
+        engine.synchronize()
+    return engine, start
+
+
+def test_two_sample_intervals_give_the_same_trajectory():
+    """The adaptive rule runs on the engine's clock (every ADAPT_STEPS steps), not at the
+    samples: sampling every 0.05 or every 0.37 time units gives the same levels at the same
+    steps, and the same positions and velocities bit for bit."""
+    fine, start = ruptured_pair_run(np.arange(1, 41) * 0.05)
+    coarse, _ = ruptured_pair_run([0.37, 0.74, 1.11, 1.48, 1.85, 2.0])
+    assert fine.model.level > start  # the rule did act on the way
+    assert fine.steps_taken == coarse.steps_taken > ADAPT_STEPS
+    assert fine.model.level == coarse.model.level and fine.time == coarse.time
+    a, b = fine.state(), coarse.state()
+    np.testing.assert_array_equal(a.positions, b.positions)
+    np.testing.assert_array_equal(a.velocities, b.velocities)
+
+
+def test_a_continuation_keeps_its_source_level(tmp_path):
+    """A state from an MD run records its core's stiffness; an engine built from it (or from
+    the run file's last snapshot) starts at the source's level, not at the scene's core."""
+    from wetmd.io.h5md import H5MDWriter, read_initial_state
+    from wetmd.simulation import run
+
+    scene = few_body_scene(md={"adaptive_floor": 0.01}, run={"t_end": 2.0, "sample_interval": 0.5, "snapshots": 2})
+    source = MDEngine(scene, pair_state(scene, gap=1.02, speed=2.2))
+    with H5MDWriter(tmp_path / "source.h5md", scene, "md") as writer:
+        run(source, scene, writer, progress=False)
+    assert source.model.level > 0
+    assert MDEngine(scene, source.state()).model.level == source.model.level
+    continued = read_initial_state(tmp_path / "source.h5md", scene, index=-1)
+    assert continued.stiffness == source.model.stiffness
+    assert MDEngine(scene, continued).model.level == source.model.level
+
+
+def test_a_cold_bridged_cluster_keeps_its_energy_at_the_defaults():
+    """141 particles of a bridged fcc cluster at 1.035 d (mid-well), T = 0.05 dE: no bridge
+    can rupture (dE is twenty times the thermal energy), so E_kin + E_pot must stay what it
+    was while the adaptive core softens to its floor (measured: within 1e-3 of E over 8
+    time units). Every contact in the cluster is bridged, so each keeps its latched
+    stiffness; the bump is crossed in enough steps at the level the rule allows."""
+    from helpers import cluster_scene
+    from wetmd.initial import fcc_cluster
+
+    scene, probe = cluster_scene(3.1, 1.035, 1.0, seed=5)
+    state = fcc_cluster(scene.box_length, 3.1, 1.035, 1.5 * probe.n_particles * 0.05, np.random.default_rng(5))
+    engine = MDEngine(scene, state)
+    energies = []
+    for t in (1.0, 2.0, 4.0, 8.0):
+        engine.advance_to(t)
+        obs = engine.observables()
+        energies.append(obs["kinetic_energy"] + obs["potential_energy"])
+        assert obs["rupture_count"] == 0 and obs["dissipated_energy"] == 0.0
+    assert engine.model.level == engine.model.shell_level_limit() > 0  # the rule did soften the core
+    initial = state.kinetic_energy()
+    assert max(abs(e - initial) for e in energies) < 5e-3 * initial

@@ -8,7 +8,7 @@ force law, film model and core law, at r from deep core overlap to beyond d_c.
 import numpy as np
 import pytest
 
-from conftest import few_body_scene, pair_state
+from helpers import few_body_scene, pair_state
 from wetmd.kernels.laws import bridge_force, bridge_potential
 from wetmd.md import MDEngine
 from wetmd.md.model import MDModel
@@ -24,7 +24,7 @@ def core(model, r):
 
 def kernel_pair(scene, r, bridged):
     """(U, force on the right particle along +x) from the engine's first force evaluation."""
-    engine = MDEngine(scene, pair_state(scene, gap=r, speed=0.0, bridged=bridged))
+    engine = MDEngine(scene, pair_state(scene, gap=r, speed=0.0, bridged=bridged), level=0)
     forces = engine._by_id(engine.f)
     assert forces[0, 0] == -forces[1, 0] and not forces[:, 1:].any()  # opposite, along the line
     return engine._potential_energy(), float(forces[1, 0])

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from conftest import few_body_scene, md_scene, pair_state
+from helpers import few_body_scene, md_scene, pair_state
 from wetmd.box import Box
 from wetmd.initial import initial_state
 from wetmd.md import MDEngine
@@ -274,34 +274,6 @@ def test_missing_device_is_a_clear_error():
     with pytest.raises(ValueError, match=r"md.device = 'cuda:7': not available on this machine; Warp found \['cpu'"):
         MDEngine(scene, pair_state(scene, gap=1.5, speed=1.0))
 
-
-def test_softening_the_cores_books_their_energy_exactly():
-    """At a change of stiffness the overlapping cores' energy k delta^2 / 2 changes at fixed
-    positions; E_diss takes the difference, so E_kin + E_pot + E_diss is the same number
-    before and after (to rounding), and the gas then runs on at the new k and dt."""
-    scene = Scene.from_dict({"system": {"n_particles": 400, "volume_fraction": 0.2, "temperature": 45.0},
-                             "run": {"t_unit": "time"}, "md": {"adaptive_stiffness": True}})
-    engine = MDEngine(scene, initial_state(scene))
-    engine.advance_to(200 * engine.dt)
-    engine.synchronize()
-
-    def books():
-        obs = engine.observables()
-        return obs, obs["kinetic_energy"] + obs["potential_energy"] + obs["dissipated_energy"]
-
-    before, total = books()
-    core_energy = before["potential_energy"]  # thin film, bridged pairs in the flat part: mostly the cores
-    dt, k, t = engine.dt, engine.model.stiffness, engine.time
-    engine.adapt(45.0 / 2**1.2)  # asks for level 1: k / 2
-    after, total_after = books()
-    assert engine.model.stiffness == k / 2 and engine.dt == pytest.approx(2**0.5 * dt, rel=1e-15) and engine.time == t
-    assert after["potential_energy"] != before["potential_energy"] and abs(core_energy) > 1e-3
-    assert total_after == pytest.approx(total, rel=1e-13)
-    assert after["kinetic_energy"] == before["kinetic_energy"]
-    engine.advance_to(t + 100 * engine.dt)
-    assert engine.steps_taken == 300 and engine.time == pytest.approx(t + 100 * 2**0.5 * dt, rel=1e-12)
-    _, later = books()
-    assert abs(later - total) < 1e-3 * total  # the softer run still conserves
 
 
 @pytest.mark.parametrize("film", ["thin", "thick"])

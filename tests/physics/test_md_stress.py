@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from conftest import cluster_scene, few_body_scene, md_scene, pair_state
+from helpers import cluster_scene, few_body_scene, md_scene, pair_state
 from wetmd.cli import main
 from wetmd.initial import initial_state
 from wetmd.io.h5md import RunFile

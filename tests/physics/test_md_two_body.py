@@ -4,6 +4,10 @@ Outcomes by hand (docs/model.md): a pair with normal kinetic energy mu v^2 / 2 >
 separates with mu v'^2 / 2 = mu v^2 / 2 - dE (m = 1, mu = 1/2: v'^2 = v^2 - 4 dE);
 below that it stays bound. The MD reaches this as dt -> 0: O(dt^2) for the smooth
 shell law, O(dt) for the constant and Willett laws, whose forces jump at d and d_c.
+These are the laws with a bridge potential (shell, constant, Willett), the core held at the
+scene's stiffness (`fixed_core_scene`) so that the step they set is the step taken. The
+default well law and adaptive core, at every level the core uses, are tested in
+test_md_exact.py.
 """
 
 import itertools
@@ -11,19 +15,26 @@ import itertools
 import numpy as np
 import pytest
 
-from conftest import few_body_scene, md_scene, pair_state
+from helpers import few_body_scene, md_scene, pair_state
 from wetmd.md import MDEngine
 from wetmd.errors import SimulationError
 from wetmd.md.model import MDModel
 from wetmd.state import State
 
 LAWS = ["shell", "constant", "willett"]
+
+
+def fixed_core_scene(n=2, film="thin", capillary=None, **md):
+    """`few_body_scene` with the core held at the scene's stiffness, the shell law unless
+    `md` names another, and `md` keys set."""
+    sections = {"capillary": capillary} if capillary else {}
+    return few_body_scene(n=n, film=film, md={"adaptive_stiffness": False, "force_law": "shell", **md}, **sections)
 SPEEDS = [2.3, 3.1, 4.4, 5.2, 6.7, 8.3]
 
 
 def energy_lost(film, law, speed, dt_fraction, **md):
     """Head-on pair from 0.02 d apart: kinetic energy lost [dE] and ruptures after separation."""
-    scene = md_scene(few_body_scene(film=film), force_law=law, dt_fraction=dt_fraction, **md)
+    scene = md_scene(fixed_core_scene(film=film), force_law=law, dt_fraction=dt_fraction, **md)
     state = pair_state(scene, gap=1.02, speed=speed)
     engine = MDEngine(scene, state)
     v_out = np.sqrt(speed**2 - 4.0)
@@ -38,7 +49,7 @@ def test_thick_shell_outside_forms_the_bridge_at_dc():
     """With the shell outside d_c a thick-film pair closing from beyond d_c is bridged as
     soon as it crosses d_c (the event-driven formation distance), not at d_c - w, and its
     rupture at d_c + w takes dE."""
-    scene = md_scene(few_body_scene(film="thick", md={"thick_shell": "outside"}), dt_fraction=120)
+    scene = md_scene(fixed_core_scene(film="thick", thick_shell="outside"), dt_fraction=120)
     model = MDModel.of(scene)
     speed = 0.5  # closing slowly from r = 1.075
     engine = MDEngine(scene, pair_state(scene, gap=1.075, speed=speed))
@@ -74,7 +85,7 @@ def test_bound_pair_stays_bound(film, law):
     integrator's O(dt^2) for the smooth shell (a sample caught mid-way through the thick
     film's steep 0.01 shell shows 1.4e-3 dE, the others under 4e-4); the laws with jumps
     random-walk a little."""
-    scene = md_scene(few_body_scene(film=film), force_law=law, dt_fraction=30)
+    scene = md_scene(fixed_core_scene(film=film), force_law=law, dt_fraction=30)
     state = pair_state(scene, gap=1.01, speed=1.5)
     engine = MDEngine(scene, state)
     deviations = []
@@ -91,7 +102,7 @@ def test_pass_between_d_and_dc(speed, film, ruptures):
     """Closest approach b = 1.03 < r_f = d_c = 1.07 (the thick shell outside d_c): the thick film forms a bridge,
     the thin film never touches. At v = 10 the thick-film pair leaves with mu v_n^2/2 =
     1.84 dE at d_c and loses dE; at v = 4 (0.29 dE) it is captured."""
-    scene = md_scene(few_body_scene(film=film), force_law="shell", dt_fraction=60, shell_width=0.02)
+    scene = md_scene(fixed_core_scene(film=film), force_law="shell", dt_fraction=60, shell_width=0.02)
     state = pair_state(scene, gap=3.0, speed=speed, impact=1.03)
     engine = MDEngine(scene, state)
     engine.advance_to(5.0 / speed)
@@ -108,7 +119,7 @@ def test_pass_between_d_and_dc(speed, film, ruptures):
 @pytest.mark.parametrize("core", ["linear", "hertz"])
 def test_dry_elastic_collision(core):
     """dE = 0: an elastic head-on collision reverses the relative velocity."""
-    scene = md_scene(few_body_scene(capillary={"rupture_energy": 0.0}), core=core, dt_fraction=60)
+    scene = md_scene(fixed_core_scene(capillary={"rupture_energy": 0.0}), core=core, dt_fraction=60)
     state = pair_state(scene, gap=1.05, speed=4.0)
     engine = MDEngine(scene, state)
     engine.advance_to(0.06)
@@ -124,7 +135,7 @@ def test_collision_across_the_periodic_face_as_in_the_box(axis):
     wrapped only then), so the outcome is that of the same pair in the middle of the box
     (to rounding); the read-out positions are in the box, and the images count the
     crossing."""
-    scene = md_scene(few_body_scene(), dt_fraction=60)
+    scene = md_scene(fixed_core_scene(), dt_fraction=60)
     length = scene.box_length
     e = np.eye(3)[axis]
     drift = -2.0 * e
@@ -158,7 +169,7 @@ def test_oblique_rupture_matches_the_event_driven_outcome(film):
     checked against a hand calculation), and the pair loses dE."""
     from wetmd.ed import EventDrivenEngine
 
-    base = few_body_scene(film=film)
+    base = fixed_core_scene(film=film)
     state = pair_state(base, gap=2.0, speed=4.0, impact=0.6)
     reference = EventDrivenEngine(base, state)
     reference.advance_to(1.0)
@@ -176,7 +187,7 @@ def test_oblique_rupture_matches_the_event_driven_outcome(film):
 def test_ruptured_pair_leaves_no_bridge_behind_when_it_flies_free():
     """After a rupture the pair separates beyond the list radius: both particles drop out
     of the force kernel's list, and no stale bridge survives in either bridge buffer."""
-    scene = md_scene(few_body_scene())
+    scene = md_scene(fixed_core_scene())
     engine = MDEngine(scene, pair_state(scene, gap=1.3, speed=4.0))
     engine.advance_to(0.085)  # in contact at t = 0.075, bridged, separating
     assert engine.n_active == 2 and engine.observables()["bridge_count"] == 1
@@ -192,7 +203,7 @@ def test_ruptured_pair_leaves_no_bridge_behind_when_it_flies_free():
 def test_bridge_jumping_out_of_the_list_is_reported():
     """A bridged pair flung apart by 0.6 d in one step leaves the rebuilt list before the
     force kernel sees it rupture: the run stops and says why instead of losing dE."""
-    scene = md_scene(few_body_scene())
+    scene = md_scene(fixed_core_scene())
     state = pair_state(scene, gap=1.0, speed=-3000.0, bridged=True)
     engine = MDEngine(scene, state)
     with pytest.raises(SimulationError, match=r"1 bridge\(s\) left the neighbour list unseen"):
@@ -203,7 +214,7 @@ def test_pair_leaving_the_list_right_after_rupture_keeps_no_stale_bridge():
     """Relative speed 0.25 d per step from r = 1.0: ruptured within the list after one
     step (r = 1.25, no rebuild yet), beyond the list radius at the rebuild of the second
     (r = 1.5). The bridge buffer written before the rupture must not come back."""
-    scene = md_scene(few_body_scene())
+    scene = md_scene(fixed_core_scene())
     state = pair_state(scene, gap=1.0, speed=-0.25 / MDModel.of(scene).dt, bridged=True)
     engine = MDEngine(scene, state)
     for _ in range(4):
@@ -226,7 +237,7 @@ def test_rupture_beside_another_bridge_of_the_same_particle(order, factor, offse
     opposite, and the far particle feels nothing."""
     from wetmd.kernels.laws import bridge_force
 
-    scene = few_body_scene(n=3)
+    scene = fixed_core_scene(n=3)
     model = MDModel.of(scene)
     far = factor * model.rupture_distance + offset
     centre = np.full(3, scene.box_length / 2)

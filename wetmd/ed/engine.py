@@ -103,9 +103,6 @@ class EventDrivenEngine:
         for i in range(self.n):
             self._predict(i)
 
-    def adapt(self, temperature: float) -> None:
-        """Nothing to adapt: hard spheres have no stiffness and no time step."""
-
     def synchronize(self) -> None:
         """Stream every particle to the present and rebuild cells and schedule from scratch.
 

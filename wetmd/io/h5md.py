@@ -388,9 +388,10 @@ class RunFile(_OpenFile):
         return State(positions, velocities, box.length, images, bridges, time, step, **extra)
 
     def _counters(self, step: int) -> dict:
-        """Rupture count and dissipated energy at `step`, where the file has them."""
+        """Rupture count, dissipated energy and the MD's core stiffness at `step`, where the file has them."""
         out = {}
-        for name, key, cast in (("rupture_count", "ruptures", int), ("dissipated_energy", "dissipated", float)):
+        for name, key, cast in (("rupture_count", "ruptures", int), ("dissipated_energy", "dissipated", float),
+                                ("stiffness", "stiffness", float)):
             if "observables" in self.file and name in self.file["observables"]:
                 group = self.file["observables"][name]
                 hits = np.flatnonzero(group["step"][:] == step)

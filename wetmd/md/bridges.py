@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..kernels.geometry import INDEX_BITS, INDEX_MASK
 from ..state import normalise_pairs
 
 
@@ -34,17 +35,20 @@ class BridgeTable:
         self.bridged_slots = wp.zeros(rows, dtype=wp.int32, device=device)
         self.bridges_now = wp.zeros(rows, dtype=wp.int32, device=device)
 
-    def load(self, pairs: np.ndarray) -> None:
-        """Fill the table with `pairs` (particle ids = slots: call before any reorder); the
-        list slots take them at the first build."""
-        pairs = normalise_pairs(pairs)
+    def load(self, pairs: np.ndarray, latches: np.ndarray | None = None) -> None:
+        """Fill the table with `pairs` (particle ids = slots: call before any reorder) and
+        their stiffness latches (`latches`, one per pair, level + 1 of a contact in progress,
+        0 for none; all 0 if not given); the list slots take them at the first build."""
+        pairs = normalise_pairs(pairs) if latches is None else np.asarray(pairs, dtype=np.int64).reshape(-1, 2)
         if not len(pairs):
             return
+        latches = np.zeros(len(pairs), dtype=np.int64) if latches is None else np.asarray(latches, dtype=np.int64)
+        entries = np.concatenate([pairs[:, 1], pairs[:, 0]]) | (np.concatenate([latches, latches]) << INDEX_BITS)
         if not self.wet:
             raise ValueError("the initial state has bridges but capillary.rupture_energy = 0 (dry scene)")
         table = np.full((self.n, self.capacity), -1, dtype=np.int32)
         count = np.zeros(self.n, dtype=np.int32)
-        for i, j in np.concatenate([pairs, pairs[:, ::-1]]):
+        for i, j in zip(np.concatenate([pairs[:, 0], pairs[:, 1]]), entries):
             if count[i] == self.capacity:
                 raise ValueError(
                     f"particle {i} has more than md.max_bridges = {self.capacity} bridges in the initial state; "
@@ -55,13 +59,14 @@ class BridgeTable:
         self.rows.assign(table)
         self.counts.assign(count)
 
-    def collect(self, neighbors, flags) -> None:
-        """Write the list slots' bridge state into the table (before a rebuild, for a read-out)."""
+    def collect(self, neighbors, latches, flags) -> None:
+        """Write the list slots' bridge state and stiffness latches into the table (before a
+        rebuild, for a read-out)."""
         if self.wet:
             if self.half:
                 self.counts.zero_()  # the half list's slots add to both rows
             self.wp.launch(self.kernels.collect_bridges, self.n, inputs=[
-                neighbors, self.bridged_slots, self.rows, self.counts, flags, self.params,
+                neighbors, self.bridged_slots, latches, self.rows, self.counts, flags, self.params,
             ], device=self.device)
 
     def remap(self, order, inverse) -> None:
@@ -78,13 +83,19 @@ class BridgeTable:
     def pairs(self, ids: np.ndarray) -> np.ndarray:
         """The bridged pairs of the table, as particle ids (i < j), shape (B, 2); `ids[slot]`
         names each slot (call `collect` first for the state now)."""
+        return self.pairs_and_latches(ids)[0]
+
+    def pairs_and_latches(self, ids: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(`pairs`, the stiffness latch of each: level + 1 of a contact in progress, else 0)."""
         if not self.wet:
-            return np.zeros((0, 2), dtype=np.int64)
+            return np.zeros((0, 2), dtype=np.int64), np.zeros(0, dtype=np.int64)
         table, count = self.rows.numpy(), np.minimum(self.counts.numpy(), self.capacity)
         rows = np.repeat(np.arange(self.n), count)
-        cols = table[np.arange(table.shape[1])[None, :] < count[:, None]]
-        pairs = np.stack([ids[rows], ids[cols]], axis=1)
-        return pairs[pairs[:, 0] < pairs[:, 1]]
+        entries = table[np.arange(table.shape[1])[None, :] < count[:, None]]
+        pairs = np.stack([ids[rows], ids[entries & INDEX_MASK]], axis=1)
+        keep = pairs[:, 0] < pairs[:, 1]
+        order = np.lexsort((pairs[keep, 1], pairs[keep, 0]))
+        return pairs[keep][order], (entries[keep] >> INDEX_BITS)[order].astype(np.int64)
 
     def bridge_count(self) -> int:
         """Bridges now (a host read of the per-particle counts)."""

@@ -62,6 +62,9 @@ from .warp_runtime import device, init_warp
 PERMUTED = ("x", "v", "f", "image", "ruptures", "overlap", "ids")  # per-particle arrays a reorder moves
 GRAPH_STEPS = 32
 """Steps per captured graph."""
+ADAPT_STEPS = 1024
+"""Steps between two looks of the adaptive core's rule (`MDEngine._adapt`): the engine's own
+clock, counted from its start, so that the trajectory does not depend on the sampling."""
 
 
 class MDEngine:
@@ -71,11 +74,16 @@ class MDEngine:
         scene: validated parameters; `md.*` keys choose the force laws, precision,
             time step, skin, table capacities and device.
         state: initial state; its bridges are loaded into the bridge table.
+        level: the adaptive core's level to start at (`MDModel.at_level`); by default the
+            level of the state's core stiffness where it records one (a continuation keeps
+            its source's core), else the rule's at the state's temperature.
+        latches: the stiffness latch of each of the state's bridges (a checkpoint's), else none.
     """
 
     name = "md"
 
-    def __init__(self, scene: Scene, state: State, graph: bool = True):
+    def __init__(self, scene: Scene, state: State, graph: bool = True, level: int | None = None,
+                 latches=None):
         wp = init_warp()
         from ..kernels.md import (
             FLAG_COUNT,
@@ -94,7 +102,8 @@ class MDEngine:
                 "only (allowed: 1.0); use --engine ed for restitution < 1"
             )
         self.box = Box.of(scene)
-        self.model = self.base_model = MDModel.of(scene)
+        self.base_model = MDModel.of(scene)
+        self.model = self.base_model.at_level(self.base_model.start_level(state) if level is None else level)
         self.kernels = build_kernels(self.model.features)
         self.params = fill_params(self.model)
         self.device = device(wp, md["device"])
@@ -133,7 +142,7 @@ class MDEngine:
         self._force_threads = 1 if self.device.is_cpu else self.n
         self.bridge_table = BridgeTable(wp, self.kernels, dev, self.params, self.n, md["max_bridges"], self.model.wet,
                                         self.model.half_list)
-        self.bridge_table.load(state.bridges)
+        self.bridge_table.load(state.bridges, latches)
         particles = {name: getattr(self, name) for name in PERMUTED}
         self.neighbor_list = NeighborList(wp, self.kernels, self.model, dev, self.params, particles, self.bridge_table,
                                           self.flags)
@@ -158,7 +167,7 @@ class MDEngine:
         self._kick = record(k.kick, [self.v, self.f, self.dt, self.x, self.impulse, self.shift])
         force_inputs = [
             nl.active, nl.active_count, self.x, nl.neighbors, nl.neighbor_count, bt.bridged_slots, bt.bridges_now,
-            self.f, self.potential, self.ruptures, self.overlap, self.v, self.impulse, self.shift, self.params,
+            nl.latches, self.f, self.potential, self.ruptures, self.overlap, self.v, self.impulse, self.shift, self.params,
             self._force_threads,
         ]
         self._force_launch = record(k.forces, force_inputs, dim=self._force_threads)
@@ -233,13 +242,18 @@ class MDEngine:
             self._phase_start = now
 
     def advance_to(self, t: float) -> None:
-        """Step until the step nearest to time `t` [time]; then check the error flags."""
-        target = self.steps_base + round((t - self.t_start) / self.dt)
+        """Step until the step nearest to time `t` [time], looking at the adaptive rule every
+        `ADAPT_STEPS` steps on the way; then check the error flags."""
         start = time.perf_counter()
-        while self.graph and self._phase_time is None and target - self.steps_taken >= GRAPH_STEPS:
-            self.step_block()
-        while self.steps_taken < target:
-            self.step_once()
+        while (target := self.steps_base + round((t - self.t_start) / self.dt)) > self.steps_taken:
+            tick = (self.steps_taken // ADAPT_STEPS + 1) * ADAPT_STEPS
+            stop = min(target, tick)
+            while self.graph and self._phase_time is None and stop - self.steps_taken >= GRAPH_STEPS:
+                self.step_block()
+            while self.steps_taken < stop:
+                self.step_once()
+            if self.steps_taken == tick:
+                self._adapt()
         self.wp.synchronize_device(self.device)
         self.wall_time += time.perf_counter() - start
         self._check()
@@ -274,21 +288,21 @@ class MDEngine:
                 "or raise md.stiffness"
             )
 
-    def adapt(self, temperature: float) -> None:
-        """At a sample: set the core stiffness and dt the adaptive rule asks for at granular
-        temperature `temperature` [dE] (`MDModel.stiffness_level`; nothing unless
-        ``md.adaptive_stiffness``). The cores' potential energy changes with k at these
-        positions; that change is booked in E_diss, so E_kin + E_pot + E_diss carries on
-        unbroken. Deterministic in the sampled state, so a restored run takes the same steps."""
-        level = self.model.stiffness_level(temperature)
-        if level == self.model.level:
+    def _adapt(self) -> None:
+        """The adaptive core's rule, on the engine's clock (`ADAPT_STEPS`): the level
+        `MDModel.stiffness_level` asks for at the temperature the gas would have with its
+        potential energy returned to motion, 2 (E_kin + E_pot) / 3N (collisions in progress
+        hold kinetic energy in the cores). A change acts on contacts that begin after it:
+        each contact keeps the stiffness it began with (`wetmd.kernels.forces`), so no
+        collision gains or loses energy by it and nothing is booked."""
+        if not self.model.adaptive_stiffness or not self.model.wet:
             return
-        before = self._potential_energy()
-        self.t_start, self.steps_base = self.time, self.steps_taken
-        self._set_level(level)
-        self._rebuild(sort=True)
-        self._forces()
-        self.dissipated_before -= self._potential_energy() - before
+        v = self.v.numpy().astype(np.float64)
+        kinetic = 0.5 * MASS * float(np.einsum("ij,ij->", v, v))
+        level = self.model.stiffness_level(2.0 * (kinetic + self._potential_energy()) / (3.0 * self.n))
+        if level != self.model.level:
+            self.t_start, self.steps_base = self.time, self.steps_taken
+            self._set_level(level)
 
     def _set_level(self, level: int) -> None:
         """Softened `level` times (`MDModel.at_level`): new launch parameters and dt, the
@@ -315,9 +329,10 @@ class MDEngine:
     def checkpoint(self) -> dict:
         """Everything `restore` needs (call right after `synchronize`), in native precision."""
         state = self.state()
+        _, latches = self.bridge_table.pairs_and_latches(self.ids.numpy())
         return {
             "positions": self._by_id(self.x), "velocities": self._by_id(self.v), "images": self._by_id(self.image),
-            "bridges": state.bridges, "t_start": self.t_start, "steps_taken": self.steps_taken,
+            "bridges": state.bridges, "latches": latches, "t_start": self.t_start, "steps_taken": self.steps_taken,
             "steps_base": self.steps_base, "level": self.model.level, "step_offset": self.step_offset,
             "rebuilds": self.rebuilds, "ruptures": state.ruptures, "dissipated_before": self.dissipated_before,
             "wall_time": self.wall_time,
@@ -327,10 +342,7 @@ class MDEngine:
     def restore(cls, scene: Scene, saved: dict) -> "MDEngine":
         """The engine as it was when `checkpoint` was taken."""
         state = State(saved["positions"], saved["velocities"], scene.box_length, saved["images"], saved["bridges"])
-        engine = cls(scene, state)
-        if int(saved.get("level", 0)):
-            engine._set_level(int(saved["level"]))
-            engine.synchronize()  # the forces of the restored stiffness
+        engine = cls(scene, state, level=int(saved.get("level", 0)), latches=saved.get("latches"))
         engine.t_start = float(saved["t_start"])
         engine.steps_taken = int(saved["steps_taken"])
         engine.steps_base = int(saved.get("steps_base", 0))
@@ -366,13 +378,13 @@ class MDEngine:
     def state(self) -> State:
         """The current state as host arrays (float64), in particle order, positions in the
         box (the device wraps them only at list rebuilds: here the host does)."""
-        self.bridge_table.collect(self.neighbor_list.neighbors, self.flags)
+        self.bridge_table.collect(self.neighbor_list.neighbors, self.neighbor_list.latches, self.flags)
         self._check()  # a table overflow is flagged where the table is written: at a rebuild, and here
         pairs = self.bridge_table.pairs(self.ids.numpy())
         positions, images = self.box.wrap(self._by_id(self.x).astype(np.float64), self._by_id(self.image))
         return State(
             positions, self._by_id(self.v).astype(np.float64), self.box.length, images, pairs, self.time,
-            self.step, self.rupture_count(), self.dissipated_energy(),
+            self.step, self.rupture_count(), self.dissipated_energy(), self.model.stiffness,
         )
 
     def rupture_count(self) -> int:

@@ -34,9 +34,12 @@ from ..units import DIAMETER, MASS
 
 DT_PER_CONTACT = 30
 """Default steps per core contact: dt = contact_time / 30 (validation/work_precision)."""
-MIN_SHELL_STEPS = 4
+MIN_SHELL_STEPS = 11
 """The adaptive stiffness never lengthens dt beyond what lets a pair escaping its bridge,
-at (2 dE / mu)^(1/2), cross the shell law's shell w in this many steps."""
+at (2 dE / mu)^(1/2), cross the shell law's shell w in this many steps: the bump's own
+time scale, (mu w^2 / dE)^(1/2) = 2^(1/2) w / (2 dE / mu)^(1/2), in 15.6 steps, which a
+bound pair turning in the bump needs (a thick-film dimer at 0.9 dE wandered by 2.8e-2 dE
+with 4 steps, by 5e-3 with 12, by 3e-3 with the scene's core)."""
 
 
 def half_list(choice: str, device: str) -> bool:
@@ -185,7 +188,8 @@ class MDModel:
                        dt=self.dt * scale, contact_time=self.contact_time * scale)
 
     def stiffness_level(self, temperature: float) -> int:
-        """The level the adaptive rule asks for at granular temperature `temperature` [dE]:
+        """The level the adaptive rule asks for at temperature `temperature` [dE] (looked at
+        every `wetmd.md.engine.ADAPT_STEPS` steps):
         k = k_scene * T_eff / T0 rounded down to a power of 2, T_eff = max(T, adaptive_floor *
         dE); never stiffer than the scene's, never softer than `shell_level_limit` allows.
         Hysteresis: from the current level the rule moves down only when T_eff has left it
@@ -199,11 +203,25 @@ class MDModel:
             target = min(target, self.shell_level_limit())
         return target if target > self.level or target < self.level - 1 else self.level
 
+    def start_level(self, state) -> int:
+        """The level a run from `state` starts at: that of the core stiffness the state
+        records (`State.stiffness`: a continuation keeps its source's core) where it is the
+        scene's over a power of 2, else the rule's at the state's temperature (its kinetic
+        energy: an initial state's cores rarely touch). 0 when the rule is off or the gas is dry."""
+        if not self.adaptive_stiffness or not self.wet:
+            return 0
+        if state.stiffness is not None and state.stiffness > 0:
+            ratio = math.log2(self.stiffness / state.stiffness)
+            if round(ratio) >= 0 and abs(ratio - round(ratio)) < 1e-9:
+                return round(ratio)
+        return self.stiffness_level(state.temperature())
+
     def shell_level_limit(self) -> int:
         """The deepest level at which the shell law's shell is still crossed in
         MIN_SHELL_STEPS steps at the escape speed (2 dE / mu)^(1/2), the speed at which bound
-        pairs reach d_c (narrow shells, d_c near d: w = 0.005 at d_c = 1.01 allows level 3;
-        the default w = 0.02 allows 7). The shell law's only: the other laws have no shell."""
+        pairs reach d_c (the thin film's w = 0.02 allows level 4, the thick film's 0.01
+        level 2, w = 0.005 at d_c = 1.01 level 0). The shell law's only: the other laws have
+        no shell."""
         escape = math.sqrt(2.0 * self.rupture_energy / (0.5 * MASS))
         level_zero_dt = self.dt / 2.0 ** (0.5 * self.level)
         steps = self.shell_width / (escape * level_zero_dt)

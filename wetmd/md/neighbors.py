@@ -36,6 +36,8 @@ class NeighborList:
         self.n = n = len(particles["x"])
         self.neighbors = wp.zeros((n, model.max_neighbors), dtype=wp.int32, device=device)
         self.neighbor_count = wp.zeros(n, dtype=wp.int32, device=device)
+        # the stiffness latch of each slot's contact (`wetmd.kernels.forces`); wet gases only
+        self.latches = wp.zeros((n, model.max_neighbors) if model.wet else (1, 1), dtype=wp.int32, device=device)
         self.active = wp.zeros(n, dtype=wp.int32, device=device)  # particles with neighbours, any order
         self.active_count = wp.zeros(1, dtype=wp.int32, device=device)
         self.x_ref = wp.zeros_like(particles["x"])  # positions at the last build
@@ -56,7 +58,8 @@ class NeighborList:
         bridges = self.bridges
         self._build = self.wp.launch(self.kernels.build_neighbors, self.n, inputs=[
             self.grid.id, self.particles["x"], self.x_ref, self.neighbors, self.neighbor_count, bridges.bridged_slots,
-            bridges.bridges_now, self.active, self.active_count, f, potential, bridges.rows, bridges.counts, self.flags,
+            bridges.bridges_now, self.latches, self.active, self.active_count, f, potential, bridges.rows,
+            bridges.counts, self.flags,
             self.params,
         ], device=self.device, record_cmd=True)
 
@@ -68,7 +71,7 @@ class NeighborList:
         wp.launch(self.kernels.plan_rebuild, 1, inputs=[self.rebuild_flag, self.counters, self.sort_due,
                                                         int(forced), int(self.model.spatial_sort)], device=self.device)
         if collect:
-            self.bridges.collect(self.neighbors, self.flags)
+            self.bridges.collect(self.neighbors, self.latches, self.flags)
         wp.launch(self.kernels.wrap, self.n, inputs=[self.particles["x"], self.particles["image"], self.params],
                   device=self.device)
         if self.model.spatial_sort:
