@@ -8,10 +8,13 @@ Exits 1 unless `wetmd compare` says "agree" for every film (t0 and T within tole
 from __future__ import annotations
 
 import argparse
+import json
 import shutil
 from pathlib import Path
 
+from wetmd import __version__
 from wetmd.compare import compare
+from wetmd.provenance import source_commit
 from wetmd.scene import Scene
 
 
@@ -36,6 +39,9 @@ def main(argv=None):
         target.mkdir(exist_ok=True)
         for name in ("report.md", "comparison.json", "cooling.png", "deviation.png", "counts.png", "clusters.png"):
             shutil.copy(runs / name, target / name)
+        provenance = {"commit": source_commit(Path(__file__).parent), "version": __version__,
+                      "seeds": args.seeds, "scene": scene.to_dict()}
+        (target / "provenance.json").write_text(json.dumps(provenance, indent=1) + "\n")
     return 1 if failed else 0
 
 
