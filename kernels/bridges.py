@@ -8,14 +8,15 @@ and `remap_bridges` renames partners after a reorder. Launched by
 
 import warp as wp
 
-from .forces import BRIDGE_OVERFLOW
+from .features import Features
+from .flags import BRIDGE_OVERFLOW
 from .geometry import INDEX_BITS, INDEX_MASK
 from .params import kernel_types
 
 
-def bridge_kernels(features: tuple, module: str):
+def bridge_kernels(features: Features, module: str):
     """(collect_bridges, remap_bridges) of one feature set, in Warp module `module`."""
-    precision, layout = features[0], features[5]
+    precision, layout = features.precision, features.layout
     T, V, P = kernel_types(precision)
     MODULE = module
     HALF = layout == "half"

@@ -13,16 +13,16 @@ import warp as wp
 from ..units import DIAMETER
 from .geometry import INDEX_MASK
 from .laws import WILLETT_A, WILLETT_B, WILLETT_Q
+from .features import Features
 from .params import kernel_types
 
-NEIGHBOR_OVERFLOW, BRIDGE_OVERFLOW, BRIDGE_LOST = range(3)
 """Indices of the error flags (see `wetmd.kernels.md`)."""
 
 
-def forces_kernel(features: tuple, module: str, slot_displacement, with_energy: bool):
+def forces_kernel(features: Features, module: str, slot_displacement, with_energy: bool):
     """The force kernel of one feature set, in Warp module `module`; `with_energy` adds the
     potential energy (the kernel of the read-outs: the steps need only the forces)."""
-    precision, PERIODIC_Z, WET, LAW, core, layout = features
+    precision, PERIODIC_Z, WET, LAW, core, layout = features  # a `Features`
     ENERGY = with_energy
     WELL = LAW == "well"
     EVENTS = WELL and not ENERGY  # the well's impulses: in the steps' kernel only

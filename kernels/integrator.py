@@ -6,12 +6,13 @@ not here: between rebuilds a particle may stand up to about half the skin outsid
 import warp as wp
 
 from ..units import MASS
+from .features import Features
 from .params import kernel_types
 
 
-def integrator_kernels(features: tuple, module: str):
+def integrator_kernels(features: Features, module: str):
     """(kick_drift, kick) of one feature set, in Warp module `module`."""
-    precision, PERIODIC_Z, WET, LAW, core, layout = features
+    precision, PERIODIC_Z, WET, LAW, core, layout = features  # a `Features`
     T, V, P = kernel_types(precision)
     MODULE = module
     HALF_DT_OVER_M = 0.5 / MASS

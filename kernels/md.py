@@ -31,12 +31,7 @@ Device-side decisions: ``rebuild[0]`` is set when some particle moved more than 
 the skin (the list rebuild runs on it, on the device under ``wp.capture_if`` or after
 one host read); `plan_rebuild` counts rebuilds and decides the reorder.
 
-Error flags (an int32 array, host-checked at samples; kernels cannot raise):
-``flags[NEIGHBOR_OVERFLOW]`` / ``flags[BRIDGE_OVERFLOW]`` hold the largest count asked
-for when a table is full (bridges: where the bridge table is written, at a list rebuild
-or a read-out; between rebuilds the list slots hold any number), ``flags[BRIDGE_LOST]``
-counts bridge rows (two per bridge) whose partner is not in the rebuilt neighbour list
-(never, while the skin criterion holds).
+Error flags: `wetmd.kernels.flags` (an int32 array the kernels write, the host checks).
 """
 
 
@@ -45,16 +40,15 @@ from dataclasses import dataclass
 from functools import lru_cache
 
 from .bridges import bridge_kernels
-from .forces import BRIDGE_LOST, BRIDGE_OVERFLOW, NEIGHBOR_OVERFLOW, forces_kernel
+from .features import Features
+from .flags import FLAG_COUNT, flag_error
+from .forces import forces_kernel
 from .geometry import geometry_funcs
 from .integrator import integrator_kernels
 from .neighbors import REBUILDS, SINCE_SORT, SORT_INTERVAL, neighbor_kernels
 from .params import fill_params, params_struct, scalar_type, vector_type
 
-FLAG_COUNT = 3
-"""Error flags: NEIGHBOR_OVERFLOW, BRIDGE_OVERFLOW, BRIDGE_LOST."""
-
-__all__ = ["BRIDGE_LOST", "BRIDGE_OVERFLOW", "FLAG_COUNT", "Kernels", "NEIGHBOR_OVERFLOW", "REBUILDS", "SINCE_SORT",
+__all__ = ["FLAG_COUNT", "Kernels", "REBUILDS", "SINCE_SORT", "flag_error",
            "SORT_INTERVAL", "build_kernels", "fill_params", "params_struct", "scalar_type", "vector_type"]
 
 
@@ -77,11 +71,11 @@ class Kernels:
 
 
 @lru_cache(maxsize=None)
-def build_kernels(features: tuple) -> Kernels:
+def build_kernels(features: Features) -> Kernels:
     """Generate the kernels of one feature set (`MDModel.features`), once per process, all in
     one Warp module named by a digest of the features (Warp's disk cache finds it again)."""
-    precision, periodic_z = features[0], features[1]
-    module = "wetmd_md_" + hashlib.sha1(repr(features).encode()).hexdigest()[:16]
+    precision, periodic_z = features.precision, features.periodic_z
+    module = "wetmd_md_" + hashlib.sha1(repr(tuple(features)).encode()).hexdigest()[:16]
     minimum_image, pack_slot, slot_displacement = geometry_funcs(
         scalar_type(precision), vector_type(precision), periodic_z)
     kick_drift, kick = integrator_kernels(features, module)

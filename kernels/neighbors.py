@@ -6,8 +6,9 @@ the inverse permutation, the permuted arrays). Launched by
 
 import warp as wp
 
-from .forces import BRIDGE_LOST, NEIGHBOR_OVERFLOW
+from .flags import BRIDGE_LOST, NEIGHBOR_OVERFLOW
 from .geometry import INDEX_BITS, INDEX_MASK
+from .features import Features
 from .params import kernel_types
 
 REBUILDS, SINCE_SORT = range(2)
@@ -17,10 +18,10 @@ SORT_INTERVAL = 10
 decays over many rebuilds, while a reorder costs about a rebuild."""
 
 
-def neighbor_kernels(features: tuple, module: str, minimum_image, pack_slot):
+def neighbor_kernels(features: Features, module: str, minimum_image, pack_slot):
     """(plan_rebuild, wrap, build_neighbors, sort_keys, invert, permute) of one feature
     set, in Warp module `module`."""
-    precision, PERIODIC_Z, WET, LAW, core, layout = features
+    precision, PERIODIC_Z, WET, LAW, core, layout = features  # a `Features`
     T, V, P = kernel_types(precision)
     MODULE = module
     HALF = layout == "half"

@@ -83,11 +83,12 @@ def params_struct(precision: str):
     return Params
 
 
-def fill_params(model):
-    """The `params_struct` value of a `wetmd.md.model.MDModel`."""
+def fill_params(model, into=None):
+    """The `params_struct` value of a `wetmd.md.model.MDModel`: a new one, or `into` (an
+    existing value, filled in place, so that every holder of it sees the new values)."""
     from .laws import WILLETT_Q
 
-    p = params_struct(model.precision)()
+    p = params_struct(model.precision)() if into is None else into
     low, high = 0.5 * DIAMETER, model.length - 0.5 * DIAMETER
     free_reach = max(DIAMETER, model.formation_distance) if model.wet else DIAMETER
     shell_start = model.rupture_distance - model.shell_width

@@ -14,12 +14,13 @@ from pathlib import Path
 
 import pytest
 
+from wetmd.kernels.features import Features
 from wetmd.scene import FORCE_LAWS as LAWS
 
 pytestmark = pytest.mark.cuda_codegen
 
 FEATURES = [  # CUDA runs the full list (the half list is the CPU's)
-    (precision, periodic_z, wet, law if wet else "none", core, "full")
+    Features(precision, periodic_z, wet, law if wet else "none", core, "full")
     for precision, periodic_z, wet, law, core in itertools.product(
         ("float64", "float32"), (False, True), (True, False), LAWS, ("linear", "hertz"))
     if wet or law == LAWS[0]
@@ -27,8 +28,8 @@ FEATURES = [  # CUDA runs the full list (the half list is the CPU's)
 
 
 def _name(features):
-    precision, periodic_z, wet, law, core, _ = features
-    return f"{precision}-{'periodic' if periodic_z else 'walls'}-{law if wet else 'dry'}-{core}"
+    return (f"{features.precision}-{'periodic' if features.periodic_z else 'walls'}-"
+            f"{features.law if features.wet else 'dry'}-{features.core}")
 
 
 @pytest.fixture(scope="module")

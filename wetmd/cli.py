@@ -26,8 +26,7 @@ from pathlib import Path
 
 from .bench import VARIANTS
 from .io.h5md import EXTENSION
-from .runner import ENGINES
-from .scene import Scene
+from .scene import ENGINES, Scene
 
 
 def load_scene(path: str | None, overrides: list[str]) -> Scene:
@@ -307,7 +306,7 @@ def build_parser() -> argparse.ArgumentParser:
                    "A progress bar shows simulated time, its rate and the time left; a checkpoint\n"
                    "FILE.checkpoint is kept so that `--resume` continues a killed run.", command_run)
     _scene_arguments(run)
-    run.add_argument("--engine", choices=ENGINES, default="md", help="md (Warp soft spheres) or ed (event-driven)")
+    run.add_argument("--engine", choices=ENGINES, default=ENGINES[0], help="md (Warp soft spheres) or ed (event-driven)")
     run.add_argument("--out", help=f"output H5MD file (default: runs/<scene>-<engine>-NNN{EXTENSION})")
     run.add_argument("--initial", metavar="FILE", help="start from a snapshot of an H5MD file (either engine); the run "
                      "continues its time, from the snapshot's t to run.t_end")
@@ -357,7 +356,7 @@ def build_parser() -> argparse.ArgumentParser:
     _scene_arguments(sc)
     sc.add_argument("--param", required=True, help="scene key to scan, e.g. capillary.rupture_distance")
     sc.add_argument("--values", required=True, help="comma-separated values, e.g. 1.01,1.035,1.07")
-    sc.add_argument("--engine", choices=ENGINES, default="md", help="md (Warp soft spheres) or ed (event-driven), "
+    sc.add_argument("--engine", choices=ENGINES, default=ENGINES[0], help="md (Warp soft spheres) or ed (event-driven), "
                     "for every run")
     sc.add_argument("--seeds", type=int, default=1, help="seeds per value (system.seed, system.seed + 1, ...)")
     sc.add_argument("--scheduler", help="address of a running Dask scheduler (default: a LocalCluster)")

@@ -7,10 +7,9 @@ from pathlib import Path
 
 from .io.checkpoint import checkpoint_path, read_checkpoint
 from .io.h5md import H5MDWriter, RunFile
-from .scene import ENGINE_SECTIONS, Scene
+from .scene import ENGINES, Scene
 from .state import State
 
-ENGINES = ("md", "ed")
 GUARDS = ("energy_tolerance", "drift_tolerance", "max_overlap")
 """The md keys that decide only whether a run stops with an error, never its trajectory."""
 
@@ -134,7 +133,7 @@ def is_complete(path: str | Path, scene: Scene | None = None) -> bool:
             if scene is None:
                 return True
             engine = run.metadata.get("engine")
-            if engine not in ENGINE_SECTIONS or not covers(run.scene, scene, engine):
+            if engine not in ENGINES or not covers(run.scene, scene, engine):
                 return False
             if engine != "md":
                 return True

@@ -19,7 +19,7 @@ import numpy as np
 
 from .io.h5md import EXTENSION
 from .plotting import FigureLog, pyplot
-from .scene import Scene
+from .scene import ENGINES, Scene
 
 COLUMNS = ("value", "seed", "status", "t0_theory", "t0_fit", "coordination_final", "fractal_dimension_rg",
            "percolation_time", "gamma_late", "wall_time_s", "file", "error")
@@ -45,7 +45,7 @@ def run_one(scene_toml: str, engine: str, path: str) -> dict:
         return {"status": "failed", "error": f"{type(err).__name__}: {err}"}
 
 
-def scan(scene: Scene, param: str, values: list[str], out_dir: str | Path, engine: str = "md", seeds: int = 1,
+def scan(scene: Scene, param: str, values: list[str], out_dir: str | Path, engine: str = ENGINES[0], seeds: int = 1,
          scheduler: str | None = None, workers: int | None = None, announce=print) -> list[dict]:
     """Run the scan and write scan.csv, scan.md, scan.json and figures to `out_dir`."""
     from dask.distributed import Client, LocalCluster, as_completed

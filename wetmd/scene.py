@@ -32,8 +32,8 @@ import tomli_w
 from .kernels.laws import contact_time
 from .units import DIAMETER, MASS
 
-ENGINE_SECTIONS = ("md", "ed")
-"""The engines, each with the scene section that only it reads."""
+ENGINES = ("md", "ed")
+"""The engines, the default first; each has the scene section of its name, which only it reads."""
 
 MAX_SAMPLES = 10**7
 """Most observable samples one run may ask for."""
@@ -255,10 +255,10 @@ class Scene:
     def read_by(self, engine: str) -> dict[str, dict[str, Any]]:
         """`to_dict` without the section that only the other engine reads ("md" or "ed"):
         what a run of `engine` depends on (a new MD default leaves event-driven runs valid)."""
-        if engine not in ENGINE_SECTIONS:
-            raise ValueError(f"engine {engine!r}: allowed values are {', '.join(map(repr, ENGINE_SECTIONS))}")
+        if engine not in ENGINES:
+            raise ValueError(f"engine {engine!r}: allowed values are {', '.join(map(repr, ENGINES))}")
         values = self.to_dict()
-        for other in ENGINE_SECTIONS:
+        for other in ENGINES:
             if other != engine:
                 values.pop(other, None)
         return values

@@ -259,27 +259,12 @@ class MDEngine:
         self._check()
 
     def _check(self) -> None:
-        from ..kernels.md import BRIDGE_LOST, BRIDGE_OVERFLOW, NEIGHBOR_OVERFLOW
+        from ..kernels.md import flag_error
 
-        flags = self.flags.numpy()
-        md = self.scene["md"]
         where = f"at step {self.step} (t = {self.time:.6g}), or in the sample interval before it"
-        if flags[NEIGHBOR_OVERFLOW]:
-            raise SimulationError(
-                f"neighbour list overflow {where}: a particle has {flags[NEIGHBOR_OVERFLOW]} neighbours within "
-                f"{self.model.list_radius:.3g}, md.max_neighbors = {md['max_neighbors']}; raise md.max_neighbors "
-                f"to at least {flags[NEIGHBOR_OVERFLOW]}"
-            )
-        if flags[BRIDGE_OVERFLOW]:
-            raise SimulationError(
-                f"bridge table overflow {where}: a particle has {flags[BRIDGE_OVERFLOW]} bridges, md.max_bridges = "
-                f"{md['max_bridges']}; raise md.max_bridges to at least {flags[BRIDGE_OVERFLOW]}"
-            )
-        if flags[BRIDGE_LOST]:
-            raise SimulationError(
-                f"{(flags[BRIDGE_LOST] + 1) // 2} bridge(s) left the neighbour list unseen {where}: particles "
-                "moved too far in one step; lower md.dt"
-            )
+        message = flag_error(self.flags.numpy(), where, self.scene["md"], self.model.list_radius)
+        if message:
+            raise SimulationError(message)
         worst = float(self.overlap.numpy().max())
         if not math.isfinite(worst) or worst > self.max_overlap * DIAMETER:
             raise SimulationError(
@@ -311,7 +296,7 @@ class MDEngine:
 
         self.model = self.base_model.at_level(level)
         self.dt = self.model.dt
-        self.params = self.neighbor_list.params = self.bridge_table.params = fill_params(self.model)
+        fill_params(self.model, into=self.params)  # the one value the list, the table and the launches hold
         self._graph = None
         self._record()
 

@@ -21,6 +21,7 @@ from __future__ import annotations
 import math
 from dataclasses import asdict, dataclass, fields, replace
 
+from ..kernels.features import Features
 from ..kernels.geometry import MAX_PARTICLES
 from ..kernels.laws import (
     bridge_constants,
@@ -135,13 +136,12 @@ class MDModel:
         )
 
     @property
-    def features(self) -> tuple:
-        """What the generated code depends on, one compiled variant per distinct tuple:
-        (precision, periodic in z, wet, force law, core law, list layout "half" or "full").
-        The film model is not among them (it only sets the formation distance, a launch
+    def features(self) -> Features:
+        """What the generated code depends on, one compiled variant per distinct value. The
+        film model is not among them (it only sets the formation distance, a launch
         parameter), nor is the force law of a dry gas."""
-        return (self.precision, self.periodic_z, self.wet, self.force_law if self.wet else "none", self.core,
-                "half" if self.half_list else "full")
+        return Features(self.precision, self.periodic_z, self.wet, self.force_law if self.wet else "none", self.core,
+                        "half" if self.half_list else "full")
 
     @property
     def grid_dim(self) -> int:
