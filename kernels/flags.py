@@ -6,11 +6,13 @@ samples (a kernel cannot raise). One place for each flag's index, meaning and me
   (where the table is written: at a list rebuild or a read-out; between rebuilds the
   list slots hold any number);
 * ``BRIDGE_LOST``: bridge rows (two per bridge) whose partner is not in the rebuilt
-  neighbour list (never, while the skin criterion holds).
+  neighbour list (never, while the skin criterion holds);
+* ``WELL_OVERFLOW``: the well law's events asked for in one step when its event list (N
+  long) is full.
 """
 
-NEIGHBOR_OVERFLOW, BRIDGE_OVERFLOW, BRIDGE_LOST = range(3)
-FLAG_COUNT = 3
+NEIGHBOR_OVERFLOW, BRIDGE_OVERFLOW, BRIDGE_LOST, WELL_OVERFLOW = range(4)
+FLAG_COUNT = 4
 
 
 def flag_error(flags, where: str, md: dict, list_radius: float) -> str | None:
@@ -26,4 +28,7 @@ def flag_error(flags, where: str, md: dict, list_radius: float) -> str | None:
     if flags[BRIDGE_LOST]:
         return (f"{(flags[BRIDGE_LOST] + 1) // 2} bridge(s) left the neighbour list unseen {where}: particles "
                 "moved too far in one step; lower md.dt")
+    if flags[WELL_OVERFLOW]:
+        return (f"well law: {flags[WELL_OVERFLOW]} events in one step {where}, more than its event list holds "
+                "(one per particle); lower md.dt")
     return None

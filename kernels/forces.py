@@ -11,12 +11,73 @@ import math
 import warp as wp
 
 from ..units import DIAMETER
+from .features import Features
+from .flags import WELL_OVERFLOW
 from .geometry import INDEX_MASK
 from .laws import WILLETT_A, WILLETT_B, WILLETT_Q
-from .features import Features
 from .params import kernel_types
 
-"""Indices of the error flags (see `wetmd.kernels.md`)."""
+
+def _pair_funcs(T, V, P, WET: bool):
+    """The pair functions the force kernel and `resolve_well` share: (`well_event`, `move_slot`)."""
+
+    @wp.func
+    def well_event(dr: V, r2: T, vrel: V, p: P):
+        """The event-driven rule at d_c for a bridged pair found at r^2 = |dr|^2 >= d_c^2 after
+        a drift with relative velocity `vrel` (dr = x_j - x_i, vrel = v_j - v_i, both of the
+        drift): the crossing is located on the straight flight, tau = the time since it;
+        there, with n the unit vector of the line of centres and v_n = vrel . n > 0, the pair
+        ruptures if v_n^2 > 2 dE / mu (v_n' = (v_n^2 - 2 dE / mu)^(1/2): exactly dE taken
+        from the normal motion, none from the tangential) and is otherwise reflected
+        (v_n' = -v_n). Where the drift has no such crossing (a wall turned one of the pair
+        during it, or the pair was already beyond d_c when it began: another event's
+        correction or the closing kick left it there), the rule acts on the present line of
+        centres with tau = 0, so a bridged pair moving apart beyond d_c is always decided
+        and no correction reaches back before the drift. Returns (the change of vrel,
+        1 for a rupture / 0, tau); the change of
+        dr that puts the pair where that flight puts it is (the change of vrel) * tau.
+        Odd in (i, j) bit for bit (every product of two negated factors is unchanged), so
+        both rows of the pair take the same decision."""
+        b = wp.dot(dr, vrel)
+        v2 = wp.dot(vrel, vrel)
+        over = r2 - p.rupture_distance * p.rupture_distance
+        tau = over / (b + wp.sqrt(wp.max(b * b - v2 * over, T(0.0))))
+        crossing = dr - vrel * tau
+        n = crossing / wp.length(crossing)
+        vn = wp.dot(vrel, n)
+        if vn <= T(0.0) or b * b < v2 * over or tau > p.dt:
+            # no crossing in this drift (a wall turned one of the pair, or it began beyond
+            # d_c): decide at the pair's present line of centres, where it moves apart
+            # (dr . vrel > 0), and leave the positions as they are
+            n = dr / wp.sqrt(r2)
+            vn = wp.dot(vrel, n)
+            tau = T(0.0)
+        vn2 = vn * vn
+        after = -vn
+        broke = int(0)
+        if vn2 > p.escape_speed_sq:
+            after = wp.sqrt(vn2 - p.escape_speed_sq)
+            broke = 1
+        return n * (after - vn), broke, tau
+
+    @wp.func
+    def move_slot(neighbors: wp.array2d(dtype=wp.int32), latches: wp.array2d(dtype=wp.int32), i: int, n: int,
+                  nb: int, bond: bool):
+        """Slot n of row i changes its bridge state (`bond`: formed): it swaps places, with
+        its latch, with the first unbridged slot (a formation) or the last bridged one (a
+        rupture), so the row keeps its bridged pairs first. Returns the new count of
+        bridged slots."""
+        boundary = wp.where(bond, nb, nb - 1)
+        slot = neighbors[i, n]
+        neighbors[i, n] = neighbors[i, boundary]
+        neighbors[i, boundary] = slot
+        if wp.static(WET):
+            latch = latches[i, n]
+            latches[i, n] = latches[i, boundary]
+            latches[i, boundary] = latch
+        return wp.where(bond, nb + 1, nb - 1)
+
+    return well_event, move_slot
 
 
 def forces_kernel(features: Features, module: str, slot_displacement, with_energy: bool):
@@ -97,61 +158,7 @@ def forces_kernel(features: Features, module: str, slot_displacement, with_energ
         inside = p.contact_force * wp.min(r - T(D), T(0.0))
         return p.capillary_scale * (cumulative(r, p) - p.phi_formation) + inside
 
-    @wp.func
-    def well_event(dr: V, r2: T, vrel: V, p: P):
-        """The event-driven rule at d_c for a bridged pair found at r^2 = |dr|^2 >= d_c^2 after
-        a drift with relative velocity `vrel` (dr = x_j - x_i, vrel = v_j - v_i, both of the
-        drift): the crossing is located on the straight flight, tau = the time since it;
-        there, with n the unit vector of the line of centres and v_n = vrel . n > 0, the pair
-        ruptures if v_n^2 > 2 dE / mu (v_n' = (v_n^2 - 2 dE / mu)^(1/2): exactly dE taken
-        from the normal motion, none from the tangential) and is otherwise reflected
-        (v_n' = -v_n). Where the drift has no such crossing (a wall turned one of the pair
-        during it, or the pair was already beyond d_c when it began: another event's
-        correction or the closing kick left it there), the rule acts on the present line of
-        centres with tau = 0, so a bridged pair moving apart beyond d_c is always decided
-        and no correction reaches back before the drift. Returns (the change of vrel,
-        1 for a rupture / 0, tau); the change of
-        dr that puts the pair where that flight puts it is (the change of vrel) * tau.
-        Odd in (i, j) bit for bit (every product of two negated factors is unchanged), so
-        both rows of the pair take the same decision."""
-        b = wp.dot(dr, vrel)
-        v2 = wp.dot(vrel, vrel)
-        over = r2 - p.rupture_distance * p.rupture_distance
-        tau = over / (b + wp.sqrt(wp.max(b * b - v2 * over, T(0.0))))
-        crossing = dr - vrel * tau
-        n = crossing / wp.length(crossing)
-        vn = wp.dot(vrel, n)
-        if vn <= T(0.0) or b * b < v2 * over or tau > p.dt:
-            # no crossing in this drift (a wall turned one of the pair, or it began beyond
-            # d_c): decide at the pair's present line of centres, where it moves apart
-            # (dr . vrel > 0), and leave the positions as they are
-            n = dr / wp.sqrt(r2)
-            vn = wp.dot(vrel, n)
-            tau = T(0.0)
-        vn2 = vn * vn
-        after = -vn
-        broke = int(0)
-        if vn2 > p.escape_speed_sq:
-            after = wp.sqrt(vn2 - p.escape_speed_sq)
-            broke = 1
-        return n * (after - vn), broke, tau
-
-    @wp.func
-    def move_slot(neighbors: wp.array2d(dtype=wp.int32), latches: wp.array2d(dtype=wp.int32), i: int, n: int,
-                  nb: int, bond: bool):
-        """Slot n of row i changes its bridge state (`bond`: formed): it swaps places, with
-        its latch, with the first unbridged slot (a formation) or the last bridged one (a
-        rupture), so the row keeps its bridged pairs first. Returns the new count of
-        bridged slots."""
-        boundary = wp.where(bond, nb, nb - 1)
-        slot = neighbors[i, n]
-        neighbors[i, n] = neighbors[i, boundary]
-        neighbors[i, boundary] = slot
-        if wp.static(WET):
-            latch = latches[i, n]
-            latches[i, n] = latches[i, boundary]
-            latches[i, boundary] = latch
-        return wp.where(bond, nb + 1, nb - 1)
+    well_event, move_slot = _pair_funcs(T, V, P, WET)
 
     def forces(
         active: wp.array(dtype=wp.int32), active_count: wp.array(dtype=wp.int32),
@@ -159,7 +166,8 @@ def forces_kernel(features: Features, module: str, slot_displacement, with_energ
         bridged_slots: wp.array(dtype=wp.int32), bridges_now: wp.array(dtype=wp.int32),
         latches: wp.array2d(dtype=wp.int32),
         f: wp.array(dtype=V), potential: wp.array(dtype=T), ruptures: wp.array(dtype=wp.int64),
-        overlap: wp.array(dtype=T), v: wp.array(dtype=V), impulse: wp.array(dtype=V), shift: wp.array(dtype=V),
+        overlap: wp.array(dtype=T), v: wp.array(dtype=V), event_i: wp.array(dtype=wp.int32),
+        event_j: wp.array(dtype=wp.int32), event_dr: wp.array(dtype=V), event_count: wp.array(dtype=wp.int32),
         p: P, stride: int,
     ):
         """Forces, bridge formation and rupture (and with `with_energy` the potential
@@ -198,11 +206,10 @@ def forces_kernel(features: Features, module: str, slot_displacement, with_energ
         film before it); the dry gas has one level.
 
         The well law (no bridge force): a bridged pair beyond d_c moving apart has crossed
-        d_c in the drift just done; the steps' kernel applies the event-driven rule there
-        (`well_event`), adding each particle's share of the velocity change to
-        ``impulse`` and of the position correction to ``shift`` (half each: equal
-        masses), which the closing kick applies (`wetmd.kernels.integrator`). The read-out
-        kernel (``with_energy``) takes no decision for such a pair: it stays bridged until
+        d_c in the drift just done; the steps' kernel lists it as an event (``event_i``,
+        ``event_j``, its displacement ``event_dr``; ``event_count`` of them), once per
+        pair, and `resolve_well` applies the event-driven rule to the list after it. The
+        read-out kernel (``with_energy``) lists nothing: such a pair stays bridged until
         the next step's kernel sees it.
         """
         k = wp.tid()
@@ -274,21 +281,14 @@ def forces_kernel(features: Features, module: str, slot_displacement, with_energ
                             if r < p.rupture_distance:
                                 bond = True
                             elif wp.static(WELL):
-                                bond = True
+                                bond = True  # decided after this kernel, by `resolve_well`
                                 if wp.static(EVENTS):
-                                    vrel = v[j] - v[i]
-                                    if wp.dot(dr, vrel) > T(0.0):
-                                        change, broke, tau = well_event(dr, r2, vrel, p)
-                                        half = change * T(0.5)
-                                        impulse[i] = impulse[i] - half
-                                        shift[i] = shift[i] - half * tau
-                                        if wp.static(HALF):
-                                            impulse[j] = impulse[j] + half
-                                            shift[j] = shift[j] + half * tau
-                                        if broke == 1:
-                                            bond = False
-                                            if i < j:
-                                                ruptures[i] = ruptures[i] + wp.int64(1)
+                                    if i < j and wp.dot(dr, v[j] - v[i]) > T(0.0):  # once per pair
+                                        e = wp.atomic_add(event_count, 0, 1)
+                                        if e < event_i.shape[0]:
+                                            event_i[e] = i
+                                            event_j[e] = j
+                                            event_dr[e] = dr
                             elif i < j:
                                 ruptures[i] = ruptures[i] + wp.int64(1)
                         elif r < p.formation_distance:
@@ -339,3 +339,67 @@ def forces_kernel(features: Features, module: str, slot_displacement, with_energ
     forces.__name__ = "forces_and_energy" if ENERGY else "forces"  # two kernels of one module
     forces.__qualname__ = f"forces_kernel.<locals>.{forces.__name__}"
     return wp.kernel(forces, module=MODULE, enable_backward=False)
+
+
+def well_resolve_kernel(features: Features, module: str):
+    """`resolve_well`, the well law's events of one step applied one after another (one
+    thread), after the force kernel and before the closing kick. Each event takes the
+    velocities the earlier ones left (``v`` of the drift plus ``impulse`` so far), so a
+    particle with two partners at d_c in the same step gets two exact events in turn, not
+    two computed from the same velocities and summed (that broke the energy balance of
+    bridged clusters). For each listed pair still moving apart: the event-driven rule at
+    d_c (`well_event`): each particle's share of the velocity change added to ``impulse``
+    and of the position correction to ``shift`` (half each: equal masses), which the kick
+    applies (`wetmd.kernels.integrator`); a rupture counted (by the smaller index) and
+    its slot moved out of the bridged block of the row that holds it (both rows with the
+    full list). More events than the list holds raise ``flags[WELL_OVERFLOW]``. The
+    events keep the order in which the force kernel listed them: the rows' order on the
+    CPU (one thread), the threads' on CUDA."""
+    precision, PERIODIC_Z, WET, LAW, core, layout = features  # a `Features`
+    T, V, P = kernel_types(precision)
+    HALF = layout == "half"
+    well_event, move_slot = _pair_funcs(T, V, P, WET)
+
+    @wp.func
+    def unbond(neighbors: wp.array2d(dtype=wp.int32), latches: wp.array2d(dtype=wp.int32),
+               bridged_slots: wp.array(dtype=wp.int32), row: int, partner: int):
+        """Row `row`'s bridged slot of `partner` leaves the bridged block."""
+        nb = bridged_slots[row]
+        for n in range(nb):
+            if (neighbors[row, n] & INDEX_MASK) == partner:
+                latches[row, n] = 0
+                bridged_slots[row] = move_slot(neighbors, latches, row, n, nb, False)
+                return
+
+    @wp.kernel(module=module, enable_backward=False)
+    def resolve_well(
+        event_i: wp.array(dtype=wp.int32), event_j: wp.array(dtype=wp.int32), event_dr: wp.array(dtype=V),
+        event_count: wp.array(dtype=wp.int32), v: wp.array(dtype=V), impulse: wp.array(dtype=V),
+        shift: wp.array(dtype=V), neighbors: wp.array2d(dtype=wp.int32), bridged_slots: wp.array(dtype=wp.int32),
+        latches: wp.array2d(dtype=wp.int32), ruptures: wp.array(dtype=wp.int64), flags: wp.array(dtype=wp.int32),
+        p: P,
+    ):
+        count = event_count[0]
+        if count > event_i.shape[0]:
+            wp.atomic_max(flags, WELL_OVERFLOW, count)
+            count = event_i.shape[0]
+        for e in range(count):
+            i = event_i[e]
+            j = event_j[e]
+            dr = event_dr[e]
+            vrel = (v[j] + impulse[j]) - (v[i] + impulse[i])
+            if wp.dot(dr, vrel) > T(0.0):  # an earlier event may have turned it back
+                change, broke, tau = well_event(dr, wp.dot(dr, dr), vrel, p)
+                half = change * T(0.5)
+                impulse[i] = impulse[i] - half
+                impulse[j] = impulse[j] + half
+                shift[i] = shift[i] - half * tau
+                shift[j] = shift[j] + half * tau
+                if broke == 1:
+                    ruptures[i] = ruptures[i] + wp.int64(1)
+                    unbond(neighbors, latches, bridged_slots, i, j)
+                    if wp.static(not HALF):
+                        unbond(neighbors, latches, bridged_slots, j, i)
+        event_count[0] = 0
+
+    return resolve_well

@@ -42,7 +42,7 @@ from functools import lru_cache
 from .bridges import bridge_kernels
 from .features import Features
 from .flags import FLAG_COUNT, flag_error
-from .forces import forces_kernel
+from .forces import forces_kernel, well_resolve_kernel
 from .geometry import geometry_funcs
 from .integrator import integrator_kernels
 from .neighbors import REBUILDS, SINCE_SORT, SORT_INTERVAL, neighbor_kernels
@@ -68,6 +68,7 @@ class Kernels:
     permute: object
     collect_bridges: object
     remap_bridges: object
+    resolve_well: object  # the well law's only; None for the other laws
 
 
 @lru_cache(maxsize=None)
@@ -84,5 +85,6 @@ def build_kernels(features: Features) -> Kernels:
     forces = forces_kernel(features, module, slot_displacement, with_energy=False)
     forces_and_energy = forces_kernel(features, module, slot_displacement, with_energy=True)
     collect_bridges, remap_bridges = bridge_kernels(features, module)
+    resolve_well = well_resolve_kernel(features, module) if features.wet and features.law == "well" else None
     return Kernels(kick_drift, kick, plan_rebuild, wrap, build_neighbors, forces, forces_and_energy, sort_keys,
-                   invert, permute, collect_bridges, remap_bridges)
+                   invert, permute, collect_bridges, remap_bridges, resolve_well)

@@ -227,3 +227,25 @@ def test_a_cold_bridged_cluster_keeps_its_energy_at_the_defaults():
     assert engine.model.level == engine.model.shell_level_limit() > 0  # the rule did soften the core
     initial = state.kinetic_energy()
     assert max(abs(e - initial) for e in energies) < 5e-3 * initial
+
+
+def test_two_events_of_one_particle_in_one_step_are_applied_in_turn():
+    """Particle 0 at rest between 1 and 2, bridged to both at 1.06 d, the outer two leaving
+    at u = 1.5 (mu u^2 / 2 = 0.5625 dE): both pairs reach d_c in the same step. In turn
+    (row order: pair (0, 1) first) the first is reflected, 0 takes -u and 1 stops; then
+    pair (0, 2) leaves at 2u, mu (2u)^2 / 2 = 2.25 dE > dE, and ruptures with (9 - 4)^(1/2):
+    0 ends at -(u - (3 - 5^(1/2)) / 2), 2 at u - (3 - 5^(1/2)) / 2, and E_kin + dE = 2.25 dE
+    exactly. The two impulses summed from the same velocities would have stopped all three
+    (E_kin = 0, no rupture)."""
+    scene = md_scene(few_body_scene(n=3, md={"force_law": "well"}), force_law="well")
+    c = scene.box_length / 2
+    u = 1.5
+    x = np.array([[c, c, c], [c - 1.06, c, c], [c + 1.06, c, c]])
+    v = np.array([[0.0, 0, 0], [-u, 0, 0], [u, 0, 0]])
+    engine = MDEngine(scene, State(x, v, scene.box_length, bridges=[(0, 1), (0, 2)]))
+    engine.advance_to(0.01 / (2 * u) * 2 + 0.003)  # past the crossing, before 0 reaches 1
+    final = engine.state()
+    kick = (3.0 - np.sqrt(5.0)) / 2
+    np.testing.assert_allclose(final.velocities[:, 0], [-(u - kick), 0.0, u - kick], rtol=0, atol=1e-12)
+    assert final.ruptures == 1 and final.bridges.tolist() == [[0, 1]]
+    assert final.kinetic_energy() + final.ruptures * 1.0 == pytest.approx(2.25, abs=1e-12)

@@ -135,7 +135,13 @@ class MDEngine:
         self.potential = wp.zeros(self.n, dtype=T, device=dev)
         self.overlap = wp.zeros(self.n, dtype=T, device=dev)
         self.ruptures = wp.zeros(self.n, dtype=wp.int64, device=dev)
-        self.impulse = wp.zeros(self.n, dtype=V, device=dev)  # the well law's events of a step (kick clears them)
+        # the well law's events of a step: listed by the force kernel, applied by `resolve_well`
+        # into impulse and shift, which the kick applies and clears
+        self.event_i = wp.zeros(self.n, dtype=wp.int32, device=dev)
+        self.event_j = wp.zeros(self.n, dtype=wp.int32, device=dev)
+        self.event_dr = wp.zeros(self.n, dtype=V, device=dev)
+        self.event_count = wp.zeros(1, dtype=wp.int32, device=dev)
+        self.impulse = wp.zeros(self.n, dtype=V, device=dev)
         self.shift = wp.zeros(self.n, dtype=V, device=dev)
         self.ids = wp.array(np.arange(self.n, dtype=np.int32), dtype=wp.int32, device=dev)
         self.flags = wp.zeros(FLAG_COUNT, dtype=wp.int32, device=dev)
@@ -167,10 +173,13 @@ class MDEngine:
         self._kick = record(k.kick, [self.v, self.f, self.dt, self.x, self.impulse, self.shift])
         force_inputs = [
             nl.active, nl.active_count, self.x, nl.neighbors, nl.neighbor_count, bt.bridged_slots, bt.bridges_now,
-            nl.latches, self.f, self.potential, self.ruptures, self.overlap, self.v, self.impulse, self.shift, self.params,
-            self._force_threads,
+            nl.latches, self.f, self.potential, self.ruptures, self.overlap, self.v, self.event_i, self.event_j,
+            self.event_dr, self.event_count, self.params, self._force_threads,
         ]
         self._force_launch = record(k.forces, force_inputs, dim=self._force_threads)
+        self._resolve_launch = None if k.resolve_well is None else record(k.resolve_well, [
+            self.event_i, self.event_j, self.event_dr, self.event_count, self.v, self.impulse, self.shift, nl.neighbors,
+            bt.bridged_slots, nl.latches, self.ruptures, self.flags, self.params], dim=1)
         self._energy_launch = record(k.forces_and_energy, force_inputs, dim=self._force_threads)
         nl.record_build(self.f, self.potential)
 
@@ -190,6 +199,12 @@ class MDEngine:
         takes them: it locates the crossing on the flight however long ago it was)."""
         self._energy_launch.launch()
 
+    def _step_forces(self) -> None:
+        """The step's forces, then (the well law) its events in turn."""
+        self._force_launch.launch()
+        if self._resolve_launch is not None:
+            self._resolve_launch.launch()
+
     def step_once(self) -> None:
         """One eager velocity-Verlet step of length dt (one host read of the rebuild flag)."""
         mark = self._mark
@@ -198,7 +213,7 @@ class MDEngine:
         if self.neighbor_list.rebuild_flag.numpy()[0]:
             self._rebuild()
         mark("neighbours")
-        self._force_launch.launch()
+        self._step_forces()
         mark("forces")
         self._kick.launch()
         mark("integration")
@@ -213,7 +228,7 @@ class MDEngine:
                 for _ in range(GRAPH_STEPS):
                     self._kick_drift.launch()
                     wp.capture_if(self.neighbor_list.rebuild_flag, on_true=self.neighbor_list.rebuild_on_device)
-                    self._force_launch.launch()
+                    self._step_forces()
                     self._kick.launch()
             finally:
                 self._graph = wp.capture_end(device=self.device)
