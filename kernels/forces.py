@@ -18,47 +18,8 @@ from .laws import WILLETT_A, WILLETT_B, WILLETT_Q
 from .params import kernel_types
 
 
-def _pair_funcs(T, V, P, WET: bool):
-    """The pair functions the force kernel and `resolve_well` share: (`well_event`, `move_slot`)."""
-
-    @wp.func
-    def well_event(dr: V, r2: T, vrel: V, p: P):
-        """The event-driven rule at d_c for a bridged pair found at r^2 = |dr|^2 >= d_c^2 after
-        a drift with relative velocity `vrel` (dr = x_j - x_i, vrel = v_j - v_i, both of the
-        drift): the crossing is located on the straight flight, tau = the time since it;
-        there, with n the unit vector of the line of centres and v_n = vrel . n > 0, the pair
-        ruptures if v_n^2 > 2 dE / mu (v_n' = (v_n^2 - 2 dE / mu)^(1/2): exactly dE taken
-        from the normal motion, none from the tangential) and is otherwise reflected
-        (v_n' = -v_n). Where the drift has no such crossing (a wall turned one of the pair
-        during it, or the pair was already beyond d_c when it began: another event's
-        correction or the closing kick left it there), the rule acts on the present line of
-        centres with tau = 0, so a bridged pair moving apart beyond d_c is always decided
-        and no correction reaches back before the drift. Returns (the change of vrel,
-        1 for a rupture / 0, tau); the change of
-        dr that puts the pair where that flight puts it is (the change of vrel) * tau.
-        Odd in (i, j) bit for bit (every product of two negated factors is unchanged), so
-        both rows of the pair take the same decision."""
-        b = wp.dot(dr, vrel)
-        v2 = wp.dot(vrel, vrel)
-        over = r2 - p.rupture_distance * p.rupture_distance
-        tau = over / (b + wp.sqrt(wp.max(b * b - v2 * over, T(0.0))))
-        crossing = dr - vrel * tau
-        n = crossing / wp.length(crossing)
-        vn = wp.dot(vrel, n)
-        if vn <= T(0.0) or b * b < v2 * over or tau > p.dt:
-            # no crossing in this drift (a wall turned one of the pair, or it began beyond
-            # d_c): decide at the pair's present line of centres, where it moves apart
-            # (dr . vrel > 0), and leave the positions as they are
-            n = dr / wp.sqrt(r2)
-            vn = wp.dot(vrel, n)
-            tau = T(0.0)
-        vn2 = vn * vn
-        after = -vn
-        broke = int(0)
-        if vn2 > p.escape_speed_sq:
-            after = wp.sqrt(vn2 - p.escape_speed_sq)
-            broke = 1
-        return n * (after - vn), broke, tau
+def _slot_funcs(WET: bool):
+    """`move_slot`, shared by the force kernel and `resolve_well`."""
 
     @wp.func
     def move_slot(neighbors: wp.array2d(dtype=wp.int32), latches: wp.array2d(dtype=wp.int32), i: int, n: int,
@@ -77,7 +38,7 @@ def _pair_funcs(T, V, P, WET: bool):
             latches[i, boundary] = latch
         return wp.where(bond, nb + 1, nb - 1)
 
-    return well_event, move_slot
+    return move_slot
 
 
 def forces_kernel(features: Features, module: str, slot_displacement, with_energy: bool):
@@ -86,7 +47,6 @@ def forces_kernel(features: Features, module: str, slot_displacement, with_energ
     precision, PERIODIC_Z, WET, LAW, core, layout = features  # a `Features`
     ENERGY = with_energy
     WELL = LAW == "well"
-    EVENTS = WELL and not ENERGY  # the well's impulses: in the steps' kernel only
     T, V, P = kernel_types(precision)
     MODULE = module
     HERTZ = core == "hertz"
@@ -158,7 +118,7 @@ def forces_kernel(features: Features, module: str, slot_displacement, with_energ
         inside = p.contact_force * wp.min(r - T(D), T(0.0))
         return p.capillary_scale * (cumulative(r, p) - p.phi_formation) + inside
 
-    well_event, move_slot = _pair_funcs(T, V, P, WET)
+    move_slot = _slot_funcs(WET)
 
     def forces(
         active: wp.array(dtype=wp.int32), active_count: wp.array(dtype=wp.int32),
@@ -166,9 +126,7 @@ def forces_kernel(features: Features, module: str, slot_displacement, with_energ
         bridged_slots: wp.array(dtype=wp.int32), bridges_now: wp.array(dtype=wp.int32),
         latches: wp.array2d(dtype=wp.int32),
         f: wp.array(dtype=V), potential: wp.array(dtype=T), ruptures: wp.array(dtype=wp.int64),
-        overlap: wp.array(dtype=T), v: wp.array(dtype=V), event_i: wp.array(dtype=wp.int32),
-        event_j: wp.array(dtype=wp.int32), event_dr: wp.array(dtype=V), event_count: wp.array(dtype=wp.int32),
-        p: P, stride: int,
+        overlap: wp.array(dtype=T), p: P, stride: int,
     ):
         """Forces, bridge formation and rupture (and with `with_energy` the potential
         energy, half per pair, and ``bridges_now``, each particle's bridges: the read-outs'
@@ -205,11 +163,9 @@ def forces_kernel(features: Features, module: str, slot_displacement, with_energ
         core contact of a wet gas is bridged (the thin film forms at contact, the thick
         film before it); the dry gas has one level.
 
-        The well law (no bridge force): a bridged pair beyond d_c moving apart has crossed
-        d_c in the drift just done; the steps' kernel lists it as an event (``event_i``,
-        ``event_j``, its displacement ``event_dr``; ``event_count`` of them), once per
-        pair, and `resolve_well` applies the event-driven rule to the list after it. The
-        read-out kernel (``with_energy``) lists nothing: such a pair stays bridged until
+        The well law (no bridge force): its events at d_c are found and applied before
+        the drift (`detect_well`, `resolve_well`); here a bridged pair stays bridged at
+        any distance, as in the read-out kernel (``with_energy``), until
         the next step's kernel sees it.
         """
         k = wp.tid()
@@ -281,14 +237,7 @@ def forces_kernel(features: Features, module: str, slot_displacement, with_energ
                             if r < p.rupture_distance:
                                 bond = True
                             elif wp.static(WELL):
-                                bond = True  # decided after this kernel, by `resolve_well`
-                                if wp.static(EVENTS):
-                                    if i < j and wp.dot(dr, v[j] - v[i]) > T(0.0):  # once per pair
-                                        e = wp.atomic_add(event_count, 0, 1)
-                                        if e < event_i.shape[0]:
-                                            event_i[e] = i
-                                            event_j[e] = j
-                                            event_dr[e] = dr
+                                bond = True  # the well's events are decided before the drift (`resolve_well`)
                             elif i < j:
                                 ruptures[i] = ruptures[i] + wp.int64(1)
                         elif r < p.formation_distance:
@@ -341,24 +290,62 @@ def forces_kernel(features: Features, module: str, slot_displacement, with_energ
     return wp.kernel(forces, module=MODULE, enable_backward=False)
 
 
-def well_resolve_kernel(features: Features, module: str):
-    """`resolve_well`, the well law's events of one step applied one after another (one
-    thread), after the force kernel and before the closing kick. Each event takes the
-    velocities the earlier ones left (``v`` of the drift plus ``impulse`` so far), so a
-    particle with two partners at d_c in the same step gets two exact events in turn, not
-    two computed from the same velocities and summed (that broke the energy balance of
-    bridged clusters). For each listed pair still moving apart: the event-driven rule at
-    d_c (`well_event`): each particle's share of the velocity change added to ``impulse``
-    and of the position correction to ``shift`` (half each: equal masses), which the kick
-    applies (`wetmd.kernels.integrator`); a rupture counted (by the smaller index) and
-    its slot moved out of the bridged block of the row that holds it (both rows with the
-    full list). More events than the list holds raise ``flags[WELL_OVERFLOW]``. The
-    events keep the order in which the force kernel listed them: the rows' order on the
-    CPU (one thread), the threads' on CUDA."""
+def well_kernels(features: Features, module: str, slot_displacement):
+    """(`detect_well`, `resolve_well`): the well law's events of one step, found and applied
+    after the first half kick and before the drift, so that the drift carries each
+    particle to where the event-driven flight puts it and the step's forces are computed
+    there.
+
+    `detect_well` lists, once per pair, every bridged pair whose straight flight over the
+    coming drift (displacement dr, relative velocity of the half-kicked velocities)
+    leaves d_c: it ends beyond d_c, or (a wall turned one of the pair in the last drift)
+    is beyond d_c already and moving apart. `resolve_well` (one thread) applies them one
+    after another, each from the velocities the earlier ones left (``v`` plus
+    ``impulse`` so far), so that a particle with two partners at d_c in the same step gets
+    two exact events in turn. For each: s, the time into the drift at which the flight
+    reaches d_c (0 for a pair beyond it); there, with n the unit vector of the line of
+    centres and v_n > 0 the normal relative speed, the pair ruptures if v_n^2 > 2 dE / mu
+    (v_n' = (v_n^2 - 2 dE / mu)^(1/2): exactly dE taken from the normal motion, none from
+    the tangential) and is otherwise reflected (v_n' = -v_n). Each particle's share of the
+    velocity change goes to ``impulse`` and its -change * s to ``shift`` (half each: equal
+    masses), which the drift applies (`wetmd.kernels.integrator`); a rupture is counted
+    (by the smaller index) and its slot leaves the bridged block of the rows that hold it.
+    A pair that an earlier event turned back, or no longer reaches d_c within the drift,
+    is left as it is. More events than the list holds (one per particle) raise
+    ``flags[WELL_OVERFLOW]``. The events keep the order in which `detect_well` listed
+    them: the rows' order on the CPU (one thread), the threads' on CUDA."""
     precision, PERIODIC_Z, WET, LAW, core, layout = features  # a `Features`
     T, V, P = kernel_types(precision)
     HALF = layout == "half"
-    well_event, move_slot = _pair_funcs(T, V, P, WET)
+    move_slot = _slot_funcs(WET)
+
+    @wp.kernel(module=module, enable_backward=False)
+    def detect_well(
+        active: wp.array(dtype=wp.int32), active_count: wp.array(dtype=wp.int32), x: wp.array(dtype=V),
+        v: wp.array(dtype=V), neighbors: wp.array2d(dtype=wp.int32), bridged_slots: wp.array(dtype=wp.int32),
+        event_i: wp.array(dtype=wp.int32), event_j: wp.array(dtype=wp.int32), event_dr: wp.array(dtype=V),
+        event_count: wp.array(dtype=wp.int32), dt: T, p: P, stride: int,
+    ):
+        k = wp.tid()
+        dc2 = p.rupture_distance * p.rupture_distance
+        while k < active_count[0]:
+            i = active[k]
+            xi = x[i]
+            for n in range(bridged_slots[i]):
+                slot = neighbors[i, n]
+                j = slot & INDEX_MASK
+                if i < j:  # once per pair (the full list holds it in both rows)
+                    dr = slot_displacement(slot, x, xi, p.length)
+                    vrel = v[j] - v[i]
+                    end = dr + vrel * dt
+                    r2 = wp.dot(dr, dr)
+                    if wp.dot(end, end) >= dc2 or (r2 >= dc2 and wp.dot(dr, vrel) > T(0.0)):
+                        e = wp.atomic_add(event_count, 0, 1)
+                        if e < event_i.shape[0]:
+                            event_i[e] = i
+                            event_j[e] = j
+                            event_dr[e] = dr
+            k += stride
 
     @wp.func
     def unbond(neighbors: wp.array2d(dtype=wp.int32), latches: wp.array2d(dtype=wp.int32),
@@ -377,24 +364,46 @@ def well_resolve_kernel(features: Features, module: str):
         event_count: wp.array(dtype=wp.int32), v: wp.array(dtype=V), impulse: wp.array(dtype=V),
         shift: wp.array(dtype=V), neighbors: wp.array2d(dtype=wp.int32), bridged_slots: wp.array(dtype=wp.int32),
         latches: wp.array2d(dtype=wp.int32), ruptures: wp.array(dtype=wp.int64), flags: wp.array(dtype=wp.int32),
-        p: P,
+        dt: T, p: P,
     ):
         count = event_count[0]
         if count > event_i.shape[0]:
             wp.atomic_max(flags, WELL_OVERFLOW, count)
             count = event_i.shape[0]
+        dc = p.rupture_distance
         for e in range(count):
             i = event_i[e]
             j = event_j[e]
             dr = event_dr[e]
             vrel = (v[j] + impulse[j]) - (v[i] + impulse[i])
-            if wp.dot(dr, vrel) > T(0.0):  # an earlier event may have turned it back
-                change, broke, tau = well_event(dr, wp.dot(dr, dr), vrel, p)
-                half = change * T(0.5)
+            b = wp.dot(dr, vrel)
+            over = wp.dot(dr, dr) - dc * dc
+            s = T(0.0)
+            valid = bool(False)
+            if over >= T(0.0):
+                valid = b > T(0.0)  # beyond d_c: decided now, if moving apart
+            else:
+                # the outward root of |dr + vrel s| = d_c, in the form without cancellation
+                root = wp.sqrt(b * b - wp.dot(vrel, vrel) * over)
+                if b > T(0.0):
+                    s = -over / (b + root)
+                else:
+                    s = (root - b) / wp.max(wp.dot(vrel, vrel), T(1e-300))
+                valid = s <= dt
+            if valid:
+                crossing = dr + vrel * s
+                normal = crossing / wp.length(crossing)
+                vn = wp.dot(vrel, normal)
+                after = -vn
+                broke = int(0)
+                if vn * vn > p.escape_speed_sq:
+                    after = wp.sqrt(vn * vn - p.escape_speed_sq)
+                    broke = 1
+                half = normal * ((after - vn) * T(0.5))
                 impulse[i] = impulse[i] - half
                 impulse[j] = impulse[j] + half
-                shift[i] = shift[i] - half * tau
-                shift[j] = shift[j] + half * tau
+                shift[i] = shift[i] + half * s
+                shift[j] = shift[j] - half * s
                 if broke == 1:
                     ruptures[i] = ruptures[i] + wp.int64(1)
                     unbond(neighbors, latches, bridged_slots, i, j)
@@ -402,4 +411,4 @@ def well_resolve_kernel(features: Features, module: str):
                         unbond(neighbors, latches, bridged_slots, j, i)
         event_count[0] = 0
 
-    return resolve_well
+    return detect_well, resolve_well

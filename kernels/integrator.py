@@ -1,7 +1,12 @@
 """Velocity Verlet on the device: the two half kicks, the drift with walls, and the
 rebuild request when a particle has moved half the skin since the last list build.
 Positions are wrapped into the periodic box at the rebuilds (`wetmd.kernels.neighbors`),
-not here: between rebuilds a particle may stand up to about half the skin outside it."""
+not here: between rebuilds a particle may stand up to about half the skin outside it.
+
+With the well law the first half kick and the drift are two kernels, between which the
+step's events at d_c are found and applied (`wetmd.kernels.forces`: `detect_well`,
+`resolve_well`): the drift then carries each particle to where the event-driven flight
+puts it, so that the step's forces are computed there."""
 
 import warp as wp
 
@@ -11,12 +16,39 @@ from .params import kernel_types
 
 
 def integrator_kernels(features: Features, module: str):
-    """(kick_drift, kick) of one feature set, in Warp module `module`."""
+    """(kick_drift, kick, half_kick, drift) of one feature set, in Warp module `module`;
+    half_kick and drift (the well law's split of kick_drift) are None for the other laws."""
     precision, PERIODIC_Z, WET, LAW, core, layout = features  # a `Features`
     T, V, P = kernel_types(precision)
     MODULE = module
     HALF_DT_OVER_M = 0.5 / MASS
     WELL = WET and LAW == "well"
+
+    @wp.func
+    def walls(xi: V, vi: V, p: P):
+        """A drifted position and velocity after the elastic walls at z = d/2 and L - d/2."""
+        z = xi[2]
+        vz = vi[2]
+        if wp.static(not PERIODIC_Z):
+            if z < p.half_low:
+                z = p.two_low - z
+                vz = -vz
+            elif z > p.high:
+                z = p.two_high - z
+                vz = -vz
+        return V(xi[0], xi[1], z), V(vi[0], vi[1], vz)
+
+    @wp.func
+    def store(x: wp.array(dtype=V), v: wp.array(dtype=V), x_ref: wp.array(dtype=V), rebuild: wp.array(dtype=wp.int32),
+              i: int, xi: V, vi: V, p: P):
+        """Particle i's drifted state, walls applied; a rebuild flagged if it moved more
+        than half the skin since the list build."""
+        xw, vw = walls(xi, vi, p)
+        x[i] = xw
+        v[i] = vw
+        moved = xw - x_ref[i]
+        if wp.dot(moved, moved) > p.rebuild_sq:
+            rebuild[0] = 1
 
     @wp.kernel(module=MODULE, enable_backward=False)
     def kick_drift(
@@ -26,33 +58,36 @@ def integrator_kernels(features: Features, module: str):
         """v += F dt / 2m; x += v dt; elastic walls; flag a rebuild if moved > skin/2."""
         i = wp.tid()
         vi = v[i] + f[i] * (T(HALF_DT_OVER_M) * dt)
-        xi = x[i] + vi * dt
-        if wp.static(not PERIODIC_Z):
-            if xi[2] < p.half_low:
-                xi[2] = p.two_low - xi[2]
-                vi[2] = -vi[2]
-            elif xi[2] > p.high:
-                xi[2] = p.two_high - xi[2]
-                vi[2] = -vi[2]
-        x[i] = xi
-        v[i] = vi
-        moved = xi - x_ref[i]
-        if wp.dot(moved, moved) > p.rebuild_sq:
-            rebuild[0] = 1
+        store(x, v, x_ref, rebuild, i, x[i] + vi * dt, vi, p)
 
     @wp.kernel(module=MODULE, enable_backward=False)
-    def kick(v: wp.array(dtype=V), f: wp.array(dtype=V), dt: T, x: wp.array(dtype=V), impulse: wp.array(dtype=V),
-             shift: wp.array(dtype=V)):
-        """v += F dt / 2m (second half of velocity Verlet); with the well law also the
-        step's impulses at d_c: v += impulse, x += shift, both then cleared
-        (`wetmd.kernels.forces`)."""
+    def kick(v: wp.array(dtype=V), f: wp.array(dtype=V), dt: T):
+        """v += F dt / 2m (second half of velocity Verlet)."""
         i = wp.tid()
-        vi = v[i] + f[i] * (T(HALF_DT_OVER_M) * dt)
-        if wp.static(WELL):
-            vi = vi + impulse[i]
-            x[i] = x[i] + shift[i]
-            impulse[i] = V()
-            shift[i] = V()
-        v[i] = vi
+        v[i] = v[i] + f[i] * (T(HALF_DT_OVER_M) * dt)
 
-    return kick_drift, kick
+    if not WELL:
+        return kick_drift, kick, None, None
+
+    @wp.kernel(module=MODULE, enable_backward=False)
+    def half_kick(v: wp.array(dtype=V), f: wp.array(dtype=V), dt: T):
+        """v += F dt / 2m: the first half kick, before the well's events are found."""
+        i = wp.tid()
+        v[i] = v[i] + f[i] * (T(HALF_DT_OVER_M) * dt)
+
+    @wp.kernel(module=MODULE, enable_backward=False)
+    def drift(
+        x: wp.array(dtype=V), v: wp.array(dtype=V), impulse: wp.array(dtype=V), shift: wp.array(dtype=V),
+        x_ref: wp.array(dtype=V), dt: T, rebuild: wp.array(dtype=wp.int32), p: P,
+    ):
+        """The drift after the well's events: v += impulse, x += v dt + shift (the flight
+        with the old velocity up to the event and the new one after it), both then
+        cleared; elastic walls; flag a rebuild if moved > skin/2."""
+        i = wp.tid()
+        vi = v[i] + impulse[i]
+        xi = x[i] + vi * dt + shift[i]
+        impulse[i] = V()
+        shift[i] = V()
+        store(x, v, x_ref, rebuild, i, xi, vi, p)
+
+    return kick_drift, kick, half_kick, drift

@@ -42,7 +42,7 @@ from functools import lru_cache
 from .bridges import bridge_kernels
 from .features import Features
 from .flags import FLAG_COUNT, flag_error
-from .forces import forces_kernel, well_resolve_kernel
+from .forces import forces_kernel, well_kernels
 from .geometry import geometry_funcs
 from .integrator import integrator_kernels
 from .neighbors import REBUILDS, SINCE_SORT, SORT_INTERVAL, neighbor_kernels
@@ -68,7 +68,10 @@ class Kernels:
     permute: object
     collect_bridges: object
     remap_bridges: object
-    resolve_well: object  # the well law's only; None for the other laws
+    half_kick: object  # the well law's step (kick_drift split around its events); None for the other laws
+    drift: object
+    detect_well: object
+    resolve_well: object
 
 
 @lru_cache(maxsize=None)
@@ -79,12 +82,13 @@ def build_kernels(features: Features) -> Kernels:
     module = "wetmd_md_" + hashlib.sha1(repr(tuple(features)).encode()).hexdigest()[:16]
     minimum_image, pack_slot, slot_displacement = geometry_funcs(
         scalar_type(precision), vector_type(precision), periodic_z)
-    kick_drift, kick = integrator_kernels(features, module)
+    kick_drift, kick, half_kick, drift = integrator_kernels(features, module)
     plan_rebuild, wrap, build_neighbors, sort_keys, invert, permute = neighbor_kernels(
         features, module, minimum_image, pack_slot)
     forces = forces_kernel(features, module, slot_displacement, with_energy=False)
     forces_and_energy = forces_kernel(features, module, slot_displacement, with_energy=True)
     collect_bridges, remap_bridges = bridge_kernels(features, module)
-    resolve_well = well_resolve_kernel(features, module) if features.wet and features.law == "well" else None
+    well = features.wet and features.law == "well"
+    detect_well, resolve_well = well_kernels(features, module, slot_displacement) if well else (None, None)
     return Kernels(kick_drift, kick, plan_rebuild, wrap, build_neighbors, forces, forces_and_energy, sort_keys,
-                   invert, permute, collect_bridges, remap_bridges, resolve_well)
+                   invert, permute, collect_bridges, remap_bridges, half_kick, drift, detect_well, resolve_well)

@@ -170,17 +170,24 @@ class MDEngine:
 
         self._kick_drift = record(k.kick_drift, [self.x, self.v, self.f, nl.x_ref, self.dt, nl.rebuild_flag,
                                                  self.params])
-        self._kick = record(k.kick, [self.v, self.f, self.dt, self.x, self.impulse, self.shift])
+        self._kick = record(k.kick, [self.v, self.f, self.dt])
         force_inputs = [
             nl.active, nl.active_count, self.x, nl.neighbors, nl.neighbor_count, bt.bridged_slots, bt.bridges_now,
-            nl.latches, self.f, self.potential, self.ruptures, self.overlap, self.v, self.event_i, self.event_j,
-            self.event_dr, self.event_count, self.params, self._force_threads,
+            nl.latches, self.f, self.potential, self.ruptures, self.overlap, self.params, self._force_threads,
         ]
         self._force_launch = record(k.forces, force_inputs, dim=self._force_threads)
-        self._resolve_launch = None if k.resolve_well is None else record(k.resolve_well, [
-            self.event_i, self.event_j, self.event_dr, self.event_count, self.v, self.impulse, self.shift, nl.neighbors,
-            bt.bridged_slots, nl.latches, self.ruptures, self.flags, self.params], dim=1)
         self._energy_launch = record(k.forces_and_energy, force_inputs, dim=self._force_threads)
+        self._well_launches = None if k.detect_well is None else (
+            record(k.half_kick, [self.v, self.f, self.dt]),
+            record(k.detect_well, [nl.active, nl.active_count, self.x, self.v, nl.neighbors, bt.bridged_slots,
+                                   self.event_i, self.event_j, self.event_dr, self.event_count, self.dt, self.params,
+                                   self._force_threads], dim=self._force_threads),
+            record(k.resolve_well, [self.event_i, self.event_j, self.event_dr, self.event_count, self.v, self.impulse,
+                                    self.shift, nl.neighbors, bt.bridged_slots, nl.latches, self.ruptures, self.flags,
+                                    self.dt, self.params], dim=1),
+            record(k.drift, [self.x, self.v, self.impulse, self.shift, nl.x_ref, self.dt, nl.rebuild_flag,
+                             self.params]),
+        )
         nl.record_build(self.f, self.potential)
 
     def _rebuild(self, sort: bool = False) -> None:
@@ -199,21 +206,24 @@ class MDEngine:
         takes them: it locates the crossing on the flight however long ago it was)."""
         self._energy_launch.launch()
 
-    def _step_forces(self) -> None:
-        """The step's forces, then (the well law) its events in turn."""
-        self._force_launch.launch()
-        if self._resolve_launch is not None:
-            self._resolve_launch.launch()
+    def _kick_and_drift(self) -> None:
+        """The first half kick and the drift; with the well law its events at d_c between
+        them (`wetmd.kernels.forces.well_kernels`)."""
+        if self._well_launches is None:
+            self._kick_drift.launch()
+            return
+        for launch in self._well_launches:
+            launch.launch()
 
     def step_once(self) -> None:
         """One eager velocity-Verlet step of length dt (one host read of the rebuild flag)."""
         mark = self._mark
-        self._kick_drift.launch()
+        self._kick_and_drift()
         mark("integration")
         if self.neighbor_list.rebuild_flag.numpy()[0]:
             self._rebuild()
         mark("neighbours")
-        self._step_forces()
+        self._force_launch.launch()
         mark("forces")
         self._kick.launch()
         mark("integration")
@@ -226,9 +236,9 @@ class MDEngine:
             wp.capture_begin(device=self.device, force_module_load=False)
             try:
                 for _ in range(GRAPH_STEPS):
-                    self._kick_drift.launch()
+                    self._kick_and_drift()
                     wp.capture_if(self.neighbor_list.rebuild_flag, on_true=self.neighbor_list.rebuild_on_device)
-                    self._step_forces()
+                    self._force_launch.launch()
                     self._kick.launch()
             finally:
                 self._graph = wp.capture_end(device=self.device)
