@@ -96,8 +96,15 @@ BAD_VALUES = [
 
 @pytest.mark.parametrize("data, message", BAD_VALUES)
 def test_bad_values_name_key_value_and_allowed(data, message):
+    """Refused where the scene is read, or where an engine resolves it (its own keys:
+    `wetmd.md.model.check`, `wetmd.ed.model.EDModel.of`), before any run starts."""
+    from wetmd.runner import model_class
+    from wetmd.scene import ENGINES
+
     with pytest.raises(ValueError, match=message):
-        Scene.from_dict(data)
+        scene = Scene.from_dict(data)
+        for engine in ENGINES:
+            model_class(engine).of(scene)
 
 
 def test_every_key_has_a_bad_value_test():

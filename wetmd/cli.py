@@ -29,10 +29,16 @@ from .io.h5md import EXTENSION
 from .scene import ENGINES, Scene
 
 
-def load_scene(path: str | None, overrides: list[str]) -> Scene:
-    """The scene file `path` (the default scene without one) with `--set` `overrides` applied."""
+def load_scene(path: str | None, overrides: list[str], engines: tuple[str, ...] = ()) -> Scene:
+    """The scene file `path` (the default scene without one) with `--set` `overrides`
+    applied, checked by the models of `engines` too (their own keys), before any work."""
+    from .runner import model_class
+
     scene = Scene.load(path) if path else Scene.default()
-    return scene.with_overrides(overrides) if overrides else scene
+    scene = scene.with_overrides(overrides) if overrides else scene
+    for engine in engines:
+        model_class(engine).of(scene)
+    return scene
 
 
 def resolved_scene(scene: Scene) -> str:
@@ -139,7 +145,7 @@ def command_run(args) -> int:
             return 0
         summary = resume_file(out, progress=not args.quiet, announce=announce)
     else:
-        scene = load_scene(args.scene, args.set)
+        scene = load_scene(args.scene, args.set, (args.engine,))
         state = None
         if args.match_temperature and not (args.initial and args.engine == "md"):
             raise ValueError("--match-temperature: needs --initial and --engine md (it fits a hard-sphere state "
@@ -148,7 +154,7 @@ def command_run(args) -> int:
             source, facts = source_facts(args.initial, args.initial_snapshot)
             given = given_keys(args.scene, args.set)
             taken = [fact for fact in facts if fact.partition("=")[0] not in given]
-            scene = load_scene(args.scene, taken + args.set)
+            scene = load_scene(args.scene, taken + args.set, (args.engine,))
             state, moved, ruptured = snapshot_state(args.initial, scene, args.engine, args.initial_snapshot)
             if announce and taken:
                 announce("wetmd: from --initial: " + ", ".join(taken))
@@ -178,7 +184,7 @@ def command_run(args) -> int:
 
 
 def command_scene(args) -> int:
-    scene = load_scene(args.scene, args.set)
+    scene = load_scene(args.scene, args.set, ENGINES)
     print(resolved_scene(scene) if args.resolved else scene.to_toml(), end="")
     return 0
 
@@ -202,7 +208,7 @@ def command_analyze(args) -> int:
 def command_compare(args) -> int:
     from .compare import compare, verdict_line
 
-    scene = load_scene(args.scene, args.set)
+    scene = load_scene(args.scene, args.set, ENGINES)
     out = Path(args.out)
     result = compare(scene, args.seeds, out, tolerance=args.tolerance, t0_tolerance=args.t0_tolerance,
                      progress=not args.quiet, announce=None if args.quiet else print)
@@ -212,12 +218,17 @@ def command_compare(args) -> int:
 
 
 def command_scan(args) -> int:
+    from .runner import model_class
     from .scan import scan
 
     scene = load_scene(args.scene, args.set)
     values = [v.strip() for v in args.values.split(",") if v.strip()]
     for value in values:  # a bad key or value fails here, early, naming the flags it came from
-        scene.with_overrides([f"{args.param}={value}"], source="--param/--values")
+        variant = scene.with_overrides([f"{args.param}={value}"], source="--param/--values")
+        try:
+            model_class(args.engine).of(variant)
+        except ValueError as err:
+            raise ValueError(f"--param/--values {args.param}={value}: {err}") from None
     out = Path(args.out)
     rows = scan(scene, args.param, values, out, engine=args.engine, seeds=args.seeds, scheduler=args.scheduler,
                 workers=args.workers, announce=None if args.quiet else print)

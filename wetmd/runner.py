@@ -124,8 +124,9 @@ def resumable(out: str | Path, scene: Scene, engine: str) -> bool:
 def is_complete(path: str | Path, scene: Scene | None = None) -> bool:
     """True if `path` is a readable run file whose status says it finished — and, given
     `scene`, was made with it (`covers`: the same keys the engine reads, guards no looser)
-    and, for MD, the same resolved model but for the guards (`wetmd.md.model.MDModel`:
-    defaults can change between versions). A rerun reuses only such files."""
+    and the same resolved model but for the guards (`model_class`: defaults can change
+    between versions; an event-driven file from before its model was recorded counts as
+    made with the scene's). A rerun reuses only such files."""
     try:
         with RunFile(path) as run:
             if run.metadata.get("status") != "complete":
@@ -135,14 +136,29 @@ def is_complete(path: str | Path, scene: Scene | None = None) -> bool:
             engine = run.metadata.get("engine")
             if engine not in ENGINES or not covers(run.scene, scene, engine):
                 return False
-            if engine != "md":
-                return True
-            from dataclasses import replace
-
-            from .md.model import MDModel
-
-            made = MDModel.from_metadata(run.metadata)
-            unguarded = {key: 0.0 for key in GUARDS}
-            return made is not None and replace(made, **unguarded) == replace(MDModel.of(scene), **unguarded)
+            model = model_class(engine)
+            made = model.from_metadata(run.metadata)
+            if made is None:
+                return engine == "ed"
+            return _unguarded(made) == _unguarded(model.of(scene))
     except ValueError:
         return False
+
+
+def model_class(engine: str):
+    """The class that resolves a scene into the parameters `engine` runs with."""
+    if engine == "md":
+        from .md.model import MDModel
+
+        return MDModel
+    from .ed.model import EDModel
+
+    return EDModel
+
+
+def _unguarded(model):
+    """`model` with the MD's guards zeroed (they decide whether a run stops, not its path)."""
+    from dataclasses import fields, replace
+
+    names = {f.name for f in fields(model)}
+    return replace(model, **{key: 0.0 for key in GUARDS if key in names})

@@ -29,7 +29,6 @@ from typing import Any, Callable
 
 import tomli_w
 
-from .kernels.laws import contact_time
 from .units import DIAMETER, MASS
 
 ENGINES = ("md", "ed")
@@ -371,12 +370,8 @@ class Scene:
 
     # ----------------------------------------------------------------- checks
     def _check_consistency(self) -> None:
-        dc = self.rupture_distance
-        md = self["md"]
-        if md["shell_width"] is not None and md["shell_width"] >= dc - DIAMETER:
-            raise ValueError(
-                f"md.shell_width = {md['shell_width']!r}: must be below rupture_distance - 1 = {dc - DIAMETER:.6g}"
-            )
+        """What both engines read, checked across keys (each engine checks its own section
+        in its model: `wetmd.md.model.check`, `wetmd.ed.model.EDModel.of`)."""
         if self.rupture_energy == 0 and self["run"]["t_unit"] == "t0":
             raise ValueError(
                 "run.t_unit = 't0' with capillary.rupture_energy = 0: t0 is infinite for a dry gas; "
@@ -391,25 +386,6 @@ class Scene:
             raise ValueError(
                 f"run.sample_interval = {self['run']['sample_interval']!r}: must be at most run.t_end = "
                 f"{self['run']['t_end']!r}"
-            )
-        t_c = contact_time(md["stiffness"], md["core"])
-        if md["dt"] is not None and md["dt"] > t_c / 10.0:
-            raise ValueError(
-                f"md.dt = {md['dt']!r}: too large for the contact time {t_c:.4g}; "
-                f"allowed is dt <= {t_c / 10:.4g} (contact_time / 10)"
-            )
-        reach = dc + md["skin"]
-        if reach >= self.box_length / 2.0:
-            raise ValueError(
-                f"system.n_particles = {self.n_particles}: box length {self.box_length:.4g} is too small for "
-                f"the neighbour reach rupture_distance + md.skin = {reach:.4g}; allowed is L > 2 * {reach:.4g}: "
-                "add particles or lower volume_fraction"
-            )
-        cell = self["ed"]["cell_size"]
-        if cell is not None and not dc <= cell <= self.box_length / 3.0:
-            raise ValueError(
-                f"ed.cell_size = {cell!r}: allowed is rupture_distance = {dc} <= cell_size <= L/3 = "
-                f"{self.box_length / 3:.4g}"
             )
 
 

@@ -1,8 +1,8 @@
 """The run loop shared by both engines: sample, check, write, checkpoint, show progress.
 
-An engine provides ``advance_to(t)``, ``observables()``, ``state()``, ``synchronize()``,
-``checkpoint()``, ``metadata()``, ``step``, ``time``, ``energy_tolerance`` and
-``wall_time``; this module does the rest, in this order at every sample time t
+An engine implements `Engine` (both `wetmd.md.MDEngine` and
+`wetmd.ed.EventDrivenEngine` do); this module does the rest, in this order at every
+sample time t
 (``scene.sample_times(start)``: a run that continues a state at t > 0 starts its
 samples there):
 
@@ -37,6 +37,7 @@ import threading
 import time as wallclock
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Protocol, runtime_checkable
 
 import numpy as np
 
@@ -45,9 +46,54 @@ from .io.checkpoint import write_checkpoint
 from .io.h5md import H5MDWriter
 from .progress import ProgressBar
 from .scene import Scene
+from .state import State
 
 DRIFT_WINDOW = 0.25
 """Window of the ``energy_drift`` check [t0] (a dry scene: [t_end])."""
+
+
+@runtime_checkable
+class Engine(Protocol):
+    """The contract of an engine with the run loop. Times in tau, energies in dE."""
+
+    name: str
+    """"md" or "ed": the scene section the engine reads (`wetmd.scene.ENGINES`)."""
+    energy_tolerance: float
+    """Largest relative error of E_kin + E_pot + E_diss against E_0 before the run stops."""
+    drift_tolerance: float
+    """Largest change of that balance over `DRIFT_WINDOW` t0, over the mean E_kin there."""
+    wall_time: float
+    """Seconds of wall time spent advancing, over the run's whole life (resumes included)."""
+
+    @property
+    def time(self) -> float:
+        """The simulated time now."""
+
+    @property
+    def step(self) -> int:
+        """Steps (MD) or events (event-driven) since the run's origin."""
+
+    def advance_to(self, t: float) -> None:
+        """Advance to time `t` (the MD: to the step nearest it)."""
+
+    def observables(self) -> dict[str, float]:
+        """kinetic_energy, potential_energy, dissipated_energy, bridge_count, rupture_count, ..."""
+
+    def state(self) -> State:
+        """The state now, in particle order."""
+
+    def synchronize(self) -> None:
+        """Make the present a point the run can be restored to bit for bit."""
+
+    def checkpoint(self) -> dict:
+        """Everything `restore` needs: arrays and the engine's clock, whole."""
+
+    @classmethod
+    def restore(cls, scene: Scene, saved: dict) -> "Engine":
+        """The engine as it was at `checkpoint`."""
+
+    def metadata(self) -> dict:
+        """What the run file records of the engine (device, resolved model)."""
 
 
 @dataclass
@@ -103,7 +149,7 @@ class _StopRequest:
             signal.signal(sig, handler)
 
 
-def run(engine, scene: Scene, writer: H5MDWriter, progress: bool = True, checkpoint=None,
+def run(engine: Engine, scene: Scene, writer: H5MDWriter, progress: bool = True, checkpoint=None,
         resume: dict | None = None) -> Summary:
     """Advance `engine` to the scene's end, writing every sample and snapshot.
 

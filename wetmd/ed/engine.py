@@ -20,6 +20,7 @@ from __future__ import annotations
 import heapq
 import math
 import time as wallclock
+from dataclasses import asdict, dataclass, fields
 
 import numpy as np
 
@@ -29,6 +30,7 @@ from ..state import State, normalise_pairs
 from ..units import DIAMETER, MASS, REDUCED_MASS
 from .collisions import core_collision, well_edge
 from .flight import INF, time_to_reach_inward, time_to_reach_outward
+from .model import EDModel
 
 CORE, EDGE, FORM, WALL, CELL = range(5)
 """Event kinds: core contact at d; bridged pair at d_c going out; unbridged pair at
@@ -36,6 +38,25 @@ d_c coming in (thick film: the bridge forms); wall; cell crossing."""
 
 OVERLAP_TOLERANCE = 1e-9
 """Relative tolerance [d] on r >= d and r <= d_c in `validate` (rounding only)."""
+
+
+@dataclass
+class EDClock:
+    """The event-driven engine's clock and ledger, saved and restored whole (its fields are
+    the checkpoint's scalars): the time [tau], events and ruptures so far, the energy the
+    cores dissipated (restitution < 1) [dE], E_kin + E_diss at the start [dE], wall time [s]."""
+
+    time: float
+    events: int
+    ruptures: int
+    core_losses: float
+    initial_energy: float
+    wall_time: float
+
+    @classmethod
+    def from_saved(cls, saved: dict) -> "EDClock":
+        cast = {"float": float, "int": int}
+        return cls(**{f.name: cast[f.type](saved[f.name]) for f in fields(cls)})
 
 
 class EventDrivenEngine:
@@ -50,40 +71,43 @@ class EventDrivenEngine:
 
     name = "ed"
 
-    def __init__(self, scene: Scene, state: State, form_inside: bool = True):
-        self.scene = scene
-        self.box = Box.of(scene)
+    def __init__(self, scene: Scene, state: State, form_inside: bool = True, clock: EDClock | None = None):
+        self.model = model = EDModel.of(scene)
+        self.box = Box(model.length, model.periodic_z)
         if not np.isclose(state.box_length, self.box.length, rtol=1e-12):
             raise ValueError(f"state box {state.box_length} differs from the scene's {self.box.length}")
         self.n = state.n_particles
         self.length = self.box.length
         self.half = 0.5 * self.length
-        self.dc = scene.rupture_distance
+        self.dc = model.rupture_distance
         self.dc2 = self.dc**2
         self.d2 = DIAMETER**2
-        self.rupture_energy = scene.rupture_energy
-        self.restitution = scene["contact"]["restitution"]
-        self.thick = scene["capillary"]["film"] == "thick"
-        self.walls = not self.box.periodic_z
+        self.rupture_energy = model.rupture_energy
+        self.restitution = model.restitution
+        self.thick = model.film == "thick"
+        self.walls = not model.periodic_z
 
+        if clock is None:  # a new run from `state`
+            clock = EDClock(time=state.time, events=state.step, ruptures=state.ruptures,
+                            core_losses=state.dissipated - state.ruptures * self.rupture_energy,
+                            initial_energy=state.kinetic_energy() + state.dissipated, wall_time=0.0)
         self.v = state.velocities.tolist()
-        self.events = state.step
-        self.ruptures = state.ruptures
-        self.core_losses = state.dissipated - state.ruptures * self.rupture_energy
+        self.events = clock.events
+        self.ruptures = clock.ruptures
+        self.core_losses = clock.core_losses
         self.partners: list[set[int]] = [set() for _ in range(self.n)]
         for i, j in normalise_pairs(state.bridges).tolist():
             self._bond(i, j)
         if self.thick and form_inside:
             for i, j in self.box.pairs_within(state.positions, self.dc).tolist():
                 self._bond(i, j)
-        self.initial_energy = state.kinetic_energy() + state.dissipated
-        self.wall_time = 0.0
+        self.initial_energy = clock.initial_energy
+        self.wall_time = clock.wall_time
 
-        cell = scene["ed"]["cell_size"] or self.dc
-        self.n_cells = max(1, int(self.length // cell))
+        self.n_cells = model.cells
         self.cell_width = self.length / self.n_cells
         self._stencils: dict[tuple[int, int, int], tuple] = {}
-        self._start_from(state.positions, state.images, state.time)
+        self._start_from(state.positions, state.images, clock.time)
 
     def _start_from(self, positions: np.ndarray, images: np.ndarray, time: float) -> None:
         """(Re)start the schedule: all particles at `time`, cells from the positions, a fresh heap."""
@@ -112,25 +136,24 @@ class EventDrivenEngine:
         state = self.state()
         self._start_from(state.positions, state.images, self.time)
 
+    def clock(self) -> EDClock:
+        """The engine's clock and ledger now."""
+        return EDClock(time=self.time, events=self.events, ruptures=self.ruptures, core_losses=self.core_losses,
+                       initial_energy=self.initial_energy, wall_time=self.wall_time)
+
     def checkpoint(self) -> dict:
-        """Everything `restore` needs (call right after `synchronize`)."""
+        """Everything `restore` needs (call right after `synchronize`): the particles and
+        bridges, and the `clock` whole."""
         state = self.state()
-        return {
-            "positions": state.positions, "velocities": state.velocities, "images": state.images,
-            "bridges": state.bridges, "time": self.time, "events": self.events, "ruptures": self.ruptures,
-            "core_losses": self.core_losses, "initial_energy": self.initial_energy, "wall_time": self.wall_time,
-        }
+        return {"positions": state.positions, "velocities": state.velocities, "images": state.images,
+                "bridges": state.bridges, **asdict(self.clock())}
 
     @classmethod
     def restore(cls, scene: Scene, saved: dict) -> "EventDrivenEngine":
-        """The engine as it was when `checkpoint` was taken."""
-        state = State(saved["positions"], saved["velocities"], scene.box_length, saved["images"], saved["bridges"],
-                      float(saved["time"]), int(saved["events"]), int(saved["ruptures"]))
-        engine = cls(scene, state, form_inside=False)
-        engine.core_losses = float(saved["core_losses"])
-        engine.initial_energy = float(saved["initial_energy"])
-        engine.wall_time = float(saved["wall_time"])
-        return engine
+        """The engine as it was when `checkpoint` was taken, built whole from it (the
+        bridges as saved: no thick-film formation at the start)."""
+        state = State(saved["positions"], saved["velocities"], scene.box_length, saved["images"], saved["bridges"])
+        return cls(scene, state, form_inside=False, clock=EDClock.from_saved(saved))
 
     # ------------------------------------------------------------------ bonds
     def _bond(self, i: int, j: int) -> None:
@@ -409,7 +432,8 @@ class EventDrivenEngine:
     """Tolerance on the balance's change over 0.25 t0 against the mean kinetic energy there: rounding only."""
 
     def metadata(self) -> dict:
-        return {"device": "python", "cell_width": self.cell_width}
+        """The device and the scene's resolved model, field by field (`EDModel.metadata`)."""
+        return {"device": "python", "cell_width": self.cell_width, **self.model.metadata()}
 
     def validate(self) -> list[str]:
         """Invariants of the model at the present time; returns the violations found (empty if clean).

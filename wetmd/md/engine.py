@@ -46,6 +46,7 @@ from __future__ import annotations
 
 import math
 import time
+from dataclasses import asdict, dataclass, fields
 
 import numpy as np
 
@@ -67,6 +68,31 @@ ADAPT_STEPS = 1024
 clock, counted from its start, so that the trajectory does not depend on the sampling."""
 
 
+@dataclass
+class MDClock:
+    """The MD engine's clock and ledger, saved and restored whole (its fields are the
+    checkpoint's scalars). `t_start` is the time at step `steps_base` (the last change of
+    dt), `steps_taken` this engine's steps, `step_offset` those of the state it began
+    from, `ruptures` and `dissipated_before` [dE] what its device counters add to."""
+
+    t_start: float
+    steps_taken: int
+    steps_base: int
+    step_offset: int
+    level: int
+    rebuilds: int
+    ruptures: int
+    dissipated_before: float
+    wall_time: float
+
+    @classmethod
+    def from_saved(cls, saved: dict) -> "MDClock":
+        """The clock of a checkpoint's scalars (older checkpoints lack `steps_base`, `level`)."""
+        defaults = {"steps_base": 0, "level": 0}
+        cast = {"float": float, "int": int}
+        return cls(**{f.name: cast[f.type](saved.get(f.name, defaults.get(f.name))) for f in fields(cls)})
+
+
 class MDEngine:
     """Soft-sphere MD with hysteretic capillary bridges, on Warp's CPU or CUDA device.
 
@@ -78,12 +104,14 @@ class MDEngine:
             level of the state's core stiffness where it records one (a continuation keeps
             its source's core), else the rule's at the state's temperature.
         latches: the stiffness latch of each of the state's bridges (a checkpoint's), else none.
+        clock: the clock and ledger to continue (a checkpoint's: `restore`), else a new one
+            from the state's time and counters.
     """
 
     name = "md"
 
     def __init__(self, scene: Scene, state: State, graph: bool = True, level: int | None = None,
-                 latches=None):
+                 latches=None, clock: MDClock | None = None):
         wp = init_warp()
         from ..kernels.md import (
             FLAG_COUNT,
@@ -96,13 +124,10 @@ class MDEngine:
         self.wp = wp
         self.scene = scene
         md = scene["md"]
-        if scene["contact"]["restitution"] != 1.0:
-            raise ValueError(
-                f"contact.restitution = {scene['contact']['restitution']!r}: the MD engine has elastic cores "
-                "only (allowed: 1.0); use --engine ed for restitution < 1"
-            )
         self.box = Box.of(scene)
         self.base_model = MDModel.of(scene)
+        if clock is not None:
+            level = clock.level
         self.model = self.base_model.at_level(self.base_model.start_level(state) if level is None else level)
         self.kernels = build_kernels(self.model.features)
         self.params = fill_params(self.model)
@@ -114,14 +139,20 @@ class MDEngine:
         self.drift_tolerance = self.model.drift_tolerance
         self.max_overlap = md["max_overlap"]
         self.rupture_energy = scene.rupture_energy
-        self.t_start = state.time  # the time at steps_taken = steps_base: the last change of dt
-        self.steps_taken = 0  # by this engine; `step` adds the initial state's count
-        self.steps_base = 0
-        self.step_offset = state.step
-        self.wall_time = 0.0
+        restored = clock is not None
+        if not restored:  # a new run from `state`
+            clock = MDClock(t_start=state.time, steps_taken=0, steps_base=0, step_offset=state.step,
+                            level=self.model.level, rebuilds=0, ruptures=state.ruptures,
+                            dissipated_before=state.dissipated - state.ruptures * scene.rupture_energy,
+                            wall_time=0.0)
+        self.t_start = clock.t_start  # the time at steps_taken = steps_base: the last change of dt
+        self.steps_taken = clock.steps_taken  # by this engine; `step` adds the initial state's count
+        self.steps_base = clock.steps_base
+        self.step_offset = clock.step_offset
+        self.wall_time = clock.wall_time
         self._phase_time = None
-        self.ruptures_before = state.ruptures
-        self.dissipated_before = state.dissipated - state.ruptures * scene.rupture_energy
+        self.ruptures_before = clock.ruptures
+        self.dissipated_before = clock.dissipated_before
 
         T = scalar_type(self.model.precision)
         self.np_dtype = np.float64 if md["precision"] == "float64" else np.float32
@@ -155,6 +186,8 @@ class MDEngine:
         self._graph = None
         self._record()
         self.neighbor_list.rebuild_on_device(forced=True, collect=False)  # the table holds the initial bridges
+        if restored:
+            self.neighbor_list.rebuilds = clock.rebuilds  # its count, the start-up rebuild not counted
         self._forces()
 
     # ------------------------------------------------------------------ steps
@@ -336,32 +369,28 @@ class MDEngine:
         self._rebuild(sort=True)
         self._forces()
 
+    def clock(self) -> MDClock:
+        """The engine's clock and ledger now."""
+        return MDClock(t_start=self.t_start, steps_taken=self.steps_taken, steps_base=self.steps_base,
+                       step_offset=self.step_offset, level=self.model.level, rebuilds=self.rebuilds,
+                       ruptures=self.rupture_count(), dissipated_before=self.dissipated_before,
+                       wall_time=self.wall_time)
+
     def checkpoint(self) -> dict:
-        """Everything `restore` needs (call right after `synchronize`), in native precision."""
+        """Everything `restore` needs (call right after `synchronize`), in native precision:
+        the particles' arrays, the bridges with their latches, and the `clock` whole."""
         state = self.state()
         _, latches = self.bridge_table.pairs_and_latches(self.ids.numpy())
         return {
             "positions": self._by_id(self.x), "velocities": self._by_id(self.v), "images": self._by_id(self.image),
-            "bridges": state.bridges, "latches": latches, "t_start": self.t_start, "steps_taken": self.steps_taken,
-            "steps_base": self.steps_base, "level": self.model.level, "step_offset": self.step_offset,
-            "rebuilds": self.rebuilds, "ruptures": state.ruptures, "dissipated_before": self.dissipated_before,
-            "wall_time": self.wall_time,
+            "bridges": state.bridges, "latches": latches, **asdict(self.clock()),
         }
 
     @classmethod
     def restore(cls, scene: Scene, saved: dict) -> "MDEngine":
-        """The engine as it was when `checkpoint` was taken."""
+        """The engine as it was when `checkpoint` was taken, built whole from it."""
         state = State(saved["positions"], saved["velocities"], scene.box_length, saved["images"], saved["bridges"])
-        engine = cls(scene, state, level=int(saved.get("level", 0)), latches=saved.get("latches"))
-        engine.t_start = float(saved["t_start"])
-        engine.steps_taken = int(saved["steps_taken"])
-        engine.steps_base = int(saved.get("steps_base", 0))
-        engine.step_offset = int(saved["step_offset"])
-        engine.neighbor_list.rebuilds = int(saved["rebuilds"])
-        engine.ruptures_before = int(saved["ruptures"])
-        engine.dissipated_before = float(saved["dissipated_before"])
-        engine.wall_time = float(saved["wall_time"])
-        return engine
+        return cls(scene, state, latches=saved.get("latches"), clock=MDClock.from_saved(saved))
 
     # ------------------------------------------------------------------ read-out
     @property

@@ -53,6 +53,40 @@ def half_list(choice: str, device: str) -> bool:
     return choice == "half" or (choice == "auto" and device == "cpu")
 
 
+def check(scene: Scene) -> None:
+    """The MD's own checks of a scene, each a ValueError naming the key, the value and what
+    is allowed (the scene checks what both engines read; `MDModel.of` calls this)."""
+    md = scene["md"]
+    if scene["contact"]["restitution"] != 1.0:
+        raise ValueError(
+            f"contact.restitution = {scene['contact']['restitution']!r}: the MD engine has elastic cores "
+            "only (allowed: 1.0); use --engine ed for restitution < 1"
+        )
+    if md["shell_width"] is not None and md["shell_width"] >= scene.rupture_distance - DIAMETER:
+        raise ValueError(
+            f"md.shell_width = {md['shell_width']!r}: must be below rupture_distance - 1 = "
+            f"{scene.rupture_distance - DIAMETER:.6g}"
+        )
+    t_c = contact_time(md["stiffness"], md["core"])
+    if md["dt"] is not None and md["dt"] > t_c / 10.0:
+        raise ValueError(
+            f"md.dt = {md['dt']!r}: too large for the contact time {t_c:.4g}; "
+            f"allowed is dt <= {t_c / 10:.4g} (contact_time / 10)"
+        )
+    reach = scene.rupture_distance + md["skin"]
+    if reach >= scene.box_length / 2.0:
+        raise ValueError(
+            f"system.n_particles = {scene.n_particles}: box length {scene.box_length:.4g} is too small for "
+            f"the neighbour reach rupture_distance + md.skin = {reach:.4g}; allowed is L > 2 * {reach:.4g}: "
+            "add particles or lower volume_fraction"
+        )
+    if scene.n_particles > MAX_PARTICLES:
+        raise ValueError(
+            f"system.n_particles = {scene.n_particles}: the MD engine holds at most {MAX_PARTICLES} particles "
+            "(a neighbour-list slot keeps its partner's index in 26 bits beside the pair's periodic image)"
+        )
+
+
 @dataclass(frozen=True)
 class MDModel:
     """Resolved parameters of one MD run (see the module docstring)."""
@@ -94,11 +128,7 @@ class MDModel:
     def of(cls, scene: Scene) -> "MDModel":
         md, capillary = scene["md"], scene["capillary"]
         wet = scene.rupture_energy > 0
-        if scene.n_particles > MAX_PARTICLES:
-            raise ValueError(
-                f"system.n_particles = {scene.n_particles}: the MD engine holds at most {MAX_PARTICLES} particles "
-                "(a neighbour-list slot keeps its partner's index in 26 bits beside the pair's periodic image)"
-            )
+        check(scene)
         dc = scene.rupture_distance
         width = md["shell_width"] if md["shell_width"] is not None else default_shell_width(
             capillary["film"], md["force_law"], dc)
