@@ -127,7 +127,7 @@ def test_partition_of_a_mass_class_is_that_of_its_clusters_alone():
     moving = energies.partition(energies.masses == 2)
     assert moving.T_tr == pytest.approx(2 * 0.2**2 / 3, rel=1e-12) and moving.f_rot == 2 and moving.f_int == 1
     alone = energies.partition(energies.masses == 1)
-    assert alone.T_tr == pytest.approx(0.6**2 / 3, rel=1e-12) and alone.f_rot == 0 and alone.T_rot == 0.0
+    assert alone.T_tr == pytest.approx(0.6**2 / 3, rel=1e-12) and alone.f_rot == 0 and np.isnan(alone.T_rot)
     whole = energies.partition()
     assert whole.E_tr + whole.E_rot + whole.E_int == pytest.approx(state.kinetic_energy(), rel=1e-12)
     assert whole.E_rot == pytest.approx(spinning.E_rot + moving.E_rot + alone.E_rot, rel=1e-12)
@@ -244,9 +244,13 @@ def test_partial_clusters_follow_the_bonds_around_the_box(rng):
     np.testing.assert_allclose(radius[: m // 2], np.sqrt(((2 * shells + 1) ** 2 - 1) / 12), rtol=1e-12)
 
 
-def test_partition_leaves_out_percolating_clusters():
-    """A chain that wraps around the box, drifting, beside a translating dimer: the
-    partition is that of the dimer alone (the wrapped chain has no inertia of its own)."""
+def test_partition_counts_every_cluster_the_percolating_one_too():
+    """A chain of m = L particles that wraps around the box, drifting at (0.1, 0.2, 0), beside
+    a translating dimer. The paper's partition divides all 3N degrees of freedom: the ring
+    translates (3) and cannot rotate (0 rotational, 3 m - 3 internal), the dimer 3 / 2 / 1;
+    every motion here is translation, so T_tr = 2 E_kin / 6 and T_int = 0. The former
+    variant, percolating clusters left out, is the dimer's alone; with no cluster left it
+    has no temperatures at all (NaN)."""
     m = int(L)
     ring, ring_bonds = chain(m)
     ring_bonds = ring_bonds + [(m - 1, 0)]
@@ -257,9 +261,18 @@ def test_partition_leaves_out_percolating_clusters():
     clusters = Clusters(box, 10.0).compute(state)
     assert clusters.percolating.sum() == 1
     p = energy_partition(clusters)
-    assert p.f_tr == 3 and p.f_rot == 2 and p.f_int == 1
-    assert p.E_tr == pytest.approx(0.5 * 2 * (0.3**2 + 0.1**2), rel=1e-12)
+    assert p.f_tr == 6 and p.f_rot == 2 and p.f_int == (3 * m - 3) + 1
+    assert p.f_tr + p.f_rot + p.f_int == 3 * (m + 2)  # all 3N
+    ring_energy, dimer_energy = 0.5 * m * (0.1**2 + 0.2**2), 0.5 * 2 * (0.3**2 + 0.1**2)
+    assert p.E_tr == pytest.approx(ring_energy + dimer_energy, rel=1e-12)
+    assert p.T_tr == pytest.approx(2 * (ring_energy + dimer_energy) / 6, rel=1e-12)
     assert abs(p.E_rot) < 1e-12 and abs(p.E_int) < 1e-12
+    former = energy_partition(clusters, include_percolating=False)
+    assert former.f_tr == 3 and former.f_rot == 2 and former.f_int == 1
+    assert former.E_tr == pytest.approx(dimer_energy, rel=1e-12)
+    ring_only = Clusters(box, 10.0).compute(structure(ring, ring_bonds, v[:m])[1])
+    assert np.isnan(energy_partition(ring_only, include_percolating=False).T_tr)  # not 0.0
+    assert energy_partition(ring_only).T_tr == pytest.approx(2 * ring_energy / 3, rel=1e-12)
 
 
 def test_box_counting_is_fitted_between_its_saturations():

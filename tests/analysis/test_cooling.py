@@ -54,6 +54,25 @@ def test_growth_fit_finds_the_onset_and_the_exponent():
     assert -np.polyfit(np.log(t), np.log(n), 1)[0] == pytest.approx(4.9, abs=0.1)
 
 
+def test_growth_with_the_papers_onset_t_star_equal_to_t0():
+    """The paper's method sets t* = t0. On n_cl = A (t - t0)^-2 it recovers xi = 2 exactly
+    (over the snapshots after t0); on data whose onset is really 0.8 t0 it reports the
+    slope of log n against log(t - t0), which is not 2 (here 1.49 over t0..3t0), where the
+    free fit finds 2 again: the two methods answer different questions."""
+    from wetmd.analysis.growth import fit_growth, fit_growth_from
+
+    t0 = 100.0
+    t = np.linspace(100, 300, 12)
+    exact = fit_growth_from(t, 5e6 * np.where(t > t0, t - t0, 1.0) ** -2.0, t0, t_star=t0)
+    assert exact.xi == pytest.approx(2.0, abs=1e-12) and exact.t_star == t0
+    assert exact.window == (t[1], 300.0) and exact.points == 11  # t = t0 itself left out: log 0
+    early = 5e6 * (t - 80.0) ** -2.0
+    onset_t0 = fit_growth_from(t, early, t0, t_star=t0)
+    assert onset_t0.xi == pytest.approx(-np.polyfit(np.log(t[1:] - t0), np.log(early[1:]), 1)[0], rel=1e-12)
+    assert onset_t0.xi == pytest.approx(1.49, abs=0.01)
+    assert fit_growth(t, early, t0).xi == pytest.approx(2.0, abs=1e-3)
+
+
 def test_growth_fit_window_leaves_out_early_and_finite_size_snapshots():
     from wetmd.analysis.growth import fit_growth
 

@@ -9,7 +9,9 @@ from wetmd.cli import main
 
 KEYS = ["t0_theory", "t0_fit", "gamma_late", "percolation_time", "fractal_dimension_rg", "fractal_dimension_box",
         "coordination_final", "time", "temperature", "cluster_count", "cluster_mass_mean",
-        "largest_cluster_fraction", "T_tr", "T_rot", "T_int", "coordination_mean"]
+        "largest_cluster_fraction", "T_tr", "T_rot", "T_int", "dof_fraction_tr", "dof_fraction_rot",
+        "dof_fraction_int", "T_tr_without_percolating", "growth_exponent_t0", "growth_exponent_t0_ci",
+        "growth_exponent", "coordination_mean"]
 
 
 @pytest.fixture(scope="module")
@@ -32,6 +34,11 @@ def test_analyze_writes_summary_and_figures(run_file, tmp_path, capsys):
     assert run["t0_fit"] == pytest.approx(run["t0_theory"], rel=0.05)
     assert len(run["cluster_count"]) == len(run["snapshot_time"]) == 4
     assert run["cluster_count"][0] == 300  # all singles at t = 0
+    # the partition over every cluster divides all 3N degrees of freedom, at every snapshot
+    for k in range(4):
+        assert run["dof_fraction_tr"][k] + run["dof_fraction_rot"][k] + run["dof_fraction_int"][k] == \
+            pytest.approx(1.0, rel=1e-12)
+    assert run["dof_fraction_tr"][0] == 1.0 and run["T_rot"][0] is None  # singles only: no rotation (NaN)
     for name in ("cooling", "partition", "mass_distribution", "growth", "rg_mass", "largest_cluster", "coordination"):
         assert (out / f"{name}.png").stat().st_size > 1000
     assert "cooling.png" in (out / "summary.md").read_text()
@@ -76,6 +83,8 @@ def test_missing_values_say_why(run_file, tmp_path, capsys):
     assert "no late-law fit" in (out / "summary.md").read_text()  # the cooling caption
     assert summary["fractal_dimension_rg"] is None and summary["fractal_dimension_rg_ci"] == [None, None]
     assert "fractal_dimension_rg = not fitted (fewer than 2 bins of 3+ clusters of mass >= 10)" in printed
+    assert summary["growth_exponent_t0"] is None  # no snapshot after t0
+    assert "growth_exponent_t0 = not fitted: fewer than 5 snapshots after t0" in printed
 
 
 def test_fractal_interval_covers_a_known_dimension():

@@ -90,7 +90,7 @@ def _cooling(plt, log, runs, colours, xlabel):
 
 
 def _partition(plt, log, runs, colours, xlabel):
-    fig, ax = plt.subplots(figsize=(6.5, 4.5))
+    fig, (top, ax) = plt.subplots(2, 1, figsize=(6.5, 7.0), sharex=True, gridspec_kw={"height_ratios": [1, 1.6]})
     floor = None
     for run in runs:
         for key in ("T_tr", "T_rot", "T_int"):
@@ -100,23 +100,34 @@ def _partition(plt, log, runs, colours, xlabel):
                 floor = positive.min() if floor is None else min(floor, positive.min())
     floor = (floor or 1e-4) / 3
     zeros = False
+    styles = (("tr", "o", "-"), ("rot", "s", "--"), ("int", "^", ":"))
     for run in runs:
         c = colours[id(run)]
         x = _scaled_time(run, "snapshot_time")
-        for key, marker, line in (("T_tr", "o", "-"), ("T_rot", "s", "--"), ("T_int", "^", ":")):
-            values = np.asarray(run[key], dtype=float) / run["T0"]
+        for kind, marker, line in styles:
+            if f"dof_fraction_{kind}" in run:
+                top.plot(x, run[f"dof_fraction_{kind}"], marker=marker, ls=line, ms=4, color=c,
+                         label=f"f_{kind} / 3N, {_label(run)}")
+            values = np.asarray(run[f"T_{kind}"], dtype=float) / run["T0"]
             ax.semilogy(x, np.where(values > 0, values, np.nan), marker=marker, ls=line, ms=4, color=c,
-                        label=f"{key}, {_label(run)}")
+                        label=f"T_{kind}, {_label(run)}")
             if (values <= 0).any():
                 zeros = True
                 ax.semilogy(x[values <= 0], np.full((values <= 0).sum(), floor), marker=marker, ls="none",
                             mfc="none", ms=6, color=c)
+    top.set_ylabel("fraction of the 3N\ndegrees of freedom")
+    top.set_ylim(0, 1)
+    top.legend(fontsize=7, ncol=1 if len(runs) == 1 else 2)
+    top.set_title("Energy partition over every cluster, percolating ones included", fontsize=9)
     ax.set_xlabel(xlabel)
     ax.set_ylabel(r"$T_x / T_0$")
     ax.legend(fontsize=8, ncol=1 if len(runs) == 1 else 2)
-    caption = "Energy partition per snapshot: translation T_tr, rotation T_rot, internal T_int"
+    caption = ("Energy partition per snapshot over every cluster (percolating ones translate but do not "
+               "rotate): the fractions of the 3N degrees of freedom (top) and the temperatures of "
+               "translation T_tr, rotation T_rot, internal motion T_int (bottom; none where a kind has no "
+               "degrees of freedom)")
     if zeros:
-        caption += " (open markers on the lower edge: zero, e.g. no clusters that can rotate yet)"
+        caption += "; open markers on the lower edge: zero"
     log.save(fig, "partition.png", caption)
 
 

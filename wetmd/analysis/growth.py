@@ -1,10 +1,12 @@
 """Cluster growth after t0: n_cl ~ (t - t*)^(-xi) (docs/model.md; xi about 2 in the paper).
 
 The number of clusters (singles included) falls as a power of the time since an onset
-t* near t0, which is fitted with the exponent rather than set to 0: with t* = 0 the
-local log-log slope is xi t / (t - t*), for t* = 0.9 t0 and xi = 2 about 4.9 over
-t0..3t0. The fit window: snapshots from t0 on, while the largest cluster holds under
-half of the particles (before percolation and finite size).
+t*. The paper sets the onset, t* = t0 (its Eqs. 26-27): `fit_growth_from` fits xi with
+t* given, the primary result. `fit_growth` fits t* with the exponent, a second opinion
+(with t* = 0 the local log-log slope is xi t / (t - t*), for t* = 0.9 t0 and xi = 2
+about 4.9 over t0..3t0). The fit window: snapshots from t0 on (after it, with t* = t0),
+while the largest cluster holds under half of the particles (before percolation and
+finite size).
 """
 
 from __future__ import annotations
@@ -33,6 +35,34 @@ class GrowthFit:
 NOT_FITTED = GrowthFit(math.nan, math.nan, (math.nan, math.nan), (math.nan, math.nan), 0)
 
 
+def _window(times, cluster_count, t0: float, largest_fraction, after: bool):
+    """The snapshots of the fit window: (times, counts)."""
+    times = np.asarray(times, dtype=float)
+    counts = np.asarray(cluster_count, dtype=float)
+    if math.isfinite(t0):
+        use = ((times > t0) if after else (times >= t0)) & (counts > 0)
+    else:
+        use = times > 0
+    if largest_fraction is not None:
+        use &= np.asarray(largest_fraction, dtype=float) < LARGEST_FRACTION_LIMIT
+    return times[use], counts[use]
+
+
+def fit_growth_from(times, cluster_count, t0: float, t_star: float, largest_fraction=None) -> GrowthFit:
+    """xi of log n_cl = log A - xi log(t - t*) with the onset `t_star` [time] given (the
+    paper's t* = t0), by least squares over the window's snapshots after t_star; the
+    interval is xi +- 1.96 of its standard error. `NOT_FITTED` with fewer than five."""
+    t, n = _window(times, cluster_count, t0, largest_fraction, after=True)
+    t, n = t[t > t_star], n[t > t_star]
+    if len(t) < 5 or not math.isfinite(t_star):
+        return NOT_FITTED
+    (slope, _), cov = np.polyfit(np.log(t - t_star), np.log(n), 1, cov=True)
+    error = math.sqrt(cov[0, 0]) if np.isfinite(cov[0, 0]) else math.nan
+    xi = -float(slope)
+    return GrowthFit(xi, float(t_star), (xi - 1.96 * error, xi + 1.96 * error), (float(t.min()), float(t.max())),
+                     int(len(t)))
+
+
 def fit_growth(times, cluster_count, t0: float, largest_fraction=None) -> GrowthFit:
     """Least squares of log n_cl = log A - xi log(t - t*) over the window (module doc).
 
@@ -40,12 +70,7 @@ def fit_growth(times, cluster_count, t0: float, largest_fraction=None) -> Growth
     standard error from the fit's covariance. `NOT_FITTED` (NaNs) with fewer than five
     snapshots in the window or a fit that does not converge.
     """
-    times = np.asarray(times, dtype=float)
-    counts = np.asarray(cluster_count, dtype=float)
-    use = (times >= t0) & (counts > 0) if math.isfinite(t0) else times > 0
-    if largest_fraction is not None:
-        use &= np.asarray(largest_fraction, dtype=float) < LARGEST_FRACTION_LIMIT
-    t, n = times[use], counts[use]
+    t, n = _window(times, cluster_count, t0, largest_fraction, after=False)
     if len(t) < 5:
         return NOT_FITTED
     first = float(t.min())

@@ -24,7 +24,7 @@ from .clusters import (
     fractal_fit,
 )
 from .cooling import fit_gamma, fit_t0
-from .growth import fit_growth
+from .growth import fit_growth, fit_growth_from
 from .partition import energy_partition
 from .structure import box_counting, box_counting_fit, partial_clusters, two_regime_fit
 
@@ -62,7 +62,9 @@ def _summarise(path, run, scene, box, time, temperature, snapshot_times, metadat
     rng = np.random.default_rng(seed)
 
     series = {k: [] for k in ("cluster_count", "cluster_mass_mean", "largest_cluster_fraction",
-                              "T_tr", "T_rot", "T_int", "coordination_mean", "percolating",
+                              "T_tr", "T_rot", "T_int", "dof_fraction_tr", "dof_fraction_rot", "dof_fraction_int",
+                              "T_tr_without_percolating", "T_rot_without_percolating",
+                              "T_int_without_percolating", "coordination_mean", "percolating",
                               "reaches_across", "bound_pairs_left_out")}
     pooled_m, pooled_rg, pooled_k, last = [], [], [], None  # per pooled snapshot k
     distributions, coordination_at = [], None
@@ -70,14 +72,16 @@ def _summarise(path, run, scene, box, time, temperature, snapshot_times, metadat
     for k, t in enumerate(snapshot_times):
         state = run.snapshot(k)
         clusters = Clusters(box, de).compute(state)
-        part = energy_partition(clusters)
+        part = energy_partition(clusters)  # every cluster: the paper's (Fig. 5)
+        former = energy_partition(clusters, include_percolating=False)
         coordination = clusters.coordination()[clusters.labels == clusters.largest]
         series["cluster_count"].append(int(clusters.count))
         series["cluster_mass_mean"].append(clusters.mean_mass)
         series["largest_cluster_fraction"].append(clusters.largest_fraction)
-        series["T_tr"].append(part.T_tr)
-        series["T_rot"].append(part.T_rot)
-        series["T_int"].append(part.T_int)
+        for kind in ("tr", "rot", "int"):
+            series[f"T_{kind}"].append(_finite(getattr(part, f"T_{kind}")))
+            series[f"dof_fraction_{kind}"].append(getattr(part, f"f_{kind}") / (3 * state.n_particles))
+            series[f"T_{kind}_without_percolating"].append(_finite(getattr(former, f"T_{kind}")))
         series["coordination_mean"].append(float(coordination.mean()))
         series["percolating"].append(bool(clusters.percolating.any()))
         series["reaches_across"].append(bool(clusters.reaches_across.any()))
@@ -133,6 +137,10 @@ def _summarise(path, run, scene, box, time, temperature, snapshot_times, metadat
             pass
     gamma, t_late = fit_gamma(time, temperature, de) if de > 0 else (float("nan"), float("nan"))
     summary["gamma_late"], summary["late_start_time"] = _finite(gamma), _finite(t_late)
+    onset = fit_growth_from(snapshot_times, series["cluster_count"], t0, t0, series["largest_cluster_fraction"])
+    summary["growth_exponent_t0"] = _finite(onset.xi)  # the paper's method: t* = t0
+    summary["growth_exponent_t0_ci"] = [_finite(v) for v in onset.xi_interval]
+    summary["growth_window_t0"] = [_finite(v) for v in onset.window]
     growth = fit_growth(snapshot_times, series["cluster_count"], t0, series["largest_cluster_fraction"])
     summary["growth_exponent"] = _finite(growth.xi)
     summary["growth_t_star"] = _finite(growth.t_star)
@@ -194,7 +202,7 @@ def _fractal_trend(masses, radii, times, t0) -> list:
 
 
 SUMMARY_KEYS = ("t0_theory", "t0_fit", "gamma_late", "percolation_time", "fractal_dimension_rg",
-                "fractal_dimension_box", "coordination_final")
+                "growth_exponent_t0", "growth_exponent", "fractal_dimension_box", "coordination_final")
 
 
 def describe_value(run: dict, key: str) -> str:
@@ -209,9 +217,19 @@ def describe_value(run: dict, key: str) -> str:
         return f"{value:.3g}{interval}"
     if key == "coordination_final" and value is not None and not run.get("coordination_final_reached_threshold"):
         return f"{value:.3g} (last snapshot: T stays above {ASYMPTOTIC_TEMPERATURE} dE)"
+    if key in ("growth_exponent_t0", "growth_exponent") and value is not None:
+        low, high = run.get(f"{key}_ci") or (None, None)
+        interval = f" [{low:.3g}, {high:.3g}]" if low is not None and high is not None else ""
+        onset = "t* = t0" if key == "growth_exponent_t0" else f"t* = {run['growth_t_star'] / t0:.3g} t0 fitted" \
+            if t0 and run.get("growth_t_star") is not None else "t* fitted"
+        return f"{value:.3g}{interval} ({onset})"
     if value is not None:
         return f"{value:.4g}" if isinstance(value, float) else str(value)
+    growth_reason = (f"not fitted: fewer than 5 snapshots after t0 before the largest cluster holds half the "
+                     f"particles (up to {ends})")
     reasons = {
+        "growth_exponent_t0": growth_reason,
+        "growth_exponent": growth_reason,
         "t0_theory": "none (dry gas: no early law)",
         "t0_fit": "not fitted (fewer than 2 samples in 0 < t <= t0/2, or no cooling)",
         "gamma_late": f"not fitted: no late regime (T stays above 0.3 dE up to {ends})",
