@@ -207,12 +207,17 @@ def _figures(out, times, t0, t_init, temps, data, clusters, window, deviation, n
             st = np.asarray(summary["snapshot_time"]) / t0
             axes[0].semilogy(st, summary["cluster_mass_mean"], "o-", color=colours[e], ms=3, label=label)
             axes[1].plot(st, summary["largest_cluster_fraction"], "o-", color=colours[e], ms=3, label=label)
+    from matplotlib.ticker import FuncFormatter, NullFormatter
+
     axes[0].set_ylabel(r"mean cluster mass $\bar m$")
+    axes[0].yaxis.set_major_formatter(FuncFormatter(lambda value, _: f"{value:g}"))  # not 1.002x10^0
+    axes[0].yaxis.set_minor_formatter(NullFormatter())
     axes[1].set_ylabel("largest cluster fraction")
     for ax in axes:
         ax.set_xlabel(r"$t/t_0$")
         ax.legend(fontsize=8)
-    log.save(fig, "clusters.png", "Cluster mass and largest-cluster fraction")
+    log.save(fig, "clusters.png", "Mean cluster mass (left) and the largest cluster's share of the particles "
+             "(right) per snapshot, both engines")
     return log
 
 

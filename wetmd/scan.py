@@ -157,19 +157,28 @@ def _figures(out: Path, param: str, rows: list[dict], scene: Scene) -> None:
         return np.array([np.nan if r.get(key) is None else float(r[key]) for r in good])
 
     fig, axes = plt.subplots(1, 3, figsize=(12, 3.6))
-    axes[0].plot(x, column("t0_fit"), "o", label="measured")
+    axes[0].plot(x, column("t0_fit"), "o", label="fitted")
     axes[0].plot(x, column("t0_theory"), "k_", ms=14, label="theory")
-    axes[0].set_ylabel("t0")
+    axes[0].set_ylabel(r"$t_0$ [$\tau$]")
     axes[0].legend(fontsize=8)
-    axes[1].plot(x, column("coordination_final"), "o")
+    reached = np.array([bool(r.get("coordination_final_reached_threshold")) for r in good], dtype=bool)
+    final = column("coordination_final")
+    axes[1].plot(x[reached], final[reached], "o", label="T below 0.06 dE")
+    axes[1].plot(x[~reached], final[~reached], "o", mfc="none", label="last snapshot (T still above)")
     if param == "capillary.rupture_distance" and scene["capillary"]["film"] == "thin":
-        axes[1].axhline(6, color="k", lw=0.5, ls="--")  # isostatic limit as d_c -> d
-    axes[1].set_ylabel("asymptotic coordination")
-    axes[2].plot(x, column("fractal_dimension_rg"), "o")
+        axes[1].axhline(6, color="k", lw=0.5, ls="--", label="6: the isostatic limit as d_c -> d")
+    axes[1].set_ylabel("coordination, largest cluster")
+    axes[1].legend(fontsize=7)
+    d_f = column("fractal_dimension_rg")
+    axes[2].plot(x, d_f, "o")
+    if not np.isfinite(d_f).any():
+        axes[2].text(0.5, 0.5, "not fitted in any run:\ntoo few clusters of mass >= 10", ha="center", va="center",
+                     transform=axes[2].transAxes, fontsize=8)
     axes[2].set_ylabel(r"$D_f$ from $r_g(m)$")
     for ax in axes:
         ax.set_xlabel(param)
-    log.save(fig, "scan.png", f"t0, coordination and fractal dimension against {param}")
+    log.save(fig, "scan.png", f"t0 (fitted and theory), the coordination of the largest cluster (filled: taken "
+             f"once T < 0.06 dE; open: at the last snapshot) and the fractal dimension against {param}")
 
     fig, ax = plt.subplots(figsize=(5.5, 4))
     for r in good:

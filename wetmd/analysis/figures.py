@@ -132,59 +132,81 @@ def _partition(plt, log, runs, colours, xlabel):
 
 
 def _mass_distribution(plt, log, runs):
-    fig, (left, right) = plt.subplots(1, 2, figsize=(10, 4.2))
+    from matplotlib.cm import ScalarMappable
+    from matplotlib.colors import Normalize
+
+    fig, (left, right) = plt.subplots(1, 2, figsize=(11, 4.2))
     markers = "osv^D<>p*h"
     cmap = pyplot().get_cmap("viridis")
+    span = max(max(_scaled_time(run, "snapshot_time").max() for run in runs), 1e-12)  # one time scale for all runs
+    norm = Normalize(0.0, span)
     for k, run in enumerate(runs):
         times = _scaled_time(run, "snapshot_time")
-        span = max(times.max(), 1e-12)
+        marker = markers[k % len(markers)]
         for t, dist, m_bar in zip(times, run["size_distributions"], run["cluster_mass_mean"]):
             dist = np.asarray(dist, dtype=float)
             m = np.flatnonzero(dist)
             if len(m) == 0:
                 continue
-            colour = cmap(0.9 * t / span)
-            name = f"t/t0 = {t:.2g}" if run["t0_theory"] else f"t = {t:.3g}"
-            if len(runs) > 1:
-                name = f"{Path(run['file']).stem}, {name}"
-            style = dict(marker=markers[k % len(markers)], ls="none", ms=3, color=colour)
-            left.loglog(m, dist[m], label=name, **style)
+            style = dict(marker=marker, ls="none", ms=3, color=cmap(norm(t)))
+            left.loglog(m, dist[m], **style)
             right.loglog(m / m_bar, m**2 * dist[m], **style)
+        left.plot([], [], marker=marker, ls="none", color="grey", label=_label(run))
     left.set_xlabel("cluster mass m")
     left.set_ylabel(r"$N_m$ (clusters of mass m)")
-    left.legend(fontsize=6, ncol=2 if len(runs) > 1 else 1)
+    left.legend(fontsize=7)
     right.set_xlabel(r"$m / \bar m$")
     right.set_ylabel(r"$m^2 N_m$")
-    caption = "Cluster mass distribution per snapshot and its scaling collapse (colour: time"
-    caption += "; marker: run)" if len(runs) > 1 else ")"
+    bar = fig.colorbar(ScalarMappable(norm=norm, cmap=cmap), ax=[left, right], pad=0.02)
+    bar.set_label("t / t0" if runs[0]["t0_theory"] else "t")
+    caption = "Cluster mass distribution per snapshot (left) and its scaling collapse (right); colour: time"
+    caption += ", marker: run" if len(runs) > 1 else ""
     log.save(fig, "mass_distribution.png", caption)
 
 
 def _growth(plt, log, runs, colours):
-    """n_cl against t - t* (t* fitted; t itself where there is no fit), the fit drawn over its window."""
-    fig, ax = plt.subplots(figsize=(5.5, 4))
+    """n_cl against t - t0 (the paper's onset t* = t0): the fit with t* = t0 drawn solid over
+    its window, the fit with t* free dashed over its own."""
+    from matplotlib.ticker import FuncFormatter, LogLocator, NullFormatter
+
+    fig, ax = plt.subplots(figsize=(5.8, 4.2))
     scaled = bool(runs[0]["t0_theory"])
+    drawn = False
     for run in runs:
+        c = colours[id(run)]
+        t0 = run["t0_theory"] or 0.0
         unit = run["t0_theory"] or 1.0
         t = np.asarray(run["snapshot_time"], dtype=float)
         count = np.asarray(run["cluster_count"], dtype=float)
-        xi, t_star = run.get("growth_exponent"), run.get("growth_t_star")
-        shift = t_star if xi is not None else 0.0
-        x = (t - shift) / unit
+        after = t > t0
         label = _label(run)
-        if xi is not None:
-            low, high = run["growth_exponent_ci"]
-            label += f": xi = {xi:.3g} [{low:.3g}, {high:.3g}], t* = {t_star / unit:.3g}" + (" t0" if scaled else "")
-            lo, hi = run["growth_window"]
-            window = (t >= lo) & (t <= hi)
-            fit = count[window][0] * ((t[window] - t_star) / (t[window][0] - t_star)) ** -xi
-            ax.loglog(x[window], fit, "-", lw=0.8, color=colours[id(run)])
-        ax.loglog(x[x > 0], count[x > 0], "o", ms=3, color=colours[id(run)], label=label)
-    ax.set_xlabel(("(t - t*) / t0" if scaled else "t - t*") + " (t where not fitted)")
+        xi, window = run.get("growth_exponent_t0"), run.get("growth_window_t0")
+        if xi is not None and window and None not in window:
+            low, high = run["growth_exponent_t0_ci"]
+            label += f": xi = {xi:.3g} [{low:.3g}, {high:.3g}] with t* = t0"
+            inside = (t >= window[0]) & (t <= window[1])
+            scale = np.exp(np.mean(np.log(count[inside]) + xi * np.log(t[inside] - t0)))
+            ax.loglog((t[inside] - t0) / unit, scale * (t[inside] - t0) ** -xi, "-", lw=1.0, color=c)
+            drawn = True
+        free, t_star, free_window = run.get("growth_exponent"), run.get("growth_t_star"), run.get("growth_window")
+        if free is not None and free_window and None not in free_window:
+            label += f"; {free:.3g} with t* = {t_star / unit:.3g}" + (" t0" if scaled else "") + " fitted (dashed)"
+            inside = (t >= free_window[0]) & (t <= free_window[1]) & after
+            if inside.any():
+                scale = np.exp(np.mean(np.log(count[inside]) + free * np.log(t[inside] - t_star)))
+                ax.loglog((t[inside] - t0) / unit, scale * (t[inside] - t_star) ** -free, "--", lw=0.8, color=c)
+        if xi is None and free is None:
+            label += ": not fitted (fewer than 5 snapshots after t0 before the largest cluster holds N/2)"
+        ax.loglog((t[after] - t0) / unit, count[after], "o", ms=3, color=c, label=label)
+    ax.xaxis.set_major_locator(LogLocator(base=10, subs=(1.0, 2.0, 5.0)))
+    ax.xaxis.set_major_formatter(FuncFormatter(lambda value, _: f"{value:g}"))
+    ax.xaxis.set_minor_formatter(NullFormatter())
+    ax.set_xlabel("(t - t0) / t0" if scaled else "t")
     ax.set_ylabel(r"clusters $n_{cl}$ (singles included)")
-    ax.legend(fontsize=7)
-    log.save(fig, "growth.png", "Cluster growth: n_cl against t - t*, n_cl ~ (t - t*)^-xi fitted from t0 while the "
-             "largest cluster holds under half of the particles (line: the fit over its window)")
+    ax.legend(fontsize=6.5)
+    log.save(fig, "growth.png", "Cluster growth after t0: n_cl against t - t0, with n_cl ~ (t - t*)^-xi fitted "
+             "while the largest cluster holds under half of the particles: t* = t0 as in the paper (solid) and "
+             "t* fitted (dashed)" + ("" if drawn else "; no fit: too few snapshots after t0"))
 
 
 def _rg_mass(plt, log, runs, colours):
