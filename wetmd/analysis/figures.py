@@ -157,7 +157,7 @@ def _mass_distribution(plt, log, runs):
     left.legend(fontsize=7)
     right.set_xlabel(r"$m / \bar m$")
     right.set_ylabel(r"$m^2 N_m$")
-    bar = fig.colorbar(ScalarMappable(norm=norm, cmap=cmap), ax=[left, right], pad=0.02)
+    bar = fig.colorbar(ScalarMappable(norm=norm, cmap=cmap), ax=right, pad=0.02)
     bar.set_label("t / t0" if runs[0]["t0_theory"] else "t")
     caption = "Cluster mass distribution per snapshot (left) and its scaling collapse (right); colour: time"
     caption += ", marker: run" if len(runs) > 1 else ""
