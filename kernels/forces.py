@@ -290,6 +290,22 @@ def forces_kernel(features: Features, module: str, slot_displacement, with_energ
     return wp.kernel(forces, module=MODULE, enable_backward=False)
 
 
+def idle_kernel(features: Features, module: str):
+    """`clear_idle`: zero force and energy of the particles with no neighbour within the
+    list radius (``reach_count`` 0, written by the list build), which the force kernel,
+    visiting only the active particles, leaves as they were; run after every list build."""
+    T, V, P = kernel_types(features.precision)
+
+    @wp.kernel(module=module, enable_backward=False)
+    def clear_idle(reach_count: wp.array(dtype=wp.int32), f: wp.array(dtype=V), potential: wp.array(dtype=T)):
+        i = wp.tid()
+        if reach_count[i] == 0:
+            f[i] = V()
+            potential[i] = T(0.0)
+
+    return clear_idle
+
+
 def well_kernels(features: Features, module: str, slot_displacement):
     """(`detect_well`, `resolve_well`): the well law's events of one step, found and applied
     after the first half kick and before the drift, so that the drift carries each

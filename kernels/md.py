@@ -42,7 +42,7 @@ from functools import lru_cache
 from .bridges import bridge_kernels
 from .features import Features
 from .flags import FLAG_COUNT, flag_error
-from .forces import forces_kernel, well_kernels
+from .forces import forces_kernel, idle_kernel, well_kernels
 from .geometry import geometry_funcs
 from .integrator import integrator_kernels
 from .neighbors import REBUILDS, SINCE_SORT, SORT_INTERVAL, neighbor_kernels
@@ -63,6 +63,7 @@ class Kernels:
     build_neighbors: object
     forces: object
     forces_and_energy: object
+    clear_idle: object
     sort_keys: object
     invert: object
     permute: object
@@ -90,5 +91,7 @@ def build_kernels(features: Features) -> Kernels:
     collect_bridges, remap_bridges = bridge_kernels(features, module)
     well = features.wet and features.law == "well"
     detect_well, resolve_well = well_kernels(features, module, slot_displacement) if well else (None, None)
-    return Kernels(kick_drift, kick, plan_rebuild, wrap, build_neighbors, forces, forces_and_energy, sort_keys,
-                   invert, permute, collect_bridges, remap_bridges, half_kick, drift, detect_well, resolve_well)
+    clear_idle = idle_kernel(features, module)
+    return Kernels(kick_drift, kick, plan_rebuild, wrap, build_neighbors, forces, forces_and_energy, clear_idle,
+                   sort_keys, invert, permute, collect_bridges, remap_bridges, half_kick, drift, detect_well,
+                   resolve_well)

@@ -67,7 +67,7 @@ def neighbor_kernels(features: Features, module: str, minimum_image, pack_slot):
         bridged_slots: wp.array(dtype=wp.int32), bridges_now: wp.array(dtype=wp.int32),
         latches: wp.array2d(dtype=wp.int32),
         active: wp.array(dtype=wp.int32), active_count: wp.array(dtype=wp.int32),
-        f: wp.array(dtype=V), potential: wp.array(dtype=T),
+        reach_count: wp.array(dtype=wp.int32),
         bridge_rows: wp.array2d(dtype=wp.int32), bridge_count: wp.array(dtype=wp.int32),
         flags: wp.array(dtype=wp.int32), p: P,
     ):
@@ -137,11 +137,9 @@ def neighbor_kernels(features: Features, module: str, minimum_image, pack_slot):
                 wp.atomic_add(flags, BRIDGE_LOST, expected - found)
             bridges_now[i] = found
             bridged_slots[i] = found
+        reach_count[i] = total
         if total > 0:
             active[wp.atomic_add(active_count, 0, 1)] = i
-        else:
-            f[i] = V()
-            potential[i] = T(0.0)
 
     @wp.kernel(module=MODULE, enable_backward=False)
     def sort_keys(

@@ -1,7 +1,7 @@
 """Particle-steps per second of two commits side by side, alternating runs.
 
     python validation/md_throughput/compare_commits.py REV_OLD REV_NEW [--sizes 1000,10000,100000]
-        [--variants wet,dry] [--repeats 2] [--particle-steps 1e7] [--clustered]
+        [--variants wet,dry] [--repeats 2] [--particle-steps 1e7] [--clustered] [--per-time]
 
 Each revision is checked out into a temporary git worktree; for every size, variant and
 repeat one process per revision times the same scene through ``advance_to``, the path a
@@ -10,7 +10,11 @@ that they share the machine's load. With ``--clustered`` both start from the clu
 reference gas at 1.5 t0 (made by this checkout's `wetmd.clustered`, tiled to the nearest
 1024 k^3, handed to both as a state file, so an old revision without that module runs
 it too). Prints one line per measurement and a table of new / old ratios (median over
-repeats).
+repeats). With ``--per-time`` the measure is simulated time per wall second, each
+revision at the core stiffness a run from that state takes (an old revision's
+``adapt`` at the state's temperature, as its run loop did at the first sample; a newer
+one's own start level): the time to a result, where the adaptive core's step differs
+between the revisions.
 """
 
 from __future__ import annotations
@@ -35,19 +39,28 @@ from wetmd.state import State
 n, variant, particle_steps = int(sys.argv[1]), sys.argv[2], float(sys.argv[3])
 scene = variant_scene(n, variant)
 state = initial_state(scene)
-if len(sys.argv) > 4:  # a clustered state: periodic, its bridges kept where the variant is wet
+if sys.argv[4]:  # a clustered state: periodic, its bridges kept where the variant is wet
     saved = np.load(sys.argv[4])
     scene = scene.replace(system={"boundaries": "periodic"})
     bridges = saved["bridges"] if scene.rupture_energy > 0 else np.zeros((0, 2), dtype=np.int64)
     state = State(saved["positions"], saved["velocities"], scene.box_length, bridges=bridges)
+per_time = len(sys.argv) > 5 and sys.argv[5] == "time"
 engine = MDEngine(scene, state)
+if per_time and hasattr(engine, "adapt"):  # a revision that set the core's level at the first sample
+    engine.adapt(state.temperature())
 steps = max(10, round(particle_steps / n))
+span = steps * MDEngine(scene, state).dt  # the same simulated time for both revisions: that of the T0 step
 engine.advance_to(engine.time + steps * engine.dt)  # warm-up (and graph capture, where there is one)
 rates = []
 for _ in range(3):
     start = time.perf_counter()
-    engine.advance_to(engine.time + steps * engine.dt)  # the path a run takes
-    rates.append(n * steps / (time.perf_counter() - start))
+    if per_time:
+        before = engine.time
+        engine.advance_to(engine.time + span * 4)
+        rates.append((engine.time - before) / (time.perf_counter() - start))
+    else:
+        engine.advance_to(engine.time + steps * engine.dt)  # the path a run takes
+        rates.append(n * steps / (time.perf_counter() - start))
 print(statistics.median(rates))
 """
 
@@ -59,8 +72,9 @@ def checkout(rev: str, folder: Path) -> Path:
     return folder
 
 
-def rate(tree: Path, n: int, variant: str, particle_steps: float, state_file: str | None = None) -> float:
-    extra = [state_file] if state_file else []
+def rate(tree: Path, n: int, variant: str, particle_steps: float, state_file: str | None = None,
+         per_time: bool = False) -> float:
+    extra = [state_file or "", "time" if per_time else "steps"]
     out = subprocess.run([sys.executable, "-c", TIMER, str(n), variant, str(particle_steps), *extra],
                          cwd=tempfile.gettempdir(),
                          env={"PYTHONPATH": str(tree), "PATH": "/usr/bin:/bin"}, capture_output=True, text=True)
@@ -78,6 +92,8 @@ def main(argv=None):
     parser.add_argument("--repeats", type=int, default=2)
     parser.add_argument("--particle-steps", type=float, default=1e7)
     parser.add_argument("--clustered", action="store_true", help="time the clustered reference gas at 1.5 t0")
+    parser.add_argument("--per-time", action="store_true",
+                        help="simulated time per second, each revision at a run's core stiffness")
     args = parser.parse_args(argv)
     with tempfile.TemporaryDirectory() as tmp:
         trees = {rev: checkout(rev, Path(tmp) / f"tree{k}") for k, rev in enumerate((args.old, args.new))}
@@ -95,11 +111,13 @@ def main(argv=None):
                 for variant in args.variants.split(","):
                     pairs = []
                     for _ in range(args.repeats):
-                        old, new = (rate(trees[rev], n, variant, args.particle_steps, state_file)
+                        old, new = (rate(trees[rev], n, variant, args.particle_steps, state_file, args.per_time)
                                     for rev in (args.old, args.new))
                         pairs.append(new / old)
-                        print(f"N = {n} {variant}: {args.old} {old / 1e6:.2f}e6, {args.new} {new / 1e6:.2f}e6 "
-                              f"particle-steps/s", flush=True)
+                        unit = "tau/s" if args.per_time else "particle-steps/s"
+                        scale = 1.0 if args.per_time else 1e6
+                        print(f"N = {n} {variant}: {args.old} {old / scale:.4g}, {args.new} {new / scale:.4g} "
+                              f"{unit}" + ("" if args.per_time else " (x1e6)"), flush=True)
                     ratios[(n, variant)] = statistics.median(pairs)
         finally:
             for tree in trees.values():

@@ -185,7 +185,7 @@ class MDEngine:
                                           self.flags)
         self._graph = None
         self._record()
-        self.neighbor_list.rebuild_on_device(forced=True, collect=False)  # the table holds the initial bridges
+        self._rebuild_on_device(forced=True, collect=False)  # the table holds the initial bridges
         if restored:
             self.neighbor_list.rebuilds = clock.rebuilds  # its count, the start-up rebuild not counted
         self._forces()
@@ -221,11 +221,18 @@ class MDEngine:
             record(k.drift, [self.x, self.v, self.impulse, self.shift, nl.x_ref, self.dt, nl.rebuild_flag,
                              self.params]),
         )
-        nl.record_build(self.f, self.potential)
+        nl.record_build()
+        self._clear_idle = record(k.clear_idle, [nl.reach_count, self.f, self.potential])
+
+    def _rebuild_on_device(self, forced: bool = False, collect: bool = True) -> None:
+        """The list rebuild (`NeighborList.rebuild_on_device`), then zero force and energy
+        of the particles it left without neighbours (the force kernel visits the others)."""
+        self.neighbor_list.rebuild_on_device(forced=forced, collect=collect)
+        self._clear_idle.launch()
 
     def _rebuild(self, sort: bool = False) -> None:
         """Eager rebuild, reordering first if due, or if `sort`."""
-        self.neighbor_list.rebuild_on_device(forced=sort)
+        self._rebuild_on_device(forced=sort)
 
     @property
     def n_active(self) -> int:
@@ -270,7 +277,7 @@ class MDEngine:
             try:
                 for _ in range(GRAPH_STEPS):
                     self._kick_and_drift()
-                    wp.capture_if(self.neighbor_list.rebuild_flag, on_true=self.neighbor_list.rebuild_on_device)
+                    wp.capture_if(self.neighbor_list.rebuild_flag, on_true=self._rebuild_on_device)
                     self._force_launch.launch()
                     self._kick.launch()
             finally:

@@ -39,6 +39,7 @@ class NeighborList:
         # the stiffness latch of each slot's contact (`wetmd.kernels.forces`); wet gases only
         self.latches = wp.zeros((n, model.max_neighbors) if model.wet else (1, 1), dtype=wp.int32, device=device)
         self.active = wp.zeros(n, dtype=wp.int32, device=device)  # particles with neighbours, any order
+        self.reach_count = wp.zeros(n, dtype=wp.int32, device=device)  # neighbours in either row: 0 flies free
         self.active_count = wp.zeros(1, dtype=wp.int32, device=device)
         self.x_ref = wp.zeros_like(particles["x"])  # positions at the last build
         self.rebuild_flag = wp.zeros(1, dtype=wp.int32, device=device)  # set by the drift
@@ -52,13 +53,12 @@ class NeighborList:
         dim = model.grid_dim
         self.grid = wp.HashGrid(dim, dim, dim, device=device, dtype=scalar_type(model.precision))
 
-    def record_build(self, f, potential) -> None:
-        """Record the list launch (packing its arguments costs more than a small kernel):
-        particles left without neighbours get zero force and energy."""
+    def record_build(self) -> None:
+        """Record the list launch (packing its arguments costs more than a small kernel)."""
         bridges = self.bridges
         self._build = self.wp.launch(self.kernels.build_neighbors, self.n, inputs=[
             self.grid.id, self.particles["x"], self.x_ref, self.neighbors, self.neighbor_count, bridges.bridged_slots,
-            bridges.bridges_now, self.latches, self.active, self.active_count, f, potential, bridges.rows,
+            bridges.bridges_now, self.latches, self.active, self.active_count, self.reach_count, bridges.rows,
             bridges.counts, self.flags,
             self.params,
         ], device=self.device, record_cmd=True)
