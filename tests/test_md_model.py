@@ -133,23 +133,23 @@ def test_adaptive_stiffness_levels_follow_the_temperature_down_to_the_floor():
 
 def test_adaptive_stiffness_keeps_a_narrow_shell_resolved():
     """At d_c = 1.01 the shell is w = 0.005: a pair escaping at (2 dE / mu)^(1/2) = 2
-    crosses it in w / (2 dt) = 11.9 steps at the scene's dt, so the rule keeps level 0
-    (level 1 would give 11.9 / 2^(1/2) = 8.4 steps) however cold the gas; the thin film's
-    default w = 0.02 (47.7 steps) stops it at level 4 (11.9 steps), before the floor's 5
-    (8.4), and the thick film's w = 0.01 (23.9 steps) at level 2."""
+    crosses it in w / (2 dt) = 11.9 steps at the scene's dt, so the rule stops at level 1
+    (8.4 steps; level 2 would give 6.0) however cold the gas; the thin film's default
+    w = 0.02 (47.7 steps) allows level 5 (8.4 steps), the floor's, and the thick film's
+    w = 0.01 (23.9 steps) level 3."""
     from wetmd.md.model import MIN_SHELL_STEPS
 
     shell = {"adaptive_stiffness": True, "force_law": "shell"}
     narrow = MDModel.of(Scene.from_dict({"capillary": {"rupture_distance": 1.01}, "md": shell}))
     steps = narrow.shell_width / (2.0 * narrow.dt)
-    assert steps == pytest.approx(11.94, abs=0.01) and MIN_SHELL_STEPS == 11
-    assert narrow.shell_level_limit() == 0 and narrow.stiffness_level(0.1) == 0
-    assert steps >= MIN_SHELL_STEPS > steps / 2**0.5
-    assert narrow.at_level(2).shell_level_limit() == 0  # the same limit from any level
+    assert steps == pytest.approx(11.94, abs=0.01) and MIN_SHELL_STEPS == 8
+    assert narrow.shell_level_limit() == 1 and narrow.stiffness_level(0.1) == 1
+    assert steps / 2**0.5 >= MIN_SHELL_STEPS > steps / 2**1
+    assert narrow.at_level(2).shell_level_limit() == 1  # the same limit from any level
     default = MDModel.of(Scene.from_dict({"md": shell}))
-    assert default.shell_level_limit() == 4 and default.stiffness_level(0.1) == 4
+    assert default.shell_level_limit() == 5 and default.stiffness_level(0.1) == 5
     thick = MDModel.of(Scene.from_dict({"capillary": {"film": "thick"}, "md": shell}))
-    assert thick.shell_level_limit() == 2 and thick.stiffness_level(0.1) == 2
+    assert thick.shell_level_limit() == 3 and thick.stiffness_level(0.1) == 3
     well = MDModel.of(Scene.from_dict({"capillary": {"rupture_distance": 1.01}, "md": {"force_law": "well"}}))
     assert well.stiffness_level(0.1) == 5  # no bump: the floor's level
     willett = MDModel.of(Scene.from_dict({"capillary": {"rupture_distance": 1.01},

@@ -35,12 +35,15 @@ from ..units import DIAMETER, MASS
 
 DT_PER_CONTACT = 30
 """Default steps per core contact: dt = contact_time / 30 (validation/work_precision)."""
-MIN_SHELL_STEPS = 11
+MIN_SHELL_STEPS = 8
 """The adaptive stiffness never lengthens dt beyond what lets a pair escaping its bridge,
 at (2 dE / mu)^(1/2), cross the shell law's shell w in this many steps: the bump's own
-time scale, (mu w^2 / dE)^(1/2) = 2^(1/2) w / (2 dE / mu)^(1/2), in 15.6 steps, which a
-bound pair turning in the bump needs (a thick-film dimer at 0.9 dE wandered by 2.8e-2 dE
-with 4 steps, by 5e-3 with 12, by 3e-3 with the scene's core)."""
+time scale, (mu w^2 / dE)^(1/2) = 2^(1/2) w / (2 dE / mu)^(1/2), in 11.3 steps, which a
+bound pair turning in the bump needs. With 4 (before) the thick film's dimer at 0.9 dE
+wandered by 2.5e-2 dE at level 5 and a bound pair broke the energy tolerance; at the
+level 8 allows (3) by 6e-3, against 2.7e-3 with the scene's core. The thin film keeps
+the floor's level 5 (9.4e-3; 4.7e-3 at level 4, which 11 would have imposed at 0.70 of
+the clustered gas's simulated time per second). Drift per time unit: at most 1e-5 dE."""
 
 
 def half_list(choice: str, device: str) -> bool:
@@ -249,8 +252,8 @@ class MDModel:
     def shell_level_limit(self) -> int:
         """The deepest level at which the shell law's shell is still crossed in
         MIN_SHELL_STEPS steps at the escape speed (2 dE / mu)^(1/2), the speed at which bound
-        pairs reach d_c (the thin film's w = 0.02 allows level 4, the thick film's 0.01
-        level 2, w = 0.005 at d_c = 1.01 level 0). The shell law's only: the other laws have
+        pairs reach d_c (the thin film's w = 0.02 allows level 5, the floor's, the thick
+        film's 0.01 level 3, w = 0.005 at d_c = 1.01 level 1). The shell law's only: the other laws have
         no shell."""
         escape = math.sqrt(2.0 * self.rupture_energy / (0.5 * MASS))
         level_zero_dt = self.dt / 2.0 ** (0.5 * self.level)
