@@ -125,6 +125,7 @@ class MDModel:
     adaptive_stiffness: bool
     adaptive_floor: float  # [dE]
     reference_temperature: float  # T0 [dE]: the stiffness and dt above are set for it
+    min_shell_steps: int = MIN_SHELL_STEPS  # the adaptive rule's shell limit (recorded: a rerun sees a change)
     level: int = 0  # the stiffness is the scene's / 2^level, dt the scene's * 2^(level/2)
 
     @classmethod
@@ -258,7 +259,7 @@ class MDModel:
         escape = math.sqrt(2.0 * self.rupture_energy / (0.5 * MASS))
         level_zero_dt = self.dt / 2.0 ** (0.5 * self.level)
         steps = self.shell_width / (escape * level_zero_dt)
-        return max(0, math.floor(2.0 * math.log2(steps / MIN_SHELL_STEPS)))
+        return max(0, math.floor(2.0 * math.log2(steps / self.min_shell_steps)))
 
     def steps_to(self, duration: float) -> int:
         """Steps of `dt` in `duration` [tau], rounded up."""
