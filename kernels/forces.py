@@ -71,7 +71,10 @@ def forces_kernel(features: Features, module: str, slot_displacement, with_energ
     @wp.func
     def latched_scale(latch: int, p: P):
         """The stiffness of a contact latched at level latch - 1 over the present one's:
-        2^(level now - level latched) (`wetmd.md.model.MDModel.at_level`)."""
+        2^(level now - level latched) (`wetmd.md.model.MDModel.at_level`); 1 without a
+        power where the contact began at the present level (nearly every one)."""
+        if latch == p.level + 1:
+            return T(1.0)
         return wp.pow(T(2.0), T(p.level + 1 - latch))
 
     @wp.func
@@ -217,14 +220,15 @@ def forces_kernel(features: Features, module: str, slot_displacement, with_energ
                     r = wp.sqrt(r2)
                     scale = T(1.0)
                     if wp.static(WET):
-                        latch = int(0)
                         if r < T(D) and (was or r < p.formation_distance):  # a bridged contact
                             latch = latches[i, n]
-                            if latch == 0:
+                            if latch == 0:  # it begins: latch the present level
                                 latch = p.level + 1
+                                latches[i, n] = latch
                             scale = latched_scale(latch, p)
-                        if was or latch != 0:
-                            latches[i, n] = latch
+                        elif was:  # bridged, cores apart: no latch (written only where one ends)
+                            if latches[i, n] != 0:
+                                latches[i, n] = 0
                     pair = core_force(r, scale, p)
                     magnitude = -pair[0]
                     energy = T(0.0)
