@@ -313,7 +313,12 @@ class MDEngine:
         while (target := self.steps_base + round((t - self.t_start) / self.dt)) > self.steps_taken:
             tick = (self.steps_taken // ADAPT_STEPS + 1) * ADAPT_STEPS
             stop = min(target, tick)
-            while self.graph and self._phase_time is None and stop - self.steps_taken >= GRAPH_STEPS:
+            blocks = self.graph and self._phase_time is None
+            # eager steps only to reach a multiple of GRAPH_STEPS (which divides ADAPT_STEPS), so
+            # that the blocks end on the rule's ticks: the same steps either way, bit for bit
+            while blocks and self.steps_taken < stop and self.steps_taken % GRAPH_STEPS:
+                self.step_once()
+            while blocks and stop - self.steps_taken >= GRAPH_STEPS:
                 self.step_block()
             while self.steps_taken < stop:
                 self.step_once()
