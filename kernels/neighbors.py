@@ -6,9 +6,10 @@ the inverse permutation, the permuted arrays). Launched by
 
 import warp as wp
 
+from ..units import DIAMETER
+from .features import Features
 from .flags import BRIDGE_LOST, NEIGHBOR_OVERFLOW
 from .geometry import INDEX_BITS, INDEX_MASK
-from .features import Features
 from .params import kernel_types
 
 REBUILDS, SINCE_SORT = range(2)
@@ -23,6 +24,7 @@ def neighbor_kernels(features: Features, module: str, minimum_image, pack_slot):
     set, in Warp module `module`."""
     precision, PERIODIC_Z, WET, LAW, core, layout = features  # a `Features`
     T, V, P = kernel_types(precision)
+    D = DIAMETER
     MODULE = module
     HALF = layout == "half"
 
@@ -120,6 +122,8 @@ def neighbor_kernels(features: Features, module: str, minimum_image, pack_slot):
                                     if (entry & INDEX_MASK) == j:
                                         bond = 1
                                         latch = entry >> INDEX_BITS
+                                if wp.dot(dr, dr) >= T(D * D):  # cores apart: no contact to keep a latch
+                                    latch = 0
                                 latches[i, count] = 0
                                 if bond == 1:  # to the end of the bridged block
                                     neighbors[i, count] = neighbors[i, found]
