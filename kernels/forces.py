@@ -164,11 +164,11 @@ def forces_kernel(features: Features, module: str, slot_displacement, with_energ
         level + 1; 0 while the cores are apart), so a change of `p.level` (the adaptive
         core) never acts on a contact in progress: every collision stays elastic. Every
         core contact of a wet gas is bridged (the thin film forms at contact, the thick
-        film before it); the dry gas has one level. A latch is cleared where the pair is
-        seen apart outside the law's flat part, and at every list build (the flat part is
-        the bulk of a cluster's bridged pairs, and reading their latches every step cost 7
-        % of the clustered step); a pair that touches again before either, after a change
-        of level, keeps its former stiffness, elastic all the same.
+        film before it); the dry gas has one level. A latch is cleared at the list builds,
+        which keep latches only for pairs in contact (reading every bridged pair's latch
+        every step cost 7 % of the clustered step); a pair that touches again before the
+        next build, after a change of level, keeps its former stiffness, elastic all the
+        same.
 
         The well law (no bridge force): its events at d_c are found and applied before
         the drift (`detect_well`, `resolve_well`); here a bridged pair stays bridged at
@@ -214,7 +214,6 @@ def forces_kernel(features: Features, module: str, slot_displacement, with_energ
                     reach_sq = p.bridged_reach_sq
                     flat = r2 > p.flat_low_sq and r2 < p.flat_high_sq
                 if flat:  # in the law's flat part: no force, no energy, stays bridged, cores apart
-                    # (a latch left by a contact that ended here is cleared at the next list build)
                     if wp.static(ENERGY):
                         now += 1
                         if wp.static(HALF):
@@ -229,9 +228,6 @@ def forces_kernel(features: Features, module: str, slot_displacement, with_energ
                                 latch = p.level + 1
                                 latches[i, n] = latch
                             scale = latched_scale(latch, p)
-                        elif was:  # bridged, cores apart: no latch (written only where one ends)
-                            if latches[i, n] != 0:
-                                latches[i, n] = 0
                     pair = core_force(r, scale, p)
                     magnitude = -pair[0]
                     energy = T(0.0)
