@@ -6,6 +6,11 @@ Runs the event-driven engine on the paper's gas (phi = 1.95 %, T0 = 45, d_c = 1.
 to t_end (in t0) and reports T(t)/T0 at t/t0 = 0.25, 0.5, 0.75, 1, 2 beside
 (1 - t/t0)^2, events per second, and the wall time; writes report.json and
 cooling.png (T/T0 against t/t0 with the law) next to this file.
+
+Verdict (exit status 1 on a failure): T/T0 within EARLY_TOLERANCE of the early law at
+t/t0 = 0.25 and 0.5 (where almost every collision ruptures a bridge, the law's
+assumption; near t0 the law's T reaches 0 and the gas does not), E_kin + dE ruptures
+conserved to 1e-9, and the engine's invariants clean (`validate`).
 """
 
 from __future__ import annotations
@@ -18,11 +23,17 @@ from pathlib import Path
 
 import numpy as np
 
+from wetmd import __version__
 from wetmd.ed import EventDrivenEngine
 from wetmd.initial import initial_state
+from wetmd.provenance import source_commit
 from wetmd.scene import Scene
 
 MARKS = (0.25, 0.5, 0.75, 1.0, 2.0)
+CHECKED = (0.25, 0.5)
+"""[t0]: the marks where the early law must hold."""
+EARLY_TOLERANCE = 0.02
+"""Largest relative deviation of T/T0 from (1 - t/t0)^2 at the CHECKED marks."""
 
 
 def main(argv=None):
@@ -40,15 +51,24 @@ def main(argv=None):
     start = time.perf_counter()
     for f in grid:
         engine.advance_to(f * t0)
-        series.append({"t_over_t0": f, "T_over_T0": engine.state().temperature() / 45.0,
+        series.append({"t_over_t0": f, "T_over_T0": engine.state().temperature() / scene["system"]["temperature"],
                        "events": engine.events, "wall_s": time.perf_counter() - start,
                        "bridges": engine.observables()["bridge_count"]})
         print(json.dumps(series[-1]), flush=True)
     problems = engine.validate()
     marks = [{"t_over_t0": m, "measured": next(s["T_over_T0"] for s in series if s["t_over_t0"] == m),
               "early_law": max(0.0, 1 - m) ** 2} for m in MARKS if m <= args.t_end]
+    for m in marks:
+        m["relative_deviation"] = m["measured"] / m["early_law"] - 1 if m["early_law"] > 0 else None
+    failures = [f"T/T0 at t/t0 = {m['t_over_t0']}: {m['relative_deviation']:+.2%} from the early law"
+                for m in marks if m["t_over_t0"] in CHECKED and abs(m["relative_deviation"]) > EARLY_TOLERANCE]
+    if abs(engine.energy_error()) > 1e-9:
+        failures.append(f"energy balance {engine.energy_error():.2e}")
+    failures += [f"validate: {p}" for p in problems]
     report = {
-        "command": " ".join(sys.argv), "n": args.n, "film": args.film, "t0": t0,
+        "command": " ".join(sys.argv), "commit": source_commit(Path(__file__).parent), "version": __version__,
+        "scene": scene.to_dict(), "verdict": "pass" if not failures else "fail", "failures": failures,
+        "early_tolerance": EARLY_TOLERANCE, "n": args.n, "film": args.film, "t0": t0,
         "wall_time_s": time.perf_counter() - start, "events": engine.events,
         "events_per_s": engine.events / engine.wall_time, "ruptures": engine.ruptures,
         "energy_error": engine.energy_error(), "validate": problems, "marks": marks, "series": series,
@@ -59,6 +79,9 @@ def main(argv=None):
     for m in marks:
         print(f"t/t0 = {m['t_over_t0']:4}: T/T0 = {m['measured']:.4f}   (1 - t/t0)^2 = {m['early_law']:.4f}")
     print(f"events/s = {report['events_per_s']:.0f}, wall time = {report['wall_time_s']:.0f} s, validate: {problems}")
+    print(f"verdict: {report['verdict']}" + (": " + "; ".join(failures) if failures else
+                                            f" (early law within {EARLY_TOLERANCE:.0%} at t/t0 = 0.25 and 0.5)"))
+    return 1 if failures else 0
 
 
 def plot(series, t0, path, args):
@@ -82,4 +105,4 @@ def plot(series, t0, path, args):
 
 
 if __name__ == "__main__":
-    main()
+    raise SystemExit(main())
