@@ -15,7 +15,6 @@ from .scene import Scene
 from .state import State
 from .units import DIAMETER, MASS
 
-
 RELAXATION_CAGE_TIMES = 20
 """Length of the MD relaxation in `soft_sphere_state`, in cage times (d_c - d) / (T / m)^(1/2):
 the time a bridged particle takes to cross the well it rattles in. The MD's potential

@@ -106,3 +106,26 @@ def test_collapse_quality_tells_a_scaling_family_from_one_that_changes_shape():
     shapes = [np.where(m > 0, n * np.maximum(m, 1.0) ** -tau, 0.0) for tau in (1.5, 2.0, 2.5, 3.0)]
     assert collapse_quality(shapes, [mean_mass(d) for d in shapes], n) > 1.0  # fails the study's 0.5
     assert np.isnan(collapse_quality(scaling[:2], [mean_mass(d) for d in scaling[:2]], n))
+
+
+def test_gamma_interval_covers_the_true_gamma_of_noisy_correlated_curves():
+    """The late law with gamma = 0.02 and correlated noise on T (AR(1), rho = 0.9, as
+    successive samples of one run are): over 40 realisations the 95 % interval covers
+    the true gamma in at least 85 % of them; with little noise it is narrow."""
+    from wetmd.analysis.cooling import gamma_interval
+
+    t = np.linspace(0, 5000, 200)
+    clean = late_law(t, gamma=0.02, t_start=0.0, t_start_temperature=0.25, rupture_energy=1.0)
+    rng = np.random.default_rng(7)
+    covered, widths = 0, []
+    for _ in range(40):
+        noise = np.zeros(len(t))
+        for k in range(1, len(t)):
+            noise[k] = 0.9 * noise[k - 1] + rng.normal(0, 0.002)
+        low, high = gamma_interval(t, clean * (1 + noise), 1.0, below=0.3)
+        covered += low < 0.02 < high
+        widths.append(high - low)
+    assert covered >= 34
+    assert 0 < np.median(widths) < 0.3 * 0.02  # an interval, not a shrug
+    low, high = gamma_interval(t, clean * (1 + 1e-5 * rng.normal(size=len(t))), 1.0, below=0.3)
+    assert low < 0.02 < high and high - low < 0.01 * 0.02  # little noise, a narrow interval

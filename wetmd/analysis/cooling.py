@@ -8,6 +8,8 @@ form G(x) = x exp(1/x) - Ei(1/x) with G' = exp(1/x).
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from scipy.special import expi
 
@@ -59,6 +61,35 @@ def fit_gamma(time, temperature, rupture_energy: float, below: float = 0.3) -> t
     t = time[start:] - time[start]
     y = late_law_integral(temperature[start:], temperature[start], rupture_energy)
     return float(np.sum(t * y) / np.sum(t * t)), float(time[start])
+
+
+def gamma_interval(time, temperature, rupture_energy: float, below: float = 0.3) -> tuple[float, float]:
+    """The 95 % interval of `fit_gamma`'s gamma from one run: gamma +- 1.96 standard errors
+    of the slope of the linearised integral against t - t_i (fitted with an intercept, so
+    that the first late sample's noise counts), the residuals' correlation from sample to
+    sample (lag-1 autocorrelation rho) counted by an effective sample count
+    n (1 - rho) / (1 + rho). (NaN, NaN) with fewer than 5 late samples. Seeds give the
+    better interval where there are several."""
+    time = np.asarray(time, dtype=float)
+    temperature = np.asarray(temperature, dtype=float)
+    late = np.flatnonzero(temperature < below * rupture_energy)
+    if len(late) < 5:
+        return float("nan"), float("nan")
+    start = late[0]
+    t = time[start:] - time[start]
+    y = late_law_integral(temperature[start:], temperature[start], rupture_energy)
+    gamma = float(np.sum(t * y) / np.sum(t * t))
+    # the slope's error from a fit with an intercept: the first late sample's own noise,
+    # which the fit through the origin takes as exact, shifts every y alike
+    slope, intercept = np.polyfit(t, y, 1)
+    residual = y - (slope * t + intercept)
+    denominator = float(np.sum(residual * residual))
+    rho = float(np.sum(residual[1:] * residual[:-1]) / denominator) if denominator > 0 else 0.0
+    rho = min(max(rho, 0.0), 0.99)
+    n_eff = max(3.0, len(t) * (1 - rho) / (1 + rho))
+    spread = float(np.sum((t - t.mean()) ** 2))
+    error = math.sqrt(denominator / (n_eff - 2) / spread * len(t) / n_eff) if spread > 0 else math.nan
+    return gamma - 1.96 * error, gamma + 1.96 * error
 
 
 def late_law(t, gamma: float, t_start: float, t_start_temperature: float, rupture_energy: float) -> np.ndarray:

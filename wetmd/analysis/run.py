@@ -23,7 +23,7 @@ from .clusters import (
     fractal_dimension_interval,
     fractal_fit,
 )
-from .cooling import fit_gamma, fit_t0
+from .cooling import fit_gamma, fit_t0, gamma_interval
 from .growth import fit_growth, fit_growth_from
 from .partition import energy_partition
 from .structure import box_counting, box_counting_fit, partial_clusters, two_regime_fit
@@ -137,6 +137,8 @@ def _summarise(path, run, scene, box, time, temperature, snapshot_times, metadat
             pass
     gamma, t_late = fit_gamma(time, temperature, de) if de > 0 else (float("nan"), float("nan"))
     summary["gamma_late"], summary["late_start_time"] = _finite(gamma), _finite(t_late)
+    interval = gamma_interval(time, temperature, de) if de > 0 else (float("nan"), float("nan"))
+    summary["gamma_late_ci"] = [_finite(v) for v in interval]
     onset = fit_growth_from(snapshot_times, series["cluster_count"], t0, t0, series["largest_cluster_fraction"])
     summary["growth_exponent_t0"] = _finite(onset.xi)  # the paper's method: t* = t0
     summary["growth_exponent_t0_ci"] = [_finite(v) for v in onset.xi_interval]
@@ -217,6 +219,9 @@ def describe_value(run: dict, key: str) -> str:
         return f"{value:.3g}{interval}"
     if key == "coordination_final" and value is not None and not run.get("coordination_final_reached_threshold"):
         return f"{value:.3g} (last snapshot: T stays above {ASYMPTOTIC_TEMPERATURE} dE)"
+    if key == "gamma_late" and value is not None:
+        low, high = run.get("gamma_late_ci") or (None, None)
+        return f"{value:.4g}" + (f" [{low:.3g}, {high:.3g}]" if low is not None and high is not None else "")
     if key in ("growth_exponent_t0", "growth_exponent") and value is not None:
         low, high = run.get(f"{key}_ci") or (None, None)
         interval = f" [{low:.3g}, {high:.3g}]" if low is not None and high is not None else ""

@@ -51,8 +51,8 @@ from dataclasses import asdict, dataclass, fields
 import numpy as np
 
 from ..box import Box
-from ..scene import Scene
 from ..errors import SimulationError
+from ..scene import Scene
 from ..state import State
 from ..units import DIAMETER, MASS
 from .bridges import BridgeTable
