@@ -27,16 +27,18 @@ attraction reach below r_f: a fixed potential would then take less than dE betwe
 formation and rupture.)
 
   * well:     no force at all (f = 0): the event-driven square well, applied as an
-              impulse inside the step. A bridged pair whose centres cross d_c outward
-              during a drift ruptures if its normal kinetic energy at d_c exceeds dE,
-              leaving with exactly dE less of it; otherwise it is reflected elastically
-              at d_c. The crossing is located on the drift and the pair's positions are
-              corrected to where the event-driven flight puts them
-              (`wetmd.kernels.forces`). No shell, no width, no tangential help: only the
-              radial energy at d_c decides, as in the event-driven model;
+              impulse inside the step. A bridged pair whose centres reach d_c outward
+              during the coming drift ruptures if its normal kinetic energy at d_c
+              exceeds dE, leaving with exactly dE less of it; otherwise it is reflected
+              elastically at d_c. The events are found and applied one after another
+              between the first half kick and the drift, which ends where the
+              event-driven flight does (`wetmd.kernels.forces.well_kernels`). No shell, no
+              width, no tangential help: only the radial energy at d_c decides, as in the
+              event-driven model;
   * shell:    f = sin^2(pi x), x = (r - d_c + w) / w in [0, 1]: a smooth bump in the
-              shell [d_c - w, d_c] (continuous force: bound pairs conserve energy);
-              the event-driven square well as w -> 0;
+              shell [d_c - w, d_c], with d_c here the MD's rupture distance (the scene's
+              d_c + w by default: the shell outside the square well's d_c, `MDModel`);
+              continuous force: bound pairs conserve energy; the square well as w -> 0;
   * constant: f = 1 (a force dE / (d_c - r_f): dE / (d_c - d) for the thin film,
               dE / w in the shell for the thick film);
   * willett:  f = 1 / (1 + 1.05 S + 2.5 S^2), S = (r - d) / lambda, the shape of
