@@ -14,7 +14,7 @@ from ..units import DIAMETER
 from .features import Features
 from .flags import WELL_OVERFLOW
 from .geometry import INDEX_MASK
-from .laws import WILLETT_A, WILLETT_B, WILLETT_Q
+from .laws import LAWS, WILLETT_A, WILLETT_B, WILLETT_Q
 from .params import kernel_types
 
 
@@ -45,6 +45,8 @@ def forces_kernel(features: Features, module: str, slot_displacement, with_energ
     """The force kernel of one feature set, in Warp module `module`; `with_energy` adds the
     potential energy (the kernel of the read-outs: the steps need only the forces)."""
     precision, PERIODIC_Z, WET, LAW, core, layout = features  # a `Features`
+    if WET and LAW not in LAWS:
+        raise ValueError(f"md.force_law = {LAW!r}: allowed are {', '.join(map(repr, LAWS))}")
     ENERGY = with_energy
     WELL = LAW == "well"
     T, V, P = kernel_types(precision)
@@ -86,7 +88,7 @@ def forces_kernel(features: Features, module: str, slot_displacement, with_energ
             return p.shell_width * (T(0.5) * x - wp.sin(T(TWO_PI) * x) / T(FOUR_PI))
         elif wp.static(LAW == "constant"):
             return rc - T(D)
-        else:
+        else:  # "willett": forces_kernel refuses any other name
             s = (rc - T(D)) / p.willett_length
             return p.willett_scale * (
                 wp.atan((T(WILLETT_SLOPE) * s + T(WA)) / T(WQ)) - T(WILLETT_OFFSET)
@@ -105,7 +107,7 @@ def forces_kernel(features: Features, module: str, slot_displacement, with_energ
             return sx * sx
         elif wp.static(LAW == "constant"):
             return T(1.0)
-        else:
+        else:  # "willett"
             s = (rc - T(D)) / p.willett_length
             return T(1.0) / (T(1.0) + T(WA) * s + T(WB) * s * s)
 

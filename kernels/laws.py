@@ -58,6 +58,14 @@ WILLETT_B = 2.5
 WILLETT_Q = math.sqrt(4.0 * WILLETT_B - WILLETT_A**2)
 
 
+LAWS = ("shell", "well", "constant", "willett")
+"""The bridge force laws, the default first (`wetmd.scene.FORCE_LAWS` reads them here)."""
+
+
+def _unknown(law: str) -> ValueError:
+    return ValueError(f"md.force_law = {law!r}: allowed are {', '.join(map(repr, LAWS))}")
+
+
 def willett_length(rupture_distance: float) -> float:
     """Willett's length lambda = sqrt(V / R) [d] with V = (d_c - d)^3 and R = d / 2."""
     return math.sqrt((rupture_distance - DIAMETER) ** 3 / (DIAMETER / 2.0))
@@ -72,6 +80,8 @@ def profile(law: str, r: float, rupture_distance: float, shell_width: float) -> 
         return math.sin(math.pi * x) ** 2 if x > 0 else 0.0
     if law == "constant":
         return 1.0
+    if law != "willett":
+        raise _unknown(law)
     s = (r - DIAMETER) / willett_length(rupture_distance)
     return 1.0 / (1.0 + WILLETT_A * s + WILLETT_B * s * s)
 
@@ -86,6 +96,8 @@ def cumulative(law: str, r: float, rupture_distance: float, shell_width: float) 
         return shell_width * (x / 2.0 - math.sin(2.0 * math.pi * x) / (4.0 * math.pi))
     if law == "constant":
         return r - DIAMETER
+    if law != "willett":
+        raise _unknown(law)
     lam = willett_length(rupture_distance)
     s = (r - DIAMETER) / lam
     return lam * 2.0 / WILLETT_Q * (

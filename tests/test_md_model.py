@@ -185,3 +185,17 @@ def test_more_particles_than_a_list_slot_can_name_is_refused():
         MDModel.of(scene)
     assert MDModel.of(scene.replace(system={"n_particles": MAX_PARTICLES})).length == scene.replace(
         system={"n_particles": MAX_PARTICLES}).box_length
+
+
+def test_an_unknown_force_law_is_an_error_naming_the_laws_not_willett():
+    """The laws' reference functions and the kernel generator refuse a name they do not know
+    (an `else` once made every unknown name Willett's)."""
+    from wetmd.kernels.features import Features
+    from wetmd.kernels.laws import LAWS, profile
+    from wetmd.kernels.md import build_kernels
+
+    with pytest.raises(ValueError, match=r"md\.force_law = 'lj': allowed are 'shell', 'well', 'constant', 'willett'"):
+        profile("lj", 1.03, 1.07, 0.02)
+    with pytest.raises(ValueError, match=r"md\.force_law = 'lj'"):
+        build_kernels(Features("float64", False, True, "lj", "linear", "half"))
+    assert Scene.default()["md"]["force_law"] == LAWS[0]

@@ -29,6 +29,7 @@ from typing import Any, Callable
 
 import tomli_w
 
+from .kernels.laws import LAWS
 from .units import DIAMETER, MASS
 
 ENGINES = ("md", "ed")
@@ -73,8 +74,8 @@ def _positive(x):
     return math.isfinite(x) and x > 0
 
 
-FORCE_LAWS = ("shell", "well", "constant", "willett")
-"""The MD's bridge force laws (`wetmd.kernels.laws`), the default first."""
+FORCE_LAWS = LAWS
+"""The MD's bridge force laws (`wetmd.kernels.laws.LAWS`), the default first."""
 
 
 def _choice(default: str, *choices: str) -> Key:
