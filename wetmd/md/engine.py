@@ -12,13 +12,17 @@ the steps.
 
 One velocity-Verlet step, in this order:
 
-1. ``kick_drift``: v += F dt/2m, x += v dt, elastic walls, periodic wrap; sets the
-   device flag ``rebuild`` if a particle moved more than half the skin since the last build;
+1. ``kick_drift``: v += F dt/2m, x += v dt, elastic walls; sets the device flag
+   ``rebuild`` if a particle moved more than half the skin since the last build. With
+   the well law this is ``half_kick``, then its events at d_c (``detect_well``,
+   ``resolve_well``: found and applied in turn), then ``drift`` to where the
+   event-driven flight ends;
 2. if that flag is set: `plan_rebuild` counts the rebuild and decides the reorder (every
    tenth rebuild, and at every `synchronize`: ``md.spatial_sort``), the bridges go from
    the list slots into the bridge table, the particles are reordered, and the hash grid
    and the Verlet list are rebuilt, with the list of the particles that have neighbours
    (the only ones step 3 works on), each slot taking its bridge state from the table;
+   ``clear_idle`` then zeroes force and energy of the particles left without neighbours;
 3. ``forces``: forces, bridge formation and rupture from the new positions (the
    bridge state of each list slot updated in place); the potential energy only where
    it is read (``forces_and_energy``, at samples);
@@ -38,8 +42,10 @@ particle id — and the reorder count restarts at every synchronisation, so a re
 run continues bit for bit. ``ids[slot]`` names the particle in each slot; every read-out is in particle
 order.
 
-Observables are gathered only at sample times. Error flags are checked at every
-sample and raise `SimulationError` with the fix.
+The adaptive core's rule runs every `ADAPT_STEPS` steps on the engine's clock; the
+graph blocks end on its ticks. Observables are gathered only at sample times. Error
+flags (`wetmd.kernels.flags`) are checked at every sample and raise `SimulationError`
+with the fix.
 """
 
 from __future__ import annotations
