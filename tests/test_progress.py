@@ -60,3 +60,13 @@ def test_a_log_file_gets_plain_lines_not_carriage_returns():
     assert "\r" not in log.getvalue() and len(lines) == 2
     assert lines[0].startswith("wetmd: t = 5 of 10 tau (50 %)") and "T/T0=0.5" in lines[0]
     assert lines[1].startswith("wetmd: t = 10 of 10 tau (100 %)") and "tau/s" in lines[1]
+
+
+def test_the_last_line_is_written_when_a_run_stops_between_two_lines():
+    log = io.StringIO()
+    clock = iter([0.0, 5.0])
+    bar = ProgressBar(total=10.0, initial=0.0, enabled=True, stream=log, clock=lambda: next(clock))
+    bar.update(9.99)  # 5 s in, short of the end by rounding: no line yet
+    assert log.getvalue() == ""
+    bar.close()
+    assert log.getvalue().startswith("wetmd: t = 9.99 of 10 tau (100 %)")

@@ -76,6 +76,7 @@ class ProgressBar:
         self.stream = sys.stderr if stream is None else stream
         self.lines = enabled and not self.stream.isatty()
         self.last_line = clock()
+        self.pending = ""
         self.bar = None if self.lines else tqdm(
             total=total, initial=min(initial, total), disable=not enabled, dynamic_ncols=True, file=self.stream,
             bar_format="{l_bar}{bar}| t={n:.4g}/{total:.4g} tau [{elapsed}{postfix}]")
@@ -91,12 +92,23 @@ class ProgressBar:
         if self.bar is not None:
             self.bar.set_postfix_str(f"<{left}, {shown}" + (f", {note}" if note else ""), refresh=False)
             self.bar.update(min(time, self.total) - self.bar.n)
-        elif now - self.last_line >= LINE_INTERVAL or time >= self.total:
-            self.last_line = now
-            self.stream.write(f"wetmd: t = {time:.4g} of {self.total:.4g} tau ({100 * time / self.total:.0f} %), "
-                              f"{shown}, {left} left" + (f", {note}" if note else "") + "\n")
+        else:
+            self.pending = (f"wetmd: t = {time:.4g} of {self.total:.4g} tau ({100 * time / self.total:.0f} %), "
+                            f"{shown}, {left} left" + (f", {note}" if note else ""))
+            if now - self.last_line >= LINE_INTERVAL or time >= self.total:
+                self.last_line = now
+                self._write_pending()
+
+    def _write_pending(self) -> None:
+        if self.pending:
+            self.stream.write(self.pending + "\n")
             self.stream.flush()
+            self.pending = ""
 
     def close(self) -> None:
+        """End the bar, or write the last progress line not yet written (a run that ends,
+        or stops, between two lines still reports where it got to)."""
         if self.bar is not None:
             self.bar.close()
+        else:
+            self._write_pending()
