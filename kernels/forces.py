@@ -6,15 +6,13 @@ The same formulas in plain Python, the reference the tests hold these to, are in
 `wetmd.kernels.laws`.
 """
 
-import math
-
 import warp as wp
 
 from ..units import DIAMETER
+from .bridge_laws import law as bridge_law
 from .features import Features
 from .flags import WELL_OVERFLOW
 from .geometry import INDEX_MASK
-from .laws import LAWS, WILLETT_A, WILLETT_B, WILLETT_Q
 from .params import kernel_types
 
 
@@ -45,8 +43,8 @@ def forces_kernel(features: Features, module: str, slot_displacement, with_energ
     """The force kernel of one feature set, in Warp module `module`; `with_energy` adds the
     potential energy (the kernel of the read-outs: the steps need only the forces)."""
     precision, PERIODIC_Z, WET, LAW, core, layout = features  # a `Features`
-    if WET and LAW not in LAWS:
-        raise ValueError(f"md.force_law = {LAW!r}: allowed are {', '.join(map(repr, LAWS))}")
+    if WET:
+        bridge_law(LAW)  # an unknown name: a ValueError that lists the laws
     ENERGY = with_energy
     WELL = LAW == "well"
     T, V, P = kernel_types(precision)
@@ -54,12 +52,6 @@ def forces_kernel(features: Features, module: str, slot_displacement, with_energ
     HERTZ = core == "hertz"
     HALF = layout == "half"
     D = DIAMETER
-    WA, WB, WQ = WILLETT_A, WILLETT_B, WILLETT_Q
-    PI = math.pi
-    # arithmetic on constants is done here, in Python: Warp types bare float literals
-    # and closure floats differently
-    TWO_PI, FOUR_PI = 2.0 * PI, 4.0 * PI
-    WILLETT_SLOPE, WILLETT_OFFSET = 2.0 * WB, math.atan(WA / WQ)
 
     @wp.func
     def core_force(r: T, scale: T, p: P):
@@ -79,37 +71,20 @@ def forces_kernel(features: Features, module: str, slot_displacement, with_energ
             return T(1.0)
         return wp.pow(T(2.0), T(p.level + 1 - latch))
 
+    law_profile, law_cumulative = bridge_law(LAW if WET else "constant").warp_functions(T, P, D)
+
     @wp.func
     def cumulative(r: T, p: P):
-        """Phi(r): the law's cumulative profile, r clamped to [r_f, d_c] (see laws.py)."""
-        rc = wp.clamp(r, p.formation_distance, p.rupture_distance)
-        if wp.static(LAW == "shell"):
-            x = wp.max((rc - p.shell_start) / p.shell_width, T(0.0))
-            return p.shell_width * (T(0.5) * x - wp.sin(T(TWO_PI) * x) / T(FOUR_PI))
-        elif wp.static(LAW == "constant"):
-            return rc - T(D)
-        else:  # "willett": forces_kernel refuses any other name
-            s = (rc - T(D)) / p.willett_length
-            return p.willett_scale * (
-                wp.atan((T(WILLETT_SLOPE) * s + T(WA)) / T(WQ)) - T(WILLETT_OFFSET)
-            )
+        """Phi(r): the law's cumulative profile, r clamped to [r_f, r_r] (`wetmd.kernels.bridge_laws`)."""
+        return law_cumulative(wp.clamp(r, p.formation_distance, p.rupture_distance), p)
 
     @wp.func
     def profile(r: T, p: P):
-        """f(r): the law's force profile on [r_f, d_c), held at its contact value below d; 0 elsewhere."""
+        """f(r): the law's force profile on [r_f, r_r), held at its contact value below d; 0 elsewhere."""
         rc = wp.max(r, T(D))
         if rc < p.formation_distance or rc >= p.rupture_distance:
             return T(0.0)
-        if wp.static(LAW == "shell"):
-            if rc <= p.shell_start:
-                return T(0.0)
-            sx = wp.sin(T(PI) * (rc - p.shell_start) / p.shell_width)
-            return sx * sx
-        elif wp.static(LAW == "constant"):
-            return T(1.0)
-        else:  # "willett"
-            s = (rc - T(D)) / p.willett_length
-            return T(1.0) / (T(1.0) + T(WA) * s + T(WB) * s * s)
+        return law_profile(rc, p)
 
     @wp.func
     def bridge_force(r: T, p: P):

@@ -26,25 +26,9 @@ bound dimer's energy wander by a third of dE. (A thick film cannot let the
 attraction reach below r_f: a fixed potential would then take less than dE between
 formation and rupture.)
 
-  * well:     no force at all (f = 0): the event-driven square well, applied as an
-              impulse inside the step. A bridged pair whose centres reach d_c outward
-              during the coming drift ruptures if its normal kinetic energy at d_c
-              exceeds dE, leaving with exactly dE less of it; otherwise it is reflected
-              elastically at d_c. The events are found and applied one after another
-              between the first half kick and the drift, which ends where the
-              event-driven flight does (`wetmd.kernels.forces.well_kernels`). No shell, no
-              width, no tangential help: only the radial energy at d_c decides, as in the
-              event-driven model;
-  * shell:    f = sin^2(pi x), x = (r - d_c + w) / w in [0, 1]: a smooth bump in the
-              shell [d_c - w, d_c], with d_c here the MD's rupture distance (the scene's
-              d_c + w by default: the shell outside the square well's d_c, `MDModel`);
-              continuous force: bound pairs conserve energy; the square well as w -> 0;
-  * constant: f = 1 (a force dE / (d_c - r_f): dE / (d_c - d) for the thin film,
-              dE / w in the shell for the thick film);
-  * willett:  f = 1 / (1 + 1.05 S + 2.5 S^2), S = (r - d) / lambda, the shape of
-              Willett et al., Langmuir 16, 9396 (2000) for equal spheres of radius R,
-              with lambda = sqrt(V / R) and the bridge volume V from the rupture
-              criterion d_c - d = V^(1/3) (Lian et al. 1993, zero contact angle).
+The laws themselves, one module each (their profiles f, cumulative works Phi, Warp
+functions and what they need), are in `wetmd.kernels.bridge_laws`, whose registry every
+other place reads.
 """
 
 from __future__ import annotations
@@ -52,57 +36,22 @@ from __future__ import annotations
 import math
 
 from ..units import DIAMETER, REDUCED_MASS
-
-WILLETT_A = 1.05
-WILLETT_B = 2.5
-WILLETT_Q = math.sqrt(4.0 * WILLETT_B - WILLETT_A**2)
-
-
-LAWS = ("shell", "well", "constant", "willett")
-"""The bridge force laws, the default first (`wetmd.scene.FORCE_LAWS` reads them here)."""
-
-
-def _unknown(law: str) -> ValueError:
-    return ValueError(f"md.force_law = {law!r}: allowed are {', '.join(map(repr, LAWS))}")
-
-
-def willett_length(rupture_distance: float) -> float:
-    """Willett's length lambda = sqrt(V / R) [d] with V = (d_c - d)^3 and R = d / 2."""
-    return math.sqrt((rupture_distance - DIAMETER) ** 3 / (DIAMETER / 2.0))
+from .bridge_laws import LAWS  # noqa: F401 (LAWS: the scene reads it here)
+from .bridge_laws import law as bridge_law
 
 
 def profile(law: str, r: float, rupture_distance: float, shell_width: float) -> float:
     """The dimensionless force profile f(r) of `law` on [d, d_c] (0 outside)."""
-    if law == "well" or not DIAMETER <= r <= rupture_distance:
+    module = bridge_law(law)
+    if not DIAMETER <= r <= rupture_distance:
         return 0.0
-    if law == "shell":
-        x = (r - rupture_distance + shell_width) / shell_width
-        return math.sin(math.pi * x) ** 2 if x > 0 else 0.0
-    if law == "constant":
-        return 1.0
-    if law != "willett":
-        raise _unknown(law)
-    s = (r - DIAMETER) / willett_length(rupture_distance)
-    return 1.0 / (1.0 + WILLETT_A * s + WILLETT_B * s * s)
+    return module.profile(r, rupture_distance, shell_width)
 
 
 def cumulative(law: str, r: float, rupture_distance: float, shell_width: float) -> float:
-    """Phi(r) = integral of f from d to r [d], in closed form."""
-    if law == "well":
-        return 0.0
-    r = min(max(r, DIAMETER), rupture_distance)
-    if law == "shell":
-        x = max((r - rupture_distance + shell_width) / shell_width, 0.0)
-        return shell_width * (x / 2.0 - math.sin(2.0 * math.pi * x) / (4.0 * math.pi))
-    if law == "constant":
-        return r - DIAMETER
-    if law != "willett":
-        raise _unknown(law)
-    lam = willett_length(rupture_distance)
-    s = (r - DIAMETER) / lam
-    return lam * 2.0 / WILLETT_Q * (
-        math.atan((2.0 * WILLETT_B * s + WILLETT_A) / WILLETT_Q) - math.atan(WILLETT_A / WILLETT_Q)
-    )
+    """Phi(r) = integral of f from d to r [d], in closed form (r clamped to [d, d_c])."""
+    module = bridge_law(law)
+    return module.cumulative(min(max(r, DIAMETER), rupture_distance), rupture_distance, shell_width)
 
 
 def bridge_constants(law: str, rupture_distance: float, shell_width: float, formation_distance: float,

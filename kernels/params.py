@@ -12,6 +12,7 @@ from functools import lru_cache
 import warp as wp
 
 from ..units import DIAMETER, REDUCED_MASS
+from .bridge_laws import law as bridge_law
 
 REACH_MARGIN = 1.0 + 1e-5
 """Relative margin of the squared reaches: a pair skipped on r^2 is beyond its reach even
@@ -86,14 +87,14 @@ def params_struct(precision: str):
 def fill_params(model, into=None):
     """The `params_struct` value of a `wetmd.md.model.MDModel`: a new one, or `into` (an
     existing value, filled in place, so that every holder of it sees the new values)."""
-    from .laws import WILLETT_Q
+    from .bridge_laws import willett
 
     p = params_struct(model.precision)() if into is None else into
     low, high = 0.5 * DIAMETER, model.length - 0.5 * DIAMETER
     free_reach = max(DIAMETER, model.formation_distance) if model.wet else DIAMETER
     shell_start = model.rupture_distance - model.shell_width
     well = model.wet and model.force_law == "well"
-    flat = well or model.wet and model.force_law == "shell" and shell_start > DIAMETER
+    flat = model.wet and bridge_law(model.force_law).FLAT and (well or shell_start > DIAMETER)
     bridged_reach_sq = WELL_REACH_SQ if well else model.rupture_distance**2 * REACH_MARGIN
     values = {
         "length": model.length, "half_low": low, "two_low": 2.0 * low, "high": high, "two_high": 2.0 * high,
@@ -104,7 +105,7 @@ def fill_params(model, into=None):
         "capillary_scale": model.capillary_scale, "contact_force": model.contact_force,
         "escape_speed_sq": 2.0 * model.rupture_energy / REDUCED_MASS, "dt": model.dt,
         "willett_length": model.willett_length,
-        "willett_scale": model.willett_length * 2.0 / WILLETT_Q, "list_radius": model.list_radius,
+        "willett_scale": model.willett_length * 2.0 / willett.Q, "list_radius": model.list_radius,
         "free_reach_sq": free_reach**2 * REACH_MARGIN, "bridged_reach_sq": bridged_reach_sq,
         "flat_low_sq": DIAMETER**2 * REACH_MARGIN, "flat_high_sq": shell_start**2 / REACH_MARGIN if flat else 0.0,
         "list_radius_sq": model.list_radius * model.list_radius, "rebuild_sq": model.rebuild_distance ** 2,

@@ -31,3 +31,17 @@ def test_nothing_points_outside_the_repository():
         if ".venv" in path.parts or "site-packages" in path.parts:
             continue
         assert "../shared" not in path.read_text(), path
+
+
+def test_the_force_law_table_follows_the_registry():
+    """docs/model.md's table lists every law of `wetmd.kernels.bridge_laws` with its summary,
+    in the registry's order, the default first."""
+    from wetmd.kernels.bridge_laws import REGISTRY
+    from wetmd.scene import Scene
+
+    lines = [line.strip() for line in (ROOT / "docs" / "model.md").read_text().splitlines()]
+    start = lines.index("| `md.force_law` | profile |") + 2  # after the header and its rule
+    rows = lines[start:lines.index("", start)]
+    expected = [f"| `{name}`" + (" (default)" if name == Scene.default()["md"]["force_law"] else "")
+                + f" | {law.SUMMARY} |" for name, law in REGISTRY.items()]
+    assert rows == expected

@@ -1,0 +1,27 @@
+"""The MD's bridge force laws, one module each, and the registry every other place reads
+(the scene's allowed values, the kernels, the docs' table, the tests).
+
+A law module holds, for a profile f(r) of the attraction between the formation distance
+r_f and the rupture distance r_r (`wetmd.kernels.laws` builds U_b and the constants on
+it): ``NAME``; ``SUMMARY`` (a line for the docs' table); ``USES_WIDTH`` (whether the
+shell width w shapes it); ``FLAT`` (whether it is force-free from d to r_r - w, the part
+the force kernel skips on r^2); ``profile(r, r_r, w)`` and ``cumulative(r, r_r, w)`` in
+plain Python for d <= r <= r_r (the reference the tests hold the kernels to); and
+``warp_functions(T, P, D)``, the same two as Warp functions of (r, launch parameters),
+imported only where the kernels are built. Adding a law is one new module here and its
+name in `LAWS`.
+"""
+
+from . import constant, shell, well, willett
+
+REGISTRY = {law.NAME: law for law in (shell, well, constant, willett)}
+"""Name -> law module, the default first."""
+LAWS = tuple(REGISTRY)
+
+
+def law(name: str):
+    """The law module of `name`, or a ValueError that lists the laws."""
+    try:
+        return REGISTRY[name]
+    except KeyError:
+        raise ValueError(f"md.force_law = {name!r}: allowed are {', '.join(map(repr, LAWS))}") from None

@@ -1,0 +1,31 @@
+"""The constant law: f = 1, a constant force dE / (r_r - r_f) from formation to rupture."""
+
+from ...units import DIAMETER
+
+NAME = "constant"
+SUMMARY = "f = 1: a constant force dE / (r_r - r_f)"
+USES_WIDTH = False
+FLAT = False
+
+
+def profile(r: float, rupture_distance: float, shell_width: float) -> float:
+    return 1.0
+
+
+def cumulative(r: float, rupture_distance: float, shell_width: float) -> float:
+    return r - DIAMETER
+
+
+def warp_functions(T, P, D: float):
+    """(profile, cumulative) as Warp functions of (r, p), r within [r_f, r_r]."""
+    import warp as wp
+
+    @wp.func
+    def constant_profile(rc: T, p: P):
+        return T(1.0)
+
+    @wp.func
+    def constant_cumulative(rc: T, p: P):
+        return rc - T(D)
+
+    return constant_profile, constant_cumulative

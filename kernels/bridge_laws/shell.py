@@ -1,0 +1,44 @@
+"""The shell law: a smooth bump on the shell [r_r - w, r_r]; the square well as w -> 0.
+
+f = sin^2(pi x), x = (r - r_r + w) / w: zero force from d (or r_f) to r_r - w, a continuous
+force on the shell (bound pairs conserve energy). By default the shell lies outside the
+scene's d_c, r_r = d_c + w (`wetmd.md.model.MDModel`).
+"""
+
+import math
+
+NAME = "shell"
+SUMMARY = "f = sin^2(pi x) on the shell [r_r - w, r_r] (outside d_c by default); the square well as w -> 0"
+USES_WIDTH = True
+FLAT = True
+
+
+def profile(r: float, rupture_distance: float, shell_width: float) -> float:
+    x = (r - rupture_distance + shell_width) / shell_width
+    return math.sin(math.pi * x) ** 2 if x > 0 else 0.0
+
+
+def cumulative(r: float, rupture_distance: float, shell_width: float) -> float:
+    x = max((r - rupture_distance + shell_width) / shell_width, 0.0)
+    return shell_width * (x / 2.0 - math.sin(2.0 * math.pi * x) / (4.0 * math.pi))
+
+
+def warp_functions(T, P, D: float):
+    """(profile, cumulative) as Warp functions of (r, p), r within [r_f, r_r]."""
+    import warp as wp
+
+    TWO_PI, FOUR_PI, PI = 2.0 * math.pi, 4.0 * math.pi, math.pi
+
+    @wp.func
+    def shell_profile(rc: T, p: P):
+        if rc <= p.shell_start:
+            return T(0.0)
+        sx = wp.sin(T(PI) * (rc - p.shell_start) / p.shell_width)
+        return sx * sx
+
+    @wp.func
+    def shell_cumulative(rc: T, p: P):
+        x = wp.max((rc - p.shell_start) / p.shell_width, T(0.0))
+        return p.shell_width * (T(0.5) * x - wp.sin(T(TWO_PI) * x) / T(FOUR_PI))
+
+    return shell_profile, shell_cumulative

@@ -1,0 +1,35 @@
+"""The well law: no force at all; the event-driven square well applied inside the step.
+
+A bridged pair reaching d_c outward ruptures if its normal kinetic energy there exceeds
+dE (leaving with exactly dE less of it) and is otherwise reflected; the events are found
+and applied by `wetmd.kernels.forces.well_kernels`. Its profile and cumulative work are
+zero (`wetmd.kernels.laws.bridge_constants` gives it no force scale).
+"""
+
+NAME = "well"
+SUMMARY = "no force: the square well's rule at d_c inside the step (radial energy decides, exactly dE)"
+USES_WIDTH = False
+FLAT = True
+
+
+def profile(r: float, rupture_distance: float, shell_width: float) -> float:
+    return 0.0
+
+
+def cumulative(r: float, rupture_distance: float, shell_width: float) -> float:
+    return 0.0
+
+
+def warp_functions(T, P, D: float):
+    """(profile, cumulative) as Warp functions of (r, p): zero."""
+    import warp as wp
+
+    @wp.func
+    def well_profile(rc: T, p: P):
+        return T(0.0)
+
+    @wp.func
+    def well_cumulative(rc: T, p: P):
+        return T(0.0)
+
+    return well_profile, well_cumulative

@@ -1,0 +1,55 @@
+"""Willett's capillary force for equal spheres, normalised to the scene's dE.
+
+f = 1 / (1 + 1.05 S + 2.5 S^2), S = (r - d) / lambda, the shape of Willett et al.,
+Langmuir 16, 9396 (2000) for spheres of radius R = d/2, with lambda = (V / R)^(1/2) and
+the bridge volume V from the rupture criterion d_c - d = V^(1/3) (Lian et al. 1993, zero
+contact angle).
+"""
+
+import math
+
+from ...units import DIAMETER
+
+NAME = "willett"
+SUMMARY = "f = 1 / (1 + 1.05 S + 2.5 S^2), S = (r - d) / lambda: Willett's shape, V^(1/3) = d_c - d"
+USES_WIDTH = False
+FLAT = False
+A = 1.05
+B = 2.5
+Q = math.sqrt(4.0 * B - A**2)
+
+
+def length(rupture_distance: float) -> float:
+    """lambda = (V / R)^(1/2) [d] with V = (d_c - d)^3 and R = d / 2."""
+    return math.sqrt((rupture_distance - DIAMETER) ** 3 / (DIAMETER / 2.0))
+
+
+def profile(r: float, rupture_distance: float, shell_width: float) -> float:
+    s = (r - DIAMETER) / length(rupture_distance)
+    return 1.0 / (1.0 + A * s + B * s * s)
+
+
+def cumulative(r: float, rupture_distance: float, shell_width: float) -> float:
+    lam = length(rupture_distance)
+    s = (r - DIAMETER) / lam
+    return lam * 2.0 / Q * (math.atan((2.0 * B * s + A) / Q) - math.atan(A / Q))
+
+
+def warp_functions(T, P, D: float):
+    """(profile, cumulative) as Warp functions of (r, p), r within [r_f, r_r]; lambda and
+    2 lambda / q reach them as ``p.willett_length`` and ``p.willett_scale``."""
+    import warp as wp
+
+    SLOPE, OFFSET = 2.0 * B, math.atan(A / Q)
+
+    @wp.func
+    def willett_profile(rc: T, p: P):
+        s = (rc - T(D)) / p.willett_length
+        return T(1.0) / (T(1.0) + T(A) * s + T(B) * s * s)
+
+    @wp.func
+    def willett_cumulative(rc: T, p: P):
+        s = (rc - T(D)) / p.willett_length
+        return p.willett_scale * (wp.atan((T(SLOPE) * s + T(A)) / T(Q)) - T(OFFSET))
+
+    return willett_profile, willett_cumulative
