@@ -64,8 +64,8 @@ def params_struct(precision: str):
         contact_force: T         # the attraction at r = d, held while the cores overlap
         escape_speed_sq: T       # 2 dE / mu: the well's bridged pair ruptures if v_n^2 at d_c exceeds it
         dt: T                    # the time step: the well's crossing must lie within the last drift
-        willett_length: T        # lambda
-        willett_scale: T         # 2 lambda / q
+        law_length: T            # the force law's own two constants (`wetmd.kernels.bridge_laws`:
+        law_scale: T             # launch_constants), e.g. Willett's lambda and 2 lambda / q
         free_reach_sq: T         # beyond sqrt of this (with a margin) an unbridged pair does nothing
         bridged_reach_sq: T      # beyond sqrt of this (with a margin) a bridged pair ruptures (the well: never
                                  # by position alone, its velocity decides)
@@ -87,7 +87,6 @@ def params_struct(precision: str):
 def fill_params(model, into=None):
     """The `params_struct` value of a `wetmd.md.model.MDModel`: a new one, or `into` (an
     existing value, filled in place, so that every holder of it sees the new values)."""
-    from .bridge_laws import willett
 
     p = params_struct(model.precision)() if into is None else into
     low, high = 0.5 * DIAMETER, model.length - 0.5 * DIAMETER
@@ -104,14 +103,16 @@ def fill_params(model, into=None):
         "shell_start": model.rupture_distance - model.shell_width, "phi_formation": model.phi_formation,
         "capillary_scale": model.capillary_scale, "contact_force": model.contact_force,
         "escape_speed_sq": 2.0 * model.rupture_energy / REDUCED_MASS, "dt": model.dt,
-        "willett_length": model.willett_length,
-        "willett_scale": model.willett_length * 2.0 / willett.Q, "list_radius": model.list_radius,
+        "list_radius": model.list_radius,
         "free_reach_sq": free_reach**2 * REACH_MARGIN, "bridged_reach_sq": bridged_reach_sq,
         "flat_low_sq": DIAMETER**2 * REACH_MARGIN, "flat_high_sq": shell_start**2 / REACH_MARGIN if flat else 0.0,
         "list_radius_sq": model.list_radius * model.list_radius, "rebuild_sq": model.rebuild_distance ** 2,
         "sort_cell_width": model.sort_cell_width, "sort_grid_dim": model.sort_grid_dim,
         "max_neighbors": model.max_neighbors, "max_bridges": model.max_bridges, "level": model.level,
     }
+    law_length, law_scale = bridge_law(model.force_law if model.wet else "constant").launch_constants(
+        model.rupture_distance)
+    values.update(law_length=law_length, law_scale=law_scale)
     for name, value in values.items():
         setattr(p, name, value)
     return p

@@ -16,6 +16,11 @@ def cumulative(r: float, rupture_distance: float, shell_width: float) -> float:
     return r - DIAMETER
 
 
+def launch_constants(rupture_distance: float) -> tuple[float, float]:
+    """The law's two launch constants (``p.law_length``, ``p.law_scale``): none."""
+    return 0.0, 0.0
+
+
 def warp_functions(T, P, D: float):
     """(profile, cumulative) as Warp functions of (r, p), r within [r_f, r_r]."""
     import warp as wp

@@ -23,6 +23,11 @@ def cumulative(r: float, rupture_distance: float, shell_width: float) -> float:
     return shell_width * (x / 2.0 - math.sin(2.0 * math.pi * x) / (4.0 * math.pi))
 
 
+def launch_constants(rupture_distance: float) -> tuple[float, float]:
+    """The law's two launch constants (``p.law_length``, ``p.law_scale``): none."""
+    return 0.0, 0.0
+
+
 def warp_functions(T, P, D: float):
     """(profile, cumulative) as Warp functions of (r, p), r within [r_f, r_r]."""
     import warp as wp

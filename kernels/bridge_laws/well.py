@@ -20,6 +20,11 @@ def cumulative(r: float, rupture_distance: float, shell_width: float) -> float:
     return 0.0
 
 
+def launch_constants(rupture_distance: float) -> tuple[float, float]:
+    """The law's two launch constants (``p.law_length``, ``p.law_scale``): none."""
+    return 0.0, 0.0
+
+
 def warp_functions(T, P, D: float):
     """(profile, cumulative) as Warp functions of (r, p): zero."""
     import warp as wp

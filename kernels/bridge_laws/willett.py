@@ -35,21 +35,28 @@ def cumulative(r: float, rupture_distance: float, shell_width: float) -> float:
     return lam * 2.0 / Q * (math.atan((2.0 * B * s + A) / Q) - math.atan(A / Q))
 
 
+def launch_constants(rupture_distance: float) -> tuple[float, float]:
+    """The law's two launch constants: lambda [d] and 2 lambda / q (``p.law_length``,
+    ``p.law_scale``)."""
+    lam = length(rupture_distance)
+    return lam, lam * 2.0 / Q
+
+
 def warp_functions(T, P, D: float):
     """(profile, cumulative) as Warp functions of (r, p), r within [r_f, r_r]; lambda and
-    2 lambda / q reach them as ``p.willett_length`` and ``p.willett_scale``."""
+    2 lambda / q reach them as ``p.law_length`` and ``p.law_scale``."""
     import warp as wp
 
     SLOPE, OFFSET = 2.0 * B, math.atan(A / Q)
 
     @wp.func
     def willett_profile(rc: T, p: P):
-        s = (rc - T(D)) / p.willett_length
+        s = (rc - T(D)) / p.law_length
         return T(1.0) / (T(1.0) + T(A) * s + T(B) * s * s)
 
     @wp.func
     def willett_cumulative(rc: T, p: P):
-        s = (rc - T(D)) / p.willett_length
-        return p.willett_scale * (wp.atan((T(SLOPE) * s + T(A)) / T(Q)) - T(OFFSET))
+        s = (rc - T(D)) / p.law_length
+        return p.law_scale * (wp.atan((T(SLOPE) * s + T(A)) / T(Q)) - T(OFFSET))
 
     return willett_profile, willett_cumulative

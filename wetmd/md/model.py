@@ -21,7 +21,6 @@ from __future__ import annotations
 import math
 from dataclasses import asdict, dataclass, fields, replace
 
-from ..kernels.bridge_laws import willett
 from ..kernels.features import Features
 from ..kernels.geometry import MAX_PARTICLES
 from ..kernels.laws import bridge_constants, contact_time, default_shell_width, profile
@@ -105,7 +104,6 @@ class MDModel:
     phi_formation: float
     capillary_scale: float
     contact_force: float
-    willett_length: float
     contact_time: float
     dt: float
     skin: float
@@ -154,7 +152,7 @@ class MDModel:
             force_law=md["force_law"], core=md["core"], device=md["device"], length=scene.box_length,
             stiffness=md["stiffness"], rupture_distance=dc, rupture_energy=scene.rupture_energy,
             formation_distance=formation, shell_width=width, phi_formation=phi_f, capillary_scale=scale,
-            contact_force=held, willett_length=willett.length(dc), contact_time=t_c,
+            contact_force=held, contact_time=t_c,
             dt=md["dt"] if md["dt"] is not None else t_c / DT_PER_CONTACT, skin=md["skin"],
             list_radius=(dc if wet else DIAMETER) + md["skin"], max_neighbors=md["max_neighbors"],
             max_bridges=md["max_bridges"], spatial_sort=md["spatial_sort"],
