@@ -36,7 +36,6 @@ from __future__ import annotations
 import math
 
 from ..units import DIAMETER, REDUCED_MASS
-from .bridge_laws import LAWS  # noqa: F401 (LAWS: the scene reads it here)
 from .bridge_laws import law as bridge_law
 
 

@@ -78,6 +78,7 @@ def test_lammps_runs_the_same_scene(clustered_cache):
     the same trajectories (velocity Verlet, Hooke cores, same dt) to rounding, from the
     dilute gas and from the clustered reference (tiled to 512)."""
     from helpers import CLUSTERED_REFERENCE
+
     from wetmd.bench import lammps_throughput, start_lammps
 
     lmp, why = start_lammps()

@@ -7,8 +7,8 @@ import time
 
 import numpy as np
 import pytest
-
 from helpers import assignments, small_run
+
 from wetmd.cli import main
 from wetmd.io.checkpoint import checkpoint_path, read_checkpoint, write_checkpoint
 from wetmd.io.h5md import RunFile
@@ -207,8 +207,8 @@ def test_a_run_stopped_by_a_guard_continues_under_a_looser_one(tmp_path):
     never its trajectory: a run stopped by a stricter max_overlap continues from its last
     checkpoint under the default one, bit for bit the uninterrupted run, and records the
     scene it finished under; a finished run is reused under guards as loose or looser."""
-    from wetmd.runner import ensure_run
     from wetmd.errors import SimulationError
+    from wetmd.runner import ensure_run
 
     scene = Scene.default().with_overrides(assignments(SCENE))
     whole = tmp_path / "whole.h5md"

@@ -5,8 +5,8 @@ import sys
 
 import numpy as np
 import pytest
-
 from helpers import assignments, small_run
+
 from wetmd.cli import main
 from wetmd.io.h5md import RunFile
 from wetmd.scene import Scene

@@ -2,8 +2,8 @@
 
 import numpy as np
 import pytest
-
 from helpers import CLUSTERED_REFERENCE as N_REF
+
 from wetmd.analysis import Clusters
 from wetmd.box import Box
 from wetmd.clustered import clustered, clustered_size, reference_scene

@@ -5,8 +5,8 @@ import json
 
 import numpy as np
 import pytest
-
 from helpers import small_run
+
 from wetmd.cli import main
 
 TINY = small_run(150, 0.1, quiet=True, snapshots=2)

@@ -13,8 +13,8 @@ import re
 from pathlib import Path
 
 import pytest
-
 from wetmd.kernels.features import Features
+
 from wetmd.scene import FORCE_LAWS as LAWS
 
 pytestmark = pytest.mark.cuda_codegen
@@ -58,6 +58,7 @@ def test_kernels_compile_to_ptx(features, arch, ptx_folder):
     from dataclasses import fields
 
     from wetmd.kernels.md import build_kernels
+
     from wetmd.md.warp_runtime import init_warp
 
     wp = init_warp()

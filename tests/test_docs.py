@@ -37,6 +37,7 @@ def test_the_force_law_table_follows_the_registry():
     """docs/model.md's table lists every law of `wetmd.kernels.bridge_laws` with its summary,
     in the registry's order, the default first."""
     from wetmd.kernels.bridge_laws import REGISTRY
+
     from wetmd.scene import Scene
 
     lines = [line.strip() for line in (ROOT / "docs" / "model.md").read_text().splitlines()]

@@ -3,8 +3,8 @@ restores its clock whole, and each resolves and checks its own keys in its model
 
 import numpy as np
 import pytest
-
 from helpers import few_body_scene, pair_state
+
 from wetmd.ed import EventDrivenEngine
 from wetmd.ed.model import EDModel
 from wetmd.md import MDEngine

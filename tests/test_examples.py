@@ -5,8 +5,8 @@ import sys
 from pathlib import Path
 
 import pytest
-
 from helpers import assignments, small_run
+
 from wetmd.cli import main
 from wetmd.io.h5md import RunFile
 from wetmd.scene import Scene

@@ -3,8 +3,8 @@
 import h5py
 import numpy as np
 import pytest
-
 from helpers import small_run
+
 from wetmd.cli import main
 from wetmd.io.h5md import RunFile
 

@@ -5,8 +5,8 @@ import math
 import h5py
 import pytest
 from scipy.integrate import quad
-
 from wetmd.kernels.laws import bridge_force, bridge_potential
+
 from wetmd.md.model import MDModel
 from wetmd.scene import Scene
 
@@ -190,8 +190,9 @@ def test_more_particles_than_a_list_slot_can_name_is_refused():
 def test_an_unknown_force_law_is_an_error_naming_the_laws_not_willett():
     """The laws' reference functions and the kernel generator refuse a name they do not know
     (an `else` once made every unknown name Willett's)."""
+    from wetmd.kernels.bridge_laws import LAWS
     from wetmd.kernels.features import Features
-    from wetmd.kernels.laws import LAWS, profile
+    from wetmd.kernels.laws import profile
     from wetmd.kernels.md import build_kernels
 
     with pytest.raises(ValueError, match=r"md\.force_law = 'lj': allowed are 'shell', 'well', 'constant', 'willett'"):

@@ -4,12 +4,11 @@ import numpy as np
 import pytest
 
 from wetmd.ed import EventDrivenEngine
+from wetmd.errors import SimulationError
 from wetmd.initial import initial_state
 from wetmd.io.h5md import H5MDWriter, RunFile
 from wetmd.scene import Scene
-from wetmd.errors import SimulationError
 from wetmd.simulation import DRIFT_WINDOW, run
-
 
 LATE = {"system": {"n_particles": 200, "temperature": 0.2}, "run": {"t_end": 1.0, "sample_interval": 0.05}}
 

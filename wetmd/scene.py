@@ -29,7 +29,7 @@ from typing import Any, Callable
 
 import tomli_w
 
-from .kernels.laws import LAWS
+from .kernels.bridge_laws import LAWS
 from .units import DIAMETER, MASS
 
 ENGINES = ("md", "ed")
@@ -75,7 +75,7 @@ def _positive(x):
 
 
 FORCE_LAWS = LAWS
-"""The MD's bridge force laws (`wetmd.kernels.laws.LAWS`), the default first."""
+"""The MD's bridge force laws (`wetmd.kernels.bridge_laws`, its registry), the default first."""
 
 
 def _choice(default: str, *choices: str) -> Key:

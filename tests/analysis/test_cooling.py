@@ -4,7 +4,14 @@ import numpy as np
 import pytest
 from scipy.integrate import quad
 
-from wetmd.analysis.cooling import early_law, fit_gamma, fit_t0, late_law, late_law_integral, late_primitive
+from wetmd.analysis.cooling import (
+    early_law,
+    fit_gamma,
+    fit_t0,
+    late_law,
+    late_law_integral,
+    late_primitive,
+)
 
 
 def test_fit_t0_recovers_t0(rng):

@@ -2,8 +2,8 @@
 
 import numpy as np
 import pytest
-
 from helpers import few_body_scene, pair_state
+
 from wetmd.ed import EventDrivenEngine
 from wetmd.state import State
 

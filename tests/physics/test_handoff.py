@@ -2,8 +2,8 @@
 
 import numpy as np
 import pytest
-
 from helpers import cluster_scene
+
 from wetmd.handoff import soft_sphere_state
 from wetmd.initial import fcc_cluster
 from wetmd.md import MDEngine

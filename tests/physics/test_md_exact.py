@@ -10,8 +10,8 @@ well and never touches cores flies freely to d_c: its outcome is exact to roundi
 
 import numpy as np
 import pytest
-
 from helpers import few_body_scene, md_scene, pair_state
+
 from wetmd.md import MDEngine
 from wetmd.md.engine import ADAPT_STEPS
 from wetmd.md.model import MDModel
@@ -213,6 +213,7 @@ def test_a_cold_bridged_cluster_keeps_its_energy_at_the_defaults():
     time units). Every contact in the cluster is bridged, so each keeps its latched
     stiffness; the bump is crossed in enough steps at the level the rule allows."""
     from helpers import cluster_scene
+
     from wetmd.initial import fcc_cluster
 
     scene, probe = cluster_scene(3.1, 1.035, 1.0, seed=5)

@@ -7,9 +7,9 @@ force law, film model and core law, at r from deep core overlap to beyond d_c.
 
 import numpy as np
 import pytest
-
 from helpers import few_body_scene, pair_state
 from wetmd.kernels.laws import bridge_force, bridge_potential
+
 from wetmd.md import MDEngine
 from wetmd.md.model import MDModel
 

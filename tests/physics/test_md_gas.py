@@ -2,15 +2,15 @@
 
 import numpy as np
 import pytest
-
 from helpers import few_body_scene, md_scene, pair_state
+
 from wetmd.box import Box
+from wetmd.errors import SimulationError
 from wetmd.initial import initial_state
 from wetmd.md import MDEngine
-from wetmd.scene import Scene
-from wetmd.errors import SimulationError
-from wetmd.state import State
 from wetmd.md.model import MDModel
+from wetmd.scene import Scene
+from wetmd.state import State
 
 
 def dry_gas(n=300, phi=0.1, boundaries="walls-z"):

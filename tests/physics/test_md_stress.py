@@ -2,15 +2,15 @@
 
 import numpy as np
 import pytest
-
 from helpers import cluster_scene, few_body_scene, md_scene, pair_state
+
 from wetmd.cli import main
+from wetmd.errors import SimulationError
 from wetmd.initial import initial_state
 from wetmd.io.h5md import RunFile
 from wetmd.md import MDEngine
-from wetmd.scene import Scene
-from wetmd.errors import SimulationError
 from wetmd.md.model import MDModel
+from wetmd.scene import Scene
 
 
 def test_impact_at_ten_times_the_thermal_speed_is_stopped():

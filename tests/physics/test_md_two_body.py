@@ -14,10 +14,10 @@ import itertools
 
 import numpy as np
 import pytest
-
 from helpers import few_body_scene, md_scene, pair_state
-from wetmd.md import MDEngine
+
 from wetmd.errors import SimulationError
+from wetmd.md import MDEngine
 from wetmd.md.model import MDModel
 from wetmd.state import State
 

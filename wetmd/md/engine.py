@@ -1,7 +1,7 @@
 """Host side of the Warp MD engine: device arrays, neighbour list, time loop.
 
 Where each concept lives: the resolved parameters in `wetmd.md.model` (`MDModel`),
-the force laws in plain Python in `wetmd.kernels.laws`, the Warp kernels one module
+the force laws one module each in `wetmd.kernels.bridge_laws`, the Warp kernels one module
 per concept under `wetmd.kernels` (launch parameters, minimum image, force laws and the
 force kernel, integrator, neighbour list and reorder), composed per feature set by
 `wetmd.kernels.md`. Host side, each beside the kernels it launches: the neighbour list
