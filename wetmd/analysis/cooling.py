@@ -52,15 +52,24 @@ def fit_gamma(time, temperature, rupture_energy: float, below: float = 0.3) -> t
 
     Returns (gamma [energy/time], t_i [time]); NaN if fewer than 3 late samples.
     """
+    window = _late_window(time, temperature, rupture_energy, below, 3)
+    if window is None:
+        return float("nan"), float("nan")
+    t, y, start_time = window
+    return float(np.sum(t * y) / np.sum(t * t)), start_time
+
+
+def _late_window(time, temperature, rupture_energy: float, below: float, fewest: int):
+    """(t - t_i, the linearised integral, t_i [time]) of the samples from the first with
+    T < `below` dE on, or None with fewer than `fewest` of them."""
     time = np.asarray(time, dtype=float)
     temperature = np.asarray(temperature, dtype=float)
     late = np.flatnonzero(temperature < below * rupture_energy)
-    if len(late) < 3:
-        return float("nan"), float("nan")
+    if len(late) < fewest:
+        return None
     start = late[0]
-    t = time[start:] - time[start]
     y = late_law_integral(temperature[start:], temperature[start], rupture_energy)
-    return float(np.sum(t * y) / np.sum(t * t)), float(time[start])
+    return time[start:] - time[start], y, float(time[start])
 
 
 def gamma_interval(time, temperature, rupture_energy: float, below: float = 0.3) -> tuple[float, float]:
@@ -70,14 +79,10 @@ def gamma_interval(time, temperature, rupture_energy: float, below: float = 0.3)
     sample (lag-1 autocorrelation rho) counted by an effective sample count
     n (1 - rho) / (1 + rho). (NaN, NaN) with fewer than 5 late samples. Seeds give the
     better interval where there are several."""
-    time = np.asarray(time, dtype=float)
-    temperature = np.asarray(temperature, dtype=float)
-    late = np.flatnonzero(temperature < below * rupture_energy)
-    if len(late) < 5:
+    window = _late_window(time, temperature, rupture_energy, below, 5)
+    if window is None:
         return float("nan"), float("nan")
-    start = late[0]
-    t = time[start:] - time[start]
-    y = late_law_integral(temperature[start:], temperature[start], rupture_energy)
+    t, y, _ = window
     gamma = float(np.sum(t * y) / np.sum(t * t))
     # the slope's error from a fit with an intercept: the first late sample's own noise,
     # which the fit through the origin takes as exact, shifts every y alike
