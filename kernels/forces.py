@@ -2,8 +2,9 @@
 also carries the bridge state from step to step (formation, persistence, rupture), held
 in the order of each particle's neighbour list: its bridged pairs first.
 
-The same formulas in plain Python, the reference the tests hold these to, are in
-`wetmd.kernels.laws`.
+The bridge laws' own functions, in plain Python (the reference the tests hold these to)
+and in Warp, are one module each in `wetmd.kernels.bridge_laws`; `wetmd.kernels.laws`
+builds the bridge potential on them.
 """
 
 import warp as wp
@@ -148,9 +149,8 @@ def forces_kernel(features: Features, module: str, slot_displacement, with_energ
         same.
 
         The well law (no bridge force): its events at d_c are found and applied before
-        the drift (`detect_well`, `resolve_well`); here a bridged pair stays bridged at
-        any distance, as in the read-out kernel (``with_energy``), until
-        the next step's kernel sees it.
+        the drift (`detect_well`, `resolve_well`, which also ruptures its bridges); here a
+        bridged pair stays bridged at any distance.
         """
         k = wp.tid()
         count = active_count[0]

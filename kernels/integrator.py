@@ -16,8 +16,9 @@ from .params import kernel_types
 
 
 def integrator_kernels(features: Features, module: str):
-    """(kick_drift, kick, half_kick, drift) of one feature set, in Warp module `module`;
-    half_kick and drift (the well law's split of kick_drift) are None for the other laws."""
+    """(kick_drift, kick, drift) of one feature set, in Warp module `module`; the well law
+    splits kick_drift into kick and drift around its events (drift is None for the other
+    laws)."""
     precision, PERIODIC_Z, WET, LAW, core, layout = features  # a `Features`
     T, V, P = kernel_types(precision)
     MODULE = module
@@ -62,18 +63,13 @@ def integrator_kernels(features: Features, module: str):
 
     @wp.kernel(module=MODULE, enable_backward=False)
     def kick(v: wp.array(dtype=V), f: wp.array(dtype=V), dt: T):
-        """v += F dt / 2m (second half of velocity Verlet)."""
+        """v += F dt / 2m: the second half of velocity Verlet, and with the well law also
+        the first (before its events are found)."""
         i = wp.tid()
         v[i] = v[i] + f[i] * (T(HALF_DT_OVER_M) * dt)
 
     if not WELL:
-        return kick_drift, kick, None, None
-
-    @wp.kernel(module=MODULE, enable_backward=False)
-    def half_kick(v: wp.array(dtype=V), f: wp.array(dtype=V), dt: T):
-        """v += F dt / 2m: the first half kick, before the well's events are found."""
-        i = wp.tid()
-        v[i] = v[i] + f[i] * (T(HALF_DT_OVER_M) * dt)
+        return kick_drift, kick, None
 
     @wp.kernel(module=MODULE, enable_backward=False)
     def drift(
@@ -90,4 +86,4 @@ def integrator_kernels(features: Features, module: str):
         shift[i] = V()
         store(x, v, x_ref, rebuild, i, xi, vi, p)
 
-    return kick_drift, kick, half_kick, drift
+    return kick_drift, kick, drift

@@ -69,8 +69,7 @@ class Kernels:
     permute: object
     collect_bridges: object
     remap_bridges: object
-    half_kick: object  # the well law's step (kick_drift split around its events); None for the other laws
-    drift: object
+    drift: object  # the well law's step (kick_drift split around its events); None for the other laws
     detect_well: object
     resolve_well: object
 
@@ -83,7 +82,7 @@ def build_kernels(features: Features) -> Kernels:
     module = "wetmd_md_" + hashlib.sha1(repr(tuple(features)).encode()).hexdigest()[:16]
     minimum_image, pack_slot, slot_displacement = geometry_funcs(
         scalar_type(precision), vector_type(precision), periodic_z)
-    kick_drift, kick, half_kick, drift = integrator_kernels(features, module)
+    kick_drift, kick, drift = integrator_kernels(features, module)
     plan_rebuild, wrap, build_neighbors, sort_keys, invert, permute = neighbor_kernels(
         features, module, minimum_image, pack_slot)
     forces = forces_kernel(features, module, slot_displacement, with_energy=False)
@@ -93,5 +92,5 @@ def build_kernels(features: Features) -> Kernels:
     detect_well, resolve_well = well_kernels(features, module, slot_displacement) if well else (None, None)
     clear_idle = idle_kernel(features, module)
     return Kernels(kick_drift, kick, plan_rebuild, wrap, build_neighbors, forces, forces_and_energy, clear_idle,
-                   sort_keys, invert, permute, collect_bridges, remap_bridges, half_kick, drift, detect_well,
+                   sort_keys, invert, permute, collect_bridges, remap_bridges, drift, detect_well,
                    resolve_well)

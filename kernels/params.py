@@ -63,7 +63,6 @@ def params_struct(precision: str):
         capillary_scale: T       # dE / (Phi(d_c) - Phi(r_f))
         contact_force: T         # the attraction at r = d, held while the cores overlap
         escape_speed_sq: T       # 2 dE / mu: the well's bridged pair ruptures if v_n^2 at d_c exceeds it
-        dt: T                    # the time step: the well's crossing must lie within the last drift
         law_length: T            # the force law's own two constants (`wetmd.kernels.bridge_laws`:
         law_scale: T             # launch_constants), e.g. Willett's lambda and 2 lambda / q
         free_reach_sq: T         # beyond sqrt of this (with a margin) an unbridged pair does nothing
@@ -102,7 +101,7 @@ def fill_params(model, into=None):
         "formation_distance": model.formation_distance, "shell_width": model.shell_width,
         "shell_start": model.rupture_distance - model.shell_width, "phi_formation": model.phi_formation,
         "capillary_scale": model.capillary_scale, "contact_force": model.contact_force,
-        "escape_speed_sq": 2.0 * model.rupture_energy / REDUCED_MASS, "dt": model.dt,
+        "escape_speed_sq": 2.0 * model.rupture_energy / REDUCED_MASS,
         "list_radius": model.list_radius,
         "free_reach_sq": free_reach**2 * REACH_MARGIN, "bridged_reach_sq": bridged_reach_sq,
         "flat_low_sq": DIAMETER**2 * REACH_MARGIN, "flat_high_sq": shell_start**2 / REACH_MARGIN if flat else 0.0,

@@ -64,7 +64,7 @@ def test_kernels_compile_to_ptx(features, arch, ptx_folder):
     wp = init_warp()
     kernels = build_kernels(features)
     names = [field.name for field in fields(kernels) if getattr(kernels, field.name) is not None]
-    assert len(names) == (17 if features.wet and features.law == "well" else 13)  # the well: its split step, events
+    assert len(names) == (16 if features.wet and features.law == "well" else 13)  # the well: drift and its events
     module = kernels.forces.module
     assert all(getattr(kernels, name).module is module for name in names)  # one module per variant
     paths = [Path(p) for p in wp.compile_aot_module(module, arch=arch, module_dir=ptx_folder, use_ptx=True)]

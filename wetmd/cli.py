@@ -145,16 +145,17 @@ def command_run(args) -> int:
             return 0
         summary = resume_file(out, progress=not args.quiet, announce=announce)
     else:
-        scene = load_scene(args.scene, args.set, (args.engine,))
         state = None
         if args.match_temperature and not (args.initial and args.engine == "md"):
             raise ValueError("--match-temperature: needs --initial and --engine md (it fits a hard-sphere state "
                              "to the MD's soft cores)")
+        taken = []  # the source's N, phi and boundaries the user leaves open
         if args.initial:
             source, facts = source_facts(args.initial, args.initial_snapshot)
             given = given_keys(args.scene, args.set)
             taken = [fact for fact in facts if fact.partition("=")[0] not in given]
-            scene = load_scene(args.scene, taken + args.set, (args.engine,))
+        scene = load_scene(args.scene, taken + args.set, (args.engine,))  # one load, one check
+        if args.initial:
             state, moved, ruptured = snapshot_state(args.initial, scene, args.engine, args.initial_snapshot)
             if announce and taken:
                 announce("wetmd: from --initial: " + ", ".join(taken))

@@ -80,13 +80,10 @@ class BridgeTable:
         wp.copy(self.rows, self._spare_rows)
         wp.copy(self.counts, self._spare_counts)
 
-    def pairs(self, ids: np.ndarray) -> np.ndarray:
-        """The bridged pairs of the table, as particle ids (i < j), shape (B, 2); `ids[slot]`
-        names each slot (call `collect` first for the state now)."""
-        return self.pairs_and_latches(ids)[0]
-
     def pairs_and_latches(self, ids: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """(`pairs`, the stiffness latch of each: level + 1 of a contact in progress, else 0)."""
+        """The bridged pairs of the table, as particle ids (i < j), shape (B, 2), and the
+        stiffness latch of each (level + 1 of a contact in progress, else 0); `ids[slot]`
+        names each slot (call `collect` first for the state now)."""
         if not self.wet:
             return np.zeros((0, 2), dtype=np.int64), np.zeros(0, dtype=np.int64)
         table, count = self.rows.numpy(), np.minimum(self.counts.numpy(), self.capacity)

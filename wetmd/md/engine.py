@@ -14,7 +14,7 @@ One velocity-Verlet step, in this order:
 
 1. ``kick_drift``: v += F dt/2m, x += v dt, elastic walls; sets the device flag
    ``rebuild`` if a particle moved more than half the skin since the last build. With
-   the well law this is ``half_kick``, then its events at d_c (``detect_well``,
+   the well law this is ``kick``, then its events at d_c (``detect_well``,
    ``resolve_well``: found and applied in turn), then ``drift`` to where the
    event-driven flight ends;
 2. if that flag is set: `plan_rebuild` counts the rebuild and decides the reorder (every
@@ -172,14 +172,15 @@ class MDEngine:
         self.potential = wp.zeros(self.n, dtype=T, device=dev)
         self.overlap = wp.zeros(self.n, dtype=T, device=dev)
         self.ruptures = wp.zeros(self.n, dtype=wp.int64, device=dev)
-        # the well law's events of a step: listed by the force kernel, applied by `resolve_well`
-        # into impulse and shift, which the kick applies and clears
-        self.event_i = wp.zeros(self.n, dtype=wp.int32, device=dev)
-        self.event_j = wp.zeros(self.n, dtype=wp.int32, device=dev)
-        self.event_dr = wp.zeros(self.n, dtype=V, device=dev)
-        self.event_count = wp.zeros(1, dtype=wp.int32, device=dev)
-        self.impulse = wp.zeros(self.n, dtype=V, device=dev)
-        self.shift = wp.zeros(self.n, dtype=V, device=dev)
+        if self.kernels.detect_well is not None:
+            # the well law's events of a step: listed by `detect_well`, applied by `resolve_well`
+            # into impulse and shift, which the drift applies and clears
+            self.event_i = wp.zeros(self.n, dtype=wp.int32, device=dev)
+            self.event_j = wp.zeros(self.n, dtype=wp.int32, device=dev)
+            self.event_dr = wp.zeros(self.n, dtype=V, device=dev)
+            self.event_count = wp.zeros(1, dtype=wp.int32, device=dev)
+            self.impulse = wp.zeros(self.n, dtype=V, device=dev)
+            self.shift = wp.zeros(self.n, dtype=V, device=dev)
         self.ids = wp.array(np.arange(self.n, dtype=np.int32), dtype=wp.int32, device=dev)
         self.flags = wp.zeros(FLAG_COUNT, dtype=wp.int32, device=dev)
         self._force_threads = 1 if self.device.is_cpu else self.n
@@ -217,7 +218,7 @@ class MDEngine:
         self._force_launch = record(k.forces, force_inputs, dim=self._force_threads)
         self._energy_launch = record(k.forces_and_energy, force_inputs, dim=self._force_threads)
         self._well_launches = None if k.detect_well is None else (
-            record(k.half_kick, [self.v, self.f, self.dt]),
+            self._kick,  # the first half kick: the same launch as the closing one
             record(k.detect_well, [nl.active, nl.active_count, self.x, self.v, nl.neighbors, bt.bridged_slots,
                                    self.event_i, self.event_j, self.event_dr, self.event_count, self.dt, self.params,
                                    self._force_threads], dim=self._force_threads),
@@ -248,8 +249,7 @@ class MDEngine:
     def _forces(self) -> None:
         """Forces at the present positions outside a step (at the start, a sample, a change of
         level): the read-out kernel, which takes the same decisions as the steps' kernel
-        except the well law's impulses, which belong to a drift (the next step's kernel
-        takes them: it locates the crossing on the flight however long ago it was)."""
+        (the well law's events belong to a step's drift, not here)."""
         self._energy_launch.launch()
 
     def _kick_and_drift(self) -> None:
@@ -397,11 +397,10 @@ class MDEngine:
     def checkpoint(self) -> dict:
         """Everything `restore` needs (call right after `synchronize`), in native precision:
         the particles' arrays, the bridges with their latches, and the `clock` whole."""
-        state = self.state()
-        _, latches = self.bridge_table.pairs_and_latches(self.ids.numpy())
+        bridges, latches = self._bridges()
         return {
             "positions": self._by_id(self.x), "velocities": self._by_id(self.v), "images": self._by_id(self.image),
-            "bridges": state.bridges, "latches": latches, **asdict(self.clock()),
+            "bridges": bridges, "latches": latches, **asdict(self.clock()),
         }
 
     @classmethod
@@ -435,14 +434,19 @@ class MDEngine:
     def state(self) -> State:
         """The current state as host arrays (float64), in particle order, positions in the
         box (the device wraps them only at list rebuilds: here the host does)."""
-        self.bridge_table.collect(self.neighbor_list.neighbors, self.neighbor_list.latches, self.flags)
-        self._check()  # a table overflow is flagged where the table is written: at a rebuild, and here
-        pairs = self.bridge_table.pairs(self.ids.numpy())
+        pairs, _ = self._bridges()
         positions, images = self.box.wrap(self._by_id(self.x).astype(np.float64), self._by_id(self.image))
         return State(
             positions, self._by_id(self.v).astype(np.float64), self.box.length, images, pairs, self.time,
             self.step, self.rupture_count(), self.dissipated_energy(), self.model.stiffness,
         )
+
+    def _bridges(self) -> tuple[np.ndarray, np.ndarray]:
+        """(the bridged pairs in particle ids, their stiffness latches), collected from the
+        list slots into the table now."""
+        self.bridge_table.collect(self.neighbor_list.neighbors, self.neighbor_list.latches, self.flags)
+        self._check()  # a table overflow is flagged where the table is written: at a rebuild, and here
+        return self.bridge_table.pairs_and_latches(self.ids.numpy())
 
     def rupture_count(self) -> int:
         return self.ruptures_before + int(self.ruptures.numpy().sum())
