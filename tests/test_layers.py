@@ -12,7 +12,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 
 LAYERS = [
-    ("wetmd.units", "wetmd.errors", "wetmd.kernels.laws", "wetmd.kernels.bridge_laws", "wetmd.kernels.geometry",
+    ("wetmd.units", "wetmd.errors", "wetmd.records", "wetmd.kernels.laws", "wetmd.kernels.bridge_laws", "wetmd.kernels.geometry",
      "wetmd.plotting",
      "wetmd.progress", "wetmd.provenance", "wetmd.ed.flight", "wetmd.ed.collisions", "wetmd.analysis.cooling",
      "wetmd.analysis.growth", "wetmd.md.warp_runtime"),

@@ -20,11 +20,12 @@ from __future__ import annotations
 import heapq
 import math
 import time as wallclock
-from dataclasses import asdict, dataclass, fields
+from dataclasses import dataclass
 
 import numpy as np
 
 from ..box import Box
+from ..records import from_flat, to_flat
 from ..scene import Scene
 from ..state import State, normalise_pairs
 from ..units import DIAMETER, MASS, REDUCED_MASS
@@ -55,8 +56,7 @@ class EDClock:
 
     @classmethod
     def from_saved(cls, saved: dict) -> "EDClock":
-        cast = {"float": float, "int": int}
-        return cls(**{f.name: cast[f.type](saved[f.name]) for f in fields(cls)})
+        return from_flat(cls, saved)
 
 
 class EventDrivenEngine:
@@ -146,7 +146,7 @@ class EventDrivenEngine:
         bridges, and the `clock` whole."""
         state = self.state()
         return {"positions": state.positions, "velocities": state.velocities, "images": state.images,
-                "bridges": state.bridges, **asdict(self.clock())}
+                "bridges": state.bridges, **to_flat(self.clock())}
 
     @classmethod
     def restore(cls, scene: Scene, saved: dict) -> "EventDrivenEngine":

@@ -8,8 +8,9 @@ reuses a finished run only where the resolved parameters are the same.
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass, fields
+from dataclasses import dataclass
 
+from ..records import from_flat, to_flat
 from ..scene import Scene
 
 
@@ -46,13 +47,12 @@ class EDModel:
 
     def metadata(self) -> dict:
         """Every field as ``ed_model.<name>`` (attributes of the run file's /parameters/wetmd)."""
-        return {f"ed_model.{key}": value for key, value in asdict(self).items()}
+        return to_flat(self, "ed_model.")
 
     @classmethod
     def from_metadata(cls, attributes: dict) -> "EDModel | None":
         """The model a run file recorded, or None if it lacks a field (older versions)."""
-        cast = {"bool": bool, "int": int, "float": float, "str": str}
         try:
-            return cls(**{f.name: cast[f.type](attributes[f"ed_model.{f.name}"]) for f in fields(cls)})
+            return from_flat(cls, attributes, "ed_model.")
         except KeyError:
             return None

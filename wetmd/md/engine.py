@@ -52,12 +52,13 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import asdict, dataclass, fields
+from dataclasses import dataclass
 
 import numpy as np
 
 from ..box import Box
 from ..errors import SimulationError
+from ..records import from_flat, to_flat
 from ..scene import Scene
 from ..state import State
 from ..units import DIAMETER, MASS
@@ -94,9 +95,7 @@ class MDClock:
     @classmethod
     def from_saved(cls, saved: dict) -> "MDClock":
         """The clock of a checkpoint's scalars (older checkpoints lack `steps_base`, `level`)."""
-        defaults = {"steps_base": 0, "level": 0}
-        cast = {"float": float, "int": int}
-        return cls(**{f.name: cast[f.type](saved.get(f.name, defaults.get(f.name))) for f in fields(cls)})
+        return from_flat(cls, saved, defaults={"steps_base": 0, "level": 0})
 
 
 class MDEngine:
@@ -400,7 +399,7 @@ class MDEngine:
         bridges, latches = self._bridges()
         return {
             "positions": self._by_id(self.x), "velocities": self._by_id(self.v), "images": self._by_id(self.image),
-            "bridges": bridges, "latches": latches, **asdict(self.clock()),
+            "bridges": bridges, "latches": latches, **to_flat(self.clock()),
         }
 
     @classmethod

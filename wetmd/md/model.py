@@ -19,11 +19,12 @@ Units: lengths [d], energies [dE], times [tau], stiffness [dE / d^2].
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass, fields, replace
+from dataclasses import dataclass, replace
 
 from ..kernels.features import Features
 from ..kernels.geometry import MAX_PARTICLES
 from ..kernels.laws import bridge_constants, contact_time, default_shell_width, profile
+from ..records import from_flat, to_flat
 from ..scene import Scene
 from ..units import DIAMETER, MASS
 
@@ -260,16 +261,12 @@ class MDModel:
 
     def metadata(self) -> dict:
         """Every field as ``md_model.<name>`` (attributes of the run file's /parameters/wetmd)."""
-        return {f"md_model.{key}": value for key, value in asdict(self).items()}
+        return to_flat(self, "md_model.")
 
     @classmethod
     def from_metadata(cls, attributes: dict) -> "MDModel | None":
         """The model a run file recorded, or None if it lacks a field (older versions)."""
         try:
-            values = {f.name: attributes[f"md_model.{f.name}"] for f in fields(cls)}
+            return from_flat(cls, attributes, "md_model.")
         except KeyError:
             return None
-        for f in fields(cls):  # h5py returns numpy scalars: back to the declared types
-            kind = {"bool": bool, "int": int, "float": float, "str": str}[f.type]
-            values[f.name] = kind(values[f.name])
-        return cls(**values)

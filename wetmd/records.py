@@ -1,0 +1,30 @@
+"""Flat records of frozen parameter sets and engine clocks: a dataclass as the scalars a
+file holds (HDF5 attributes, checkpoint entries) and back, each field cast to its declared
+type (h5py returns numpy scalars)."""
+
+from __future__ import annotations
+
+from dataclasses import asdict, fields
+
+_CASTS = {"bool": bool, "int": int, "float": float, "str": str}
+
+
+def to_flat(record, prefix: str = "") -> dict:
+    """Every field of the dataclass instance `record` as ``prefix + name``."""
+    return {f"{prefix}{key}": value for key, value in asdict(record).items()}
+
+
+def from_flat(cls, values: dict, prefix: str = "", defaults: dict | None = None):
+    """An instance of the dataclass `cls` from ``values[prefix + name]`` for each field
+    (``defaults[name]`` where `values` lacks it), cast to the field's declared type.
+
+    Raises:
+        KeyError: a field is in neither `values` nor `defaults`.
+    """
+    defaults = defaults or {}
+    out = {}
+    for f in fields(cls):
+        key = prefix + f.name
+        value = values[key] if key in values or f.name not in defaults else defaults[f.name]
+        out[f.name] = _CASTS[f.type](value)
+    return cls(**out)
