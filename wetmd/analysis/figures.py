@@ -164,6 +164,12 @@ def _mass_distribution(plt, log, runs):
     log.save(fig, "mass_distribution.png", caption)
 
 
+def _power_law(t, count, xi, onset):
+    """A (t - onset)^-xi through the points (t, count), its prefactor their geometric mean."""
+    scale = np.exp(np.mean(np.log(count) + xi * np.log(t - onset)))
+    return scale * (t - onset) ** -xi
+
+
 def _growth(plt, log, runs, colours):
     """n_cl against t - t0 (the paper's onset t* = t0): the fit with t* = t0 drawn solid over
     its window, the fit with t* free dashed over its own."""
@@ -185,16 +191,15 @@ def _growth(plt, log, runs, colours):
             low, high = run["growth_exponent_t0_ci"]
             label += f": xi = {xi:.3g} [{low:.3g}, {high:.3g}] with t* = t0"
             inside = (t >= window[0]) & (t <= window[1])
-            scale = np.exp(np.mean(np.log(count[inside]) + xi * np.log(t[inside] - t0)))
-            ax.loglog((t[inside] - t0) / unit, scale * (t[inside] - t0) ** -xi, "-", lw=1.0, color=c)
+            ax.loglog((t[inside] - t0) / unit, _power_law(t[inside], count[inside], xi, t0), "-", lw=1.0, color=c)
             drawn = True
         free, t_star, free_window = run.get("growth_exponent"), run.get("growth_t_star"), run.get("growth_window")
         if free is not None and free_window and None not in free_window:
             label += f"; {free:.3g} with t* = {t_star / unit:.3g}" + (" t0" if scaled else "") + " fitted (dashed)"
             inside = (t >= free_window[0]) & (t <= free_window[1]) & after
             if inside.any():
-                scale = np.exp(np.mean(np.log(count[inside]) + free * np.log(t[inside] - t_star)))
-                ax.loglog((t[inside] - t0) / unit, scale * (t[inside] - t_star) ** -free, "--", lw=0.8, color=c)
+                ax.loglog((t[inside] - t0) / unit, _power_law(t[inside], count[inside], free, t_star), "--", lw=0.8,
+                          color=c)
         if xi is None and free is None:
             label += ": not fitted (fewer than 5 snapshots after t0 before the largest cluster holds N/2)"
         ax.loglog((t[after] - t0) / unit, count[after], "o", ms=3, color=c, label=label)
