@@ -58,8 +58,8 @@ def _per_cluster(labels, count, values):
 
 @dataclass(frozen=True)
 class ClusterEnergies:
-    """Kinetic energy [energy] of each cluster that does not percolate, split three ways,
-    with its mass [particles] and rotational degrees of freedom (arrays of one row per cluster)."""
+    """Kinetic energy [energy] of each cluster, split three ways, with its mass [particles]
+    and rotational degrees of freedom (arrays of one row per cluster)."""
 
     masses: np.ndarray
     E_tr: np.ndarray
@@ -86,18 +86,14 @@ class ClusterEnergies:
         )
 
 
-def cluster_energies(clusters: Clusters, collinear_tolerance: float = COLLINEAR_TOLERANCE,
-                     include_percolating: bool = True) -> ClusterEnergies:
+def cluster_energies(clusters: Clusters, collinear_tolerance: float = COLLINEAR_TOLERANCE) -> ClusterEnergies:
     """Per-cluster translational, rotational and total kinetic energy of `clusters.state`
-    (after `clusters.compute`), over every cluster (a percolating one translates but does
-    not rotate: module doc), or with `include_percolating` false over those that do not
-    percolate; a cluster whose smallest principal moment is under `collinear_tolerance`
-    times its largest counts as straight (f_rot = 2, no rotation about its axis)."""
-    keep_cluster = np.ones(len(clusters.masses), dtype=bool) if include_percolating else ~clusters.percolating
-    kept = keep_cluster[clusters.labels]
-    relabel = np.cumsum(keep_cluster) - 1
-    labels, count, masses = relabel[clusters.labels[kept]], int(keep_cluster.sum()), clusters.masses[keep_cluster]
-    v = clusters.state.velocities[kept]
+    (after `clusters.compute`), one row per cluster in the order of `clusters.masses` (a
+    percolating one translates but does not rotate: module doc); a cluster whose smallest
+    principal moment is under `collinear_tolerance` times its largest counts as straight
+    (f_rot = 2, no rotation about its axis)."""
+    labels, count, masses = clusters.labels, len(clusters.masses), clusters.masses
+    v = clusters.state.velocities
     if count == 0:
         empty = np.zeros(0)
         return ClusterEnergies(masses, empty, empty, empty, np.zeros(0, dtype=int))
@@ -107,14 +103,14 @@ def cluster_energies(clusters: Clusters, collinear_tolerance: float = COLLINEAR_
     e_tr = 0.5 * cluster_mass * np.einsum("ij,ij->i", com_velocity, com_velocity)
     e_kin = 0.5 * MASS * _per_cluster(labels, count, np.einsum("ij,ij->i", v, v))
 
-    rigid = ~clusters.percolating[keep_cluster]  # the clusters that can rotate
+    rigid = ~clusters.percolating  # the clusters that can rotate
     f_rot = np.zeros(count, dtype=int)
     e_rot = np.zeros(count)
     if rigid.any():
         on_rigid = rigid[labels]
         inner = (np.cumsum(rigid) - 1)[labels[on_rigid]]
         n_rigid = int(rigid.sum())
-        r = clusters.unwrapped[kept][on_rigid] - clusters.centres_of_mass()[keep_cluster][rigid][inner]
+        r = clusters.unwrapped[on_rigid] - clusters.centres_of_mass()[rigid][inner]
         u = v[on_rigid] - com_velocity[rigid][inner]
         angular = _per_cluster(inner, n_rigid, MASS * np.cross(r, u))
         r2 = np.einsum("ij,ij->i", r, r)
@@ -137,4 +133,4 @@ def energy_partition(clusters: Clusters, include_percolating: bool = True) -> Pa
     """Partition of the kinetic energy of `clusters.state` (after `clusters.compute`) over
     every cluster (the paper's), or with `include_percolating` false over the clusters that
     do not percolate."""
-    return cluster_energies(clusters, include_percolating=include_percolating).partition()
+    return cluster_energies(clusters).partition(None if include_percolating else ~clusters.percolating)

@@ -25,7 +25,7 @@ from .clusters import (
 )
 from .cooling import fit_gamma, fit_t0, gamma_interval
 from .growth import fit_growth, fit_growth_from
-from .partition import energy_partition
+from .partition import cluster_energies
 from .structure import box_counting, box_counting_fit, partial_clusters, two_regime_fit
 
 ASYMPTOTIC_TEMPERATURE = 0.06
@@ -72,8 +72,9 @@ def _summarise(path, run, scene, box, time, temperature, snapshot_times, metadat
     for k, t in enumerate(snapshot_times):
         state = run.snapshot(k)
         clusters = Clusters(box, de).compute(state)
-        part = energy_partition(clusters)  # every cluster: the paper's (Fig. 5)
-        former = energy_partition(clusters, include_percolating=False)
+        energies = cluster_energies(clusters)
+        part = energies.partition()  # every cluster: the paper's (Fig. 5)
+        former = energies.partition(~clusters.percolating)  # percolating clusters left out
         coordination = clusters.coordination()[clusters.labels == clusters.largest]
         series["cluster_count"].append(int(clusters.count))
         series["cluster_mass_mean"].append(clusters.mean_mass)
