@@ -150,16 +150,3 @@ def test_scan_task_resumes_a_killed_run_from_its_checkpoint(tmp_path, monkeypatc
     with RunFile(whole) as a, RunFile(killed) as b:
         np.testing.assert_array_equal(a.observable("temperature")[1], b.observable("temperature")[1])
         np.testing.assert_array_equal(a.snapshot(-1).positions, b.snapshot(-1).positions)
-
-
-def test_t0_tolerance_check_of_validation_scans(capsys):
-    from wetmd.scan import t0_within_tolerance
-
-    good = {"value": "a", "status": "done", "t0_fit": 101.0, "t0_theory": 100.0}
-    off = {"value": "b", "status": "done", "t0_fit": 103.0, "t0_theory": 100.0}
-    failed = {"value": "c", "status": "failed", "error": "boom"}
-    assert t0_within_tolerance([good], 0.02, "x") == 0
-    assert t0_within_tolerance([good, off], 0.02, "x") == 1
-    assert t0_within_tolerance([failed], 0.02, "x") == 1
-    printed = capsys.readouterr().out
-    assert "x = b: t0 fitted 103, theory 100, +3.00% (tolerance 2%): FAIL" in printed and "boom" in printed

@@ -14,7 +14,7 @@ ROOT = Path(__file__).resolve().parent.parent
 LAYERS = [
     ("wetmd.units", "wetmd.errors", "wetmd.records", "wetmd.kernels.laws", "wetmd.kernels.bridge_laws", "wetmd.kernels.geometry",
      "wetmd.plotting",
-     "wetmd.progress", "wetmd.provenance", "wetmd.ed.flight", "wetmd.ed.collisions", "wetmd.analysis.cooling",
+     "wetmd.progress", "wetmd.ed.flight", "wetmd.ed.collisions", "wetmd.analysis.cooling",
      "wetmd.analysis.growth", "wetmd.md.warp_runtime"),
     ("wetmd.scene",),
     ("wetmd.state", "wetmd.box", "wetmd"),
@@ -23,7 +23,7 @@ LAYERS = [
     ("wetmd.md", "wetmd.ed"),
     ("wetmd.simulation",),
     ("wetmd.runner", "wetmd.handoff", "wetmd.export", "wetmd.clustered"),
-    ("wetmd.compare", "wetmd.scan", "wetmd.bench"),
+    ("wetmd.compare", "wetmd.scan", "wetmd.bench", "wetmd.study"),
     ("wetmd.cli",),
 ]
 

@@ -87,23 +87,6 @@ def scan(scene: Scene, param: str, values: list[str], out_dir: str | Path, engin
     return rows
 
 
-def t0_within_tolerance(rows: list[dict], tolerance: float, label: str) -> int:
-    """Print each scan row's fitted t0 against theory; 1 if a run failed or
-    |t0_fit / t0_theory - 1| exceeds `tolerance`, else 0 (validation scripts' exit status)."""
-    status = 0
-    for row in rows:
-        if row["status"] == "failed" or row.get("t0_fit") is None:
-            print(f"{label} = {row['value']}: FAIL (run {row['status']}: {row.get('error', 't0 not fitted')})")
-            status = 1
-            continue
-        deviation = row["t0_fit"] / row["t0_theory"] - 1
-        ok = abs(deviation) <= tolerance
-        status |= not ok
-        print(f"{label} = {row['value']}: t0 fitted {row['t0_fit']:.4g}, theory {row['t0_theory']:.4g}, "
-              f"{deviation:+.2%} (tolerance {tolerance:.0%}): {'pass' if ok else 'FAIL'}")
-    return status
-
-
 def _number(text: str) -> int | float | str:
     """A scanned value as it goes into scan.json: an int or float where it reads as one."""
     for kind in (int, float):

@@ -1,6 +1,6 @@
 """The MD in the clustered regime: accuracy and cost from 1.5 t0 to 3 t0 against the event-driven model.
 
-    python validation/clustered/run.py [--n 2000] [--seeds 3] [--runs DIR] [--workers 2]
+    python validation/clustered/run.py [--n 2000] [--seeds 3] [--workers 2]
 
 For each seed, the event-driven engine runs the reference gas (phi = 1.95 %, thin film,
 d_c = 1.07, periodic) from t = 0 to 1.5 t0; from that shared state the event-driven
@@ -23,12 +23,12 @@ the MD is at least SPEEDUP_GOAL times faster than the event-driven engine there.
 from __future__ import annotations
 
 import argparse
-import json
-import math
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 import numpy as np
+
+from wetmd import study
 
 HERE = Path(__file__).parent
 START, END = 1.5, 3.0  # [t0]
@@ -80,15 +80,11 @@ def scene_of(n: int, seed: int, t_end: float, md: dict):
 
 def start_state(job):
     """The event-driven state of one seed at START t0 (its run file reused when complete)."""
-    from wetmd.io.h5md import RunFile
-    from wetmd.runner import ensure_run
-
     seed, n, folder = job
     scene = scene_of(n, seed, START, {}).replace(run={"snapshots": 2})
     path = Path(folder) / f"start-seed{seed}-ed.h5md"
-    ensure_run(scene, "ed", path)
-    with RunFile(path) as run:
-        return seed, float(run.metadata["wall_time"]), str(path)
+    _, wall = study.ensure(scene, "ed", path, label="clustered")
+    return seed, wall, str(path)
 
 
 def statistics_of(state, scene, start) -> dict:
@@ -107,20 +103,9 @@ def statistics_of(state, scene, start) -> dict:
 
 def continuation(job):
     """One variant's continuation of one seed from START to END t0; its statistics at
-    CHECK_TIMES. A failure is printed with its traceback and raised again."""
-    try:
-        return _continuation(job)
-    except Exception:
-        import traceback
-
-        print(f"clustered: {job[0]}, seed {job[1]} failed:\n{traceback.format_exc()}", flush=True)
-        raise
-
-
-def _continuation(job):
+    CHECK_TIMES."""
     from wetmd.handoff import soft_sphere_state
     from wetmd.io.h5md import RunFile
-    from wetmd.runner import ensure_run
 
     name, seed, n, start_path, folder = job
     engine, md = VARIANTS[name]
@@ -130,15 +115,14 @@ def _continuation(job):
     slug = "-".join(f"{k}={v}" for k, v in md.items()) or "default"
     path = Path(folder) / f"{engine}-{slug}-seed{seed}.h5md"
     matched = (lambda: soft_sphere_state(start, scene)[0]) if md.get("match_temperature") else start
-    ensure_run(scene, engine, path, matched)
-    print(f"clustered: {name}, seed {seed}: {path.name} complete", flush=True)
+    _, wall = study.ensure(scene, engine, path, matched, label=f"clustered: {name}, seed {seed}")
     with RunFile(path) as run:
         t, temperature = run.observable("temperature")
         stats = {}
         for k in range(run.snapshot_count):
             state = run.snapshot(k)
             stats[round(state.time / scene.t0, 3)] = statistics_of(state, scene, start)
-        return (name, seed, (t / scene.t0).tolist(), (temperature).tolist(), float(run.metadata["wall_time"]),
+        return (name, seed, (t / scene.t0).tolist(), (temperature).tolist(), wall,
                 {time: stats[min(stats, key=lambda s: abs(s - time))] for time in CHECK_TIMES})
 
 
@@ -155,14 +139,11 @@ def compare(results, seeds):
                                 np.mean([by[(name, s)][2] for s in seeds]))}
         for time in CHECK_TIMES:
             for stat in STATISTICS:
-                ed = np.array([by[("event-driven", s)][3][time][stat] for s in seeds])
-                md = np.array([by[(name, s)][3][time][stat] for s in seeds])
-                diff = md / ed - 1
-                row[f"{stat}@{time}"] = {
-                    "md": float(md.mean()), "ed": float(ed.mean()), "relative_difference": float(diff.mean()),
-                    "paired_sem": float(diff.std(ddof=1) / math.sqrt(len(seeds))) if len(seeds) > 1 else math.nan,
-                    "ed_spread": float(ed.std(ddof=1) / ed.mean() / math.sqrt(len(seeds))) if len(seeds) > 1
-                    else math.nan}
+                paired = study.paired_difference([by[(name, s)][3][time][stat] for s in seeds],
+                                                 [by[("event-driven", s)][3][time][stat] for s in seeds])
+                row[f"{stat}@{time}"] = {"md": paired["ours"], "ed": paired["reference"],
+                                         "relative_difference": paired["difference"], "paired_sem": paired["paired_se"],
+                                         "ed_spread": paired["reference_noise"]}
         rows.append(row)
     return rows
 
@@ -184,13 +165,11 @@ RESOLVED = ("temperature", "bridges_per_particle", "ruptures_per_particle", "lar
 event-driven seed spread (27 % at 3 t0) being larger than any variant's difference."""
 
 
-def figure(results, rows, seeds, path):
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+def figure(results, rows, seeds):
+    """T(t) of FIGURE_T from seed 1's shared state, and each variant's error against its cost."""
     from matplotlib.ticker import NullFormatter
 
+    plt = study.pyplot()
     colours = plt.get_cmap("tab20").colors
     fig, (ax, front) = plt.subplots(1, 2, figsize=(12, 4.6))
     for k, name in enumerate(FIGURE_T):
@@ -212,37 +191,30 @@ def figure(results, rows, seeds, path):
     front.xaxis.set_minor_formatter(NullFormatter())
     front.legend(fontsize=6, loc="upper left", bbox_to_anchor=(1.01, 1.0))
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    return fig
 
 
 def main(argv=None):
-    from wetmd import __version__
-    from wetmd.provenance import source_commit
-
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--n", type=int, default=2000)
     parser.add_argument("--seeds", type=int, default=3)
-    parser.add_argument("--runs", default="/tmp/wetmd-validation/clustered")
     parser.add_argument("--workers", type=int, default=2)
     args = parser.parse_args(argv)
-    Path(args.runs).mkdir(parents=True, exist_ok=True)
+    runs = str(study.runs_folder("clustered"))
     seeds = list(range(1, args.seeds + 1))
     with ProcessPoolExecutor(args.workers) as pool:
-        starts = {seed: (wall, path) for seed, wall, path in pool.map(start_state, [(s, args.n, args.runs)
+        starts = {seed: (wall, path) for seed, wall, path in pool.map(start_state, [(s, args.n, runs)
                                                                                    for s in seeds])}
-        jobs = [(name, seed, args.n, starts[seed][1], args.runs) for seed in seeds for name in VARIANTS]
+        jobs = [(name, seed, args.n, starts[seed][1], runs) for seed in seeds for name in VARIANTS]
         results = list(pool.map(continuation, jobs))
     rows = compare(results, seeds)
-    figure(results, rows, seeds, HERE / "clustered.png")
-    commit = source_commit(HERE)
-    report = {"command": "python validation/clustered/run.py " + " ".join(argv or []), "commit": commit,
-              "version": __version__, "scene": scene_of(args.n, 1, END, {}).to_dict(), "seeds": args.seeds,
+    made = study.provenance(__file__, argv)
+    report = {**made, "scene": scene_of(args.n, 1, END, {}).to_dict(), "seeds": args.seeds,
               "start_t0": START, "end_t0": END, "tolerance": TOLERANCE, "speedup_goal": SPEEDUP_GOAL,
               "ed_wall_s_to_start": float(np.mean([w for w, _ in starts.values()])), "variants": rows}
-    (HERE / "report.json").write_text(json.dumps(report, indent=1) + "\n")
     lines = ["# The MD past t0: continuations from shared event-driven states at 1.5 t0 to 3 t0", "",
-             f"N = {args.n}, phi = 1.95 %, thin film, d_c = 1.07, periodic, {args.seeds} seeds; commit {commit}, "
-             f"wetmd {__version__}. Each cell: MD / event-driven - 1 (seed mean) +- paired standard error "
+             f"`{made['command']}`: N = {args.n}, phi = 1.95 %, thin film, d_c = 1.07, periodic, {args.seeds} seeds; "
+             f"commit {made['commit']}, wetmd {made['version']}. Each cell: MD / event-driven - 1 (seed mean) +- paired standard error "
              "[event-driven seed spread].", ""]
     for time in CHECK_TIMES:
         lines += [f"At {time} t0:", "", "| variant | wall s | speed-up | " + " | ".join(STATISTICS) + " |",
@@ -256,12 +228,11 @@ def main(argv=None):
         f"{time} t0: " + ", ".join(f"{s} {rows[0][f'{s}@{time}']['ed']:.4g}" for s in STATISTICS)
         for time in CHECK_TIMES))
     chosen = next(r for r in rows if r["variant"] == CHOSEN)
-    failed = passes(chosen)
-    lines += ["", f"Chosen ({CHOSEN}): {'pass' if not failed else 'FAIL: ' + ', '.join(failed)} "
-              f"(tolerance {TOLERANCE} + 2 paired standard errors at {END} t0, speed-up >= {SPEEDUP_GOAL})."]
-    (HERE / "report.md").write_text("\n".join(lines) + "\n")
-    print("\n".join(lines))
-    return 1 if failed else 0
+    line, status = study.verdict(passes(chosen), f" by the chosen default ({CHOSEN})")
+    lines += ["", f"Checks: every statistic within {TOLERANCE} + 2 paired standard errors at {END} t0, speed-up "
+                  f">= {SPEEDUP_GOAL}. {line}"]
+    study.write_report(HERE, "report", report, lines, {"clustered.png": figure(results, rows, seeds)})
+    return status
 
 
 if __name__ == "__main__":

@@ -4,8 +4,8 @@
 
 Runs the event-driven engine on the paper's gas (phi = 1.95 %, T0 = 45, d_c = 1.07)
 to t_end (in t0) and reports T(t)/T0 at t/t0 = 0.25, 0.5, 0.75, 1, 2 beside
-(1 - t/t0)^2, events per second, and the wall time; writes report.json and
-cooling.png (T/T0 against t/t0 with the law) next to this file.
+(1 - t/t0)^2, events per second, and the wall time; writes report_FILM.json,
+report_FILM.md and cooling_FILM.png (T/T0 against t/t0 with the law) next to this file.
 
 Verdict (exit status 1 on a failure): T/T0 within EARLY_TOLERANCE of the early law at
 t/t0 = 0.25 and 0.5 (where almost every collision ruptures a bridge, the law's
@@ -17,17 +17,14 @@ from __future__ import annotations
 
 import argparse
 import json
-import sys
 import time
 from pathlib import Path
 
 import numpy as np
 
-from wetmd import __version__
+from wetmd import study
 from wetmd.ed import EventDrivenEngine
 from wetmd.initial import initial_state
-from wetmd.provenance import source_commit
-from wetmd.scene import Scene
 
 MARKS = (0.25, 0.5, 0.75, 1.0, 2.0)
 CHECKED = (0.25, 0.5)
@@ -43,7 +40,7 @@ def main(argv=None):
     parser.add_argument("--film", default="thin", choices=["thin", "thick"])
     parser.add_argument("--out", default=str(Path(__file__).parent))
     args = parser.parse_args(argv)
-    scene = Scene.from_dict({"system": {"n_particles": args.n}, "capillary": {"film": args.film}})
+    scene = study.scene(system={"n_particles": args.n}, capillary={"film": args.film})
     engine = EventDrivenEngine(scene, initial_state(scene))
     t0 = scene.t0
     grid = sorted(set(np.round(np.linspace(0, args.t_end, 81), 6)) | {m for m in MARKS if m <= args.t_end})
@@ -66,30 +63,28 @@ def main(argv=None):
         failures.append(f"energy balance {engine.energy_error():.2e}")
     failures += [f"validate: {p}" for p in problems]
     report = {
-        "command": " ".join(sys.argv), "commit": source_commit(Path(__file__).parent), "version": __version__,
-        "scene": scene.to_dict(), "verdict": "pass" if not failures else "fail", "failures": failures,
+        **study.provenance(__file__, argv), "scene": scene.to_dict(), "verdict": "pass" if not failures else "fail", "failures": failures,
         "early_tolerance": EARLY_TOLERANCE, "n": args.n, "film": args.film, "t0": t0,
         "wall_time_s": time.perf_counter() - start, "events": engine.events,
         "events_per_s": engine.events / engine.wall_time, "ruptures": engine.ruptures,
         "energy_error": engine.energy_error(), "validate": problems, "marks": marks, "series": series,
     }
-    out = Path(args.out)
-    (out / f"report_{args.film}.json").write_text(json.dumps(report, indent=2) + "\n")
-    plot(series, t0, out / f"cooling_{args.film}.png", args)
-    for m in marks:
-        print(f"t/t0 = {m['t_over_t0']:4}: T/T0 = {m['measured']:.4f}   (1 - t/t0)^2 = {m['early_law']:.4f}")
-    print(f"events/s = {report['events_per_s']:.0f}, wall time = {report['wall_time_s']:.0f} s, validate: {problems}")
-    print(f"verdict: {report['verdict']}" + (": " + "; ".join(failures) if failures else
-                                            f" (early law within {EARLY_TOLERANCE:.0%} at t/t0 = 0.25 and 0.5)"))
-    return 1 if failures else 0
+    lines = [f"# Event-driven cooling against the early law (N = {args.n}, {args.film} film)", "",
+             f"`{report['command']}`; commit {report['commit']}, wetmd {report['version']}.", "",
+             "| t / t0 | T / T0 | (1 - t/t0)^2 |", "| --- | --- | --- |"]
+    lines += [f"| {m['t_over_t0']:g} | {m['measured']:.4f} | {m['early_law']:.4f} |" for m in marks]
+    line, status = study.verdict(failures)
+    lines += ["", f"events/s = {report['events_per_s']:.0f}, wall time = {report['wall_time_s']:.0f} s, "
+                  f"validate: {problems}.", "",
+              f"Checks: T/T0 within {EARLY_TOLERANCE:.0%} of the early law at t/t0 = "
+              f"{', '.join(map(str, CHECKED))}, the energy books to 1e-9, `validate` clean. {line}"]
+    study.write_report(args.out, f"report_{args.film}", report, lines, {f"cooling_{args.film}.png": plot(series, args)})
+    return status
 
 
-def plot(series, t0, path, args):
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
+def plot(series, args):
+    """T/T0 against t/t0 with the early law."""
+    plt = study.pyplot()
     t = np.array([s["t_over_t0"] for s in series])
     temp = np.array([s["T_over_T0"] for s in series])
     fig, ax = plt.subplots(figsize=(5, 3.6))
@@ -101,7 +96,7 @@ def plot(series, t0, path, args):
     ax.set_ylim(max(temp.min() / 2, 1e-4), 1.2)
     ax.legend(fontsize=8)
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    return fig
 
 
 if __name__ == "__main__":

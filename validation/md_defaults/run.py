@@ -1,14 +1,15 @@
 """The MD's shell placement and stiffness rule before t0, both films, against the event-driven model.
 
     python validation/md_defaults/run.py [--films thin,thick] [--n 2000] [--seeds 3] [--t-end 1.0]
-        [--runs DIR] [--workers 2]
+        [--workers 2]
 
 From each seed's initial state the event-driven reference and the film's MD variants
 (`VARIANTS`: the shell inside or outside d_c, the core stiffness fixed or adaptive) run
 to t_end (in t0). Per variant: t0 fitted on t <= t0/2 (seed mean) against the
 event-driven t0, with the event-driven seed-to-seed spread; the rms over samples of
 T_md / T_ed - 1 (seed by seed) against the event-driven floor (each seed against the
-mean of the others); and the wall time. Every variant names all the keys it studies, so
+mean of the others); and the wall time. The runs lie in the run cache
+(`wetmd.study.runs_folder`, study "md_defaults"), reused when complete. Every variant names all the keys it studies, so
 its runs do not depend on the defaults of the day; the one marked "(default)" must
 resolve to today's default model (checked). Writes report-<film>.json and report-<film>.md beside this
 file; exits 1 unless each film's default has its t0 within T0_TOLERANCE of the
@@ -18,12 +19,12 @@ event-driven t0 and its rms T error within FLOOR_FACTOR floors.
 from __future__ import annotations
 
 import argparse
-import json
-import math
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 import numpy as np
+
+from wetmd import study
 
 HERE = Path(__file__).parent
 FIXED, ADAPTIVE = {"adaptive_stiffness": False}, {"adaptive_stiffness": True}
@@ -51,10 +52,8 @@ FLOOR_FACTOR = 2.0
 
 
 def scene_of(film: str, n: int, seed: int, t_end: float, md: dict):
-    from wetmd.scene import Scene
-
-    return Scene.from_dict({"system": {"n_particles": n, "seed": seed}, "capillary": {"film": film},
-                            "run": {"t_end": t_end, "sample_interval": 0.0125, "snapshots": 2}, "md": md})
+    return study.scene(system={"n_particles": n, "seed": seed}, capillary={"film": film},
+                       run={"t_end": t_end, "sample_interval": 0.0125, "snapshots": 2}, md=md)
 
 
 def run_name(film: str, engine: str, md: dict, seed: int) -> str:
@@ -65,19 +64,16 @@ def run_name(film: str, engine: str, md: dict, seed: int) -> str:
 
 def one(job):
     """Run one (film, variant, seed) unless its file is complete; return its curve and wall time."""
-    from wetmd.initial import initial_state
     from wetmd.io.h5md import RunFile
-    from wetmd.runner import is_complete, run_to_file
 
     film, name, seed, n, t_end, folder = job
     engine, md = VARIANTS[film][name]
     scene = scene_of(film, n, seed, t_end, md)
     path = Path(folder) / run_name(film, engine, md, seed)
-    if not is_complete(path, scene):
-        run_to_file(scene, engine, path, initial_state(scene), overwrite=True)
+    _, wall = study.ensure(scene, engine, path, label="md_defaults")
     with RunFile(path) as run:
         t, temperature = run.observable("temperature")
-        return film, name, seed, t.tolist(), temperature.tolist(), float(run.metadata["wall_time"]), scene.t0
+        return film, name, seed, t.tolist(), temperature.tolist(), wall, scene.t0
 
 
 def check_default_label(film: str) -> None:
@@ -103,7 +99,7 @@ def film_report(film: str, curves: dict, args) -> tuple[dict, bool]:
                          for s in seeds])
 
     ed_fits = t0_fits("ed")
-    ed_t0, ed_sem = float(ed_fits.mean()), float(ed_fits.std(ddof=1) / math.sqrt(len(ed_fits)))
+    ed_t0, ed_sem = float(ed_fits.mean()), study.standard_error(ed_fits)
     times = curves[(film, "ed", 1)][0]
     ed_curves = np.array([np.interp(times, *curves[(film, "ed", s)][:2]) for s in seeds])
     floor = float(np.mean([np.sqrt(np.mean((ed_curves[k] / np.delete(ed_curves, k, 0).mean(0) - 1) ** 2))
@@ -127,15 +123,11 @@ def film_report(film: str, curves: dict, args) -> tuple[dict, bool]:
 
 
 def main(argv=None):
-    from wetmd import __version__
-    from wetmd.provenance import source_commit
-
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--films", default="thin,thick")
     parser.add_argument("--n", type=int, default=2000)
     parser.add_argument("--seeds", type=int, default=3)
     parser.add_argument("--t-end", type=float, default=1.0)
-    parser.add_argument("--runs", default="/tmp/wetmd-validation/md-defaults")
     parser.add_argument("--workers", type=int, default=2)
     args = parser.parse_args(argv)
     films = args.films.split(",")
@@ -143,26 +135,23 @@ def main(argv=None):
     if unknown or args.seeds < 2:
         parser.error(f"--films {args.films!r} / --seeds {args.seeds}: films among {sorted(VARIANTS)}, "
                      "at least 2 seeds (the floor compares seeds)")
-    Path(args.runs).mkdir(parents=True, exist_ok=True)
-    jobs = [(film, name, seed, args.n, args.t_end, args.runs) for film in films
+    runs = str(study.runs_folder("md_defaults"))
+    jobs = [(film, name, seed, args.n, args.t_end, runs) for film in films
             for seed in range(1, args.seeds + 1) for name in VARIANTS[film]]
     with ProcessPoolExecutor(args.workers) as pool:
         results = list(pool.map(one, jobs))
     curves = {(film, name, seed): (np.array(t), np.array(temp), wall, t0)
               for film, name, seed, t, temp, wall, t0 in results}
-    commit = source_commit(HERE)
-    command = "python validation/md_defaults/run.py " + " ".join(argv if argv is not None else [])
-    verdicts = []
+    made = study.provenance(__file__, argv)
+    failed = []
     for film in films:
         check_default_label(film)
         report, passed = film_report(film, curves, args)
-        report.update(command=command.strip(), commit=commit, version=__version__,
-                      scene=scene_of(film, args.n, 1, args.t_end, {}).to_dict())
-        (HERE / f"report-{film}.json").write_text(json.dumps(report, indent=1) + "\n")
+        report.update(made, scene=scene_of(film, args.n, 1, args.t_end, {}).to_dict())
         default = next(r for r in report["variants"] if "(default)" in r["variant"])
         lines = [f"# The MD before t0, {film} film: shell inside or outside d_c, stiffness fixed or adaptive", "",
-                 f"`{command.strip()}`; N = {args.n}, phi = 1.95 %, walls in z, {film} film, d_c = 1.07, "
-                 f"{args.seeds} seeds, to {args.t_end} t0; commit {commit}, wetmd {__version__}.", "",
+                 f"`{made['command']}`; N = {args.n}, phi = 1.95 %, walls in z, {film} film, d_c = 1.07, "
+                 f"{args.seeds} seeds, to {args.t_end} t0; commit {made['commit']}, wetmd {made['version']}.", "",
                  f"Event-driven t0 = {report['t0_ed']:.2f} +- {report['t0_ed_sem']:.2f} (theory "
                  f"{report['t0_theory']:.2f}); rms T floor {report['rms_T_floor']:.4f}; event-driven wall time "
                  f"{report['ed_wall_s']:.0f} s per run.", "",
@@ -173,10 +162,11 @@ def main(argv=None):
         lines += ["", f"Default: t0 error {default['t0_error']:+.2%} (tolerance {T0_TOLERANCE:.0%}), rms T error "
                       f"{default['rms_T_error']:.4f} (tolerance {FLOOR_FACTOR} x floor = "
                       f"{FLOOR_FACTOR * report['rms_T_floor']:.4f}): {'pass' if passed else 'FAIL'}."]
-        (HERE / f"report-{film}.md").write_text("\n".join(lines) + "\n")
-        print("\n".join(lines) + "\n")
-        verdicts.append(passed)
-    return 0 if all(verdicts) else 1
+        study.write_report(HERE, f"report-{film}", report, lines)
+        failed += [] if passed else [f"{film} film's default"]
+    line, status = study.verdict(failed)
+    print(line)
+    return status
 
 
 if __name__ == "__main__":

@@ -1,8 +1,11 @@
 """MD against the event-driven reference from the same initial states, thin and thick film.
 
-Exits 1 unless `wetmd compare` says "agree" for every film (t0 and T within tolerance + noise).
+    python validation/md_vs_ed/run.py [--n 1000] [--t-end 1.0] [--seeds 2] [--films thin,thick]
 
-    python validation/md_vs_ed/run.py [--n 1000] [--t-end 1.0] [--seeds 2] [--runs DIR] [--films thin,thick]
+`wetmd compare` per film, its runs in the run cache (`wetmd.study.runs_folder`, study
+"md_vs_ed/FILM"), reused when complete; its report, figures and provenance.json copied to
+report-FILM/. Exits 1 unless it says "agree" for every film (t0 and T within tolerance
+plus noise).
 """
 
 from __future__ import annotations
@@ -12,10 +15,10 @@ import json
 import shutil
 from pathlib import Path
 
-from wetmd import __version__
+from wetmd import study
 from wetmd.compare import compare
-from wetmd.provenance import source_commit
-from wetmd.scene import Scene
+
+OUTPUTS = ("report.md", "comparison.json", "cooling.png", "deviation.png", "counts.png", "clusters.png")
 
 
 def main(argv=None):
@@ -23,26 +26,26 @@ def main(argv=None):
     parser.add_argument("--n", type=int, default=1000)
     parser.add_argument("--t-end", type=float, default=1.0)
     parser.add_argument("--seeds", type=int, default=2)
-    parser.add_argument("--runs", default="/tmp/wetmd-validation/compare")
     parser.add_argument("--films", default="thin,thick")
     args = parser.parse_args(argv)
     failed = []
     for film in args.films.split(","):
-        scene = Scene.from_dict({"system": {"n_particles": args.n}, "capillary": {"film": film},
-                                 "run": {"t_end": args.t_end, "sample_interval": 0.01, "snapshots": 5}})
-        runs = Path(args.runs) / film
+        scene = study.scene(system={"n_particles": args.n}, capillary={"film": film},
+                            run={"t_end": args.t_end, "sample_interval": 0.01, "snapshots": 5})
+        runs = study.runs_folder(f"md_vs_ed/{film}")
         result = compare(scene, args.seeds, runs)
         print(f"{film} film: {result['verdict'] or 'no verdict'} ({result['verdict_reason']})")
         if result["verdict"] != "agree":
-            failed.append(film)
+            failed.append(f"{film} film")
         target = Path(__file__).parent / f"report-{film}"
         target.mkdir(exist_ok=True)
-        for name in ("report.md", "comparison.json", "cooling.png", "deviation.png", "counts.png", "clusters.png"):
+        for name in OUTPUTS:
             shutil.copy(runs / name, target / name)
-        provenance = {"commit": source_commit(Path(__file__).parent), "version": __version__,
-                      "seeds": args.seeds, "scene": scene.to_dict()}
-        (target / "provenance.json").write_text(json.dumps(provenance, indent=1) + "\n")
-    return 1 if failed else 0
+        (target / "provenance.json").write_text(json.dumps(
+            {**study.provenance(__file__, argv), "seeds": args.seeds, "scene": scene.to_dict()}, indent=1) + "\n")
+    line, status = study.verdict(failed)
+    print(line)
+    return status
 
 
 if __name__ == "__main__":

@@ -8,24 +8,31 @@ float32 in large boxes.
     python validation/stress/run.py large-box [--steps 20000]
     python validation/stress/run.py shell-steps      (head-on ruptures: error against speed, dt, film)
     (each also [--device cuda] [--out DIR])
+
+Writes STUDY.json (the result, its provenance and verdict) to --out. Verdicts (exit status
+1 on a failure): drift, the float64 gas's energy within DRIFT_TOLERANCE of its start at
+every point; dimers, no bound pair ruptured; clusters, no rupture and no bridge lost. The
+large boxes and the shell steps are measurements (no tolerance).
 """
 
 from __future__ import annotations
 
 import argparse
-import json
-import sys
 from pathlib import Path
 
 import numpy as np
 
+from wetmd import study
 from wetmd.initial import fcc_cluster, initial_state
 from wetmd.md import MDEngine
+from wetmd.md.model import MDModel
 from wetmd.scene import Scene
 from wetmd.state import State
-from wetmd.md.model import MDModel
 
 HERE = Path(__file__).parent
+DRIFT_TOLERANCE = 1e-3
+"""Largest |E / E_0 - 1| of the elastic float64 gas at any of the ten points (measured:
+5.3e-4 at most, the contacts in progress, no trend)."""
 
 
 def elastic_run(n: int, precision: str, device: str, steps: int, temperature: float = 45.0):
@@ -151,6 +158,19 @@ def shell_steps(steps: int, device: str) -> dict:
 STUDIES = {"drift": drift, "dimers": dimers, "clusters": clusters, "large-box": large_box, "shell-steps": shell_steps}
 
 
+def failures(name: str, result: dict) -> list[str]:
+    """The checks of study `name` that `result` fails (none for the measurements)."""
+    if name == "drift":
+        return [] if result["float64"]["max_abs"] <= DRIFT_TOLERANCE else ["float64 energy drift"]
+    if name == "dimers":
+        return [f"{law}: {r['ruptures']} ruptures of a bound pair" for law, r in result.items() if r["ruptures"]]
+    if name == "clusters":
+        return [f"{key}: {r['ruptures']} ruptures, {r['initial_bridges'] - r['fewest_bridges_at_samples']} bridges "
+                "lost" for key, r in result.items()
+                if r["ruptures"] or r["fewest_bridges_at_samples"] < r["initial_bridges"]]
+    return []
+
+
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("study", choices=list(STUDIES))
@@ -161,8 +181,13 @@ def main(argv=None):
     args = parser.parse_args(argv)
     extra = {"n": args.n} if args.study == "drift" else {}
     result = STUDIES[args.study](args.steps, args.device, **extra)
-    (Path(args.out) / f"{args.study}.json").write_text(json.dumps({"command": " ".join(sys.argv), **result}, indent=1) + "\n")
+    failed = failures(args.study, result)
+    line, status = study.verdict(failed)
+    made = study.provenance(__file__, argv)
+    study.write_report(args.out, args.study, {**made, **result, "failed": failed},
+                       [f"`{made['command']}`; commit {made['commit']}, wetmd {made['version']}: {line}"])
+    return status
 
 
 if __name__ == "__main__":
-    main()
+    raise SystemExit(main())

@@ -26,16 +26,15 @@ from __future__ import annotations
 
 import argparse
 import json
-import sys
 from pathlib import Path
 
 import numpy as np
 
+from wetmd import study
 from wetmd.analysis.cooling import fit_t0
 from wetmd.ed import EventDrivenEngine
 from wetmd.initial import initial_state
 from wetmd.md import MDEngine
-from wetmd.scene import Scene
 from wetmd.md.model import MDModel
 
 HERE = Path(__file__).parent
@@ -112,15 +111,16 @@ def main(argv=None):
     args = parser.parse_args(argv)
     if args.merge:
         parts = [json.loads(Path(path).read_text()) for path in args.merge]
-        merged = {**parts[0], "command": " && ".join(part["command"] for part in parts),
+        merged = {**parts[0], **study.provenance(__file__, argv),
+                  "parts": [part["command"] for part in parts],
                   "films": {film: data for part in parts for film, data in part["films"].items()}}
         return write(merged, Path(args.out))
-    results = {"command": " ".join(sys.argv), "n": args.n, "t_end_t0": args.t_end, "films": {}}
+    results = {**study.provenance(__file__, argv), "n": args.n, "t_end_t0": args.t_end, "films": {}}
     for film in args.films.split(","):
         # the core stiffness fixed and the thin film's shell inside d_c, as this study was made (the
         # adaptive stiffness and the shell outside, the defaults since: validation/md_defaults)
-        base = Scene.from_dict({"system": {"n_particles": args.n}, "capillary": {"film": film},
-                                "md": {"adaptive_stiffness": False, "thin_shell": "inside"}})
+        base = study.scene(system={"n_particles": args.n}, capillary={"film": film},
+                           md={"adaptive_stiffness": False, "thin_shell": "inside"})
         times = np.linspace(0, args.t_end, 81)[1:] * base.t0
         t_fit = EARLY * base.t0
         ed_t, ed_r, ed_wall = [], [], []
@@ -161,16 +161,17 @@ def main(argv=None):
             rows.append(row)
             print(json.dumps(row), flush=True)
         results["films"][film] = {
-            "ed_wall_s_per_time": float(np.mean(ed_wall)), "t0_theory": base.t0, "points": rows,
+            "scene": base.to_dict(), "ed_wall_s_per_time": float(np.mean(ed_wall)), "t0_theory": base.t0,
+            "points": rows,
             **{key: value for key, value in ref.items() if not key.endswith("_ref")},
         }
     write(results, Path(args.out))
 
 
 def write(results, out: Path):
-    out.mkdir(parents=True, exist_ok=True)
-    (out / "report.json").write_text(json.dumps(results, indent=1) + "\n")
-    draw(results, out)
+    """report.json, report.md and work_precision.png in `out`."""
+    figure, lines = draw(results)
+    study.write_report(out, "report", results, lines, {"work_precision.png": figure})
 
 
 ERRORS = [  # (key in a point, noise key, axis label)
@@ -179,15 +180,13 @@ ERRORS = [  # (key in a point, noise key, axis label)
 ]
 
 
-def draw(results, out: Path):
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
+def draw(results):
+    """The errors against cost per film (Pareto fronts) and the report's lines."""
+    plt = study.pyplot()
     films = results["films"]
     fig, axes = plt.subplots(len(ERRORS), len(films), figsize=(6 * len(films), 4.5 * len(ERRORS)), squeeze=False)
-    lines = ["# Work-precision of the MD", "", f"Command: `{results['command']}`", "",
+    lines = ["# Work-precision of the MD", "",
+             f"`{results['command']}`; commit {results['commit']}, wetmd {results['version']}.", "",
              ("Errors against the event-driven reference; each noise is the same statistic among the "
              "event-driven seeds (see run.py)."), ""]
     for column, (film, data) in enumerate(films.items()):
@@ -222,9 +221,9 @@ def draw(results, out: Path):
                 lines.append(f"| {p['label']} | {p['status']} | {p['wall_s_per_time']:.3g} | | | | | |")
         lines.append("")
     fig.tight_layout()
-    fig.savefig(out / "work_precision.png", dpi=110)
-    lines += ["![work-precision](work_precision.png)", ""]
-    (out / "report.md").write_text("\n".join(lines))
+    lines += ["![work-precision](work_precision.png)", "",
+              "A measurement: each knob's cost beside its errors and the event-driven noise; no tolerance."]
+    return fig, lines
 
 
 if __name__ == "__main__":
