@@ -46,3 +46,17 @@ def test_the_force_law_table_follows_the_registry():
     expected = [f"| `{name}`" + (" (default)" if name == Scene.default()["md"]["force_law"] else "")
                 + f" | {law.SUMMARY} |" for name, law in REGISTRY.items()]
     assert rows == expected
+
+
+def test_every_study_readme_states_its_command_inputs_cost_and_verdict():
+    for folder in sorted(p for p in (ROOT / "validation").iterdir() if p.is_dir()):
+        text = (folder / "README.md").read_text()
+        for row in ("command", "inputs", "cost", "verdict"):
+            assert re.search(rf"^\| {row} \| .+ \|$", text, re.M), f"{folder.name}: no {row} row"
+
+
+def test_studies_keep_their_runs_in_the_run_cache_not_a_temporary_folder():
+    for script in (ROOT / "validation").rglob("*.py"):
+        text = script.read_text()
+        assert "/tmp" not in text and "sys.path.insert" not in text, script.relative_to(ROOT)
+        assert 'matplotlib.use("Agg")' not in text, f"{script.relative_to(ROOT)}: use wetmd.study.pyplot"

@@ -1,9 +1,9 @@
 """Does the bond criterion set the late wrap-around? The percolation times with and without it.
 
-    python validation/structure/bond_criterion.py [--runs /tmp/wetmd-validation/structure]
-        [--n 32768] [--film thin] [--seeds 5]
+    python validation/structure/bond_criterion.py [--n 32768] [--film thin] [--seeds 5] [--box walls-z]
 
-Reads the runs `run.py` made (it runs nothing): the MD's seeds at phi = 1.95 % and their
+Reads the runs `run.py` made (it runs nothing; structure_runs.py finds them in the run
+cache): the MD's seeds at phi = 1.95 % and their
 continuations to 8 t0. For each seed, the first snapshot from FROM t0 on with a cluster
 that wraps around the box, and the first with one that reaches across it, taking as bonds
 (a) the bridged pairs whose relative kinetic energy is below dE (the paper's criterion,
@@ -18,14 +18,14 @@ from __future__ import annotations
 
 import argparse
 import math
-import sys
 from pathlib import Path
 
 import numpy as np
+from structure_runs import BOXES, run_path, with_continuation
+
+from wetmd import study
 
 HERE = Path(__file__).parent
-sys.path.insert(0, str(HERE))
-import run as study  # noqa: E402  (the study's file names)
 
 PHI = 0.0195
 FROM = 2.0  # [t0]: no run of the study percolates earlier at 1.95 %
@@ -63,29 +63,25 @@ def fmt(value) -> str:
 
 
 def main(argv=None):
-    from wetmd import __version__
-    from wetmd.provenance import source_commit, write_report
-
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--runs", default="/tmp/wetmd-validation/structure")
+    parser.add_argument("--box", default=BOXES[0], choices=BOXES)
     parser.add_argument("--n", type=int, default=32768)
     parser.add_argument("--film", default="thin", choices=("thin", "thick"))
     parser.add_argument("--seeds", type=int, default=5)
     args = parser.parse_args(argv)
     rows = []
     for seed in range(1, args.seeds + 1):
-        path = study.run_path(args.runs, "md", args.n, PHI, args.film, seed)
+        path = run_path("md", args.n, PHI, args.film, seed, args.box)
         if not path.exists():
-            raise SystemExit(f"bond_criterion.py: no run of seed {seed} under {args.runs} (run run.py first)")
-        paths = study.with_continuation(path)
+            raise SystemExit(f"bond_criterion.py: no run {path} (run run.py first)")
+        paths = with_continuation(path)
         rows.append({"seed": seed, "runs": [p.name for p in paths], **first_times(paths)})
-    commit = source_commit(HERE)
-    report = {"command": "python validation/structure/bond_criterion.py " + " ".join(argv or []),
-              "commit": commit, "version": __version__, "n_particles": args.n, "film": args.film,
+    made = study.provenance(__file__, argv)
+    report = {**made, "boundaries": args.box, "n_particles": args.n, "film": args.film,
               "volume_fraction": PHI, "from_t0": FROM, "seeds": rows}
     names = list(CRITERIA)
-    lines = [f"# Percolation times by bond criterion (N = {args.n}, phi = 1.95 %, {args.film} film)", "",
-             f"Commit {commit}, wetmd {__version__}. First snapshot (about every 0.1 t0) with a cluster that "
+    lines = [f"# Percolation times by bond criterion (N = {args.n}, phi = 1.95 %, {args.film} film, {args.box})", "",
+             f"`{made['command']}`; commit {made['commit']}, wetmd {made['version']}. First snapshot (about every 0.1 t0) with a cluster that "
              "wraps around "
              "the box / reaches across it, in t0; 'bound': bridged pairs with relative kinetic energy below dE "
              "(the study's), 'every bridge': no cut.", "",
@@ -99,7 +95,7 @@ def main(argv=None):
         mean = float(np.mean(wraps)) if None not in wraps else None
         shown = "none" if mean is None else f"{mean:.2f}"
         lines.append(f"\n{name}: mean wrap-around {shown} t0 over {len(rows)} seeds")
-    write_report(HERE, "bond_criterion", report, lines)
+    study.write_report(HERE, "bond_criterion", report, lines)
     return 0
 
 

@@ -1,12 +1,11 @@
 """Do the paper's walls set an earlier percolation time? The study's gas with walls in z.
 
     python validation/structure/boundaries.py [--configs 4096:5,32768:3] [--workers 2]
-        [--runs /tmp/wetmd-validation/structure]
 
-The paper's boxes have elastic walls in z (periodic in x and y); the study's are periodic.
-Here the study's MD runs (`run.py`'s `run_one`: 1.95 %, thin film, to 5 t0, continued to
-8 t0 while no cluster wraps around the box) are made for each N:SEEDS of `--configs`,
-seeds 1..SEEDS, in both boxes (the periodic runs are the study's, reused). Per N and box,
+The paper's boxes have elastic walls in z (periodic in x and y). Here the study's MD runs
+(structure_runs.py's `run_one`: 1.95 %, thin film, to 5 t0, continued to 8 t0 while no
+cluster wraps around the box; made or reused in the run cache, the same files run.py
+reads) are made for each N:SEEDS of `--configs`, seeds 1..SEEDS, in both boxes. Per N and box,
 the seed mean [95 % interval] of the wrap-around time (around x or y with walls), of the
 reach-across time (spheres across x or y) and, with walls, of the time a cluster first
 touches both walls, and the share of the particles in the layers within 2 d of a wall at
@@ -21,21 +20,19 @@ periodic rows and the smaller N are reported and do not set the exit status).
 from __future__ import annotations
 
 import argparse
-import sys
 from concurrent.futures import ProcessPoolExecutor
-from functools import partial
 from pathlib import Path
 
 import numpy as np
+from structure_checks import check_of, within
+from structure_runs import BOXES, run_one, run_path, scene_of, with_continuation
+
+from wetmd import study
 
 HERE = Path(__file__).parent
-sys.path.insert(0, str(HERE))
-import run as study  # noqa: E402  (the study's run_one, scene and seed statistics)
-
 PHI, FILM = 0.0195, "thin"
-BOXES = ("periodic", "walls-z")
 CHECK = "percolation_time_over_t0"
-PAPER_WRAP, TOLERANCE, _ = study.check_of(CHECK, PHI)
+PAPER_WRAP, TOLERANCE, _ = check_of(CHECK, PHI)
 """[t0]: the paper's percolation time at 1.95 % and run.py's tolerance on the seed mean."""
 
 
@@ -58,7 +55,7 @@ def walls_joined(path: Path) -> float | None:
     from wetmd.analysis.clusters import Clusters
     from wetmd.io.h5md import RunFile
 
-    for part in study.with_continuation(path):
+    for part in with_continuation(path):
         with RunFile(part) as run:
             scene, box = run.scene, run.box()
             times = run.snapshot_times() / scene.t0
@@ -71,7 +68,7 @@ def walls_joined(path: Path) -> float | None:
 def seed_mean(values: list) -> dict:
     """Mean and 95 % interval over seeds (None: not by the end, left out and counted)."""
     have = [v for v in values if v is not None]
-    mean, interval = study.combine(have) if have else (None, [None, None])
+    mean, interval = study.seed_interval(have) if have else (None, [None, None])
     return {"per_seed": values, "mean": mean, "interval": interval, "not_by_end": len(values) - len(have)}
 
 
@@ -84,26 +81,21 @@ def fmt(entry: dict) -> str:
 
 
 def main(argv=None):
-    from wetmd import __version__
-    from wetmd.provenance import source_commit, write_report
-
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--configs", default="4096:5,32768:3", help="N:SEEDS,... (seeds 1..SEEDS of each N)")
     parser.add_argument("--workers", type=int, default=2)
-    parser.add_argument("--runs", default="/tmp/wetmd-validation/structure")
     args = parser.parse_args(argv)
-    Path(args.runs).mkdir(parents=True, exist_ok=True)
     configs = [tuple(int(v) for v in item.split(":")) for item in args.configs.split(",")]
     rows = []
     with ProcessPoolExecutor(args.workers) as pool:
         for n, seeds in configs:
-            jobs = [(n, PHI, FILM, seed, args.runs) for seed in range(1, seeds + 1)]
             for box in BOXES:
-                summaries = [summary for _, summary in pool.map(partial(study.run_one, boundaries=box), jobs)]
+                jobs = [(n, PHI, FILM, seed, box) for seed in range(1, seeds + 1)]
+                summaries = [summary for _, summary in pool.map(run_one, jobs)]
                 t0 = summaries[0]["t0_theory"]
                 times = {key: [s[key] / t0 if s[key] is not None else None for s in summaries]
                          for key in ("percolation_time", "reach_across_time")}
-                paths = [study.run_path(args.runs, "md", *job[:4], box) for job in jobs]
+                paths = [run_path("md", *job) for job in jobs]
                 row = {"n_particles": n, "box": box, "seeds": seeds,
                        "wrap_around_t0": seed_mean(times["percolation_time"]),
                        "reach_across_t0": seed_mean(times["reach_across_time"]),
@@ -113,18 +105,17 @@ def main(argv=None):
                     row["joins_walls_t0"] = seed_mean([walls_joined(p) for p in paths])
                 wrap = row["wrap_around_t0"]
                 row["passes"] = bool(wrap["mean"] is not None and not wrap["not_by_end"]
-                                     and study.within(CHECK, wrap["mean"], study.check_of(CHECK, PHI)))
+                                     and within(CHECK, wrap["mean"], check_of(CHECK, PHI)))
                 rows.append(row)
     largest = max(n for n, _ in configs)
     decisive = next(row for row in rows if row["n_particles"] == largest and row["box"] == "walls-z")
-    commit = source_commit(HERE)
-    scene = study.scene_of(configs[0][0], PHI, FILM, 1, boundaries="walls-z").to_dict()
-    report = {"command": "python validation/structure/boundaries.py " + " ".join(argv or []), "commit": commit,
-              "version": __version__, "volume_fraction": PHI, "film": FILM, "wall_layer_d": WALL_LAYER,
+    made = study.provenance(__file__, argv)
+    scene = scene_of(configs[0][0], PHI, FILM, 1, boundaries="walls-z").to_dict()
+    report = {**made, "volume_fraction": PHI, "film": FILM, "wall_layer_d": WALL_LAYER,
               "scene_with_walls": scene, "paper_wrap_around_t0": PAPER_WRAP, "tolerance_t0": TOLERANCE,
               "checked": {"n_particles": largest, "box": "walls-z", "passes": decisive["passes"]}, "rows": rows}
     lines = ["# Percolation with walls in z against the periodic box (phi = 1.95 %, thin film)", "",
-             f"Commit {commit}, wetmd {__version__}; the study's MD settings, a snapshot every 0.1 t0. Seed mean "
+             f"`{made['command']}`; commit {made['commit']}, wetmd {made['version']}; the study's MD settings, a snapshot every 0.1 t0. Seed mean "
              f"[95 % interval] (per seed), in t0; 'near the walls': the particles within {WALL_LAYER:g} d of "
              "either wall (of z = 0 or L in the periodic box) at 5 t0, mean over the seeds. Paper: "
              f"{PAPER_WRAP:g} t0 (walls in z); tolerance {TOLERANCE:g} t0 on the wrap-around mean, every seed "
@@ -138,7 +129,7 @@ def main(argv=None):
                      f"| {fmt(row['reach_across_t0'])} | {joins} | {row['near_walls_at_5t0']:.3f} "
                      f"| {row['wall_s_per_run']:.0f} | {'pass' if row['passes'] else 'FAIL'}"
                      f"{' (checked)' if row is decisive else ''} |")
-    write_report(HERE, "boundaries", report, lines)
+    study.write_report(HERE, "boundaries", report, lines)
     return 0 if decisive["passes"] else 1
 
 

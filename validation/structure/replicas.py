@@ -1,10 +1,10 @@
 """Is the late wrap-around the MD's? MD replicas from the event-driven engine pairs' states at 1.5 t0.
 
     python validation/structure/replicas.py [--seeds 3] [--replicas 8] [--ed-replicas 0]
-        [--fixed-core-replicas 0] [--costly-seeds 1,2] [--workers 2]
+        [--fixed-core-replicas 0] [--costly-seeds 1,2] [--box walls-z] [--workers 2]
 
 The engine pairs of `run.py --engine-pairs 2000:3` (N = 2000, phi = 1.95 %, thin film, both
-engines from the same initial state to 5 t0) scatter too much seed to seed to order the
+engines from the same initial state to 5 t0, in the run cache, `--box` theirs) scatter too much seed to seed to order the
 engines. Here the structure is shared instead: from each event-driven run's snapshot at
 START t0 the MD (the study's settings) continues to the same end in `--replicas` replicas,
 each started at the state's temperature (`wetmd.handoff.soft_sphere_state`) with the
@@ -22,15 +22,15 @@ Writes replicas.md and replicas.json beside this file; reports, checks no tolera
 from __future__ import annotations
 
 import argparse
-import sys
 from concurrent.futures import ProcessPoolExecutor
+from functools import partial
 from pathlib import Path
 
 import numpy as np
+from structure_runs import BOXES, run_path
 
-HERE = Path(__file__).parent
-sys.path.insert(0, str(HERE))
-import run as study  # noqa: E402  (the study's file names)
+from wetmd import study
+
 START = 1.5  # [t0]
 PERTURBATION = 1e-9
 KINDS = {"ed": {}, "md": {}, "md-fixed": {"adaptive_stiffness": False}}
@@ -39,21 +39,22 @@ its core at the scene's stiffness throughout (validation/clustered: the fewest e
 N = 2000
 
 
-def event_driven_path(folder: str, seed: int) -> Path:
-    return study.run_path(folder, "ed", N, 0.0195, "thin", seed)
+def event_driven_path(seed: int, box: str):
+    """The engine pair's event-driven run of `seed` in `box`."""
+    return run_path("ed", N, 0.0195, "thin", seed, box)
 
 
-def replica(job):
+def replica(job, box: str):
     """One replica of `engine` from the event-driven state at START: (engine, seed, replica,
     wrap-around and reach-across times [t0] or None, wall s). The MD starts at the state's
     temperature, the event-driven engine from the state as it is; replica 0 unperturbed."""
     from wetmd.handoff import soft_sphere_state
     from wetmd.io.h5md import RunFile
-    from wetmd.runner import ensure_run
 
-    kind, seed, k, folder = job
+    kind, seed, k = job
     engine = "ed" if kind == "ed" else "md"
-    with RunFile(event_driven_path(folder, seed)) as run:
+    source = event_driven_path(seed, box)
+    with RunFile(source) as run:
         scene = run.scene
         index = int(np.argmin(np.abs(run.snapshot_times() / scene.t0 - START)))
         start = run.snapshot(index)
@@ -67,12 +68,10 @@ def replica(job):
         state.velocities = state.velocities * (1.0 + PERTURBATION * noise * (k > 0))
         return state
 
-    path = Path(folder) / "replicas" / f"{kind}-n{N}-seed{seed}-from{START:g}t0-replica{k}.h5md"
+    path = source.parent / "replicas" / f"{kind}-n{N}-{box}-seed{seed}-from{START:g}t0-replica{k}.h5md"
     path.parent.mkdir(parents=True, exist_ok=True)
-    ensure_run(scene, engine, path, perturbed)
+    _, wall = study.ensure(scene, engine, path, perturbed, label="replicas")
     times = percolation_times(path)
-    with RunFile(path) as run:
-        wall = float(run.metadata["wall_time"])
     print(f"replicas: {kind}, seed {seed}, replica {k}: wrap-around {times[0]}, reach-across {times[1]} "
           f"({wall:.0f} s)", flush=True)
     return kind, seed, k, *times, wall
@@ -102,14 +101,11 @@ def fmt(value) -> str:
 
 
 def main(argv=None):
-    from wetmd import __version__
-    from wetmd.provenance import source_commit, write_report
-
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seeds", type=int, default=3)
     parser.add_argument("--replicas", type=int, default=8)
     parser.add_argument("--ed-replicas", type=int, default=0)
-    parser.add_argument("--runs", default="/tmp/wetmd-validation/structure")
+    parser.add_argument("--box", default=BOXES[0], choices=BOXES, help="the engine pairs' box")
     parser.add_argument("--fixed-core-replicas", type=int, default=0)
     parser.add_argument("--costly-seeds", default="",
                         help="comma-separated seeds given the event-driven and fixed-core replicas (default: all)")
@@ -117,12 +113,12 @@ def main(argv=None):
     args = parser.parse_args(argv)
     seeds = list(range(1, args.seeds + 1))
     costly = [int(s) for s in args.costly_seeds.split(",") if s] or seeds
-    jobs = [("ed", seed, k, args.runs) for seed in costly for k in range(1, args.ed_replicas + 1)]
-    jobs += [("md", seed, k, args.runs) for seed in seeds for k in range(args.replicas)]
-    jobs += [("md-fixed", seed, k, args.runs) for seed in costly for k in range(args.fixed_core_replicas)]
+    jobs = [("ed", seed, k) for seed in costly for k in range(1, args.ed_replicas + 1)]
+    jobs += [("md", seed, k) for seed in seeds for k in range(args.replicas)]
+    jobs += [("md-fixed", seed, k) for seed in costly for k in range(args.fixed_core_replicas)]
     with ProcessPoolExecutor(args.workers) as pool:
-        results = list(pool.map(replica, jobs))
-        reference = dict(zip(seeds, pool.map(percolation_times, [event_driven_path(args.runs, s) for s in seeds])))
+        results = list(pool.map(partial(replica, box=args.box), jobs))
+        reference = dict(zip(seeds, pool.map(percolation_times, [event_driven_path(s, args.box) for s in seeds])))
     rows = []
     for seed in seeds:
         mine = [r for r in results if r[0] == "md" and r[1] == seed]
@@ -136,15 +132,14 @@ def main(argv=None):
                      "md_fixed_core_wrap_t0": [r[3] for r in results if r[0] == "md-fixed" and r[1] == seed]})
     from wetmd.io.h5md import RunFile
 
-    with RunFile(event_driven_path(args.runs, seeds[0])) as run:
+    with RunFile(event_driven_path(seeds[0], args.box)) as run:
         end = run.scene["run"]["t_end"]
         scene = run.scene.to_dict()
-    commit = source_commit(HERE)
-    report = {"command": "python validation/structure/replicas.py " + " ".join(argv or []), "commit": commit,
-              "version": __version__, "scene": scene, "start_t0": START, "end_t0": end,
+    made = study.provenance(__file__, argv)
+    report = {**made, "scene": scene, "start_t0": START, "end_t0": end,
               "perturbation": PERTURBATION, "seeds": rows}
-    lines = [f"# MD replicas from the event-driven states at {START} t0 (N = {N}, 1.95 %, thin film)", "",
-             f"Commit {commit}, wetmd {__version__}; {args.replicas} MD replicas per seed to {end} t0, "
+    lines = [f"# MD replicas from the event-driven states at {START} t0 (N = {N}, 1.95 %, thin film, {args.box})", "",
+             f"`{made['command']}`; commit {made['commit']}, wetmd {made['version']}; {args.replicas} MD replicas per seed to {end} t0, "
              f"T matched, velocities perturbed by {PERTURBATION:g} (replica 0: none); for seeds "
              f"{', '.join(map(str, costly))}: {args.ed_replicas} event-driven replica(s) beside the event-driven "
              f"run itself, {args.fixed_core_replicas} fixed-core MD replica(s).", "",
@@ -160,7 +155,7 @@ def main(argv=None):
                      + ", ".join(f"{x:.2f}" for x in row["fraction_of_md_wrapping_before_event_driven"]) + " | "
                      + ", ".join(fmt(w) for w in row["md_reach_t0"]) + " | "
                      + (", ".join(fmt(w) for w in row["md_fixed_core_wrap_t0"]) or "-") + " |")
-    write_report(HERE, "replicas", report, lines)
+    study.write_report(Path(__file__).parent, "replicas", report, lines)
     return 0
 
 

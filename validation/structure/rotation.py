@@ -1,12 +1,14 @@
 """Where does T_rot exceed T_tr? The energy partition by cluster mass, in both engines.
 
-    python validation/structure/rotation.py [--runs /tmp/wetmd-validation/structure]
-        [--seeds 3] [--large-seeds 5]
+    python validation/structure/rotation.py [--seeds 3] [--large-seeds 3] [--large-n 32768]
+        [--boxes walls-z,periodic]
 
-Reads the runs `run.py` made (it runs nothing): the engine pairs (N = 2000, phi = 1.95 %,
-thin film, both engines from one initial state, `run.py --engine-pairs 2000:3`) and the
-MD's thin-film seeds at N = 32768. At TIMES (the nearest snapshot) each run's clusters
-that do not percolate are split by mass into CLASSES; per class, pooled over the seeds
+Reads the runs `run.py` made in each box of `--boxes` (it runs nothing; structure_runs.py
+finds them in the run cache): the engine pairs (N = 2000, phi = 1.95 %, thin film, both
+engines from one initial state, `run.py --engine-pairs 2000:3`) and the MD's thin-film
+seeds at `--large-n`; a group whose runs are missing is skipped and named. At TIMES (the
+nearest snapshot) each run's clusters, percolating ones included (the paper's partition
+of all 3N degrees of freedom), are split by mass into CLASSES; per class, pooled over the seeds
 (energies and degrees of freedom summed, as `wetmd.analysis.partition` defines the
 temperatures), the number of clusters, T_tr and T_rot of that class alone, and for the
 whole gas T_rot / T_tr and T_int / T_tr. Also, for the largest class, how its rotational
@@ -21,14 +23,14 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
-import sys
 from pathlib import Path
 
 import numpy as np
+from structure_runs import BOXES, run_path
+
+from wetmd import study
 
 HERE = Path(__file__).parent
-sys.path.insert(0, str(HERE))
-import run as study  # noqa: E402  (the study's file names)
 TIMES = (1.0, 1.5, 2.0, 2.5, 3.0)  # [t0]
 CLASSES = ((1, 1), (2, 2), (3, 9), (10, None))
 """Cluster masses [particles], inclusive; None: no upper bound."""
@@ -87,50 +89,49 @@ def fmt(value, digits: int = 2) -> str:
 
 
 def main(argv=None):
-    from wetmd import __version__
-    from wetmd.provenance import source_commit, write_report
-
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--runs", default="/tmp/wetmd-validation/structure")
     parser.add_argument("--seeds", type=int, default=3, help="engine-pair seeds (N = 2000)")
-    parser.add_argument("--large-seeds", type=int, default=5, help="MD seeds at N = 32768")
+    parser.add_argument("--large-n", type=int, default=32768)
+    parser.add_argument("--large-seeds", type=int, default=3, help="MD seeds at --large-n")
+    parser.add_argument("--boxes", default=",".join(BOXES))
     args = parser.parse_args(argv)
-    folder = Path(args.runs)
-    seeds = {("ed", 2000): args.seeds, ("md", 2000): args.seeds, ("md", 32768): args.large_seeds}
-    groups = {(engine, n): [study.run_path(folder, engine, n, 0.0195, "thin", s) for s in range(1, count + 1)]
-              for (engine, n), count in seeds.items()}
+    seeds = {("ed", 2000): args.seeds, ("md", 2000): args.seeds, ("md", args.large_n): args.large_seeds}
+    groups = {(box, engine, n): [run_path(engine, n, 0.0195, "thin", s, box) for s in range(1, count + 1)]
+              for box in args.boxes.split(",") for (engine, n), count in seeds.items()}
+    missing = [key for key, paths in groups.items() if not all(p.exists() for p in paths)]
+    groups = {key: paths for key, paths in groups.items() if key not in missing}
     rows = []
-    for (engine, n), paths in groups.items():
+    for (box, engine, n), paths in groups.items():
         per_run = [snapshot_energies(path, TIMES) for path in paths]
         for t in TIMES:
             row = summarise(pooled([run[t][0] for run in per_run]))
             straight = pooled([run[t][1] for run in per_run]).partition()
-            row.update(engine=engine, n_particles=n, seeds=len(paths), t_over_t0=t,
+            row.update(boundaries=box, engine=engine, n_particles=n, seeds=len(paths), t_over_t0=t,
                        snapshot_t_over_t0=[run[t][2] for run in per_run],
                        T_rot_over_T_tr_nearly_straight=straight.T_rot / straight.T_tr if straight.T_tr else None)
             rows.append(row)
-    commit = source_commit(HERE)
+    made = study.provenance(__file__, argv)
     largest = class_label(*CLASSES[-1])
-    report = {"command": "python validation/structure/rotation.py " + " ".join(argv or []), "commit": commit,
-              "version": __version__, "runs": {f"{e}-{n}": [p.name for p in paths] for (e, n), paths in groups.items()},
+    report = {**made, "runs": {"-".join(map(str, key)): [p.name for p in paths] for key, paths in groups.items()},
+              "missing": ["-".join(map(str, key)) for key in missing],
               "classes": [class_label(*c) for c in CLASSES], "rows": rows}
     names = [class_label(*c) for c in CLASSES[1:]]
-    lines = ["# The energy partition by cluster mass (phi = 1.95 %, thin film, periodic)", "",
-             f"Commit {commit}, wetmd {__version__}. Seeds pooled (energies and degrees of freedom summed); "
-             "percolating clusters left out. Temperatures in dE; 'share': the class's part of all rotational "
+    lines = ["# The energy partition by cluster mass (phi = 1.95 %, thin film)", "",
+             f"`{made['command']}`; commit {made['commit']}, wetmd {made['version']}. Seeds pooled (energies and "
+             "degrees of freedom summed); every cluster, percolating ones included. Temperatures in dE; 'share': the class's part of all rotational "
              f"energy; 'T_rot / T_int ({largest})': its rotation against what incoherent internal motion "
              f"alone would give (1); 'nearly straight': T_rot / T_tr with clusters counted straight up to a "
              f"smallest principal moment of {NEARLY_STRAIGHT:g} of the largest (the analysis: 1e-8).", "",
-             "| engine | N | seeds | t / t0 | T_tr | T_rot / T_tr (nearly straight) | T_int / T_tr | clusters "
+             "| box | engine | N | seeds | t / t0 | T_tr | T_rot / T_tr (nearly straight) | T_int / T_tr | clusters "
              + " / ".join(names) + " | T_rot " + " / ".join(names)
              + f" | T_tr ({largest}) | T_rot / T_tr ({largest}) | share ({largest}) "
              f"| T_rot / T_int ({largest}) |",
-             "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
+             "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
     for row in rows:
         classes = row["classes"]
         big = classes[largest]
         lines.append(
-            f"| {row['engine']} | {row['n_particles']} | {row['seeds']} | {row['t_over_t0']:g} | {fmt(row['T_tr'])} "
+            f"| {row['boundaries']} | {row['engine']} | {row['n_particles']} | {row['seeds']} | {row['t_over_t0']:g} | {fmt(row['T_tr'])} "
             f"| {fmt(row['T_rot_over_T_tr'])} ({fmt(row['T_rot_over_T_tr_nearly_straight'])}) "
             f"| {fmt(row['T_int_over_T_tr'])} | "
             + " / ".join(str(classes[c]["clusters"]) for c in names) + " | "
@@ -138,7 +139,9 @@ def main(argv=None):
             + f" | {fmt(big['T_tr'])} | {fmt(big['T_rot'] / big['T_tr'] if big['clusters'] and big['T_tr'] else None)} "
             f"| {fmt(big['rotation_share'])} | "
             f"{fmt(big['T_rot'] / big['T_int'] if big['clusters'] and big['T_int'] else None, 1)} |")
-    write_report(HERE, "rotation", report, lines)
+    if missing:
+        lines += ["", "Not run yet (skipped): " + ", ".join(" ".join(map(str, key)) for key in missing) + "."]
+    study.write_report(HERE, "rotation", report, lines)
     return 0
 
 

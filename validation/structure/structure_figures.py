@@ -1,0 +1,93 @@
+"""The structure study's figure (structure.png): percolation, growth, collapse, partition
+and the largest cluster's two regimes, one panel each."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from structure_checks import COLLAPSE_WINDOW
+
+from wetmd import study
+
+
+def _key(e: dict) -> tuple:
+    return e["boundaries"], e["n_particles"], e["volume_fraction"], e["film"]
+
+
+def _label(e: dict) -> str:
+    return f"{e['boundaries']} phi {e['volume_fraction']:.2%} {e['film']} N {e['n_particles']}"
+
+
+def figure(entries, summaries):
+    """Six panels: the largest-cluster fraction (seed mean), the growth law n_cl against
+    t - t0 (the paper's t* = t0), the size-distribution collapse, the energy partition over
+    every cluster, and the largest cluster's partial clusters and box counts."""
+    from wetmd.analysis.growth import COLLAPSE_BINS, binned_distribution
+
+    plt = study.pyplot()
+
+    fig, ((perc, growth, collapse), (partition, partial, boxes)) = plt.subplots(2, 3, figsize=(18, 9))
+    for k, e in enumerate(entries):
+        label = _label(e)
+        perc.plot(e["largest_cluster_fraction"]["time_over_t0"], e["largest_cluster_fraction"]["fraction"],
+                  color=f"C{k}", label=label)
+        s = summaries[_key(e)][0]
+        t = np.array(s["snapshot_time"]) / s["t0_theory"]
+        later = t > 1.0 + 1e-9
+        growth.loglog(t[later] - 1.0, np.array(s["cluster_count"])[later], "o-", ms=2, color=f"C{k}",
+                      label=f"{label}: xi {e['growth_exponent_t0']:.2f}")
+    perc.set(xlabel="t / t0", ylabel="largest cluster / N", title="largest-cluster fraction (seed mean)")
+    perc.legend(fontsize=7)
+    growth.set(xlabel="(t - t0) / t0", ylabel="clusters n_cl", title="growth law, t* = t0 (first seed)")
+    growth.legend(fontsize=7)
+    first = max(entries, key=lambda e: (e["volume_fraction"] == entries[0]["volume_fraction"], e["n_particles"]))
+    s = summaries[_key(first)][0]
+    t0, n = s["t0_theory"], s["n_particles"]
+    edges = 10.0 ** np.linspace(0.0, math.log10(n + 1), COLLAPSE_BINS + 1)
+    for k, t in enumerate(s["snapshot_time"]):
+        if COLLAPSE_WINDOW[0] <= t / t0 <= COLLAPSE_WINDOW[1] and not s["percolating"][k]:
+            bins = binned_distribution(s["size_distributions"][k], edges, n)
+            m, density = np.array([b[1] for b in bins]), np.array([b[2] for b in bins])
+            collapse.loglog(m / s["cluster_mass_mean"][k], density * m**2, "o-", ms=3, label=f"{t / t0:.1f} t0")
+    collapse.set(xlabel="m / m_bar", ylabel="N_m m^2 / N (log bins of m)",
+                 title=f"collapse, {_label(first)} (first seed)")
+    collapse.legend(fontsize=6, ncol=2)
+    t = np.array(s["snapshot_time"]) / t0
+    for key in ("T_tr", "T_rot", "T_int"):
+        partition.semilogy(t, [np.nan if v is None or v <= 0 else v for v in s[key]], "o-", ms=2, label=key)
+    partition.set(xlabel="t / t0", ylabel="T [dE]", title="energy partition over every cluster (Fig. 5), same run")
+    partition.legend(fontsize=7)
+    largest_cluster_panels(entries, summaries, partial, boxes)
+    fig.tight_layout()
+    return fig
+
+
+def largest_cluster_panels(entries, summaries, partial, boxes):
+    """Figs. 13 and 15 of the first seed of each thin-film (phi, N): r_g of the partial clusters
+    against their mass, and the box count against the box edge, each over the mass of the
+    largest cluster, with guides of D = 2 and 3."""
+    for k, e in enumerate(entries):
+        s = summaries[_key(e)][0]
+        if "partial_clusters" not in s or e["film"] != "thin":
+            continue
+        label = _label(e)
+        m, r = np.array(s["partial_clusters"]["mass"]), np.array(s["partial_clusters"]["radius"])
+        partial.loglog(m[1:], r[1:], "o-", ms=2, color=f"C{k}",
+                       label=f"{label}: D {e['fractal_dimension_partial_small_per_seed'][0]:.2f} / "
+                             f"{e['fractal_dimension_partial_large_per_seed'][0]:.2f}")
+        sizes, counts = np.array(s["box_counting"]["size"]), np.array(s["box_counting"]["count"])
+        boxes.loglog(sizes, counts / counts.max(), "o-", ms=2, color=f"C{k}",
+                     label=f"{label}: D {e['fractal_dimension_box_per_seed'][0]:.2f} / "
+                           f"{e['fractal_dimension_box_large_per_seed'][0]:.2f}")
+    m = np.geomspace(10.0, 3e4, 2)
+    partial.loglog(m, 0.5 * m**0.5, "k--", lw=0.8, label="D = 2")
+    partial.loglog(m, 0.7 * m ** (1 / 3), "k:", lw=0.8, label="D = 3")
+    partial.set(xlabel="partial cluster mass m", ylabel="r_g [d]", title="partial clusters of the largest (Fig. 13)")
+    partial.legend(fontsize=6)
+    sizes = np.geomspace(1.0, 100.0, 2)
+    boxes.loglog(sizes, 0.5 * sizes**-2.0, "k--", lw=0.8, label="D = 2")
+    boxes.loglog(sizes, 2.0 * sizes**-3.0, "k:", lw=0.8, label="D = 3")
+    boxes.set(xlabel="box edge l [d]", ylabel="boxes holding a centre / cluster mass",
+              title="box counting of the largest (Fig. 15)")
+    boxes.legend(fontsize=6)
