@@ -5,6 +5,7 @@ type (h5py returns numpy scalars)."""
 from __future__ import annotations
 
 from dataclasses import asdict, fields
+from typing import ClassVar
 
 _CASTS = {"bool": bool, "int": int, "float": float, "str": str}
 
@@ -28,3 +29,22 @@ def from_flat(cls, values: dict, prefix: str = "", defaults: dict | None = None)
         value = values[key] if key in values or f.name not in defaults else defaults[f.name]
         out[f.name] = _CASTS[f.type](value)
     return cls(**out)
+
+
+class FileRecord:
+    """A frozen dataclass a run file records as attributes ``PREFIX + name`` (an engine's
+    model): `metadata` writes it, `from_metadata` reads it back."""
+
+    PREFIX: ClassVar[str]
+
+    def metadata(self) -> dict:
+        """Every field as ``PREFIX + name`` (attributes of the run file's /parameters/wetmd)."""
+        return to_flat(self, self.PREFIX)
+
+    @classmethod
+    def from_metadata(cls, attributes: dict):
+        """The record a run file holds, or None if it lacks a field (older versions)."""
+        try:
+            return from_flat(cls, attributes, cls.PREFIX)
+        except KeyError:
+            return None

@@ -164,22 +164,13 @@ class Scene:
         data = data or {}
         if not isinstance(data, dict):
             raise ValueError(f"scene: expected a table of sections, got {type(data).__name__}")
-        unknown = set(data) - set(SCHEMA)
-        if unknown:
-            raise ValueError(
-                f"unknown scene section(s) {sorted(unknown)}: allowed sections are {list(SCHEMA)}"
-            )
+        _refuse_unknown(data, SCHEMA, "scene section(s)", "sections", lambda name: name)
         values: dict[str, dict[str, Any]] = {}
         for section, keys in SCHEMA.items():
             given = data.get(section, {})
             if not isinstance(given, dict):
                 raise ValueError(f"[{section}] must be a table of keys, got {given!r}")
-            unknown = set(given) - set(keys)
-            if unknown:
-                raise ValueError(
-                    f"unknown key(s) {sorted(f'{section}.{k}' for k in unknown)}: "
-                    f"allowed keys of [{section}] are {list(keys)}"
-                )
+            _refuse_unknown(given, keys, "key(s)", f"keys of [{section}]", lambda name: f"{section}.{name}")
             values[section] = {
                 name: key.validate(f"{section}.{name}", given.get(name, key.default))
                 for name, key in keys.items()
@@ -398,3 +389,11 @@ def _parse_value(raw: str, item: str, source: str) -> Any:
         if raw and all(c.isalnum() or c in "-_:" for c in raw):
             return raw
         raise ValueError(f"{source} {item!r}: cannot parse the value {raw!r}") from None
+
+
+def _refuse_unknown(given: dict, allowed: dict, what: str, allowed_what: str, shown) -> None:
+    """A ValueError naming the entries of `given` not in `allowed` (each as `shown(name)`)."""
+    unknown = set(given) - set(allowed)
+    if unknown:
+        raise ValueError(f"unknown {what} {sorted(shown(name) for name in unknown)}: allowed {allowed_what} are "
+                         f"{list(allowed)}")

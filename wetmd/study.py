@@ -157,12 +157,32 @@ def verdict(failed: list[str], scope: str = "") -> tuple[str, int]:
     return f"Every check passed{scope}.", 0
 
 
+SCAN_RUN = {"sample_interval": 0.01, "snapshots": 9}
+"""The run section of a scan study's scene beside its t_end: a sample every 0.01 t0, nine
+snapshots."""
+SCAN_T0_TOLERANCE = 0.02
+"""Allowed |t0_fit / t0_theory - 1| of a scan study's runs (their statistical error at
+N >= 1000: under 1 %)."""
 SCAN_TABLES = ("scan.md", "scan.csv", "scan.json", "scan.png", "coordination_time.png")
 """What `wetmd.scan.scan` writes beside its runs, copied into a study's report folder."""
 
 
-def scan_study(scene, key: str, values: list[str], study: str, target: str | Path, tolerance: float,
-               analysis: str = "analysis", engine: str = "ed", workers: int = 2, **meta) -> list[str]:
+def scan_parser(doc: str, n: int, t_end: float, values_flag: str, values: str):
+    """The command line of a scan study (`doc`: its module docstring): --n, --t-end [t0],
+    `values_flag` (the scanned values, default `values`) and --workers."""
+    import argparse
+
+    parser = argparse.ArgumentParser(description=doc.splitlines()[0])
+    parser.add_argument("--n", type=int, default=n)
+    parser.add_argument("--t-end", type=float, default=t_end)
+    parser.add_argument(values_flag, default=values)
+    parser.add_argument("--workers", type=int, default=2)
+    return parser
+
+
+def scan_study(scene, key: str, values: list[str], study: str, target: str | Path,
+               tolerance: float = SCAN_T0_TOLERANCE, analysis: str = "analysis", engine: str = "ed",
+               workers: int = 2, **meta) -> list[str]:
     """A scan of `key` over `values` (`wetmd.scan.scan`, runs in the run cache under
     `study`), its tables copied to `target`, its runs analysed together into `target /
     analysis` (`wetmd analyze`'s report), and its t0 check (`t0_failures`). Writes

@@ -10,12 +10,13 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from ..records import from_flat, to_flat
+from ..records import FileRecord
 from ..scene import Scene
 
 
 @dataclass(frozen=True)
-class EDModel:
+class EDModel(FileRecord):
+    PREFIX = "ed_model."
     film: str  # "thin": bridges form at contact; "thick": within d_c
     rupture_distance: float  # d_c [d]
     rupture_energy: float  # dE
@@ -44,15 +45,3 @@ class EDModel:
         return cls(film=scene["capillary"]["film"], rupture_distance=dc, rupture_energy=scene.rupture_energy,
                    restitution=scene["contact"]["restitution"], periodic_z=scene.periodic_z, length=length,
                    cell_size=cell, cells=max(1, int(length // cell)))
-
-    def metadata(self) -> dict:
-        """Every field as ``ed_model.<name>`` (attributes of the run file's /parameters/wetmd)."""
-        return to_flat(self, "ed_model.")
-
-    @classmethod
-    def from_metadata(cls, attributes: dict) -> "EDModel | None":
-        """The model a run file recorded, or None if it lacks a field (older versions)."""
-        try:
-            return from_flat(cls, attributes, "ed_model.")
-        except KeyError:
-            return None

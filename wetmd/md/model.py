@@ -24,7 +24,7 @@ from dataclasses import dataclass, replace
 from ..kernels.features import Features
 from ..kernels.geometry import MAX_PARTICLES
 from ..kernels.laws import bridge_constants, contact_time, default_shell_width, profile
-from ..records import from_flat, to_flat
+from ..records import FileRecord
 from ..scene import Scene
 from ..units import DIAMETER, MASS
 
@@ -86,8 +86,10 @@ def check(scene: Scene) -> None:
 
 
 @dataclass(frozen=True)
-class MDModel:
+class MDModel(FileRecord):
     """Resolved parameters of one MD run (see the module docstring)."""
+
+    PREFIX = "md_model."
 
     precision: str
     periodic_z: bool
@@ -258,15 +260,3 @@ class MDModel:
     def steps_to(self, duration: float) -> int:
         """Steps of `dt` in `duration` [tau], rounded up."""
         return math.ceil(duration / self.dt)
-
-    def metadata(self) -> dict:
-        """Every field as ``md_model.<name>`` (attributes of the run file's /parameters/wetmd)."""
-        return to_flat(self, "md_model.")
-
-    @classmethod
-    def from_metadata(cls, attributes: dict) -> "MDModel | None":
-        """The model a run file recorded, or None if it lacks a field (older versions)."""
-        try:
-            return from_flat(cls, attributes, "md_model.")
-        except KeyError:
-            return None
