@@ -39,29 +39,30 @@ from ..units import DIAMETER, REDUCED_MASS
 from .bridge_laws import law as bridge_law
 
 
-def profile(law: str, r: float, rupture_distance: float, shell_width: float) -> float:
-    """The dimensionless force profile f(r) of `law` on [d, d_c] (0 outside)."""
+def profile(law: str, r: float, rupture_distance: float, shell_width: float, contact_angle: float = 0.0) -> float:
+    """The dimensionless force profile f(r) of `law` on [d, d_c] (0 outside); the contact
+    angle [rad] shapes the Rabinovich law only."""
     module = bridge_law(law)
     if not DIAMETER <= r <= rupture_distance:
         return 0.0
-    return module.profile(r, rupture_distance, shell_width)
+    return module.profile(r, rupture_distance, shell_width, contact_angle)
 
 
-def cumulative(law: str, r: float, rupture_distance: float, shell_width: float) -> float:
+def cumulative(law: str, r: float, rupture_distance: float, shell_width: float, contact_angle: float = 0.0) -> float:
     """Phi(r) = integral of f from d to r [d], in closed form (r clamped to [d, d_c])."""
     module = bridge_law(law)
-    return module.cumulative(min(max(r, DIAMETER), rupture_distance), rupture_distance, shell_width)
+    return module.cumulative(min(max(r, DIAMETER), rupture_distance), rupture_distance, shell_width, contact_angle)
 
 
 def bridge_constants(law: str, rupture_distance: float, shell_width: float, formation_distance: float,
-                     rupture_energy: float) -> tuple[float, float]:
+                     rupture_energy: float, contact_angle: float = 0.0) -> tuple[float, float]:
     """(Phi(r_f), dE / (Phi(d_c) - Phi(r_f))) of `law` for a bridge formed at `formation_distance`;
     (0, 0) for the well, whose dE is taken by the impulse at d_c, not by a force."""
     if law == "well":
         return 0.0, 0.0
-    at_formation = cumulative(law, formation_distance, rupture_distance, shell_width)
-    return at_formation, rupture_energy / (cumulative(law, rupture_distance, rupture_distance, shell_width)
-                                           - at_formation)
+    at_formation = cumulative(law, formation_distance, rupture_distance, shell_width, contact_angle)
+    return at_formation, rupture_energy / (cumulative(law, rupture_distance, rupture_distance, shell_width,
+                                                      contact_angle) - at_formation)
 
 
 def bridge_force(model, r: float) -> float:
@@ -70,14 +71,16 @@ def bridge_force(model, r: float) -> float:
     r = max(r, DIAMETER)
     if not model.formation_distance <= r < model.rupture_distance:
         return 0.0
-    return model.capillary_scale * profile(model.force_law, r, model.rupture_distance, model.shell_width)
+    return model.capillary_scale * profile(model.force_law, r, model.rupture_distance, model.shell_width,
+                                           model.contact_angle)
 
 
 def bridge_potential(model, r: float) -> float:
     """U_b(r) [energy] of a bridged pair of the `wetmd.md.model.MDModel` (reference for the tests)."""
     law, dc, w, rf = model.force_law, model.rupture_distance, model.shell_width, model.formation_distance
     inside = model.contact_force * min(r - DIAMETER, 0.0)
-    return model.capillary_scale * (cumulative(law, max(r, rf), dc, w) - model.phi_formation) + inside
+    return model.capillary_scale * (cumulative(law, max(r, rf), dc, w, model.contact_angle)
+                                    - model.phi_formation) + inside
 
 
 def contact_time(stiffness: float, core: str) -> float:

@@ -110,7 +110,7 @@ def fill_params(model, into=None):
         "max_neighbors": model.max_neighbors, "max_bridges": model.max_bridges, "level": model.level,
     }
     law_length, law_scale = bridge_law(model.force_law if model.wet else "constant").launch_constants(
-        model.rupture_distance)
+        model.rupture_distance, model.contact_angle)
     values.update(law_length=law_length, law_scale=law_scale)
     for name, value in values.items():
         setattr(p, name, value)

@@ -34,7 +34,7 @@ def test_default_shell_width_fits_any_rupture_distance():
     assert narrow.formation_distance == pytest.approx(1.005)
 
 
-@pytest.mark.parametrize("law", ["shell", "constant", "willett"])
+@pytest.mark.parametrize("law", ["shell", "constant", "willett", "rabinovich"])
 @pytest.mark.parametrize("film", ["thin", "thick"])
 def test_bridge_climbs_exactly_de_from_formation_to_rupture(law, film):
     scene = Scene.from_dict({"capillary": {"film": film, "rupture_energy": 1.7}, "md": {"force_law": law}})

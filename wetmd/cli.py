@@ -58,7 +58,9 @@ def resolved_scene(scene: Scene) -> str:
         for name, key in keys.items():
             value = scene[section][name]
             meaning = key.allowed or ", ".join(map(repr, key.choices))
-            if value is None:
+            if scene.physical_bridge and section == "capillary" and name in ("rupture_distance", "rupture_energy"):
+                lines.append(f"# {name} = {getattr(scene, name):.6g}  (set by the physical bridge); {meaning}")
+            elif value is None:
                 shown = f"{resolved[section, name]!r}  (default, resolved)" if (section, name) in resolved else \
                     "(default, resolved by the engine)"
                 lines.append(f"# {name} = {shown}; {meaning}")
@@ -68,7 +70,10 @@ def resolved_scene(scene: Scene) -> str:
     text = "\n".join(lines)
     steps = model.steps_to(scene.t_end)
     softest = model.stiffness_level(model.adaptive_floor * scene.rupture_energy)
+    source = "the physical bridge's" if scene.physical_bridge else "the keys'"
     derived = [
+        (f"rupture distance d_c [d] ({source})", scene.rupture_distance),
+        (f"rupture energy dE [energy] ({source})", scene.rupture_energy),
         ("box edge L [d]", scene.box_length),
         ("number density n [1/d^3]", scene.number_density),
         ("g(d)", scene.contact_value),

@@ -7,7 +7,7 @@ particle mass m = 1, rupture energy ``dE`` in energy units (1 by default), time 
 A scene is a TOML document of sections and keys, every key optional::
 
     [system]    n_particles, volume_fraction, temperature, boundaries, seed
-    [capillary] film, rupture_distance, rupture_energy
+    [capillary] film, rupture_distance, rupture_energy, bridge_volume, surface_tension, contact_angle
     [contact]   restitution
     [run]       t_end, t_unit, sample_interval, snapshots, checkpoint_every
     [md]        force_law, core, stiffness, shell_width, dt, skin, ...
@@ -29,7 +29,7 @@ from typing import Any, Callable
 
 import tomli_w
 
-from .kernels.bridge_laws import LAWS
+from .kernels.bridge_laws import LAWS, rabinovich
 from .units import DIAMETER, MASS
 
 ENGINES = ("md", "ed")
@@ -97,6 +97,13 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "film": _choice("thin", "thick"),
         "rupture_distance": Key(float, 1.07, lambda x: 1.0 < x <= 2.0, "1 < rupture_distance <= 2 [d]"),
         "rupture_energy": Key(float, 1.0, lambda x: math.isfinite(x) and x >= 0, "a finite energy >= 0 (0: dry)"),
+        "bridge_volume": Key(float, 0.0, lambda v: math.isfinite(v) and v >= 0,
+                             "a finite liquid volume >= 0 of one bridge [d^3]; > 0: a physical bridge, which sets "
+                             "rupture_distance (Lian et al.) and rupture_energy (Rabinovich et al.)"),
+        "surface_tension": Key(float, 0.0, lambda g: math.isfinite(g) and g >= 0,
+                               "a finite surface tension >= 0 [energy / d^2] of a physical bridge"),
+        "contact_angle": Key(float, 0.0, lambda a: 0 <= a < 90, "0 <= contact_angle < 90 [degrees]: of a "
+                             "physical bridge, and the shape of the rabinovich law"),
     },
     "contact": {
         "restitution": Key(float, 1.0, lambda e: 0 < e <= 1, "0 < restitution <= 1"),
@@ -272,13 +279,26 @@ class Scene:
 
     @property
     def rupture_energy(self) -> float:
-        """Energy dE dissipated per bridge rupture [energy]."""
-        return self["capillary"]["rupture_energy"]
+        """Energy dE dissipated per bridge rupture [energy]: the key's, or a physical bridge's."""
+        bridge = self.physical_bridge
+        return bridge[1] if bridge else self["capillary"]["rupture_energy"]
 
     @property
     def rupture_distance(self) -> float:
-        """Critical centre distance d_c at which a bridge ruptures [d]."""
-        return self["capillary"]["rupture_distance"]
+        """Critical centre distance d_c at which a bridge ruptures [d]: the key's, or a physical bridge's."""
+        bridge = self.physical_bridge
+        return bridge[0] if bridge else self["capillary"]["rupture_distance"]
+
+    @property
+    def physical_bridge(self) -> tuple[float, float] | None:
+        """(d_c [d], dE [energy]) a physical bridge implies (capillary.bridge_volume > 0:
+        Lian et al.'s rupture distance and the work of Rabinovich et al.'s force from
+        contact to rupture, `wetmd.kernels.bridge_laws.rabinovich`), None where the scene
+        gives d_c and dE itself."""
+        c = self["capillary"]
+        if c["bridge_volume"] == 0:
+            return None
+        return rabinovich.physical_bridge(c["bridge_volume"], c["surface_tension"], math.radians(c["contact_angle"]))
 
     @property
     def periodic_z(self) -> bool:
@@ -364,6 +384,7 @@ class Scene:
     def _check_consistency(self) -> None:
         """What both engines read, checked across keys (each engine checks its own section
         in its model: `wetmd.md.model.check`, `wetmd.ed.model.EDModel.of`)."""
+        self._check_bridge()
         if self.rupture_energy == 0 and self["run"]["t_unit"] == "t0":
             raise ValueError(
                 "run.t_unit = 't0' with capillary.rupture_energy = 0: t0 is infinite for a dry gas; "
@@ -379,6 +400,24 @@ class Scene:
                 f"run.sample_interval = {self['run']['sample_interval']!r}: must be at most run.t_end = "
                 f"{self['run']['t_end']!r}"
             )
+
+    def _check_bridge(self) -> None:
+        """A physical bridge (capillary.bridge_volume > 0) needs a surface tension, sets d_c
+        and dE itself (their keys left at their defaults) and must give an allowed d_c."""
+        c = self["capillary"]
+        if c["bridge_volume"] == 0:
+            return
+        if c["surface_tension"] == 0:
+            raise ValueError(f"capillary.bridge_volume = {c['bridge_volume']!r} needs capillary.surface_tension > 0 "
+                             "[energy / d^2]")
+        for name in ("rupture_distance", "rupture_energy"):
+            if c[name] != SCHEMA["capillary"][name].default:
+                raise ValueError(f"capillary.{name} = {c[name]!r} with capillary.bridge_volume = "
+                                 f"{c['bridge_volume']!r}: the bridge sets {name} ({getattr(self, name):.6g}); "
+                                 f"leave {name} out, or bridge_volume = 0 to give it")
+        if not SCHEMA["capillary"]["rupture_distance"].check(self.rupture_distance):
+            raise ValueError(f"capillary.bridge_volume = {c['bridge_volume']!r}: its rupture distance "
+                             f"{self.rupture_distance:.6g} d is outside {SCHEMA['capillary']['rupture_distance'].allowed}")
 
 
 def _parse_value(raw: str, item: str, source: str) -> Any:

@@ -8,15 +8,15 @@ USES_WIDTH = False
 FLAT = False
 
 
-def profile(r: float, rupture_distance: float, shell_width: float) -> float:
+def profile(r: float, rupture_distance: float, shell_width: float, contact_angle: float) -> float:
     return 1.0
 
 
-def cumulative(r: float, rupture_distance: float, shell_width: float) -> float:
+def cumulative(r: float, rupture_distance: float, shell_width: float, contact_angle: float) -> float:
     return r - DIAMETER
 
 
-def launch_constants(rupture_distance: float) -> tuple[float, float]:
+def launch_constants(rupture_distance: float, contact_angle: float) -> tuple[float, float]:
     """The law's two launch constants (``p.law_length``, ``p.law_scale``): none."""
     return 0.0, 0.0
 

@@ -13,17 +13,17 @@ USES_WIDTH = True
 FLAT = True
 
 
-def profile(r: float, rupture_distance: float, shell_width: float) -> float:
+def profile(r: float, rupture_distance: float, shell_width: float, contact_angle: float) -> float:
     x = (r - rupture_distance + shell_width) / shell_width
     return math.sin(math.pi * x) ** 2 if x > 0 else 0.0
 
 
-def cumulative(r: float, rupture_distance: float, shell_width: float) -> float:
+def cumulative(r: float, rupture_distance: float, shell_width: float, contact_angle: float) -> float:
     x = max((r - rupture_distance + shell_width) / shell_width, 0.0)
     return shell_width * (x / 2.0 - math.sin(2.0 * math.pi * x) / (4.0 * math.pi))
 
 
-def launch_constants(rupture_distance: float) -> tuple[float, float]:
+def launch_constants(rupture_distance: float, contact_angle: float) -> tuple[float, float]:
     """The law's two launch constants (``p.law_length``, ``p.law_scale``): none."""
     return 0.0, 0.0
 

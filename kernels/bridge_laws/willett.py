@@ -24,18 +24,18 @@ def length(rupture_distance: float) -> float:
     return math.sqrt((rupture_distance - DIAMETER) ** 3 / (DIAMETER / 2.0))
 
 
-def profile(r: float, rupture_distance: float, shell_width: float) -> float:
+def profile(r: float, rupture_distance: float, shell_width: float, contact_angle: float) -> float:
     s = (r - DIAMETER) / length(rupture_distance)
     return 1.0 / (1.0 + A * s + B * s * s)
 
 
-def cumulative(r: float, rupture_distance: float, shell_width: float) -> float:
+def cumulative(r: float, rupture_distance: float, shell_width: float, contact_angle: float) -> float:
     lam = length(rupture_distance)
     s = (r - DIAMETER) / lam
     return lam * 2.0 / Q * (math.atan((2.0 * B * s + A) / Q) - math.atan(A / Q))
 
 
-def launch_constants(rupture_distance: float) -> tuple[float, float]:
+def launch_constants(rupture_distance: float, contact_angle: float) -> tuple[float, float]:
     """The law's two launch constants: lambda [d] and 2 lambda / q (``p.law_length``,
     ``p.law_scale``)."""
     lam = length(rupture_distance)

@@ -32,9 +32,10 @@ def kernel_pair(scene, r, bridged):
 
 @pytest.mark.parametrize("core_law", ["linear", "hertz"])
 @pytest.mark.parametrize("film", ["thin", "thick"])
-@pytest.mark.parametrize("law", ["shell", "constant", "willett"])
+@pytest.mark.parametrize("law", ["shell", "constant", "willett", "rabinovich"])
 def test_kernel_force_and_energy_match_the_laws(law, film, core_law):
-    scene = few_body_scene(film=film, md={"force_law": law, "core": core_law})
+    # a contact angle of 30 degrees: the Rabinovich law's shape depends on it (the others ignore it)
+    scene = few_body_scene(film=film, md={"force_law": law, "core": core_law}, capillary={"contact_angle": 30.0})
     model = MDModel.of(scene)
     dc = model.rupture_distance
     distances = np.concatenate([np.linspace(0.93, 0.999, 7), np.linspace(1.0, dc - 1e-4, 25),
@@ -63,7 +64,7 @@ def test_unbridged_pair_feels_only_its_core():
     assert bridge_force(MDModel.of(scene), 1.02) > 0  # the same pair bridged is pulled
 
 
-@pytest.mark.parametrize("law", ["constant", "willett"])
+@pytest.mark.parametrize("law", ["constant", "willett", "rabinovich"])
 def test_force_is_held_at_contact_inside_the_core(law):
     """The thin-film laws whose force is largest at contact keep it while the cores overlap
     (it used to drop to zero at r = d: a jump of dE / (d_c - d) for the constant law); the

@@ -3,8 +3,9 @@
 Outcomes by hand (docs/model.md): a pair with normal kinetic energy mu v^2 / 2 > dE
 separates with mu v'^2 / 2 = mu v^2 / 2 - dE (m = 1, mu = 1/2: v'^2 = v^2 - 4 dE);
 below that it stays bound. The MD reaches this as dt -> 0: O(dt^2) for the smooth
-shell law, O(dt) for the constant and Willett laws, whose forces jump at d and d_c.
-These are the laws with a bridge potential (shell, constant, Willett), the core held at the
+shell law, O(dt) for the constant, Willett and Rabinovich laws, whose forces jump at d_c
+(the constant law's at d too).
+These are the laws with a bridge potential (shell, constant, Willett, Rabinovich), the core held at the
 scene's stiffness (`fixed_core_scene`) so that the step they set is the step taken. The
 default well law and adaptive core, at every level the core uses, are tested in
 test_md_exact.py.
@@ -21,7 +22,7 @@ from wetmd.md import MDEngine
 from wetmd.md.model import MDModel
 from wetmd.state import State
 
-LAWS = ["shell", "constant", "willett"]
+LAWS = ["shell", "constant", "willett", "rabinovich"]
 
 
 def fixed_core_scene(n=2, film="thin", capillary=None, **md):
@@ -94,7 +95,10 @@ def test_bound_pair_stays_bound(film, law):
         obs = engine.observables()
         assert obs["rupture_count"] == 0 and obs["bridge_count"] == 1
         deviations.append(obs["kinetic_energy"] + obs["potential_energy"] - state.kinetic_energy())
-    assert np.abs(deviations).max() < (2e-3 if law == "shell" else 0.1)
+    # the Rabinovich law's thick film: its force appears at r_f = d_c - w at 1.3 times the
+    # constant law's (its profile falls towards d_c): 0.157 dE measured at t_c / 30
+    jumps = 0.2 if (law, film) == ("rabinovich", "thick") else 0.1
+    assert np.abs(deviations).max() < (2e-3 if law == "shell" else jumps)
 
 
 @pytest.mark.parametrize("speed, film, ruptures", [(10.0, "thick", 1), (10.0, "thin", 0), (4.0, "thick", 0)])

@@ -102,6 +102,7 @@ class MDModel(FileRecord):
     stiffness: float
     rupture_distance: float  # where the MD's bridges rupture: d_c, or d_c + w with the shell law's shell outside
     rupture_energy: float
+    contact_angle: float  # theta [rad] (capillary.contact_angle): shapes the Rabinovich law only
     formation_distance: float
     shell_width: float
     phi_formation: float
@@ -145,15 +146,16 @@ class MDModel(FileRecord):
             # every pair of an event-driven state (all within d_c) then lies in the law's flat part:
             # a continuation from such a state holds no bridge energy the event-driven one does not
             dc = dc + width
-        phi_f, scale = bridge_constants(md["force_law"], dc, width, formation, scene.rupture_energy) if wet \
+        angle = math.radians(capillary["contact_angle"])
+        phi_f, scale = bridge_constants(md["force_law"], dc, width, formation, scene.rupture_energy, angle) if wet \
             else (0.0, 0.0)
         t_c = contact_time(md["stiffness"], md["core"])
         # the attraction held while the cores overlap: its value at contact (thin film only: r_f = d)
-        held = scale * profile(md["force_law"], DIAMETER, dc, width) if formation == DIAMETER else 0.0
+        held = scale * profile(md["force_law"], DIAMETER, dc, width, angle) if formation == DIAMETER else 0.0
         return cls(
             precision=md["precision"], periodic_z=scene.periodic_z, wet=wet, film=capillary["film"],
             force_law=md["force_law"], core=md["core"], device=md["device"], length=scene.box_length,
-            stiffness=md["stiffness"], rupture_distance=dc, rupture_energy=scene.rupture_energy,
+            stiffness=md["stiffness"], rupture_distance=dc, rupture_energy=scene.rupture_energy, contact_angle=angle,
             formation_distance=formation, shell_width=width, phi_formation=phi_f, capillary_scale=scale,
             contact_force=held, contact_time=t_c,
             dt=md["dt"] if md["dt"] is not None else t_c / DT_PER_CONTACT, skin=md["skin"],
