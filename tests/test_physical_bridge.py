@@ -6,10 +6,10 @@ import math
 
 import pytest
 from scipy.integrate import quad
+from wetmd.kernels.laws import bridge_force
 
 from wetmd.cli import main
 from wetmd.ed.model import EDModel
-from wetmd.kernels.laws import bridge_force
 from wetmd.md.model import MDModel
 from wetmd.scene import Scene
 
