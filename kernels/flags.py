@@ -7,11 +7,11 @@ samples (a kernel cannot raise). One place for each flag's index, meaning and me
   list slots hold any number);
 * ``BRIDGE_LOST``: bridge rows (two per bridge) whose partner is not in the rebuilt
   neighbour list (never, while the skin criterion holds);
-* ``WELL_OVERFLOW``: the well law's events asked for in one step when its event list (N
-  long) is full.
+* ``EVENT_OVERFLOW``: the pair events asked for in one step (the well law's at d_c, the
+  jump corrections of the laws whose force jumps) when the event list (N long) is full.
 """
 
-NEIGHBOR_OVERFLOW, BRIDGE_OVERFLOW, BRIDGE_LOST, WELL_OVERFLOW = range(4)
+NEIGHBOR_OVERFLOW, BRIDGE_OVERFLOW, BRIDGE_LOST, EVENT_OVERFLOW = range(4)
 FLAG_COUNT = 4
 
 
@@ -28,7 +28,7 @@ def flag_error(flags, where: str, md: dict, list_radius: float) -> str | None:
     if flags[BRIDGE_LOST]:
         return (f"{(flags[BRIDGE_LOST] + 1) // 2} bridge(s) left the neighbour list unseen {where}: particles "
                 "moved too far in one step; lower md.dt")
-    if flags[WELL_OVERFLOW]:
-        return (f"well law: {flags[WELL_OVERFLOW]} events in one step {where}, more than its event list holds "
-                "(one per particle); lower md.dt")
+    if flags[EVENT_OVERFLOW]:
+        return (f"{md['force_law']} law: {flags[EVENT_OVERFLOW]} pair events in one step {where}, more than the "
+                "event list holds (one per particle); lower md.dt")
     return None

@@ -9,10 +9,10 @@ builds the bridge potential on them.
 
 import warp as wp
 
-from ..units import DIAMETER
+from ..units import DIAMETER, REDUCED_MASS
 from .bridge_laws import law as bridge_law
 from .features import Features
-from .flags import WELL_OVERFLOW
+from .flags import EVENT_OVERFLOW
 from .geometry import INDEX_MASK
 from .params import kernel_types
 
@@ -48,6 +48,7 @@ def forces_kernel(features: Features, module: str, slot_displacement, with_energ
         bridge_law(LAW)  # an unknown name: a ValueError that lists the laws
     ENERGY = with_energy
     WELL = LAW == "well"
+    JUMPS = WET and bridge_law(LAW).JUMPS and not ENERGY  # the step's kernel lists the jumps' crossings
     T, V, P = kernel_types(precision)
     MODULE = module
     HERTZ = core == "hertz"
@@ -101,13 +102,59 @@ def forces_kernel(features: Features, module: str, slot_displacement, with_energ
 
     move_slot = _slot_funcs(WET)
 
+    @wp.func
+    def jump_work(r_old: T, r: T, was: bool, bond: bool, scale: T, p: P):
+        """The work the step's trapezoid misses on a pair's force from r_old to r [energy]:
+        -(U(r) - U(r_old)) + (g(r_old) + g(r)) (r - r_old) / 2, with U and g = dU/dr the
+        core's (stiffness `scale` k) and the bridge's in the pair's state at each end (no
+        bridge unbridged; dE and no bridge force just ruptured). Velocity Verlet's change
+        of the pair's kinetic energy is the trapezoid's to O(dt^2) (its shadow term), exact
+        for a smooth force up to O(dt^3); where the force jumps, the trapezoid misses
+        O(jump x step), and where its slope jumps (the core at contact), O(k step^2)."""
+        core_old = core_force(r_old, scale, p)
+        core_new = core_force(r, scale, p)
+        u_old = core_old[1]
+        g_old = -core_old[0]
+        u_new = core_new[1]
+        g_new = -core_new[0]
+        if was:
+            u_old = u_old + bridge_energy(r_old, p)
+            g_old = g_old + bridge_force(r_old, p)
+        if bond:
+            u_new = u_new + bridge_energy(r, p)
+            g_new = g_new + bridge_force(r, p)
+        elif was:
+            u_new = u_new + bridge_energy(p.rupture_distance, p)  # dE: climbed, then booked as dissipated
+        return -(u_new - u_old) + T(0.5) * (g_old + g_new) * (r - r_old)
+
+    @wp.func
+    def list_jump(i: int, j: int, dr: V, r: T, was: bool, bond: bool, scale: T, v: wp.array(dtype=V), dt: T, p: P,
+                  event_i: wp.array(dtype=wp.int32), event_j: wp.array(dtype=wp.int32),
+                  event_dr: wp.array(dtype=V), event_de: wp.array(dtype=T), event_count: wp.array(dtype=wp.int32)):
+        """List pair (i, j), displacement dr at distance r after the drift, if its bridge
+        formed or ruptured in this step, or (bridged) it crossed the formation distance or
+        the cores' contact, with the work its step missed (`jump_work`; `apply_jumps` pays
+        it). Before the drift the displacement was dr - (v_j - v_i) dt (the drift moved x
+        by v dt)."""
+        r_old = wp.length(dr - (v[j] - v[i]) * dt)
+        rf = p.formation_distance
+        if was != bond or (r_old - rf) * (r - rf) < T(0.0) or (r_old - T(D)) * (r - T(D)) < T(0.0):
+            e = wp.atomic_add(event_count, 0, 1)
+            if e < event_i.shape[0]:
+                event_i[e] = i
+                event_j[e] = j
+                event_dr[e] = dr
+                event_de[e] = jump_work(r_old, r, was, bond, scale, p)
+
     def forces(
         active: wp.array(dtype=wp.int32), active_count: wp.array(dtype=wp.int32),
         x: wp.array(dtype=V), neighbors: wp.array2d(dtype=wp.int32), neighbor_count: wp.array(dtype=wp.int32),
         bridged_slots: wp.array(dtype=wp.int32), bridges_now: wp.array(dtype=wp.int32),
         latches: wp.array2d(dtype=wp.int32),
         f: wp.array(dtype=V), potential: wp.array(dtype=T), ruptures: wp.array(dtype=wp.int64),
-        overlap: wp.array(dtype=T), p: P, stride: int,
+        overlap: wp.array(dtype=T), p: P, v: wp.array(dtype=V), event_i: wp.array(dtype=wp.int32),
+        event_j: wp.array(dtype=wp.int32), event_dr: wp.array(dtype=V), event_de: wp.array(dtype=T),
+        event_count: wp.array(dtype=wp.int32), dt: T, stride: int,
     ):
         """Forces, bridge formation and rupture (and with `with_energy` the potential
         energy, half per pair, and ``bridges_now``, each particle's bridges: the read-outs'
@@ -151,6 +198,14 @@ def forces_kernel(features: Features, module: str, slot_displacement, with_energ
         The well law (no bridge force): its events at d_c are found and applied before
         the drift (`detect_well`, `resolve_well`, which also ruptures its bridges); here a
         bridged pair stays bridged at any distance.
+
+        The laws whose force jumps (`JUMPS`: where a bridge forms or ruptures, and at the
+        thick film's formation distance): the steps' kernel lists each pair (once) that
+        crossed a jump in the step, with the work the step missed there (`list_jump`),
+        which `apply_jumps` adds to the pair's normal motion after the closing half kick:
+        the step then accounts for the crossing to second order (the read-outs' kernel
+        lists nothing: it takes no decision the step did not). ``v`` holds the
+        half-kicked velocities of the drift just made; ``dt`` is its length.
         """
         k = wp.tid()
         count = active_count[0]
@@ -229,6 +284,10 @@ def forces_kernel(features: Features, module: str, slot_displacement, with_energ
                                 now += 1
                                 if wp.static(HALF):
                                     bridges_now[j] = bridges_now[j] + 1
+                        if wp.static(JUMPS):
+                            if (was or bond) and (wp.static(HALF) or i < j):
+                                list_jump(i, j, dr, r, was, bond, scale, v, dt, p, event_i, event_j, event_dr,
+                                          event_de, event_count)
                         if bond != was:
                             nb = move_slot(neighbors, latches, i, n, nb, bond)
                             step = int(bond)  # a rupture brings an unvisited bridged pair into slot n
@@ -247,6 +306,10 @@ def forces_kernel(features: Features, module: str, slot_displacement, with_energ
                     step = 0
                     if i < j:
                         ruptures[i] = ruptures[i] + wp.int64(1)
+                    if wp.static(JUMPS):
+                        if wp.static(HALF) or i < j:
+                            list_jump(i, j, dr, wp.sqrt(r2), True, False, T(1.0), v, dt, p, event_i, event_j,
+                                      event_dr, event_de, event_count)
                 n += step
             if wp.static(WET):
                 bridged_slots[i] = nb
@@ -286,6 +349,44 @@ def idle_kernel(features: Features, module: str):
     return clear_idle
 
 
+def jump_kernel(features: Features, module: str):
+    """`apply_jumps` (one thread, after the closing half kick of a step): for each pair the
+    force kernel listed (`list_jump`), in turn, the missed work dW goes to its normal
+    motion: with n the unit vector of the line of centres and u the normal relative speed,
+    u' = sign(u) (u^2 + 2 dW / mu)^(1/2), the change shared by the two (equal masses:
+    momentum kept), or u' = 0 where the pair's normal motion holds less than -dW (the step
+    then keeps that remainder). More events than the list holds raise
+    ``flags[EVENT_OVERFLOW]``."""
+    T, V, P = kernel_types(features.precision)
+    TWO_OVER_MU = 2.0 / REDUCED_MASS
+
+    @wp.kernel(module=module, enable_backward=False)
+    def apply_jumps(event_i: wp.array(dtype=wp.int32), event_j: wp.array(dtype=wp.int32),
+                    event_dr: wp.array(dtype=V), event_de: wp.array(dtype=T), event_count: wp.array(dtype=wp.int32),
+                    v: wp.array(dtype=V), flags: wp.array(dtype=wp.int32)):
+        count = event_count[0]
+        if count > event_i.shape[0]:
+            wp.atomic_max(flags, EVENT_OVERFLOW, count)
+            count = event_i.shape[0]
+        for e in range(count):
+            i = event_i[e]
+            j = event_j[e]
+            normal = event_dr[e] / wp.length(event_dr[e])
+            u = wp.dot(v[j] - v[i], normal)
+            target = u * u + T(TWO_OVER_MU) * event_de[e]
+            after = T(0.0)
+            if target > T(0.0):
+                after = wp.sqrt(target)
+                if u < T(0.0):
+                    after = -after
+            half = normal * ((after - u) * T(0.5))
+            v[i] = v[i] - half
+            v[j] = v[j] + half
+        event_count[0] = 0
+
+    return apply_jumps
+
+
 def well_kernels(features: Features, module: str, slot_displacement):
     """(`detect_well`, `resolve_well`): the well law's events of one step, found and applied
     after the first half kick and before the drift, so that the drift carries each
@@ -308,7 +409,7 @@ def well_kernels(features: Features, module: str, slot_displacement):
     (by the smaller index) and its slot leaves the bridged block of the rows that hold it.
     A pair that an earlier event turned back, or no longer reaches d_c within the drift,
     is left as it is. More events than the list holds (one per particle) raise
-    ``flags[WELL_OVERFLOW]``. The events keep the order in which `detect_well` listed
+    ``flags[EVENT_OVERFLOW]``. The events keep the order in which `detect_well` listed
     them: the rows' order on the CPU (one thread), the threads' on CUDA."""
     precision, PERIODIC_Z, WET, LAW, core, layout = features  # a `Features`
     T, V, P = kernel_types(precision)
@@ -364,7 +465,7 @@ def well_kernels(features: Features, module: str, slot_displacement):
     ):
         count = event_count[0]
         if count > event_i.shape[0]:
-            wp.atomic_max(flags, WELL_OVERFLOW, count)
+            wp.atomic_max(flags, EVENT_OVERFLOW, count)
             count = event_i.shape[0]
         dc = p.rupture_distance
         for e in range(count):

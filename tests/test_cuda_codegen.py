@@ -64,7 +64,11 @@ def test_kernels_compile_to_ptx(features, arch, ptx_folder):
     wp = init_warp()
     kernels = build_kernels(features)
     names = [field.name for field in fields(kernels) if getattr(kernels, field.name) is not None]
-    assert len(names) == (16 if features.wet and features.law == "well" else 13)  # the well: drift and its events
+    from wetmd.kernels.bridge_laws import law
+
+    # the well: drift and its events; the laws whose force jumps: the step's missed work
+    extra = 0 if not features.wet else 3 if features.law == "well" else int(law(features.law).JUMPS)
+    assert len(names) == 13 + extra
     module = kernels.forces.module
     assert all(getattr(kernels, name).module is module for name in names)  # one module per variant
     paths = [Path(p) for p in wp.compile_aot_module(module, arch=arch, module_dir=ptx_folder, use_ptx=True)]

@@ -6,6 +6,7 @@ NAME = "constant"
 SUMMARY = "f = 1: a constant force dE / (r_r - r_f)"
 USES_WIDTH = False
 FLAT = False
+JUMPS = True
 
 
 def profile(r: float, rupture_distance: float, shell_width: float, contact_angle: float) -> float:

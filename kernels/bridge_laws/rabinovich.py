@@ -29,6 +29,7 @@ SUMMARY = ("f = 1 - D / (D^2 + a^2)^(1/2), D = r - d, a^2 = 2 V / (pi R): Rabino
            "D_c = (1 + theta/2) V^(1/3) (Lian et al.)")
 USES_WIDTH = False
 FLAT = False
+JUMPS = True
 RADIUS = DIAMETER / 2.0
 """R of each sphere [d]."""
 

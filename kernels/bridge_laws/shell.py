@@ -11,6 +11,7 @@ NAME = "shell"
 SUMMARY = "f = sin^2(pi x) on the shell [r_r - w, r_r] (outside d_c by default); the square well as w -> 0"
 USES_WIDTH = True
 FLAT = True
+JUMPS = False
 
 
 def profile(r: float, rupture_distance: float, shell_width: float, contact_angle: float) -> float:

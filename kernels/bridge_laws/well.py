@@ -10,6 +10,7 @@ NAME = "well"
 SUMMARY = "no force: the square well's rule at d_c inside the step (radial energy decides, exactly dE)"
 USES_WIDTH = False
 FLAT = True
+JUMPS = False
 
 
 def profile(r: float, rupture_distance: float, shell_width: float, contact_angle: float) -> float:

@@ -14,6 +14,7 @@ NAME = "willett"
 SUMMARY = "f = 1 / (1 + 1.05 S + 2.5 S^2), S = (r - d) / lambda: Willett's shape, V^(1/3) = d_c - d"
 USES_WIDTH = False
 FLAT = False
+JUMPS = True
 A = 1.05
 B = 2.5
 Q = math.sqrt(4.0 * B - A**2)

@@ -2,9 +2,9 @@
 
 Outcomes by hand (docs/model.md): a pair with normal kinetic energy mu v^2 / 2 > dE
 separates with mu v'^2 / 2 = mu v^2 / 2 - dE (m = 1, mu = 1/2: v'^2 = v^2 - 4 dE);
-below that it stays bound. The MD reaches this as dt -> 0: O(dt^2) for the smooth
-shell law, O(dt) for the constant, Willett and Rabinovich laws, whose forces jump at d_c
-(the constant law's at d too).
+below that it stays bound. The MD reaches this as dt -> 0 as dt^2: the smooth shell law
+by itself, the laws whose forces jump (constant, Willett, Rabinovich) with the work their
+steps miss at each crossing paid back.
 These are the laws with a bridge potential (shell, constant, Willett, Rabinovich), the core held at the
 scene's stiffness (`fixed_core_scene`) so that the step they set is the step taken. The
 default well law and adaptive core, at every level the core uses, are tested in
@@ -68,24 +68,32 @@ def test_thick_shell_outside_forms_the_bridge_at_dc():
 @pytest.mark.parametrize("film", ["thin", "thick"])
 @pytest.mark.parametrize("law", LAWS)
 def test_rupture_costs_dE_and_error_shrinks_with_dt(film, law):
+    """Head-on at six speeds from the threshold to 8.3: each pair ruptures once and loses dE.
+    The laws whose force jumps have the work their steps miss at a crossing paid back
+    (`wetmd.kernels.forces.jump_kernel`, at the bridge's jumps and at the cores' contact):
+    the constant law, whose potential is piecewise quadratic, is then exact to rounding;
+    Willett's and Rabinovich's converge as dt^2 (5.9e-4 / 6.3e-4 dE at t_c / 30 in the thin
+    film, at the fastest pair; 8e-6 / 1e-5 at t_c / 240). The shell law, smooth but with
+    the cores' kink at contact left to the integrator, as dt^2 from t_c / 60."""
     errors = {}
     for fraction in (30, 240):
         out = [energy_lost(film, law, v, fraction) for v in SPEEDS]
         assert all(r == 1 and b == 0 for _, r, b in out), out
         errors[fraction] = np.abs([lost - 1.0 for lost, _, _ in out])
-    coarse, fine = errors[30].mean(), errors[240].mean()
-    # O(dt) laws shrink by ~8 for 8x smaller dt, the smooth shell by ~64: ask for 3
-    assert fine < coarse / 3, (coarse, fine)
-    assert errors[240].max() < (2e-4 if law == "shell" else 1.5e-2)
+    if law == "constant":
+        assert max(errors[30].max(), errors[240].max()) < 1e-10, errors
+        return
+    coarse, fine = errors[30].max(), errors[240].max()
+    assert fine < coarse / 30, (coarse, fine)  # dt^2: 64 for 8 times smaller steps
+    assert coarse < (2e-3 if law == "shell" else 1e-3) and fine < (2e-4 if law == "shell" else 2e-5), (coarse, fine)
 
 
 @pytest.mark.parametrize("film", ["thin", "thick"])
 @pytest.mark.parametrize("law", LAWS)
 def test_bound_pair_stays_bound(film, law):
-    """v = 1.5: mu v^2 / 2 = 0.5625 dE < dE. Energy is conserved while bound: to the
-    integrator's O(dt^2) for the smooth shell (a sample caught mid-way through the thick
-    film's steep 0.01 shell shows 1.4e-3 dE, the others under 4e-4); the laws with jumps
-    random-walk a little."""
+    """v = 1.5: mu v^2 / 2 = 0.5625 dE < dE. Energy is conserved while bound, to the
+    integrator's O(dt^2) (a sample caught mid-way through the thick film's steep 0.01
+    shell shows 1.4e-3 dE, the others under 4e-4)."""
     scene = md_scene(fixed_core_scene(film=film), force_law=law, dt_fraction=30)
     state = pair_state(scene, gap=1.01, speed=1.5)
     engine = MDEngine(scene, state)
@@ -95,10 +103,9 @@ def test_bound_pair_stays_bound(film, law):
         obs = engine.observables()
         assert obs["rupture_count"] == 0 and obs["bridge_count"] == 1
         deviations.append(obs["kinetic_energy"] + obs["potential_energy"] - state.kinetic_energy())
-    # the Rabinovich law's thick film: its force appears at r_f = d_c - w at 1.3 times the
-    # constant law's (its profile falls towards d_c): 0.157 dE measured at t_c / 30
-    jumps = 0.2 if (law, film) == ("rabinovich", "thick") else 0.1
-    assert np.abs(deviations).max() < (2e-3 if law == "shell" else jumps)
+    # the laws whose force jumps: their crossings paid back, 1.5e-3 dE at most (Rabinovich's
+    # thin film, sampled inside a contact), where they random-walked by 0.03-0.16 dE before
+    assert np.abs(deviations).max() < 2e-3
 
 
 @pytest.mark.parametrize("speed, film, ruptures", [(10.0, "thick", 1), (10.0, "thin", 0), (4.0, "thick", 0)])

@@ -171,13 +171,17 @@ class MDEngine:
         self.potential = wp.zeros(self.n, dtype=T, device=dev)
         self.overlap = wp.zeros(self.n, dtype=T, device=dev)
         self.ruptures = wp.zeros(self.n, dtype=wp.int64, device=dev)
+        # a step's pair events: the well law's at d_c (listed by `detect_well`, applied by
+        # `resolve_well` into impulse and shift, which the drift applies and clears), or the
+        # crossings of a law whose force jumps (listed by the force kernel, paid by
+        # `apply_jumps`); one slot for the other laws, whose kernels take the arrays unread
+        events = self.n if self.kernels.detect_well is not None or self.kernels.apply_jumps is not None else 1
+        self.event_i = wp.zeros(events, dtype=wp.int32, device=dev)
+        self.event_j = wp.zeros(events, dtype=wp.int32, device=dev)
+        self.event_dr = wp.zeros(events, dtype=V, device=dev)
+        self.event_de = wp.zeros(events, dtype=T, device=dev)
+        self.event_count = wp.zeros(1, dtype=wp.int32, device=dev)
         if self.kernels.detect_well is not None:
-            # the well law's events of a step: listed by `detect_well`, applied by `resolve_well`
-            # into impulse and shift, which the drift applies and clears
-            self.event_i = wp.zeros(self.n, dtype=wp.int32, device=dev)
-            self.event_j = wp.zeros(self.n, dtype=wp.int32, device=dev)
-            self.event_dr = wp.zeros(self.n, dtype=V, device=dev)
-            self.event_count = wp.zeros(1, dtype=wp.int32, device=dev)
             self.impulse = wp.zeros(self.n, dtype=V, device=dev)
             self.shift = wp.zeros(self.n, dtype=V, device=dev)
         self.ids = wp.array(np.arange(self.n, dtype=np.int32), dtype=wp.int32, device=dev)
@@ -212,7 +216,8 @@ class MDEngine:
         self._kick = record(k.kick, [self.v, self.f, self.dt])
         force_inputs = [
             nl.active, nl.active_count, self.x, nl.neighbors, nl.neighbor_count, bt.bridged_slots, bt.bridges_now,
-            nl.latches, self.f, self.potential, self.ruptures, self.overlap, self.params, self._force_threads,
+            nl.latches, self.f, self.potential, self.ruptures, self.overlap, self.params, self.v, self.event_i,
+            self.event_j, self.event_dr, self.event_de, self.event_count, self.dt, self._force_threads,
         ]
         self._force_launch = record(k.forces, force_inputs, dim=self._force_threads)
         self._energy_launch = record(k.forces_and_energy, force_inputs, dim=self._force_threads)
@@ -227,6 +232,9 @@ class MDEngine:
             record(k.drift, [self.x, self.v, self.impulse, self.shift, nl.x_ref, self.dt, nl.rebuild_flag,
                              self.params]),
         )
+        self._jump_launch = None if k.apply_jumps is None else record(
+            k.apply_jumps, [self.event_i, self.event_j, self.event_dr, self.event_de, self.event_count, self.v,
+                            self.flags], dim=1)
         nl.record_build()
         self._clear_idle = record(k.clear_idle, [nl.reach_count, self.f, self.potential])
 
@@ -270,9 +278,16 @@ class MDEngine:
         mark("neighbours")
         self._force_launch.launch()
         mark("forces")
-        self._kick.launch()
+        self._close_step()
         mark("integration")
         self.steps_taken += 1
+
+    def _close_step(self) -> None:
+        """The closing half kick; with a law whose force jumps, the missed work of the step's
+        crossings after it (`wetmd.kernels.forces.jump_kernel`)."""
+        self._kick.launch()
+        if self._jump_launch is not None:
+            self._jump_launch.launch()
 
     def _block(self):
         """The captured graph of GRAPH_STEPS steps (made at the first call)."""
@@ -284,7 +299,7 @@ class MDEngine:
                     self._kick_and_drift()
                     wp.capture_if(self.neighbor_list.rebuild_flag, on_true=self._rebuild_on_device)
                     self._force_launch.launch()
-                    self._kick.launch()
+                    self._close_step()
             finally:
                 self._graph = wp.capture_end(device=self.device)
         return self._graph
