@@ -92,3 +92,13 @@ def test_scene_is_the_default_with_the_given_sections():
     assert made.n_particles == 64 and made["capillary"]["film"] == "thick"
     assert made.replace(system={"n_particles": Scene.default().n_particles}) == Scene.default().replace(
         capillary={"film": "thick"})
+
+
+def test_listed_names_refuse_what_is_not_allowed(capsys):
+    import argparse
+
+    parser = argparse.ArgumentParser()
+    assert study.listed(parser, "--films", "thin,thick", ("thin", "thick")) == ["thin", "thick"]
+    with pytest.raises(SystemExit):
+        study.listed(parser, "--laws", "shell,lj", ("shell", "well"))
+    assert "--laws 'shell,lj': lj not among shell, well" in capsys.readouterr().err

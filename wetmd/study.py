@@ -148,6 +148,16 @@ def paired_difference(ours, reference, relative: bool = True) -> dict:
             "paired_se": standard_error(diff), "reference_noise": float(noise)}
 
 
+def listed(parser, flag: str, text: str, allowed) -> list[str]:
+    """The comma-separated names `text` of option `flag`, each one of `allowed`, or the
+    command line's error naming them (`parser`: the script's argparse parser)."""
+    names = text.split(",")
+    unknown = [name for name in names if name not in allowed]
+    if unknown:
+        parser.error(f"{flag} {text!r}: {', '.join(unknown)} not among {', '.join(map(str, allowed))}")
+    return names
+
+
 def verdict(failed: list[str], scope: str = "") -> tuple[str, int]:
     """The report's closing line and the script's exit status: 0 when nothing in `failed`
     (the names of the failed checks), 1 otherwise; `scope` says where the checks apply

@@ -144,12 +144,11 @@ def main(argv=None):
     parser.add_argument("--t-end", type=float, default=1.0, help="[t0]")
     parser.add_argument("--workers", type=int, default=2)
     args = parser.parse_args(argv)
-    laws = args.laws.split(",")
-    unknown = [law for law in laws if law not in LAWS]
-    if unknown or args.seeds < 2:
-        parser.error(f"--laws {args.laws} / --seeds {args.seeds}: laws among {', '.join(LAWS)}, at least 2 seeds "
-                     "(the paired standard errors)")
-    films, values, seeds = args.films.split(","), [float(v) for v in args.dc.split(",")], list(range(1, args.seeds + 1))
+    laws, films = study.listed(parser, "--laws", args.laws, LAWS), study.listed(parser, "--films", args.films,
+                                                                               ("thin", "thick"))
+    if args.seeds < 2:
+        parser.error(f"--seeds {args.seeds}: at least 2 (the paired standard errors)")
+    values, seeds = [float(v) for v in args.dc.split(",")], list(range(1, args.seeds + 1))
     # the event-driven runs first: the longest jobs, shared by every law
     jobs = [(args.n, film, dc, seed, args.t_end, law) for law in [None, *laws] for film in films for dc in values
             for seed in seeds]

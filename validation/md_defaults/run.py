@@ -130,11 +130,9 @@ def main(argv=None):
     parser.add_argument("--t-end", type=float, default=1.0)
     parser.add_argument("--workers", type=int, default=2)
     args = parser.parse_args(argv)
-    films = args.films.split(",")
-    unknown = [f for f in films if f not in VARIANTS]
-    if unknown or args.seeds < 2:
-        parser.error(f"--films {args.films!r} / --seeds {args.seeds}: films among {sorted(VARIANTS)}, "
-                     "at least 2 seeds (the floor compares seeds)")
+    films = study.listed(parser, "--films", args.films, sorted(VARIANTS))
+    if args.seeds < 2:
+        parser.error(f"--seeds {args.seeds}: at least 2 (the floor compares seeds)")
     runs = str(study.runs_folder("md_defaults"))
     jobs = [(film, name, seed, args.n, args.t_end, runs) for film in films
             for seed in range(1, args.seeds + 1) for name in VARIANTS[film]]
