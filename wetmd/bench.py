@@ -190,7 +190,7 @@ def output_fraction(costs: dict, scene: Scene) -> float:
     return work / (work + steps)
 
 
-def rupture_error(fractions=(15, 30, 60, 120), laws=LAWS, films=("thin", "thick"),
+def rupture_error(fractions=(15, 30, 60, 120, 240), laws=LAWS, films=("thin", "thick"),
                   speeds=(2.3, 3.1, 4.4, 5.2, 6.7, 8.3), announce=print) -> list[dict]:
     """Two-body work-precision: |energy lost per rupture - dE| against dt = t_c / fraction.
 
