@@ -266,3 +266,13 @@ def test_rupture_beside_another_bridge_of_the_same_particle(order, factor, offse
     np.testing.assert_allclose(force[near], [0.0, push, 0.0], rtol=1e-12)
     np.testing.assert_allclose(force[middle], [0.0, -push, 0.0], rtol=1e-12)
     assert not force[beyond].any()
+
+
+@pytest.mark.parametrize("law", ["constant", "willett"])
+def test_jump_corrections_are_the_same_in_the_full_list(law):
+    """The full list (CUDA's layout: each pair in both rows, listed once by the smaller
+    index) pays back the same missed work as the CPU's half list, both films."""
+    for film in ("thin", "thick"):
+        half = energy_lost(film, law, 6.7, 30, neighbor_list="half")
+        full = energy_lost(film, law, 6.7, 30, neighbor_list="full")
+        assert full == half and half[1] == 1
