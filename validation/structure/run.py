@@ -4,7 +4,7 @@ collapse, the growth law and the largest cluster's two regimes (paper Figs. 4, 5
     python validation/structure/run.py [--n 32768] [--seeds 3] [--phi 0.0195,0.039]
         [--films thin,thick] [--boxes walls-z,periodic] [--extra N:PHI:FILM:SEEDS,...]
         [--dc-values 1.01,1.035,1.07] [--dc-n 4096] [--dc-seeds 3] [--dc-t-end 6] [--dc-late-end 20]
-        [--engine-pairs N:SEEDS] [--workers 2]
+        [--engine-pairs N:SEEDS] [--workers 2] [--out DIR]
 
 Each (box, phi, film, seed) is one MD run from t = 0 to T_END t0 (past the paper's
 percolation time), a snapshot every 0.1 t0, in the paper's box (walls in z, periodic in x
@@ -24,7 +24,7 @@ N:SEEDS` adds, in the first box, the event-driven run from each MD seed's initia
 Every run lies in the run cache (`wetmd.study.runs_folder`, study "structure"): reused when
 complete, resumed when killed. Writes report.json (a list of rows, one per (box, N, phi,
 film): the compared keys, the commit, and the entry's whole record), report.md and
-structure.png beside this file; exits 1 when a check fails at the study's N (`--n`) in the
+structure.png beside this file (or in `--out`); exits 1 when a check fails at the study's N (`--n`) in the
 first box. The other rows' verdicts are reported beside them and do not set the exit status.
 """
 
@@ -101,6 +101,7 @@ def main(argv=None):
                         help="also run the event-driven engine from the MD's initial states at phi = 1.95 %%, "
                              "thin film, N particles, seeds 1..SEEDS (hours each past t0)")
     parser.add_argument("--workers", type=int, default=2)
+    parser.add_argument("--out", default=str(HERE), help="folder of the report (default: this folder)")
     args = parser.parse_args(argv)
     seeds_of = configurations(args, parser)
     first = args.boxes.split(",")[0]
@@ -152,7 +153,7 @@ def main(argv=None):
     line, status = study.verdict(failed, f" at N = {args.n} in the {first} box")
     lines.append(line)
     rows = [{**report_row(e, made["commit"]), "entry": e} for e in entries]
-    study.write_report(HERE, "report", rows, lines, {"structure.png": figure(entries, summaries)})
+    study.write_report(args.out, "report", rows, lines, {"structure.png": figure(entries, summaries)})
     return status
 
 
