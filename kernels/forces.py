@@ -40,6 +40,12 @@ def _slot_funcs(WET: bool):
     return move_slot
 
 
+def has_jumps(features: Features) -> bool:
+    """Whether the variant's bridge force jumps (a wet gas with a `JUMPS` law): its step
+    lists the crossings' missed work and `apply_jumps` pays it."""
+    return features.wet and bridge_law(features.law).JUMPS
+
+
 def forces_kernel(features: Features, module: str, slot_displacement, with_energy: bool):
     """The force kernel of one feature set, in Warp module `module`; `with_energy` adds the
     potential energy (the kernel of the read-outs: the steps need only the forces)."""
@@ -48,7 +54,7 @@ def forces_kernel(features: Features, module: str, slot_displacement, with_energ
         bridge_law(LAW)  # an unknown name: a ValueError that lists the laws
     ENERGY = with_energy
     WELL = LAW == "well"
-    JUMPS = WET and bridge_law(LAW).JUMPS and not ENERGY  # the step's kernel lists the jumps' crossings
+    JUMPS = has_jumps(features) and not ENERGY  # the step's kernel lists the jumps' crossings
     T, V, P = kernel_types(precision)
     MODULE = module
     HERTZ = core == "hertz"
@@ -200,8 +206,8 @@ def forces_kernel(features: Features, module: str, slot_displacement, with_energ
         bridged pair stays bridged at any distance.
 
         The laws whose force jumps (`JUMPS`: where a bridge forms or ruptures, and at the
-        thick film's formation distance): the steps' kernel lists each pair (once) that
-        crossed a jump in the step, with the work the step missed there (`list_jump`),
+        thick film's formation distance; the core's slope jumps at contact): the steps'
+        kernel lists each pair (once) that crossed one of them in the step, with the work the step missed there (`list_jump`),
         which `apply_jumps` adds to the pair's normal motion after the closing half kick:
         the step then accounts for the crossing to second order (the read-outs' kernel
         lists nothing: it takes no decision the step did not). ``v`` holds the

@@ -42,8 +42,7 @@ from functools import lru_cache
 from .bridges import bridge_kernels
 from .features import Features
 from .flags import FLAG_COUNT, flag_error
-from .bridge_laws import law as bridge_law
-from .forces import forces_kernel, idle_kernel, jump_kernel, well_kernels
+from .forces import forces_kernel, has_jumps, idle_kernel, jump_kernel, well_kernels
 from .geometry import geometry_funcs
 from .integrator import integrator_kernels
 from .neighbors import REBUILDS, SINCE_SORT, SORT_INTERVAL, neighbor_kernels
@@ -93,8 +92,7 @@ def build_kernels(features: Features) -> Kernels:
     well = features.wet and features.law == "well"
     detect_well, resolve_well = well_kernels(features, module, slot_displacement) if well else (None, None)
     clear_idle = idle_kernel(features, module)
-    jumps = features.wet and bridge_law(features.law).JUMPS
-    apply_jumps = jump_kernel(features, module) if jumps else None
+    apply_jumps = jump_kernel(features, module) if has_jumps(features) else None
     return Kernels(kick_drift, kick, plan_rebuild, wrap, build_neighbors, forces, forces_and_energy, clear_idle,
                    sort_keys, invert, permute, collect_bridges, remap_bridges, drift, detect_well,
                    resolve_well, apply_jumps)

@@ -10,6 +10,13 @@ from typing import ClassVar
 _CASTS = {"bool": bool, "int": int, "float": float, "str": str}
 
 
+def json_value(value):
+    """A numpy scalar or array as its Python number or list (json.dumps' `default`)."""
+    if hasattr(value, "tolist"):
+        return value.tolist()
+    raise TypeError(f"{type(value).__name__} is not JSON serialisable")
+
+
 def to_flat(record, prefix: str = "") -> dict:
     """Every field of the dataclass instance `record` as ``prefix + name``."""
     return {f"{prefix}{key}": value for key, value in asdict(record).items()}

@@ -19,6 +19,7 @@ import numpy as np
 
 from .io.h5md import EXTENSION
 from .plotting import FigureLog, pyplot
+from .records import json_value
 from .scene import ENGINES, Scene
 
 COLUMNS = ("value", "seed", "status", "t0_theory", "t0_fit", "coordination_final", "fractal_dimension_rg",
@@ -105,13 +106,6 @@ def _is_number(text) -> bool:
         return False
 
 
-def _plain(value):
-    """A numpy scalar or array as its Python number or list (json.dumps' `default`)."""
-    if hasattr(value, "tolist"):
-        return value.tolist()
-    raise TypeError(f"{type(value).__name__} is not JSON serialisable")
-
-
 def _write_tables(out: Path, param: str, rows: list[dict]) -> None:
     with open(out / "scan.csv", "w", newline="") as f:
         writer = csv.DictWriter(f, fieldnames=COLUMNS, extrasaction="ignore")
@@ -127,7 +121,7 @@ def _write_tables(out: Path, param: str, rows: list[dict]) -> None:
         lines += ["", "Failed runs:", ""] + [f"- {r['value']} seed {r['seed']}: {r['error']}" for r in failed]
     lines += ["", "![scan](scan.png)", "", "![coordination against time](coordination_time.png)", ""]
     (out / "scan.md").write_text("\n".join(lines))
-    (out / "scan.json").write_text(json.dumps(rows, indent=1, default=_plain) + "\n")
+    (out / "scan.json").write_text(json.dumps(rows, indent=1, default=json_value) + "\n")
 
 
 def _figures(out: Path, param: str, rows: list[dict], scene: Scene) -> None:

@@ -20,6 +20,9 @@ from pathlib import Path
 
 import numpy as np
 
+from .plotting import pyplot  # noqa: F401  (the studies' figures: matplotlib on the file-only backend)
+from .records import json_value
+
 RUN_CACHE_ENV = "WETMD_RUN_CACHE"
 """The environment variable that moves the run cache (default ``~/.cache/wetmd/runs``)."""
 
@@ -59,36 +62,17 @@ def scene(**sections):
     return Scene.from_dict(sections)
 
 
-def pyplot():
-    """matplotlib's pyplot on the file-only backend (no display needed)."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
-
-
 def write_report(folder: str | Path, stem: str, report, lines: list[str], figures: dict | None = None) -> None:
     """A study's outputs in `folder`: `report` (a dict or list) as ``stem.json``, the table
     `lines` as ``stem.md`` (also printed) and each of `figures` (file name -> matplotlib
     figure)."""
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
-    (folder / f"{stem}.json").write_text(json.dumps(report, indent=1, default=_plain) + "\n")
+    (folder / f"{stem}.json").write_text(json.dumps(report, indent=1, default=json_value) + "\n")
     (folder / f"{stem}.md").write_text("\n".join(lines) + "\n")
     for name, figure in (figures or {}).items():
         figure.savefig(folder / name, dpi=110)
     print("\n".join(lines), flush=True)
-
-
-def _plain(value):
-    """JSON for numpy scalars and arrays."""
-    if isinstance(value, np.ndarray):
-        return value.tolist()
-    if isinstance(value, np.generic):
-        return value.item()
-    raise TypeError(f"not JSON: {type(value).__name__}")
 
 
 def ensure(scene, engine: str, path: str | Path, state=None, label: str = "study") -> tuple[str, float]:
@@ -177,6 +161,17 @@ SCAN_TABLES = ("scan.md", "scan.csv", "scan.json", "scan.png", "coordination_tim
 """What `wetmd.scan.scan` writes beside its runs, copied into a study's report folder."""
 
 
+def copy_scan_tables(folder: str | Path, target: str | Path) -> None:
+    """The SCAN_TABLES a scan wrote in `folder`, copied into `target` (made if missing)."""
+    import shutil
+
+    target = Path(target)
+    target.mkdir(parents=True, exist_ok=True)
+    for name in SCAN_TABLES:
+        if (Path(folder) / name).exists():
+            shutil.copy(Path(folder) / name, target / name)
+
+
 def scan_parser(doc: str, n: int, t_end: float, values_flag: str, values: str):
     """The command line of a scan study (`doc`: its module docstring): --n, --t-end [t0],
     `values_flag` (the scanned values, default `values`) and --workers."""
@@ -198,18 +193,13 @@ def scan_study(scene, key: str, values: list[str], study: str, target: str | Pat
     analysis` (`wetmd analyze`'s report), and its t0 check (`t0_failures`). Writes
     ``provenance.json`` (the scene, `meta`, the failures) in `target`; returns the
     failures."""
-    import shutil
-
     from wetmd.analysis.run import write_report as analyze
     from wetmd.scan import scan
 
     folder = runs_folder(study)
     rows = scan(scene, key, values, folder, engine=engine, workers=workers)
     target = Path(target)
-    target.mkdir(parents=True, exist_ok=True)
-    for name in SCAN_TABLES:
-        if (folder / name).exists():
-            shutil.copy(folder / name, target / name)
+    copy_scan_tables(folder, target)
     analyze([r["file"] for r in rows if r["status"] != "failed"], target / analysis, starts=50)
     failed = t0_failures(rows, tolerance, key)
     (target / "provenance.json").write_text(json.dumps(

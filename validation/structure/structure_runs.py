@@ -123,8 +123,6 @@ def dc_scan(values: list[str], n: int, seeds: int, t_end: float, late_end: float
     the run cache's "structure/dc_scan-FILM-BOX", its tables and figures copied to
     dc_scan-FILM/ beside this file); the runs whose T is still above the asymptotic
     threshold there continued to `late_end` [t0]."""
-    import shutil
-
     from wetmd.scan import scan
 
     here = Path(__file__).parent
@@ -134,10 +132,7 @@ def dc_scan(values: list[str], n: int, seeds: int, t_end: float, late_end: float
         folder = study.runs_folder(f"{STUDY}/dc_scan-{film}-{boundaries}")
         rows[film] = scan(scene, "capillary.rupture_distance", values, folder, engine="md", seeds=seeds,
                           workers=workers)
-        (here / f"dc_scan-{film}").mkdir(exist_ok=True)
-        for name in study.SCAN_TABLES:
-            if (folder / name).exists():
-                shutil.copy(folder / name, here / f"dc_scan-{film}" / name)
+        study.copy_scan_tables(folder, here / f"dc_scan-{film}")
     cold = [r for film_rows in rows.values() for r in film_rows
             if r["status"] != "failed" and not r.get("coordination_final_reached_threshold")]
     if cold and late_end > t_end:
