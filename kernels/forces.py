@@ -9,7 +9,7 @@ builds the bridge potential on them.
 
 import warp as wp
 
-from ..units import DIAMETER, REDUCED_MASS
+from ..units import DIAMETER, MASS, REDUCED_MASS
 from .bridge_laws import law as bridge_law
 from .features import Features
 from .flags import EVENT_OVERFLOW
@@ -46,20 +46,51 @@ def has_jumps(features: Features) -> bool:
     return features.wet and bridge_law(features.law).JUMPS
 
 
-def forces_kernel(features: Features, module: str, slot_displacement, with_energy: bool):
-    """The force kernel of one feature set, in Warp module `module`; `with_energy` adds the
-    potential energy (the kernel of the read-outs: the steps need only the forces)."""
+def lists_contacts(features: Features) -> bool:
+    """Whether the variant's step keeps a list of its bridged contacts (a wet gas whose law
+    has no force jumps: shell, well): such a law's force kernel skips the bridged pairs in
+    its flat part, so a pair whose cores part is not seen there; `settle_exits` pays the
+    work the step missed where the cores' slope jumps, from the contacts of the step
+    before, and the force kernel lists the contacts that begin."""
+    return features.wet and not bridge_law(features.law).JUMPS
+
+
+def pays_work(features: Features) -> bool:
+    """Whether the variant's steps pay missed work to pairs (`apply_jumps`): every wet gas,
+    at its force jumps (`has_jumps`) or at the start of its contacts (`lists_contacts`)."""
+    return has_jumps(features) or lists_contacts(features)
+
+
+def _list_func(features: Features):
+    """`list_work` as a `@wp.func`: a pair and the work its step missed into the step's
+    events, which `apply_jumps` pays."""
+    T, V, P = kernel_types(features.precision)
+
+    @wp.func
+    def list_work(i: int, j: int, work: T, event_i: wp.array(dtype=wp.int32), event_j: wp.array(dtype=wp.int32),
+                  event_de: wp.array(dtype=T), event_dv: wp.array(dtype=V), event_count: wp.array(dtype=wp.int32)):
+        """Pair (i, j) into the step's events, owed the work `work` (and nothing that depends
+        on the end-of-step forces: ``event_dv`` 0)."""
+        e = wp.atomic_add(event_count, 0, 1)
+        if e < event_i.shape[0]:
+            event_i[e] = i
+            event_j[e] = j
+            event_de[e] = work
+            event_dv[e] = V()
+
+    return list_work
+
+
+def _pair_funcs(features: Features):
+    """The pair functions of one feature set as `@wp.func` (core force, latched stiffness,
+    bridge force and energy, the missed work of a step, its payment), shared by the force
+    kernel and the kernels that pay missed work."""
     precision, PERIODIC_Z, WET, LAW, core, layout = features  # a `Features`
-    if WET:
-        bridge_law(LAW)  # an unknown name: a ValueError that lists the laws
-    ENERGY = with_energy
-    WELL = LAW == "well"
-    JUMPS = has_jumps(features) and not ENERGY  # the step's kernel lists the jumps' crossings
     T, V, P = kernel_types(precision)
-    MODULE = module
     HERTZ = core == "hertz"
-    HALF = layout == "half"
     D = DIAMETER
+    TWO_OVER_MU = 2.0 / REDUCED_MASS
+    HALF_DT_OVER_M = 0.5 / MASS
 
     @wp.func
     def core_force(r: T, scale: T, p: P):
@@ -106,8 +137,6 @@ def forces_kernel(features: Features, module: str, slot_displacement, with_energ
         inside = p.contact_force * wp.min(r - T(D), T(0.0))
         return p.capillary_scale * (cumulative(r, p) - p.phi_formation) + inside
 
-    move_slot = _slot_funcs(WET)
-
     @wp.func
     def jump_work(r_old: T, r: T, was: bool, bond: bool, scale: T, p: P):
         """The work the step's trapezoid misses on a pair's force from r_old to r [energy]:
@@ -134,23 +163,89 @@ def forces_kernel(features: Features, module: str, slot_displacement, with_energ
         return -(u_new - u_old) + T(0.5) * (g_old + g_new) * (r - r_old)
 
     @wp.func
+    def pay_work(v: wp.array(dtype=V), f: wp.array(dtype=V), paid: wp.array(dtype=V), i: int, j: int, dr: V,
+                 work: T, dt: T):
+        """The missed work `work` of pair (i, j), dr = x_j - x_i, owed to its normal motion
+        after the closing half kick: with n = dr / |dr| and u the normal relative speed of
+        the velocities ``v`` plus the kick's ``f`` dt / 2m to come, u' = sign(u) (u^2 + 2
+        work / mu)^(1/2), the change shared by the two (equal masses: momentum kept) and
+        added to ``paid``, which the kick adds to ``v`` (or u' = 0 where the normal motion
+        holds less than -work: the step keeps that remainder). Every payment of a step is
+        computed from the same velocities, whatever the order of the list, and two to one
+        particle add up the same either way."""
+        normal = dr / wp.length(dr)
+        u = wp.dot(v[j] - v[i] + (f[j] - f[i]) * (T(HALF_DT_OVER_M) * dt), normal)
+        target = u * u + T(TWO_OVER_MU) * work
+        after = T(0.0)
+        if target > T(0.0):
+            after = wp.sqrt(target)
+            if u < T(0.0):
+                after = -after
+        half = normal * ((after - u) * T(0.5))
+        wp.atomic_sub(paid, i, half)
+        wp.atomic_add(paid, j, half)
+
+    return core_force, latched_scale, bridge_force, bridge_energy, jump_work, pay_work
+
+
+def forces_kernel(features: Features, module: str, slot_displacement, with_energy: bool):
+    """The force kernel of one feature set, in Warp module `module`; `with_energy` adds the
+    potential energy (the kernel of the read-outs: the steps need only the forces)."""
+    precision, PERIODIC_Z, WET, LAW, core, layout = features  # a `Features`
+    if WET:
+        bridge_law(LAW)  # an unknown name: a ValueError that lists the laws
+    ENERGY = with_energy
+    WELL = LAW == "well"
+    JUMPS = has_jumps(features) and not ENERGY  # the step's kernel lists the jumps' crossings
+    CONTACTS = lists_contacts(features)  # both kernels list the contacts; the step's also their starts
+    STARTS = CONTACTS and not ENERGY
+    T, V, P = kernel_types(precision)
+    MODULE = module
+    HALF = layout == "half"
+    D = DIAMETER
+    core_force, latched_scale, bridge_force, bridge_energy, jump_work, pay_work = _pair_funcs(features)
+
+    move_slot = _slot_funcs(WET)
+
+    list_work = _list_func(features)
+
+    @wp.func
     def list_jump(i: int, j: int, dr: V, r: T, was: bool, bond: bool, scale: T, v: wp.array(dtype=V), dt: T, p: P,
                   event_i: wp.array(dtype=wp.int32), event_j: wp.array(dtype=wp.int32),
-                  event_dr: wp.array(dtype=V), event_de: wp.array(dtype=T), event_count: wp.array(dtype=wp.int32)):
+                  event_de: wp.array(dtype=T), event_dv: wp.array(dtype=V), event_count: wp.array(dtype=wp.int32)):
         """List pair (i, j), displacement dr at distance r after the drift, if its bridge
         formed or ruptured in this step, or (bridged) it crossed the formation distance or
-        the cores' contact, with the work its step missed (`jump_work`; `apply_jumps` pays
-        it). Before the drift the displacement was dr - (v_j - v_i) dt (the drift moved x
-        by v dt)."""
+        the cores' contact, with the work its step missed (`jump_work`). Before the drift
+        the displacement was dr - (v_j - v_i) dt (the drift moved x by v dt)."""
         r_old = wp.length(dr - (v[j] - v[i]) * dt)
         rf = p.formation_distance
         if was != bond or (r_old - rf) * (r - rf) < T(0.0) or (r_old - T(D)) * (r - T(D)) < T(0.0):
-            e = wp.atomic_add(event_count, 0, 1)
-            if e < event_i.shape[0]:
-                event_i[e] = i
-                event_j[e] = j
-                event_dr[e] = dr
-                event_de[e] = jump_work(r_old, r, was, bond, scale, p)
+            list_work(i, j, jump_work(r_old, r, was, bond, scale, p), event_i, event_j, event_de, event_dv,
+                      event_count)
+
+    @wp.func
+    def list_contact(i: int, j: int, dr: V, r: T, was: bool, scale: T, v: wp.array(dtype=V), dt: T, p: P,
+                     contact_i: wp.array(dtype=wp.int32), contact_j: wp.array(dtype=wp.int32),
+                     contact_r: wp.array(dtype=T), contact_scale: wp.array(dtype=T),
+                     contact_count: wp.array(dtype=wp.int32), event_i: wp.array(dtype=wp.int32),
+                     event_j: wp.array(dtype=wp.int32), event_de: wp.array(dtype=T), event_dv: wp.array(dtype=V),
+                     event_count: wp.array(dtype=wp.int32)):
+        """A bridged pair (i, j) whose cores touch at distance r < d after the drift (laws
+        without force jumps): into the list of contacts, with r and its stiffness `scale`
+        (`settle_exits` looks at it after the next drift); in the steps' kernel, if the
+        contact began in this step (r_old = |dr - (v_j - v_i) dt| >= d), with the work the
+        step missed at the cores' contact."""
+        c = wp.atomic_add(contact_count, 0, 1)
+        if c < contact_i.shape[0]:
+            contact_i[c] = i
+            contact_j[c] = j
+            contact_r[c] = r
+            contact_scale[c] = scale
+        if wp.static(STARTS):
+            r_old = wp.length(dr - (v[j] - v[i]) * dt)
+            if r_old >= T(D):
+                list_work(i, j, jump_work(r_old, r, was, True, scale, p), event_i, event_j, event_de, event_dv,
+                          event_count)
 
     def forces(
         active: wp.array(dtype=wp.int32), active_count: wp.array(dtype=wp.int32),
@@ -159,8 +254,10 @@ def forces_kernel(features: Features, module: str, slot_displacement, with_energ
         latches: wp.array2d(dtype=wp.int32),
         f: wp.array(dtype=V), potential: wp.array(dtype=T), ruptures: wp.array(dtype=wp.int64),
         overlap: wp.array(dtype=T), p: P, v: wp.array(dtype=V), event_i: wp.array(dtype=wp.int32),
-        event_j: wp.array(dtype=wp.int32), event_dr: wp.array(dtype=V), event_de: wp.array(dtype=T),
-        event_count: wp.array(dtype=wp.int32), dt: T, stride: int,
+        event_j: wp.array(dtype=wp.int32), event_de: wp.array(dtype=T), event_dv: wp.array(dtype=V),
+        event_count: wp.array(dtype=wp.int32), contact_i: wp.array(dtype=wp.int32),
+        contact_j: wp.array(dtype=wp.int32), contact_r: wp.array(dtype=T), contact_scale: wp.array(dtype=T),
+        contact_count: wp.array(dtype=wp.int32), dt: T, stride: int,
     ):
         """Forces, bridge formation and rupture (and with `with_energy` the potential
         energy, half per pair, and ``bridges_now``, each particle's bridges: the read-outs'
@@ -292,8 +389,13 @@ def forces_kernel(features: Features, module: str, slot_displacement, with_energ
                                     bridges_now[j] = bridges_now[j] + 1
                         if wp.static(JUMPS):
                             if (was or bond) and (wp.static(HALF) or i < j):
-                                list_jump(i, j, dr, r, was, bond, scale, v, dt, p, event_i, event_j, event_dr,
-                                          event_de, event_count)
+                                list_jump(i, j, dr, r, was, bond, scale, v, dt, p, event_i, event_j, event_de,
+                                          event_dv, event_count)
+                        if wp.static(CONTACTS):
+                            if bond and r < T(D) and (wp.static(HALF) or i < j):
+                                list_contact(i, j, dr, r, was, scale, v, dt, p, contact_i, contact_j, contact_r,
+                                             contact_scale, contact_count, event_i, event_j, event_de, event_dv,
+                                             event_count)
                         if bond != was:
                             nb = move_slot(neighbors, latches, i, n, nb, bond)
                             step = int(bond)  # a rupture brings an unvisited bridged pair into slot n
@@ -315,7 +417,7 @@ def forces_kernel(features: Features, module: str, slot_displacement, with_energ
                     if wp.static(JUMPS):
                         if wp.static(HALF) or i < j:
                             list_jump(i, j, dr, wp.sqrt(r2), True, False, T(1.0), v, dt, p, event_i, event_j,
-                                      event_dr, event_de, event_count)
+                                      event_de, event_dv, event_count)
                 n += step
             if wp.static(WET):
                 bridged_slots[i] = nb
@@ -355,42 +457,97 @@ def idle_kernel(features: Features, module: str):
     return clear_idle
 
 
-def jump_kernel(features: Features, module: str):
-    """`apply_jumps` (one thread, after the closing half kick of a step): for each pair the
-    force kernel listed (`list_jump`), in turn, the missed work dW goes to its normal
-    motion: with n the unit vector of the line of centres and u the normal relative speed,
-    u' = sign(u) (u^2 + 2 dW / mu)^(1/2), the change shared by the two (equal masses:
-    momentum kept), or u' = 0 where the pair's normal motion holds less than -dW (the step
-    then keeps that remainder). More events than the list holds raise
-    ``flags[EVENT_OVERFLOW]``."""
+def payment_kernels(features: Features, module: str, minimum_image):
+    """(`apply_jumps`, `settle_exits`, `rename_events`, `clear_count`): the kernels of a
+    step's missed work, each a grid-stride loop over its list (one thread on the CPU, which
+    also clears the list's count; on CUDA `clear_count` does after it).
+
+    The step's events (``event_*``) are pairs owed work: where the force jumps
+    (`list_jump`), where a contact begins (`list_contact`) or ends (`settle_exits`), and,
+    with the well law, where an event at d_c fell in a step in which a core force acts on
+    one of the pair (`resolve_well`). Each owes ``event_de`` plus ``event_dv`` . (f_j -
+    f_i) with the end-of-step forces f, and is paid by `apply_jumps` after the force
+    kernel, before the closing half kick, along the pair's line of centres then
+    (`pay_work`: momentum kept). A list rebuild may renumber the particles in between
+    (the reorder): `rename_events` renames the listed pairs with it.
+
+    `settle_exits` (after the drift, before the rebuild): the contacts the force kernel
+    listed at the end of the step before (`list_contact`, with their distance and
+    stiffness then); a pair now apart (r >= d) ended its contact in this drift and is owed
+    the work the step missed from its distance then to its distance now, both from the
+    positions (exact: walls and the well's events included). More events or contacts
+    than the lists hold raise ``flags[EVENT_OVERFLOW]``."""
     T, V, P = kernel_types(features.precision)
-    TWO_OVER_MU = 2.0 / REDUCED_MASS
+    D = DIAMETER
+    *_, jump_work, pay_work = _pair_funcs(features)
+    list_work = _list_func(features)
+
+    @wp.func
+    def listed(count: wp.array(dtype=wp.int32), capacity: int, flags: wp.array(dtype=wp.int32), k: int):
+        """The entries of a list to visit: its count, or its capacity where it overflowed (flagged once)."""
+        n = count[0]
+        if n > capacity:
+            if k == 0:
+                wp.atomic_max(flags, EVENT_OVERFLOW, n)
+            n = capacity
+        return n
 
     @wp.kernel(module=module, enable_backward=False)
     def apply_jumps(event_i: wp.array(dtype=wp.int32), event_j: wp.array(dtype=wp.int32),
-                    event_dr: wp.array(dtype=V), event_de: wp.array(dtype=T), event_count: wp.array(dtype=wp.int32),
-                    v: wp.array(dtype=V), flags: wp.array(dtype=wp.int32)):
-        count = event_count[0]
-        if count > event_i.shape[0]:
-            wp.atomic_max(flags, EVENT_OVERFLOW, count)
-            count = event_i.shape[0]
-        for e in range(count):
+                    event_de: wp.array(dtype=T), event_dv: wp.array(dtype=V), event_count: wp.array(dtype=wp.int32),
+                    x: wp.array(dtype=V), v: wp.array(dtype=V), f: wp.array(dtype=V), paid: wp.array(dtype=V), dt: T,
+                    flags: wp.array(dtype=wp.int32), p: P, stride: int):
+        e = wp.tid()
+        count = listed(event_count, event_i.shape[0], flags, e)
+        while e < count:
             i = event_i[e]
             j = event_j[e]
-            normal = event_dr[e] / wp.length(event_dr[e])
-            u = wp.dot(v[j] - v[i], normal)
-            target = u * u + T(TWO_OVER_MU) * event_de[e]
-            after = T(0.0)
-            if target > T(0.0):
-                after = wp.sqrt(target)
-                if u < T(0.0):
-                    after = -after
-            half = normal * ((after - u) * T(0.5))
-            v[i] = v[i] - half
-            v[j] = v[j] + half
-        event_count[0] = 0
+            work = event_de[e] + wp.dot(event_dv[e], f[j] - f[i])
+            if work != T(0.0):
+                pay_work(v, f, paid, i, j, minimum_image(x[j] - x[i], p.length), work, dt)
+            e += stride
+        if stride == 1:
+            event_count[0] = 0
 
-    return apply_jumps
+    @wp.kernel(module=module, enable_backward=False)
+    def rename_events(inverse: wp.array(dtype=wp.int32), event_i: wp.array(dtype=wp.int32),
+                      event_j: wp.array(dtype=wp.int32), event_count: wp.array(dtype=wp.int32), stride: int):
+        """The listed pairs' particles renamed by a reorder (``inverse``: old slot -> new)."""
+        e = wp.tid()
+        count = wp.min(event_count[0], event_i.shape[0])
+        while e < count:
+            event_i[e] = inverse[event_i[e]]
+            event_j[e] = inverse[event_j[e]]
+            e += stride
+
+    settle_exits = None
+    if lists_contacts(features):
+
+        @wp.kernel(module=module, enable_backward=False)
+        def settle_exits(contact_i: wp.array(dtype=wp.int32), contact_j: wp.array(dtype=wp.int32),
+                         contact_r: wp.array(dtype=T), contact_scale: wp.array(dtype=T),
+                         contact_count: wp.array(dtype=wp.int32), x: wp.array(dtype=V),
+                         event_i: wp.array(dtype=wp.int32), event_j: wp.array(dtype=wp.int32),
+                         event_de: wp.array(dtype=T), event_dv: wp.array(dtype=V),
+                         event_count: wp.array(dtype=wp.int32), flags: wp.array(dtype=wp.int32), p: P, stride: int):
+            c = wp.tid()
+            count = listed(contact_count, contact_i.shape[0], flags, c)
+            while c < count:
+                i = contact_i[c]
+                j = contact_j[c]
+                r = wp.length(minimum_image(x[j] - x[i], p.length))
+                if r >= T(D):
+                    work = jump_work(contact_r[c], r, True, r < p.rupture_distance, contact_scale[c], p)
+                    list_work(i, j, work, event_i, event_j, event_de, event_dv, event_count)
+                c += stride
+            if stride == 1:
+                contact_count[0] = 0
+
+    @wp.kernel(module=module, enable_backward=False)
+    def clear_count(count: wp.array(dtype=wp.int32)):
+        count[0] = 0
+
+    return apply_jumps, settle_exits, rename_events, clear_count
 
 
 def well_kernels(features: Features, module: str, slot_displacement):
@@ -467,7 +624,7 @@ def well_kernels(features: Features, module: str, slot_displacement):
         event_count: wp.array(dtype=wp.int32), v: wp.array(dtype=V), impulse: wp.array(dtype=V),
         shift: wp.array(dtype=V), neighbors: wp.array2d(dtype=wp.int32), bridged_slots: wp.array(dtype=wp.int32),
         latches: wp.array2d(dtype=wp.int32), ruptures: wp.array(dtype=wp.int64), flags: wp.array(dtype=wp.int32),
-        dt: T, p: P,
+        f: wp.array(dtype=V), event_de: wp.array(dtype=T), event_dv: wp.array(dtype=V), dt: T, p: P,
     ):
         count = event_count[0]
         if count > event_i.shape[0]:
@@ -493,6 +650,8 @@ def well_kernels(features: Features, module: str, slot_displacement):
                 else:
                     s = (root - b) / wp.max(wp.dot(vrel, vrel), T(1e-300))
                 valid = s <= dt
+            event_de[e] = T(0.0)  # an event is owed nothing unless it acts
+            event_dv[e] = V()
             if valid:
                 crossing = dr + vrel * s
                 normal = crossing / wp.length(crossing)
@@ -507,11 +666,16 @@ def well_kernels(features: Features, module: str, slot_displacement):
                 impulse[j] = impulse[j] + half
                 shift[i] = shift[i] + half * s
                 shift[j] = shift[j] - half * s
+                # velocity Verlet's kicks weigh the forces on i and j with their velocities before
+                # (F now) and after (F at the step's end) the event: against the trapezoid over
+                # the path flown, the step gains half . [(F_j - F_i)_end s - (F_j - F_i)_now (dt - s)]
+                # / 2, owed back (`apply_jumps`); nonzero only where a core force acts on i or j
+                event_de[e] = wp.dot(half, f[j] - f[i]) * (dt - s) * T(0.5)
+                event_dv[e] = half * (T(-0.5) * s)
                 if broke == 1:
                     ruptures[i] = ruptures[i] + wp.int64(1)
                     unbond(neighbors, latches, bridged_slots, i, j)
                     if wp.static(not HALF):
                         unbond(neighbors, latches, bridged_slots, j, i)
-        event_count[0] = 0
 
     return detect_well, resolve_well

@@ -24,6 +24,7 @@ def integrator_kernels(features: Features, module: str):
     MODULE = module
     HALF_DT_OVER_M = 0.5 / MASS
     WELL = WET and LAW == "well"
+    PAYS = WET  # every wet law pays missed work (`wetmd.kernels.forces.pays_work`)
 
     @wp.func
     def walls(xi: V, vi: V, p: P):
@@ -62,11 +63,19 @@ def integrator_kernels(features: Features, module: str):
         store(x, v, x_ref, rebuild, i, x[i] + vi * dt, vi, p)
 
     @wp.kernel(module=MODULE, enable_backward=False)
-    def kick(v: wp.array(dtype=V), f: wp.array(dtype=V), dt: T):
+    def kick(v: wp.array(dtype=V), f: wp.array(dtype=V), paid: wp.array(dtype=V), dt: T):
         """v += F dt / 2m: the second half of velocity Verlet, and with the well law also
-        the first (before its events are found)."""
+        the first (before its events are found); in a wet gas also the step's payments of
+        missed work (``paid``, `wetmd.kernels.forces.payment_kernels`), then cleared (the
+        first half kick finds none)."""
         i = wp.tid()
-        v[i] = v[i] + f[i] * (T(HALF_DT_OVER_M) * dt)
+        vi = v[i] + f[i] * (T(HALF_DT_OVER_M) * dt)
+        if wp.static(PAYS):
+            owed = paid[i]
+            if wp.length_sq(owed) > T(0.0):
+                vi = vi + owed
+                paid[i] = V()
+        v[i] = vi
 
     if not WELL:
         return kick_drift, kick, None

@@ -42,7 +42,7 @@ from functools import lru_cache
 from .bridges import bridge_kernels
 from .features import Features
 from .flags import FLAG_COUNT, flag_error
-from .forces import forces_kernel, has_jumps, idle_kernel, jump_kernel, well_kernels
+from .forces import forces_kernel, idle_kernel, payment_kernels, pays_work, well_kernels
 from .geometry import geometry_funcs
 from .integrator import integrator_kernels
 from .neighbors import REBUILDS, SINCE_SORT, SORT_INTERVAL, neighbor_kernels
@@ -72,7 +72,10 @@ class Kernels:
     drift: object  # the well law's step (kick_drift split around its events); None for the other laws
     detect_well: object
     resolve_well: object
-    apply_jumps: object  # the laws whose force jumps: the missed work of the step's crossings; None otherwise
+    apply_jumps: object  # a wet gas: the missed work of the step's crossings (force jumps, contacts begun); else None
+    settle_exits: object  # the laws without force jumps: the missed work of the contacts ended; None otherwise
+    rename_events: object  # a wet gas: the pairs owed work renamed by a reorder; None otherwise
+    clear_count: object  # CUDA: clears a list's count after the kernel that paid it (the CPU's clears itself)
 
 
 @lru_cache(maxsize=None)
@@ -92,7 +95,8 @@ def build_kernels(features: Features) -> Kernels:
     well = features.wet and features.law == "well"
     detect_well, resolve_well = well_kernels(features, module, slot_displacement) if well else (None, None)
     clear_idle = idle_kernel(features, module)
-    apply_jumps = jump_kernel(features, module) if has_jumps(features) else None
+    apply_jumps, settle_exits, rename_events, clear_count = payment_kernels(features, module, minimum_image) \
+        if pays_work(features) else (None, None, None, None)
     return Kernels(kick_drift, kick, plan_rebuild, wrap, build_neighbors, forces, forces_and_energy, clear_idle,
                    sort_keys, invert, permute, collect_bridges, remap_bridges, drift, detect_well,
-                   resolve_well, apply_jumps)
+                   resolve_well, apply_jumps, settle_exits, rename_events, clear_count)

@@ -210,16 +210,21 @@ def test_a_run_stopped_by_a_guard_continues_under_a_looser_one(tmp_path):
     from wetmd.errors import SimulationError
     from wetmd.runner import ensure_run
 
-    scene = Scene.default().with_overrides(assignments(SCENE))
-    whole = tmp_path / "whole.h5md"
-    run_to_file(scene, "md", whole)
-    with RunFile(whole) as run:
-        _, overlap = run.observable("max_overlap")
-    # a guard the run first breaks at a sample past a checkpoint (every second sample)
-    k = next(k for k in range(3, len(overlap)) if overlap[k] > overlap[:k].max())
+    # a guard the run first breaks at a sample past a checkpoint (every second sample): the
+    # first seed whose deepest overlap sets a new record after sample 2
+    for seed in range(1, 9):
+        scene = Scene.default().with_overrides(assignments(SCENE) + [f"system.seed={seed}"])
+        whole = tmp_path / f"whole-{seed}.h5md"
+        run_to_file(scene, "md", whole)
+        with RunFile(whole) as run:
+            _, overlap = run.observable("max_overlap")
+        k = next((k for k in range(3, len(overlap)) if overlap[k] > overlap[:k].max()), None)
+        if k is not None:
+            break
+    assert k is not None, "no seed's run sets a new record of overlap after its first checkpoint"
     strict = scene.replace(md={"max_overlap": float(overlap[:k].max() + overlap[k]) / 2})
     assert is_complete(whole, scene) and is_complete(whole, scene.replace(md={"max_overlap": 0.5}))
-    assert not is_complete(whole, strict) and not is_complete(whole, scene.replace(system={"seed": 2}))
+    assert not is_complete(whole, strict) and not is_complete(whole, scene.replace(system={"seed": seed + 1}))
 
     broken = tmp_path / "broken.h5md"
     with pytest.raises(SimulationError, match="cores overlap"):
@@ -228,7 +233,7 @@ def test_a_run_stopped_by_a_guard_continues_under_a_looser_one(tmp_path):
     with pytest.raises(ValueError, match="another scene"):
         from wetmd.runner import resume_file
 
-        resume_file(broken, scene=scene.replace(system={"seed": 2}))
+        resume_file(broken, scene=scene.replace(system={"seed": seed + 1}))
     assert ensure_run(scene, "md", broken) == "resumed"
     assert is_complete(broken, scene) and not is_complete(broken, strict)
     assert not checkpoint_path(broken).exists() and not checkpoint_path(whole).exists()  # complete: removed

@@ -66,8 +66,9 @@ def test_kernels_compile_to_ptx(features, arch, ptx_folder):
     names = [field.name for field in fields(kernels) if getattr(kernels, field.name) is not None]
     from wetmd.kernels.bridge_laws import law
 
-    # the well: drift and its events; the laws whose force jumps: the step's missed work
-    extra = 0 if not features.wet else 3 if features.law == "well" else int(law(features.law).JUMPS)
+    # a wet gas: the missed work (apply_jumps, rename_events, clear_count); the laws without
+    # force jumps: the contacts' ends (settle_exits); the well: drift and its events
+    extra = 0 if not features.wet else 3 + int(not law(features.law).JUMPS) + 3 * (features.law == "well")
     assert len(names) == 13 + extra
     module = kernels.forces.module
     assert all(getattr(kernels, name).module is module for name in names)  # one module per variant

@@ -29,6 +29,9 @@ from .scene import Scene
 VARIANTS = {
     "wet": {},
     "wet_thick": {"capillary": {"film": "thick"}},
+    # the two square-well laws by name, whichever is the default
+    "wet_shell": {"md": {"force_law": "shell"}},
+    "wet_well": {"md": {"force_law": "well"}},
     "dry": {"capillary": {"rupture_energy": 0.0}},
     # the floor of this design: core force only, no walls, no bridges
     "bare": {"capillary": {"rupture_energy": 0.0}, "system": {"boundaries": "periodic"}},

@@ -38,9 +38,12 @@ def test_soft_sphere_state_keeps_a_bridged_clusters_temperature():
     energy. As it is, the MD moves 8 % of its kinetic energy into core overlaps and
     stretched bridges within a few cage times (measured 0.918 T); scaled by
     `soft_sphere_state`, T stays within 2 % (measured 0.992), and the energy it added,
-    (factor^2 - 1) E_kin, is the kinetic energy the unscaled run lost, within 2 %."""
+    (factor^2 - 1) E_kin, is the kinetic energy the unscaled run lost, within 2 %. The
+    relaxation runs 60 cage times, not the default 20: in a cluster this small E_pot swings
+    between 0.03 and 0.13 E_kin from sample to sample, and 20 cage times' mean of it is off
+    by 0.01-0.02 (N = 141; a gas of thousands averages itself)."""
     scene, cluster = cold_cluster(adaptive_stiffness=True, thin_shell="outside")
-    matched, factor = soft_sphere_state(cluster, scene)
+    matched, factor = soft_sphere_state(cluster, scene, cage_times=60, reads=60)
     as_it_is = mean_temperature(scene, cluster) / TEMPERATURE
     kept = mean_temperature(scene, matched) / TEMPERATURE
     assert as_it_is < 0.95
@@ -63,12 +66,14 @@ def test_soft_sphere_state_refuses_a_state_the_md_holds_more_energy_in():
 
 def test_soft_sphere_state_adds_nothing_to_a_state_the_md_has_relaxed():
     """An MD state already carries the potential energy its cores and shells hold at its
-    temperature: the factor is 1 to within the fluctuation of that energy (0.6 % of E_kin
-    here, so the factor within 0.5 %)."""
+    temperature: the factor is 1 to within the fluctuation of that energy at one instant
+    (in this cluster E_pot swings between 0.03 and 0.13 E_kin from one time unit to the
+    next: the factor within 2 %), where the hard-sphere state's is 1.04 (relaxed over 60
+    cage times, as above)."""
     scene, cluster = cold_cluster(adaptive_stiffness=True, thin_shell="outside")
-    matched, _ = soft_sphere_state(cluster, scene)
+    matched, unrelaxed = soft_sphere_state(cluster, scene, cage_times=60, reads=60)
     engine = MDEngine(scene, matched)
     engine.advance_to(3.0)
     relaxed = engine.state()
-    _, factor = soft_sphere_state(relaxed, scene)
-    assert factor == pytest.approx(1.0, abs=0.005)
+    _, factor = soft_sphere_state(relaxed, scene, cage_times=60, reads=60)
+    assert factor == pytest.approx(1.0, abs=0.02) and unrelaxed > 1.03

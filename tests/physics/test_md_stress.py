@@ -35,22 +35,23 @@ def test_impact_at_three_times_the_thermal_speed(fraction, tolerance):
 
 @pytest.mark.parametrize("fraction, expected", [(30, 0), (15, 0), (10.5, 3)])
 def test_time_step_sweep_passes_or_fails_loudly(tmp_path, capsys, fraction, expected):
-    """Up to the largest dt the scene accepts (t_c / 10), with a tolerance of 5e-4 on the
-    energy balance: t_c/30 and t_c/15 stay within it (measured 8.7e-5 and 2.6e-4 on this
-    seeded gas), t_c/10.5 breaks it (1.0e-3) and the run stops with exit status 3 and says why."""
+    """Up to the largest dt the scene accepts (t_c / 10), with a tolerance of 1e-4 on the
+    energy balance: t_c/30 and t_c/15 stay within it (measured 1.7e-5 and 5.7e-5 on this
+    seeded gas; 8.7e-5 and 2.6e-4 before the contacts' ends were paid their missed work),
+    t_c/10.5 breaks it (1.5e-4) and the run stops with exit status 3 and says why."""
     base = Scene.default()
     dt = MDModel.of(base).contact_time / fraction
     out = tmp_path / "run.h5"
     code = main(["run", "--out", str(out), "--quiet", "--set", "system.n_particles=300", "--set", "run.t_end=0.02",
                  "--set", "run.sample_interval=0.005", "--set", f"md.dt={dt}",
-                 "--set", "md.energy_tolerance=0.0005"])
+                 "--set", "md.energy_tolerance=0.0001"])
     assert code == expected
     with RunFile(out) as run:
         errors = np.abs(run.observable("energy_error")[1])
         if expected == 0:
-            assert errors.max() <= 0.0005 and run.metadata["status"] == "complete"
+            assert errors.max() <= 0.0001 and run.metadata["status"] == "complete"
         else:
-            assert errors.max() > 0.0005 and run.metadata["status"].startswith("failed: energy balance broken")
+            assert errors.max() > 0.0001 and run.metadata["status"].startswith("failed: energy balance broken")
             assert "lower md.dt" in capsys.readouterr().err
 
 

@@ -68,6 +68,9 @@ from .neighbors import NeighborList
 from .warp_runtime import device, init_warp
 
 PERMUTED = ("x", "v", "f", "image", "ruptures", "overlap", "ids")  # per-particle arrays a reorder moves
+PAIRS_PER_PARTICLE = 6
+"""Slots per particle of the lists of contacts and of pairs owed work: a sphere touches at
+most 12 others."""
 GRAPH_STEPS = 32
 """Steps per captured graph."""
 ADAPT_STEPS = 1024
@@ -172,15 +175,26 @@ class MDEngine:
         self.overlap = wp.zeros(self.n, dtype=T, device=dev)
         self.ruptures = wp.zeros(self.n, dtype=wp.int64, device=dev)
         # a step's pair events: the well law's at d_c (listed by `detect_well`, applied by
-        # `resolve_well` into impulse and shift, which the drift applies and clears), or the
-        # crossings of a law whose force jumps (listed by the force kernel, paid by
-        # `apply_jumps`); one slot for the other laws, whose kernels take the arrays unread
-        events = self.n if self.kernels.detect_well is not None or self.kernels.apply_jumps is not None else 1
+        # `resolve_well` into impulse and shift, which the drift applies and clears), and the
+        # pairs owed missed work (force jumps, contacts begun and ended, the well's events
+        # beside a core force: paid by `apply_jumps`); the contacts at the end of a step (the
+        # laws without force jumps: looked at by `settle_exits` after the next drift). A
+        # particle touches at most 12 others: 6 contacts per particle; a dry gas keeps one
+        # slot of each, which its kernels take unread
+        events = PAIRS_PER_PARTICLE * self.n if self.kernels.apply_jumps is not None else 1
+        contacts = PAIRS_PER_PARTICLE * self.n if self.kernels.settle_exits is not None else 1
         self.event_i = wp.zeros(events, dtype=wp.int32, device=dev)
         self.event_j = wp.zeros(events, dtype=wp.int32, device=dev)
-        self.event_dr = wp.zeros(events, dtype=V, device=dev)
+        self.event_dr = wp.zeros(events if self.kernels.detect_well is not None else 1, dtype=V, device=dev)
         self.event_de = wp.zeros(events, dtype=T, device=dev)
+        self.event_dv = wp.zeros(events, dtype=V, device=dev)
         self.event_count = wp.zeros(1, dtype=wp.int32, device=dev)
+        self.contact_i = wp.zeros(contacts, dtype=wp.int32, device=dev)
+        self.contact_j = wp.zeros(contacts, dtype=wp.int32, device=dev)
+        self.contact_r = wp.zeros(contacts, dtype=T, device=dev)
+        self.contact_scale = wp.zeros(contacts, dtype=T, device=dev)
+        self.contact_count = wp.zeros(1, dtype=wp.int32, device=dev)
+        self.paid = wp.zeros(self.n, dtype=V, device=dev)  # what a step owes to the closing half kick
         if self.kernels.detect_well is not None:
             self.impulse = wp.zeros(self.n, dtype=V, device=dev)
             self.shift = wp.zeros(self.n, dtype=V, device=dev)
@@ -193,6 +207,10 @@ class MDEngine:
         particles = {name: getattr(self, name) for name in PERMUTED}
         self.neighbor_list = NeighborList(wp, self.kernels, self.model, dev, self.params, particles, self.bridge_table,
                                           self.flags)
+        if self.kernels.rename_events is not None:  # a reorder between a step's events and their payment
+            self.neighbor_list.on_reorder.append(lambda inverse: wp.launch(
+                self.kernels.rename_events, self._force_threads,
+                inputs=[inverse, self.event_i, self.event_j, self.event_count, self._force_threads], device=dev))
         self._graph = None
         self._record()
         self._rebuild_on_device(forced=True, collect=False)  # the table holds the initial bridges
@@ -213,11 +231,12 @@ class MDEngine:
 
         self._kick_drift = record(k.kick_drift, [self.x, self.v, self.f, nl.x_ref, self.dt, nl.rebuild_flag,
                                                  self.params])
-        self._kick = record(k.kick, [self.v, self.f, self.dt])
+        self._kick = record(k.kick, [self.v, self.f, self.paid, self.dt])
         force_inputs = [
             nl.active, nl.active_count, self.x, nl.neighbors, nl.neighbor_count, bt.bridged_slots, bt.bridges_now,
             nl.latches, self.f, self.potential, self.ruptures, self.overlap, self.params, self.v, self.event_i,
-            self.event_j, self.event_dr, self.event_de, self.event_count, self.dt, self._force_threads,
+            self.event_j, self.event_de, self.event_dv, self.event_count, self.contact_i, self.contact_j,
+            self.contact_r, self.contact_scale, self.contact_count, self.dt, self._force_threads,
         ]
         self._force_launch = record(k.forces, force_inputs, dim=self._force_threads)
         self._energy_launch = record(k.forces_and_energy, force_inputs, dim=self._force_threads)
@@ -228,13 +247,21 @@ class MDEngine:
                                    self._force_threads], dim=self._force_threads),
             record(k.resolve_well, [self.event_i, self.event_j, self.event_dr, self.event_count, self.v, self.impulse,
                                     self.shift, nl.neighbors, bt.bridged_slots, nl.latches, self.ruptures, self.flags,
-                                    self.dt, self.params], dim=1),
+                                    self.f, self.event_de, self.event_dv, self.dt, self.params], dim=1),
             record(k.drift, [self.x, self.v, self.impulse, self.shift, nl.x_ref, self.dt, nl.rebuild_flag,
                              self.params]),
         )
-        self._jump_launch = None if k.apply_jumps is None else record(
-            k.apply_jumps, [self.event_i, self.event_j, self.event_dr, self.event_de, self.event_count, self.v,
-                            self.flags], dim=1)
+        threads = self._force_threads
+        cleared = [] if self.device.is_cpu else None  # the CPU's one thread clears a list's count itself
+        self._jump_launches = [] if k.apply_jumps is None else [record(
+            k.apply_jumps, [self.event_i, self.event_j, self.event_de, self.event_dv, self.event_count, self.x,
+                            self.v, self.f, self.paid, self.dt, self.flags, self.params, threads], dim=threads),
+            *(cleared if cleared is not None else [record(k.clear_count, [self.event_count], dim=1)])]
+        self._exit_launches = [] if k.settle_exits is None else [record(
+            k.settle_exits, [self.contact_i, self.contact_j, self.contact_r, self.contact_scale, self.contact_count,
+                             self.x, self.event_i, self.event_j, self.event_de, self.event_dv, self.event_count,
+                             self.flags, self.params, threads], dim=threads),
+            *(cleared if cleared is not None else [record(k.clear_count, [self.contact_count], dim=1)])]
         nl.record_build()
         self._clear_idle = record(k.clear_idle, [nl.reach_count, self.f, self.potential])
 
@@ -256,16 +283,17 @@ class MDEngine:
     def _forces(self) -> None:
         """Forces at the present positions outside a step (at the start, a sample, a change of
         level): the read-out kernel, which takes the same decisions as the steps' kernel
-        (the well law's events belong to a step's drift, not here)."""
+        (the well law's events belong to a step's drift, not here) and lists the same
+        contacts (a restored run finds its contacts as the run it continues left them)."""
+        self.contact_count.zero_()
         self._energy_launch.launch()
 
     def _kick_and_drift(self) -> None:
         """The first half kick and the drift; with the well law its events at d_c between
         them (`wetmd.kernels.forces.well_kernels`)."""
-        if self._well_launches is None:
-            self._kick_drift.launch()
-            return
-        for launch in self._well_launches:
+        for launch in self._well_launches or [self._kick_drift]:
+            launch.launch()
+        for launch in self._exit_launches:
             launch.launch()
 
     def step_once(self) -> None:
@@ -283,11 +311,11 @@ class MDEngine:
         self.steps_taken += 1
 
     def _close_step(self) -> None:
-        """The closing half kick; with a law whose force jumps, the missed work of the step's
-        crossings after it (`wetmd.kernels.forces.jump_kernel`)."""
+        """The closing half kick; in a wet gas, the missed work of the step's crossings owed
+        before it (`wetmd.kernels.forces.payment_kernels`), which it pays."""
+        for launch in self._jump_launches:
+            launch.launch()
         self._kick.launch()
-        if self._jump_launch is not None:
-            self._jump_launch.launch()
 
     def _block(self):
         """The captured graph of GRAPH_STEPS steps (made at the first call)."""
@@ -491,7 +519,7 @@ class MDEngine:
         """E_pot now [dE], summed in particle order (a host read). The steps compute
         forces only; the energy kernel runs here, at the positions of the last step's
         forces, which it leaves as they are (the force kernel is idempotent there)."""
-        self._energy_launch.launch()
+        self._forces()
         return float(self._by_id(self.potential).astype(np.float64).sum())
 
     def metadata(self) -> dict:

@@ -33,6 +33,7 @@ class NeighborList:
 
         self.wp, self.kernels, self.model, self.device, self.params = wp, kernels, model, device, params
         self.particles, self.bridges, self.flags = particles, bridges, flags
+        self.on_reorder = []  # callables of the new slots of the old (``inverse``): lists that name particles
         self.n = n = len(particles["x"])
         self.neighbors = wp.zeros((n, model.max_neighbors), dtype=wp.int32, device=device)
         self.neighbor_count = wp.zeros(n, dtype=wp.int32, device=device)
@@ -97,6 +98,8 @@ class NeighborList:
         for target, source in zip(current, spare):
             wp.copy(target, source)
         self.bridges.remap(self._order, self._inverse)
+        for rename in self.on_reorder:
+            rename(self._inverse)
 
     @property
     def rebuilds(self) -> int:
