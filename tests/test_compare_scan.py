@@ -71,7 +71,7 @@ def test_reuse_only_a_run_of_the_same_scene(tmp_path):
     from wetmd.scene import Scene
 
     scene = Scene.from_dict({"system": {"n_particles": 50}, "run": {"t_end": 0.02, "sample_interval": 0.01},
-                             "capillary": {"film": "thick"}})
+                             "capillary": {"film": "thick"}, "md": {"force_law": "shell"}})
     path = tmp_path / "run.h5"
     run_to_file(scene, "md", path)
     assert is_complete(path) and is_complete(path, scene)

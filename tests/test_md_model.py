@@ -23,8 +23,8 @@ def test_default_dt_is_a_thirtieth_of_the_contact_time():
 
 def test_default_shell_width_fits_any_rupture_distance():
     shell = {"force_law": "shell"}
-    assert MDModel.of(Scene.default()).shell_width == MDModel.of(Scene.from_dict({"md": shell})).shell_width == 0.02
-    assert MDModel.of(Scene.from_dict({"md": {"force_law": "well"}})).shell_width == 0.0  # no shell
+    assert MDModel.of(Scene.from_dict({"md": shell})).shell_width == 0.02
+    assert MDModel.of(Scene.default()).shell_width == 0.0  # the default law, the well: no shell
     assert MDModel.of(Scene.from_dict({"capillary": {"film": "thick"}, "md": shell})).shell_width == 0.01
     assert MDModel.of(Scene.from_dict({"capillary": {"film": "thick"}, "md": {"force_law": "constant"}})).shell_width \
         == 0.02
@@ -195,7 +195,7 @@ def test_an_unknown_force_law_is_an_error_naming_the_laws_not_willett():
     from wetmd.kernels.laws import profile
     from wetmd.kernels.md import build_kernels
 
-    with pytest.raises(ValueError, match=r"md\.force_law = 'lj': allowed are 'shell', 'well', 'constant', 'willett'"):
+    with pytest.raises(ValueError, match=r"md\.force_law = 'lj': allowed are 'well', 'shell', 'constant', 'willett', 'rabinovich'"):
         profile("lj", 1.03, 1.07, 0.02)
     with pytest.raises(ValueError, match=r"md\.force_law = 'lj'"):
         build_kernels(Features("float64", False, True, "lj", "linear", "half"))

@@ -72,7 +72,7 @@ BAD_VALUES = [
     ({"run": {"snapshots": -1}}, r"run\.snapshots = -1"),
     ({"run": {"checkpoint_every": -1}}, r"run\.checkpoint_every = -1: allowed is an integer >= 0"),
     ({"run": {"t_end": 1.0, "sample_interval": 2.0}}, r"run\.sample_interval = 2\.0: must be at most run\.t_end"),
-    ({"md": {"force_law": "lj"}}, r"md\.force_law = 'lj': allowed values are 'shell', 'well', 'constant', 'willett'"),
+    ({"md": {"force_law": "lj"}}, r"md\.force_law = 'lj': allowed values are 'well', 'shell', 'constant', 'willett', 'rabinovich'"),
     ({"md": {"core": "soft"}}, r"md\.core = 'soft'"),
     ({"md": {"stiffness": 0.0}}, r"md\.stiffness = 0\.0"),
     ({"md": {"shell_width": 0.1}}, r"md\.shell_width = 0\.1: must be below rupture_distance - 1 = 0\.07"),

@@ -17,7 +17,7 @@ name in `LAWS`.
 
 from . import constant, rabinovich, shell, well, willett
 
-REGISTRY = {law.NAME: law for law in (shell, well, constant, willett, rabinovich)}
+REGISTRY = {law.NAME: law for law in (well, shell, constant, willett, rabinovich)}
 """Name -> law module, the default first."""
 LAWS = tuple(REGISTRY)
 

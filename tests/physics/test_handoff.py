@@ -14,8 +14,10 @@ RADIUS = 3.1  # [d]: 141 particles
 
 
 def cold_cluster(**md):
-    """The bridged fcc cluster of RADIUS at SPACING with T = TEMPERATURE, and its scene."""
-    scene, probe = cluster_scene(RADIUS, SPACING, 1.0, seed=5, **md)
+    """The bridged fcc cluster of RADIUS at SPACING with T = TEMPERATURE, and its scene: the
+    shell law (its MD holds energy in the cores and on the shell, the most to relax), unless
+    `md` says otherwise."""
+    scene, probe = cluster_scene(RADIUS, SPACING, 1.0, seed=5, **{"force_law": "shell", **md})
     kinetic = 1.5 * probe.n_particles * TEMPERATURE
     return scene, fcc_cluster(scene.box_length, RADIUS, SPACING, kinetic, np.random.default_rng(5))
 
@@ -56,7 +58,7 @@ def test_soft_sphere_state_keeps_a_bridged_clusters_temperature():
 def test_soft_sphere_state_refuses_a_state_the_md_holds_more_energy_in():
     """Bridged pairs at 1.06 d lie in the thin-film shell inside d_c ([1.05, 1.07]), each
     holding part of dE in the MD: far more than the cluster's kinetic energy."""
-    scene, probe = cluster_scene(1.1, 1.06, 0.01, seed=5, thin_shell="inside")
+    scene, probe = cluster_scene(1.1, 1.06, 0.01, seed=5, force_law="shell", thin_shell="inside")
     with pytest.raises(ValueError, match="holds E_pot = .* more than the relaxed MD stores"):
         soft_sphere_state(probe, scene)
     probe.velocities[:] = 0.0

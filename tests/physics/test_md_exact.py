@@ -106,24 +106,51 @@ def collision_error(scene, speed, impact):
 
 @pytest.mark.parametrize("film", ["thin", "thick"])
 def test_collisions_at_the_defaults_lose_exactly_dE(film):
-    """Head-on and oblique pairs at the defaults (well law, adaptive core): one rupture each,
-    E_kin' = E_kin - dE to the core's integration error, the rupture itself exact. Verlet
-    at contact_time / 30 (the default) leaves up to 1e-3 of the collision's kinetic energy
-    (the oblique contacts the most; its sign and size swing with the phase at which the
-    contact ends); at contact_time / 240 the largest error is over ten times smaller
-    (measured: 5.8e-3 against 3.3e-4 dE)."""
-    scene = well_scene(film)
-    assert MDModel.of(scene).adaptive_stiffness  # the default core
-    default = [collision_error(scene, *case) for case in COLLISIONS]
-    assert all(error < 1e-3 * kinetic for error, kinetic in default), default
-    fine = [collision_error(md_scene(scene, dt_fraction=240), *case)[0] for case in COLLISIONS]
-    assert max(fine) < max(e for e, _ in default) / 10, (default, fine)
+    """Head-on and oblique pairs at the defaults (the well law, the adaptive core, dt = t_c /
+    30), relative speeds from near the threshold to 10: one rupture each and E_kin' = E_kin
+    - dE to 1e-7 dE (measured: 3e-13 head-on, 2e-8 oblique, where the step's trapezoid of
+    the core force along the line of centres and the kicks' differ at third order): the
+    rupture is exact, and the core's contact is paid the work velocity Verlet missed where
+    it began and where it ended (its force's slope jumps there), which at t_c / 30 was
+    up to 1e-3 of the collision's kinetic energy (5.8e-3 dE)."""
+    scene = few_body_scene(film=film)
+    model = MDModel.of(scene)
+    assert model.force_law == "well" and model.adaptive_stiffness  # the defaults
+    errors = [collision_error(scene, *case)[0] for case in COLLISIONS]
+    assert max(errors) < 1e-7, errors
+
+
+def test_an_event_beside_a_core_contact_keeps_the_books():
+    """Three particles: 0 bridged to 1 and 2 at 1.03 d, 1 and 2 driven at it from either side
+    at 0.2-1 d/tau with sideways offsets, at the softest level (5): a pair's event at d_c
+    falls in steps where 0's cores touch the other. With the event's first-order share paid
+    back, E_kin + E_diss once all cores are apart is E_0 to 1e-4 dE over 20 such runs
+    (measured 1.2e-5; 2.9e-2 without it, 5.8e-2 before the contacts were paid)."""
+    rng = np.random.default_rng(1)
+    scene = few_body_scene(n=3)
+    c = scene.box_length / 2
+    worst, apart = 0.0, 0
+    for _ in range(20):
+        x = np.array([[c, c, c], [c - 1.03, c + rng.uniform(-0.3, 0.3), c], [c + 1.03, c + rng.uniform(-0.3, 0.3), c]])
+        v = np.array([[0.0, 0, 0], [rng.uniform(0.2, 1), 0, 0], [-rng.uniform(0.2, 1), 0, 0]])
+        v -= v.mean(axis=0)
+        state = State(x, v, scene.box_length, bridges=[(0, 1), (0, 2)])
+        engine = MDEngine(scene, state, level=5)
+        engine.advance_to(0.5)
+        obs, final = engine.observables(), engine.state()
+        gaps = [np.linalg.norm(final.positions[a] - final.positions[b]) for a, b in ((0, 1), (0, 2), (1, 2))]
+        if min(gaps) > 1.0:
+            apart += 1
+            worst = max(worst, abs(obs["kinetic_energy"] + obs["dissipated_energy"] - state.kinetic_energy()))
+    assert apart >= 10 and worst < 1e-4, (apart, worst)
 
 
 @pytest.mark.parametrize("film", ["thin", "thick"])
 def test_bound_pair_at_the_defaults_keeps_its_energy_and_runs_to_the_end(film, tmp_path):
     """Head-on at 0.5 dE, bound: 3 time units through the run loop at the defaults (the drift
-    check once stopped this run where the pair turns); no rupture, energy conserved."""
+    check once stopped this run where the pair turns); no rupture, and with the cores apart
+    the pair's energy is its own to rounding (every contact paid its missed work; inside a
+    contact velocity Verlet's energy swings by up to 1.4e-3 dE at this level and returns)."""
     from wetmd.io.h5md import H5MDWriter
     from wetmd.simulation import run
 
@@ -133,8 +160,11 @@ def test_bound_pair_at_the_defaults_keeps_its_energy_and_runs_to_the_end(film, t
     with H5MDWriter(tmp_path / "bound.h5md", scene, "md") as writer:
         summary = run(engine, scene, writer, progress=False)
     assert summary.ruptures == 0 and summary.bridges == 1
+    while np.linalg.norm(np.diff(engine.state().positions, axis=0)) < 1.0:  # on to the cores' parting
+        engine.advance_to(engine.time + 0.005)
     obs = engine.observables()
-    assert abs(obs["kinetic_energy"] + obs["potential_energy"] - 0.5) < 1e-3
+    assert engine.model.force_law == "well" and obs["potential_energy"] == 0.0
+    assert abs(obs["kinetic_energy"] - 0.5) < 1e-9
 
 
 def test_a_contact_spanning_a_change_of_stiffness_stays_elastic():
@@ -206,28 +236,31 @@ def test_a_continuation_keeps_its_source_level(tmp_path):
     assert MDEngine(scene, continued).model.level == source.model.level
 
 
-def test_a_cold_bridged_cluster_keeps_its_energy_at_the_defaults():
+@pytest.mark.parametrize("seed", [5, 6])
+def test_a_cold_bridged_cluster_keeps_its_energy_at_the_defaults(seed):
     """141 particles of a bridged fcc cluster at 1.035 d (mid-well), T = 0.05 dE: no bridge
     can rupture (dE is twenty times the thermal energy), so E_kin + E_pot must stay what it
-    was while the adaptive core softens to its floor (measured: within 1e-3 of E over 8
-    time units). Every contact in the cluster is bridged, so each keeps its latched
-    stiffness; the bump is crossed in enough steps at the level the rule allows."""
+    was over 32 time units while the adaptive core softens to its floor (level 5). Every
+    contact keeps its latched stiffness and is paid its missed work; an event at d_c
+    beside a core force is paid velocity Verlet's first-order share back (without it the
+    energy random-walked by 1-4 % here; measured now within 6e-4 at every sample, six
+    seeds)."""
     from helpers import cluster_scene
 
     from wetmd.initial import fcc_cluster
 
     scene, probe = cluster_scene(3.1, 1.035, 1.0, seed=5)
-    state = fcc_cluster(scene.box_length, 3.1, 1.035, 1.5 * probe.n_particles * 0.05, np.random.default_rng(5))
+    state = fcc_cluster(scene.box_length, 3.1, 1.035, 1.5 * probe.n_particles * 0.05, np.random.default_rng(seed))
     engine = MDEngine(scene, state)
     energies = []
-    for t in (1.0, 2.0, 4.0, 8.0):
+    for t in np.arange(1.0, 33.0):
         engine.advance_to(t)
         obs = engine.observables()
         energies.append(obs["kinetic_energy"] + obs["potential_energy"])
         assert obs["rupture_count"] == 0 and obs["dissipated_energy"] == 0.0
-    assert engine.model.level == engine.model.shell_level_limit() > 0  # the rule did soften the core
+    assert engine.model.force_law == "well" and engine.model.level == 5  # the rule did soften the core
     initial = state.kinetic_energy()
-    assert max(abs(e - initial) for e in energies) < 5e-3 * initial
+    assert max(abs(e - initial) for e in energies) < 2e-3 * initial
 
 
 def test_two_events_of_one_particle_in_one_step_are_applied_in_turn():

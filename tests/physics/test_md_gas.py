@@ -232,8 +232,8 @@ def test_neighbour_overflow_is_reported():
 
 
 def test_soft_core_overlap_is_reported():
-    # k = 1000: a head-on pair at v = 15 overlaps by v sqrt(mu / k) = 0.34 d > max_overlap = 0.2
-    scene = md_scene(few_body_scene(md={"stiffness": 1000.0}))
+    # k = 1000, fixed: a head-on pair at v = 15 overlaps by v sqrt(mu / k) = 0.34 d > max_overlap = 0.2
+    scene = md_scene(few_body_scene(md={"stiffness": 1000.0, "adaptive_stiffness": False}))
     engine = MDEngine(scene, pair_state(scene, gap=1.05, speed=15.0))
     with pytest.raises(SimulationError, match=r"cores overlap by 0\.3\d* d"):
         engine.advance_to(0.2)

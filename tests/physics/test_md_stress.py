@@ -33,25 +33,28 @@ def test_impact_at_three_times_the_thermal_speed(fraction, tolerance):
     assert lost == pytest.approx(1.0, abs=tolerance) and engine.state().ruptures == 1
 
 
-@pytest.mark.parametrize("fraction, expected", [(30, 0), (15, 0), (10.5, 3)])
-def test_time_step_sweep_passes_or_fails_loudly(tmp_path, capsys, fraction, expected):
-    """Up to the largest dt the scene accepts (t_c / 10), with a tolerance of 1e-4 on the
-    energy balance: t_c/30 and t_c/15 stay within it (measured 1.7e-5 and 5.7e-5 on this
-    seeded gas; 8.7e-5 and 2.6e-4 before the contacts' ends were paid their missed work),
-    t_c/10.5 breaks it (1.5e-4) and the run stops with exit status 3 and says why."""
+@pytest.mark.parametrize("fraction, tolerance, expected", [(30, 2e-4, 0), (15, 2e-4, 0), (10.5, 2e-4, 0),
+                                                        (10.5, 1e-5, 3)])
+def test_time_step_sweep_passes_or_fails_loudly(tmp_path, capsys, fraction, tolerance, expected):
+    """Up to the largest dt the scene accepts (t_c / 10) the energy balance holds to 2e-4 at
+    the defaults (measured 5.2e-5, 1.3e-5 and 6.3e-5 at t_c/30, t_c/15 and t_c/10.5 on this
+    seeded gas: the swing of velocity Verlet's energy inside the contacts a sample finds,
+    each contact paid its missed work when it ends; 8.7e-5, 2.6e-4 and 1.0e-3 with the
+    shell law before its contacts were paid); a tolerance below that stops the run with
+    exit status 3 and says why."""
     base = Scene.default()
     dt = MDModel.of(base).contact_time / fraction
     out = tmp_path / "run.h5"
     code = main(["run", "--out", str(out), "--quiet", "--set", "system.n_particles=300", "--set", "run.t_end=0.02",
                  "--set", "run.sample_interval=0.005", "--set", f"md.dt={dt}",
-                 "--set", "md.energy_tolerance=0.0001"])
+                 "--set", f"md.energy_tolerance={tolerance}"])
     assert code == expected
     with RunFile(out) as run:
         errors = np.abs(run.observable("energy_error")[1])
         if expected == 0:
-            assert errors.max() <= 0.0001 and run.metadata["status"] == "complete"
+            assert errors.max() <= tolerance and run.metadata["status"] == "complete"
         else:
-            assert errors.max() > 0.0001 and run.metadata["status"].startswith("failed: energy balance broken")
+            assert errors.max() > tolerance and run.metadata["status"].startswith("failed: energy balance broken")
             assert "lower md.dt" in capsys.readouterr().err
 
 
@@ -81,13 +84,15 @@ def test_float32_rupture_error_is_bounded_in_a_small_box():
     assert np.abs(errors).max() < 1e-2
 
 
+@pytest.mark.parametrize("law", ["well", "shell"])
 @pytest.mark.parametrize("radius", [1.1, 2.1])
-def test_bridged_cluster_never_ruptures_spuriously(radius):
+def test_bridged_cluster_never_ruptures_spuriously(radius, law):
     """13 and 55 particles, every nearest-neighbour pair bridged at 1.02 d (force-free part
-    of the shell law) with 0.5 dE of kinetic energy in all: a rupture needs dE in one pair,
-    so none may happen; the energy stays within 2e-3 dE while the particles rattle
-    between their cores and the shells."""
-    scene, cluster = cluster_scene(radius, 1.02, 0.5, seed=3)
+    of both laws' wells) with 0.5 dE of kinetic energy in all: a rupture needs dE in one
+    pair, so none may happen; the energy stays within 2e-3 dE while the particles rattle
+    between their cores and the well's rim (the well law's reflection at d_c, the shell
+    law's bump)."""
+    scene, cluster = cluster_scene(radius, 1.02, 0.5, seed=3, force_law=law)
     engine = MDEngine(scene, cluster)
     e0 = cluster.kinetic_energy() + engine.observables()["potential_energy"]
     stretched = 0
@@ -98,8 +103,8 @@ def test_bridged_cluster_never_ruptures_spuriously(radius):
         assert abs(obs["kinetic_energy"] + obs["potential_energy"] - e0) < 2e-3 * scene.rupture_energy
         state = engine.state()
         r = np.linalg.norm(state.positions[state.bridges[:, 0]] - state.positions[state.bridges[:, 1]], axis=1)
-        stretched += int(np.sum(r > scene.rupture_distance - MDModel.of(scene).shell_width))
-    assert stretched > 0  # bridges were pulled into the shell: the test exercised the attraction
+        stretched += int(np.sum(r > scene.rupture_distance - max(MDModel.of(scene).shell_width, 0.005)))
+    assert stretched > 0  # bridges reached the rim: the test exercised the well's rule or the bump
 
 
 def test_broken_energy_balance_stops_the_run(tmp_path, capsys):
