@@ -194,7 +194,7 @@ def output_fraction(costs: dict, scene: Scene) -> float:
 
 
 def rupture_error(fractions=(15, 30, 60, 120, 240), laws=LAWS, films=("thin", "thick"),
-                  speeds=(2.3, 3.1, 4.4, 5.2, 6.7, 8.3), announce=print) -> list[dict]:
+                  speeds=(2.1, 3.0, 4.0, 5.5, 7.5, 10.0), announce=print) -> list[dict]:
     """Two-body work-precision: |energy lost per rupture - dE| against dt = t_c / fraction.
 
     Head-on pairs at each speed; reports the mean and largest error [dE] and the wall
