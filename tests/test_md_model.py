@@ -136,10 +136,17 @@ def test_adaptive_stiffness_keeps_a_narrow_shell_resolved():
     crosses it in w / (2 dt) = 11.9 steps at the scene's dt, so the rule stops at level 1
     (8.4 steps; level 2 would give 6.0) however cold the gas; the thin film's default
     w = 0.02 (47.7 steps) allows level 5 (8.4 steps), the floor's, and the thick film's
-    w = 0.01 (23.9 steps) level 3."""
+    w = 0.01 (23.9 steps) level 3: all at dt = t_c / 30. At the shell law's default step,
+    t_c / 120, each crosses its shell in four times the steps, and the rule reaches the
+    floor's level 5 in all three."""
     from wetmd.md.model import MIN_SHELL_STEPS
 
-    shell = {"adaptive_stiffness": True, "force_law": "shell"}
+    t_c = MDModel.of(Scene.default()).contact_time
+    for film, dc in (("thin", 1.01), ("thin", 1.07), ("thick", 1.07)):
+        own = MDModel.of(Scene.from_dict({"capillary": {"rupture_distance": dc, "film": film},
+                                          "md": {"force_law": "shell"}}))
+        assert own.dt == pytest.approx(t_c / 120) and own.stiffness_level(0.1) == 5
+    shell = {"adaptive_stiffness": True, "force_law": "shell", "dt": t_c / 30}
     narrow = MDModel.of(Scene.from_dict({"capillary": {"rupture_distance": 1.01}, "md": shell}))
     steps = narrow.shell_width / (2.0 * narrow.dt)
     assert steps == pytest.approx(11.94, abs=0.01) and MIN_SHELL_STEPS == 8

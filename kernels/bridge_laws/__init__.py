@@ -7,7 +7,8 @@ it): ``NAME``; ``SUMMARY`` (a line for the docs' table); ``USES_WIDTH`` (whether
 shell width w shapes it); ``FLAT`` (whether it is force-free from d to r_r - w, the part
 the force kernel skips on r^2); ``JUMPS`` (whether its force jumps where a bridge forms or
 ruptures, or at r_f: the force kernel then lists the step's crossings, whose work the
-step corrects); ``profile(r, r_r, w, theta)`` and ``cumulative(r, r_r, w,
+step corrects); ``STEPS_PER_CONTACT`` (its default step, dt = t_c / that, where its
+two-body error stays within 3e-4 dE); ``profile(r, r_r, w, theta)`` and ``cumulative(r, r_r, w,
 theta)`` in plain Python for d <= r <= r_r, theta the contact angle [rad] (the reference
 the tests hold the kernels to); ``launch_constants(r_r, theta)``, its two constants derived
 from the scene (``p.law_length``, ``p.law_scale`` at launch); and ``warp_functions(T, P, D)``, the same two functions in

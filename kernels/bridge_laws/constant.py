@@ -7,6 +7,11 @@ SUMMARY = "f = 1: a constant force dE / (r_r - r_f)"
 USES_WIDTH = False
 FLAT = False
 JUMPS = True
+STEPS_PER_CONTACT = 30
+"""The default step, dt = t_c / 30: the cheapest of t_c / 30, 60, 120, 240 whose two-body
+rupture error stays within 3e-4 dE at six speeds from the threshold to 10 (head-on, both
+films; validation/work_precision/two_body.md): exact at any step: piecewise quadratic, its
+jumps and contacts paid."""
 
 
 def profile(r: float, rupture_distance: float, shell_width: float, contact_angle: float) -> float:

@@ -30,6 +30,11 @@ SUMMARY = ("f = 1 - D / (D^2 + a^2)^(1/2), D = r - d, a^2 = 2 V / (pi R): Rabino
 USES_WIDTH = False
 FLAT = False
 JUMPS = True
+STEPS_PER_CONTACT = 120
+"""The default step, dt = t_c / 120: the cheapest of t_c / 30, 60, 120, 240 whose two-body
+rupture error stays within 3e-4 dE at six speeds from the threshold to 10 (head-on, both
+films; validation/work_precision/two_body.md): 4.2e-3 / 2.0e-3 dE (thin / thick) at t_c /
+30, 2.7e-4 / 1.4e-4 at t_c / 120."""
 RADIUS = DIAMETER / 2.0
 """R of each sphere [d]."""
 

@@ -12,6 +12,11 @@ SUMMARY = "f = sin^2(pi x) on the shell [r_r - w, r_r] (outside d_c by default);
 USES_WIDTH = True
 FLAT = True
 JUMPS = False
+STEPS_PER_CONTACT = 120
+"""The default step, dt = t_c / 120: the cheapest of t_c / 30, 60, 120, 240 whose two-body
+rupture error stays within 3e-4 dE at six speeds from the threshold to 10 (head-on, both
+films; validation/work_precision/two_body.md): the bump's error: 6.7e-3 / 4.2e-2 dE (thin /
+thick) at t_c / 30, 6.6e-5 / 2.9e-4 at t_c / 120."""
 
 
 def profile(r: float, rupture_distance: float, shell_width: float, contact_angle: float) -> float:

@@ -11,6 +11,11 @@ SUMMARY = "no force: the square well's rule at d_c inside the step (radial energ
 USES_WIDTH = False
 FLAT = True
 JUMPS = False
+STEPS_PER_CONTACT = 30
+"""The default step, dt = t_c / 30: the cheapest of t_c / 30, 60, 120, 240 whose two-body
+rupture error stays within 3e-4 dE at six speeds from the threshold to 10 (head-on, both
+films; validation/work_precision/two_body.md): exact at any step: no bridge force, the
+core's contacts paid their missed work."""
 
 
 def profile(r: float, rupture_distance: float, shell_width: float, contact_angle: float) -> float:

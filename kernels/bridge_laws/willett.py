@@ -15,6 +15,11 @@ SUMMARY = "f = 1 / (1 + 1.05 S + 2.5 S^2), S = (r - d) / lambda: Willett's shape
 USES_WIDTH = False
 FLAT = False
 JUMPS = True
+STEPS_PER_CONTACT = 120
+"""The default step, dt = t_c / 120: the cheapest of t_c / 30, 60, 120, 240 whose two-body
+rupture error stays within 3e-4 dE at six speeds from the threshold to 10 (head-on, both
+films; validation/work_precision/two_body.md): 4.1e-3 / 1.8e-3 dE (thin / thick) at t_c /
+30, 2.3e-4 / 1.3e-4 at t_c / 120."""
 A = 1.05
 B = 2.5
 Q = math.sqrt(4.0 * B - A**2)

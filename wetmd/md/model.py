@@ -23,13 +23,15 @@ from dataclasses import dataclass, replace
 
 from ..kernels.features import Features
 from ..kernels.geometry import MAX_PARTICLES
+from ..kernels.bridge_laws import law as bridge_law
 from ..kernels.laws import bridge_constants, contact_time, default_shell_width, profile
 from ..records import FileRecord
 from ..scene import Scene
 from ..units import DIAMETER, MASS
 
 DT_PER_CONTACT = 30
-"""Default steps per core contact: dt = contact_time / 30 (validation/work_precision)."""
+"""Default steps per core contact of a dry gas: dt = contact_time / 30 (validation/work_precision);
+a wet gas takes its force law's (`STEPS_PER_CONTACT` in `wetmd.kernels.bridge_laws`)."""
 MIN_SHELL_STEPS = 8
 """The adaptive stiffness never lengthens dt beyond what lets a pair escaping its bridge,
 at (2 dE / mu)^(1/2), cross the shell law's shell w in this many steps: the bump's own
@@ -39,6 +41,12 @@ wandered by 2.5e-2 dE at level 5 and a bound pair broke the energy tolerance; at
 level 8 allows (3) by 6e-3, against 2.7e-3 with the scene's core. The thin film keeps
 the floor's level 5 (9.4e-3; 4.7e-3 at level 4, which 11 would have imposed at 0.70 of
 the clustered gas's simulated time per second). Drift per time unit: at most 1e-5 dE."""
+
+
+def steps_per_contact(force_law: str, wet: bool) -> int:
+    """The default steps per core contact: the force law's in a wet gas (its two-body
+    error within 3e-4 dE at that step), DT_PER_CONTACT in a dry one."""
+    return bridge_law(force_law).STEPS_PER_CONTACT if wet else DT_PER_CONTACT
 
 
 def half_list(choice: str, device: str) -> bool:
@@ -158,7 +166,7 @@ class MDModel(FileRecord):
             stiffness=md["stiffness"], rupture_distance=dc, rupture_energy=scene.rupture_energy, contact_angle=angle,
             formation_distance=formation, shell_width=width, phi_formation=phi_f, capillary_scale=scale,
             contact_force=held, contact_time=t_c,
-            dt=md["dt"] if md["dt"] is not None else t_c / DT_PER_CONTACT, skin=md["skin"],
+            dt=md["dt"] if md["dt"] is not None else t_c / steps_per_contact(md["force_law"], wet), skin=md["skin"],
             list_radius=(dc if wet else DIAMETER) + md["skin"], max_neighbors=md["max_neighbors"],
             max_bridges=md["max_bridges"], spatial_sort=md["spatial_sort"],
             half_list=half_list(md["neighbor_list"], md["device"]),
