@@ -552,16 +552,17 @@ def payment_kernels(features: Features, module: str, minimum_image):
 
 def well_kernels(features: Features, module: str, slot_displacement):
     """(`detect_well`, `resolve_well`): the well law's events of one step, found and applied
-    after the first half kick and before the drift, so that the drift carries each
+    before the drift (which makes the first half kick too), so that the drift carries each
     particle to where the event-driven flight puts it and the step's forces are computed
     there.
 
     `detect_well` lists, once per pair, every bridged pair whose straight flight over the
-    coming drift (displacement dr, relative velocity of the half-kicked velocities)
+    coming drift (displacement dr, relative velocity of the half-kicked velocities
+    ``v + f dt / 2m``)
     leaves d_c: it ends beyond d_c, or (a wall turned one of the pair in the last drift)
     is beyond d_c already and moving apart. `resolve_well` (one thread) applies them one
-    after another, each from the velocities the earlier ones left (``v`` plus
-    ``impulse`` so far), so that a particle with two partners at d_c in the same step gets
+    after another, each from the velocities the earlier ones left (the half-kicked ones
+    plus ``impulse`` so far), so that a particle with two partners at d_c in the same step gets
     two exact events in turn. For each: s, the time into the drift at which the flight
     reaches d_c (0 for a pair beyond it); there, with n the unit vector of the line of
     centres and v_n > 0 the normal relative speed, the pair ruptures if v_n^2 > 2 dE / mu
@@ -577,14 +578,21 @@ def well_kernels(features: Features, module: str, slot_displacement):
     precision, PERIODIC_Z, WET, LAW, core, layout = features  # a `Features`
     T, V, P = kernel_types(precision)
     HALF = layout == "half"
+    HALF_DT_OVER_M = 0.5 / MASS
     move_slot = _slot_funcs(WET)
+
+    @wp.func
+    def kicked(v: wp.array(dtype=V), f: wp.array(dtype=V), i: int, dt: T):
+        """Particle i's velocity after the step's first half kick, which the drift applies
+        (`wetmd.kernels.integrator`): the same value, bit for bit."""
+        return v[i] + f[i] * (T(HALF_DT_OVER_M) * dt)
 
     @wp.kernel(module=module, enable_backward=False)
     def detect_well(
         active: wp.array(dtype=wp.int32), active_count: wp.array(dtype=wp.int32), x: wp.array(dtype=V),
-        v: wp.array(dtype=V), neighbors: wp.array2d(dtype=wp.int32), bridged_slots: wp.array(dtype=wp.int32),
-        event_i: wp.array(dtype=wp.int32), event_j: wp.array(dtype=wp.int32), event_dr: wp.array(dtype=V),
-        event_count: wp.array(dtype=wp.int32), dt: T, p: P, stride: int,
+        v: wp.array(dtype=V), f: wp.array(dtype=V), neighbors: wp.array2d(dtype=wp.int32),
+        bridged_slots: wp.array(dtype=wp.int32), event_i: wp.array(dtype=wp.int32), event_j: wp.array(dtype=wp.int32),
+        event_dr: wp.array(dtype=V), event_count: wp.array(dtype=wp.int32), dt: T, p: P, stride: int,
     ):
         k = wp.tid()
         dc2 = p.rupture_distance * p.rupture_distance
@@ -596,7 +604,7 @@ def well_kernels(features: Features, module: str, slot_displacement):
                 j = slot & INDEX_MASK
                 if i < j:  # once per pair (the full list holds it in both rows)
                     dr = slot_displacement(slot, x, xi, p.length)
-                    vrel = v[j] - v[i]
+                    vrel = kicked(v, f, j, dt) - kicked(v, f, i, dt)
                     end = dr + vrel * dt
                     r2 = wp.dot(dr, dr)
                     if wp.dot(end, end) >= dc2 or (r2 >= dc2 and wp.dot(dr, vrel) > T(0.0)):
@@ -635,7 +643,7 @@ def well_kernels(features: Features, module: str, slot_displacement):
             i = event_i[e]
             j = event_j[e]
             dr = event_dr[e]
-            vrel = (v[j] + impulse[j]) - (v[i] + impulse[i])
+            vrel = (kicked(v, f, j, dt) + impulse[j]) - (kicked(v, f, i, dt) + impulse[i])
             b = wp.dot(dr, vrel)
             over = wp.dot(dr, dr) - dc * dc
             s = T(0.0)

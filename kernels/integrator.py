@@ -3,10 +3,10 @@ rebuild request when a particle has moved half the skin since the last list buil
 Positions are wrapped into the periodic box at the rebuilds (`wetmd.kernels.neighbors`),
 not here: between rebuilds a particle may stand up to about half the skin outside it.
 
-With the well law the first half kick and the drift are two kernels, between which the
-step's events at d_c are found and applied (`wetmd.kernels.forces`: `detect_well`,
-`resolve_well`): the drift then carries each particle to where the event-driven flight
-puts it, so that the step's forces are computed there."""
+With the well law the step's events at d_c are found and applied before the drift, from
+the velocities the first half kick will give (`wetmd.kernels.forces`: `detect_well`,
+`resolve_well`); its `drift` makes that kick and carries each particle to where the
+event-driven flight puts it, so that the step's forces are computed there."""
 
 import warp as wp
 
@@ -16,9 +16,9 @@ from .params import kernel_types
 
 
 def integrator_kernels(features: Features, module: str):
-    """(kick_drift, kick, drift) of one feature set, in Warp module `module`; the well law
-    splits kick_drift into kick and drift around its events (drift is None for the other
-    laws)."""
+    """(kick_drift, kick, drift) of one feature set, in Warp module `module`; the well law's
+    step makes its first half kick in `drift`, after its events (drift is None for the
+    other laws)."""
     precision, PERIODIC_Z, WET, LAW, core, layout = features  # a `Features`
     T, V, P = kernel_types(precision)
     MODULE = module
@@ -64,10 +64,9 @@ def integrator_kernels(features: Features, module: str):
 
     @wp.kernel(module=MODULE, enable_backward=False)
     def kick(v: wp.array(dtype=V), f: wp.array(dtype=V), paid: wp.array(dtype=V), dt: T):
-        """v += F dt / 2m: the second half of velocity Verlet, and with the well law also
-        the first (before its events are found); in a wet gas also the step's payments of
-        missed work (``paid``, `wetmd.kernels.forces.payment_kernels`), then cleared (the
-        first half kick finds none)."""
+        """v += F dt / 2m: the second half of velocity Verlet; in a wet gas also the step's
+        payments of missed work (``paid``, `wetmd.kernels.forces.payment_kernels`), then
+        cleared."""
         i = wp.tid()
         vi = v[i] + f[i] * (T(HALF_DT_OVER_M) * dt)
         if wp.static(PAYS):
@@ -82,14 +81,16 @@ def integrator_kernels(features: Features, module: str):
 
     @wp.kernel(module=MODULE, enable_backward=False)
     def drift(
-        x: wp.array(dtype=V), v: wp.array(dtype=V), impulse: wp.array(dtype=V), shift: wp.array(dtype=V),
+        x: wp.array(dtype=V), v: wp.array(dtype=V), f: wp.array(dtype=V), impulse: wp.array(dtype=V),
+        shift: wp.array(dtype=V),
         x_ref: wp.array(dtype=V), dt: T, rebuild: wp.array(dtype=wp.int32), p: P,
     ):
-        """The drift after the well's events: v += impulse, x += v dt + shift (the flight
-        with the old velocity up to the event and the new one after it), both then
-        cleared; elastic walls; flag a rebuild if moved > skin/2."""
+        """The first half kick and the drift after the well's events: v += F dt / 2m +
+        impulse, x += v dt + shift (the flight with the old velocity up to the event and
+        the new one after it), both then cleared; elastic walls; flag a rebuild if moved >
+        skin/2."""
         i = wp.tid()
-        vi = v[i] + impulse[i]
+        vi = (v[i] + f[i] * (T(HALF_DT_OVER_M) * dt)) + impulse[i]
         xi = x[i] + vi * dt + shift[i]
         impulse[i] = V()
         shift[i] = V()

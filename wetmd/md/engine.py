@@ -14,9 +14,10 @@ One velocity-Verlet step, in this order:
 
 1. ``kick_drift``: v += F dt/2m, x += v dt, elastic walls; sets the device flag
    ``rebuild`` if a particle moved more than half the skin since the last build. With
-   the well law this is ``kick``, then its events at d_c (``detect_well``,
-   ``resolve_well``: found and applied in turn), then ``drift`` to where the
-   event-driven flight ends;
+   the well law its events at d_c first (``detect_well``, ``resolve_well``: found and
+   applied in turn, from the velocities the kick will give), then ``drift`` (the kick
+   and the flight the event-driven engine makes). In a wet gas whose law has no force
+   jumps, ``settle_exits`` then lists the contacts the drift ended, with their missed work;
 2. if that flag is set: `plan_rebuild` counts the rebuild and decides the reorder (every
    tenth rebuild, and at every `synchronize`: ``md.spatial_sort``), the bridges go from
    the list slots into the bridge table, the particles are reordered, and the hash grid
@@ -24,9 +25,11 @@ One velocity-Verlet step, in this order:
    (the only ones step 3 works on), each slot taking its bridge state from the table;
    ``clear_idle`` then zeroes force and energy of the particles left without neighbours;
 3. ``forces``: forces, bridge formation and rupture from the new positions (the
-   bridge state of each list slot updated in place); the potential energy only where
+   bridge state of each list slot updated in place), the contacts that began and the
+   crossings of a force jump, with their missed work; the potential energy only where
    it is read (``forces_and_energy``, at samples);
-4. ``kick``: v += F dt/2m.
+4. in a wet gas ``apply_jumps`` (the step's missed work, `wetmd.kernels.forces.payment_kernels`),
+   then ``kick``: v += F dt/2m and the payments.
 
 Two ways to run it, bit for bit the same trajectory: **eager** (`step_once`: recorded
 launches and one host read of the rebuild flag per step) and **device-resident**
@@ -241,15 +244,14 @@ class MDEngine:
         self._force_launch = record(k.forces, force_inputs, dim=self._force_threads)
         self._energy_launch = record(k.forces_and_energy, force_inputs, dim=self._force_threads)
         self._well_launches = None if k.detect_well is None else (
-            self._kick,  # the first half kick: the same launch as the closing one
-            record(k.detect_well, [nl.active, nl.active_count, self.x, self.v, nl.neighbors, bt.bridged_slots,
+            record(k.detect_well, [nl.active, nl.active_count, self.x, self.v, self.f, nl.neighbors, bt.bridged_slots,
                                    self.event_i, self.event_j, self.event_dr, self.event_count, self.dt, self.params,
                                    self._force_threads], dim=self._force_threads),
             record(k.resolve_well, [self.event_i, self.event_j, self.event_dr, self.event_count, self.v, self.impulse,
                                     self.shift, nl.neighbors, bt.bridged_slots, nl.latches, self.ruptures, self.flags,
                                     self.f, self.event_de, self.event_dv, self.dt, self.params], dim=1),
-            record(k.drift, [self.x, self.v, self.impulse, self.shift, nl.x_ref, self.dt, nl.rebuild_flag,
-                             self.params]),
+            record(k.drift, [self.x, self.v, self.f, self.impulse, self.shift, nl.x_ref, self.dt,
+                             nl.rebuild_flag, self.params]),
         )
         threads = self._force_threads
         cleared = [] if self.device.is_cpu else None  # the CPU's one thread clears a list's count itself

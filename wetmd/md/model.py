@@ -21,9 +21,9 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, replace
 
+from ..kernels.bridge_laws import law as bridge_law
 from ..kernels.features import Features
 from ..kernels.geometry import MAX_PARTICLES
-from ..kernels.bridge_laws import law as bridge_law
 from ..kernels.laws import bridge_constants, contact_time, default_shell_width, profile
 from ..records import FileRecord
 from ..scene import Scene
