@@ -590,23 +590,29 @@ def well_kernels(features: Features, module: str, slot_displacement):
     @wp.kernel(module=module, enable_backward=False)
     def detect_well(
         active: wp.array(dtype=wp.int32), active_count: wp.array(dtype=wp.int32), x: wp.array(dtype=V),
-        v: wp.array(dtype=V), f: wp.array(dtype=V), neighbors: wp.array2d(dtype=wp.int32),
-        bridged_slots: wp.array(dtype=wp.int32), event_i: wp.array(dtype=wp.int32), event_j: wp.array(dtype=wp.int32),
-        event_dr: wp.array(dtype=V), event_count: wp.array(dtype=wp.int32), dt: T, p: P, stride: int,
+        v: wp.array(dtype=V), f: wp.array(dtype=V), speed_bound: wp.array(dtype=T),
+        neighbors: wp.array2d(dtype=wp.int32), bridged_slots: wp.array(dtype=wp.int32),
+        event_i: wp.array(dtype=wp.int32), event_j: wp.array(dtype=wp.int32), event_dr: wp.array(dtype=V),
+        event_count: wp.array(dtype=wp.int32), dt: T, p: P, stride: int,
     ):
         k = wp.tid()
         dc2 = p.rupture_distance * p.rupture_distance
         while k < active_count[0]:
             i = active[k]
             xi = x[i]
+            bound_i = speed_bound[i]
             for n in range(bridged_slots[i]):
                 slot = neighbors[i, n]
                 j = slot & INDEX_MASK
                 if i < j:  # once per pair (the full list holds it in both rows)
                     dr = slot_displacement(slot, x, xi, p.length)
+                    r2 = wp.dot(dr, dr)
+                    # within d_c by more than the drift can carry it (|v_j - v_i| dt at most): no event
+                    reach = p.rupture_distance - (bound_i + speed_bound[j]) * dt
+                    if r2 < dc2 and reach > T(0.0) and r2 < reach * reach:
+                        continue
                     vrel = kicked(v, f, j, dt) - kicked(v, f, i, dt)
                     end = dr + vrel * dt
-                    r2 = wp.dot(dr, dr)
                     if wp.dot(end, end) >= dc2 or (r2 >= dc2 and wp.dot(dr, vrel) > T(0.0)):
                         e = wp.atomic_add(event_count, 0, 1)
                         if e < event_i.shape[0]:

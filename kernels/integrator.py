@@ -63,18 +63,24 @@ def integrator_kernels(features: Features, module: str):
         store(x, v, x_ref, rebuild, i, x[i] + vi * dt, vi, p)
 
     @wp.kernel(module=MODULE, enable_backward=False)
-    def kick(v: wp.array(dtype=V), f: wp.array(dtype=V), paid: wp.array(dtype=V), dt: T):
+    def kick(v: wp.array(dtype=V), f: wp.array(dtype=V), paid: wp.array(dtype=V), speed_bound: wp.array(dtype=T),
+             dt: T):
         """v += F dt / 2m: the second half of velocity Verlet; in a wet gas also the step's
         payments of missed work (``paid``, `wetmd.kernels.forces.payment_kernels`), then
-        cleared."""
+        cleared. With the well law also ``speed_bound``: |v| + |F| dt / 2m, at least the
+        speed the next step's first half kick gives (`detect_well` skips on it the pairs
+        that cannot reach d_c in the coming drift)."""
         i = wp.tid()
-        vi = v[i] + f[i] * (T(HALF_DT_OVER_M) * dt)
+        fi = f[i]
+        vi = v[i] + fi * (T(HALF_DT_OVER_M) * dt)
         if wp.static(PAYS):
             owed = paid[i]
             if wp.length_sq(owed) > T(0.0):
                 vi = vi + owed
                 paid[i] = V()
         v[i] = vi
+        if wp.static(WELL):
+            speed_bound[i] = wp.length(vi) + wp.length(fi) * (T(HALF_DT_OVER_M) * dt)
 
     if not WELL:
         return kick_drift, kick, None

@@ -168,7 +168,8 @@ def test_spatial_sort_moves_particles_not_physics():
     assert a.ruptures == b.ruptures > 0
 
 
-@pytest.mark.parametrize("film, law, boundaries", [("thin", "shell", "walls-z"), ("thick", "willett", "periodic")])
+@pytest.mark.parametrize("film, law, boundaries", [("thin", "well", "walls-z"), ("thin", "shell", "walls-z"),
+                                                 ("thick", "willett", "periodic")])
 def test_device_resident_blocks_repeat_the_eager_steps_bit_for_bit(film, law, boundaries):
     """The captured graph (rebuild under capture_if, force kernel over N with an early exit,
     reorder copied back) and the eager step with its host reads give the same trajectory,
@@ -178,6 +179,7 @@ def test_device_resident_blocks_repeat_the_eager_steps_bit_for_bit(film, law, bo
 
     scene = Scene.from_dict({"system": {"n_particles": 400, "volume_fraction": 0.05, "boundaries": boundaries},
                              "capillary": {"film": film}, "md": {"force_law": law}})
+    scene = md_scene(scene)  # dt = t_c / 30 for every law: the same motion per step, so several rebuilds
     state = initial_state(scene)
     graph, eager = MDEngine(scene, state, graph=True), MDEngine(scene, state, graph=False)
     steps = 40 * GRAPH_STEPS + 7

@@ -20,7 +20,9 @@ event-driven seed noise. A square-well law agrees when its t0 ratio is within
 T0_TOLERANCE and its ruptures within RUPTURE_TOLERANCE (relative) of the event-driven
 engine's, each plus two paired standard errors; the realistic laws are reported
 (``agrees`` null). Writes report.json (a list of rows), report.md and full_md.png beside
-this file; exits 1 when the shell law (the default) disagrees anywhere.
+this file; exits 1 when the default law (`well`) disagrees anywhere. With ``--cached`` it
+runs nothing and reports every (law, film, d_c) asked for whose runs, all seeds and the
+event-driven ones, are complete in the run cache (a set made piece by piece).
 """
 
 from __future__ import annotations
@@ -38,8 +40,8 @@ HERE = Path(__file__).parent
 STUDY = "full_md"
 SQUARE_WELL_LAWS = ("shell", "well")
 """The laws that model the paper's square well, held to the event-driven engine."""
-CHECKED = "shell"
-"""The law whose disagreement sets the exit status: the default."""
+CHECKED = LAWS[0]
+"""The law whose disagreement sets the exit status: the default (the registry's first)."""
 T0_TOLERANCE = 0.02
 """Allowed |t0_md / t0_ed - 1| of a square-well law, beside two paired standard errors
 (validation/md_defaults holds the default to 1 % at N = 2000)."""
@@ -143,6 +145,8 @@ def main(argv=None):
     parser.add_argument("--laws", default=",".join(LAWS))
     parser.add_argument("--t-end", type=float, default=1.0, help="[t0]")
     parser.add_argument("--workers", type=int, default=2)
+    parser.add_argument("--cached", action="store_true",
+                        help="run nothing: report the cases whose runs are all complete in the run cache")
     args = parser.parse_args(argv)
     laws, films = study.listed(parser, "--laws", args.laws, LAWS), study.listed(parser, "--films", args.films,
                                                                                ("thin", "thick"))
@@ -152,11 +156,15 @@ def main(argv=None):
     # the event-driven runs first: the longest jobs, shared by every law
     jobs = [(args.n, film, dc, seed, args.t_end, law) for law in [None, *laws] for film in films for dc in values
             for seed in seeds]
+    if args.cached:
+        from wetmd.runner import is_complete
+
+        jobs = [job for job in jobs if is_complete(run_path(*job[:4], job[5]), scene_of(*job))]
     with ProcessPoolExecutor(args.workers) as pool:
         runs = {(job[1], job[2], job[3], job[5]): result for job, result in pool.map(one, jobs)}
     made = study.provenance(__file__, argv)
     rows = [row(law, film, dc, args.n, runs, seeds, made["commit"]) for law in laws for film in films
-            for dc in values]
+            for dc in values if all((film, dc, s, k) in runs for s in seeds for k in (None, law))]
     lines = ["# The full-MD cross-check: every bridge law against the event-driven square well", "",
              f"`{made['command']}`; commit {made['commit']}, wetmd {made['version']}. N = {args.n}, phi = 1.95 %, "
              f"walls in z, {args.seeds} seeds, to {args.t_end:g} t0; every MD key but the law at its default. "

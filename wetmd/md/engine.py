@@ -71,6 +71,8 @@ from .neighbors import NeighborList
 from .warp_runtime import device, init_warp
 
 PERMUTED = ("x", "v", "f", "image", "ruptures", "overlap", "ids")  # per-particle arrays a reorder moves
+UNBOUNDED = 1e30
+"""The well law's speed bound where none is known yet (`detect_well` then skips no pair)."""
 PAIRS_PER_PARTICLE = 6
 """Slots per particle of the lists of contacts and of pairs owed work: a sphere touches at
 most 12 others."""
@@ -198,6 +200,10 @@ class MDEngine:
         self.contact_scale = wp.zeros(contacts, dtype=T, device=dev)
         self.contact_count = wp.zeros(1, dtype=wp.int32, device=dev)
         self.paid = wp.zeros(self.n, dtype=V, device=dev)  # what a step owes to the closing half kick
+        # the well law: a bound on each particle's speed after the next first half kick (the
+        # closing kick writes it); unknown (no pair skipped) until a step has run
+        self.speed_bound = wp.full(self.n if self.kernels.detect_well is not None else 1, UNBOUNDED, dtype=T,
+                                   device=dev)
         if self.kernels.detect_well is not None:
             self.impulse = wp.zeros(self.n, dtype=V, device=dev)
             self.shift = wp.zeros(self.n, dtype=V, device=dev)
@@ -234,7 +240,7 @@ class MDEngine:
 
         self._kick_drift = record(k.kick_drift, [self.x, self.v, self.f, nl.x_ref, self.dt, nl.rebuild_flag,
                                                  self.params])
-        self._kick = record(k.kick, [self.v, self.f, self.paid, self.dt])
+        self._kick = record(k.kick, [self.v, self.f, self.paid, self.speed_bound, self.dt])
         force_inputs = [
             nl.active, nl.active_count, self.x, nl.neighbors, nl.neighbor_count, bt.bridged_slots, bt.bridges_now,
             nl.latches, self.f, self.potential, self.ruptures, self.overlap, self.params, self.v, self.event_i,
@@ -244,7 +250,8 @@ class MDEngine:
         self._force_launch = record(k.forces, force_inputs, dim=self._force_threads)
         self._energy_launch = record(k.forces_and_energy, force_inputs, dim=self._force_threads)
         self._well_launches = None if k.detect_well is None else (
-            record(k.detect_well, [nl.active, nl.active_count, self.x, self.v, self.f, nl.neighbors, bt.bridged_slots,
+            record(k.detect_well, [nl.active, nl.active_count, self.x, self.v, self.f, self.speed_bound,
+                                   nl.neighbors, bt.bridged_slots,
                                    self.event_i, self.event_j, self.event_dr, self.event_count, self.dt, self.params,
                                    self._force_threads], dim=self._force_threads),
             record(k.resolve_well, [self.event_i, self.event_j, self.event_dr, self.event_count, self.v, self.impulse,
@@ -288,6 +295,7 @@ class MDEngine:
         (the well law's events belong to a step's drift, not here) and lists the same
         contacts (a restored run finds its contacts as the run it continues left them)."""
         self.contact_count.zero_()
+        self.speed_bound.fill_(UNBOUNDED)  # a read-out may follow a reorder or a change of dt
         self._energy_launch.launch()
 
     def _kick_and_drift(self) -> None:
