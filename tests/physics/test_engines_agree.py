@@ -1,6 +1,7 @@
 """MD against the event-driven reference from the same initial state.
 
-N = 600, phi = 1.95 %, T0 = 45, to t = 0.2 t0 (about 7000 ruptures). Tolerances:
+Both square-well laws: N = 600, phi = 1.95 %, T0 = 45, to t = 0.2 t0 (about 7000
+ruptures); the defaults also to t0 (last test). Tolerances:
 thin film 1.5 % of T (both engines follow T0 (1 - t/t0)^2; their trajectories decorrelate,
 so the difference is statistical, about 0.5 % here); thick film 3 %: the MD forms
 bridges at r_f = d_c - w = 1.06 (the thick-film default w = 0.01) instead of d_c = 1.07,
@@ -41,3 +42,31 @@ def test_md_follows_event_driven_cooling(film, tolerance, law):
     np.testing.assert_allclose(md, ed, rtol=tolerance)
     # and both lie on the early law
     np.testing.assert_allclose(ed, [(1 - f) ** 2 for f in FRACTIONS], rtol=0.02)
+
+
+@pytest.mark.parametrize("film", ["thin", "thick"])
+def test_md_at_its_defaults_follows_event_driven_to_t0(film):
+    """The MD at every default (the well law, the adaptive core, which softens to its floor,
+    level 5, as the gas cools) against the event-driven engine from the same state, to t0:
+    t0 fitted on t <= t0/2 within 2 % (measured -0.5 % / +0.5 %, thin / thick), T within 5 %
+    up to 0.75 t0 (measured 1.7 % / 1.3 %; one seed of N = 600, whose t0 noise is about
+    1 %)."""
+    from wetmd.analysis.cooling import fit_t0
+
+    scene = Scene.from_dict({"system": {"n_particles": 600}, "capillary": {"film": film}})
+    state = initial_state(scene)
+    fractions = np.linspace(0.05, 1.0, 20)
+    curves = {}
+    for name, engine_type in (("ed", EventDrivenEngine), ("md", MDEngine)):
+        engine = engine_type(scene, state)
+        temperatures = []
+        for f in fractions:
+            engine.advance_to(f * scene.t0)
+            temperatures.append(engine.state().temperature())
+        curves[name] = np.array(temperatures)
+    assert engine.model.force_law == "well" and engine.model.level == 5
+    t0 = {name: fit_t0(fractions * scene.t0, curve, scene["system"]["temperature"], 0.5 * scene.t0)
+          for name, curve in curves.items()}
+    assert t0["md"] / t0["ed"] == pytest.approx(1.0, abs=0.02)
+    early = fractions <= 0.75
+    np.testing.assert_allclose(curves["md"][early], curves["ed"][early], rtol=0.05)
