@@ -159,9 +159,29 @@ def test_adaptive_stiffness_keeps_a_narrow_shell_resolved():
     assert thick.shell_level_limit() == 3 and thick.stiffness_level(0.1) == 3
     well = MDModel.of(Scene.from_dict({"capillary": {"rupture_distance": 1.01}, "md": {"force_law": "well"}}))
     assert well.stiffness_level(0.1) == 5  # no bump: the floor's level
-    willett = MDModel.of(Scene.from_dict({"capillary": {"rupture_distance": 1.01},
+    willett = MDModel.of(Scene.from_dict({"capillary": {"rupture_distance": 1.07},
                                           "md": {"adaptive_stiffness": True, "force_law": "willett"}}))
-    assert willett.stiffness_level(0.1) == 5  # no shell, no limit
+    assert willett.stiffness_level(0.1) == willett.contact_level_limit() == 4  # its pull at contact, below
+
+
+@pytest.mark.parametrize("law, dc, film, level", [
+    ("willett", 1.01, "thin", 0), ("willett", 1.035, "thin", 3), ("willett", 1.07, "thin", 4),
+    ("rabinovich", 1.01, "thin", 0), ("constant", 1.01, "thin", 3), ("constant", 1.07, "thin", 5),
+    ("willett", 1.01, "thick", 5), ("well", 1.01, "thin", 5), ("shell", 1.01, "thin", 5)])
+def test_adaptive_stiffness_keeps_a_bridges_pull_at_contact_from_pressing_the_cores(law, dc, film, level):
+    """A thin-film bridge that pulls at contact (F_c = contact_force) presses the cores into
+    each other by F_c / k at rest: the rule softens the core only while that stays within
+    MAX_HELD_OVERLAP = 0.01 d (Willett at d_c = 1.01 pulls with 917 dE/d: the scene's core
+    already presses 0.0073 d, level 1 would press 0.015; a Willett gas at level 4 there
+    stopped with its cores 0.32 d deep). The square-well laws and the thick film's
+    realistic bridges (formed beyond d) pull nothing at contact; the floor's level 5 then."""
+    from wetmd.md.model import MAX_HELD_OVERLAP
+
+    model = MDModel.of(Scene.from_dict({"capillary": {"rupture_distance": dc, "film": film},
+                                        "md": {"force_law": law}}))
+    assert model.stiffness_level(0.1) == level
+    pressed = model.contact_force / (model.stiffness / 2**level)
+    assert pressed <= MAX_HELD_OVERLAP and (level == 5 or 2 * pressed > MAX_HELD_OVERLAP)
 
 
 def test_thin_shell_outside_keeps_every_bridge_within_dc_in_the_flat_part():

@@ -32,6 +32,10 @@ from ..units import DIAMETER, MASS
 DT_PER_CONTACT = 30
 """Default steps per core contact of a dry gas: dt = contact_time / 30 (validation/work_precision);
 a wet gas takes its force law's (`STEPS_PER_CONTACT` in `wetmd.kernels.bridge_laws`)."""
+MAX_HELD_OVERLAP = 0.01
+"""[d] The deepest the adaptive rule lets a bridge's pull at contact press the cores into
+each other at rest (`MDModel.contact_level_limit`): half the overlap the scene's core has
+at a relative speed of 10."""
 MIN_SHELL_STEPS = 8
 """The adaptive stiffness never lengthens dt beyond what lets a pair escaping its bridge,
 at (2 dE / mu)^(1/2), cross the shell law's shell w in this many steps: the bump's own
@@ -131,6 +135,7 @@ class MDModel(FileRecord):
     adaptive_floor: float  # [dE]
     reference_temperature: float  # T0 [dE]: the stiffness and dt above are set for it
     min_shell_steps: int = MIN_SHELL_STEPS  # the adaptive rule's shell limit (recorded: a rerun sees a change)
+    max_held_overlap: float = MAX_HELD_OVERLAP  # [d] the adaptive rule's contact limit (recorded, likewise)
     level: int = 0  # the stiffness is the scene's / 2^level, dt the scene's * 2^(level/2)
 
     @classmethod
@@ -231,7 +236,8 @@ class MDModel(FileRecord):
         """The level the adaptive rule asks for at temperature `temperature` [dE] (looked at
         every `wetmd.md.engine.ADAPT_STEPS` steps):
         k = k_scene * T_eff / T0 rounded down to a power of 2, T_eff = max(T, adaptive_floor *
-        dE); never stiffer than the scene's, never softer than `shell_level_limit` allows.
+        dE); never stiffer than the scene's, never softer than `shell_level_limit` (the shell
+        law) or `contact_level_limit` (a law that pulls at contact) allows.
         Hysteresis: from the current level the rule moves down only when T_eff has left it
         by more than a factor 2 (a fluctuating T does not toggle it). 0 when the rule is off
         or the gas is dry."""
@@ -241,6 +247,7 @@ class MDModel(FileRecord):
         target = max(0, math.floor(math.log2(self.reference_temperature / effective)))
         if self.force_law == "shell":
             target = min(target, self.shell_level_limit())
+        target = min(target, self.contact_level_limit())
         return target if target > self.level or target < self.level - 1 else self.level
 
     def start_level(self, state) -> int:
@@ -255,6 +262,24 @@ class MDModel(FileRecord):
             if round(ratio) >= 0 and abs(ratio - round(ratio)) < 1e-9:
                 return round(ratio)
         return self.stiffness_level(state.temperature())
+
+    def contact_level_limit(self) -> int:
+        """The deepest level at which the bridge's pull at contact, F_c = `contact_force`
+        (capillary_scale * f(d) where bridges pull down to d: the thin film; a thick film's
+        realistic bridge pulls only beyond its formation distance), presses the cores into
+        each other by at most MAX_HELD_OVERLAP (F_c / k for the
+        linear core, (F_c / k)^(2/3) for Hertz): the Willett and Rabinovich laws pull hardest
+        where the bridge is short (at d_c = 1.01, F_c = 950 dE/d: the scene's core already,
+        where the Willett gas at level 4 stopped with its cores 0.32 d deep), the constant
+        law dE / (d_c - d); the well and shell laws pull nothing at contact (no limit)."""
+        if not self.wet:
+            return 0
+        held = self.contact_force
+        if held <= 0.0:
+            return 1 << 30
+        stiffness = self.stiffness * 2.0 ** self.level  # the scene's
+        allowed = self.max_held_overlap if self.core == "linear" else self.max_held_overlap ** 1.5  # as F / k
+        return max(0, math.floor(math.log2(allowed * stiffness / held)))
 
     def shell_level_limit(self) -> int:
         """The deepest level at which the shell law's shell is still crossed in
