@@ -3,9 +3,10 @@
 A thick-film gas run to t0 with the event-driven engine, then the MD from the
 event-driven state at t0/2 for the second half, and both analysed. At the handoff the
 velocities are scaled once (`soft_sphere_state`) so that the MD's potential energy (its
-soft cores and rupture shells) does not come out of the kinetic energy: without it the
-MD's T falls below the event-driven T from the first steps on (a few per cent in a
-clustered gas), which the cooling figure would show as a difference between the engines:
+soft cores; with the shell law also its rupture shells) does not come out of the kinetic
+energy: without it the MD's T falls below the event-driven T from the first steps on (a
+few per cent in a clustered gas with the shell law), which the cooling figure would show
+as a difference between the engines:
 
     python examples/scene_to_analysis.py [--particles 500] [--out example]
 """
