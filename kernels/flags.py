@@ -8,7 +8,8 @@ samples (a kernel cannot raise). One place for each flag's index, meaning and me
 * ``BRIDGE_LOST``: bridge rows (two per bridge) whose partner is not in the rebuilt
   neighbour list (never, while the skin criterion holds);
 * ``EVENT_OVERFLOW``: the pair events asked for in one step (the well law's at d_c, the
-  jump corrections of the laws whose force jumps) when the event list (N long) is full.
+  pairs owed missed work) or the contacts listed at its end, when the list (6 slots per
+  particle, `wetmd.md.engine.PAIRS_PER_PARTICLE`) is full.
 """
 
 NEIGHBOR_OVERFLOW, BRIDGE_OVERFLOW, BRIDGE_LOST, EVENT_OVERFLOW = range(4)
@@ -29,6 +30,6 @@ def flag_error(flags, where: str, md: dict, list_radius: float) -> str | None:
         return (f"{(flags[BRIDGE_LOST] + 1) // 2} bridge(s) left the neighbour list unseen {where}: particles "
                 "moved too far in one step; lower md.dt")
     if flags[EVENT_OVERFLOW]:
-        return (f"{md['force_law']} law: {flags[EVENT_OVERFLOW]} pair events in one step {where}, more than the "
-                "event list holds (one per particle); lower md.dt")
+        return (f"{md['force_law']} law: {flags[EVENT_OVERFLOW]} pair events or contacts in one step {where}, more "
+                "than their lists hold (6 per particle); lower md.dt")
     return None

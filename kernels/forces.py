@@ -572,7 +572,10 @@ def well_kernels(features: Features, module: str, slot_displacement):
     masses), which the drift applies (`wetmd.kernels.integrator`); a rupture is counted
     (by the smaller index) and its slot leaves the bridged block of the rows that hold it.
     A pair that an earlier event turned back, or no longer reaches d_c within the drift,
-    is left as it is. More events than the list holds (one per particle) raise
+    is left as it is. Each event that acts is owed velocity Verlet's first-order share back
+    where a core force acts on its pair (``event_de``, ``event_dv``: paid by `apply_jumps`
+    with the step's other missed work, which the list then goes on to hold: its count is
+    left as it is). More events than the list holds (6 per particle) raise
     ``flags[EVENT_OVERFLOW]``. The events keep the order in which `detect_well` listed
     them: the rows' order on the CPU (one thread), the threads' on CUDA."""
     precision, PERIODIC_Z, WET, LAW, core, layout = features  # a `Features`
