@@ -304,11 +304,15 @@ def forces_kernel(features: Features, module: str, slot_displacement, with_energ
 
         The laws whose force jumps (`JUMPS`: where a bridge forms or ruptures, and at the
         thick film's formation distance; the core's slope jumps at contact): the steps'
-        kernel lists each pair (once) that crossed one of them in the step, with the work the step missed there (`list_jump`),
-        which `apply_jumps` adds to the pair's normal motion after the closing half kick:
-        the step then accounts for the crossing to second order (the read-outs' kernel
-        lists nothing: it takes no decision the step did not). ``v`` holds the
-        half-kicked velocities of the drift just made; ``dt`` is its length.
+        kernel lists each pair (once) that crossed one of them in the step, with the work
+        the step missed there (`list_jump`), which `apply_jumps` pays to the pair's normal
+        motion with the closing half kick: the step then accounts for the crossing to
+        second order (the read-outs' kernel lists nothing: it takes no decision the step
+        did not). The laws without force jumps (`lists_contacts`): both kernels list the
+        bridged contacts at the step's end (`list_contact`; `settle_exits` finds those
+        that end in the next drift), the steps' kernel also the missed work of those that
+        began in this one. ``v`` holds the half-kicked velocities of the drift just made;
+        ``dt`` is its length.
         """
         k = wp.tid()
         count = active_count[0]
