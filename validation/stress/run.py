@@ -21,6 +21,7 @@ import argparse
 from pathlib import Path
 
 import numpy as np
+from wetmd.kernels.bridge_laws import LAWS
 
 from wetmd import study
 from wetmd.initial import fcc_cluster, initial_state
@@ -63,7 +64,7 @@ def drift(steps: int, device: str, n: int) -> dict:
 
 def dimers(steps: int, device: str) -> dict:
     out = {}
-    for law in ("shell", "constant", "willett"):
+    for law in LAWS:
         scene = Scene.from_dict({"system": {"n_particles": 2, "volume_fraction": 0.0005, "boundaries": "periodic"},
                                  "run": {"t_unit": "time"}, "md": {"force_law": law, "device": device}})
         c = scene.box_length / 2
@@ -86,9 +87,10 @@ def dimers(steps: int, device: str) -> dict:
 
 
 def clusters(steps: int, device: str) -> dict:
-    """FCC balls of 13, 55 and 177 particles, every nearest-neighbour pair bridged in the
-    force-free part of the shell law's range, 0.5 dE of kinetic energy in all: no bridge can
-    rupture (one rupture needs dE), so any rupture is an integrator error."""
+    """FCC balls of 13, 55 and 177 particles, every nearest-neighbour pair bridged at 1.02 d,
+    in the force-free part of the default law's well (d < r < d_c), 0.5 dE of kinetic
+    energy in all: no bridge can rupture (one rupture needs dE), so any rupture is an
+    integrator error."""
     out = {}
     for film in ("thin", "thick"):
         for radius in (1.1, 2.1, 3.1):
