@@ -5,6 +5,7 @@ import math
 import h5py
 import pytest
 from scipy.integrate import quad
+from wetmd.kernels.bridge_laws import law as bridge_law
 from wetmd.kernels.laws import bridge_force, bridge_potential
 
 from wetmd.md.model import MDModel
@@ -150,13 +151,13 @@ def test_adaptive_stiffness_keeps_a_narrow_shell_resolved():
     narrow = MDModel.of(Scene.from_dict({"capillary": {"rupture_distance": 1.01}, "md": shell}))
     steps = narrow.shell_width / (2.0 * narrow.dt)
     assert steps == pytest.approx(11.94, abs=0.01) and MIN_SHELL_STEPS == 8
-    assert narrow.shell_level_limit() == 1 and narrow.stiffness_level(0.1) == 1
+    assert narrow.law_level_limit() == 1 and narrow.stiffness_level(0.1) == 1
     assert steps / 2**0.5 >= MIN_SHELL_STEPS > steps / 2**1
-    assert narrow.at_level(2).shell_level_limit() == 1  # the same limit from any level
+    assert narrow.at_level(2).law_level_limit() == 1  # the same limit from any level
     default = MDModel.of(Scene.from_dict({"md": shell}))
-    assert default.shell_level_limit() == 5 and default.stiffness_level(0.1) == 5
+    assert default.law_level_limit() == 5 and default.stiffness_level(0.1) == 5
     thick = MDModel.of(Scene.from_dict({"capillary": {"film": "thick"}, "md": shell}))
-    assert thick.shell_level_limit() == 3 and thick.stiffness_level(0.1) == 3
+    assert thick.law_level_limit() == 3 and thick.stiffness_level(0.1) == 3
     well = MDModel.of(Scene.from_dict({"capillary": {"rupture_distance": 1.01}, "md": {"force_law": "well"}}))
     assert well.stiffness_level(0.1) == 5  # no bump: the floor's level
     willett = MDModel.of(Scene.from_dict({"capillary": {"rupture_distance": 1.07},
@@ -167,7 +168,7 @@ def test_adaptive_stiffness_keeps_a_narrow_shell_resolved():
 @pytest.mark.parametrize("law, dc, film, level", [
     ("willett", 1.01, "thin", 0), ("willett", 1.035, "thin", 3), ("willett", 1.07, "thin", 4),
     ("rabinovich", 1.01, "thin", 0), ("constant", 1.01, "thin", 3), ("constant", 1.07, "thin", 5),
-    ("willett", 1.01, "thick", 5), ("well", 1.01, "thin", 5), ("shell", 1.01, "thin", 5)])
+    ("willett", 1.035, "thick", 5), ("well", 1.01, "thin", 5), ("shell", 1.01, "thin", 5)])
 def test_adaptive_stiffness_keeps_a_bridges_pull_at_contact_from_pressing_the_cores(law, dc, film, level):
     """A thin-film bridge that pulls at contact (F_c = contact_force) presses the cores into
     each other by F_c / k at rest: the rule softens the core only while that stays within
@@ -179,7 +180,7 @@ def test_adaptive_stiffness_keeps_a_bridges_pull_at_contact_from_pressing_the_co
 
     model = MDModel.of(Scene.from_dict({"capillary": {"rupture_distance": dc, "film": film},
                                         "md": {"force_law": law}}))
-    assert model.stiffness_level(0.1) == level
+    assert model.stiffness_level(0.1) == level == min(5, model.contact_level_limit())
     pressed = model.contact_force / (model.stiffness / 2**level)
     assert pressed <= MAX_HELD_OVERLAP and (level == 5 or 2 * pressed > MAX_HELD_OVERLAP)
 
@@ -227,3 +228,28 @@ def test_an_unknown_force_law_is_an_error_naming_the_laws_not_willett():
     with pytest.raises(ValueError, match=r"md\.force_law = 'lj'"):
         build_kernels(Features("float64", False, True, "lj", "linear", "half"))
     assert Scene.default()["md"]["force_law"] == LAWS[0]
+
+
+@pytest.mark.parametrize("law, dc, film, length, level", [
+    ("constant", 1.01, "thick", 0.005, 1), ("constant", 1.035, "thick", 0.0175, 4), ("willett", 1.01, "thick", None, 1),
+    ("rabinovich", 1.01, "thick", None, 0), ("shell", 1.01, "thin", 0.005, 5), ("well", 1.01, "thin", None, 5)])
+def test_adaptive_stiffness_keeps_every_laws_steepest_part_resolved(law, dc, film, length, level):
+    """Each law's steepest part (`steep_length`: the constant law's r_r - r_f, Willett's
+    lambda, Rabinovich's a, the shell's w) is crossed in at least MIN_SHELL_STEPS steps at
+    the escape speed 2 at every level the rule allows: the constant law's thick film at
+    d_c = 1.01 pulls over 0.005 d and stays at level 1 (at level 5 its gas heated by 6 %
+    of its kinetic energy within 0.25 t0: the drift check stopped it); the well law has
+    none to resolve."""
+    from wetmd.md.model import MIN_SHELL_STEPS
+
+    model = MDModel.of(Scene.from_dict({"capillary": {"rupture_distance": dc, "film": film},
+                                        "md": {"force_law": law}}))
+    steep = bridge_law(law).steep_length(model.rupture_distance, model.formation_distance, model.shell_width,
+                                         model.contact_angle)
+    if length is not None:
+        assert steep == pytest.approx(length)
+    assert model.stiffness_level(0.1) == level
+    if steep is not None:
+        crossing = steep / (2.0 * model.at_level(level).dt)
+        assert crossing >= MIN_SHELL_STEPS and (level == 5 or crossing / 2**0.5 < MIN_SHELL_STEPS
+                                               or model.contact_level_limit() == level)

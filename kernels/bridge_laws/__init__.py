@@ -10,7 +10,9 @@ ruptures, or at r_f: the force kernel then lists the step's crossings, whose wor
 step corrects); ``STEPS_PER_CONTACT`` (its default step, dt = t_c / that, where its
 two-body error stays within 3e-4 dE); ``profile(r, r_r, w, theta)`` and ``cumulative(r, r_r, w,
 theta)`` in plain Python for d <= r <= r_r, theta the contact angle [rad] (the reference
-the tests hold the kernels to); ``launch_constants(r_r, theta)``, its two constants derived
+the tests hold the kernels to); ``steep_length(r_r, r_f, w, theta)``, the shortest
+length over which its force changes (None: no force), which the adaptive core keeps
+resolved; ``launch_constants(r_r, theta)``, its two constants derived
 from the scene (``p.law_length``, ``p.law_scale`` at launch); and ``warp_functions(T, P, D)``, the same two functions in
 Warp, imported only where the kernels are built. Adding a law is one new module here and its
 name in `LAWS`.

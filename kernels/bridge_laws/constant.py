@@ -22,6 +22,13 @@ def cumulative(r: float, rupture_distance: float, shell_width: float, contact_an
     return r - DIAMETER
 
 
+def steep_length(rupture_distance: float, formation_distance: float, shell_width: float,
+                 contact_angle: float) -> float | None:
+    """The shortest length over which the law's force changes [d]: the length it pulls
+    over, r_r - r_f (0.005 in the thick film at d_c = 1.01)."""
+    return rupture_distance - formation_distance
+
+
 def launch_constants(rupture_distance: float, contact_angle: float) -> tuple[float, float]:
     """The law's two launch constants (``p.law_length``, ``p.law_scale``): none."""
     return 0.0, 0.0

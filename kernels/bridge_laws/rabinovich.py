@@ -59,6 +59,12 @@ def cumulative(r: float, rupture_distance: float, shell_width: float, contact_an
     return gap - math.hypot(gap, a) + a
 
 
+def steep_length(rupture_distance: float, formation_distance: float, shell_width: float,
+                 contact_angle: float) -> float | None:
+    """The shortest length over which the law's force changes [d]: a = (2 V / (pi R))^(1/2)."""
+    return length(rupture_distance, contact_angle)
+
+
 def launch_constants(rupture_distance: float, contact_angle: float) -> tuple[float, float]:
     """The law's two launch constants: a [d] (``p.law_length``) and none (``p.law_scale``)."""
     return length(rupture_distance, contact_angle), 0.0

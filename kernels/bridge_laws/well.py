@@ -26,6 +26,12 @@ def cumulative(r: float, rupture_distance: float, shell_width: float, contact_an
     return 0.0
 
 
+def steep_length(rupture_distance: float, formation_distance: float, shell_width: float,
+                 contact_angle: float) -> float | None:
+    """The shortest length over which the law's force changes [d]: none (no force)."""
+    return None
+
+
 def launch_constants(rupture_distance: float, contact_angle: float) -> tuple[float, float]:
     """The law's two launch constants (``p.law_length``, ``p.law_scale``): none."""
     return 0.0, 0.0

@@ -41,6 +41,12 @@ def cumulative(r: float, rupture_distance: float, shell_width: float, contact_an
     return lam * 2.0 / Q * (math.atan((2.0 * B * s + A) / Q) - math.atan(A / Q))
 
 
+def steep_length(rupture_distance: float, formation_distance: float, shell_width: float,
+                 contact_angle: float) -> float | None:
+    """The shortest length over which the law's force changes [d]: lambda."""
+    return length(rupture_distance)
+
+
 def launch_constants(rupture_distance: float, contact_angle: float) -> tuple[float, float]:
     """The law's two launch constants: lambda [d] and 2 lambda / q (``p.law_length``,
     ``p.law_scale``)."""

@@ -38,7 +38,8 @@ each other at rest (`MDModel.contact_level_limit`): half the overlap the scene's
 at a relative speed of 10."""
 MIN_SHELL_STEPS = 8
 """The adaptive stiffness never lengthens dt beyond what lets a pair escaping its bridge,
-at (2 dE / mu)^(1/2), cross the shell law's shell w in this many steps: the bump's own
+at (2 dE / mu)^(1/2), cross the law's steepest part (`MDModel.law_level_limit`; the shell
+law's shell w) in this many steps: the bump's own
 time scale, (mu w^2 / dE)^(1/2) = 2^(1/2) w / (2 dE / mu)^(1/2), in 11.3 steps, which a
 bound pair turning in the bump needs. With 4 (before) the thick film's dimer at 0.9 dE
 wandered by 2.5e-2 dE at level 5 and a bound pair broke the energy tolerance; at the
@@ -236,8 +237,8 @@ class MDModel(FileRecord):
         """The level the adaptive rule asks for at temperature `temperature` [dE] (looked at
         every `wetmd.md.engine.ADAPT_STEPS` steps):
         k = k_scene * T_eff / T0 rounded down to a power of 2, T_eff = max(T, adaptive_floor *
-        dE); never stiffer than the scene's, never softer than `shell_level_limit` (the shell
-        law) or `contact_level_limit` (a law that pulls at contact) allows.
+        dE); never stiffer than the scene's, never softer than `law_level_limit` (the law's
+        steepest part) or `contact_level_limit` (a law that pulls at contact) allows.
         Hysteresis: from the current level the rule moves down only when T_eff has left it
         by more than a factor 2 (a fluctuating T does not toggle it). 0 when the rule is off
         or the gas is dry."""
@@ -245,9 +246,7 @@ class MDModel(FileRecord):
             return 0
         effective = max(temperature, self.adaptive_floor * self.rupture_energy)
         target = max(0, math.floor(math.log2(self.reference_temperature / effective)))
-        if self.force_law == "shell":
-            target = min(target, self.shell_level_limit())
-        target = min(target, self.contact_level_limit())
+        target = min(target, self.law_level_limit(), self.contact_level_limit())
         return target if target > self.level or target < self.level - 1 else self.level
 
     def start_level(self, state) -> int:
@@ -281,15 +280,22 @@ class MDModel(FileRecord):
         allowed = self.max_held_overlap if self.core == "linear" else self.max_held_overlap ** 1.5  # as F / k
         return max(0, math.floor(math.log2(allowed * stiffness / held)))
 
-    def shell_level_limit(self) -> int:
-        """The deepest level at which the shell law's shell is still crossed in
-        MIN_SHELL_STEPS steps at the escape speed (2 dE / mu)^(1/2), the speed at which bound
-        pairs reach d_c (the thin film's w = 0.02 allows level 5, the floor's, the thick
-        film's 0.01 level 3, w = 0.005 at d_c = 1.01 level 1). The shell law's only: the other laws have
-        no shell."""
+    def law_level_limit(self) -> int:
+        """The deepest level at which the law's steepest part, its `steep_length` (the shell
+        law's w, the constant law's r_r - r_f, Willett's lambda, Rabinovich's a), is still
+        crossed in MIN_SHELL_STEPS steps at the escape speed (2 dE / mu)^(1/2), the speed
+        at which bound pairs reach d_c (at dt = t_c / 30 the thin film's w = 0.02 allows
+        level 5, the floor's, the thick film's 0.01 level 3, w = 0.005 at d_c = 1.01
+        level 1; the constant law's thick film at d_c = 1.01, 0.005, level 1, where at level
+        5 its gas heated by 6 % of its kinetic energy in 0.25 t0). No limit for the well law
+        (no force)."""
+        length = bridge_law(self.force_law).steep_length(self.rupture_distance, self.formation_distance,
+                                                         self.shell_width, self.contact_angle)
+        if length is None:
+            return 1 << 30
         escape = math.sqrt(2.0 * self.rupture_energy / (0.5 * MASS))
         level_zero_dt = self.dt / 2.0 ** (0.5 * self.level)
-        steps = self.shell_width / (escape * level_zero_dt)
+        steps = length / (escape * level_zero_dt)
         return max(0, math.floor(2.0 * math.log2(steps / self.min_shell_steps)))
 
     def steps_to(self, duration: float) -> int:
