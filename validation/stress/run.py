@@ -149,7 +149,7 @@ def shell_steps(steps: int, device: str) -> dict:
             for film in ("thin", "thick"):
                 row = rupture_error(fractions=(fraction,), laws=("shell",), films=(film,), speeds=(speed,),
                                     announce=None)[0]
-                scene = Scene.from_dict({"capillary": {"film": film}})
+                scene = Scene.from_dict({"capillary": {"film": film}, "md": {"force_law": "shell"}})
                 width = MDModel.of(scene).shell_width
                 rows.append({"film": film, "speed": speed, "dt_fraction": fraction, "shell_width": width,
                              "steps_in_shell": width / (speed * row["dt"]), "error_dE": row["max_error_dE"]})
