@@ -55,12 +55,6 @@ def lists_contacts(features: Features) -> bool:
     return features.wet and not bridge_law(features.law).JUMPS
 
 
-def pays_work(features: Features) -> bool:
-    """Whether the variant's steps pay missed work to pairs (`apply_jumps`): every wet gas,
-    at its force jumps (`has_jumps`) or at the start of its contacts (`lists_contacts`)."""
-    return has_jumps(features) or lists_contacts(features)
-
-
 def _list_func(features: Features):
     """`list_work` as a `@wp.func`: a pair and the work its step missed into the step's
     events, which `apply_jumps` pays."""

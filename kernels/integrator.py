@@ -24,7 +24,7 @@ def integrator_kernels(features: Features, module: str):
     MODULE = module
     HALF_DT_OVER_M = 0.5 / MASS
     WELL = WET and LAW == "well"
-    PAYS = WET  # every wet law pays missed work (`wetmd.kernels.forces.pays_work`)
+    PAYS = WET  # every wet law pays missed work, at its force jumps or its contacts (`wetmd.kernels.forces`)
 
     @wp.func
     def walls(xi: V, vi: V, p: P):

@@ -42,7 +42,7 @@ from functools import lru_cache
 from .bridges import bridge_kernels
 from .features import Features
 from .flags import FLAG_COUNT, flag_error
-from .forces import forces_kernel, idle_kernel, payment_kernels, pays_work, well_kernels
+from .forces import forces_kernel, idle_kernel, payment_kernels, well_kernels
 from .geometry import geometry_funcs
 from .integrator import integrator_kernels
 from .neighbors import REBUILDS, SINCE_SORT, SORT_INTERVAL, neighbor_kernels
@@ -96,7 +96,7 @@ def build_kernels(features: Features) -> Kernels:
     detect_well, resolve_well = well_kernels(features, module, slot_displacement) if well else (None, None)
     clear_idle = idle_kernel(features, module)
     apply_jumps, settle_exits, rename_events, clear_count = payment_kernels(features, module, minimum_image) \
-        if pays_work(features) else (None, None, None, None)
+        if features.wet else (None, None, None, None)  # every wet law pays: at its jumps or its contacts
     return Kernels(kick_drift, kick, plan_rebuild, wrap, build_neighbors, forces, forces_and_energy, clear_idle,
                    sort_keys, invert, permute, collect_bridges, remap_bridges, drift, detect_well,
                    resolve_well, apply_jumps, settle_exits, rename_events, clear_count)

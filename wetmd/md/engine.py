@@ -199,7 +199,8 @@ class MDEngine:
         self.contact_r = wp.zeros(contacts, dtype=T, device=dev)
         self.contact_scale = wp.zeros(contacts, dtype=T, device=dev)
         self.contact_count = wp.zeros(1, dtype=wp.int32, device=dev)
-        self.paid = wp.zeros(self.n, dtype=V, device=dev)  # what a step owes to the closing half kick
+        # what a step owes to the closing half kick (a dry gas owes nothing: one slot, unread)
+        self.paid = wp.zeros(self.n if self.kernels.apply_jumps is not None else 1, dtype=V, device=dev)
         # the well law: a bound on each particle's speed after the next first half kick (the
         # closing kick writes it); unknown (no pair skipped) until a step has run
         self.speed_bound = wp.full(self.n if self.kernels.detect_well is not None else 1, UNBOUNDED, dtype=T,
@@ -261,16 +262,21 @@ class MDEngine:
                              nl.rebuild_flag, self.params]),
         )
         threads = self._force_threads
-        cleared = [] if self.device.is_cpu else None  # the CPU's one thread clears a list's count itself
+
+        def then_cleared(count):
+            """After a list's kernel on CUDA, the launch that clears its count (the CPU's one
+            thread clears it itself)."""
+            return [] if self.device.is_cpu else [record(k.clear_count, [count], dim=1)]
+
         self._jump_launches = [] if k.apply_jumps is None else [record(
             k.apply_jumps, [self.event_i, self.event_j, self.event_de, self.event_dv, self.event_count, self.x,
                             self.v, self.f, self.paid, self.dt, self.flags, self.params, threads], dim=threads),
-            *(cleared if cleared is not None else [record(k.clear_count, [self.event_count], dim=1)])]
+            *then_cleared(self.event_count)]
         self._exit_launches = [] if k.settle_exits is None else [record(
             k.settle_exits, [self.contact_i, self.contact_j, self.contact_r, self.contact_scale, self.contact_count,
                              self.x, self.event_i, self.event_j, self.event_de, self.event_dv, self.event_count,
                              self.flags, self.params, threads], dim=threads),
-            *(cleared if cleared is not None else [record(k.clear_count, [self.contact_count], dim=1)])]
+            *then_cleared(self.contact_count)]
         nl.record_build()
         self._clear_idle = record(k.clear_idle, [nl.reach_count, self.f, self.potential])
 

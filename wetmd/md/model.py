@@ -32,6 +32,8 @@ from ..units import DIAMETER, MASS
 DT_PER_CONTACT = 30
 """Default steps per core contact of a dry gas: dt = contact_time / 30 (validation/work_precision);
 a wet gas takes its force law's (`STEPS_PER_CONTACT` in `wetmd.kernels.bridge_laws`)."""
+NO_LIMIT = 1 << 30
+"""The level limit of a law that sets none (`law_level_limit`, `contact_level_limit`)."""
 MAX_HELD_OVERLAP = 0.01
 """[d] The deepest the adaptive rule lets a bridge's pull at contact press the cores into
 each other at rest (`MDModel.contact_level_limit`): half the overlap the scene's core has
@@ -275,7 +277,7 @@ class MDModel(FileRecord):
             return 0
         held = self.contact_force
         if held <= 0.0:
-            return 1 << 30
+            return NO_LIMIT
         stiffness = self.stiffness * 2.0 ** self.level  # the scene's
         allowed = self.max_held_overlap if self.core == "linear" else self.max_held_overlap ** 1.5  # as F / k
         return max(0, math.floor(math.log2(allowed * stiffness / held)))
@@ -292,7 +294,7 @@ class MDModel(FileRecord):
         length = bridge_law(self.force_law).steep_length(self.rupture_distance, self.formation_distance,
                                                          self.shell_width, self.contact_angle)
         if length is None:
-            return 1 << 30
+            return NO_LIMIT
         escape = math.sqrt(2.0 * self.rupture_energy / (0.5 * MASS))
         level_zero_dt = self.dt / 2.0 ** (0.5 * self.level)
         steps = length / (escape * level_zero_dt)
