@@ -336,3 +336,35 @@ def test_fractal_trend_joins_a_lone_end_snapshot_to_the_window_before(rng):
     trend = _fractal_trend(masses, radii, times, t0)
     assert [w[:2] for w in trend] == [[100.0, 150.0], [150.0, 250.0]]
     assert [w[2] for w in trend] == pytest.approx([2.0, 3.0], abs=1e-9)
+
+
+def test_snapshot_statistics_of_a_spinning_chain_a_flying_dimer_and_two_singles():
+    """Every number by hand: a straight tetramer (spacing 1) spinning at omega = 0.1 about z,
+    a dimer flying at u = 1, two singles at rest; 12 ruptures so far."""
+    from wetmd.analysis.snapshot import snapshot_statistics
+    from wetmd.scene import Scene
+    from wetmd.units import MASS
+
+    scene = Scene.from_dict({"system": {"n_particles": 8, "boundaries": "walls-z"}})
+    centre = np.full(3, scene.box_length / 2)
+    offsets = np.array([-1.5, -0.5, 0.5, 1.5])
+    points = np.vstack([centre + np.outer(offsets, [1, 0, 0]), centre + [0, 5, 0], centre + [1, 5, 0],
+                        centre + [0, -6, 0], centre + [0, 0, 6]])
+    velocities = np.zeros((8, 3))
+    velocities[:4, 1] = 0.1 * offsets  # omega x r
+    velocities[4:6, 0] = 1.0
+    state = State(points, velocities, scene.box_length, bridges=np.array([(0, 1), (1, 2), (2, 3), (4, 5)]),
+                  ruptures=12)
+    stats = snapshot_statistics(state, scene)
+    rotation = 0.5 * MASS * np.sum(offsets**2) * 0.1**2  # E_rot = I omega^2 / 2, I = m sum r^2
+    kinetic = rotation + 0.5 * 2 * MASS * 1.0**2
+    assert stats["temperature"] == pytest.approx(2 * kinetic / (3 * 8), rel=1e-12)
+    assert stats["bridges_per_particle"] == 1.0
+    assert stats["ruptures_per_particle"] == 1.5
+    assert stats["cluster_count"] == 4
+    assert stats["mean_cluster_mass"] == pytest.approx((16 + 4 + 1 + 1) / 8)
+    assert stats["largest_cluster_coordination"] == 1.5
+    # the chain and the dimer rotate about 2 axes each: T_rot = 2 E_rot / 4; T_tr = sum M V^2 / (3 x 4 clusters)
+    assert stats["T_rot_over_T_tr"] == pytest.approx((2 * rotation / 4) / (2 * MASS * 1.0**2 / 12), rel=1e-9)
+    assert sorted(stats["masses"]) == [1, 1, 2, 4]
+    assert sorted(stats["radii"])[-1] == pytest.approx(np.sqrt(np.mean(offsets**2)), rel=1e-12)

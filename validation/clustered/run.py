@@ -88,17 +88,12 @@ def start_state(job):
 
 
 def statistics_of(state, scene, start) -> dict:
-    from wetmd.analysis import Clusters
-    from wetmd.box import Box
+    """STATISTICS of `state`, its ruptures counted from `start` (the continuation's first state)."""
+    from wetmd.analysis.snapshot import snapshot_statistics
 
-    clusters = Clusters(Box.of(scene), scene.rupture_energy).compute(state)
-    largest = clusters.labels == np.argmax(clusters.masses)
-    n = state.n_particles
-    return {"temperature": 2.0 * state.kinetic_energy() / (3.0 * n),
-            "bridges_per_particle": 2.0 * len(state.bridges) / n,
-            "ruptures_per_particle": (state.ruptures - start.ruptures) / n,
-            "mean_cluster_mass": clusters.mean_mass,
-            "largest_cluster_coordination": float(clusters.coordination()[largest].mean())}
+    stats = snapshot_statistics(state, scene)
+    stats["ruptures_per_particle"] = (state.ruptures - start.ruptures) / state.n_particles
+    return {key: stats[key] for key in STATISTICS}
 
 
 def continuation(job):

@@ -1,28 +1,31 @@
 """The full-MD cross-check: every bridge law of the MD against the event-driven square well.
 
-    python validation/full_md/run.py [--n 4096] [--seeds 3] [--films thin,thick]
-        [--dc 1.01,1.035,1.07] [--laws shell,well,constant,willett,rabinovich] [--t-end 1.0] [--workers 2]
+    python validation/full_md/run.py [--sets to-t0,past-t0] [--seeds 3] [--films thin,thick]
+        [--dc 1.01,1.035,1.07] [--laws well,shell,constant,willett,rabinovich] [--workers 2] [--cached]
 
 The paper's gas in the paper's box (walls in z, phi = 1.95 %, T0 = 45 dE) at each film and
 rupture distance d_c: for each seed the event-driven engine (the square well, the paper's
 model) and the MD with each force law (`md.force_law`; every other MD key at its
-default) run from the same initial state to `--t-end` t0. The square-well laws (`shell`,
-`well`) are the paper's model in the MD; the realistic laws (`constant`, `willett`,
-`rabinovich`: a force over the whole bridge) are what a real bridge does, and their
-difference from the event-driven engine is the result: how good the square well is at
-that d_c. Every run lies in the run cache (`wetmd.study.runs_folder`, study "full_md"),
-reused when complete, resumed when killed; one event-driven run serves every law.
+default) run from the same initial state. Two sets (SETS): to t0 at N = 4096, d_c =
+1.01, 1.035, 1.07, both films; into the clustered gas, to 3 t0 at N = 2000, d_c = 1.07
+(both films) and 1.035 (thin). The square-well laws (`shell`, `well`) are the paper's model
+in the MD; the realistic laws (`constant`, `willett`, `rabinovich`: a force over the whole
+bridge) are what a real bridge does, and their difference from the event-driven engine is
+the result: how good the square well is at that d_c. Every run lies in the run cache
+(`wetmd.study.runs_folder`, study "full_md"), reused when complete, resumed when killed;
+one event-driven run serves every law.
 
-Per (law, film, d_c): t0 fitted on t <= t0/2 (seed by seed, `wetmd.analysis.cooling.fit_t0`)
+Per (law, N, film, d_c): t0 fitted on t <= t0/2 (seed by seed, `wetmd.analysis.cooling.fit_t0`)
 as the paired ratio MD / event-driven; ruptures per particle at t_end (paired difference);
-the rms over samples of T_md / T_ed - 1; each with its paired standard error beside the
-event-driven seed noise. A square-well law agrees when its t0 ratio is within
-T0_TOLERANCE and its ruptures within RUPTURE_TOLERANCE (relative) of the event-driven
-engine's, each plus two paired standard errors; the realistic laws are reported
-(``agrees`` null). Writes report.json (a list of rows), report.md and full_md.png beside
-this file; exits 1 when the default law (`well`) disagrees anywhere. With ``--cached`` it
-runs nothing and reports every (law, film, d_c) asked for whose runs, all seeds and the
-event-driven ones, are complete in the run cache (a set made piece by piece).
+the rms over samples of T_md / T_ed - 1; past t0 also PAST_STATISTICS at t_end; each with
+its paired standard error beside the event-driven seed noise. A square-well law agrees
+when its t0 ratio is within T0_TOLERANCE, its ruptures within RUPTURE_TOLERANCE (relative)
+and, past t0, its T at t_end within T_TOLERANCE of the event-driven engine's, each plus two
+paired standard errors; the realistic laws are reported (``agrees`` null). Writes
+report.json (a list of rows), report.md and full_md.png beside this file; exits 1 when the
+default law (`well`) disagrees anywhere. With ``--cached`` it runs nothing and reports every
+case asked for whose runs, all seeds and the event-driven ones, are complete in the run
+cache (a set made piece by piece).
 """
 
 from __future__ import annotations
@@ -48,24 +51,50 @@ T0_TOLERANCE = 0.02
 RUPTURE_TOLERANCE = 0.01
 """Allowed |ruptures_md / ruptures_ed - 1| at t_end of a square-well law, beside two paired
 standard errors."""
+T_TOLERANCE = 0.05
+"""Allowed |T_md / T_ed - 1| at t_end of a square-well law past t0, beside two paired
+standard errors (validation/clustered's tolerance at 3 t0)."""
+SETS = {  # name: (N, t_end [t0], the (film, d_c) cases)
+    "to-t0": (4096, 1.0, [(film, dc) for film in ("thin", "thick") for dc in (1.01, 1.035, 1.07)]),
+    "past-t0": (2000, 3.0, [("thin", 1.07), ("thick", 1.07), ("thin", 1.035)]),
+}
+"""The two sets of runs: the cooling to t0 at N = 4096 at three d_c, both films; the
+clustered gas to 3 t0 at N = 2000 where the event-driven runs fit this machine."""
 SAMPLE_INTERVAL = 0.01
 """[t0] between samples."""
-OUT_OF_REACH = ("T_diff_3t0", "fractal_dimension_rg_diff", "coordination_diff")
-"""The report's keys past t0 (N = 2000 to 3 t0), not measured here (null)."""
+SNAPSHOT_SPACING = 0.5
+"""[t0] between the full states of a run past t0 (the cluster statistics)."""
+PAST_STATISTICS = {  # statistic at t_end: (report key, relative difference)
+    "temperature": ("T_diff_3t0", True),
+    "bridges_per_particle": ("bridges_per_particle_diff", False),
+    "cluster_count": ("cluster_count_diff", True),
+    "mean_cluster_mass": ("mean_cluster_mass_diff", True),
+    "fractal_dimension_rg": ("fractal_dimension_rg_diff", False),
+    "largest_cluster_coordination": ("coordination_diff", False),
+    "T_rot_over_T_tr": ("T_rot_over_T_tr_diff", False),
+}
+"""The statistics past t0 (a run to t_end > 1 t0), paired MD against event-driven at t_end:
+relative (MD / ED - 1) or absolute (MD - ED). Null in the rows of runs to t0."""
+FRACTAL_FROM = 2.0
+"""[t0] The fractal dimension of a run past t0 pools the clusters of its snapshots from
+this time on (one snapshot of N = 2000 holds too few clusters of mass >= 10)."""
 
 
 def scene_of(n: int, film: str, dc: float, seed: int, t_end: float, law: str | None = None):
-    """One run's scene; `law` None: the event-driven engine's (no md keys)."""
+    """One run's scene; `law` None: the event-driven engine's (no md keys). A run to t0 keeps
+    its first and last states; one past t0 a snapshot every SNAPSHOT_SPACING t0."""
+    snapshots = 2 if t_end <= 1.0 else round(t_end / SNAPSHOT_SPACING) + 1
     return study.scene(system={"n_particles": n, "seed": seed, "boundaries": "walls-z"},
                        capillary={"film": film, "rupture_distance": dc},
-                       run={"t_end": t_end, "sample_interval": SAMPLE_INTERVAL, "snapshots": 2},
+                       run={"t_end": t_end, "sample_interval": SAMPLE_INTERVAL, "snapshots": snapshots},
                        md={"force_law": law} if law else {})
 
 
-def run_path(n: int, film: str, dc: float, seed: int, law: str | None) -> Path:
+def run_path(n: int, film: str, dc: float, seed: int, law: str | None, t_end: float = 1.0) -> Path:
     """One run's file in the run cache; `law` None: the event-driven engine's."""
     tag = f"md-{law}" if law else "ed"
-    return study.runs_folder(STUDY) / f"{tag}-n{n}-{film}-dc{dc}-seed{seed}.h5md"
+    reach = "" if t_end == 1.0 else f"-to{t_end:g}t0"
+    return study.runs_folder(STUDY) / f"{tag}-n{n}-{film}-dc{dc}-seed{seed}{reach}.h5md"
 
 
 def one(job) -> tuple:
@@ -76,20 +105,35 @@ def one(job) -> tuple:
     n, film, dc, seed, t_end, law = job
     scene = scene_of(n, film, dc, seed, t_end, law)
     engine = "md" if law else "ed"
-    path = run_path(n, film, dc, seed, law)
+    path = run_path(n, film, dc, seed, law, t_end)
     _, wall = study.ensure(scene, engine, path, label=f"full_md {law or 'ed'}")
     with RunFile(path) as run:
         t, temperature = run.observable("temperature")
         _, ruptures = run.observable("rupture_count")
+        past = past_statistics(run, scene) if t_end > 1.0 else None
     t0 = fit_t0(t, temperature, scene["system"]["temperature"], 0.5 * scene.t0)
     return job, {"time": t, "temperature": temperature, "ruptures_per_particle": float(ruptures[-1]) / n,
-                 "t0": t0, "wall_s": wall}
+                 "t0": t0, "wall_s": wall, "past": past}
 
 
-def row(law: str, film: str, dc: float, n: int, runs: dict, seeds: list[int], commit: str) -> dict:
-    """The report row of one law at one (film, d_c): paired against the event-driven runs."""
-    ed = [runs[(film, dc, s, None)] for s in seeds]
-    md = [runs[(film, dc, s, law)] for s in seeds]
+def past_statistics(run, scene) -> dict:
+    """PAST_STATISTICS of a run past t0: each at its last snapshot (t_end), the fractal
+    dimension over the clusters of its snapshots from FRACTAL_FROM t0 on."""
+    from wetmd.analysis import fractal_dimension
+    from wetmd.analysis.snapshot import snapshot_statistics
+
+    late = [snapshot_statistics(run.snapshot(k), scene) for k, time in enumerate(run.snapshot_times())
+            if time >= FRACTAL_FROM * scene.t0 * (1 - 1e-9)]
+    stats = {key: late[-1][key] for key in PAST_STATISTICS if key in late[-1]}
+    stats["fractal_dimension_rg"] = fractal_dimension(np.concatenate([s["masses"] for s in late]),
+                                                      np.concatenate([s["radii"] for s in late]))
+    return stats
+
+
+def row(law: str, film: str, dc: float, n: int, t_end: float, runs: dict, seeds: list[int], commit: str) -> dict:
+    """The report row of one law at one (N, film, d_c): paired against the event-driven runs."""
+    ed = [runs[(n, film, dc, s, None)] for s in seeds]
+    md = [runs[(n, film, dc, s, law)] for s in seeds]
     t0 = study.paired_difference([m["t0"] for m in md], [e["t0"] for e in ed])
     ruptures = study.paired_difference([m["ruptures_per_particle"] for m in md],
                                        [e["ruptures_per_particle"] for e in ed], relative=False)
@@ -97,31 +141,56 @@ def row(law: str, film: str, dc: float, n: int, runs: dict, seeds: list[int], co
                                                 [e["ruptures_per_particle"] for e in ed])
     rms = [float(np.sqrt(np.mean((np.interp(e["time"], m["time"], m["temperature"]) / e["temperature"] - 1) ** 2)))
            for m, e in zip(md, ed)]
+    past = past_rows(md, ed)
     agrees = None
     if law in SQUARE_WELL_LAWS:
-        agrees = bool(abs(t0["difference"]) <= T0_TOLERANCE + 2 * np.nan_to_num(t0["paired_se"])
-                      and abs(ruptures_relative["difference"])
-                      <= RUPTURE_TOLERANCE + 2 * np.nan_to_num(ruptures_relative["paired_se"]))
+        agrees = bool(within(t0["difference"], t0["paired_se"], T0_TOLERANCE)
+                      and within(ruptures_relative["difference"], ruptures_relative["paired_se"], RUPTURE_TOLERANCE)
+                      and (past["T_diff_3t0"] is None or within(past["T_diff_3t0"], past["T_diff_3t0_se"],
+                                                                T_TOLERANCE)))
     return {"force_law": law, "film": film, "rupture_distance": dc, "n_particles": n, "boundaries": "walls-z",
             "seeds": len(seeds), "t0_md_over_ed": 1.0 + t0["difference"], "t0_md_over_ed_se": t0["paired_se"],
             "t0_ed_noise": t0["reference_noise"], "ruptures_per_particle_diff": ruptures["difference"],
             "ruptures_per_particle_diff_se": ruptures["paired_se"],
             "ruptures_per_particle_ed": ruptures["reference"], "ruptures_ed_noise": ruptures["reference_noise"],
             "rms_T_deviation": float(np.mean(rms)), "md_wall_s": float(np.mean([m["wall_s"] for m in md])),
-            "ed_wall_s": float(np.mean([e["wall_s"] for e in ed])),
-            **{key: None for key in OUT_OF_REACH}, "agrees": agrees, "commit": commit}
+            "ed_wall_s": float(np.mean([e["wall_s"] for e in ed])), "t_end_t0": t_end,
+            **past, "agrees": agrees, "commit": commit}
+
+
+def within(difference: float, paired_se: float, tolerance: float) -> bool:
+    """|difference| within `tolerance` plus two paired standard errors."""
+    return abs(difference) <= tolerance + 2 * np.nan_to_num(paired_se)
+
+
+def past_rows(md: list[dict], ed: list[dict]) -> dict:
+    """The report keys of PAST_STATISTICS (null for runs to t0): each paired difference, with
+    ``KEY_se`` its standard error and ``KEY_ed``, ``KEY_ed_noise`` the event-driven value and
+    seed noise."""
+    keys = {}
+    for stat, (key, relative) in PAST_STATISTICS.items():
+        if md[0]["past"] is None:
+            keys.update({key: None, f"{key}_se": None, f"{key}_ed": None, f"{key}_ed_noise": None})
+            continue
+        d = study.paired_difference([m["past"][stat] for m in md], [e["past"][stat] for e in ed], relative)
+        keys.update({key: d["difference"], f"{key}_se": d["paired_se"], f"{key}_ed": d["reference"],
+                     f"{key}_ed_noise": d["reference_noise"]})
+    return keys
 
 
 def figure(rows: list[dict]):
     """t0 ratio and rupture difference against d_c, one line per (law, film)."""
     plt = study.pyplot()
     fig, (left, right) = plt.subplots(1, 2, figsize=(11, 4.2))
-    keys = sorted({(r["force_law"], r["film"]) for r in rows}, key=lambda k: (LAWS.index(k[0]), k[1]))
-    for k, (law, film) in enumerate(keys):
-        mine = sorted((r for r in rows if (r["force_law"], r["film"]) == (law, film)), key=lambda r: r["rupture_distance"])
+    keys = sorted({(r["force_law"], r["film"], r["n_particles"]) for r in rows},
+                  key=lambda k: (LAWS.index(k[0]), k[1], -k[2]))
+    for law, film, n in keys:
+        mine = sorted((r for r in rows if (r["force_law"], r["film"], r["n_particles"]) == (law, film, n)),
+                      key=lambda r: r["rupture_distance"])
         dc = [r["rupture_distance"] for r in mine]
-        style = dict(color=f"C{LAWS.index(law)}", ls="-" if film == "thin" else "--", marker="o", ms=3,
-                     label=f"{law}, {film}")
+        past = mine[0]["t_end_t0"] > 1.0
+        style = dict(color=f"C{LAWS.index(law)}", ls="-" if film == "thin" else "--", marker="s" if past else "o",
+                     ms=3, mfc="none" if past else None, label=f"{law}, {film}, N = {n} to {mine[0]['t_end_t0']:g} t0")
         left.errorbar(dc, [r["t0_md_over_ed"] for r in mine], yerr=[2 * np.nan_to_num(r["t0_md_over_ed_se"])
                                                                    for r in mine], capsize=2, **style)
         right.errorbar(dc, [r["ruptures_per_particle_diff"] for r in mine],
@@ -136,56 +205,79 @@ def figure(rows: list[dict]):
     return fig
 
 
+def table(rows: list[dict]) -> list[str]:
+    """The markdown table of the rows of one set: t0, ruptures, rms T; past t0 also T, bridges,
+    clusters, D_f, coordination and T_rot / T_tr at t_end."""
+    head = "| law | film | d_c | t0 MD / ED | ruptures per particle, MD - ED (ED's) | rms T deviation | "
+    past = rows[0]["T_diff_3t0"] is not None
+    if past:
+        head += "".join(f"{key} | " for key, _ in PAST_STATISTICS.values())
+    lines = [head + "MD / ED wall s | agrees |", "|" + " --- |" * (head.count("|") + 1)]
+    for r in rows:
+        agrees = "reported" if r["agrees"] is None else "yes" if r["agrees"] else "NO"
+        cells = [r["force_law"], r["film"], f"{r['rupture_distance']}",
+                 f"{r['t0_md_over_ed']:.4f} +- {r['t0_md_over_ed_se']:.4f} [{r['t0_ed_noise']:.4f}]",
+                 f"{r['ruptures_per_particle_diff']:+.3f} +- {r['ruptures_per_particle_diff_se']:.3f} "
+                 f"({r['ruptures_per_particle_ed']:.2f} [{r['ruptures_ed_noise']:.3f}])", f"{r['rms_T_deviation']:.4f}"]
+        if past:
+            cells += [f"{r[key]:+.3g} +- {r[key + '_se']:.2g} [{r[key + '_ed_noise']:.2g}]"
+                      for key, _ in PAST_STATISTICS.values()]
+        cells += [f"{r['md_wall_s']:.0f} / {r['ed_wall_s']:.0f}", agrees]
+        lines.append("| " + " | ".join(cells) + " |")
+    return lines
+
+
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--n", type=int, default=4096)
+    parser.add_argument("--sets", default=",".join(SETS), help=f"which of {', '.join(SETS)}")
     parser.add_argument("--seeds", type=int, default=3)
-    parser.add_argument("--films", default="thin,thick")
-    parser.add_argument("--dc", default="1.01,1.035,1.07")
+    parser.add_argument("--films", default="thin,thick", help="only these films of each set")
+    parser.add_argument("--dc", default=None, help="only these d_c of each set (comma-separated)")
     parser.add_argument("--laws", default=",".join(LAWS))
-    parser.add_argument("--t-end", type=float, default=1.0, help="[t0]")
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--cached", action="store_true",
                         help="run nothing: report the cases whose runs are all complete in the run cache")
     args = parser.parse_args(argv)
-    laws, films = study.listed(parser, "--laws", args.laws, LAWS), study.listed(parser, "--films", args.films,
-                                                                               ("thin", "thick"))
+    sets = study.listed(parser, "--sets", args.sets, tuple(SETS))
+    laws = study.listed(parser, "--laws", args.laws, LAWS)
+    films = study.listed(parser, "--films", args.films, ("thin", "thick"))
     if args.seeds < 2:
         parser.error(f"--seeds {args.seeds}: at least 2 (the paired standard errors)")
-    values, seeds = [float(v) for v in args.dc.split(",")], list(range(1, args.seeds + 1))
+    dcs, seeds = None if args.dc is None else [float(v) for v in args.dc.split(",")], list(range(1, args.seeds + 1))
+    cases = [(name, n, t_end, film, dc) for name in sets for n, t_end, chosen in [SETS[name]]
+             for film, dc in chosen if film in films and (dcs is None or dc in dcs)]
     # the event-driven runs first: the longest jobs, shared by every law
-    jobs = [(args.n, film, dc, seed, args.t_end, law) for law in [None, *laws] for film in films for dc in values
+    jobs = [(n, film, dc, seed, t_end, law) for law in [None, *laws] for _, n, t_end, film, dc in cases
             for seed in seeds]
     if args.cached:
         from wetmd.runner import is_complete
 
-        jobs = [job for job in jobs if is_complete(run_path(*job[:4], job[5]), scene_of(*job))]
+        jobs = [job for job in jobs if is_complete(run_path(*job[:4], job[5], job[4]), scene_of(*job))]
     with ProcessPoolExecutor(args.workers) as pool:
-        runs = {(job[1], job[2], job[3], job[5]): result for job, result in pool.map(one, jobs)}
+        runs = {(job[0], job[1], job[2], job[3], job[5]): result for job, result in pool.map(one, jobs)}
     made = study.provenance(__file__, argv)
-    rows = [row(law, film, dc, args.n, runs, seeds, made["commit"]) for law in laws for film in films
-            for dc in values if all((film, dc, s, k) in runs for s in seeds for k in (None, law))]
     lines = ["# The full-MD cross-check: every bridge law against the event-driven square well", "",
-             f"`{made['command']}`; commit {made['commit']}, wetmd {made['version']}. N = {args.n}, phi = 1.95 %, "
-             f"walls in z, {args.seeds} seeds, to {args.t_end:g} t0; every MD key but the law at its default. "
-             "Paired over seeds (the same initial states): mean +- standard error [event-driven seed noise].", "",
-             "| law | film | d_c | t0 MD / ED | ruptures per particle, MD - ED (ED's) | rms T deviation | "
-             "MD / ED wall s | agrees |", "| --- | --- | --- | --- | --- | --- | --- | --- |"]
-    for r in rows:
-        agrees = "reported" if r["agrees"] is None else "yes" if r["agrees"] else "NO"
-        lines.append(f"| {r['force_law']} | {r['film']} | {r['rupture_distance']} | {r['t0_md_over_ed']:.4f} +- "
-                     f"{r['t0_md_over_ed_se']:.4f} [{r['t0_ed_noise']:.4f}] | {r['ruptures_per_particle_diff']:+.3f} "
-                     f"+- {r['ruptures_per_particle_diff_se']:.3f} ({r['ruptures_per_particle_ed']:.2f} "
-                     f"[{r['ruptures_ed_noise']:.3f}]) | {r['rms_T_deviation']:.4f} | {r['md_wall_s']:.0f} / "
-                     f"{r['ed_wall_s']:.0f} | {agrees} |")
-    failed = [f"{r['force_law']} {r['film']} d_c = {r['rupture_distance']}" for r in rows
+             f"`{made['command']}`; commit {made['commit']}, wetmd {made['version']}. phi = 1.95 %, walls in z, "
+             f"{args.seeds} seeds; every MD key but the law at its default. Paired over seeds (the same initial "
+             "states): mean +- standard error [event-driven seed noise]."]
+    rows = []
+    for name in sets:
+        n, t_end, _ = SETS[name]
+        mine = [row(law, film, dc, n, t_end, runs, seeds, made["commit"]) for law in laws
+                for set_name, _, _, film, dc in cases if set_name == name
+                if all((n, film, dc, s, k) in runs for s in seeds for k in (None, law))]
+        if mine:
+            lines += ["", f"## {name}: N = {n}, to {t_end:g} t0", "", *table(mine)]
+        rows += mine
+    failed = [f"{r['force_law']} {r['film']} d_c = {r['rupture_distance']} N = {r['n_particles']}" for r in rows
               if r["force_law"] == CHECKED and r["agrees"] is False]
     line, status = study.verdict(failed, f" by the {CHECKED} law")
     lines += ["", f"Square-well laws: t0 within {T0_TOLERANCE:.0%} and ruptures within {RUPTURE_TOLERANCE:.0%} of the "
-                  f"event-driven engine's, each beside two paired standard errors. Not measured here (null in "
-                  f"report.json): {', '.join(OUT_OF_REACH)} (N = 2000 to 3 t0). {line}"]
-    study.write_report(HERE, "report", [{**r, "scene": scene_of(args.n, r["film"], r["rupture_distance"], 1,
-                                                                 args.t_end, r["force_law"]).to_dict()}
+                  f"event-driven engine's, past t0 also T at t_end within {T_TOLERANCE:.0%}, each beside two paired "
+                  f"standard errors. Past t0 the statistics are at t_end (relative: T, cluster count, mean mass; "
+                  f"absolute: the rest); D_f pools the snapshots from {FRACTAL_FROM:g} t0 on. {line}"]
+    study.write_report(HERE, "report", [{**r, "scene": scene_of(r["n_particles"], r["film"], r["rupture_distance"], 1,
+                                                                 r["t_end_t0"], r["force_law"]).to_dict()}
                                         for r in rows], lines, {"full_md.png": figure(rows)})
     return status
 
