@@ -165,16 +165,22 @@ def within(difference: float, paired_se: float, tolerance: float) -> bool:
 
 def past_rows(md: list[dict], ed: list[dict]) -> dict:
     """The report keys of PAST_STATISTICS (null for runs to t0): each paired difference, with
-    ``KEY_se`` its standard error and ``KEY_ed``, ``KEY_ed_noise`` the event-driven value and
-    seed noise."""
+    ``KEY_se`` its standard error, ``KEY_ed`` and ``KEY_ed_noise`` the event-driven value and
+    seed noise, ``KEY_seeds`` the seeds where both runs define it."""
     keys = {}
     for stat, (key, relative) in PAST_STATISTICS.items():
         if md[0]["past"] is None:
-            keys.update({key: None, f"{key}_se": None, f"{key}_ed": None, f"{key}_ed_noise": None})
+            keys.update({key: None, f"{key}_se": None, f"{key}_ed": None, f"{key}_ed_noise": None, f"{key}_seeds": 0})
             continue
-        d = study.paired_difference([m["past"][stat] for m in md], [e["past"][stat] for e in ed], relative)
+        # a statistic undefined in a run (D_f with too few clusters: NaN) leaves that seed's pair out
+        pairs = [(m["past"][stat], e["past"][stat]) for m, e in zip(md, ed)
+                 if np.isfinite(m["past"][stat]) and np.isfinite(e["past"][stat])]
+        if not pairs:
+            keys.update({key: None, f"{key}_se": None, f"{key}_ed": None, f"{key}_ed_noise": None, f"{key}_seeds": 0})
+            continue
+        d = study.paired_difference(*zip(*pairs), relative=relative)
         keys.update({key: d["difference"], f"{key}_se": d["paired_se"], f"{key}_ed": d["reference"],
-                     f"{key}_ed_noise": d["reference_noise"]})
+                     f"{key}_ed_noise": d["reference_noise"], f"{key}_seeds": len(pairs)})
     return keys
 
 
@@ -220,7 +226,9 @@ def table(rows: list[dict]) -> list[str]:
                  f"{r['ruptures_per_particle_diff']:+.3f} +- {r['ruptures_per_particle_diff_se']:.3f} "
                  f"({r['ruptures_per_particle_ed']:.2f} [{r['ruptures_ed_noise']:.3f}])", f"{r['rms_T_deviation']:.4f}"]
         if past:
-            cells += [f"{r[key]:+.3g} +- {r[key + '_se']:.2g} [{r[key + '_ed_noise']:.2g}]"
+            cells += ["undefined" if r[key] is None else f"{r[key]:+.3g} +- {r[key + '_se']:.2g} "
+                      f"[{r[key + '_ed_noise']:.2g}]" + ("" if r[key + "_seeds"] == r["seeds"] else
+                                                         f" ({r[key + '_seeds']} seeds)")
                       for key, _ in PAST_STATISTICS.values()]
         cells += [f"{r['md_wall_s']:.0f} / {r['ed_wall_s']:.0f}", agrees]
         lines.append("| " + " | ".join(cells) + " |")

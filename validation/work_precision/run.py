@@ -228,6 +228,7 @@ def write(results, out: Path):
 ERRORS = [  # (key in a point, noise key, axis label)
     ("rms_dev_T", "noise_rms_dev_T", "rms of T_md / T_ED - 1"),
     ("t0_rel_error", "noise_t0_rel", "|t0 error| (relative)"),
+    ("ruptures_per_particle_error", "noise_ruptures_per_particle", "|ruptures per particle error| at t_end"),
 ]
 
 
