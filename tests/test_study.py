@@ -87,6 +87,29 @@ def test_ensure_reuses_a_complete_run_and_reads_its_wall_time(tmp_path):
     assert again != first and same == wall == study.wall_time(path) and wall > 0
 
 
+def test_ensure_raises_a_stored_failure_again_without_rerunning_it(tmp_path, monkeypatch):
+    """A run that stopped as untrustworthy stops the same way again: ensure raises its error
+    from the file; the same scene with a looser guard runs."""
+    from wetmd import runner
+    from wetmd.errors import SimulationError
+
+    strict = Scene.from_dict({"system": {"n_particles": 20}, "run": {"t_end": 0.02, "snapshots": 2},
+                              "md": {"energy_tolerance": 1e-15}})
+    path = tmp_path / "md.h5md"
+    with pytest.raises(SimulationError, match="energy balance"):
+        study.ensure(strict, "md", path)
+    assert runner.failure(path, strict).startswith("failed: energy balance")
+    made = runner.run_to_file
+    monkeypatch.setattr(runner, "run_to_file", lambda *a, **k: pytest.fail("a stored failure was rerun"))
+    with pytest.raises(SimulationError, match="made before|energy balance"):
+        study.ensure(strict, "md", path)
+    monkeypatch.setattr(runner, "run_to_file", made)
+    looser = strict.replace(md={"energy_tolerance": 0.02})
+    assert runner.failure(path, looser) is None
+    # its checkpoint (from before the stop) is resumed under the looser guard
+    assert study.ensure(looser, "md", path)[0] == "resumed" and runner.is_complete(path, looser)
+
+
 def test_scene_is_the_default_with_the_given_sections():
     made = study.scene(system={"n_particles": 64}, capillary={"film": "thick"})
     assert made.n_particles == 64 and made["capillary"]["film"] == "thick"

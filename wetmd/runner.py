@@ -127,22 +127,36 @@ def is_complete(path: str | Path, scene: Scene | None = None) -> bool:
     and the same resolved model but for the guards (`model_class`: defaults can change
     between versions; an event-driven file from before its model was recorded counts as
     made with the scene's). A rerun reuses only such files."""
+    return _status_of(path, scene) == "complete"
+
+
+def failure(path: str | Path, scene: Scene) -> str | None:
+    """The status ("failed: ...") of `path` where it is a run of `scene` (as `is_complete`
+    reads it) that stopped as untrustworthy (`wetmd.errors.SimulationError`), else None."""
+    status = _status_of(path, scene, same_guards=True)  # a stricter guard's stop says nothing of a looser one
+    return status if status is not None and status.startswith("failed") else None
+
+
+def _status_of(path: str | Path, scene: Scene | None, same_guards: bool = False) -> str | None:
+    """The status of the run file `path` if it was made with `scene` (any run file if None;
+    with `same_guards` the MD's guards too must be the scene's), else None."""
     try:
         with RunFile(path) as run:
-            if run.metadata.get("status") != "complete":
-                return False
+            status = run.metadata.get("status")
             if scene is None:
-                return True
+                return status
             engine = run.metadata.get("engine")
             if engine not in ENGINES or not covers(run.scene, scene, engine):
-                return False
+                return None
             model = model_class(engine)
             made = model.from_metadata(run.metadata)
             if made is None:
-                return engine == "ed"
-            return _unguarded(made) == _unguarded(model.of(scene))
+                return status if engine == "ed" else None
+            wanted = model.of(scene)
+            same = made == wanted if same_guards else _unguarded(made) == _unguarded(wanted)
+            return status if same else None
     except ValueError:
-        return False
+        return None
 
 
 def model_class(engine: str):

@@ -79,10 +79,17 @@ def ensure(scene, engine: str, path: str | Path, state=None, label: str = "study
     """Make or reuse one run (`wetmd.runner.ensure_run`: reused when complete, resumed when
     killed) and return what was done and the run's own wall time [s]. A failure is printed
     with its traceback under `label` (a worker process's error would otherwise lose it)
-    and raised again."""
-    from wetmd.runner import ensure_run
+    and raised again. A run of `scene` that stopped as untrustworthy before is not made
+    again (the same scene stops the same way): its `SimulationError` is raised from the
+    file (delete the file to retry)."""
+    from wetmd.errors import SimulationError
+    from wetmd.runner import ensure_run, failure
 
     path = Path(path)
+    stopped = failure(path, scene)
+    if stopped is not None:
+        print(f"{label}: {path.name}: {stopped} (made before)", flush=True)
+        raise SimulationError(f"{path.name}: {stopped}")
     try:
         what = ensure_run(scene, engine, path, state)
     except Exception:

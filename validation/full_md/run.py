@@ -75,6 +75,10 @@ PAST_STATISTICS = {  # statistic at t_end: (report key, relative difference)
 }
 """The statistics past t0 (a run to t_end > 1 t0), paired MD against event-driven at t_end:
 relative (MD / ED - 1) or absolute (MD - ED). Null in the rows of runs to t0."""
+ROW_NUMBERS = ("t0_md_over_ed", "t0_md_over_ed_se", "t0_ed_noise", "ruptures_per_particle_diff",
+               "ruptures_per_particle_diff_se", "ruptures_per_particle_ed", "ruptures_ed_noise", "rms_T_deviation",
+               "md_wall_s", "ed_wall_s")
+"""The numbers of a row besides PAST_STATISTICS' (null where a run stopped)."""
 FRACTAL_FROM = 2.0
 """[t0] The fractal dimension of a run past t0 pools the clusters of its snapshots from
 this time on (one snapshot of N = 2000 holds too few clusters of mass >= 10)."""
@@ -100,13 +104,17 @@ def run_path(n: int, film: str, dc: float, seed: int, law: str | None, t_end: fl
 def one(job) -> tuple:
     """Make or reuse one run; its T(t), rupture count at the end, t0 fit and wall time."""
     from wetmd.analysis.cooling import fit_t0
+    from wetmd.errors import SimulationError
     from wetmd.io.h5md import RunFile
 
     n, film, dc, seed, t_end, law = job
     scene = scene_of(n, film, dc, seed, t_end, law)
     engine = "md" if law else "ed"
     path = run_path(n, film, dc, seed, law, t_end)
-    _, wall = study.ensure(scene, engine, path, label=f"full_md {law or 'ed'}")
+    try:
+        _, wall = study.ensure(scene, engine, path, label=f"full_md {law or 'ed'}")
+    except SimulationError as err:  # a law that cannot run this gas at its defaults: a result
+        return job, {"stopped": str(err)}
     with RunFile(path) as run:
         t, temperature = run.observable("temperature")
         _, ruptures = run.observable("rupture_count")
@@ -131,9 +139,17 @@ def past_statistics(run, scene) -> dict:
 
 
 def row(law: str, film: str, dc: float, n: int, t_end: float, runs: dict, seeds: list[int], commit: str) -> dict:
-    """The report row of one law at one (N, film, d_c): paired against the event-driven runs."""
+    """The report row of one law at one (N, film, d_c): paired against the event-driven runs;
+    where a run of the law stopped (`wetmd.errors.SimulationError`), its message, every
+    number null and a square-well law disagreeing."""
     ed = [runs[(n, film, dc, s, None)] for s in seeds]
     md = [runs[(n, film, dc, s, law)] for s in seeds]
+    stops = [f"seed {s}: {m['stopped']}" for s, m in zip(seeds, md) if "stopped" in m]
+    if stops:
+        return {"force_law": law, "film": film, "rupture_distance": dc, "n_particles": n, "boundaries": "walls-z",
+                "seeds": len(seeds), "t_end_t0": t_end, "stopped": "; ".join(stops),
+                **{key: None for key in ROW_NUMBERS}, **{key: None for key in past_rows(None, None)},
+                "agrees": False if law in SQUARE_WELL_LAWS else None, "commit": commit}
     t0 = study.paired_difference([m["t0"] for m in md], [e["t0"] for e in ed])
     ruptures = study.paired_difference([m["ruptures_per_particle"] for m in md],
                                        [e["ruptures_per_particle"] for e in ed], relative=False)
@@ -154,7 +170,7 @@ def row(law: str, film: str, dc: float, n: int, t_end: float, runs: dict, seeds:
             "ruptures_per_particle_diff_se": ruptures["paired_se"],
             "ruptures_per_particle_ed": ruptures["reference"], "ruptures_ed_noise": ruptures["reference_noise"],
             "rms_T_deviation": float(np.mean(rms)), "md_wall_s": float(np.mean([m["wall_s"] for m in md])),
-            "ed_wall_s": float(np.mean([e["wall_s"] for e in ed])), "t_end_t0": t_end,
+            "ed_wall_s": float(np.mean([e["wall_s"] for e in ed])), "t_end_t0": t_end, "stopped": None,
             **past, "agrees": agrees, "commit": commit}
 
 
@@ -164,12 +180,12 @@ def within(difference: float, paired_se: float, tolerance: float) -> bool:
 
 
 def past_rows(md: list[dict], ed: list[dict]) -> dict:
-    """The report keys of PAST_STATISTICS (null for runs to t0): each paired difference, with
+    """The report keys of PAST_STATISTICS (null for runs to t0, or `md` None): each paired difference, with
     ``KEY_se`` its standard error, ``KEY_ed`` and ``KEY_ed_noise`` the event-driven value and
     seed noise, ``KEY_seeds`` the seeds where both runs define it."""
     keys = {}
     for stat, (key, relative) in PAST_STATISTICS.items():
-        if md[0]["past"] is None:
+        if md is None or md[0]["past"] is None:
             keys.update({key: None, f"{key}_se": None, f"{key}_ed": None, f"{key}_ed_noise": None, f"{key}_seeds": 0})
             continue
         # a statistic undefined in a run (D_f with too few clusters: NaN) leaves that seed's pair out
@@ -188,6 +204,7 @@ def figure(rows: list[dict]):
     """t0 ratio and rupture difference against d_c, one line per (law, film)."""
     plt = study.pyplot()
     fig, (left, right) = plt.subplots(1, 2, figsize=(11, 4.2))
+    rows = [r for r in rows if not r["stopped"]]
     keys = sorted({(r["force_law"], r["film"], r["n_particles"]) for r in rows},
                   key=lambda k: (LAWS.index(k[0]), k[1], -k[2]))
     for law, film, n in keys:
@@ -215,12 +232,16 @@ def table(rows: list[dict]) -> list[str]:
     """The markdown table of the rows of one set: t0, ruptures, rms T; past t0 also T, bridges,
     clusters, D_f, coordination and T_rot / T_tr at t_end."""
     head = "| law | film | d_c | t0 MD / ED | ruptures per particle, MD - ED (ED's) | rms T deviation | "
-    past = rows[0]["T_diff_3t0"] is not None
+    past = rows[0]["t_end_t0"] > 1.0
     if past:
         head += "".join(f"{key} | " for key, _ in PAST_STATISTICS.values())
     lines = [head + "MD / ED wall s | agrees |", "|" + " --- |" * (head.count("|") + 1)]
     for r in rows:
         agrees = "reported" if r["agrees"] is None else "yes" if r["agrees"] else "NO"
+        if r.get("stopped"):
+            lines.append(f"| {r['force_law']} | {r['film']} | {r['rupture_distance']} | stopped: {r['stopped']} | "
+                         + "|" * (head.count("|") - 6) + f" {agrees} |")
+            continue
         cells = [r["force_law"], r["film"], f"{r['rupture_distance']}",
                  f"{r['t0_md_over_ed']:.4f} +- {r['t0_md_over_ed_se']:.4f} [{r['t0_ed_noise']:.4f}]",
                  f"{r['ruptures_per_particle_diff']:+.3f} +- {r['ruptures_per_particle_diff_se']:.3f} "
@@ -258,9 +279,10 @@ def main(argv=None):
     jobs = [(n, film, dc, seed, t_end, law) for law in [None, *laws] for _, n, t_end, film, dc in cases
             for seed in seeds]
     if args.cached:
-        from wetmd.runner import is_complete
+        from wetmd.runner import failure, is_complete
 
-        jobs = [job for job in jobs if is_complete(run_path(*job[:4], job[5], job[4]), scene_of(*job))]
+        jobs = [job for job in jobs if is_complete(run_path(*job[:4], job[5], job[4]), scene_of(*job))
+                or failure(run_path(*job[:4], job[5], job[4]), scene_of(*job))]
     with ProcessPoolExecutor(args.workers) as pool:
         runs = {(job[0], job[1], job[2], job[3], job[5]): result for job, result in pool.map(one, jobs)}
     made = study.provenance(__file__, argv)

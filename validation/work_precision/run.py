@@ -1,7 +1,7 @@
 """Work-precision of the MD: run time against error, measured against the event-driven reference.
 
     python validation/work_precision/run.py [--t-end 3.0] [--films thin,thick]
-        [--thin-points all] [--thick-points 0,1,4,6] [--workers 1] [--out DIR]
+        [--thin-points all] [--thick-points 0,1,2,3,4,6] [--workers 1] [--out DIR]
 
 For each film, the reference is the event-driven engine's runs of the full-MD study's set
 past t0 (validation/full_md, SETS["past-t0"]: the default scene at N = 2000, d_c = 1.07,
@@ -168,7 +168,7 @@ def main(argv=None):
     parser.add_argument("--t-end", type=float, default=3.0, help="[t0], at most the reference's 3")
     parser.add_argument("--films", default="thin,thick")
     parser.add_argument("--thin-points", default="all", help="indices into POINTS run for the thin film")
-    parser.add_argument("--thick-points", default="0,1,4,6", help="indices into POINTS run for the thick film")
+    parser.add_argument("--thick-points", default="0,1,2,3,4,6", help="indices into POINTS run for the thick film")
     parser.add_argument("--workers", type=int, default=1)
     parser.add_argument("--out", default=str(HERE), help="folder of the report")
     args = parser.parse_args(argv)
