@@ -80,7 +80,7 @@ def curve(path, t_end: float):
     with RunFile(path) as run:
         t, temperature = run.observable("temperature")
         _, ruptures = run.observable("rupture_count")
-    keep = (t > 0) & (t <= t_end * (1 + 1e-9))
+    keep = (t > 0) & (t <= t_end * (1 + 1e-6))  # the MD samples at its steps: within rounding of t_end
     return t[keep], temperature[keep], np.asarray(ruptures, dtype=float)[keep]
 
 
@@ -201,7 +201,7 @@ def main(argv=None):
             point = md[(film, index, args.t_end)]
             row = {key: point[key] for key in ("label", "dt", "status", "wall_s_per_time") if key in point}
             if point["status"] == "ok":
-                t = point["temperature"]
+                t = np.interp(times, point["time"], point["temperature"])  # the MD's times are its steps
                 row.update({
                     "rms_dev_T": rms_dev(t, ref["T_ref"]),
                     "max_dev_T": float(np.max(np.abs(t / ref["T_ref"] - 1))),
