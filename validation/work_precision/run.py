@@ -56,6 +56,8 @@ POINTS = [  # (label, md keys, steps per core contact: None for the law's defaul
     ("skin 0.6", {"skin": 0.6}, None),
 ]
 EARLY = 0.5  # t0 is fitted on t <= EARLY * t0 (theory)
+SQUARE_WELL_LAWS = ("well", "shell")
+"""The laws that model the event-driven square well: their differences from it are errors."""
 
 
 def full_md():
@@ -112,7 +114,7 @@ def run_point(job) -> dict:
     film, index, t_end = job
     scene = point_scene(film, index, t_end)
     path = point_path(film, index, t_end, scene)
-    row = {"label": POINTS[index][0], "dt": MDModel.of(scene).dt}
+    row = {"label": POINTS[index][0], "force_law": scene["md"]["force_law"], "dt": MDModel.of(scene).dt}
     try:
         study.ensure(scene, "md", path, label=f"work_precision {film} point {index}")
     except SimulationError as err:  # a knob that breaks the run (a core too soft) is a result
@@ -199,7 +201,7 @@ def main(argv=None):
         rows = []
         for index in chosen[film]:
             point = md[(film, index, args.t_end)]
-            row = {key: point[key] for key in ("label", "dt", "status", "wall_s_per_time") if key in point}
+            row = {key: point[key] for key in ("label", "force_law", "dt", "status", "wall_s_per_time") if key in point}
             if point["status"] == "ok":
                 t = np.interp(times, point["time"], point["temperature"])  # the MD's times are its steps
                 row.update({
@@ -247,9 +249,12 @@ def draw(results):
         for row, (key, noise_key, label) in enumerate(ERRORS):
             ax = axes[row][column]
             error = np.abs([p[key] for p in ok])
-            front = pareto(cost, error)
-            ax.loglog(cost, error, "o")
-            ax.loglog(cost[front], error[front], "r-", label="Pareto front")
+            # the realistic laws differ from the square well by their physics: off the front
+            well = np.array([p["force_law"] in SQUARE_WELL_LAWS for p in ok])
+            front = np.flatnonzero(well)[pareto(cost[well], error[well])]
+            ax.loglog(cost[well], error[well], "o", label="the square well (well, shell laws)")
+            ax.loglog(cost[~well], error[~well], "x", color="0.4", label="realistic laws (physics, not error)")
+            ax.loglog(cost[front], error[front], "r-", label="Pareto front of the square well")
             for p, c, e in zip(ok, cost, error):
                 ax.annotate(p["label"], (c, e), fontsize=6)
             ax.axhline(data[noise_key], color="0.5", ls="--", label="event-driven seed-to-seed noise")
