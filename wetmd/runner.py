@@ -5,6 +5,7 @@ from __future__ import annotations
 from collections.abc import Callable
 from pathlib import Path
 
+from .errors import SimulationError
 from .io.checkpoint import checkpoint_path, read_checkpoint
 from .io.h5md import H5MDWriter, RunFile
 from .scene import ENGINES, Scene
@@ -79,9 +80,14 @@ def ensure_run(scene: Scene, engine: str, out: str | Path, state: State | Callab
     """Make `out` a complete run of `scene`: reuse it if complete, resume it from its
     checkpoint if a run of the same scene was killed, else run it (from `state`, or the
     state a callable `state` returns, called only then; else the seeded initial state).
-    Returns what was done: "skipped (complete)", "resumed" or "done"."""
+    Returns what was done: "skipped (complete)", "resumed" or "done". A run of the same
+    scene and guards that stopped as untrustworthy is not made again (it would stop the
+    same way): its `SimulationError` is raised from the file (delete the file to retry)."""
     if is_complete(out, scene):
         return "skipped (complete)"
+    stopped = failure(out, scene)
+    if stopped is not None:
+        raise SimulationError(f"{Path(out).name}: {stopped} (made before; delete the file to run it again)")
     if resumable(out, scene, engine):  # a worker killed mid-run (or a stricter guard) left a checkpoint
         resume_file(out, scene=scene)
         return "resumed"

@@ -77,19 +77,12 @@ def write_report(folder: str | Path, stem: str, report, lines: list[str], figure
 
 def ensure(scene, engine: str, path: str | Path, state=None, label: str = "study") -> tuple[str, float]:
     """Make or reuse one run (`wetmd.runner.ensure_run`: reused when complete, resumed when
-    killed) and return what was done and the run's own wall time [s]. A failure is printed
-    with its traceback under `label` (a worker process's error would otherwise lose it)
-    and raised again. A run of `scene` that stopped as untrustworthy before is not made
-    again (the same scene stops the same way): its `SimulationError` is raised from the
-    file (delete the file to retry)."""
-    from wetmd.errors import SimulationError
-    from wetmd.runner import ensure_run, failure
+    killed, a stored stop raised again) and return what was done and the run's own wall
+    time [s]. A failure is printed with its traceback under `label` (a worker process's
+    error would otherwise lose it) and raised again."""
+    from wetmd.runner import ensure_run
 
     path = Path(path)
-    stopped = failure(path, scene)
-    if stopped is not None:
-        print(f"{label}: {path.name}: {stopped} (made before)", flush=True)
-        raise SimulationError(f"{path.name}: {stopped}")
     try:
         what = ensure_run(scene, engine, path, state)
     except Exception:

@@ -235,12 +235,15 @@ def table(rows: list[dict]) -> list[str]:
     past = rows[0]["t_end_t0"] > 1.0
     if past:
         head += "".join(f"{key} | " for key, _ in PAST_STATISTICS.values())
-    lines = [head + "MD / ED wall s | agrees |", "|" + " --- |" * (head.count("|") + 1)]
+    head += "MD / ED wall s | agrees |"
+    columns = head.count("|") - 1
+    lines = [head, "|" + " --- |" * columns]
     for r in rows:
         agrees = "reported" if r["agrees"] is None else "yes" if r["agrees"] else "NO"
-        if r.get("stopped"):
-            lines.append(f"| {r['force_law']} | {r['film']} | {r['rupture_distance']} | stopped: {r['stopped']} | "
-                         + "|" * (head.count("|") - 6) + f" {agrees} |")
+        if r["stopped"]:  # its message in the first number's column, the rest empty
+            cells = [r["force_law"], r["film"], f"{r['rupture_distance']}", f"stopped: {r['stopped']}",
+                     *[""] * (columns - 5), agrees]
+            lines.append("| " + " | ".join(cells) + " |")
             continue
         cells = [r["force_law"], r["film"], f"{r['rupture_distance']}",
                  f"{r['t0_md_over_ed']:.4f} +- {r['t0_md_over_ed_se']:.4f} [{r['t0_ed_noise']:.4f}]",

@@ -31,6 +31,7 @@ from __future__ import annotations
 import argparse
 import importlib.util
 from concurrent.futures import ProcessPoolExecutor
+from functools import lru_cache
 from pathlib import Path
 
 import numpy as np
@@ -60,8 +61,10 @@ SQUARE_WELL_LAWS = ("well", "shell")
 """The laws that model the event-driven square well: their differences from it are errors."""
 
 
+@lru_cache(maxsize=None)
 def full_md():
-    """validation/full_md/run.py as a module: its event-driven runs past t0 are the reference."""
+    """validation/full_md/run.py as a module (loaded once per process): its event-driven
+    runs past t0 are the reference."""
     spec = importlib.util.spec_from_file_location("full_md_run", HERE.parent / "full_md" / "run.py")
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
@@ -181,8 +184,9 @@ def main(argv=None):
         chosen[film] = list(range(len(POINTS))) if points == "all" else [int(i) for i in points.split(",")]
         if not all(0 <= i < len(POINTS) for i in chosen[film]):
             parser.error(f"--{film}-points {points!r}: indices 0..{len(POINTS) - 1} into POINTS")
-    if not 0 < args.t_end <= reference_runs("thin")[3]:
-        parser.error(f"--t-end {args.t_end}: 0 < t_end <= {reference_runs('thin')[3]:g} (the reference's end)")
+    reference_end = reference_runs("thin")[3]
+    if not 0 < args.t_end <= reference_end:
+        parser.error(f"--t-end {args.t_end}: 0 < t_end <= {reference_end:g} (the reference's end)")
     # the event-driven runs first: the longest jobs
     with ProcessPoolExecutor(args.workers) as pool:
         ed_jobs = [(film, seed) for film in films for seed in reference_runs(film)[2]]

@@ -9,8 +9,6 @@ fractal dimension (`fractal_dimension`), which one snapshot of a small gas seldo
 
 from __future__ import annotations
 
-import numpy as np
-
 from ..box import Box
 from .clusters import Clusters
 from .partition import energy_partition
@@ -41,4 +39,4 @@ def snapshot_statistics(state, scene) -> dict:
             "largest_cluster_coordination": float(clusters.coordination()[largest].mean()),
             "T_rot_over_T_tr": float(partition.T_rot / partition.T_tr) if partition.T_tr > 0 else float("nan"),
             "masses": clusters.masses[whole].tolist(),
-            "radii": np.asarray(clusters.radius_of_gyration())[whole].tolist()}
+            "radii": clusters.radius_of_gyration()[whole].tolist()}
