@@ -204,21 +204,33 @@ def forces_kernel(features: Features, module: str, slot_displacement, with_energ
     list_work = _list_func(features)
 
     @wp.func
-    def list_jump(i: int, j: int, dr: V, r: T, was: bool, bond: bool, scale: T, v: wp.array(dtype=V), dt: T, p: P,
+    def old_displacement(i: int, j: int, dr: V, v: wp.array(dtype=V), shift: wp.array(dtype=V), dt: T):
+        """x_j - x_i before the drift just made, from dr after it: the drift moved x by v dt
+        and, with the well law, by the step's ``shift`` (`resolve_well`: the flight with the
+        velocity before an event up to it)."""
+        before = dr - (v[j] - v[i]) * dt
+        if wp.static(WELL):
+            before = before - (shift[j] - shift[i])
+        return before
+
+    @wp.func
+    def list_jump(i: int, j: int, dr: V, r: T, was: bool, bond: bool, scale: T, v: wp.array(dtype=V),
+                  shift: wp.array(dtype=V), dt: T, p: P,
                   event_i: wp.array(dtype=wp.int32), event_j: wp.array(dtype=wp.int32),
                   event_de: wp.array(dtype=T), event_dv: wp.array(dtype=V), event_count: wp.array(dtype=wp.int32)):
         """List pair (i, j), displacement dr at distance r after the drift, if its bridge
         formed or ruptured in this step, or (bridged) it crossed the formation distance or
-        the cores' contact, with the work its step missed (`jump_work`). Before the drift
-        the displacement was dr - (v_j - v_i) dt (the drift moved x by v dt)."""
-        r_old = wp.length(dr - (v[j] - v[i]) * dt)
+        the cores' contact, with the work its step missed (`jump_work`) from its distance
+        before the drift (`old_displacement`)."""
+        r_old = wp.length(old_displacement(i, j, dr, v, shift, dt))
         rf = p.formation_distance
         if was != bond or (r_old - rf) * (r - rf) < T(0.0) or (r_old - T(D)) * (r - T(D)) < T(0.0):
             list_work(i, j, jump_work(r_old, r, was, bond, scale, p), event_i, event_j, event_de, event_dv,
                       event_count)
 
     @wp.func
-    def list_contact(i: int, j: int, dr: V, r: T, was: bool, scale: T, v: wp.array(dtype=V), dt: T, p: P,
+    def list_contact(i: int, j: int, dr: V, r: T, was: bool, scale: T, v: wp.array(dtype=V),
+                     shift: wp.array(dtype=V), dt: T, p: P,
                      contact_i: wp.array(dtype=wp.int32), contact_j: wp.array(dtype=wp.int32),
                      contact_r: wp.array(dtype=T), contact_scale: wp.array(dtype=T),
                      contact_count: wp.array(dtype=wp.int32), event_i: wp.array(dtype=wp.int32),
@@ -227,8 +239,8 @@ def forces_kernel(features: Features, module: str, slot_displacement, with_energ
         """A bridged pair (i, j) whose cores touch at distance r < d after the drift (laws
         without force jumps): into the list of contacts, with r and its stiffness `scale`
         (`settle_exits` looks at it after the next drift); in the steps' kernel, if the
-        contact began in this step (r_old = |dr - (v_j - v_i) dt| >= d), with the work the
-        step missed at the cores' contact."""
+        contact began in this step (its distance before the drift, `old_displacement`, at
+        least d), with the work the step missed at the cores' contact."""
         c = wp.atomic_add(contact_count, 0, 1)
         if c < contact_i.shape[0]:
             contact_i[c] = i
@@ -236,7 +248,7 @@ def forces_kernel(features: Features, module: str, slot_displacement, with_energ
             contact_r[c] = r
             contact_scale[c] = scale
         if wp.static(STARTS):
-            r_old = wp.length(dr - (v[j] - v[i]) * dt)
+            r_old = wp.length(old_displacement(i, j, dr, v, shift, dt))
             if r_old >= T(D):
                 list_work(i, j, jump_work(r_old, r, was, True, scale, p), event_i, event_j, event_de, event_dv,
                           event_count)
@@ -251,7 +263,7 @@ def forces_kernel(features: Features, module: str, slot_displacement, with_energ
         event_j: wp.array(dtype=wp.int32), event_de: wp.array(dtype=T), event_dv: wp.array(dtype=V),
         event_count: wp.array(dtype=wp.int32), contact_i: wp.array(dtype=wp.int32),
         contact_j: wp.array(dtype=wp.int32), contact_r: wp.array(dtype=T), contact_scale: wp.array(dtype=T),
-        contact_count: wp.array(dtype=wp.int32), dt: T, stride: int,
+        contact_count: wp.array(dtype=wp.int32), shift: wp.array(dtype=V), dt: T, stride: int,
     ):
         """Forces, bridge formation and rupture (and with `with_energy` the potential
         energy, half per pair, and ``bridges_now``, each particle's bridges: the read-outs'
@@ -387,11 +399,11 @@ def forces_kernel(features: Features, module: str, slot_displacement, with_energ
                                     bridges_now[j] = bridges_now[j] + 1
                         if wp.static(JUMPS):
                             if (was or bond) and (wp.static(HALF) or i < j):
-                                list_jump(i, j, dr, r, was, bond, scale, v, dt, p, event_i, event_j, event_de,
+                                list_jump(i, j, dr, r, was, bond, scale, v, shift, dt, p, event_i, event_j, event_de,
                                           event_dv, event_count)
                         if wp.static(CONTACTS):
                             if bond and r < T(D) and (wp.static(HALF) or i < j):
-                                list_contact(i, j, dr, r, was, scale, v, dt, p, contact_i, contact_j, contact_r,
+                                list_contact(i, j, dr, r, was, scale, v, shift, dt, p, contact_i, contact_j, contact_r,
                                              contact_scale, contact_count, event_i, event_j, event_de, event_dv,
                                              event_count)
                         if bond != was:
@@ -414,7 +426,7 @@ def forces_kernel(features: Features, module: str, slot_displacement, with_energ
                         ruptures[i] = ruptures[i] + wp.int64(1)
                     if wp.static(JUMPS):
                         if wp.static(HALF) or i < j:
-                            list_jump(i, j, dr, wp.sqrt(r2), True, False, T(1.0), v, dt, p, event_i, event_j,
+                            list_jump(i, j, dr, wp.sqrt(r2), True, False, T(1.0), v, shift, dt, p, event_i, event_j,
                                       event_de, event_dv, event_count)
                 n += step
             if wp.static(WET):
@@ -563,15 +575,22 @@ def well_kernels(features: Features, module: str, slot_displacement):
     plus ``impulse`` so far), so that a particle with two partners at d_c in the same step gets
     two exact events in turn. For each: s, the time into the drift at which the flight
     reaches d_c (0 for a pair beyond it); there, with n the unit vector of the line of
-    centres and v_n > 0 the normal relative speed, the pair ruptures if v_n^2 > 2 dE / mu
+    centres and v_n > 0 the normal relative speed at time s (the kicked velocities are the
+    step's at its middle: the forces at the step's start carry them to s; a pair they have
+    turned back before d_c has no event), the pair ruptures if v_n^2 > 2 dE / mu
     (v_n' = (v_n^2 - 2 dE / mu)^(1/2): exactly dE taken from the normal motion, none from
     the tangential) and is otherwise reflected (v_n' = -v_n). Each particle's share of the
     velocity change goes to ``impulse`` and its -change * s to ``shift`` (half each: equal
-    masses), which the drift applies (`wetmd.kernels.integrator`); a rupture is counted
+    masses), which the drift applies (`wetmd.kernels.integrator`; the force kernel reads
+    ``shift`` to find where a pair began the drift, the closing kick clears it); a rupture is counted
     (by the smaller index) and its slot leaves the bridged block of the rows that hold it.
     A pair that an earlier event turned back, or no longer reaches d_c within the drift,
-    is left as it is. Each event that acts is owed velocity Verlet's first-order share back
-    where a core force acts on its pair (``event_de``, ``event_dv``: paid by `apply_jumps`
+    is left as it is. Each event that acts is owed what velocity Verlet's kicks miss where a
+    core force acts on its pair, half . [(F_j - F_i)_now - (F_j - F_i)_end] s / 2 with half
+    the velocity change of j (second order: the event turned the velocities of time s, so
+    the first-order share is already in it; turning the kicked ones instead left a
+    first-order debt that a slow pair's normal motion could not always pay, and the gas
+    gained energy) (``event_de``, ``event_dv``: paid by `apply_jumps`
     with the step's other missed work, which the list then goes on to hold: its count is
     left as it is). More events than the list holds (6 per particle) raise
     ``flags[EVENT_OVERFLOW]``. The events keep the order in which `detect_well` listed
@@ -667,10 +686,16 @@ def well_kernels(features: Features, module: str, slot_displacement):
                 valid = s <= dt
             event_de[e] = T(0.0)  # an event is owed nothing unless it acts
             event_dv[e] = V()
+            normal = V()
+            vn = T(0.0)
             if valid:
                 crossing = dr + vrel * s
                 normal = crossing / wp.length(crossing)
-                vn = wp.dot(vrel, normal)
+                # the normal speed at the crossing: the kicked velocities are the step's at its
+                # middle; the start-of-step forces carry them back or on to s
+                vn = wp.dot(vrel + (f[j] - f[i]) * (T(1.0 / MASS) * (s - T(0.5) * dt)), normal)
+                valid = vn > T(0.0)  # else the forces turned the pair back before d_c
+            if valid:
                 after = -vn
                 broke = int(0)
                 if vn * vn > p.escape_speed_sq:
@@ -681,11 +706,11 @@ def well_kernels(features: Features, module: str, slot_displacement):
                 impulse[j] = impulse[j] + half
                 shift[i] = shift[i] + half * s
                 shift[j] = shift[j] - half * s
-                # velocity Verlet's kicks weigh the forces on i and j with their velocities before
-                # (F now) and after (F at the step's end) the event: against the trapezoid over
-                # the path flown, the step gains half . [(F_j - F_i)_end s - (F_j - F_i)_now (dt - s)]
-                # / 2, owed back (`apply_jumps`); nonzero only where a core force acts on i or j
-                event_de[e] = wp.dot(half, f[j] - f[i]) * (dt - s) * T(0.5)
+                # the event turns the velocities of time s; velocity Verlet's kicks weigh the
+                # forces with the kicked ones: against the trapezoid over the path flown (forces
+                # linear along it) the step gains half . [(F_j - F_i)_end - (F_j - F_i)_now] s / 2,
+                # owed back (`apply_jumps`); nonzero only where a core force acts on i or j
+                event_de[e] = wp.dot(half, f[j] - f[i]) * s * T(0.5)
                 event_dv[e] = half * (T(-0.5) * s)
                 if broke == 1:
                     ruptures[i] = ruptures[i] + wp.int64(1)

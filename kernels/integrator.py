@@ -64,12 +64,13 @@ def integrator_kernels(features: Features, module: str):
 
     @wp.kernel(module=MODULE, enable_backward=False)
     def kick(v: wp.array(dtype=V), f: wp.array(dtype=V), paid: wp.array(dtype=V), speed_bound: wp.array(dtype=T),
-             dt: T):
+             shift: wp.array(dtype=V), dt: T):
         """v += F dt / 2m: the second half of velocity Verlet; in a wet gas also the step's
         payments of missed work (``paid``, `wetmd.kernels.forces.payment_kernels`), then
         cleared. With the well law also ``speed_bound``: |v| + |F| dt / 2m, at least the
         speed the next step's first half kick gives (`detect_well` skips on it the pairs
-        that cannot reach d_c in the coming drift)."""
+        that cannot reach d_c in the coming drift), and the step's ``shift`` cleared (the
+        force kernel has read it)."""
         i = wp.tid()
         fi = f[i]
         vi = v[i] + fi * (T(HALF_DT_OVER_M) * dt)
@@ -81,6 +82,7 @@ def integrator_kernels(features: Features, module: str):
         v[i] = vi
         if wp.static(WELL):
             speed_bound[i] = wp.length(vi) + wp.length(fi) * (T(HALF_DT_OVER_M) * dt)
+            shift[i] = V()
 
     if not WELL:
         return kick_drift, kick, None
@@ -93,13 +95,13 @@ def integrator_kernels(features: Features, module: str):
     ):
         """The first half kick and the drift after the well's events: v += F dt / 2m +
         impulse, x += v dt + shift (the flight with the old velocity up to the event and
-        the new one after it), both then cleared; elastic walls; flag a rebuild if moved >
-        skin/2."""
+        the new one after it), impulse then cleared (``shift`` stays for the force kernel,
+        which finds from it where a pair began the drift; the closing kick clears it);
+        elastic walls; flag a rebuild if moved > skin/2."""
         i = wp.tid()
         vi = (v[i] + f[i] * (T(HALF_DT_OVER_M) * dt)) + impulse[i]
         xi = x[i] + vi * dt + shift[i]
         impulse[i] = V()
-        shift[i] = V()
         store(x, v, x_ref, rebuild, i, xi, vi, p)
 
     return kick_drift, kick, drift

@@ -172,9 +172,10 @@ def neighbor_kernels(features: Features, module: str, minimum_image, pack_slot):
         order: wp.array(dtype=wp.int32),
         x: wp.array(dtype=V), v: wp.array(dtype=V), f: wp.array(dtype=V), image: wp.array(dtype=wp.vec3i),
         ruptures: wp.array(dtype=wp.int64), overlap: wp.array(dtype=T), ids: wp.array(dtype=wp.int32),
+        shift: wp.array(dtype=V),
         x_out: wp.array(dtype=V), v_out: wp.array(dtype=V), f_out: wp.array(dtype=V),
         image_out: wp.array(dtype=wp.vec3i), ruptures_out: wp.array(dtype=wp.int64),
-        overlap_out: wp.array(dtype=T), ids_out: wp.array(dtype=wp.int32),
+        overlap_out: wp.array(dtype=T), ids_out: wp.array(dtype=wp.int32), shift_out: wp.array(dtype=V),
     ):
         """Slot k of the output takes the particle in slot order[k]."""
         k = wp.tid()
@@ -186,5 +187,6 @@ def neighbor_kernels(features: Features, module: str, minimum_image, pack_slot):
         ruptures_out[k] = ruptures[i]
         overlap_out[k] = overlap[i]
         ids_out[k] = ids[i]
+        shift_out[k] = shift[i]
 
     return plan_rebuild, wrap, build_neighbors, sort_keys, invert, permute

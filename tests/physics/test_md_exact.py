@@ -145,6 +145,63 @@ def test_an_event_beside_a_core_contact_keeps_the_books():
     assert apart >= 10 and worst < 1e-4, (apart, worst)
 
 
+def three_body_books(x, v, duration=0.15):
+    """|E_kin + E_pot + E_diss - E_0| [dE] of three particles (0 bridged to 1) at the
+    softest level (5) after `duration`, or None where cores still touch then."""
+    scene = few_body_scene(n=3)
+    c = scene.box_length / 2
+    v = v - v.mean(axis=0)
+    state = State(c + x, v, scene.box_length, bridges=[(0, 1)])
+    engine = MDEngine(scene, state, level=5)
+    start = engine.observables()
+    engine.advance_to(duration)
+    end, final = engine.observables(), engine.state()
+    gaps = [np.linalg.norm(final.positions[a] - final.positions[b]) for a, b in ((0, 1), (0, 2), (1, 2))]
+    if min(gaps) <= 1.0:
+        return None
+    books = [o["kinetic_energy"] + o["potential_energy"] + o["dissipated_energy"] for o in (start, end)]
+    return abs(books[1] - books[0])
+
+
+def test_a_contact_begun_in_a_step_with_an_event_is_paid_from_where_it_began():
+    """Pair (0, 1) bridged, leaving at 0.3 d/tau toward d_c; 2 hits 0 head-on from the other
+    side at 1 d/tau, the crossing swept over 60 phases of the contact. Where 0's event at d_c
+    and its contact with 2 fall in one step, the contact's missed work is computed from the
+    pair's distance before the drift, which the event's shift moved: E_kin + E_pot + E_diss
+    once the cores are apart is E_0 to 1e-5 dE (measured 1.4e-6; 5.3e-4 with the shift left
+    out of that distance)."""
+    u, w, gap = 0.3, 1.0, 0.005
+    errors = []
+    for phase in np.linspace(0.0, 1.0, 60):
+        r01 = DC - u * (gap / w + phase * 0.03)
+        x = np.array([[0.0, 0, 0], [r01, 0, 0], [-1.0 - gap, 0.05, 0]])
+        v = np.array([[0.0, 0, 0], [u, 0, 0], [w, 0, 0]])
+        errors.append(three_body_books(x, v))
+    errors = [e for e in errors if e is not None]
+    assert len(errors) >= 50 and max(errors) < 1e-5, (len(errors), max(errors))
+
+
+def test_a_slow_event_beside_a_core_push_keeps_the_books():
+    """Pair (0, 1) bridged, leaving slowly (0.002-0.01 d/tau) as 2 hits 0 at 65 degrees to the
+    line of centres (its push opens the pair), the crossing swept over 21 phases around the
+    contact's start. The event turns the pair's velocities at its own time (the kicked ones
+    carried back by the forces): E_kin + E_pot + E_diss once the cores are apart is E_0 to
+    3e-5 dE (measured 1.0e-5). Turning the kicked velocities left a first-order debt larger
+    than the slow pair's normal motion holds, which the step kept: 4.3e-4 here, and +0.8 %
+    of E_kin per 0.25 t0 in a clustered thick-film gas."""
+    th = np.radians(65.0)
+    n = np.array([np.cos(th), np.sin(th), 0.0])
+    w, gap = 1.0, 0.004
+    errors = []
+    for u in (0.002, 0.005, 0.01):
+        for phase in np.linspace(-0.01, 0.02, 21):
+            x = np.array([[0.0, 0, 0], [DC - u * (gap / w + phase), 0, 0], (1.0 + gap) * n])
+            v = np.array([[0.0, 0, 0], [u, 0, 0], -w * n])
+            errors.append(three_body_books(x, v))
+    errors = [e for e in errors if e is not None]
+    assert len(errors) >= 50 and max(errors) < 3e-5, (len(errors), max(errors))
+
+
 @pytest.mark.parametrize("film", ["thin", "thick"])
 def test_bound_pair_at_the_defaults_keeps_its_energy_and_runs_to_the_end(film, tmp_path):
     """Head-on at 0.5 dE, bound: 3 time units through the run loop at the defaults (the drift

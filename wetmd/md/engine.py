@@ -70,7 +70,7 @@ from .model import MDModel
 from .neighbors import NeighborList
 from .warp_runtime import device, init_warp
 
-PERMUTED = ("x", "v", "f", "image", "ruptures", "overlap", "ids")  # per-particle arrays a reorder moves
+PERMUTED = ("x", "v", "f", "image", "ruptures", "overlap", "ids", "shift")  # per-particle arrays a reorder moves
 UNBOUNDED = 1e30
 """The well law's speed bound where none is known yet (`detect_well` then skips no pair)."""
 PAIRS_PER_PARTICLE = 6
@@ -205,9 +205,11 @@ class MDEngine:
         # closing kick writes it); unknown (no pair skipped) until a step has run
         self.speed_bound = wp.full(self.n if self.kernels.detect_well is not None else 1, UNBOUNDED, dtype=T,
                                    device=dev)
+        # the well law's shift of each particle in the step's drift (`resolve_well`), read by the force
+        # kernel and cleared by the closing kick: a reorder between them moves it (zero for the other laws)
+        self.shift = wp.zeros(self.n, dtype=V, device=dev)
         if self.kernels.detect_well is not None:
             self.impulse = wp.zeros(self.n, dtype=V, device=dev)
-            self.shift = wp.zeros(self.n, dtype=V, device=dev)
         self.ids = wp.array(np.arange(self.n, dtype=np.int32), dtype=wp.int32, device=dev)
         self.flags = wp.zeros(FLAG_COUNT, dtype=wp.int32, device=dev)
         self._force_threads = 1 if self.device.is_cpu else self.n
@@ -241,12 +243,12 @@ class MDEngine:
 
         self._kick_drift = record(k.kick_drift, [self.x, self.v, self.f, nl.x_ref, self.dt, nl.rebuild_flag,
                                                  self.params])
-        self._kick = record(k.kick, [self.v, self.f, self.paid, self.speed_bound, self.dt])
+        self._kick = record(k.kick, [self.v, self.f, self.paid, self.speed_bound, self.shift, self.dt])
         force_inputs = [
             nl.active, nl.active_count, self.x, nl.neighbors, nl.neighbor_count, bt.bridged_slots, bt.bridges_now,
             nl.latches, self.f, self.potential, self.ruptures, self.overlap, self.params, self.v, self.event_i,
             self.event_j, self.event_de, self.event_dv, self.event_count, self.contact_i, self.contact_j,
-            self.contact_r, self.contact_scale, self.contact_count, self.dt, self._force_threads,
+            self.contact_r, self.contact_scale, self.contact_count, self.shift, self.dt, self._force_threads,
         ]
         self._force_launch = record(k.forces, force_inputs, dim=self._force_threads)
         self._energy_launch = record(k.forces_and_energy, force_inputs, dim=self._force_threads)
