@@ -159,23 +159,32 @@ def _pair_funcs(features: Features):
     @wp.func
     def pay_work(v: wp.array(dtype=V), f: wp.array(dtype=V), paid: wp.array(dtype=V), i: int, j: int, dr: V,
                  work: T, dt: T):
-        """The missed work `work` of pair (i, j), dr = x_j - x_i, owed to its normal motion
-        after the closing half kick: with n = dr / |dr| and u the normal relative speed of
-        the velocities ``v`` plus the kick's ``f`` dt / 2m to come, u' = sign(u) (u^2 + 2
-        work / mu)^(1/2), the change shared by the two (equal masses: momentum kept) and
-        added to ``paid``, which the kick adds to ``v`` (or u' = 0 where the normal motion
-        holds less than -work: the step keeps that remainder). Every payment of a step is
-        computed from the same velocities, whatever the order of the list, and two to one
-        particle add up the same either way."""
+        """The missed work `work` of pair (i, j), dr = x_j - x_i, owed to its relative
+        motion after the closing half kick (the velocities ``v`` plus the kick's ``f`` dt /
+        2m to come): with n = dr / |dr| and u the normal relative speed, u' = sign(u) (u^2
+        + 2 work / mu)^(1/2). Where the normal motion holds less than -work (a slow pair:
+        u' = 0), the rest comes from the tangential relative motion, scaled; only a pair
+        with less relative kinetic energy than -work in all keeps a remainder. The change
+        is shared by the two (equal masses: momentum kept) and added to ``paid``, which
+        the kick adds to ``v``. Every payment of a step is computed from the same
+        velocities, whatever the order of the list, and two to one particle add up the
+        same either way."""
         normal = dr / wp.length(dr)
-        u = wp.dot(v[j] - v[i] + (f[j] - f[i]) * (T(HALF_DT_OVER_M) * dt), normal)
+        w = v[j] - v[i] + (f[j] - f[i]) * (T(HALF_DT_OVER_M) * dt)
+        u = wp.dot(w, normal)
         target = u * u + T(TWO_OVER_MU) * work
         after = T(0.0)
+        change = V()
         if target > T(0.0):
             after = wp.sqrt(target)
             if u < T(0.0):
                 after = -after
-        half = normal * ((after - u) * T(0.5))
+        else:
+            tangential = w - normal * u
+            t2 = wp.dot(tangential, tangential)
+            if t2 > T(0.0):
+                change = tangential * (wp.sqrt(wp.max(t2 + target, T(0.0)) / t2) - T(1.0))
+        half = (normal * (after - u) + change) * T(0.5)
         wp.atomic_sub(paid, i, half)
         wp.atomic_add(paid, j, half)
 

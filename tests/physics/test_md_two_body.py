@@ -108,6 +108,34 @@ def test_bound_pair_stays_bound(film, law):
     assert np.abs(deviations).max() < 2e-3
 
 
+def test_a_slow_crossing_whose_normal_motion_cannot_pay_pays_from_the_tangential():
+    """The constant law, thick film (its pull of 50 dE/d from r_f = 1.05 to d_c), the core
+    softened 32 times (dt 5.7 times the scene's, as the adaptive core's softest level):
+    a bridged pair just inside r_f, leaving at 0.005-0.15 d/tau with 1 d/tau sideways.
+    Where the step that crosses r_f owes more work than the pair's normal motion holds, the
+    rest comes from its tangential motion: whenever the pair is back inside r_f, E_kin +
+    E_pot is E_0 to 1e-6 dE (measured 1.4e-7; 2.1e-3 where the step kept the rest, which
+    heated a clustered thick-film gas of this law past the drift check at 1.8 t0)."""
+    scene = fixed_core_scene(film="thick", force_law="constant", stiffness=1.25e5 / 32)
+    rf = MDModel.of(scene).formation_distance
+    assert rf == pytest.approx(1.05)
+    c = scene.box_length / 2
+    worst, inside = 0.0, 0
+    for k, speed in enumerate(np.linspace(0.005, 0.15, 30)):
+        r0 = rf - 0.002 * (k % 5 + 1) / 5
+        x = np.array([[c - r0 / 2, c, c], [c + r0 / 2, c, c]])
+        v = np.array([[-speed / 2, -0.5, 0], [speed / 2, 0.5, 0]])
+        state = State(x, v, scene.box_length, bridges=[(0, 1)])
+        engine = MDEngine(scene, state)
+        for t in np.linspace(0.01, 0.2, 20):
+            engine.advance_to(t)
+            obs, now = engine.observables(), engine.state()
+            if np.linalg.norm(now.positions[1] - now.positions[0]) < rf - 1e-3:
+                inside += 1
+                worst = max(worst, abs(obs["kinetic_energy"] + obs["potential_energy"] - state.kinetic_energy()))
+    assert inside > 300 and worst < 1e-6, (inside, worst)
+
+
 @pytest.mark.parametrize("speed, film, ruptures", [(10.0, "thick", 1), (10.0, "thin", 0), (4.0, "thick", 0)])
 def test_pass_between_d_and_dc(speed, film, ruptures):
     """Closest approach b = 1.03 < r_f = d_c = 1.07 (the thick shell outside d_c): the thick film forms a bridge,
