@@ -253,3 +253,33 @@ def test_adaptive_stiffness_keeps_every_laws_steepest_part_resolved(law, dc, fil
         crossing = steep / (2.0 * model.at_level(level).dt)
         assert crossing >= MIN_SHELL_STEPS and (level == 5 or crossing / 2**0.5 < MIN_SHELL_STEPS
                                                or model.contact_level_limit() == level)
+
+
+@pytest.mark.parametrize("level", [0, 4])
+def test_a_bonded_pair_at_rest_under_the_pull_at_contact_holds_the_bond_well(level):
+    """Willett, thin film, d_c = 1.07: the bridge pulls F_c at contact and the MD holds that
+    pull while the cores overlap, so a bonded pair at rest at the overlap F_c / k (where the
+    linear core pushes back with F_c) has E_pot = U_b(d) - F_c^2 / 2k = -F_c^2 / 2k (the thin
+    film's U_b is 0 at contact): the engine's potential energy there is
+    `contact_well_depth`, by hand, at the scene's core and softened 16 times. The square
+    well and the thick film's bridges pull nothing at contact: no well."""
+    import numpy as np
+
+    from wetmd.md import MDEngine
+    from wetmd.state import State
+
+    scene = Scene.from_dict({"system": {"n_particles": 2, "volume_fraction": 0.002}, "run": {"t_unit": "time"},
+                             "md": {"force_law": "willett"}})
+    model = MDModel.of(scene)
+    stiffness = model.stiffness / 2**level
+    depth = model.contact_force**2 / (2.0 * stiffness)
+    assert model.contact_well_depth(level) == pytest.approx(depth, rel=1e-12)
+    assert model.contact_force == pytest.approx(55.4, abs=0.1) and depth == pytest.approx(0.0123 * 2**level, rel=0.01)
+    c = scene.box_length / 2
+    r = 1.0 - model.contact_force / stiffness
+    state = State(np.array([[c - r / 2, c, c], [c + r / 2, c, c]]), np.zeros((2, 3)), scene.box_length,
+                  bridges=[(0, 1)])
+    engine = MDEngine(scene, state, level=level)
+    assert engine.observables()["potential_energy"] == pytest.approx(-depth, rel=1e-9)
+    for override in ("md.force_law=well", "md.force_law=shell", "capillary.film=thick"):
+        assert MDModel.of(scene.with_overrides([override])).contact_well_depth(4) == 0.0

@@ -264,6 +264,23 @@ class MDModel(FileRecord):
                 return round(ratio)
         return self.stiffness_level(state.temperature())
 
+    def contact_well_depth(self, level: int) -> float:
+        """[dE] How far below the bridge's energy at contact a bonded pair at rest sits when
+        the core is softened `level` times: the bridge's pull at contact F_c, held while
+        the cores overlap, presses them to the overlap where the core pushes back with F_c,
+        and the pair gains F_c delta - U_core(delta) there: F_c^2 / 2k for the linear core,
+        0.6 F_c (F_c / k)^(2/3) for Hertz. Hard grains have no such well; a bonding pair
+        of the MD falls into it and the gas takes the energy as heat (docs/model.md). 0
+        where the bridge pulls nothing at contact (the square-well laws, the thick film's
+        realistic bridges) and in a dry gas."""
+        if not self.wet or self.contact_force <= 0.0:
+            return 0.0
+        stiffness = self.stiffness * 2.0 ** (self.level - level)  # the scene's over 2^level
+        held = self.contact_force
+        if self.core == "linear":
+            return held * held / (2.0 * stiffness)
+        return 0.6 * held * (held / stiffness) ** (2.0 / 3.0)
+
     def contact_level_limit(self) -> int:
         """The deepest level at which the bridge's pull at contact, F_c = `contact_force`
         (capillary_scale * f(d) where bridges pull down to d: the thin film; a thick film's
