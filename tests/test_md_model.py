@@ -3,13 +3,16 @@
 import math
 
 import h5py
+import numpy as np
 import pytest
 from scipy.integrate import quad
 from wetmd.kernels.bridge_laws import law as bridge_law
 from wetmd.kernels.laws import bridge_force, bridge_potential
 
+from wetmd.md import MDEngine
 from wetmd.md.model import MDModel
 from wetmd.scene import Scene
+from wetmd.state import State
 
 
 def test_default_dt_is_a_thirtieth_of_the_contact_time():
@@ -263,11 +266,6 @@ def test_a_bonded_pair_at_rest_under_the_pull_at_contact_holds_the_bond_well(lev
     film's U_b is 0 at contact): the engine's potential energy there is
     `contact_well_depth`, by hand, at the scene's core and softened 16 times. The square
     well and the thick film's bridges pull nothing at contact: no well."""
-    import numpy as np
-
-    from wetmd.md import MDEngine
-    from wetmd.state import State
-
     scene = Scene.from_dict({"system": {"n_particles": 2, "volume_fraction": 0.002}, "run": {"t_unit": "time"},
                              "md": {"force_law": "willett"}})
     model = MDModel.of(scene)
