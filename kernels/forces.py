@@ -113,23 +113,20 @@ def _pair_funcs(features: Features):
 
     @wp.func
     def profile(r: T, p: P):
-        """f(r): the law's force profile on [r_f, r_r), held at its contact value below d; 0 elsewhere."""
-        rc = wp.max(r, T(D))
-        if rc < p.formation_distance or rc >= p.rupture_distance:
+        """f(r): the law's force profile on [r_f, r_r); 0 elsewhere, the cores' overlap included."""
+        if r < p.formation_distance or r >= p.rupture_distance:
             return T(0.0)
-        return law_profile(rc, p)
+        return law_profile(r, p)
 
     @wp.func
     def bridge_force(r: T, p: P):
-        """Bridged pair: the attraction dU_b/dr at distance r < d_c, held at its contact
-        value while the cores overlap."""
+        """Bridged pair: the attraction dU_b/dr at distance r < d_c (none while the cores overlap)."""
         return p.capillary_scale * profile(r, p)
 
     @wp.func
     def bridge_energy(r: T, p: P):
-        """Bridged pair: U_b at distance r < d_c, continued linearly while the cores overlap."""
-        inside = p.contact_force * wp.min(r - T(D), T(0.0))
-        return p.capillary_scale * (cumulative(r, p) - p.phi_formation) + inside
+        """Bridged pair: U_b at distance r < d_c (U_b(r_f) = 0 while the cores overlap)."""
+        return p.capillary_scale * (cumulative(r, p) - p.phi_formation)
 
     @wp.func
     def jump_work(r_old: T, r: T, was: bool, bond: bool, scale: T, p: P):

@@ -13,18 +13,19 @@ formation distance r_f (d for the thin film, d_c - w for the thick film) and the
 rupture distance d_c. Each law is a non-negative profile f(r) with cumulative work
 Phi(r) = int_d^r f, and the bridged potential is
 
-    U_b(r) = dE (Phi(clamp(r, r_f, d_c)) - Phi(r_f)) / (Phi(d_c) - Phi(r_f)) + F_d min(r - d, 0),
+    U_b(r) = dE (Phi(clamp(r, r_f, d_c)) - Phi(r_f)) / (Phi(d_c) - Phi(r_f)),
 
 so U_b = 0 where the bridge forms (no jump in energy), U_b = dE from d_c on, and a
 pair climbs exactly dE between formation and rupture; at rupture that dE leaves
 as dissipated energy. The attractive force on each particle is
-dU_b/dr = dE f(r) / (Phi(d_c) - Phi(r_f)) on [r_f, d_c), zero elsewhere, except that
-while the cores overlap (r < d) it is held at its contact value F_d (the force at
-r = d: non-zero only for the thin film, whose r_f is d). Switching it off there made
-the constant and Willett laws jump from their largest force to none at r = d, and a
-bound dimer's energy wander by a third of dE. (A thick film cannot let the
-attraction reach below r_f: a fixed potential would then take less than dE between
-formation and rupture.)
+dU_b/dr = dE f(r) / (Phi(d_c) - Phi(r_f)) on [r_f, d_c) and zero elsewhere, the cores'
+overlap (r < d) included: a thin-film bridge that pulls at contact (F_c = dE f(d) /
+(Phi(d_c) - Phi(r_f)), the constant, Willett and Rabinovich laws) stops pulling when the
+cores touch, a force jump that the step pays like the others (`wetmd.kernels.forces`,
+`jump_work`). A pull held below d would press the soft cores into each other at rest,
+by F_c / k, into a well F_c^2 / 2k deep that hard grains do not have (0.2 to 3.6 dE
+per bond at the adaptive core's stiffnesses): the clustered gas took that energy as
+heat and ruptures.
 
 The laws themselves, one module each (their profiles f, cumulative works Phi, Warp
 functions and what they need), are in `wetmd.kernels.bridge_laws`, whose registry every
@@ -67,8 +68,7 @@ def bridge_constants(law: str, rupture_distance: float, shell_width: float, form
 
 def bridge_force(model, r: float) -> float:
     """dU_b/dr [energy / length] of a bridged pair of the `wetmd.md.model.MDModel` at `r`: the
-    attraction on [r_f, d_c), held at its contact value below d, 0 elsewhere. Reference for the tests."""
-    r = max(r, DIAMETER)
+    attraction on [r_f, d_c), 0 elsewhere (the cores' overlap included). Reference for the tests."""
     if not model.formation_distance <= r < model.rupture_distance:
         return 0.0
     return model.capillary_scale * profile(model.force_law, r, model.rupture_distance, model.shell_width,
@@ -78,9 +78,7 @@ def bridge_force(model, r: float) -> float:
 def bridge_potential(model, r: float) -> float:
     """U_b(r) [energy] of a bridged pair of the `wetmd.md.model.MDModel` (reference for the tests)."""
     law, dc, w, rf = model.force_law, model.rupture_distance, model.shell_width, model.formation_distance
-    inside = model.contact_force * min(r - DIAMETER, 0.0)
-    return model.capillary_scale * (cumulative(law, max(r, rf), dc, w, model.contact_angle)
-                                    - model.phi_formation) + inside
+    return model.capillary_scale * (cumulative(law, max(r, rf), dc, w, model.contact_angle) - model.phi_formation)
 
 
 def contact_time(stiffness: float, core: str) -> float:

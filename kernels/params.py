@@ -61,7 +61,6 @@ def params_struct(precision: str):
         shell_start: T           # d_c - w
         phi_formation: T         # Phi(r_f)
         capillary_scale: T       # dE / (Phi(d_c) - Phi(r_f))
-        contact_force: T         # the attraction at r = d, held while the cores overlap
         escape_speed_sq: T       # 2 dE / mu: the well's bridged pair ruptures if v_n^2 at d_c exceeds it
         law_length: T            # the force law's own two constants (`wetmd.kernels.bridge_laws`:
         law_scale: T             # launch_constants), e.g. Willett's lambda and 2 lambda / q
@@ -100,7 +99,7 @@ def fill_params(model, into=None):
         "two_fifths_stiffness": 0.4 * model.stiffness, "rupture_distance": model.rupture_distance,
         "formation_distance": model.formation_distance, "shell_width": model.shell_width,
         "shell_start": model.rupture_distance - model.shell_width, "phi_formation": model.phi_formation,
-        "capillary_scale": model.capillary_scale, "contact_force": model.contact_force,
+        "capillary_scale": model.capillary_scale,
         "escape_speed_sq": 2.0 * model.rupture_energy / REDUCED_MASS,
         "list_radius": model.list_radius,
         "free_reach_sq": free_reach**2 * REACH_MARGIN, "bridged_reach_sq": bridged_reach_sq,

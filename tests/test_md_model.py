@@ -3,16 +3,13 @@
 import math
 
 import h5py
-import numpy as np
 import pytest
 from scipy.integrate import quad
 from wetmd.kernels.bridge_laws import law as bridge_law
 from wetmd.kernels.laws import bridge_force, bridge_potential
 
-from wetmd.md import MDEngine
 from wetmd.md.model import MDModel
 from wetmd.scene import Scene
-from wetmd.state import State
 
 
 def test_default_dt_is_a_thirtieth_of_the_contact_time():
@@ -165,27 +162,7 @@ def test_adaptive_stiffness_keeps_a_narrow_shell_resolved():
     assert well.stiffness_level(0.1) == 5  # no bump: the floor's level
     willett = MDModel.of(Scene.from_dict({"capillary": {"rupture_distance": 1.07},
                                           "md": {"adaptive_stiffness": True, "force_law": "willett"}}))
-    assert willett.stiffness_level(0.1) == willett.contact_level_limit() == 4  # its pull at contact, below
-
-
-@pytest.mark.parametrize("law, dc, film, level", [
-    ("willett", 1.01, "thin", 0), ("willett", 1.035, "thin", 3), ("willett", 1.07, "thin", 4),
-    ("rabinovich", 1.01, "thin", 0), ("constant", 1.01, "thin", 3), ("constant", 1.07, "thin", 5),
-    ("willett", 1.035, "thick", 5), ("well", 1.01, "thin", 5), ("shell", 1.01, "thin", 5)])
-def test_adaptive_stiffness_keeps_a_bridges_pull_at_contact_from_pressing_the_cores(law, dc, film, level):
-    """A thin-film bridge that pulls at contact (F_c = contact_force) presses the cores into
-    each other by F_c / k at rest: the rule softens the core only while that stays within
-    MAX_HELD_OVERLAP = 0.01 d (Willett at d_c = 1.01 pulls with 917 dE/d: the scene's core
-    already presses 0.0073 d, level 1 would press 0.015; a Willett gas at level 4 there
-    stopped with its cores 0.32 d deep). The square-well laws and the thick film's
-    realistic bridges (formed beyond d) pull nothing at contact; the floor's level 5 then."""
-    from wetmd.md.model import MAX_HELD_OVERLAP
-
-    model = MDModel.of(Scene.from_dict({"capillary": {"rupture_distance": dc, "film": film},
-                                        "md": {"force_law": law}}))
-    assert model.stiffness_level(0.1) == level == min(5, model.contact_level_limit())
-    pressed = model.contact_force / (model.stiffness / 2**level)
-    assert pressed <= MAX_HELD_OVERLAP and (level == 5 or 2 * pressed > MAX_HELD_OVERLAP)
+    assert willett.stiffness_level(0.1) == 5  # its pull at contact presses nothing (it stops at contact)
 
 
 def test_thin_shell_outside_keeps_every_bridge_within_dc_in_the_flat_part():
@@ -235,7 +212,9 @@ def test_an_unknown_force_law_is_an_error_naming_the_laws_not_willett():
 
 @pytest.mark.parametrize("law, dc, film, length, level", [
     ("constant", 1.01, "thick", 0.005, 1), ("constant", 1.035, "thick", 0.0175, 4), ("willett", 1.01, "thick", None, 1),
-    ("rabinovich", 1.01, "thick", None, 0), ("shell", 1.01, "thin", 0.005, 5), ("well", 1.01, "thin", None, 5)])
+    ("rabinovich", 1.01, "thick", None, 0), ("shell", 1.01, "thin", 0.005, 5), ("well", 1.01, "thin", None, 5),
+    ("constant", 1.01, "thin", 0.01, 3), ("willett", 1.01, "thin", None, 1), ("willett", 1.035, "thin", None, 5),
+    ("rabinovich", 1.07, "thin", None, 5)])
 def test_adaptive_stiffness_keeps_every_laws_steepest_part_resolved(law, dc, film, length, level):
     """Each law's steepest part (`steep_length`: the constant law's r_r - r_f, Willett's
     lambda, Rabinovich's a, the shell's w) is crossed in at least MIN_SHELL_STEPS steps at
@@ -254,30 +233,4 @@ def test_adaptive_stiffness_keeps_every_laws_steepest_part_resolved(law, dc, fil
     assert model.stiffness_level(0.1) == level
     if steep is not None:
         crossing = steep / (2.0 * model.at_level(level).dt)
-        assert crossing >= MIN_SHELL_STEPS and (level == 5 or crossing / 2**0.5 < MIN_SHELL_STEPS
-                                               or model.contact_level_limit() == level)
-
-
-@pytest.mark.parametrize("level", [0, 4])
-def test_a_bonded_pair_at_rest_under_the_pull_at_contact_holds_the_bond_well(level):
-    """Willett, thin film, d_c = 1.07: the bridge pulls F_c at contact and the MD holds that
-    pull while the cores overlap, so a bonded pair at rest at the overlap F_c / k (where the
-    linear core pushes back with F_c) has E_pot = U_b(d) - F_c^2 / 2k = -F_c^2 / 2k (the thin
-    film's U_b is 0 at contact): the engine's potential energy there is
-    `contact_well_depth`, by hand, at the scene's core and softened 16 times. The square
-    well and the thick film's bridges pull nothing at contact: no well."""
-    scene = Scene.from_dict({"system": {"n_particles": 2, "volume_fraction": 0.002}, "run": {"t_unit": "time"},
-                             "md": {"force_law": "willett"}})
-    model = MDModel.of(scene)
-    stiffness = model.stiffness / 2**level
-    depth = model.contact_force**2 / (2.0 * stiffness)
-    assert model.contact_well_depth(level) == pytest.approx(depth, rel=1e-12)
-    assert model.contact_force == pytest.approx(55.4, abs=0.1) and depth == pytest.approx(0.0123 * 2**level, rel=0.01)
-    c = scene.box_length / 2
-    r = 1.0 - model.contact_force / stiffness
-    state = State(np.array([[c - r / 2, c, c], [c + r / 2, c, c]]), np.zeros((2, 3)), scene.box_length,
-                  bridges=[(0, 1)])
-    engine = MDEngine(scene, state, level=level)
-    assert engine.observables()["potential_energy"] == pytest.approx(-depth, rel=1e-9)
-    for override in ("md.force_law=well", "md.force_law=shell", "capillary.film=thick"):
-        assert MDModel.of(scene.with_overrides([override])).contact_well_depth(4) == 0.0
+        assert crossing >= MIN_SHELL_STEPS and (level == 5 or crossing / 2**0.5 < MIN_SHELL_STEPS)

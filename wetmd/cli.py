@@ -87,11 +87,6 @@ def resolved_scene(scene: Scene) -> str:
         ("MD bridge rupture distance [d]", model.rupture_distance),
     ]
     lines = ["# derived (not scene keys)"] + [f"#   {name} = {value:.6g}" for name, value in derived]
-    well = model.contact_well_depth(0)
-    if well > 0.0:
-        lines.append(f"#   MD bond well at contact, F_c^2 / 2k [dE]: {well:.3g} at the scene's "
-                     f"core, {model.contact_well_depth(softest):.3g} at level {softest} (hard grains: 0; the gas "
-                     "takes it as heat)")
     if softest:
         lines.append(f"#   MD steps to t_end: at most {steps} (the core at the scene's stiffness), at least "
                      f"{math.ceil(steps / 2 ** (softest / 2))} (the adaptive core at its softest, level {softest})")

@@ -65,15 +65,16 @@ def test_unbridged_pair_feels_only_its_core():
 
 
 @pytest.mark.parametrize("law", ["constant", "willett", "rabinovich"])
-def test_force_is_held_at_contact_inside_the_core(law):
-    """The thin-film laws whose force is largest at contact keep it while the cores overlap
-    (it used to drop to zero at r = d: a jump of dE / (d_c - d) for the constant law); the
-    thick film's attraction stays in its shell."""
-    model = MDModel.of(few_body_scene(film="thin", md={"force_law": law}))
-    at_contact = bridge_force(model, 1.0)
-    assert at_contact > 0 and model.contact_force == pytest.approx(at_contact)
-    for r in (0.99, 0.95):
-        assert bridge_force(model, r) == at_contact
-        assert bridge_potential(model, r) == pytest.approx(-at_contact * (1.0 - r), rel=1e-12)
-    thick = MDModel.of(few_body_scene(film="thick", md={"force_law": law}))
-    assert thick.contact_force == 0.0 and bridge_force(thick, 0.99) == 0.0 == bridge_potential(thick, 0.99)
+def test_the_bridge_stops_pulling_when_the_cores_touch(law):
+    """The thin-film laws whose force is largest at contact pull nothing while the cores
+    overlap: the engine's pair 0.005 d deep feels its core alone and holds the core's
+    energy alone (U_b = U_b(d) = 0), so a bonded pair at rest sits at contact, not pressed
+    into a well F_c^2 / 2k below it (a pull held below d made one 0.2-3.6 dE deep)."""
+    scene = few_body_scene(film="thin", md={"force_law": law})
+    model = MDModel.of(scene)
+    assert bridge_force(model, 1.0) > 14.0  # the jump at contact [dE/d] at d_c = 1.07: dE / (d_c - d) = 14.3 (constant), 55 (Willett)
+    for r in (0.995, 0.95):
+        assert bridge_force(model, r) == 0.0 == bridge_potential(model, r)
+    u, f = kernel_pair(scene, 0.995, bridged=True)
+    assert u == pytest.approx(0.5 * model.stiffness * 0.005**2, rel=1e-9)
+    assert f == pytest.approx(model.stiffness * 0.005, rel=1e-9)

@@ -136,6 +136,42 @@ def test_a_slow_crossing_whose_normal_motion_cannot_pay_pays_from_the_tangential
     assert inside > 300 and worst < 1e-6, (inside, worst)
 
 
+@pytest.mark.parametrize("law", ["constant", "willett", "rabinovich"])
+@pytest.mark.parametrize("softened", [1, 32])
+@pytest.mark.parametrize("energy", [0.02, 0.95, 1.05])
+def test_a_bonding_pair_is_pressed_by_its_motion_alone_and_escapes_with_dE(law, softened, energy):
+    """Thin film, d_c = 1.07, the scene's core and one 32 times softer (the adaptive core's
+    softest level): a pair closing head-on with `energy` dE of normal kinetic energy, its
+    bridge formed at contact. The bridge pulls nothing while the cores overlap, so the
+    cores press together as a dry pair's do, to (2 E / k)^(1/2) (to 1 % at the steps'
+    resolution; a pull F_c held below d pressed them to (F_c + (F_c^2 + 2 k E)^(1/2)) / k:
+    2.05 times deeper for Willett's 55 dE/d at 0.02 dE), and the bonded pair's least energy
+    is at contact, that of hard grains: at 1.05 dE the pair ruptures once and leaves with
+    0.05 dE, below dE it stays bound, its energy kept whenever the cores are apart (each
+    to 3e-4 dE; the bound pair at 0.02 dE crosses the bridge's jump at contact about 300
+    times)."""
+    scene = fixed_core_scene(force_law=law, stiffness=1.25e5 / softened)
+    model = MDModel.of(scene)
+    speed = (4.0 * energy) ** 0.5  # mu v^2 / 2 = E, mu = 1/2
+    state = pair_state(scene, gap=1.0005, speed=speed)
+    engine = MDEngine(scene, state)
+    engine.advance_to(0.0005 / speed + model.contact_time)  # through the first contact, not yet back
+    pressed = engine.observables()["max_overlap"]
+    assert pressed == pytest.approx((2.0 * energy / model.stiffness) ** 0.5, rel=0.01)
+    apart = []  # E_kin + E_pot + E_diss - E whenever the cores are apart (velocity Verlet swings within a contact)
+    for t in np.linspace(1.0, 2.0, 201):
+        engine.advance_to(t)
+        obs, now = engine.observables(), engine.state()
+        if np.linalg.norm(now.positions[1] - now.positions[0]) > 1.0:
+            apart.append(obs["kinetic_energy"] + obs["potential_energy"] + obs["rupture_count"] - energy)  # dE = 1
+    if energy > 1.0:
+        assert obs["rupture_count"] == 1 and obs["bridge_count"] == 0
+        assert obs["kinetic_energy"] == pytest.approx(energy - 1.0, abs=3e-4)
+    else:
+        assert obs["rupture_count"] == 0 and obs["bridge_count"] == 1
+    assert len(apart) > 10 and np.abs(apart).max() < 3e-4, apart
+
+
 @pytest.mark.parametrize("speed, film, ruptures", [(10.0, "thick", 1), (10.0, "thin", 0), (4.0, "thick", 0)])
 def test_pass_between_d_and_dc(speed, film, ruptures):
     """Closest approach b = 1.03 < r_f = d_c = 1.07 (the thick shell outside d_c): the thick film forms a bridge,

@@ -24,7 +24,7 @@ from dataclasses import dataclass, replace
 from ..kernels.bridge_laws import law as bridge_law
 from ..kernels.features import Features
 from ..kernels.geometry import MAX_PARTICLES
-from ..kernels.laws import bridge_constants, contact_time, default_shell_width, profile
+from ..kernels.laws import bridge_constants, contact_time, default_shell_width
 from ..records import FileRecord
 from ..scene import Scene
 from ..units import DIAMETER, MASS
@@ -33,11 +33,7 @@ DT_PER_CONTACT = 30
 """Default steps per core contact of a dry gas: dt = contact_time / 30 (validation/work_precision);
 a wet gas takes its force law's (`STEPS_PER_CONTACT` in `wetmd.kernels.bridge_laws`)."""
 NO_LIMIT = 1 << 30
-"""The level limit of a law that sets none (`law_level_limit`, `contact_level_limit`)."""
-MAX_HELD_OVERLAP = 0.01
-"""[d] The deepest the adaptive rule lets a bridge's pull at contact press the cores into
-each other at rest (`MDModel.contact_level_limit`): half the overlap the scene's core has
-at a relative speed of 10."""
+"""The level limit of a law that sets none (`law_level_limit`)."""
 MIN_SHELL_STEPS = 8
 """The adaptive stiffness never lengthens dt beyond what lets a pair escaping its bridge,
 at (2 dE / mu)^(1/2), cross the law's steepest part (`MDModel.law_level_limit`; the shell
@@ -122,7 +118,6 @@ class MDModel(FileRecord):
     shell_width: float
     phi_formation: float
     capillary_scale: float
-    contact_force: float
     contact_time: float
     dt: float
     skin: float
@@ -138,7 +133,6 @@ class MDModel(FileRecord):
     adaptive_floor: float  # [dE]
     reference_temperature: float  # T0 [dE]: the stiffness and dt above are set for it
     min_shell_steps: int = MIN_SHELL_STEPS  # the adaptive rule's shell limit (recorded: a rerun sees a change)
-    max_held_overlap: float = MAX_HELD_OVERLAP  # [d] the adaptive rule's contact limit (recorded, likewise)
     level: int = 0  # the stiffness is the scene's / 2^level, dt the scene's * 2^(level/2)
 
     @classmethod
@@ -166,14 +160,12 @@ class MDModel(FileRecord):
         phi_f, scale = bridge_constants(md["force_law"], dc, width, formation, scene.rupture_energy, angle) if wet \
             else (0.0, 0.0)
         t_c = contact_time(md["stiffness"], md["core"])
-        # the attraction held while the cores overlap: its value at contact (thin film only: r_f = d)
-        held = scale * profile(md["force_law"], DIAMETER, dc, width, angle) if formation == DIAMETER else 0.0
         return cls(
             precision=md["precision"], periodic_z=scene.periodic_z, wet=wet, film=capillary["film"],
             force_law=md["force_law"], core=md["core"], device=md["device"], length=scene.box_length,
             stiffness=md["stiffness"], rupture_distance=dc, rupture_energy=scene.rupture_energy, contact_angle=angle,
             formation_distance=formation, shell_width=width, phi_formation=phi_f, capillary_scale=scale,
-            contact_force=held, contact_time=t_c,
+            contact_time=t_c,
             dt=md["dt"] if md["dt"] is not None else t_c / steps_per_contact(md["force_law"], wet), skin=md["skin"],
             list_radius=(dc if wet else DIAMETER) + md["skin"], max_neighbors=md["max_neighbors"],
             max_bridges=md["max_bridges"], spatial_sort=md["spatial_sort"],
@@ -240,7 +232,7 @@ class MDModel(FileRecord):
         every `wetmd.md.engine.ADAPT_STEPS` steps):
         k = k_scene * T_eff / T0 rounded down to a power of 2, T_eff = max(T, adaptive_floor *
         dE); never stiffer than the scene's, never softer than `law_level_limit` (the law's
-        steepest part) or `contact_level_limit` (a law that pulls at contact) allows.
+        steepest part) allows.
         Hysteresis: from the current level the rule moves down only when T_eff has left it
         by more than a factor 2 (a fluctuating T does not toggle it). 0 when the rule is off
         or the gas is dry."""
@@ -248,7 +240,7 @@ class MDModel(FileRecord):
             return 0
         effective = max(temperature, self.adaptive_floor * self.rupture_energy)
         target = max(0, math.floor(math.log2(self.reference_temperature / effective)))
-        target = min(target, self.law_level_limit(), self.contact_level_limit())
+        target = min(target, self.law_level_limit())
         return target if target > self.level or target < self.level - 1 else self.level
 
     def start_level(self, state) -> int:
@@ -263,41 +255,6 @@ class MDModel(FileRecord):
             if round(ratio) >= 0 and abs(ratio - round(ratio)) < 1e-9:
                 return round(ratio)
         return self.stiffness_level(state.temperature())
-
-    def contact_well_depth(self, level: int) -> float:
-        """[dE] How far below the bridge's energy at contact a bonded pair at rest sits when
-        the core is softened `level` times: the bridge's pull at contact F_c, held while
-        the cores overlap, presses them to the overlap where the core pushes back with F_c,
-        and the pair gains F_c delta - U_core(delta) there: F_c^2 / 2k for the linear core,
-        0.6 F_c (F_c / k)^(2/3) for Hertz. Hard grains have no such well; a bonding pair
-        of the MD falls into it and the gas takes the energy as heat (docs/model.md). 0
-        where the bridge pulls nothing at contact (the square-well laws, the thick film's
-        realistic bridges) and in a dry gas."""
-        if not self.wet or self.contact_force <= 0.0:
-            return 0.0
-        stiffness = self.stiffness * 2.0 ** (self.level - level)  # the scene's over 2^level
-        held = self.contact_force
-        if self.core == "linear":
-            return held * held / (2.0 * stiffness)
-        return 0.6 * held * (held / stiffness) ** (2.0 / 3.0)
-
-    def contact_level_limit(self) -> int:
-        """The deepest level at which the bridge's pull at contact, F_c = `contact_force`
-        (capillary_scale * f(d) where bridges pull down to d: the thin film; a thick film's
-        realistic bridge pulls only beyond its formation distance), presses the cores into
-        each other by at most MAX_HELD_OVERLAP (F_c / k for the
-        linear core, (F_c / k)^(2/3) for Hertz): the Willett and Rabinovich laws pull hardest
-        where the bridge is short (at d_c = 1.01, F_c = 950 dE/d: the scene's core already,
-        where the Willett gas at level 4 stopped with its cores 0.32 d deep), the constant
-        law dE / (d_c - d); the well and shell laws pull nothing at contact (no limit)."""
-        if not self.wet:
-            return 0
-        held = self.contact_force
-        if held <= 0.0:
-            return NO_LIMIT
-        stiffness = self.stiffness * 2.0 ** self.level  # the scene's
-        allowed = self.max_held_overlap if self.core == "linear" else self.max_held_overlap ** 1.5  # as F / k
-        return max(0, math.floor(math.log2(allowed * stiffness / held)))
 
     def law_level_limit(self) -> int:
         """The deepest level at which the law's steepest part, its `steep_length` (the shell
