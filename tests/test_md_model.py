@@ -138,15 +138,16 @@ def test_adaptive_stiffness_keeps_a_narrow_shell_resolved():
     (8.4 steps; level 2 would give 6.0) however cold the gas; the thin film's default
     w = 0.02 (47.7 steps) allows level 5 (8.4 steps), the floor's, and the thick film's
     w = 0.01 (23.9 steps) level 3: all at dt = t_c / 30. At the shell law's default step,
-    t_c / 120, each crosses its shell in four times the steps, and the rule reaches the
+    t_c / 120 (w / (16 x 10) at d_c = 1.01: the bump crossed in 16 steps at the impact speed
+    10), each crosses its shell in four times the steps or more, and the rule reaches the
     floor's level 5 in all three."""
     from wetmd.md.model import MIN_SHELL_STEPS
 
     t_c = MDModel.of(Scene.default()).contact_time
-    for film, dc in (("thin", 1.01), ("thin", 1.07), ("thick", 1.07)):
+    for film, dc, dt in (("thin", 1.01, 0.005 / 160), ("thin", 1.07, t_c / 120), ("thick", 1.07, t_c / 120)):
         own = MDModel.of(Scene.from_dict({"capillary": {"rupture_distance": dc, "film": film},
                                           "md": {"force_law": "shell"}}))
-        assert own.dt == pytest.approx(t_c / 120) and own.stiffness_level(0.1) == 5
+        assert own.dt == pytest.approx(dt) and own.stiffness_level(0.1) == 5
     shell = {"adaptive_stiffness": True, "force_law": "shell", "dt": t_c / 30}
     narrow = MDModel.of(Scene.from_dict({"capillary": {"rupture_distance": 1.01}, "md": shell}))
     steps = narrow.shell_width / (2.0 * narrow.dt)
@@ -211,9 +212,9 @@ def test_an_unknown_force_law_is_an_error_naming_the_laws_not_willett():
 
 
 @pytest.mark.parametrize("law, dc, film, length, level", [
-    ("constant", 1.01, "thick", 0.005, 1), ("constant", 1.035, "thick", 0.0175, 4), ("willett", 1.01, "thick", None, 1),
-    ("rabinovich", 1.01, "thick", None, 0), ("shell", 1.01, "thin", 0.005, 5), ("well", 1.01, "thin", None, 5),
-    ("constant", 1.01, "thin", 0.01, 3), ("willett", 1.01, "thin", None, 1), ("willett", 1.035, "thin", None, 5),
+    ("constant", 1.01, "thick", 0.005, 1), ("constant", 1.035, "thick", 0.0175, 4), ("willett", 1.01, "thick", None, 5),
+    ("rabinovich", 1.01, "thick", None, 5), ("shell", 1.01, "thin", 0.005, 5), ("well", 1.01, "thin", None, 5),
+    ("constant", 1.01, "thin", 0.01, 3), ("willett", 1.01, "thin", None, 5), ("willett", 1.035, "thin", None, 5),
     ("rabinovich", 1.07, "thin", None, 5)])
 def test_adaptive_stiffness_keeps_every_laws_steepest_part_resolved(law, dc, film, length, level):
     """Each law's steepest part (`steep_length`: the constant law's r_r - r_f, Willett's

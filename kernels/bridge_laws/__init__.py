@@ -8,7 +8,9 @@ shell width w shapes it); ``FLAT`` (whether it is force-free from d to r_r - w, 
 the force kernel skips on r^2); ``JUMPS`` (whether its force jumps where a bridge forms or
 ruptures, or at r_f: the force kernel then lists the step's crossings, whose work the
 step corrects); ``STEPS_PER_CONTACT`` (its default step, dt = t_c / that, where its
-two-body error stays within 3e-4 dE); ``profile(r, r_r, w, theta)`` and ``cumulative(r, r_r, w,
+two-body error stays within 3e-4 dE at the default d_c); ``STEEP_STEPS`` (None, or the
+steps in which the default step crosses `steep_length` at the impact speed, where its
+error grows with (v dt / steep_length)^2: the shorter bridges' step); ``profile(r, r_r, w, theta)`` and ``cumulative(r, r_r, w,
 theta)`` in plain Python for d <= r <= r_r, theta the contact angle [rad] (the reference
 the tests hold the kernels to); ``steep_length(r_r, r_f, w, theta)``, the shortest
 length over which its force changes (None: no force), which the adaptive core keeps

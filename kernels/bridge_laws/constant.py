@@ -12,6 +12,9 @@ STEPS_PER_CONTACT = 30
 rupture error stays within 3e-4 dE at six speeds from the threshold to 10 (head-on, both
 films; validation/work_precision/two_body.md): exact at any step: piecewise quadratic, its
 jumps and contacts paid."""
+STEEP_STEPS = None
+"""Exact at any step (piecewise quadratic): no steep part for the default step to resolve."""
+
 
 
 def profile(r: float, rupture_distance: float, shell_width: float, contact_angle: float) -> float:

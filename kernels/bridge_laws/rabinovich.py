@@ -35,6 +35,11 @@ STEPS_PER_CONTACT = 120
 rupture error stays within 3e-4 dE at six speeds from the threshold to 10 (head-on, both
 films; validation/work_precision/two_body.md): 4.2e-3 / 2.0e-3 dE (thin / thick) at t_c /
 30, 2.7e-4 / 1.4e-4 at t_c / 120."""
+STEEP_STEPS = 25
+"""The default step crosses a in at least 25 steps at the impact speed 10
+(`wetmd.md.model.IMPACT_SPEED`) where t_c / 120 would not (a = 0.021 d at d_c = 1.07,
+40 steps at t_c / 120; 0.0011 at 1.01, 1.8e-2 dE at t_c / 120, 2.2e-4 at 25 steps)."""
+
 RADIUS = DIAMETER / 2.0
 """R of each sphere [d]."""
 

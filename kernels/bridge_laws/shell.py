@@ -17,6 +17,12 @@ STEPS_PER_CONTACT = 120
 rupture error stays within 3e-4 dE at six speeds from the threshold to 10 (head-on, both
 films; validation/work_precision/two_body.md): the bump's error: 6.7e-3 / 4.2e-2 dE (thin /
 thick) at t_c / 30, 6.6e-5 / 2.9e-4 at t_c / 120."""
+STEEP_STEPS = 16
+"""The default step crosses the bump, w, in at least 16 steps at the impact speed 10
+(`wetmd.md.model.IMPACT_SPEED`) where t_c / 120 would not (the narrow shells of short
+bridges: w = 0.005 at d_c = 1.01, 5.6e-4 dE at t_c / 120, 9.5 steps; the default thick
+film's 0.01, 19 steps at t_c / 120, stays at 2.9e-4)."""
+
 
 
 def profile(r: float, rupture_distance: float, shell_width: float, contact_angle: float) -> float:

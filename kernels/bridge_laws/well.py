@@ -16,6 +16,9 @@ STEPS_PER_CONTACT = 30
 rupture error stays within 3e-4 dE at six speeds from the threshold to 10 (head-on, both
 films; validation/work_precision/two_body.md): exact at any step: no bridge force, the
 core's contacts paid their missed work."""
+STEEP_STEPS = None
+"""No force: no steep part for the step to resolve."""
+
 
 
 def profile(r: float, rupture_distance: float, shell_width: float, contact_angle: float) -> float:

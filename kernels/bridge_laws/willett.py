@@ -20,6 +20,13 @@ STEPS_PER_CONTACT = 120
 rupture error stays within 3e-4 dE at six speeds from the threshold to 10 (head-on, both
 films; validation/work_precision/two_body.md): 4.1e-3 / 1.8e-3 dE (thin / thick) at t_c /
 30, 2.3e-4 / 1.3e-4 at t_c / 120."""
+STEEP_STEPS = 25
+"""The default step crosses lambda in at least 25 steps at the impact speed 10
+(`wetmd.md.model.IMPACT_SPEED`) where t_c / 120 would not: the error grows as (v dt /
+lambda)^2, and lambda falls as (d_c - d)^(3/2) (0.026 d at d_c = 1.07, 50 steps at t_c /
+120; 0.0093 at 1.035, 3.9e-4 dE there; 0.0014 at 1.01, 1.8e-2 dE: t_c / 1110 at 25 steps,
+1.9e-4)."""
+
 A = 1.05
 B = 2.5
 Q = math.sqrt(4.0 * B - A**2)

@@ -89,6 +89,32 @@ def test_rupture_costs_dE_and_error_shrinks_with_dt(film, law):
 
 
 @pytest.mark.parametrize("film", ["thin", "thick"])
+@pytest.mark.parametrize("law, dc", [("shell", 1.01), ("willett", 1.01), ("willett", 1.035), ("rabinovich", 1.01),
+                                     ("rabinovich", 1.035)])
+def test_the_default_step_resolves_a_short_bridges_steep_force(film, law, dc):
+    """The default step at a short bridge, head-on from just beyond d_c at six speeds from
+    the threshold to 10: each pair ruptures once and loses dE to 3e-4 dE. Willett's lambda
+    and Rabinovich's a fall as (d_c - d)^(3/2) (1.4e-3 / 1.1e-3 d at d_c = 1.01), the
+    shell's w as d_c - d, and their error grows as (v dt / length)^2: at t_c / 120 the
+    fastest pair lost 1.8e-2 dE too much (Willett, Rabinovich) and the shell's 5.6e-4 at
+    d_c = 1.01, where a Willett gas of N = 4096 lost 1.1 dE per particle to the step by
+    t0. The default step crosses the length in the law's STEEP_STEPS at the speed 10."""
+    scene = fixed_core_scene(film=film, capillary={"rupture_distance": dc}, force_law=law)
+    model = MDModel.of(scene)
+    assert model.dt < model.contact_time / 120
+    errors = []
+    for speed in (2.1, 3.0, 4.0, 5.5, 7.5, 10.0):
+        state = pair_state(scene, gap=dc + 0.002, speed=speed)
+        engine = MDEngine(scene, state)
+        engine.advance_to(0.002 / speed + 3 * model.contact_time + (model.rupture_distance - 1.0 + 0.01)
+                          / np.sqrt(speed**2 - 4.0))
+        final = engine.state()
+        assert final.ruptures == 1 and len(final.bridges) == 0
+        errors.append(state.kinetic_energy() - final.kinetic_energy() - 1.0)
+    assert np.abs(errors).max() < 3e-4, errors
+
+
+@pytest.mark.parametrize("film", ["thin", "thick"])
 @pytest.mark.parametrize("law", LAWS)
 def test_bound_pair_stays_bound(film, law):
     """v = 1.5: mu v^2 / 2 = 0.5625 dE < dE. Energy is conserved while bound, to the

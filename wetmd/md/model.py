@@ -29,6 +29,10 @@ from ..records import FileRecord
 from ..scene import Scene
 from ..units import DIAMETER, MASS
 
+IMPACT_SPEED = 10.0
+"""[d / tau] The relative speed the scene's core and step are set for: the default core
+overlaps by 2 % at it, the contact time is that of an impact at it, and the default step
+resolves a law's steepest part at it (`default_dt`)."""
 DT_PER_CONTACT = 30
 """Default steps per core contact of a dry gas: dt = contact_time / 30 (validation/work_precision);
 a wet gas takes its force law's (`STEPS_PER_CONTACT` in `wetmd.kernels.bridge_laws`)."""
@@ -46,10 +50,19 @@ the floor's level 5 (9.4e-3; 4.7e-3 at level 4, which 11 would have imposed at 0
 the clustered gas's simulated time per second). Drift per time unit: at most 1e-5 dE."""
 
 
-def steps_per_contact(force_law: str, wet: bool) -> int:
-    """The default steps per core contact: the force law's in a wet gas (its two-body
-    error within 3e-4 dE at that step), DT_PER_CONTACT in a dry one."""
-    return bridge_law(force_law).STEPS_PER_CONTACT if wet else DT_PER_CONTACT
+def default_dt(force_law: str, wet: bool, contact_time: float, steep_length: float | None) -> float:
+    """The default time step [tau]: the contact time over the force law's steps per contact
+    in a wet gas (its two-body error within 3e-4 dE at that step at the default d_c),
+    DT_PER_CONTACT in a dry one; and, for a law whose error grows with (v dt / steep)^2,
+    short enough that a pair at IMPACT_SPEED crosses its `steep_length` (shorter the
+    shorter the bridge) in its STEEP_STEPS."""
+    if not wet:
+        return contact_time / DT_PER_CONTACT
+    law = bridge_law(force_law)
+    dt = contact_time / law.STEPS_PER_CONTACT
+    if law.STEEP_STEPS is not None and steep_length is not None:
+        dt = min(dt, steep_length / (law.STEEP_STEPS * IMPACT_SPEED))
+    return dt
 
 
 def half_list(choice: str, device: str) -> bool:
@@ -160,13 +173,14 @@ class MDModel(FileRecord):
         phi_f, scale = bridge_constants(md["force_law"], dc, width, formation, scene.rupture_energy, angle) if wet \
             else (0.0, 0.0)
         t_c = contact_time(md["stiffness"], md["core"])
+        steep = bridge_law(md["force_law"]).steep_length(dc, formation, width, angle) if wet else None
         return cls(
             precision=md["precision"], periodic_z=scene.periodic_z, wet=wet, film=capillary["film"],
             force_law=md["force_law"], core=md["core"], device=md["device"], length=scene.box_length,
             stiffness=md["stiffness"], rupture_distance=dc, rupture_energy=scene.rupture_energy, contact_angle=angle,
             formation_distance=formation, shell_width=width, phi_formation=phi_f, capillary_scale=scale,
             contact_time=t_c,
-            dt=md["dt"] if md["dt"] is not None else t_c / steps_per_contact(md["force_law"], wet), skin=md["skin"],
+            dt=md["dt"] if md["dt"] is not None else default_dt(md["force_law"], wet, t_c, steep), skin=md["skin"],
             list_radius=(dc if wet else DIAMETER) + md["skin"], max_neighbors=md["max_neighbors"],
             max_bridges=md["max_bridges"], spatial_sort=md["spatial_sort"],
             half_list=half_list(md["neighbor_list"], md["device"]),
