@@ -17,7 +17,8 @@ one event-driven run serves every law.
 
 Per (law, N, film, d_c): t0 fitted on t <= t0/2 (seed by seed, `wetmd.analysis.cooling.fit_t0`)
 as the paired ratio MD / event-driven; ruptures per particle at t_end (paired difference);
-the rms over samples of T_md / T_ed - 1; past t0 also PAST_STATISTICS at t_end; each with
+the rms over samples of T_md / T_ed - 1; the MD's energy error per particle (its books'
+change over the run, seed mean: the integrator's own share); past t0 also PAST_STATISTICS at t_end; each with
 its paired standard error beside the event-driven seed noise. A square-well law agrees
 when its t0 ratio is within T0_TOLERANCE, its ruptures within RUPTURE_TOLERANCE (relative)
 and, past t0, its T at t_end within T_TOLERANCE of the event-driven engine's, each plus two
@@ -77,7 +78,7 @@ PAST_STATISTICS = {  # statistic at t_end: (report key, relative difference)
 relative (MD / ED - 1) or absolute (MD - ED). Null in the rows of runs to t0."""
 ROW_NUMBERS = ("t0_md_over_ed", "t0_md_over_ed_se", "t0_ed_noise", "ruptures_per_particle_diff",
                "ruptures_per_particle_diff_se", "ruptures_per_particle_ed", "ruptures_ed_noise", "rms_T_deviation",
-               "md_wall_s", "ed_wall_s")
+               "energy_error_per_particle", "md_wall_s", "ed_wall_s")
 """The numbers of a row besides PAST_STATISTICS' (null where a run stopped)."""
 FRACTAL_FROM = 2.0
 """[t0] The fractal dimension of a run past t0 pools the clusters of its snapshots from
@@ -119,9 +120,19 @@ def one(job) -> tuple:
         t, temperature = run.observable("temperature")
         _, ruptures = run.observable("rupture_count")
         past = past_statistics(run, scene) if t_end > 1.0 else None
+        books = energy_error(run, n) if law else 0.0
     t0 = fit_t0(t, temperature, scene["system"]["temperature"], 0.5 * scene.t0)
     return job, {"time": t, "temperature": temperature, "ruptures_per_particle": float(ruptures[-1]) / n,
-                 "t0": t0, "wall_s": wall, "past": past}
+                 "t0": t0, "wall_s": wall, "past": past, "energy_error": books}
+
+
+def energy_error(run, n: int) -> float:
+    """[dE per particle] E_kin + E_pot + E_diss at a run's end less at its start: what the MD's
+    step gained (lost, negative) over the run, beside the differences the laws make (the
+    event-driven engine's books are exact)."""
+    books = [run.observable(name)[1] for name in ("kinetic_energy", "potential_energy", "dissipated_energy")]
+    total = sum(books)
+    return float(total[-1] - total[0]) / n
 
 
 def past_statistics(run, scene) -> dict:
@@ -169,7 +180,9 @@ def row(law: str, film: str, dc: float, n: int, t_end: float, runs: dict, seeds:
             "t0_ed_noise": t0["reference_noise"], "ruptures_per_particle_diff": ruptures["difference"],
             "ruptures_per_particle_diff_se": ruptures["paired_se"],
             "ruptures_per_particle_ed": ruptures["reference"], "ruptures_ed_noise": ruptures["reference_noise"],
-            "rms_T_deviation": float(np.mean(rms)), "md_wall_s": float(np.mean([m["wall_s"] for m in md])),
+            "rms_T_deviation": float(np.mean(rms)),
+            "energy_error_per_particle": float(np.mean([m["energy_error"] for m in md])),
+            "md_wall_s": float(np.mean([m["wall_s"] for m in md])),
             "ed_wall_s": float(np.mean([e["wall_s"] for e in ed])), "t_end_t0": t_end, "stopped": None,
             **past, "agrees": agrees, "commit": commit}
 
@@ -231,7 +244,8 @@ def figure(rows: list[dict]):
 def table(rows: list[dict]) -> list[str]:
     """The markdown table of the rows of one set: t0, ruptures, rms T; past t0 also T, bridges,
     clusters, D_f, coordination and T_rot / T_tr at t_end."""
-    head = "| law | film | d_c | t0 MD / ED | ruptures per particle, MD - ED (ED's) | rms T deviation | "
+    head = ("| law | film | d_c | t0 MD / ED | ruptures per particle, MD - ED (ED's) | rms T deviation | "
+            "MD's energy error [dE / particle] | ")
     past = rows[0]["t_end_t0"] > 1.0
     if past:
         head += "".join(f"{key} | " for key, _ in PAST_STATISTICS.values())
@@ -248,7 +262,8 @@ def table(rows: list[dict]) -> list[str]:
         cells = [r["force_law"], r["film"], f"{r['rupture_distance']}",
                  f"{r['t0_md_over_ed']:.4f} +- {r['t0_md_over_ed_se']:.4f} [{r['t0_ed_noise']:.4f}]",
                  f"{r['ruptures_per_particle_diff']:+.3f} +- {r['ruptures_per_particle_diff_se']:.3f} "
-                 f"({r['ruptures_per_particle_ed']:.2f} [{r['ruptures_ed_noise']:.3f}])", f"{r['rms_T_deviation']:.4f}"]
+                 f"({r['ruptures_per_particle_ed']:.2f} [{r['ruptures_ed_noise']:.3f}])", f"{r['rms_T_deviation']:.4f}",
+                 f"{r['energy_error_per_particle']:+.4f}"]
         if past:
             cells += ["undefined" if r[key] is None else f"{r[key]:+.3g} +- {r[key + '_se']:.2g} "
                       f"[{r[key + '_ed_noise']:.2g}]" + ("" if r[key + "_seeds"] == r["seeds"] else
