@@ -316,8 +316,8 @@ def forces_kernel(features: Features, module: str, slot_displacement, with_energ
 
         The laws whose force jumps (`JUMPS`: where a bridge forms or ruptures, and at the
         thick film's formation distance; at contact the core's slope jumps and a thin-film
-        bridge's pull starts or stops): the steps'
-        kernel lists each pair (once) that crossed one of them in the step, with the work
+        bridge's pull starts or stops): the steps' kernel lists each pair (once) that
+        crossed one of them in the step, with the work
         the step missed there (`list_jump`), which `apply_jumps` pays to the pair's normal
         motion with the closing half kick: the step then accounts for the crossing to
         second order (the read-outs' kernel lists nothing: it takes no decision the step

@@ -16,7 +16,6 @@ STEEP_STEPS = None
 """Exact at any step (piecewise quadratic): no steep part for the default step to resolve."""
 
 
-
 def profile(r: float, rupture_distance: float, shell_width: float, contact_angle: float) -> float:
     return 1.0
 

@@ -24,7 +24,6 @@ bridges: w = 0.005 at d_c = 1.01, 5.6e-4 dE at t_c / 120, 9.5 steps; the default
 film's 0.01, 19 steps at t_c / 120, stays at 2.9e-4)."""
 
 
-
 def profile(r: float, rupture_distance: float, shell_width: float, contact_angle: float) -> float:
     x = (r - rupture_distance + shell_width) / shell_width
     return math.sin(math.pi * x) ** 2 if x > 0 else 0.0

@@ -20,7 +20,6 @@ STEEP_STEPS = None
 """No force: no steep part for the step to resolve."""
 
 
-
 def profile(r: float, rupture_distance: float, shell_width: float, contact_angle: float) -> float:
     return 0.0
 

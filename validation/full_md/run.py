@@ -120,7 +120,7 @@ def one(job) -> tuple:
         t, temperature = run.observable("temperature")
         _, ruptures = run.observable("rupture_count")
         past = past_statistics(run, scene) if t_end > 1.0 else None
-        books = energy_error(run, n) if law else 0.0
+        books = energy_error(run, n) if law else None  # the event-driven engine's books are exact
     t0 = fit_t0(t, temperature, scene["system"]["temperature"], 0.5 * scene.t0)
     return job, {"time": t, "temperature": temperature, "ruptures_per_particle": float(ruptures[-1]) / n,
                  "t0": t0, "wall_s": wall, "past": past, "energy_error": books}

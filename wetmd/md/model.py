@@ -35,7 +35,8 @@ overlaps by 2 % at it, the contact time is that of an impact at it, and the defa
 resolves a law's steepest part at it (`default_dt`)."""
 DT_PER_CONTACT = 30
 """Default steps per core contact of a dry gas: dt = contact_time / 30 (validation/work_precision);
-a wet gas takes its force law's (`STEPS_PER_CONTACT` in `wetmd.kernels.bridge_laws`)."""
+a wet gas takes its force law's (`default_dt`: `STEPS_PER_CONTACT` and `STEEP_STEPS` in
+`wetmd.kernels.bridge_laws`)."""
 NO_LIMIT = 1 << 30
 """The level limit of a law that sets none (`law_level_limit`)."""
 MIN_SHELL_STEPS = 8
