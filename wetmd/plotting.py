@@ -15,6 +15,14 @@ def pyplot():
     return plt
 
 
+CAPTION_FONT_SIZE = 7.5
+"""[pt] of the caption printed beneath a figure."""
+CAPTION_CHARS_PER_INCH = 17
+"""Characters of caption per inch of figure width (wrapping at CAPTION_FONT_SIZE)."""
+CAPTION_LINE_INCHES = 0.16
+"""[inch] of figure height per caption line."""
+
+
 class FigureLog:
     """Saves figures into a folder and remembers (file name, caption) for a Markdown report."""
 
@@ -23,7 +31,17 @@ class FigureLog:
         self.drawn: list[tuple[str, str]] = []
 
     def save(self, fig, name: str, caption: str) -> None:
-        fig.tight_layout()
+        """Write `fig` as `name` with `caption` printed beneath its axes (a figure read on its
+        own says what it shows) and remember both for `markdown`."""
+        import textwrap
+
+        width, height = fig.get_size_inches()
+        lines = textwrap.wrap(caption, width=int(CAPTION_CHARS_PER_INCH * width))
+        extra = CAPTION_LINE_INCHES * (len(lines) + 0.5)
+        fig.set_size_inches(width, height + extra)
+        fig.tight_layout(rect=(0, extra / (height + extra), 1, 1))
+        fig.text(0.01, 0.5 * CAPTION_LINE_INCHES / (height + extra), "\n".join(lines), fontsize=CAPTION_FONT_SIZE,
+                 va="bottom", ha="left")
         fig.savefig(self.folder / name, dpi=110)
         pyplot().close(fig)
         self.drawn.append((name, caption))

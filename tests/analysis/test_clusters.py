@@ -72,6 +72,15 @@ def test_two_regime_fit_finds_the_crossover():
     fit = two_regime_fit(x, y)
     assert fit.slope_small == pytest.approx(2, abs=0.05) and fit.slope_large == pytest.approx(3, abs=0.05)
     assert fit.crossover == pytest.approx(10, rel=0.2)
+    assert fit(x) == pytest.approx(y, rel=0.1)  # the broken line the figure draws
+
+
+def test_a_single_line_fit_passes_through_its_points():
+    """Too few points for two regimes: one power law y = 3 x^2, both slopes 2, exact at every x."""
+    x = np.array([1.0, 2.0, 4.0, 8.0])
+    fit = two_regime_fit(x, 3 * x**2)
+    assert fit.slope_small == pytest.approx(2) and fit.slope_large == pytest.approx(2)
+    assert fit(x) == pytest.approx(3 * x**2)
 
 
 def rigid_rotation(points, omega):
@@ -309,7 +318,8 @@ def test_fast_rotating_bridged_pair_is_counted_as_left_out():
 
 def test_fractal_trend_fits_each_half_t0_window_on_its_own(rng):
     """Clusters with r_g = m^(1/2) for t < 1.5 t0 and m^(1/3) after: the windows of 0.5 t0
-    give D_f = 2, 3 and 3, each from its own snapshots; a window of a few clusters gives None."""
+    give D_f = 2, 3 and 3, each from its own snapshots, the last ending at the last snapshot,
+    not past it; a window of a few clusters gives None."""
     from wetmd.analysis.run import _fractal_trend
 
     t0 = 100.0
@@ -317,10 +327,10 @@ def test_fractal_trend_fits_each_half_t0_window_on_its_own(rng):
     masses = [rng.integers(10, 2000, 300).astype(float) for _ in times]
     radii = [m ** (0.5 if t < 150.0 else 1 / 3) for m, t in zip(masses, times)]
     trend = _fractal_trend(masses, radii, times, t0)
-    assert [w[:2] for w in trend] == [[100.0, 150.0], [150.0, 200.0], [200.0, 250.0]]
+    assert [w[:2] for w in trend] == [[100.0, 150.0], [150.0, 200.0], [200.0, 225.0]]
     assert [w[2] for w in trend] == pytest.approx([2.0, 3.0, 3.0], abs=1e-9)
     few = _fractal_trend([np.array([10.0, 20.0])], [np.array([3.0, 4.0])], [100.0], t0)
-    assert few == [[100.0, 150.0, None]]
+    assert few == [[100.0, 100.0, None]]
 
 
 def test_fractal_trend_joins_a_lone_end_snapshot_to_the_window_before(rng):
@@ -334,7 +344,7 @@ def test_fractal_trend_joins_a_lone_end_snapshot_to_the_window_before(rng):
     masses = [rng.integers(10, 2000, 300).astype(float) for _ in times]
     radii = [m ** (0.5 if t < 150.0 else 1 / 3) for m, t in zip(masses, times)]
     trend = _fractal_trend(masses, radii, times, t0)
-    assert [w[:2] for w in trend] == [[100.0, 150.0], [150.0, 250.0]]
+    assert [w[:2] for w in trend] == [[100.0, 150.0], [150.0, 200.0]]
     assert [w[2] for w in trend] == pytest.approx([2.0, 3.0], abs=1e-9)
 
 

@@ -120,3 +120,23 @@ def test_binned_fit_is_not_set_by_the_many_small_clusters():
     groups = rng.integers(0, 5, len(masses))  # five snapshots
     low, high = fractal_dimension_interval(masses, radii, groups)
     assert low < fit.d_f < high and high - low < 0.6
+
+
+def test_a_saved_figure_carries_its_caption_beneath_it(tmp_path):
+    """A figure read on its own says what it shows: the caption is printed under the axes,
+    the PNG growing by its wrapped lines (a short caption: one line; a long one: more)."""
+    import matplotlib.image
+
+    from wetmd.plotting import CAPTION_CHARS_PER_INCH, FigureLog, pyplot
+
+    plt = pyplot()
+    log = FigureLog(tmp_path)
+    heights = {}
+    for name, caption in (("short.png", "one line"), ("long.png", "word " * (3 * CAPTION_CHARS_PER_INCH * 4 // 5))):
+        fig, ax = plt.subplots(figsize=(4.0, 3.0))
+        ax.plot([0, 1], [0, 1])
+        log.save(fig, name, caption)
+        heights[name] = matplotlib.image.imread(tmp_path / name).shape[0]
+        fig.clf()
+    assert heights["short.png"] > 3.0 * 110 and heights["long.png"] > heights["short.png"] + 2 * 0.16 * 110 - 2
+    assert log.drawn == [("short.png", "one line"), ("long.png", "word " * (3 * CAPTION_CHARS_PER_INCH * 4 // 5))]

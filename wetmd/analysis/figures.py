@@ -90,6 +90,8 @@ def _cooling(plt, log, runs, colours, xlabel):
 
 
 def _partition(plt, log, runs, colours, xlabel):
+    from matplotlib.lines import Line2D
+
     fig, (top, ax) = plt.subplots(2, 1, figsize=(6.5, 7.0), sharex=True, gridspec_kw={"height_ratios": [1, 1.6]})
     floor = None
     for run in runs:
@@ -106,22 +108,25 @@ def _partition(plt, log, runs, colours, xlabel):
         x = _scaled_time(run, "snapshot_time")
         for kind, marker, line in styles:
             if f"dof_fraction_{kind}" in run:
-                top.plot(x, run[f"dof_fraction_{kind}"], marker=marker, ls=line, ms=4, color=c,
-                         label=f"f_{kind} / 3N, {_label(run)}")
+                top.plot(x, run[f"dof_fraction_{kind}"], marker=marker, ls=line, ms=4, color=c)
             values = np.asarray(run[f"T_{kind}"], dtype=float) / run["T0"]
-            ax.semilogy(x, np.where(values > 0, values, np.nan), marker=marker, ls=line, ms=4, color=c,
-                        label=f"T_{kind}, {_label(run)}")
+            ax.semilogy(x, np.where(values > 0, values, np.nan), marker=marker, ls=line, ms=4, color=c)
             if (values <= 0).any():
                 zeros = True
                 ax.semilogy(x[values <= 0], np.full((values <= 0).sum(), floor), marker=marker, ls="none",
                             mfc="none", ms=6, color=c)
+    names = {"tr": "translation", "rot": "rotation", "int": "internal motion"}
+    kinds = [Line2D([], [], color="k", marker=marker, ls=line, ms=4, label=f"{names[kind]}: T_{kind}, f_{kind}")
+             for kind, marker, line in styles]
     top.set_ylabel("fraction of the 3N\ndegrees of freedom")
     top.set_ylim(0, 1)
-    top.legend(fontsize=7, ncol=1 if len(runs) == 1 else 2)
+    top.legend(handles=[Line2D([], [], color=colours[id(run)], label=_label(run)) for run in runs], fontsize=7)
     top.set_title("Energy partition over every cluster, percolating ones included", fontsize=9)
     ax.set_xlabel(xlabel)
     ax.set_ylabel(r"$T_x / T_0$")
-    ax.legend(fontsize=8, ncol=1 if len(runs) == 1 else 2)
+    if zeros:
+        kinds.append(Line2D([], [], color="k", marker="o", mfc="none", ls="none", label="zero (lower edge)"))
+    ax.legend(handles=kinds, fontsize=8)
     caption = ("Energy partition per snapshot over every cluster (percolating ones translate but do not "
                "rotate): the fractions of the 3N degrees of freedom (top) and the temperatures of "
                "translation T_tr, rotation T_rot, internal motion T_int (bottom; none where a kind has no "
@@ -240,24 +245,58 @@ def _rg_mass(plt, log, runs, colours):
 
 
 def _largest_cluster(plt, log, runs, colours):
+    from .structure import TwoRegimes
+
     fig, (left, right) = plt.subplots(1, 2, figsize=(10, 4.2))
-    for run in runs:
+    for row, run in enumerate(runs):
         c = colours[id(run)]
         label = f"{_label(run)}, {_when(run, run['largest_cluster_time'])}"
         if "box_counting" in run:
-            left.loglog(run["box_counting"]["size"], run["box_counting"]["count"], "o-", ms=3, color=c, label=label)
+            left.loglog(run["box_counting"]["size"], run["box_counting"]["count"], "o", ms=3, color=c, label=label)
+            if run.get("box_crossover_count") is not None:
+                fit = TwoRegimes(-run["fractal_dimension_box"], -run["fractal_dimension_box_large"],
+                                 run["box_crossover_length"], run["box_crossover_count"])
+                _two_regimes(left, fit, run["box_counting_window"], c, "l", row)
         if "partial_clusters" in run:
-            right.loglog(run["partial_clusters"]["mass"], run["partial_clusters"]["radius"], "o-", ms=3, color=c,
-                         label=label)
+            mass, radius = (np.asarray(run["partial_clusters"][key], dtype=float) for key in ("mass", "radius"))
+            shown = (mass >= 2) & (radius > 0)  # the fitted points: a lone sphere has r_g = 0
+            right.loglog(mass[shown], radius[shown], "o", ms=3, color=c, label=label)
+            if run.get("partial_crossover_mass") is not None:
+                fit = TwoRegimes(1 / run["fractal_dimension_partial_small"], 1 / run["fractal_dimension_partial_large"],
+                                 run["partial_crossover_mass"], run["partial_crossover_radius"])
+                _two_regimes(right, fit, (mass[shown].min(), mass[shown].max()), c, "m", row)
     left.set_xlabel("box edge l [d]")
     left.set_ylabel(r"occupied boxes $N_{box}$")
+    left.set_title(r"box counting: $N_{box} \sim l^{-D}$", fontsize=9)
     left.legend(fontsize=7)
-    right.set_xlabel("partial cluster mass")
+    right.set_xlabel("partial cluster mass m")
     right.set_ylabel(r"$r_g$ [d]")
+    right.set_title(r"partial clusters: $m \sim r_g^{D}$", fontsize=9)
     if right.lines:
         right.legend(fontsize=7)
     log.save(fig, "largest_cluster.png", "Largest cluster at each run's last snapshot (time in the legend): "
-             "box counting and partial clusters")
+             "box counting (left) and partial clusters grown from random members (right), with the "
+             "two-regime fit (dashed, D of each regime written beside it) and its crossover (dotted)")
+
+
+def _two_regimes(ax, fit, window, colour, variable: str, row: int) -> None:
+    """Draw a two-regime fit over `window` (x from, to): each regime's line labelled with its
+    D (the slope's magnitude for box counting, `variable` "l"; its inverse for partial
+    clusters, "m"), the crossover a dotted vertical line; the labels of the `row`-th run
+    set below those of the runs before it."""
+    low, high = window
+    for a, b, slope in ((low, min(fit.crossover, high), fit.slope_small), (max(fit.crossover, low), high, fit.slope_large)):
+        if b <= a:
+            continue
+        x = np.geomspace(a, b, 20)
+        ax.loglog(x, fit(x), "--", color=colour, lw=1.2)
+        dimension = -slope if variable == "l" else 1 / slope
+        ax.annotate(f"D = {dimension:.2f}", (np.sqrt(a * b), float(fit(np.sqrt(a * b)))), textcoords="offset points",
+                    xytext=(8, 4 - 11 * row), fontsize=8, color=colour)
+    if low < fit.crossover < high:
+        ax.axvline(fit.crossover, color=colour, ls=":", lw=1)
+        ax.annotate(f"{variable}_c = {fit.crossover:.3g}", (fit.crossover, 1), xycoords=("data", "axes fraction"),
+                    xytext=(3, -12 - 11 * row), textcoords="offset points", fontsize=8, color=colour)
 
 
 def _coordination(plt, log, runs, colours, xlabel):

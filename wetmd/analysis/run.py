@@ -160,13 +160,16 @@ def _summarise(path, run, scene, box, time, temperature, snapshot_times, metadat
         summary["fractal_dimension_box"] = _finite(-box_fit.slope_small) if box_fit else None
         summary["fractal_dimension_box_large"] = _finite(-box_fit.slope_large) if box_fit else None
         summary["box_crossover_length"] = _finite(box_fit.crossover) if box_fit else None
+        summary["box_crossover_count"] = _finite(box_fit.at_crossover) if box_fit else None
         if len(members) >= 8:
             m, r = partial_clusters(clusters, clusters.largest, starts, rng)
-            use = (m >= 2) & (r > 0)
+            use = (m >= 2) & (r > 0)  # a lone sphere has r_g = 0
             fit = two_regime_fit(m[use], r[use]) if use.sum() >= 2 else None
             summary["partial_clusters"] = {"mass": m.tolist(), "radius": r.tolist()}
             summary["fractal_dimension_partial_small"] = _finite(1 / fit.slope_small) if fit else None
             summary["fractal_dimension_partial_large"] = _finite(1 / fit.slope_large) if fit else None
+            summary["partial_crossover_mass"] = _finite(fit.crossover) if fit else None
+            summary["partial_crossover_radius"] = _finite(fit.at_crossover) if fit else None
         final = coordination_at or (float(snapshot_times[-1]), float(coordination.mean()), np.bincount(coordination).tolist())
         summary["coordination_final"] = final[1]
         summary["coordination_final_time"] = final[0]
@@ -181,8 +184,8 @@ TREND_WINDOW = 0.5
 
 def _fractal_trend(masses, radii, times, t0) -> list:
     """D_f from r_g(m) in successive windows of TREND_WINDOW t0 over the pooled snapshots
-    (`masses[k]`, `radii[k]` at `times[k]`): [[t_from, t_to, D_f], ...] [time], D_f None
-    where a window has too few clusters to fit. A last window holding under half the
+    (`masses[k]`, `radii[k]` at `times[k]`): [[t_from, t_to, D_f], ...] [time], the last
+    window ending at the last snapshot, D_f None where a window has too few clusters to fit. A last window holding under half the
     snapshots of the one before it joins that one, so that no D_f rests on a lone end
     snapshot (the last snapshot on a window's edge made a window of its own)."""
     if not times or not math.isfinite(t0):
@@ -200,7 +203,7 @@ def _fractal_trend(masses, radii, times, t0) -> list:
     out = []
     for start, end, inside in windows:
         fit = fractal_fit(np.concatenate([masses[k] for k in inside]), np.concatenate([radii[k] for k in inside]))
-        out.append([float(start), float(end), _finite(fit.d_f)])
+        out.append([float(start), float(min(end, max(times))), _finite(fit.d_f)])
     return out
 
 

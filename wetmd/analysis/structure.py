@@ -99,11 +99,18 @@ def box_counting_fit(sizes, counts, members: int, length: float, min_points: int
 
 @dataclass(frozen=True)
 class TwoRegimes:
-    """Two power laws y ~ x^slope joined at x = crossover."""
+    """Two power laws y ~ x^slope joined at x = crossover, where the fit is y = at_crossover."""
 
     slope_small: float
     slope_large: float
     crossover: float
+    at_crossover: float
+
+    def __call__(self, x):
+        """The fitted broken line at `x`."""
+        x = np.asarray(x, dtype=float)
+        return self.at_crossover * (x / self.crossover) ** np.where(x < self.crossover, self.slope_small,
+                                                                     self.slope_large)
 
 
 def two_regime_fit(x, y, min_points: int = 3) -> TwoRegimes:
@@ -114,8 +121,9 @@ def two_regime_fit(x, y, min_points: int = 3) -> TwoRegimes:
     lx, ly = np.log(np.asarray(x, dtype=float)), np.log(np.asarray(y, dtype=float))
     order = np.argsort(lx)
     lx, ly = lx[order], ly[order]
-    single = np.polyfit(lx, ly, 1)[0] if len(lx) >= 2 else float("nan")
-    best = TwoRegimes(single, single, float(np.exp(lx[len(lx) // 2])) if len(lx) else float("nan"))
+    slope, intercept = np.polyfit(lx, ly, 1) if len(lx) >= 2 else (float("nan"), float("nan"))
+    middle = lx[len(lx) // 2] if len(lx) else float("nan")
+    best = TwoRegimes(float(slope), float(slope), float(np.exp(middle)), float(np.exp(intercept + slope * middle)))
     best_residual = np.inf
     for k in range(min_points, len(lx) - min_points + 1):
         b = lx[k - 1]
@@ -124,5 +132,6 @@ def two_regime_fit(x, y, min_points: int = 3) -> TwoRegimes:
         coef, residual, *_ = np.linalg.lstsq(design, ly, rcond=None)
         res = float(residual[0]) if len(residual) else float(np.sum((design @ coef - ly) ** 2))
         if res < best_residual:
-            best_residual, best = res, TwoRegimes(float(coef[1]), float(coef[2]), float(np.exp(b)))
+            best_residual, best = res, TwoRegimes(float(coef[1]), float(coef[2]), float(np.exp(b)),
+                                                  float(np.exp(coef[0])))
     return best
