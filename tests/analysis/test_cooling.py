@@ -73,6 +73,11 @@ def test_growth_with_the_papers_onset_t_star_equal_to_t0():
     exact = fit_growth_from(t, 5e6 * np.where(t > t0, t - t0, 1.0) ** -2.0, t0, t_star=t0)
     assert exact.xi == pytest.approx(2.0, abs=1e-12) and exact.t_star == t0
     assert exact.window == (t[1], 300.0) and exact.points == 11  # t = t0 itself left out: log 0
+    # the snapshot a run schedules at t0 lands there to rounding: left out too, not a log(t - t0) of -14
+    rounded = t.copy()
+    rounded[0] = t0 * (1 + 6e-7)
+    counts = 5e6 * np.where(t > t0, t - t0, 1.0) ** -2.0
+    assert fit_growth_from(rounded, counts, t0, t_star=t0).xi == pytest.approx(2.0, abs=1e-12)
     early = 5e6 * (t - 80.0) ** -2.0
     onset_t0 = fit_growth_from(t, early, t0, t_star=t0)
     assert onset_t0.xi == pytest.approx(-np.polyfit(np.log(t[1:] - t0), np.log(early[1:]), 1)[0], rel=1e-12)
@@ -136,3 +141,20 @@ def test_gamma_interval_covers_the_true_gamma_of_noisy_correlated_curves():
     assert 0 < np.median(widths) < 0.3 * 0.02  # an interval, not a shrug
     low, high = gamma_interval(t, clean * (1 + 1e-5 * rng.normal(size=len(t))), 1.0, below=0.3)
     assert low < 0.02 < high and high - low < 0.01 * 0.02  # little noise, a narrow interval
+
+
+def test_growth_octaves_give_the_local_exponent_with_t_star_equal_to_t0():
+    """n_cl = A (t - t0)^-2 gives xi = 2 in every octave of t - t0 (0.05-0.1 t0, 0.1-0.2, ...);
+    an onset at 0.8 t0 gives a local slope that grows towards 2 with t - t0 (2 (t - t0) / (t - 0.8 t0)
+    within each octave): the window a fit with t* = t0 needs to find 2."""
+    from wetmd.analysis.growth import growth_octaves
+
+    t0 = 100.0
+    t = t0 + 5.0 * np.arange(0, 61)  # every 0.05 t0 to 4 t0
+    exact = growth_octaves(t, 5e6 * np.where(t > t0, t - t0, 1.0) ** -2.0, t0, t0)
+    # 0.05-0.1 t0 holds one snapshot (left out); then 0.1-0.2, 0.2-0.4, 0.4-0.8, 0.8-1.6, 1.6-3.2 t0
+    assert [w[:2] for w in exact] == [[110.0, 115.0], [120.0, 135.0], [140.0, 175.0], [180.0, 255.0], [260.0, 400.0]]
+    assert [w[2] for w in exact] == pytest.approx([2.0] * len(exact), abs=1e-9)
+    early = growth_octaves(t, 5e6 * (t - 80.0) ** -2.0, t0, t0)
+    slopes = [w[2] for w in early]
+    assert slopes == pytest.approx([0.76, 1.14, 1.46, 1.70, 1.83], abs=0.01)

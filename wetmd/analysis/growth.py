@@ -19,6 +19,11 @@ from scipy.optimize import curve_fit
 
 LARGEST_FRACTION_LIMIT = 0.5
 """Snapshots whose largest cluster holds this fraction of the particles or more are left out."""
+ONSET_GAP = 0.05
+"""[t0]: with t* given, snapshots less than this after t* are left out. A snapshot scheduled
+at t0 lies there to rounding (the run's t0 and the analysis' differ in the seventh digit):
+its log(t - t*) of about -9 outweighed every other point and pulled xi from about 1 to
+0.24 in N = 4096 runs of validation/structure."""
 
 
 @dataclass(frozen=True)
@@ -50,10 +55,12 @@ def _window(times, cluster_count, t0: float, largest_fraction, after: bool):
 
 def fit_growth_from(times, cluster_count, t0: float, t_star: float, largest_fraction=None) -> GrowthFit:
     """xi of log n_cl = log A - xi log(t - t*) with the onset `t_star` [time] given (the
-    paper's t* = t0), by least squares over the window's snapshots after t_star; the
-    interval is xi +- 1.96 of its standard error. `NOT_FITTED` with fewer than five."""
+    paper's t* = t0), by least squares over the window's snapshots from ONSET_GAP t0 after
+    t_star on; the interval is xi +- 1.96 of its standard error. `NOT_FITTED` with fewer
+    than five."""
     t, n = _window(times, cluster_count, t0, largest_fraction, after=True)
-    t, n = t[t > t_star], n[t > t_star]
+    later = t >= t_star + ONSET_GAP * t0
+    t, n = t[later], n[later]
     if len(t) < 5 or not math.isfinite(t_star):
         return NOT_FITTED
     (slope, _), cov = np.polyfit(np.log(t - t_star), np.log(n), 1, cov=True)
@@ -61,6 +68,28 @@ def fit_growth_from(times, cluster_count, t0: float, t_star: float, largest_frac
     xi = -float(slope)
     return GrowthFit(xi, float(t_star), (xi - 1.96 * error, xi + 1.96 * error), (float(t.min()), float(t.max())),
                      int(len(t)))
+
+
+def growth_octaves(times, cluster_count, t0: float, t_star: float, largest_fraction=None) -> list:
+    """The local xi with the onset `t_star` given: the least-squares slope of log n_cl against
+    log(t - t*) over each octave of t - t*, [ONSET_GAP, 2 ONSET_GAP) t0, [2, 4) ONSET_GAP t0,
+    ..., within the window of `fit_growth_from`, as [[t_from, t_to, xi], ...] [time] (t_from,
+    t_to the octave's first and last snapshot; octaves of fewer than two snapshots left out).
+    A power law from t* gives the same xi in every octave; a slope that grows with t says over
+    which window a fit reaches a given xi."""
+    t, n = _window(times, cluster_count, t0, largest_fraction, after=True)
+    later = t >= t_star + ONSET_GAP * t0
+    t, n = t[later], n[later]
+    if not len(t) or not math.isfinite(t_star):
+        return []
+    octave = np.floor(np.log2((t - t_star) / (ONSET_GAP * t0)) + 1e-3).astype(int)  # a snapshot on an edge to rounding
+    out = []
+    for k in np.unique(octave):
+        inside = octave == k
+        if inside.sum() >= 2:
+            slope = np.polyfit(np.log(t[inside] - t_star), np.log(n[inside]), 1)[0]
+            out.append([float(t[inside].min()), float(t[inside].max()), -float(slope)])
+    return out
 
 
 def fit_growth(times, cluster_count, t0: float, largest_fraction=None) -> GrowthFit:

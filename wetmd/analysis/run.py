@@ -24,7 +24,7 @@ from .clusters import (
     fractal_fit,
 )
 from .cooling import fit_gamma, fit_t0, gamma_interval
-from .growth import fit_growth, fit_growth_from
+from .growth import fit_growth, fit_growth_from, growth_octaves
 from .partition import cluster_energies
 from .structure import box_counting, box_counting_fit, partial_clusters, two_regime_fit
 
@@ -144,6 +144,8 @@ def _summarise(path, run, scene, box, time, temperature, snapshot_times, metadat
     summary["growth_exponent_t0"] = _finite(onset.xi)  # the paper's method: t* = t0
     summary["growth_exponent_t0_ci"] = [_finite(v) for v in onset.xi_interval]
     summary["growth_window_t0"] = [_finite(v) for v in onset.window]
+    summary["growth_octaves_t0"] = growth_octaves(snapshot_times, series["cluster_count"], t0, t0,
+                                                  series["largest_cluster_fraction"])
     growth = fit_growth(snapshot_times, series["cluster_count"], t0, series["largest_cluster_fraction"])
     summary["growth_exponent"] = _finite(growth.xi)
     summary["growth_t_star"] = _finite(growth.t_star)
@@ -231,7 +233,11 @@ def describe_value(run: dict, key: str) -> str:
         interval = f" [{low:.3g}, {high:.3g}]" if low is not None and high is not None else ""
         onset = "t* = t0" if key == "growth_exponent_t0" else f"t* = {run['growth_t_star'] / t0:.3g} t0 fitted" \
             if t0 and run.get("growth_t_star") is not None else "t* fitted"
-        return f"{value:.3g}{interval} ({onset})"
+        local = ""
+        if key == "growth_exponent_t0" and t0 and run.get("growth_octaves_t0"):
+            local = "; by octave of t - t0: " + ", ".join(f"{xi:.2g} ({(a - t0) / t0:.2g}-{(b - t0) / t0:.2g} t0)"
+                                                          for a, b, xi in run["growth_octaves_t0"])
+        return f"{value:.3g}{interval} ({onset}{local})"
     if value is not None:
         return f"{value:.4g}" if isinstance(value, float) else str(value)
     growth_reason = (f"not fitted: fewer than 5 snapshots after t0 before the largest cluster holds half the "
