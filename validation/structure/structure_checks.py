@@ -44,11 +44,14 @@ box-counting crossover lengths L_c wide, and reported as out of reach elsewhere.
 from r_g of 3.0-4.0 L_c to 0.40-0.42 L (three seeds), where a partial cluster (a ball
 about its seed) starts to meet its own periodic images and its mass saturates: a box
 under about 8.5 L_c leaves no D = 3 regime, one of 10 L_c a factor 1.2 in r_g."""
-REPORTED = ("growth_exponent", "growth_t_star_over_t0", "reach_across_time_over_t0",
+REPORTED = ("growth_exponent", "growth_t_star_over_t0", "growth_exponent_t0_last_octave",
+            "growth_last_octave_from_over_t0", "reach_across_time_over_t0",
             "fractal_dimension_rg_trend_range", "gamma_late", "box_crossover_length", "T_rot_over_T_tr",
             "T_int_over_T_tr", "T_rot_over_T_tr_without_percolating", "largest_cluster_fraction_end",
             "coordination_final")
 """Reported beside the checks, no tolerance: xi with t* fitted (the former method), t*,
+the local xi with t* = t0 in the last octave of t - t0 before the largest cluster holds
+half the particles and where that octave begins (`wetmd.analysis.growth.growth_octaves`),
 the late law's gamma, the partition's ratios at the last snapshot where the largest
 cluster holds under half the particles (every cluster; and percolating ones left out)."""
 OWN_INTERVALS = {"fractal_dimension_rg": "fractal_dimension_rg_ci", "growth_exponent_t0": "growth_exponent_t0_ci",
@@ -79,6 +82,7 @@ def derived(summary: dict) -> dict:
     # fit's limit), where the partition is read
     spread = [k for k, f in enumerate(summary["largest_cluster_fraction"]) if f < LARGEST_FRACTION_LIMIT]
     before = spread[-1] if spread else 0
+    octaves = summary.get("growth_octaves_t0") or []
     out = {key: nan(summary.get(key)) for key in (
         "fractal_dimension_rg", "growth_exponent_t0", "growth_exponent", "fractal_dimension_partial_small",
         "fractal_dimension_partial_large", "fractal_dimension_box", "fractal_dimension_box_large",
@@ -90,6 +94,8 @@ def derived(summary: dict) -> dict:
         # the weaker criterion: a cluster whose spheres cover the box's width, loop or not
         "reach_across_time_over_t0": nan(summary["reach_across_time"]) / t0,
         "growth_t_star_over_t0": nan(summary.get("growth_t_star")) / t0,
+        "growth_exponent_t0_last_octave": octaves[-1][2] if octaves else math.nan,
+        "growth_last_octave_from_over_t0": (octaves[-1][0] - t0) / t0 if octaves else math.nan,
         "collapse_scatter_ratio": collapse_scatter_ratio(summary, t0),
         "fractal_dimension_rg_trend_range": _trend_range(summary.get("fractal_dimension_rg_trend", [])),
         "percolated": summary["percolation_time"] is not None,
@@ -189,7 +195,7 @@ def markdown(entries: list[dict], made: dict, wall: float) -> list[str]:
     reported quantities."""
     lines = ["# Structure formation past t0", "",
              f"`{made['command']}`; commit {made['commit']}, wetmd {made['version']}; {wall / 60:.0f} min wall here. "
-             "MD, adaptive stiffness, thin-film shell outside d_c; the paper's box (walls in z, periodic in x and y) "
+             "MD, the square-well law with the adaptive core (the defaults); the paper's box (walls in z, periodic in x and y) "
              "first, the periodic box beside it. Ours: seed mean [95 % interval].", ""]
     for e in entries:
         lines += [f"## {e['boundaries']}, phi = {e['volume_fraction']:.2%}, {e['film']} film, N = {e['n_particles']}, "

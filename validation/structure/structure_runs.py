@@ -29,9 +29,9 @@ LARGEST_CLUSTER_KEYS = ("fractal_dimension_partial_small", "fractal_dimension_pa
 """The summary keys of the largest cluster at a run's last snapshot (Figs. 13-16)."""
 SNAPSHOT_SPACING = 0.1
 """[t0] between snapshots: the resolution of the percolation time."""
-MD = {"adaptive_stiffness": True, "thin_shell": "outside"}
-"""The MD keys the study sets (today's defaults, named so that its runs do not follow a
-later change of them)."""
+MD = {"force_law": "well", "adaptive_stiffness": True}
+"""The MD keys the study sets (today's defaults: the square well, the adaptive core; named
+so that its runs do not follow a later change of them)."""
 REFERENCE_GAS = "clustered/reference_gas"
 """The run cache's folder of validation/clustered/reference_gas.py (N = 4000, periodic,
 both engines to 3 t0), which the event-driven cross-check continues."""
