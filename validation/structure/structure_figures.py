@@ -20,27 +20,31 @@ def _label(e: dict) -> str:
 
 
 def figure(entries, summaries):
-    """Six panels: the largest-cluster fraction (seed mean), the growth law n_cl against
-    t - t0 (the paper's t* = t0), the size-distribution collapse, the energy partition over
+    """Eight panels: the largest-cluster fraction (seed mean), the growth law n_cl against
+    t - t0 (the paper's t* = t0) and its local exponent per octave of t - t0, the
+    size-distribution collapse, T(t) beside the late law (Fig. 4), the energy partition over
     every cluster, and the largest cluster's partial clusters and box counts."""
-    from wetmd.analysis.growth import COLLAPSE_BINS, binned_distribution
+    from wetmd.analysis.growth import COLLAPSE_BINS, ONSET_GAP, binned_distribution
 
     plt = study.pyplot()
 
-    fig, ((perc, growth, collapse), (partition, partial, boxes)) = plt.subplots(2, 3, figsize=(18, 9))
+    fig, ((perc, growth, octaves, collapse), (cooling, partition, partial, boxes)) = plt.subplots(2, 4,
+                                                                                                figsize=(22, 9))
     for k, e in enumerate(entries):
         label = _label(e)
         perc.plot(e["largest_cluster_fraction"]["time_over_t0"], e["largest_cluster_fraction"]["fraction"],
                   color=f"C{k}", label=label)
         s = summaries[_key(e)][0]
         t = np.array(s["snapshot_time"]) / s["t0_theory"]
-        later = t > 1.0 + 1e-9
+        later = t >= 1.0 + ONSET_GAP  # the snapshot at t0 lies 1e-6 t0 after it (growth.ONSET_GAP)
         growth.loglog(t[later] - 1.0, np.array(s["cluster_count"])[later], "o-", ms=2, color=f"C{k}",
                       label=f"{label}: xi {e['growth_exponent_t0']:.2f}")
     perc.set(xlabel="t / t0", ylabel="largest cluster / N", title="largest-cluster fraction (seed mean)")
     perc.legend(fontsize=7)
     growth.set(xlabel="(t - t0) / t0", ylabel="clusters n_cl", title="growth law, t* = t0 (first seed)")
     growth.legend(fontsize=7)
+    octave_panel(entries, summaries, octaves)
+    cooling_panel(entries, summaries, cooling)
     first = max(entries, key=lambda e: (e["volume_fraction"] == entries[0]["volume_fraction"], e["n_particles"]))
     s = summaries[_key(first)][0]
     t0, n = s["t0_theory"], s["n_particles"]
@@ -91,3 +95,42 @@ def largest_cluster_panels(entries, summaries, partial, boxes):
     boxes.set(xlabel="box edge l [d]", ylabel="boxes holding a centre / cluster mass",
               title="box counting of the largest (Fig. 15)")
     boxes.legend(fontsize=6)
+
+
+def octave_panel(entries, summaries, ax):
+    """The local xi with t* = t0 (`growth_octaves_t0`) of every seed against the middle of its
+    octave of t - t0: where the slope the paper reads (2) is reached, if at all."""
+    for k, e in enumerate(entries):
+        for seed, s in enumerate(summaries[_key(e)]):
+            t0 = s["t0_theory"]
+            middle = [math.sqrt((a - t0) * (b - t0)) / t0 for a, b, _ in s.get("growth_octaves_t0") or []]
+            ax.semilogx(middle, [xi for _, _, xi in s.get("growth_octaves_t0") or []], "o-", ms=3, lw=0.8,
+                        color=f"C{k}", label=_label(e) if seed == 0 else None)
+    from matplotlib.ticker import FuncFormatter, LogLocator, NullFormatter
+
+    ax.axhline(2.0, color="k", ls="--", lw=0.8, label="the paper's xi = 2")
+    ax.xaxis.set_major_locator(LogLocator(base=10, subs=(1.0, 2.0, 5.0)))
+    ax.xaxis.set_major_formatter(FuncFormatter(lambda value, _: f"{value:g}"))
+    ax.xaxis.set_minor_formatter(NullFormatter())
+    ax.set(xlabel="(t - t0) / t0, octave middle", ylabel="local xi (slope per octave)",
+           title="growth exponent per octave of t - t0, t* = t0 (every seed)")
+    ax.legend(fontsize=6)
+
+
+def cooling_panel(entries, summaries, ax):
+    """T / dE against t / t0 of each entry's first seed, with the late law dT/dt = -gamma
+    exp(-dE / T) (Fig. 4) from where T first drops below 0.3 dE, at the seeds' mean gamma."""
+    from wetmd.analysis.cooling import late_law
+
+    for k, e in enumerate(entries):
+        s = summaries[_key(e)][0]
+        t0, de = s["t0_theory"], s["rupture_energy"]
+        t, temperature = np.array(s["time"]), np.array(s["temperature"])
+        ax.semilogy(t / t0, temperature / de, "-", lw=0.8, color=f"C{k}", label=_label(e))
+        start, gamma = s.get("late_start_time"), e["gamma_late"]
+        if start is not None and math.isfinite(gamma):
+            late = t[t >= start]
+            ax.semilogy(late / t0, late_law(late, gamma, start, float(np.interp(start, t, temperature)), de) / de,
+                        "--", lw=1.2, color=f"C{k}", label=f"late law, gamma {gamma:.3g} (seed mean)")
+    ax.set(xlabel="t / t0", ylabel="T / dE", title="cooling and the late law (Fig. 4), first seed")
+    ax.legend(fontsize=6)

@@ -21,9 +21,10 @@ T_END = {0.0195: 5.0, 0.039: 4.0, 0.156: 4.0}
 """Run length [t0] per volume fraction: past the paper's percolation time. At 15.6 % (the
 volume fraction of Fig. 13 where the partial clusters' D = 3 is plain) the gas percolates
 near 1.2 t0: only the largest cluster's checks apply there."""
-LATE_END = {0.0195: 8.0}
+LATE_END = {0.0195: 8.0, 0.039: 6.0}
 """[t0]: how far a run that has not percolated by T_END goes on, as a continuation from
-its last snapshot (`wetmd.runner.extend_run`), so that every seed has a percolation time."""
+its last snapshot (`wetmd.runner.extend_run`), so that every seed has a percolation time
+(with walls in z, two of three seeds at N = 4096, 3.9 %, thin, had not wrapped around by 4 t0)."""
 LARGEST_CLUSTER_KEYS = ("fractal_dimension_partial_small", "fractal_dimension_partial_large", "fractal_dimension_box",
                         "fractal_dimension_box_large", "box_crossover_length", "partial_clusters", "box_counting")
 """The summary keys of the largest cluster at a run's last snapshot (Figs. 13-16)."""
@@ -60,10 +61,10 @@ def continuation_path(path: Path, end: float) -> Path:
 
 
 def with_continuation(path: Path) -> list[Path]:
-    """`path` and, where it was made, its continuation to LATE_END (a 1.95 % run that had
-    not wrapped around the box by T_END)."""
-    late = continuation_path(path, LATE_END[0.0195])
-    return [path] + ([late] if late.exists() else [])
+    """`path` and, where it was made, its continuation to LATE_END (a run that had not
+    wrapped around the box by T_END)."""
+    late = [continuation_path(path, end) for end in sorted(set(LATE_END.values()))]
+    return [path] + [part for part in late if part.exists()][:1]
 
 
 def continued(path: Path, start: float, end: float) -> Path:
