@@ -13,6 +13,7 @@ from __future__ import annotations
 import json
 import math
 import os
+import shlex
 import subprocess
 import sys
 import traceback
@@ -51,7 +52,7 @@ def provenance(script: str | Path, argv: list[str] | None = None) -> dict:
     script = Path(script).resolve()
     shown = script.relative_to(Path.cwd()) if script.is_relative_to(Path.cwd()) else script
     arguments = sys.argv[1:] if argv is None else list(argv)
-    return {"command": " ".join(["python", str(shown), *arguments]), "commit": source_commit(script.parent),
+    return {"command": shlex.join(["python", str(shown), *arguments]), "commit": source_commit(script.parent),
             "version": __version__}
 
 
