@@ -293,7 +293,7 @@ def _two_regimes(ax, fit, window, colour, variable: str, row: int) -> None:
         dimension = -slope if variable == "l" else 1 / slope
         ax.annotate(f"D = {dimension:.2f}", (np.sqrt(a * b), float(fit(np.sqrt(a * b)))), textcoords="offset points",
                     xytext=(8, 4 - 11 * row), fontsize=8, color=colour)
-    if low < fit.crossover < high:
+    if low < fit.crossover < high and fit.slope_small != fit.slope_large:  # one line: no crossover to mark
         ax.axvline(fit.crossover, color=colour, ls=":", lw=1)
         ax.annotate(f"{variable}_c = {fit.crossover:.3g}", (fit.crossover, 1), xycoords=("data", "axes fraction"),
                     xytext=(3, -12 - 11 * row), textcoords="offset points", fontsize=8, color=colour)
