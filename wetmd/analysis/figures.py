@@ -253,7 +253,8 @@ def _largest_cluster(plt, log, runs, colours):
         label = f"{_label(run)}, {_when(run, run['largest_cluster_time'])}"
         if "box_counting" in run:
             left.loglog(run["box_counting"]["size"], run["box_counting"]["count"], "o", ms=3, color=c, label=label)
-            if run.get("box_crossover_count") is not None:
+            if _all_given(run, "fractal_dimension_box", "fractal_dimension_box_large", "box_crossover_length",
+                          "box_crossover_count"):
                 fit = TwoRegimes(-run["fractal_dimension_box"], -run["fractal_dimension_box_large"],
                                  run["box_crossover_length"], run["box_crossover_count"])
                 _two_regimes(left, fit, run["box_counting_window"], c, "l", row)
@@ -261,7 +262,8 @@ def _largest_cluster(plt, log, runs, colours):
             mass, radius = (np.asarray(run["partial_clusters"][key], dtype=float) for key in ("mass", "radius"))
             shown = (mass >= 2) & (radius > 0)  # the fitted points: a lone sphere has r_g = 0
             right.loglog(mass[shown], radius[shown], "o", ms=3, color=c, label=label)
-            if run.get("partial_crossover_mass") is not None:
+            if _all_given(run, "fractal_dimension_partial_small", "fractal_dimension_partial_large",
+                          "partial_crossover_mass", "partial_crossover_radius"):
                 fit = TwoRegimes(1 / run["fractal_dimension_partial_small"], 1 / run["fractal_dimension_partial_large"],
                                  run["partial_crossover_mass"], run["partial_crossover_radius"])
                 _two_regimes(right, fit, (mass[shown].min(), mass[shown].max()), c, "m", row)
@@ -277,6 +279,11 @@ def _largest_cluster(plt, log, runs, colours):
     log.save(fig, "largest_cluster.png", "Largest cluster at each run's last snapshot (time in the legend): "
              "box counting (left) and partial clusters grown from random members (right), with the "
              "two-regime fit (dashed, D of each regime written beside it) and its crossover (dotted)")
+
+
+def _all_given(run, *keys) -> bool:
+    """Whether every key of `run` holds a number (a fit not made, or not finite, is None)."""
+    return all(run.get(key) is not None for key in keys)
 
 
 def _two_regimes(ax, fit, window, colour, variable: str, row: int) -> None:
