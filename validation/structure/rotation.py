@@ -1,12 +1,12 @@
 """Where does T_rot exceed T_tr? The energy partition by cluster mass, in both engines.
 
-    python validation/structure/rotation.py [--seeds 3] [--large-seeds 3] [--large-n 32768]
+    python validation/structure/rotation.py [--seeds 3] [--large-seeds 3] [--large-n 4096,32768:2]
         [--boxes walls-z,periodic]
 
 Reads the runs `run.py` made in each box of `--boxes` (it runs nothing; structure_runs.py
 finds them in the run cache): the engine pairs (N = 2000, phi = 1.95 %, thin film, both
 engines from one initial state, `run.py --engine-pairs 2000:3`) and the MD's thin-film
-seeds at `--large-n`; a group whose runs are missing is skipped and named. At TIMES (the
+seeds at each `--large-n`; a group whose runs are missing is skipped and named. At TIMES (the
 nearest snapshot) each run's clusters, percolating ones included (the paper's partition
 of all 3N degrees of freedom), are split by mass into CLASSES; per class, pooled over the seeds
 (energies and degrees of freedom summed, as `wetmd.analysis.partition` defines the
@@ -91,11 +91,17 @@ def fmt(value, digits: int = 2) -> str:
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seeds", type=int, default=3, help="engine-pair seeds (N = 2000)")
-    parser.add_argument("--large-n", type=int, default=32768)
-    parser.add_argument("--large-seeds", type=int, default=3, help="MD seeds at --large-n")
+    parser.add_argument("--large-n", default="32768",
+                        help="the MD's N, comma-separated, each N or N:SEEDS (e.g. 4096,32768:2)")
+    parser.add_argument("--large-seeds", type=int, default=3, help="MD seeds at an N of --large-n that names none")
     parser.add_argument("--boxes", default=",".join(BOXES))
     args = parser.parse_args(argv)
-    seeds = {("ed", 2000): args.seeds, ("md", 2000): args.seeds, ("md", args.large_n): args.large_seeds}
+    try:
+        large = {int(item.split(":")[0]): int(item.split(":")[1]) if ":" in item else args.large_seeds
+                 for item in args.large_n.split(",")}
+    except ValueError:
+        parser.error(f"--large-n {args.large_n!r}: comma-separated N or N:SEEDS, e.g. 4096,32768:2")
+    seeds = {("ed", 2000): args.seeds, ("md", 2000): args.seeds, **{("md", n): count for n, count in large.items()}}
     groups = {(box, engine, n): [run_path(engine, n, 0.0195, "thin", s, box) for s in range(1, count + 1)]
               for box in args.boxes.split(",") for (engine, n), count in seeds.items()}
     missing = [key for key, paths in groups.items() if not all(p.exists() for p in paths)]
