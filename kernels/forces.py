@@ -317,9 +317,9 @@ def forces_kernel(features: Features, module: str, slot_displacement, with_energ
         The laws whose force jumps (`JUMPS`: where a bridge forms or ruptures, and at the
         thick film's formation distance; at contact the core's slope jumps and a thin-film
         bridge's pull starts or stops): the steps' kernel lists each pair (once) that
-        crossed one of them in the step, with the work
-        the step missed there (`list_jump`), which `apply_jumps` pays to the pair's normal
-        motion with the closing half kick: the step then accounts for the crossing to
+        crossed one of them in the step, with the work the step missed there
+        (`list_jump`), which `apply_jumps` pays to the pair's normal motion with the
+        closing half kick: the step then accounts for the crossing to
         second order (the read-outs' kernel lists nothing: it takes no decision the step
         did not). The laws without force jumps (`lists_contacts`): both kernels list the
         bridged contacts at the step's end (`list_contact`; `settle_exits` finds those

@@ -15,6 +15,16 @@ def pyplot():
     return plt
 
 
+def plain_log_ticks(axis) -> None:
+    """Ticks at 1, 2 and 5 per decade on the log `axis` (``ax.xaxis``), labelled as plain
+    numbers (0.1, 0.2, 0.5, 1, ...), without minor labels."""
+    from matplotlib.ticker import FuncFormatter, LogLocator, NullFormatter
+
+    axis.set_major_locator(LogLocator(base=10, subs=(1.0, 2.0, 5.0)))
+    axis.set_major_formatter(FuncFormatter(lambda value, _: f"{value:g}"))
+    axis.set_minor_formatter(NullFormatter())
+
+
 CAPTION_FONT_SIZE = 7.5
 """[pt] of the caption printed beneath a figure."""
 CAPTION_CHARS_PER_INCH = 17

@@ -100,18 +100,16 @@ def largest_cluster_panels(entries, summaries, partial, boxes):
 def octave_panel(entries, summaries, ax):
     """The local xi with t* = t0 (`growth_octaves_t0`) of every seed against the middle of its
     octave of t - t0: where the slope the paper reads (2) is reached, if at all."""
+    from wetmd.plotting import plain_log_ticks
+
     for k, e in enumerate(entries):
         for seed, s in enumerate(summaries[_key(e)]):
-            t0 = s["t0_theory"]
-            middle = [math.sqrt((a - t0) * (b - t0)) / t0 for a, b, _ in s.get("growth_octaves_t0") or []]
-            ax.semilogx(middle, [xi for _, _, xi in s.get("growth_octaves_t0") or []], "o-", ms=3, lw=0.8,
-                        color=f"C{k}", label=_label(e) if seed == 0 else None)
-    from matplotlib.ticker import FuncFormatter, LogLocator, NullFormatter
-
+            t0, octaves = s["t0_theory"], s.get("growth_octaves_t0") or []
+            middle = [math.sqrt((a - t0) * (b - t0)) / t0 for a, b, _ in octaves]
+            ax.semilogx(middle, [xi for _, _, xi in octaves], "o-", ms=3, lw=0.8, color=f"C{k}",
+                        label=_label(e) if seed == 0 else None)
     ax.axhline(2.0, color="k", ls="--", lw=0.8, label="the paper's xi = 2")
-    ax.xaxis.set_major_locator(LogLocator(base=10, subs=(1.0, 2.0, 5.0)))
-    ax.xaxis.set_major_formatter(FuncFormatter(lambda value, _: f"{value:g}"))
-    ax.xaxis.set_minor_formatter(NullFormatter())
+    plain_log_ticks(ax.xaxis)
     ax.set(xlabel="(t - t0) / t0, octave middle", ylabel="local xi (slope per octave)",
            title="growth exponent per octave of t - t0, t* = t0 (every seed)")
     ax.legend(fontsize=6)

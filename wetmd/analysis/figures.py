@@ -10,8 +10,9 @@ from pathlib import Path
 
 import numpy as np
 
-from ..plotting import FigureLog, pyplot
+from ..plotting import FigureLog, plain_log_ticks, pyplot
 from .cooling import early_law, late_law
+from .growth import ONSET_GAP
 
 
 def _label(run) -> str:
@@ -178,8 +179,6 @@ def _power_law(t, count, xi, onset):
 def _growth(plt, log, runs, colours):
     """n_cl against t - t0 (the paper's onset t* = t0): the fit with t* = t0 drawn solid over
     its window, the fit with t* free dashed over its own."""
-    from matplotlib.ticker import FuncFormatter, LogLocator, NullFormatter
-
     fig, ax = plt.subplots(figsize=(5.8, 4.2))
     scaled = bool(runs[0]["t0_theory"])
     drawn = False
@@ -189,7 +188,7 @@ def _growth(plt, log, runs, colours):
         unit = run["t0_theory"] or 1.0
         t = np.asarray(run["snapshot_time"], dtype=float)
         count = np.asarray(run["cluster_count"], dtype=float)
-        after = t > t0
+        after = (t > t0) & (t >= t0 * (1 + ONSET_GAP))  # the snapshot at t0 lies 1e-6 t0 after it
         label = _label(run)
         xi, window = run.get("growth_exponent_t0"), run.get("growth_window_t0")
         if xi is not None and window and None not in window:
@@ -208,9 +207,7 @@ def _growth(plt, log, runs, colours):
         if xi is None and free is None:
             label += ": not fitted (fewer than 5 snapshots after t0 before the largest cluster holds N/2)"
         ax.loglog((t[after] - t0) / unit, count[after], "o", ms=3, color=c, label=label)
-    ax.xaxis.set_major_locator(LogLocator(base=10, subs=(1.0, 2.0, 5.0)))
-    ax.xaxis.set_major_formatter(FuncFormatter(lambda value, _: f"{value:g}"))
-    ax.xaxis.set_minor_formatter(NullFormatter())
+    plain_log_ticks(ax.xaxis)
     ax.set_xlabel("(t - t0) / t0" if scaled else "t")
     ax.set_ylabel(r"clusters $n_{cl}$ (singles included)")
     ax.legend(fontsize=6.5)
@@ -245,7 +242,7 @@ def _rg_mass(plt, log, runs, colours):
 
 
 def _largest_cluster(plt, log, runs, colours):
-    from .structure import TwoRegimes
+    from .structure import TwoRegimes, partial_fit_points
 
     fig, (left, right) = plt.subplots(1, 2, figsize=(10, 4.2))
     for row, run in enumerate(runs):
@@ -260,7 +257,7 @@ def _largest_cluster(plt, log, runs, colours):
                 _two_regimes(left, fit, run["box_counting_window"], c, "l", row)
         if "partial_clusters" in run:
             mass, radius = (np.asarray(run["partial_clusters"][key], dtype=float) for key in ("mass", "radius"))
-            shown = (mass >= 2) & (radius > 0)  # the fitted points: a lone sphere has r_g = 0
+            shown = partial_fit_points(mass, radius)
             right.loglog(mass[shown], radius[shown], "o", ms=3, color=c, label=label)
             if _all_given(run, "fractal_dimension_partial_small", "fractal_dimension_partial_large",
                           "partial_crossover_mass", "partial_crossover_radius"):

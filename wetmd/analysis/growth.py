@@ -53,14 +53,19 @@ def _window(times, cluster_count, t0: float, largest_fraction, after: bool):
     return times[use], counts[use]
 
 
+def _after_onset(times, cluster_count, t0: float, t_star: float, largest_fraction):
+    """The window's snapshots (`_window`) from ONSET_GAP t0 after the onset `t_star` on: (times, counts)."""
+    t, n = _window(times, cluster_count, t0, largest_fraction, after=True)
+    later = t >= t_star + ONSET_GAP * t0
+    return t[later], n[later]
+
+
 def fit_growth_from(times, cluster_count, t0: float, t_star: float, largest_fraction=None) -> GrowthFit:
     """xi of log n_cl = log A - xi log(t - t*) with the onset `t_star` [time] given (the
     paper's t* = t0), by least squares over the window's snapshots from ONSET_GAP t0 after
     t_star on; the interval is xi +- 1.96 of its standard error. `NOT_FITTED` with fewer
     than five."""
-    t, n = _window(times, cluster_count, t0, largest_fraction, after=True)
-    later = t >= t_star + ONSET_GAP * t0
-    t, n = t[later], n[later]
+    t, n = _after_onset(times, cluster_count, t0, t_star, largest_fraction)
     if len(t) < 5 or not math.isfinite(t_star):
         return NOT_FITTED
     (slope, _), cov = np.polyfit(np.log(t - t_star), np.log(n), 1, cov=True)
@@ -77,9 +82,7 @@ def growth_octaves(times, cluster_count, t0: float, t_star: float, largest_fract
     t_to the octave's first and last snapshot; octaves of fewer than two snapshots left out).
     A power law from t* gives the same xi in every octave; a slope that grows with t says over
     which window a fit reaches a given xi."""
-    t, n = _window(times, cluster_count, t0, largest_fraction, after=True)
-    later = t >= t_star + ONSET_GAP * t0
-    t, n = t[later], n[later]
+    t, n = _after_onset(times, cluster_count, t0, t_star, largest_fraction)
     if not len(t) or not math.isfinite(t_star):
         return []
     octave = np.floor(np.log2((t - t_star) / (ONSET_GAP * t0)) + 1e-3).astype(int)  # a snapshot on an edge to rounding

@@ -26,7 +26,13 @@ from .clusters import (
 from .cooling import fit_gamma, fit_t0, gamma_interval
 from .growth import fit_growth, fit_growth_from, growth_octaves
 from .partition import cluster_energies
-from .structure import box_counting, box_counting_fit, partial_clusters, two_regime_fit
+from .structure import (
+    box_counting,
+    box_counting_fit,
+    partial_clusters,
+    partial_fit_points,
+    two_regime_fit,
+)
 
 ASYMPTOTIC_TEMPERATURE = 0.06
 """The coordination number's asymptotic value is taken when T first drops below this [dE] (Fig. 19)."""
@@ -165,7 +171,7 @@ def _summarise(path, run, scene, box, time, temperature, snapshot_times, metadat
         summary["box_crossover_count"] = _finite(box_fit.at_crossover) if box_fit else None
         if len(members) >= 8:
             m, r = partial_clusters(clusters, clusters.largest, starts, rng)
-            use = (m >= 2) & (r > 0)  # a lone sphere has r_g = 0
+            use = partial_fit_points(m, r)
             fit = two_regime_fit(m[use], r[use]) if use.sum() >= 2 else None
             summary["partial_clusters"] = {"mass": m.tolist(), "radius": r.tolist()}
             summary["fractal_dimension_partial_small"] = _finite(1 / fit.slope_small) if fit else None
@@ -187,9 +193,10 @@ TREND_WINDOW = 0.5
 def _fractal_trend(masses, radii, times, t0) -> list:
     """D_f from r_g(m) in successive windows of TREND_WINDOW t0 over the pooled snapshots
     (`masses[k]`, `radii[k]` at `times[k]`): [[t_from, t_to, D_f], ...] [time], the last
-    window ending at the last snapshot, D_f None where a window has too few clusters to fit. A last window holding under half the
-    snapshots of the one before it joins that one, so that no D_f rests on a lone end
-    snapshot (the last snapshot on a window's edge made a window of its own)."""
+    window ending at the last snapshot, D_f None where a window has too few clusters to
+    fit. A last window holding under half the snapshots of the one before it joins that
+    one, so that no D_f rests on a lone end snapshot (the last snapshot on a window's edge
+    made a window of its own)."""
     if not times or not math.isfinite(t0):
         return []
     width, windows = TREND_WINDOW * t0, []

@@ -59,6 +59,12 @@ def partial_clusters(clusters: Clusters, cluster: int, starts: int, rng: np.rand
     return (np.mean([m[:depth] for m, _ in curves], axis=0), np.mean([r[:depth] for _, r in curves], axis=0))
 
 
+def partial_fit_points(mass, radius):
+    """The partial clusters the two-regime fit reads: mass 2 or more (a lone sphere has r_g = 0)."""
+    mass, radius = np.asarray(mass), np.asarray(radius)
+    return (mass >= 2) & (radius > 0)
+
+
 def box_counting(positions: np.ndarray, length: float, sizes=None):
     """N_box(l): boxes of edge l [d] holding a centre, by default for about 24 sizes from
     d / 2 (below the lower saturation) to L.
