@@ -28,17 +28,6 @@ def _when(run, time: float) -> str:
     return f"t = {time / run['t0_theory']:.3g} t0" if run["t0_theory"] else f"t = {time:.4g}"
 
 
-def _log_ticks(ax, axis: str = "both") -> None:
-    """Plain numbers on log axes spanning about a decade, without overlapping minor labels."""
-    from matplotlib.ticker import LogLocator, NullFormatter, ScalarFormatter
-
-    for which in ("x", "y") if axis == "both" else (axis,):
-        target = ax.xaxis if which == "x" else ax.yaxis
-        target.set_major_locator(LogLocator(base=10, subs=(1.0, 2.0, 5.0)))
-        target.set_major_formatter(ScalarFormatter())
-        target.set_minor_formatter(NullFormatter())
-
-
 def draw_all(runs, out: Path) -> FigureLog:
     """Draw every figure into `out`; returns the log of what was drawn."""
     plt = pyplot()
@@ -199,7 +188,7 @@ def _growth(plt, log, runs, colours):
             drawn = True
         free, t_star, free_window = run.get("growth_exponent"), run.get("growth_t_star"), run.get("growth_window")
         if free is not None and free_window and None not in free_window:
-            label += f"; {free:.3g} with t* = {t_star / unit:.3g}" + (" t0" if scaled else "") + " fitted (dashed)"
+            label += f"\n{free:.3g} with t* = {t_star / unit:.3g}" + (" t0" if scaled else "") + " fitted (dashed)"
             inside = (t >= free_window[0]) & (t <= free_window[1]) & after
             if inside.any():
                 ax.loglog((t[inside] - t0) / unit, _power_law(t[inside], count[inside], free, t_star), "--", lw=0.8,
@@ -232,7 +221,8 @@ def _rg_mass(plt, log, runs, colours):
         grid = np.geomspace(*run["fractal_fit_window"], 50)
         ax.loglog(grid, np.exp(run["rg_log_prefactor"]) * grid ** (1 / d_f), "-", color=c, lw=1.2,
                   label=f"{_label(run)}: D_f = {d_f:.2f}{interval}")
-    _log_ticks(ax)
+    plain_log_ticks(ax.xaxis)
+    plain_log_ticks(ax.yaxis)
     ax.set_xlabel("cluster mass m")
     ax.set_ylabel(r"radius of gyration $r_g$ [d]")
     ax.legend(fontsize=7)
