@@ -74,7 +74,7 @@ def main(argv=None):
         path = run_path("md", args.n, PHI, args.film, seed, args.box)
         if not path.exists():
             raise SystemExit(f"bond_criterion.py: no run {path} (run run.py first)")
-        paths = with_continuation(path)
+        paths = with_continuation(path, PHI)
         rows.append({"seed": seed, "runs": [p.name for p in paths], **first_times(paths)})
     made = study.provenance(__file__, argv)
     report = {**made, "boundaries": args.box, "n_particles": args.n, "film": args.film,

@@ -50,12 +50,12 @@ def near_walls(path: Path) -> float:
 
 
 def walls_joined(path: Path) -> float | None:
-    """The first snapshot time [t0] of `path` (or of its continuation to LATE_END) with a
+    """The first snapshot time [t0] of `path` (a run at PHI, or its continuation to LATE_END) with a
     cluster whose spheres touch both walls; None if none by the end."""
     from wetmd.analysis.clusters import Clusters
     from wetmd.io.h5md import RunFile
 
-    for part in with_continuation(path):
+    for part in with_continuation(path, PHI):
         with RunFile(part) as run:
             scene, box = run.scene, run.box()
             times = run.snapshot_times() / scene.t0

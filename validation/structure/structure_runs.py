@@ -60,11 +60,11 @@ def continuation_path(path: Path, end: float) -> Path:
     return path.with_name(f"{path.stem}-to{end:g}t0{path.suffix}")
 
 
-def with_continuation(path: Path) -> list[Path]:
-    """`path` and, where it was made, its continuation to LATE_END (a run that had not
-    wrapped around the box by T_END)."""
-    late = [continuation_path(path, end) for end in sorted(set(LATE_END.values()))]
-    return [path] + [part for part in late if part.exists()][:1]
+def with_continuation(path: Path, phi: float) -> list[Path]:
+    """`path` (a run at volume fraction `phi`) and, where it was made, its continuation to
+    LATE_END[phi] (a run that had not wrapped around the box by T_END)."""
+    late = continuation_path(path, LATE_END[phi])
+    return [path] + ([late] if late.exists() else [])
 
 
 def continued(path: Path, start: float, end: float) -> Path:
