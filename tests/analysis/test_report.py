@@ -11,7 +11,7 @@ KEYS = ["t0_theory", "t0_fit", "gamma_late", "percolation_time", "fractal_dimens
         "coordination_final", "time", "temperature", "cluster_count", "cluster_mass_mean",
         "largest_cluster_fraction", "T_tr", "T_rot", "T_int", "dof_fraction_tr", "dof_fraction_rot",
         "dof_fraction_int", "T_tr_without_percolating", "growth_exponent_t0", "growth_exponent_t0_ci",
-        "growth_exponent", "coordination_mean"]
+        "growth_exponent", "coordination_mean", "T_int_over_T_end"]
 
 
 @pytest.fixture(scope="module")
@@ -39,6 +39,9 @@ def test_analyze_writes_summary_and_figures(run_file, tmp_path, capsys):
         assert run["dof_fraction_tr"][k] + run["dof_fraction_rot"][k] + run["dof_fraction_int"][k] == \
             pytest.approx(1.0, rel=1e-12)
     assert run["dof_fraction_tr"][0] == 1.0 and run["T_rot"][0] is None  # singles only: no rotation (NaN)
+    # T_int / T at the end: its parts' temperatures, weighted by their shares of the 3N, add up to T
+    gas = sum(run[f"dof_fraction_{kind}"][-1] * (run[f"T_{kind}"][-1] or 0.0) for kind in ("tr", "rot", "int"))
+    assert run["T_int"][-1] > 0 and run["T_int_over_T_end"] == pytest.approx(run["T_int"][-1] / gas, rel=1e-9)
     for name in ("cooling", "partition", "mass_distribution", "growth", "rg_mass", "largest_cluster", "coordination"):
         assert (out / f"{name}.png").stat().st_size > 1000
     assert "cooling.png" in (out / "summary.md").read_text()

@@ -28,6 +28,8 @@ CHECKS = {
     "fractal_dimension_partial_large": (3.0, 0.4, "Fig. 13: about 3 at large m"),
     "fractal_dimension_box": (2.0, 0.4, "Figs. 15-16: box counting, about 2 below the crossover length"),
     "fractal_dimension_box_large": (3.0, 0.4, "Figs. 15-16: about 3 above it"),
+    "T_int_over_T_end": (1.0, 0.1, "Fig. 5: T -> T_int at late times (the motion left is internal to the clusters); "
+                                   "T_int over T at the run's last snapshot"),
 }
 DC_CHECK = (6.0, 1.0, "Fig. 19: the thin film's asymptotic coordination falls towards 6 as d_c -> d")
 """The thin film's mean coordination in the largest cluster at the smallest d_c: within
@@ -86,7 +88,7 @@ def derived(summary: dict) -> dict:
     out = {key: nan(summary.get(key)) for key in (
         "fractal_dimension_rg", "growth_exponent_t0", "growth_exponent", "fractal_dimension_partial_small",
         "fractal_dimension_partial_large", "fractal_dimension_box", "fractal_dimension_box_large",
-        "box_crossover_length", "gamma_late", "coordination_final")}
+        "box_crossover_length", "gamma_late", "coordination_final", "T_int_over_T_end")}
     out.update({f"{key}_own_interval": [nan(v) for v in summary.get(own) or (None, None)]
                 for key, own in OWN_INTERVALS.items()})
     out.update({

@@ -25,9 +25,9 @@ LATE_END = {0.0195: 8.0, 0.039: 6.0}
 """[t0]: how far a run that has not percolated by T_END goes on, as a continuation from
 its last snapshot (`wetmd.runner.extend_run`), so that every seed has a percolation time
 (with walls in z, two of three seeds at N = 4096, 3.9 %, thin, had not wrapped around by 4 t0)."""
-LARGEST_CLUSTER_KEYS = ("fractal_dimension_partial_small", "fractal_dimension_partial_large", "fractal_dimension_box",
-                        "fractal_dimension_box_large", "box_crossover_length", "partial_clusters", "box_counting")
-"""The summary keys of the largest cluster at a run's last snapshot (Figs. 13-16)."""
+END_KEYS = ("fractal_dimension_partial_small", "fractal_dimension_partial_large", "fractal_dimension_box",
+            "fractal_dimension_box_large", "box_crossover_length", "partial_clusters", "box_counting", "T_int_over_T_end")
+"""The summary keys read at a run's last snapshot: the largest cluster (Figs. 13-16), T_int / T (Fig. 5)."""
 SNAPSHOT_SPACING = 0.1
 """[t0] between snapshots: the resolution of the percolation time."""
 MD = {"force_law": "well", "adaptive_stiffness": True}
@@ -99,8 +99,8 @@ def run_one(job, engine: str = "md"):
         summary["continued_to_over_t0"] = LATE_END[phi]
         for key in ("percolation_time", "reach_across_time"):
             summary[key] = summary[key] if summary[key] is not None else later[key]
-        # the largest cluster's structure at the continuation's end, as for the runs that percolated
-        for key in LARGEST_CLUSTER_KEYS:
+        # the largest cluster's structure and T_int / T at the continuation's end, as for the runs that percolated
+        for key in END_KEYS:
             summary[key] = later.get(key)
         summary["largest_cluster_fraction_continued"] = later["largest_cluster_fraction"][-1]
     return job, summary

@@ -160,6 +160,9 @@ def _summarise(path, run, scene, box, time, temperature, snapshot_times, metadat
     if last is not None:
         clusters, coordination = last
         summary["largest_cluster_time"] = float(snapshot_times[-1])
+        # the paper's T -> T_int at late times (Fig. 5): the internal part of the last snapshot's T
+        t_int, t_gas = series["T_int"][-1], state.temperature()
+        summary["T_int_over_T_end"] = t_int / t_gas if t_int is not None and t_gas > 0 else None
         members = np.flatnonzero(clusters.labels == clusters.largest)
         sizes, counts = box_counting(state.positions[members], box.length)
         box_fit, window = box_counting_fit(sizes, counts, len(members), box.length)
@@ -217,7 +220,8 @@ def _fractal_trend(masses, radii, times, t0) -> list:
 
 
 SUMMARY_KEYS = ("t0_theory", "t0_fit", "gamma_late", "percolation_time", "fractal_dimension_rg",
-                "growth_exponent_t0", "growth_exponent", "fractal_dimension_box", "coordination_final")
+                "growth_exponent_t0", "growth_exponent", "fractal_dimension_box", "coordination_final",
+                "T_int_over_T_end")
 
 
 def describe_value(run: dict, key: str) -> str:
@@ -260,6 +264,7 @@ def describe_value(run: dict, key: str) -> str:
                                 f"{FRACTAL_MIN_MASS})",
         "fractal_dimension_box": "not fitted (largest cluster too small for box counting)",
         "coordination_final": "none (no snapshot)",
+        "T_int_over_T_end": "none: no internal degrees of freedom at the last snapshot (every particle single) or T = 0",
     }
     return reasons.get(key, "none")
 
@@ -300,7 +305,9 @@ def _write_summary(runs: list[dict], out: Path) -> dict:
     lines += ["", f"fractal_dimension_rg: D_f from r_g(m) of the clusters of mass >= {FRACTAL_MIN_MASS} in "
               f"t0 <= t < t_p (before percolation; percolating ones left out), fitted on {BINS_PER_DECADE} bins per "
               "decade of m, "
-              "with its 95 % bootstrap interval over snapshots and the clusters within them.", ""]
+              "with its 95 % bootstrap interval over snapshots and the clusters within them.",
+              "T_int_over_T_end: the internal motion's temperature T_int (every cluster) over the gas temperature "
+              "at the last snapshot; the paper's T -> T_int at late times (Fig. 5) reads 1.", ""]
     lines += figures.markdown()
     (out / "summary.md").write_text("\n".join(lines))
     return summary
