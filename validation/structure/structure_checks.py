@@ -139,6 +139,10 @@ def entry(key: tuple, runs: list[dict]) -> dict:
         out[f"{name}_per_seed"] = [q[name] for q in quantities]
     out["fractal_dimension_rg_ci"] = out["fractal_dimension_rg_interval"]
     out["growth_exponent_t0_ci"] = out["growth_exponent_t0_interval"]
+    # the local xi with t* = t0 per octave of t - t0, per seed: [[from, to (t - t0) / t0, xi], ...]
+    out["growth_octaves_t0_per_seed"] = [[[(a - s["t0_theory"]) / s["t0_theory"],
+                                           (b - s["t0_theory"]) / s["t0_theory"], xi]
+                                          for a, b, xi in s.get("growth_octaves_t0") or []] for s in runs]
     out["seeds_percolated"] = int(sum(q["percolated"] for q in quantities))
     out["seeds_continued"] = int(sum(q["continued"] for q in quantities))
     out["continuation_wall_s"] = [s["continuation_wall_s"] for s in runs if "continuation_wall_s" in s]
