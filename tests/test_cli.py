@@ -367,6 +367,29 @@ def test_a_file_being_written_has_a_status_and_h5py_reads_it(tmp_path):
             assert run.metadata["status"] == "running"
 
 
+def test_a_second_writer_of_a_run_file_is_refused_and_the_first_file_kept(tmp_path):
+    """Two writers of one file (a run resumed while a worker still writes it) would write
+    over each other: the second is refused before it touches the file, whether it makes
+    the file anew or reopens it, and the first goes on; once it closes, the lock is gone
+    and the file can be written again."""
+    from wetmd.errors import RunFileBusy
+    from wetmd.io.h5md import H5MDWriter
+
+    out = tmp_path / "shared.h5md"
+    scene = Scene.default().with_overrides(assignments(SMALL))
+    with H5MDWriter(out, scene, "ed") as first:
+        with pytest.raises(RunFileBusy, match="being written by another process"):
+            H5MDWriter(out, scene, "md", overwrite=True)
+        with pytest.raises(RunFileBusy):
+            H5MDWriter.reopen(out, 0)
+        first.file["parameters/wetmd"].attrs["status"] = "complete"
+    assert not (tmp_path / "shared.h5md.lock").exists()
+    with RunFile(out) as run:
+        assert run.metadata["status"] == "complete" and run.metadata["engine"] == "ed"  # not truncated by the second
+    with H5MDWriter.reopen(out, 0):
+        pass
+
+
 def test_version():
     result = subprocess.run([sys.executable, "-m", "wetmd.cli", "--version"], capture_output=True, text=True,
                             timeout=60)

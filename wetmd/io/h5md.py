@@ -89,11 +89,41 @@ def _set_unit(dataset: h5py.Dataset, unit: str) -> None:
     dataset.attrs["unit"] = np.bytes_(unit)  # H5MD: fixed-length ASCII string
 
 
+class WriterLock:
+    """The one writer of a run file: an exclusive advisory lock (flock) on ``RUN.lock``
+    beside it, taken before the file is created or reopened and given up (the lock file
+    removed) when the writer closes. A second writer of the same file, such as a resumed
+    run while the first still goes on, raises `RunFileBusy` where the two would have
+    written over each other; readers take no lock. The kernel drops the lock of a killed
+    process, so a stale lock file never blocks a later run."""
+
+    def __init__(self, path: Path):
+        import fcntl
+
+        from ..errors import RunFileBusy
+
+        self.path = path.with_name(path.name + ".lock")
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        self.handle = open(self.path, "w")
+        try:
+            fcntl.flock(self.handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            self.handle.close()
+            raise RunFileBusy(f"run file {str(path)!r} is being written by another process (it holds "
+                              f"{self.path.name}); wait for it to end or stop it") from None
+
+    def release(self) -> None:
+        if not self.handle.closed:
+            self.path.unlink(missing_ok=True)  # while still held: a newcomer makes and locks a new file
+            self.handle.close()
+
+
 class H5MDWriter(_OpenFile):
     """Writes one run: observables at every sample, snapshots at the requested times.
 
     Every write is followed by a flush, so a run killed midway leaves a file that
-    h5py opens and `RunFile` reads up to the last complete sample.
+    h5py opens and `RunFile` reads up to the last complete sample. One writer at a time
+    (`WriterLock`).
     """
 
     def __init__(self, path: str | Path, scene: Scene, engine: str, metadata: dict | None = None,
@@ -101,9 +131,16 @@ class H5MDWriter(_OpenFile):
         self.path = Path(path)
         if self.path.exists() and not overwrite:
             raise FileExistsError(f"output {str(self.path)!r} exists; pass --force to overwrite it")
-        self.path.parent.mkdir(parents=True, exist_ok=True)
+        self.lock = WriterLock(self.path)  # before "w" truncates a file that another writer may hold
+        try:
+            self._create(scene, engine, metadata)
+        except BaseException:
+            self.close()
+            raise
+
+    def _create(self, scene: Scene, engine: str, metadata: dict | None) -> None:
         # default (earliest) file format: no consistency flags, so a killed writer leaves a file others can open;
-        # no lock, so that h5py (another process, or this one) can read the run while it is written
+        # no HDF5 lock, so that h5py (another process, or this one) can read the run while it is written
         self.file = h5py.File(self.path, "w", locking=False)
         box = Box.of(scene)
         n = scene.n_particles
@@ -137,15 +174,22 @@ class H5MDWriter(_OpenFile):
         self.n_particles = n
         self.file.flush()
 
+    def close(self) -> None:
+        if getattr(self, "file", None) is not None:
+            super().close()
+        self.lock.release()
+
     @classmethod
     def reopen(cls, path: str | Path, last_step: int) -> "H5MDWriter":
         """Open an existing run file to append to, dropping every row after `last_step`
         (rows a killed run wrote past its last checkpoint)."""
         writer = cls.__new__(cls)
         writer.path = Path(path)
+        writer.lock = WriterLock(writer.path)
         try:
             writer.file = h5py.File(writer.path, "r+", locking=False)
         except OSError as err:
+            writer.lock.release()
             raise ValueError(f"cannot reopen {str(path)!r} to resume ({err})") from None
         writer.n_particles = len(writer.file["particles/all/diameter"])
         scene = Scene.from_toml(_text(writer.file["parameters/wetmd"].attrs["scene"]))
