@@ -93,8 +93,9 @@ def main(argv=None):
     for name in names:
         wraps = [row[name][0] for row in rows]
         mean = float(np.mean(wraps)) if None not in wraps else None
-        shown = "none" if mean is None else f"{mean:.2f}"
-        lines.append(f"\n{name}: mean wrap-around {shown} t0 over {len(rows)} seeds")
+        shown = (f"{mean:.2f} t0" if mean is not None
+                 else f"none ({wraps.count(None)} of {len(rows)} seeds not wrapped by the end)")
+        lines.append(f"\n{name}: mean wrap-around {shown} over {len(rows)} seeds")
     study.write_report(HERE, "bond_criterion", report, lines)
     return 0
 
