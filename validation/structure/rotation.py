@@ -14,7 +14,9 @@ temperatures), the number of clusters, T_tr and T_rot of that class alone, and f
 whole gas T_rot / T_tr and T_int / T_tr. Also, for the largest class, how its rotational
 energy compares with what incoherent internal motion alone would put into rotation
 (T_rot = T_int of that class: velocities at random about the centre of mass share their
-energy evenly among all 3 m - 3 degrees of freedom).
+energy evenly among all 3 m - 3 degrees of freedom). Two more readings of the whole gas's
+T_rot / T_tr: near-straight clusters counted straight (NEARLY_STRAIGHT), and every bridged
+pair a bond (the bond criterion's part in it).
 
 Writes rotation.md and rotation.json beside this file; a diagnosis: it checks no tolerance.
 """
@@ -23,6 +25,7 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+import math
 from pathlib import Path
 
 import numpy as np
@@ -45,7 +48,8 @@ def class_label(low: int, high: int | None) -> str:
 
 def snapshot_energies(path: Path, times) -> dict:
     """{t/t0: (the run's `ClusterEnergies` at the nearest snapshot, the same with clusters
-    counted straight up to NEARLY_STRAIGHT, the snapshot's t/t0)}."""
+    counted straight up to NEARLY_STRAIGHT, the same with every bridged pair a bond (no cut
+    on the relative kinetic energy), the snapshot's t/t0)}."""
     from wetmd.analysis.clusters import Clusters
     from wetmd.analysis.partition import cluster_energies
     from wetmd.io.h5md import RunFile
@@ -56,8 +60,11 @@ def snapshot_energies(path: Path, times) -> dict:
         when = run.snapshot_times() / scene.t0
         for t in times:
             index = int(np.argmin(np.abs(when - t)))
-            clusters = Clusters(box, scene.rupture_energy).compute(run.snapshot(index))
-            out[t] = (cluster_energies(clusters), cluster_energies(clusters, NEARLY_STRAIGHT), float(when[index]))
+            state = run.snapshot(index)
+            clusters = Clusters(box, scene.rupture_energy).compute(state)
+            every_bridge = Clusters(box, math.inf).compute(state)
+            out[t] = (cluster_energies(clusters), cluster_energies(clusters, NEARLY_STRAIGHT),
+                      cluster_energies(every_bridge), float(when[index]))
     return out
 
 
@@ -112,9 +119,11 @@ def main(argv=None):
         for t in TIMES:
             row = summarise(pooled([run[t][0] for run in per_run]))
             straight = pooled([run[t][1] for run in per_run]).partition()
+            bridged = pooled([run[t][2] for run in per_run]).partition()
             row.update(boundaries=box, engine=engine, n_particles=n, seeds=len(paths), t_over_t0=t,
-                       snapshot_t_over_t0=[run[t][2] for run in per_run],
-                       T_rot_over_T_tr_nearly_straight=straight.T_rot / straight.T_tr if straight.T_tr else None)
+                       snapshot_t_over_t0=[run[t][3] for run in per_run],
+                       T_rot_over_T_tr_nearly_straight=straight.T_rot / straight.T_tr if straight.T_tr else None,
+                       T_rot_over_T_tr_every_bridge=bridged.T_rot / bridged.T_tr if bridged.T_tr else None)
             rows.append(row)
     made = study.provenance(__file__, argv)
     largest = class_label(*CLASSES[-1])
@@ -127,8 +136,11 @@ def main(argv=None):
              "degrees of freedom summed); every cluster, percolating ones included. Temperatures in dE; 'share': the class's part of all rotational "
              f"energy; 'T_rot / T_int ({largest})': its rotation against what incoherent internal motion "
              f"alone would give (1); 'nearly straight': T_rot / T_tr with clusters counted straight up to a "
-             f"smallest principal moment of {NEARLY_STRAIGHT:g} of the largest (the analysis: 1e-8).", "",
-             "| box | engine | N | seeds | t / t0 | T_tr | T_rot / T_tr (nearly straight) | T_int / T_tr | clusters "
+             f"smallest principal moment of {NEARLY_STRAIGHT:g} of the largest (the analysis: 1e-8); 'every "
+             "bridge': T_rot / T_tr with every bridged pair a bond (the analysis: those with relative kinetic "
+             "energy below dE).", "",
+             "| box | engine | N | seeds | t / t0 | T_tr | T_rot / T_tr (nearly straight; every bridge) | T_int / T_tr "
+             "| clusters "
              + " / ".join(names) + " | T_rot " + " / ".join(names)
              + f" | T_tr ({largest}) | T_rot / T_tr ({largest}) | share ({largest}) "
              f"| T_rot / T_int ({largest}) |",
@@ -138,7 +150,8 @@ def main(argv=None):
         big = classes[largest]
         lines.append(
             f"| {row['boundaries']} | {row['engine']} | {row['n_particles']} | {row['seeds']} | {row['t_over_t0']:g} | {fmt(row['T_tr'])} "
-            f"| {fmt(row['T_rot_over_T_tr'])} ({fmt(row['T_rot_over_T_tr_nearly_straight'])}) "
+            f"| {fmt(row['T_rot_over_T_tr'])} ({fmt(row['T_rot_over_T_tr_nearly_straight'])}; "
+            f"{fmt(row['T_rot_over_T_tr_every_bridge'])}) "
             f"| {fmt(row['T_int_over_T_tr'])} | "
             + " / ".join(str(classes[c]["clusters"]) for c in names) + " | "
             + " / ".join(fmt(classes[c]["T_rot"]) if classes[c]["clusters"] else "-" for c in names)
