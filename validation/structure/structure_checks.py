@@ -255,8 +255,10 @@ def dc_table(rows: dict, n: int, t_end: float, late_end: float, boundaries: str)
 
 
 def _interval(mean_interval) -> str:
+    """The seed mean and its interval, or the one value where one seed gives no interval."""
     mean, (low, high) = mean_interval
-    return f"{mean:.3g} [{low:.3g}, {high:.3g}]"
+    return f"{mean:.3g} [{low:.3g}, {high:.3g}]" if math.isfinite(low) and math.isfinite(high) else \
+        f"{mean:.3g} (one seed)"
 
 
 CROSS_CHECK_KEYS = ("cluster_count", "cluster_mass_mean", "largest_cluster_fraction", "coordination_mean")
