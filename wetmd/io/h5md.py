@@ -187,22 +187,29 @@ class H5MDWriter(_OpenFile):
         writer.path = Path(path)
         writer.lock = WriterLock(writer.path)
         try:
-            writer.file = h5py.File(writer.path, "r+", locking=False)
+            writer._append_from(last_step)
+        except BaseException:
+            writer.close()
+            raise
+        return writer
+
+    def _append_from(self, last_step: int) -> None:
+        """Open the file to append and cut every row after `last_step` (`reopen`)."""
+        try:
+            self.file = h5py.File(self.path, "r+", locking=False)
         except OSError as err:
-            writer.lock.release()
-            raise ValueError(f"cannot reopen {str(path)!r} to resume ({err})") from None
-        writer.n_particles = len(writer.file["particles/all/diameter"])
-        scene = Scene.from_toml(_text(writer.file["parameters/wetmd"].attrs["scene"]))
-        writer.edges = np.full(3, Box.of(scene).length)
+            raise ValueError(f"cannot reopen {str(self.path)!r} to resume ({err})") from None
+        self.n_particles = len(self.file["particles/all/diameter"])
+        scene = Scene.from_toml(_text(self.file["parameters/wetmd"].attrs["scene"]))
+        self.edges = np.full(3, Box.of(scene).length)
         groups = []
-        writer.file.visititems(lambda name, obj: groups.append(obj) if isinstance(obj, h5py.Group) and "step" in obj else None)
+        self.file.visititems(lambda name, obj: groups.append(obj) if isinstance(obj, h5py.Group) and "step" in obj else None)
         for group in groups:
             keep = int(np.searchsorted(group["step"][:], last_step, side="right"))
             for name in ("step", "time", "value"):
                 group[name].resize(keep, axis=0)
-        writer.file["parameters/wetmd"].attrs["status"] = "running"
-        writer.file.flush()
-        return writer
+        self.file["parameters/wetmd"].attrs["status"] = "running"
+        self.file.flush()
 
     def record_scene(self, scene: Scene) -> None:
         """The scene in /parameters/wetmd: as TOML (``scene``) and key by key."""
