@@ -388,9 +388,11 @@ def test_a_second_writer_of_a_run_file_is_refused_and_the_first_file_kept(tmp_pa
         assert run.metadata["status"] == "complete" and run.metadata["engine"] == "ed"  # not truncated by the second
     with H5MDWriter.reopen(out, 0):
         pass
+    import h5py
+
     broken = tmp_path / "broken.h5md"
-    broken.write_bytes(b"not HDF5")
-    with pytest.raises(ValueError, match="cannot reopen"):
+    h5py.File(broken, "w").close()  # HDF5, opened before the reopen fails: no run inside
+    with pytest.raises(ValueError, match="not a wetmd run file"):
         H5MDWriter.reopen(broken, 0)
     assert not (tmp_path / "broken.h5md.lock").exists()  # a failed reopen gives its lock up
 

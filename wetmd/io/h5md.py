@@ -199,8 +199,11 @@ class H5MDWriter(_OpenFile):
             self.file = h5py.File(self.path, "r+", locking=False)
         except OSError as err:
             raise ValueError(f"cannot reopen {str(self.path)!r} to resume ({err})") from None
-        self.n_particles = len(self.file["particles/all/diameter"])
-        scene = Scene.from_toml(_text(self.file["parameters/wetmd"].attrs["scene"]))
+        try:
+            self.n_particles = len(self.file["particles/all/diameter"])
+            scene = Scene.from_toml(_text(self.file["parameters/wetmd"].attrs["scene"]))
+        except KeyError as err:
+            raise ValueError(f"cannot reopen {str(self.path)!r} to resume: not a wetmd run file ({err})") from None
         self.edges = np.full(3, Box.of(scene).length)
         groups = []
         self.file.visititems(lambda name, obj: groups.append(obj) if isinstance(obj, h5py.Group) and "step" in obj else None)
