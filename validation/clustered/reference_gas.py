@@ -3,8 +3,8 @@
     python validation/clustered/reference_gas.py [--n 4000]
 
 The reference gas (phi = 1.95 %, thin film, d_c = 1.07, T0 = 45, periodic, seed 1) runs
-with the event-driven engine and with the MD at the settings validation/clustered
-recommends past t0 (`MD_KEYS`: adaptive stiffness, thin-film shell outside d_c), from the
+with the event-driven engine and with the MD at its defaults, the law named (`MD_KEYS`:
+the square well; the report of 2026-12-15 ran the former shell law), from the
 same initial state to 3 t0 (each run in the run cache, `wetmd.study.runs_folder`, study
 "clustered/reference_gas", where validation/structure reads it; reused when complete,
 resumed when killed). Reports
@@ -25,7 +25,8 @@ from wetmd import study
 HERE = Path(__file__).parent
 STUDY = "clustered/reference_gas"
 """The runs' folder in the run cache (validation/structure continues them)."""
-MD_KEYS = ["md.adaptive_stiffness=true", "md.thin_shell=outside"]
+MD_KEYS = ["md.force_law=well"]
+"""Named, so that a later change of the default does not change what a rerun measures."""
 WALL_RATIO_GOAL = 0.2
 TIMES = (1.0, 2.0, 3.0)  # [t0]
 

@@ -4,9 +4,9 @@
 
 For each seed, the event-driven engine runs the reference gas (phi = 1.95 %, thin film,
 d_c = 1.07, periodic) from t = 0 to 1.5 t0; from that shared state the event-driven
-engine and each MD variant (`VARIANTS`: today's default; the adaptive stiffness with the
-thin-film shell inside and outside d_c; outside, at a lower floor, with a doubled step
-and with half the shell width) continue to 3 t0, the MD from the state as it is and,
+engine and each MD variant (`VARIANTS`: today's default, the square-well law; the former
+shell law with the adaptive stiffness, its shell inside and outside d_c; outside, at a
+lower floor, with a doubled step and with half the shell width) continue to 3 t0, the MD from the state as it is and,
 for the variants marked "T matched", from `wetmd.handoff.soft_sphere_state` of it (the
 velocities scaled once so that the MD's potential energy does not come out of the
 kinetic energy). Per variant, at 2, 2.5 and 3 t0:
@@ -33,7 +33,8 @@ from wetmd import study
 HERE = Path(__file__).parent
 START, END = 1.5, 3.0  # [t0]
 CHECK_TIMES = (2.0, 2.5, 3.0)
-OUT, IN = {"thin_shell": "outside"}, {"thin_shell": "inside"}
+OUT, IN = {"force_law": "shell", "thin_shell": "outside"}, {"force_law": "shell", "thin_shell": "inside"}
+"""The former defaults' shell law, named: the scene's default law is now the square well."""
 ADAPTIVE, FIXED = {"adaptive_stiffness": True}, {"adaptive_stiffness": False}
 MATCHED = {"match_temperature": True}
 """Not a scene key: the MD starts from `wetmd.handoff.soft_sphere_state` of the shared
@@ -41,6 +42,8 @@ state (velocities scaled once so that the MD's potential energy does not come ou
 kinetic energy), not from the state as it is."""
 VARIANTS = {
     "event-driven": ("ed", {}),
+    "today's default (the well law)": ("md", {}),
+    "today's default, T matched": ("md", {**MATCHED}),
     "k fixed, shell inside (the defaults before)": ("md", {**FIXED, **IN}),
     "adaptive, shell inside": ("md", {**ADAPTIVE, **IN}),
     "adaptive, shell outside": ("md", {**ADAPTIVE, **OUT}),
@@ -55,7 +58,7 @@ VARIANTS = {
     "adaptive, shell outside, dt = t_c / 15, T matched": ("md", {**ADAPTIVE, **OUT, "dt_fraction": 15, **MATCHED}),
     "adaptive, shell outside, w = 0.01, T matched": ("md", {**ADAPTIVE, **OUT, "shell_width": 0.01, **MATCHED}),
 }
-CHOSEN = "adaptive, shell outside, T matched"
+CHOSEN = "today's default, T matched"
 STATISTICS = ("temperature", "bridges_per_particle", "ruptures_per_particle", "mean_cluster_mass",
               "largest_cluster_coordination")
 TOLERANCE = 0.05

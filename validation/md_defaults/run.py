@@ -27,7 +27,9 @@ import numpy as np
 from wetmd import study
 
 HERE = Path(__file__).parent
-FIXED, ADAPTIVE = {"adaptive_stiffness": False}, {"adaptive_stiffness": True}
+SHELL = {"force_law": "shell"}
+"""The law this study is about, named: the default law is the square well since 2026-12-17."""
+FIXED, ADAPTIVE = {**SHELL, "adaptive_stiffness": False}, {**SHELL, "adaptive_stiffness": True}
 VARIANTS = {
     "thick": {
         "ed": ("ed", {}),
