@@ -6,10 +6,10 @@ For each seed, the event-driven engine runs the reference gas (phi = 1.95 %, thi
 d_c = 1.07, periodic) from t = 0 to 1.5 t0; from that shared state the event-driven
 engine and each MD variant (`VARIANTS`: today's default, the square-well law; the former
 shell law with the adaptive stiffness, its shell inside and outside d_c; outside, at a
-lower floor, with a doubled step and with half the shell width) continue to 3 t0, the MD from the state as it is and,
-for the variants marked "T matched", from `wetmd.handoff.soft_sphere_state` of it (the
-velocities scaled once so that the MD's potential energy does not come out of the
-kinetic energy). Per variant, at 2, 2.5 and 3 t0:
+lower floor, with a doubled step and with half the shell width) continue to 3 t0, the MD
+from the state as it is and, for the variants marked "T matched", from
+`wetmd.handoff.soft_sphere_state` of it (the velocities scaled once so that the MD's
+potential energy does not come out of the kinetic energy). Per variant, at 2, 2.5 and 3 t0:
 T, bridges per particle, ruptures per particle since 1.5 t0, the mean cluster mass and
 the mean coordination in the largest cluster, as the seed mean of MD / event-driven - 1
 (paired: same state), with the standard error of those paired differences and, beside
@@ -33,8 +33,9 @@ from wetmd import study
 HERE = Path(__file__).parent
 START, END = 1.5, 3.0  # [t0]
 CHECK_TIMES = (2.0, 2.5, 3.0)
-OUT, IN = {"force_law": "shell", "thin_shell": "outside"}, {"force_law": "shell", "thin_shell": "inside"}
-"""The former defaults' shell law, named: the scene's default law is now the square well."""
+SHELL = {"force_law": "shell"}
+"""The former defaults' law, named: the scene's default law is now the square well."""
+OUT, IN = {**SHELL, "thin_shell": "outside"}, {**SHELL, "thin_shell": "inside"}
 ADAPTIVE, FIXED = {"adaptive_stiffness": True}, {"adaptive_stiffness": False}
 MATCHED = {"match_temperature": True}
 """Not a scene key: the MD starts from `wetmd.handoff.soft_sphere_state` of the shared

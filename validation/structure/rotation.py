@@ -76,11 +76,16 @@ def pooled(energies: list):
                              for field in dataclasses.fields(ClusterEnergies)))
 
 
+def over_T_tr(temperature: float, partition) -> float | None:
+    """`temperature` [energy] over the partition's T_tr; None where no cluster translates."""
+    return temperature / partition.T_tr if partition.T_tr else None
+
+
 def summarise(energies) -> dict:
     """The whole gas's ratios and each mass class's count, T_tr and T_rot [energy]."""
     whole = energies.partition()
-    row = {"T_tr": whole.T_tr, "T_rot_over_T_tr": whole.T_rot / whole.T_tr if whole.T_tr else None,
-           "T_int_over_T_tr": whole.T_int / whole.T_tr if whole.T_tr else None, "classes": {}}
+    row = {"T_tr": whole.T_tr, "T_rot_over_T_tr": over_T_tr(whole.T_rot, whole),
+           "T_int_over_T_tr": over_T_tr(whole.T_int, whole), "classes": {}}
     for low, high in CLASSES:
         select = (energies.masses >= low) & (energies.masses <= (high if high is not None else np.inf))
         part = energies.partition(select)
@@ -122,8 +127,8 @@ def main(argv=None):
             bridged = pooled([run[t][2] for run in per_run]).partition()
             row.update(boundaries=box, engine=engine, n_particles=n, seeds=len(paths), t_over_t0=t,
                        snapshot_t_over_t0=[run[t][3] for run in per_run],
-                       T_rot_over_T_tr_nearly_straight=straight.T_rot / straight.T_tr if straight.T_tr else None,
-                       T_rot_over_T_tr_every_bridge=bridged.T_rot / bridged.T_tr if bridged.T_tr else None)
+                       T_rot_over_T_tr_nearly_straight=over_T_tr(straight.T_rot, straight),
+                       T_rot_over_T_tr_every_bridge=over_T_tr(bridged.T_rot, bridged))
             rows.append(row)
     made = study.provenance(__file__, argv)
     largest = class_label(*CLASSES[-1])
