@@ -31,19 +31,21 @@ first box. The other rows' verdicts are reported beside them and do not set the 
 from __future__ import annotations
 
 import argparse
+import json
 import time
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 from structure_checks import (
     cross_check,
+    dc_coordination,
     dc_table,
     engine_pairs,
     entry,
     markdown,
     report_row,
 )
-from structure_figures import figure
+from structure_figures import dc_figure, figure
 from structure_runs import (
     BOXES,
     T_END,
@@ -143,8 +145,9 @@ def main(argv=None):
                     f"{e['boundaries']}/{e['volume_fraction']}/{e['film']}/{e['n_particles']}: {name}")
     lines += cross_check(entries)
     lines += engine_pairs(pairs, first)
-    if dc_rows:
-        dc_lines, dc_failed = dc_table(dc_rows, args.dc_n, args.dc_t_end, args.dc_late_end, first)
+    dc_records = dc_coordination(dc_rows)
+    if dc_records:
+        dc_lines, dc_failed = dc_table(dc_records, args.dc_n, args.dc_t_end, args.dc_late_end, first)
         lines += dc_lines
         failed += dc_failed
     if beside:
@@ -153,7 +156,14 @@ def main(argv=None):
     line, status = study.verdict(failed, f" at N = {args.n} in the {first} box")
     lines.append(line)
     rows = [{**report_row(e, made["commit"]), "entry": e} for e in entries]
-    study.write_report(args.out, "report", rows, lines, {"structure.png": figure(entries, summaries)})
+    figures = {"structure.png": figure(entries, summaries)}
+    if dc_records:
+        figures["dc_coordination.png"] = dc_figure(dc_rows, dc_records)
+        Path(args.out).mkdir(parents=True, exist_ok=True)
+        (Path(args.out) / "dc_coordination.json").write_text(json.dumps(
+            {"n_particles": args.dc_n, "volume_fraction": 0.0195, "boundaries": first, "t_end_over_t0": args.dc_t_end,
+             "continued_to_over_t0": args.dc_late_end, "commit": made["commit"], "rows": dc_records}, indent=1) + "\n")
+    study.write_report(args.out, "report", rows, lines, figures)
     return status
 
 

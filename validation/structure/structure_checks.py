@@ -224,28 +224,46 @@ def markdown(entries: list[dict], made: dict, wall: float) -> list[str]:
     return lines
 
 
-def dc_table(rows: dict, n: int, t_end: float, late_end: float, boundaries: str) -> tuple[list[str], list[str]]:
-    """The coordination against d_c (seed mean [95 % interval] per film and d_c) as report
-    lines, and the failed check (DC_CHECK)."""
+def dc_coordination(rows: dict) -> list[dict]:
+    """Per film and d_c, the d_c scan's mean coordination in the largest cluster at the
+    scan's end and where T first falls below the asymptotic threshold (or at the
+    continuation's end): each seed's value, the seed mean and its 95 % interval."""
+    records = []
+    for film, film_rows in rows.items():
+        for value in sorted({r["value"] for r in film_rows}):
+            seeds = [r for r in film_rows if r["value"] == value and r["status"] != "failed"]
+            at_end = [nan(r.get("coordination_at_t_end", r.get("coordination_final"))) for r in seeds]
+            asymptotic = [nan(r.get("coordination_final")) for r in seeds]
+            records.append({"film": film, "rupture_distance": value, "seeds": [r["seed"] for r in seeds],
+                            "coordination_at_t_end": at_end,
+                            "coordination_at_t_end_mean_ci": study.seed_interval(at_end),
+                            "coordination_asymptotic": asymptotic,
+                            "coordination_asymptotic_mean_ci": study.seed_interval(asymptotic),
+                            "coordination_time_over_t0": [nan(r.get("coordination_final_time")) / r["t0_theory"]
+                                                          for r in seeds],
+                            "reached_threshold": [bool(r.get("coordination_final_reached_threshold"))
+                                                  for r in seeds]})
+    return records
+
+
+def dc_table(records: list[dict], n: int, t_end: float, late_end: float,
+             boundaries: str) -> tuple[list[str], list[str]]:
+    """The coordination against d_c (`dc_coordination`: seed mean [95 % interval] per film
+    and d_c) as report lines, and the failed check (DC_CHECK)."""
     from wetmd.analysis.run import ASYMPTOTIC_TEMPERATURE
 
     lines = [f"## Coordination in the largest cluster against d_c ({boundaries}, N = {n}, phi = 1.95 %, to "
              f"{t_end} t0, `wetmd scan` on Dask; runs whose T stays above {ASYMPTOTIC_TEMPERATURE} dE continued to "
-             f"{late_end} t0)", "",
-             f"| film | d_c | seeds | coordination at {t_end} t0 | coordination (asymptotic) | "
-             f"T < {ASYMPTOTIC_TEMPERATURE} dE reached |", "| --- | --- | --- | --- | --- | --- |"]
-    asymptotic = {}
-    for film, film_rows in rows.items():
-        for value in sorted({r["value"] for r in film_rows}):
-            seeds = [r for r in film_rows if r["value"] == value and r["status"] != "failed"]
-            first = study.seed_interval([nan(r.get("coordination_at_t_end", r.get("coordination_final")))
-                                         for r in seeds])
-            last = study.seed_interval([nan(r.get("coordination_final")) for r in seeds])
-            asymptotic[(film, value)] = last[0]
-            reached = sum(bool(r.get("coordination_final_reached_threshold")) for r in seeds)
-            lines.append(f"| {film} | {value} | {len(seeds)} | {_interval(first)} | {_interval(last)} | "
-                         f"{reached} of {len(seeds)} |")
-    thin = sorted((value, c) for (film, value), c in asymptotic.items() if film == "thin")
+             f"{late_end} t0; dc_coordination.png, dc_coordination.json)", "",
+             f"| film | d_c | seeds | coordination at {t_end} t0 | coordination (asymptotic) | per seed | "
+             f"T < {ASYMPTOTIC_TEMPERATURE} dE reached |", "| --- | --- | --- | --- | --- | --- | --- |"]
+    for r in records:
+        lines.append(f"| {r['film']} | {r['rupture_distance']} | {len(r['seeds'])} | "
+                     f"{_interval(r['coordination_at_t_end_mean_ci'])} | "
+                     f"{_interval(r['coordination_asymptotic_mean_ci'])} | "
+                     f"{', '.join(f'{c:.3g}' for c in r['coordination_asymptotic'])} | "
+                     f"{sum(r['reached_threshold'])} of {len(r['seeds'])} |")
+    thin = [(r["rupture_distance"], r["coordination_asymptotic_mean_ci"][0]) for r in records if r["film"] == "thin"]
     paper, tolerance, what = DC_CHECK
     ok = (len(thin) >= 2 and math.isfinite(thin[0][1]) and abs(thin[0][1] - paper) <= tolerance
           and thin[0][1] < thin[-1][1])

@@ -132,3 +132,63 @@ def cooling_panel(entries, summaries, ax):
                         "--", lw=1.2, color=f"C{k}", label=f"late law, gamma {gamma:.3g} (seed mean)")
     ax.set(xlabel="t / t0", ylabel="T / dE", title="cooling and the late law (Fig. 4), first seed")
     ax.legend(fontsize=6)
+
+
+def dc_figure(rows: dict, records: list[dict]):
+    """Figs. 17 and 19 from the d_c scan: the mean coordination in the largest cluster against
+    t / t0 (seed mean over the scan and its continuation, the seeds' range shaded), and its
+    value at the end (`structure_checks.dc_coordination`: seed mean with its 95 % interval,
+    each seed a dot; open: at the scan's end) against d_c, per film."""
+    plt = study.pyplot()
+    fig, (history, against) = plt.subplots(1, 2, figsize=(12, 4.6))
+    styles = {"thin": "-", "thick": "--"}
+    for film, film_rows in rows.items():
+        for k, value in enumerate(sorted({r["value"] for r in film_rows})):
+            seeds = [r for r in film_rows if r["value"] == value and r["status"] != "failed"]
+            curves = [seed_history(r) for r in seeds]
+            grid = curves[0][0]
+            coordination = np.array([np.interp(grid, t, c, right=np.nan) for t, c in curves])
+            history.plot(grid, np.nanmean(coordination, axis=0), styles.get(film, ":"), lw=1.0, color=f"C{k}",
+                         label=f"{film}, d_c = {value} ({len(seeds)} seeds)")
+            history.fill_between(grid, np.nanmin(coordination, axis=0), np.nanmax(coordination, axis=0),
+                                 color=f"C{k}", alpha=0.15, lw=0)
+    history.axhline(6.0, color="k", ls=":", lw=0.8, label="6, the isostatic limit as d_c -> d")
+    history.set(xlabel="t / t0", ylabel="mean coordination, largest cluster", ylim=(5.5, None),
+                title="coordination against time (Fig. 17; colour: d_c, line: film)\nseed mean, the seeds' "
+                      "range shaded; from 5.5 up")
+    history.legend(fontsize=6.5, ncol=2)
+    for j, film in enumerate(sorted({r["film"] for r in records}, key=list(styles).index)):
+        mine = [r for r in records if r["film"] == film]
+        shift = 0.001 * (j - 0.5)  # the films side by side at each d_c
+        d_c = np.array([r["rupture_distance"] for r in mine]) + shift
+        mean = np.array([r["coordination_asymptotic_mean_ci"][0] for r in mine])
+        low, high = (np.array([r["coordination_asymptotic_mean_ci"][1][i] for r in mine]) for i in (0, 1))
+        colour = f"C{3 + j}"  # not the left panel's colours of d_c
+        against.errorbar(d_c, mean, yerr=[mean - low, high - mean], fmt="o" + styles[film], color=colour,
+                         capsize=3, label=f"{film} film: seed mean, 95 % interval")
+        for x, r in zip(d_c, mine):
+            against.plot([x] * len(r["coordination_asymptotic"]), r["coordination_asymptotic"], ".", color="k",
+                         ms=3)
+            against.plot(x, r["coordination_at_t_end_mean_ci"][0], "o", mfc="none", color=colour, ms=7)
+    against.plot([], [], ".", color="k", label="each seed")
+    against.plot([], [], "o", mfc="none", color="grey", label="seed mean at the scan's end (6 t0)")
+    against.axhline(6.0, color="k", ls=":", lw=0.8)
+    against.set(xlabel="rupture distance d_c [d]", ylabel="asymptotic mean coordination, largest cluster",
+                title="coordination against d_c (Fig. 19; colour: film)\nwhere T < 0.06 dE, else at the "
+                      "continuation's end")
+    against.legend(fontsize=7)
+    fig.tight_layout()
+    return fig
+
+
+def seed_history(row: dict) -> tuple:
+    """One d_c scan run's (t / t0, mean coordination in the largest cluster) over the scan
+    and, where it was continued, the continuation (its snapshots after the scan's end)."""
+    t = np.asarray(row["snapshot_time"], dtype=float)
+    c = np.asarray(row["coordination_mean"], dtype=float)
+    if row.get("continued_snapshot_time"):
+        later = np.asarray(row["continued_snapshot_time"], dtype=float)
+        after = later > t[-1]
+        t = np.concatenate([t, later[after]])
+        c = np.concatenate([c, np.asarray(row["continued_coordination_mean"], dtype=float)[after]])
+    return t / row["t0_theory"], c

@@ -147,13 +147,16 @@ def dc_scan(values: list[str], n: int, seeds: int, t_end: float, late_end: float
 
 def continued_coordination(job) -> dict:
     """A d_c scan run whose T stayed above the asymptotic threshold, continued (`continued`):
-    its coordination where T first falls below it, or at the continuation's end."""
+    its coordination where T first falls below it, or at the continuation's end, and the
+    continuation's mean coordination in the largest cluster per snapshot (with its times [tau])."""
     from wetmd.analysis.run import analyze_run
 
     path, start, end = job
     summary = analyze_run(continued(Path(path), start, end))
     keys = ("coordination_final", "coordination_final_time", "coordination_final_reached_threshold")
-    return {key: summary.get(key) for key in keys} | {"continued_to_over_t0": end}
+    return {key: summary.get(key) for key in keys} | {
+        "continued_to_over_t0": end, "continued_snapshot_time": summary["snapshot_time"],
+        "continued_coordination_mean": summary["coordination_mean"]}
 
 
 def nan(value) -> float:
