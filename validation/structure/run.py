@@ -24,7 +24,8 @@ N:SEEDS` adds, in the first box, the event-driven run from each MD seed's initia
 Every run lies in the run cache (`wetmd.study.runs_folder`, study "structure"): reused when
 complete, resumed when killed. Writes report.json (a list of rows, one per (box, N, phi,
 film): the compared keys, the commit, and the entry's whole record), report.md and
-structure.png beside this file (or in `--out`); exits 1 when a check fails at the study's N (`--n`) in the
+structure.png beside this file (or in `--out`), with the d_c scan dc_coordination.png and
+dc_coordination.json (`structure_checks.dc_coordination`'s records); exits 1 when a check fails at the study's N (`--n`) in the
 first box. The other rows' verdicts are reported beside them and do not set the exit status.
 """
 
