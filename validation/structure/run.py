@@ -159,12 +159,12 @@ def main(argv=None):
     rows = [{**report_row(e, made["commit"]), "entry": e} for e in entries]
     figures = {"structure.png": figure(entries, summaries)}
     if dc_records:
-        figures["dc_coordination.png"] = dc_figure(dc_rows, dc_records)
-        Path(args.out).mkdir(parents=True, exist_ok=True)
+        figures["dc_coordination.png"] = dc_figure(dc_records)
+    study.write_report(args.out, "report", rows, lines, figures)
+    if dc_records:  # beside the report, in the folder write_report made
         (Path(args.out) / "dc_coordination.json").write_text(json.dumps(
             {"n_particles": args.dc_n, "volume_fraction": 0.0195, "boundaries": first, "t_end_over_t0": args.dc_t_end,
              "continued_to_over_t0": args.dc_late_end, "commit": made["commit"], "rows": dc_records}, indent=1) + "\n")
-    study.write_report(args.out, "report", rows, lines, figures)
     return status
 
 

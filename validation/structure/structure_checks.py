@@ -227,7 +227,8 @@ def markdown(entries: list[dict], made: dict, wall: float) -> list[str]:
 def dc_coordination(rows: dict) -> list[dict]:
     """Per film and d_c, the d_c scan's mean coordination in the largest cluster at the
     scan's end and where T first falls below the asymptotic threshold (or at the
-    continuation's end): each seed's value, the seed mean and its 95 % interval."""
+    continuation's end): each seed's value, the seed mean and its 95 % interval, and each
+    seed's coordination against time (`seed_history`)."""
     records = []
     for film, film_rows in rows.items():
         for value in sorted({r["value"] for r in film_rows}):
@@ -242,8 +243,21 @@ def dc_coordination(rows: dict) -> list[dict]:
                             "coordination_time_over_t0": [nan(r.get("coordination_final_time")) / r["t0_theory"]
                                                           for r in seeds],
                             "reached_threshold": [bool(r.get("coordination_final_reached_threshold"))
-                                                  for r in seeds]})
+                                                  for r in seeds],
+                            "history": [seed_history(r) for r in seeds]})
     return records
+
+
+def seed_history(row: dict) -> dict:
+    """One d_c scan run's mean coordination in the largest cluster per snapshot against
+    t / t0, over the scan and, where it was continued, the continuation's later snapshots."""
+    t = list(row["snapshot_time"])
+    c = list(row["coordination_mean"])
+    for later, value in zip(row.get("continued_snapshot_time") or [], row.get("continued_coordination_mean") or []):
+        if later > t[-1]:
+            t.append(later)
+            c.append(value)
+    return {"time_over_t0": [x / row["t0_theory"] for x in t], "coordination_mean": c}
 
 
 def dc_table(records: list[dict], n: int, t_end: float, late_end: float,

@@ -134,24 +134,24 @@ def cooling_panel(entries, summaries, ax):
     ax.legend(fontsize=6)
 
 
-def dc_figure(rows: dict, records: list[dict]):
-    """Figs. 17 and 19 from the d_c scan: the mean coordination in the largest cluster against
-    t / t0 (seed mean over the scan and its continuation, the seeds' range shaded), and its
-    value at the end (`structure_checks.dc_coordination`: seed mean with its 95 % interval,
-    each seed a dot; open: at the scan's end) against d_c, per film."""
+def dc_figure(records: list[dict]):
+    """Figs. 17 and 19 from the d_c scan (`structure_checks.dc_coordination`): the mean
+    coordination in the largest cluster against t / t0 (seed mean over the scan and its
+    continuation, the seeds' range shaded), and its value at the end (seed mean with its
+    95 % interval, each seed a dot; open: at the scan's end) against d_c, per film."""
     plt = study.pyplot()
     fig, (history, against) = plt.subplots(1, 2, figsize=(12, 4.6))
     styles = {"thin": "-", "thick": "--"}
-    for film, film_rows in rows.items():
-        for k, value in enumerate(sorted({r["value"] for r in film_rows})):
-            seeds = [r for r in film_rows if r["value"] == value and r["status"] != "failed"]
-            curves = [seed_history(r) for r in seeds]
-            grid = curves[0][0]
-            coordination = np.array([np.interp(grid, t, c, right=np.nan) for t, c in curves])
-            history.plot(grid, np.nanmean(coordination, axis=0), styles.get(film, ":"), lw=1.0, color=f"C{k}",
-                         label=f"{film}, d_c = {value} ({len(seeds)} seeds)")
-            history.fill_between(grid, np.nanmin(coordination, axis=0), np.nanmax(coordination, axis=0),
-                                 color=f"C{k}", alpha=0.15, lw=0)
+    values = sorted({r["rupture_distance"] for r in records})
+    for r in records:
+        k = values.index(r["rupture_distance"])
+        grid = np.asarray(r["history"][0]["time_over_t0"])
+        coordination = np.array([np.interp(grid, h["time_over_t0"], h["coordination_mean"], right=np.nan)
+                                 for h in r["history"]])
+        history.plot(grid, np.nanmean(coordination, axis=0), styles.get(r["film"], ":"), lw=1.0, color=f"C{k}",
+                     label=f"{r['film']}, d_c = {r['rupture_distance']} ({len(r['seeds'])} seeds)")
+        history.fill_between(grid, np.nanmin(coordination, axis=0), np.nanmax(coordination, axis=0),
+                             color=f"C{k}", alpha=0.15, lw=0)
     history.axhline(6.0, color="k", ls=":", lw=0.8, label="6, the isostatic limit as d_c -> d")
     history.set(xlabel="t / t0", ylabel="mean coordination, largest cluster", ylim=(5.5, None),
                 title="coordination against time (Fig. 17; colour: d_c, line: film)\nseed mean, the seeds' "
@@ -179,16 +179,3 @@ def dc_figure(rows: dict, records: list[dict]):
     against.legend(fontsize=7)
     fig.tight_layout()
     return fig
-
-
-def seed_history(row: dict) -> tuple:
-    """One d_c scan run's (t / t0, mean coordination in the largest cluster) over the scan
-    and, where it was continued, the continuation (its snapshots after the scan's end)."""
-    t = np.asarray(row["snapshot_time"], dtype=float)
-    c = np.asarray(row["coordination_mean"], dtype=float)
-    if row.get("continued_snapshot_time"):
-        later = np.asarray(row["continued_snapshot_time"], dtype=float)
-        after = later > t[-1]
-        t = np.concatenate([t, later[after]])
-        c = np.concatenate([c, np.asarray(row["continued_coordination_mean"], dtype=float)[after]])
-    return t / row["t0_theory"], c
