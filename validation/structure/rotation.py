@@ -1,13 +1,14 @@
 """Where does T_rot exceed T_tr? The energy partition by cluster mass, in both engines.
 
     python validation/structure/rotation.py [--seeds 3] [--large-seeds 3] [--large-n 4096,32768:2]
-        [--boxes walls-z,periodic]
+        [--boxes walls-z,periodic] [--out FOLDER]
 
 Reads the runs `run.py` made in each box of `--boxes` (it runs nothing; structure_runs.py
 finds them in the run cache): the engine pairs (N = 2000, phi = 1.95 %, thin film, both
 engines from one initial state, `run.py --engine-pairs 2000:3`) and the MD's thin-film
 seeds at each `--large-n`; a group whose runs are missing is skipped and named. At TIMES (the
-nearest snapshot) each run's clusters, percolating ones included (the paper's partition
+nearest snapshot; a time past a run's last snapshot is left out of its group, so a run still
+being made, or stopped early, is read up to where it is) each run's clusters, percolating ones included (the paper's partition
 of all 3N degrees of freedom), are split by mass into CLASSES; per class, pooled over the seeds
 (energies and degrees of freedom summed, as `wetmd.analysis.partition` defines the
 temperatures), the number of clusters, T_tr and T_rot of that class alone, and for the
@@ -18,7 +19,8 @@ energy evenly among all 3 m - 3 degrees of freedom). Two more readings of the wh
 T_rot / T_tr: near-straight clusters counted straight (NEARLY_STRAIGHT), and every bridged
 pair a bond (the bond criterion's part in it).
 
-Writes rotation.md and rotation.json beside this file; a diagnosis: it checks no tolerance.
+Writes rotation.md and rotation.json beside this file (or in `--out`); a diagnosis: it checks
+no tolerance.
 """
 
 from __future__ import annotations
@@ -49,7 +51,8 @@ def class_label(low: int, high: int | None) -> str:
 def snapshot_energies(path: Path, times) -> dict:
     """{t/t0: (the run's `ClusterEnergies` at the nearest snapshot, the same with clusters
     counted straight up to NEARLY_STRAIGHT, the same with every bridged pair a bond (no cut
-    on the relative kinetic energy), the snapshot's t/t0)}."""
+    on the relative kinetic energy), the snapshot's t/t0)} for each of `times` [t0] within half
+    a snapshot interval of the run's span."""
     from wetmd.analysis.clusters import Clusters
     from wetmd.analysis.partition import cluster_energies
     from wetmd.io.h5md import RunFile
@@ -58,7 +61,8 @@ def snapshot_energies(path: Path, times) -> dict:
     with RunFile(path) as run:
         scene, box = run.scene, run.box()
         when = run.snapshot_times() / scene.t0
-        for t in times:
+        reach = when[-1] + (np.diff(when).max() / 2 if len(when) > 1 else 0.0)
+        for t in (t for t in times if t <= reach):
             index = int(np.argmin(np.abs(when - t)))
             state = run.snapshot(index)
             clusters = Clusters(box, scene.rupture_energy).compute(state)
@@ -107,6 +111,7 @@ def main(argv=None):
                         help="the MD's N, comma-separated, each N or N:SEEDS (e.g. 4096,32768:2)")
     parser.add_argument("--large-seeds", type=int, default=3, help="MD seeds at an N of --large-n that names none")
     parser.add_argument("--boxes", default=",".join(BOXES))
+    parser.add_argument("--out", type=Path, default=HERE, help="folder of rotation.md and rotation.json")
     args = parser.parse_args(argv)
     try:
         large = {int(item.split(":")[0]): int(item.split(":")[1]) if ":" in item else args.large_seeds
@@ -121,7 +126,7 @@ def main(argv=None):
     rows = []
     for (box, engine, n), paths in groups.items():
         per_run = [snapshot_energies(path, TIMES) for path in paths]
-        for t in TIMES:
+        for t in (t for t in TIMES if all(t in run for run in per_run)):
             row = summarise(pooled([run[t][0] for run in per_run]))
             straight = pooled([run[t][1] for run in per_run]).partition()
             bridged = pooled([run[t][2] for run in per_run]).partition()
@@ -165,7 +170,7 @@ def main(argv=None):
             f"{fmt(big['T_rot'] / big['T_int'] if big['clusters'] and big['T_int'] else None, 1)} |")
     if missing:
         lines += ["", "Not run yet (skipped): " + ", ".join(" ".join(map(str, key)) for key in missing) + "."]
-    study.write_report(HERE, "rotation", report, lines)
+    study.write_report(args.out, "rotation", report, lines)
     return 0
 
 
