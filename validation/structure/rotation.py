@@ -106,7 +106,7 @@ def fmt(value, digits: int = 2) -> str:
 
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--seeds", type=int, default=3, help="engine-pair seeds (N = 2000)")
+    parser.add_argument("--seeds", type=int, default=3, help="engine-pair seeds (N = 2000; 0: none)")
     parser.add_argument("--large-n", default="32768",
                         help="the MD's N, comma-separated, each N or N:SEEDS (e.g. 4096,32768:2)")
     parser.add_argument("--large-seeds", type=int, default=3, help="MD seeds at an N of --large-n that names none")
@@ -118,7 +118,8 @@ def main(argv=None):
                  for item in args.large_n.split(",")}
     except ValueError:
         parser.error(f"--large-n {args.large_n!r}: comma-separated N or N:SEEDS, e.g. 4096,32768:2")
-    seeds = {("ed", 2000): args.seeds, ("md", 2000): args.seeds, **{("md", n): count for n, count in large.items()}}
+    pairs = {("ed", 2000): args.seeds, ("md", 2000): args.seeds} if args.seeds else {}
+    seeds = {**pairs, **{("md", n): count for n, count in large.items()}}
     groups = {(box, engine, n): [run_path(engine, n, 0.0195, "thin", s, box) for s in range(1, count + 1)]
               for box in args.boxes.split(",") for (engine, n), count in seeds.items()}
     missing = [key for key, paths in groups.items() if not all(p.exists() for p in paths)]
