@@ -8,8 +8,9 @@ finds them in the run cache): the engine pairs (N = 2000, phi = 1.95 %, thin fil
 engines from one initial state, `run.py --engine-pairs 2000:3`) and the MD's thin-film
 seeds at each `--large-n`; a group whose runs are missing is skipped and named. At TIMES (the
 nearest snapshot; a time past a run's last snapshot is left out of its group, so a run still
-being made, or stopped early, is read up to where it is) each run's clusters, percolating ones included (the paper's partition
-of all 3N degrees of freedom), are split by mass into CLASSES; per class, pooled over the seeds
+being made, or stopped early, is read up to where it is) each run's clusters, percolating
+ones included (the paper's partition of all 3N degrees of freedom), are split by mass into
+CLASSES; per class, pooled over the seeds
 (energies and degrees of freedom summed, as `wetmd.analysis.partition` defines the
 temperatures), the number of clusters, T_tr and T_rot of that class alone, and for the
 whole gas T_rot / T_tr and T_int / T_tr. Also, for the largest class, how its rotational
