@@ -17,8 +17,8 @@ from .geometry import INDEX_MASK
 from .params import kernel_types
 
 
-def _slot_funcs(WET: bool):
-    """`move_slot`, shared by the force kernel and `resolve_well`."""
+def slot_funcs(WET: bool):
+    """`move_slot`, shared by the force kernel and the well's events (`wetmd.kernels.well_events`)."""
 
     @wp.func
     def move_slot(neighbors: wp.array2d(dtype=wp.int32), latches: wp.array2d(dtype=wp.int32), i: int, n: int,
@@ -205,14 +205,14 @@ def forces_kernel(features: Features, module: str, slot_displacement, with_energ
     D = DIAMETER
     core_force, latched_scale, bridge_force, bridge_energy, jump_work, pay_work = _pair_funcs(features)
 
-    move_slot = _slot_funcs(WET)
+    move_slot = slot_funcs(WET)
 
     list_work = _list_func(features)
 
     @wp.func
     def old_displacement(i: int, j: int, dr: V, v: wp.array(dtype=V), shift: wp.array(dtype=V), dt: T):
         """x_j - x_i before the drift just made, from dr after it: the drift moved x by v dt
-        and, with the well law, by the step's ``shift`` (`resolve_well`: the flight with the
+        and, with the well law, by the step's ``shift`` (`wetmd.kernels.well_events`: the flight with the
         velocity before an event up to it)."""
         before = dr - (v[j] - v[i]) * dt
         if wp.static(WELL):
@@ -311,7 +311,7 @@ def forces_kernel(features: Features, module: str, slot_displacement, with_energ
         same.
 
         The well law (no bridge force): its events at d_c are found and applied before
-        the drift (`detect_well`, `resolve_well`, which also ruptures its bridges); here a
+        the drift (`wetmd.kernels.well_events`, which also ruptures its bridges); here a
         bridged pair stays bridged at any distance.
 
         The laws whose force jumps (`JUMPS`: where a bridge forms or ruptures, and at the
@@ -392,7 +392,7 @@ def forces_kernel(features: Features, module: str, slot_displacement, with_energ
                             if r < p.rupture_distance:
                                 bond = True
                             elif wp.static(WELL):
-                                bond = True  # the well's events are decided before the drift (`resolve_well`)
+                                bond = True  # the well's events are decided before the drift (`wetmd.kernels.well_events`)
                             elif i < j:
                                 ruptures[i] = ruptures[i] + wp.int64(1)
                         elif r < p.formation_distance:
@@ -482,7 +482,7 @@ def payment_kernels(features: Features, module: str, minimum_image):
     The step's events (``event_*``) are pairs owed work: where the force jumps
     (`list_jump`), where a contact begins (`list_contact`) or ends (`settle_exits`), and,
     with the well law, where an event at d_c fell in a step in which a core force acts on
-    one of the pair (`resolve_well`). Each owes ``event_de`` plus ``event_dv`` . (f_j -
+    one of the pair (`wetmd.kernels.well_events`). Each owes ``event_de`` plus ``event_dv`` . (f_j -
     f_i) with the end-of-step forces f, and is paid by `apply_jumps` after the force
     kernel, before the closing half kick, along the pair's line of centres then
     (`pay_work`: momentum kept). A list rebuild may renumber the particles in between
@@ -565,164 +565,3 @@ def payment_kernels(features: Features, module: str, minimum_image):
         count[0] = 0
 
     return apply_jumps, settle_exits, rename_events, clear_count
-
-
-def well_kernels(features: Features, module: str, slot_displacement):
-    """(`detect_well`, `resolve_well`): the well law's events of one step, found and applied
-    before the drift (which makes the first half kick too), so that the drift carries each
-    particle to where the event-driven flight puts it and the step's forces are computed
-    there.
-
-    `detect_well` lists, once per pair, every bridged pair whose straight flight over the
-    coming drift (displacement dr, relative velocity of the half-kicked velocities
-    ``v + f dt / 2m``)
-    leaves d_c: it ends beyond d_c, or (a wall turned one of the pair in the last drift)
-    is beyond d_c already and moving apart. `resolve_well` (one thread) applies them one
-    after another, each from the velocities the earlier ones left (the half-kicked ones
-    plus ``impulse`` so far), so that a particle with two partners at d_c in the same step gets
-    two exact events in turn. For each: s, the time into the drift at which the flight
-    reaches d_c (0 for a pair beyond it); there, with n the unit vector of the line of
-    centres and v_n > 0 the normal relative speed at time s (the kicked velocities are the
-    step's at its middle: the forces at the step's start carry them to s; a pair they have
-    turned back before d_c has no event), the pair ruptures if v_n^2 > 2 dE / mu
-    (v_n' = (v_n^2 - 2 dE / mu)^(1/2): exactly dE taken from the normal motion, none from
-    the tangential) and is otherwise reflected (v_n' = -v_n). Each particle's share of the
-    velocity change goes to ``impulse`` and its -change * s to ``shift`` (half each: equal
-    masses), which the drift applies (`wetmd.kernels.integrator`; the force kernel reads
-    ``shift`` to find where a pair began the drift, the closing kick clears it); a rupture is counted
-    (by the smaller index) and its slot leaves the bridged block of the rows that hold it.
-    A pair that an earlier event turned back, or no longer reaches d_c within the drift,
-    is left as it is. Each event that acts is owed what velocity Verlet's kicks miss where a
-    core force acts on its pair, half . [(F_j - F_i)_now - (F_j - F_i)_end] s / 2 with half
-    the velocity change of j (second order: the event turned the velocities of time s, so
-    the first-order share is already in it; turning the kicked ones instead left a
-    first-order debt that a slow pair's normal motion could not always pay, and the gas
-    gained energy) (``event_de``, ``event_dv``: paid by `apply_jumps`
-    with the step's other missed work, which the list then goes on to hold: its count is
-    left as it is). More events than the list holds (6 per particle) raise
-    ``flags[EVENT_OVERFLOW]``. The events keep the order in which `detect_well` listed
-    them: the rows' order on the CPU (one thread), the threads' on CUDA."""
-    precision, PERIODIC_Z, WET, LAW, core, layout = features  # a `Features`
-    T, V, P = kernel_types(precision)
-    HALF = layout == "half"
-    HALF_DT_OVER_M = 0.5 / MASS
-    move_slot = _slot_funcs(WET)
-
-    @wp.func
-    def kicked(v: wp.array(dtype=V), f: wp.array(dtype=V), i: int, dt: T):
-        """Particle i's velocity after the step's first half kick, which the drift applies
-        (`wetmd.kernels.integrator`): the same value, bit for bit."""
-        return v[i] + f[i] * (T(HALF_DT_OVER_M) * dt)
-
-    @wp.kernel(module=module, enable_backward=False)
-    def detect_well(
-        active: wp.array(dtype=wp.int32), active_count: wp.array(dtype=wp.int32), x: wp.array(dtype=V),
-        v: wp.array(dtype=V), f: wp.array(dtype=V), speed_bound: wp.array(dtype=T),
-        neighbors: wp.array2d(dtype=wp.int32), bridged_slots: wp.array(dtype=wp.int32),
-        event_i: wp.array(dtype=wp.int32), event_j: wp.array(dtype=wp.int32), event_dr: wp.array(dtype=V),
-        event_count: wp.array(dtype=wp.int32), dt: T, p: P, stride: int,
-    ):
-        k = wp.tid()
-        dc2 = p.rupture_distance * p.rupture_distance
-        while k < active_count[0]:
-            i = active[k]
-            xi = x[i]
-            bound_i = speed_bound[i]
-            for n in range(bridged_slots[i]):
-                slot = neighbors[i, n]
-                j = slot & INDEX_MASK
-                if i < j:  # once per pair (the full list holds it in both rows)
-                    dr = slot_displacement(slot, x, xi, p.length)
-                    r2 = wp.dot(dr, dr)
-                    # within d_c by more than the drift can carry it (|v_j - v_i| dt at most): no event
-                    reach = p.rupture_distance - (bound_i + speed_bound[j]) * dt
-                    if r2 < dc2 and reach > T(0.0) and r2 < reach * reach:
-                        continue
-                    vrel = kicked(v, f, j, dt) - kicked(v, f, i, dt)
-                    end = dr + vrel * dt
-                    if wp.dot(end, end) >= dc2 or (r2 >= dc2 and wp.dot(dr, vrel) > T(0.0)):
-                        e = wp.atomic_add(event_count, 0, 1)
-                        if e < event_i.shape[0]:
-                            event_i[e] = i
-                            event_j[e] = j
-                            event_dr[e] = dr
-            k += stride
-
-    @wp.func
-    def unbond(neighbors: wp.array2d(dtype=wp.int32), latches: wp.array2d(dtype=wp.int32),
-               bridged_slots: wp.array(dtype=wp.int32), row: int, partner: int):
-        """Row `row`'s bridged slot of `partner` leaves the bridged block."""
-        nb = bridged_slots[row]
-        for n in range(nb):
-            if (neighbors[row, n] & INDEX_MASK) == partner:
-                latches[row, n] = 0
-                bridged_slots[row] = move_slot(neighbors, latches, row, n, nb, False)
-                return
-
-    @wp.kernel(module=module, enable_backward=False)
-    def resolve_well(
-        event_i: wp.array(dtype=wp.int32), event_j: wp.array(dtype=wp.int32), event_dr: wp.array(dtype=V),
-        event_count: wp.array(dtype=wp.int32), v: wp.array(dtype=V), impulse: wp.array(dtype=V),
-        shift: wp.array(dtype=V), neighbors: wp.array2d(dtype=wp.int32), bridged_slots: wp.array(dtype=wp.int32),
-        latches: wp.array2d(dtype=wp.int32), ruptures: wp.array(dtype=wp.int64), flags: wp.array(dtype=wp.int32),
-        f: wp.array(dtype=V), event_de: wp.array(dtype=T), event_dv: wp.array(dtype=V), dt: T, p: P,
-    ):
-        count = event_count[0]
-        if count > event_i.shape[0]:
-            wp.atomic_max(flags, EVENT_OVERFLOW, count)
-            count = event_i.shape[0]
-        dc = p.rupture_distance
-        for e in range(count):
-            i = event_i[e]
-            j = event_j[e]
-            dr = event_dr[e]
-            vrel = (kicked(v, f, j, dt) + impulse[j]) - (kicked(v, f, i, dt) + impulse[i])
-            b = wp.dot(dr, vrel)
-            over = wp.dot(dr, dr) - dc * dc
-            s = T(0.0)
-            valid = bool(False)
-            if over >= T(0.0):
-                valid = b > T(0.0)  # beyond d_c: decided now, if moving apart
-            else:
-                # the outward root of |dr + vrel s| = d_c, in the form without cancellation
-                root = wp.sqrt(b * b - wp.dot(vrel, vrel) * over)
-                if b > T(0.0):
-                    s = -over / (b + root)
-                else:
-                    s = (root - b) / wp.max(wp.dot(vrel, vrel), T(1e-300))
-                valid = s <= dt
-            event_de[e] = T(0.0)  # an event is owed nothing unless it acts
-            event_dv[e] = V()
-            normal = V()
-            vn = T(0.0)
-            if valid:
-                crossing = dr + vrel * s
-                normal = crossing / wp.length(crossing)
-                # the normal speed at the crossing: the kicked velocities are the step's at its
-                # middle; the start-of-step forces carry them back or on to s
-                vn = wp.dot(vrel + (f[j] - f[i]) * (T(1.0 / MASS) * (s - T(0.5) * dt)), normal)
-                valid = vn > T(0.0)  # else the forces turned the pair back before d_c
-            if valid:
-                after = -vn
-                broke = int(0)
-                if vn * vn > p.escape_speed_sq:
-                    after = wp.sqrt(vn * vn - p.escape_speed_sq)
-                    broke = 1
-                half = normal * ((after - vn) * T(0.5))
-                impulse[i] = impulse[i] - half
-                impulse[j] = impulse[j] + half
-                shift[i] = shift[i] + half * s
-                shift[j] = shift[j] - half * s
-                # the event turns the velocities of time s; velocity Verlet's kicks weigh the
-                # forces with the kicked ones: against the trapezoid over the path flown (forces
-                # linear along it) the step gains half . [(F_j - F_i)_end - (F_j - F_i)_now] s / 2,
-                # owed back (`apply_jumps`); nonzero only where a core force acts on i or j
-                event_de[e] = wp.dot(half, f[j] - f[i]) * s * T(0.5)
-                event_dv[e] = half * (T(-0.5) * s)
-                if broke == 1:
-                    ruptures[i] = ruptures[i] + wp.int64(1)
-                    unbond(neighbors, latches, bridged_slots, i, j)
-                    if wp.static(not HALF):
-                        unbond(neighbors, latches, bridged_slots, j, i)
-
-    return detect_well, resolve_well

@@ -4,23 +4,26 @@ Positions are wrapped into the periodic box at the rebuilds (`wetmd.kernels.neig
 not here: between rebuilds a particle may stand up to about half the skin outside it.
 
 With the well law the step's events at d_c are found and applied before the drift, from
-the velocities the first half kick will give (`wetmd.kernels.forces`: `detect_well`,
-`resolve_well`); its `drift` makes that kick and carries each particle to where the
-event-driven flight puts it, so that the step's forces are computed there."""
+the velocities the first half kick will give (`wetmd.kernels.well_events`); its `drift`
+makes that kick and carries each particle to where the event-driven flight puts it, so
+that the step's forces are computed there."""
 
 import warp as wp
 
 from ..units import MASS
 from .features import Features
 from .params import kernel_types
+from .well_events import well_struct
 
 
 def integrator_kernels(features: Features, module: str):
-    """(kick_drift, kick, drift) of one feature set, in Warp module `module`; the well law's
-    step makes its first half kick in `drift`, after its events (drift is None for the
-    other laws)."""
+    """(kick_drift, kick, drift, bound_speeds) of one feature set, in Warp module `module`;
+    the well law's step makes its first half kick in `drift`, after its events (drift and
+    bound_speeds are None for the other laws). ``w`` is the well's event buffers
+    (`wetmd.kernels.well_events.well_struct`; one-slot stubs for the other laws, unread)."""
     precision, PERIODIC_Z, WET, LAW, core, layout = features  # a `Features`
     T, V, P = kernel_types(precision)
+    W = well_struct(precision)
     MODULE = module
     HALF_DT_OVER_M = 0.5 / MASS
     WELL = WET and LAW == "well"
@@ -62,15 +65,21 @@ def integrator_kernels(features: Features, module: str):
         vi = v[i] + f[i] * (T(HALF_DT_OVER_M) * dt)
         store(x, v, x_ref, rebuild, i, x[i] + vi * dt, vi, p)
 
+    @wp.func
+    def bound_speed(w: W, i: int, vi: V, fi: V, dt: T):
+        """Particle i's speed bound for the well's next drift, |v| + |F| dt / 2m (at least the
+        speed the next first half kick gives), as the closure's bounds too."""
+        bound = wp.length(vi) + wp.length(fi) * (T(HALF_DT_OVER_M) * dt)
+        w.speed_bound[i] = bound
+        w.bound_now[i] = bound
+        w.bound_prev[i] = bound
+
     @wp.kernel(module=MODULE, enable_backward=False)
-    def kick(v: wp.array(dtype=V), f: wp.array(dtype=V), paid: wp.array(dtype=V), speed_bound: wp.array(dtype=T),
-             shift: wp.array(dtype=V), dt: T):
+    def kick(v: wp.array(dtype=V), f: wp.array(dtype=V), paid: wp.array(dtype=V), w: W, dt: T):
         """v += F dt / 2m: the second half of velocity Verlet; in a wet gas also the step's
         payments of missed work (``paid``, `wetmd.kernels.forces.payment_kernels`), then
-        cleared. With the well law also ``speed_bound``: |v| + |F| dt / 2m, at least the
-        speed the next step's first half kick gives (`detect_well` skips on it the pairs
-        that cannot reach d_c in the coming drift), and the step's ``shift`` cleared (the
-        force kernel has read it)."""
+        cleared. With the well law also the speed bounds of the next drift (`bound_speed`)
+        and the step's ``shift`` cleared (the force kernel has read it)."""
         i = wp.tid()
         fi = f[i]
         vi = v[i] + fi * (T(HALF_DT_OVER_M) * dt)
@@ -81,27 +90,34 @@ def integrator_kernels(features: Features, module: str):
                 paid[i] = V()
         v[i] = vi
         if wp.static(WELL):
-            speed_bound[i] = wp.length(vi) + wp.length(fi) * (T(HALF_DT_OVER_M) * dt)
-            shift[i] = V()
+            bound_speed(w, i, vi, fi, dt)
+            w.shift[i] = V()
 
     if not WELL:
-        return kick_drift, kick, None
+        return kick_drift, kick, None, None
 
     @wp.kernel(module=MODULE, enable_backward=False)
-    def drift(
-        x: wp.array(dtype=V), v: wp.array(dtype=V), f: wp.array(dtype=V), impulse: wp.array(dtype=V),
-        shift: wp.array(dtype=V),
-        x_ref: wp.array(dtype=V), dt: T, rebuild: wp.array(dtype=wp.int32), p: P,
-    ):
+    def drift(x: wp.array(dtype=V), v: wp.array(dtype=V), f: wp.array(dtype=V), w: W, x_ref: wp.array(dtype=V),
+              dt: T, rebuild: wp.array(dtype=wp.int32), p: P):
         """The first half kick and the drift after the well's events: v += F dt / 2m +
-        impulse, x += v dt + shift (the flight with the old velocity up to the event and
-        the new one after it), impulse then cleared (``shift`` stays for the force kernel,
-        which finds from it where a pair began the drift; the closing kick clears it);
-        elastic walls; flag a rebuild if moved > skin/2."""
+        impulse, x += v dt + shift (the flight with the old velocity up to each event and
+        the new one after it); impulse, the event clock and the component label then
+        cleared (``shift`` stays for the force kernel, which finds from it where a pair
+        began the drift; the closing kick clears it); elastic walls; flag a rebuild if
+        moved > skin/2."""
         i = wp.tid()
-        vi = (v[i] + f[i] * (T(HALF_DT_OVER_M) * dt)) + impulse[i]
-        xi = x[i] + vi * dt + shift[i]
-        impulse[i] = V()
+        vi = (v[i] + f[i] * (T(HALF_DT_OVER_M) * dt)) + w.impulse[i]
+        xi = x[i] + vi * dt + w.shift[i]
+        w.impulse[i] = V()
+        w.clock[i] = T(0.0)
+        w.label[i] = -1
         store(x, v, x_ref, rebuild, i, xi, vi, p)
 
-    return kick_drift, kick, drift
+    @wp.kernel(module=MODULE, enable_backward=False)
+    def bound_speeds(v: wp.array(dtype=V), f: wp.array(dtype=V), w: W, dt: T):
+        """The speed bounds of the next drift from the velocities and forces now (a read-out,
+        a reorder or a change of dt between the kick and the next step)."""
+        i = wp.tid()
+        bound_speed(w, i, v[i], f[i], dt)
+
+    return kick_drift, kick, drift, bound_speeds

@@ -3,7 +3,7 @@
 One module per concept: `params` (the launch parameters), `geometry` (the minimum
 image, and the neighbour slot that keeps a pair's image), `forces` (force laws and the
 force kernel, which carries the bridge state in the order of the list rows: bridged
-pairs first), `integrator` (velocity Verlet), `neighbors` (rebuild plan, wrap into the
+pairs first), `integrator` (velocity Verlet), `well_events` (the square well's events at d_c), `neighbors` (rebuild plan, wrap into the
 box, Verlet list, reorder), `bridges` (the bridge table that carries bridges through
 rebuilds); this module puts one feature set's kernels together into one Warp module.
 Three layers (as in Newton's and jax-md's soft-sphere code): `@wp.func` force laws on scalars,
@@ -42,14 +42,16 @@ from functools import lru_cache
 from .bridges import bridge_kernels
 from .features import Features
 from .flags import FLAG_COUNT, flag_error
-from .forces import forces_kernel, idle_kernel, payment_kernels, well_kernels
+from .forces import forces_kernel, idle_kernel, payment_kernels, slot_funcs
 from .geometry import geometry_funcs
 from .integrator import integrator_kernels
 from .neighbors import REBUILDS, SINCE_SORT, SORT_INTERVAL, neighbor_kernels
 from .params import fill_params, params_struct, scalar_type, vector_type
+from .well_events import WellKernels, well_kernels, well_struct
 
 __all__ = ["FLAG_COUNT", "Kernels", "REBUILDS", "SINCE_SORT", "flag_error",
-           "SORT_INTERVAL", "build_kernels", "fill_params", "params_struct", "scalar_type", "vector_type"]
+           "SORT_INTERVAL", "build_kernels", "fill_params", "params_struct", "scalar_type", "vector_type",
+           "well_struct"]
 
 
 @dataclass(frozen=True)
@@ -70,8 +72,8 @@ class Kernels:
     collect_bridges: object
     remap_bridges: object
     drift: object  # the well law's step (kick_drift split around its events); None for the other laws
-    detect_well: object
-    resolve_well: object
+    bound_speeds: object  # the well law: the next drift's speed bounds at a read-out; None for the other laws
+    well: WellKernels | None  # the well law's events at d_c (`wetmd.kernels.well_events`); None for the other laws
     apply_jumps: object  # a wet gas: the missed work of the step's crossings (force jumps, contacts begun); else None
     settle_exits: object  # the laws without force jumps: the missed work of the contacts ended; None otherwise
     rename_events: object  # a wet gas: the pairs owed work renamed by a reorder; None otherwise
@@ -86,17 +88,17 @@ def build_kernels(features: Features) -> Kernels:
     module = "wetmd_md_" + hashlib.sha1(repr(tuple(features)).encode()).hexdigest()[:16]
     minimum_image, pack_slot, slot_displacement = geometry_funcs(
         scalar_type(precision), vector_type(precision), periodic_z)
-    kick_drift, kick, drift = integrator_kernels(features, module)
+    kick_drift, kick, drift, bound_speeds = integrator_kernels(features, module)
     plan_rebuild, wrap, build_neighbors, sort_keys, invert, permute = neighbor_kernels(
         features, module, minimum_image, pack_slot)
     forces = forces_kernel(features, module, slot_displacement, with_energy=False)
     forces_and_energy = forces_kernel(features, module, slot_displacement, with_energy=True)
     collect_bridges, remap_bridges = bridge_kernels(features, module)
     well = features.wet and features.law == "well"
-    detect_well, resolve_well = well_kernels(features, module, slot_displacement) if well else (None, None)
+    well_events = well_kernels(features, module, slot_displacement, slot_funcs(features.wet)) if well else None
     clear_idle = idle_kernel(features, module)
     apply_jumps, settle_exits, rename_events, clear_count = payment_kernels(features, module, minimum_image) \
         if features.wet else (None, None, None, None)  # every wet law pays: at its jumps or its contacts
     return Kernels(kick_drift, kick, plan_rebuild, wrap, build_neighbors, forces, forces_and_energy, clear_idle,
-                   sort_keys, invert, permute, collect_bridges, remap_bridges, drift, detect_well,
-                   resolve_well, apply_jumps, settle_exits, rename_events, clear_count)
+                   sort_keys, invert, permute, collect_bridges, remap_bridges, drift, bound_speeds,
+                   well_events, apply_jumps, settle_exits, rename_events, clear_count)

@@ -62,16 +62,20 @@ def test_kernels_compile_to_ptx(features, arch, ptx_folder):
     from wetmd.md.warp_runtime import init_warp
 
     wp = init_warp()
-    kernels = build_kernels(features)
-    names = [field.name for field in fields(kernels) if getattr(kernels, field.name) is not None]
+    built = build_kernels(features)
+    kernels = {field.name: getattr(built, field.name) for field in fields(built) if field.name != "well"}
+    if built.well is not None:
+        kernels.update((field.name, getattr(built.well, field.name)) for field in fields(built.well))
+    names = [name for name, kernel in kernels.items() if kernel is not None]
     from wetmd.kernels.bridge_laws import law
 
     # a wet gas: the missed work (apply_jumps, rename_events, clear_count); the laws without
-    # force jumps: the contacts' ends (settle_exits); the well: drift and its events
-    extra = 0 if not features.wet else 3 + int(not law(features.law).JUMPS) + 3 * (features.law == "well")
+    # force jumps: the contacts' ends (settle_exits); the well: drift, the speed bounds and
+    # its 11 event kernels
+    extra = 0 if not features.wet else 3 + int(not law(features.law).JUMPS) + 13 * (features.law == "well")
     assert len(names) == 13 + extra
-    module = kernels.forces.module
-    assert all(getattr(kernels, name).module is module for name in names)  # one module per variant
+    module = kernels["forces"].module
+    assert all(kernels[name].module is module for name in names)  # one module per variant
     paths = [Path(p) for p in wp.compile_aot_module(module, arch=arch, module_dir=ptx_folder, use_ptx=True)]
     assert len(paths) == 1 and paths[0].suffix == ".ptx" and f"sm{arch}" in paths[0].name
     ptx = paths[0].read_bytes().decode("ascii", errors="replace")

@@ -21,13 +21,18 @@ def test_impact_at_ten_times_the_thermal_speed_is_stopped():
         engine.advance_to(0.05)
 
 
-@pytest.mark.parametrize("fraction, tolerance", [(30, 0.1), (120, 5e-3)])
-def test_impact_at_three_times_the_thermal_speed(fraction, tolerance):
-    """v = 45 crosses the 0.02-wide shell in 4.4e-4: two default steps (t_c / 30), an
-    error of ~0.05 dE; eight steps at t_c / 120 bring it under 5e-3 dE (README limits)."""
-    scene = md_scene(few_body_scene(), dt_fraction=fraction)
+@pytest.mark.parametrize("law, fraction, tolerance", [("well", 30, 1e-9), ("well", 120, 1e-9),
+                                                     ("shell", 30, 0.1), ("shell", 120, 5e-3)])
+def test_impact_at_three_times_the_thermal_speed(law, fraction, tolerance):
+    """A bridged head-on pair at v = 45 bounces off the cores and ruptures: it loses dE. The
+    well law (the default) takes it exactly at d_c whatever the step (the cores' contact
+    paid its missed work); the shell law's 0.02-wide shell is crossed in 4.4e-4, two
+    default steps (t_c / 30), an error of up to 0.1 dE, eight steps at t_c / 120 bring it
+    under 5e-3 dE (the README's limits)."""
+    scene = md_scene(few_body_scene(md={"force_law": law}), dt_fraction=fraction)
     state = pair_state(scene, gap=1.05, speed=45.0)
     engine = MDEngine(scene, state)
+    assert engine.model.force_law == law
     engine.advance_to(0.05)
     lost = state.kinetic_energy() - engine.state().kinetic_energy()
     assert lost == pytest.approx(1.0, abs=tolerance) and engine.state().ruptures == 1

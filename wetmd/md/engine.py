@@ -14,9 +14,10 @@ One velocity-Verlet step, in this order:
 
 1. ``kick_drift``: v += F dt/2m, x += v dt, elastic walls; sets the device flag
    ``rebuild`` if a particle moved more than half the skin since the last build. With
-   the well law its events at d_c first (``detect_well``, ``resolve_well``: found and
-   applied in turn, from the velocities the kick will give), then ``drift`` (the kick
-   and the flight the event-driven engine makes). In a wet gas whose law has no force
+   the well law its events at d_c first (`wetmd.kernels.well_events`: the candidates, closed
+   under what events can do, then rounds of each component's earliest event, from the
+   velocities the kick will give), then ``drift`` (the kick and the flight the
+   event-driven engine makes). In a wet gas whose law has no force
    jumps, ``settle_exits`` then lists the contacts the drift ended, with their missed work;
 2. if that flag is set: `plan_rebuild` counts the rebuild and decides the reorder (every
    tenth rebuild, and at every `synchronize`: ``md.spatial_sort``), the bridges go from
@@ -71,8 +72,6 @@ from .neighbors import NeighborList
 from .warp_runtime import device, init_warp
 
 PERMUTED = ("x", "v", "f", "image", "ruptures", "overlap", "ids", "shift")  # per-particle arrays a reorder moves
-UNBOUNDED = 1e30
-"""The well law's speed bound where none is known yet (`detect_well` then skips no pair)."""
 PAIRS_PER_PARTICLE = 6
 """Slots per particle of the lists of contacts and of pairs owed work: a sphere touches at
 most 12 others."""
@@ -132,6 +131,7 @@ class MDEngine:
             fill_params,
             scalar_type,
             vector_type,
+            well_struct,
         )
 
         self.wp = wp
@@ -179,9 +179,8 @@ class MDEngine:
         self.potential = wp.zeros(self.n, dtype=T, device=dev)
         self.overlap = wp.zeros(self.n, dtype=T, device=dev)
         self.ruptures = wp.zeros(self.n, dtype=wp.int64, device=dev)
-        # a step's pair events: the well law's at d_c (listed by `detect_well`, applied by
-        # `resolve_well` into impulse and shift, which the drift applies and clears), and the
-        # pairs owed missed work (force jumps, contacts begun and ended, the well's events
+        # a step's pair events: the well law's candidates at d_c (`wetmd.kernels.well_events`), and
+        # the pairs owed missed work (force jumps, contacts begun and ended, the well's events
         # beside a core force: paid by `apply_jumps`); the contacts at the end of a step (the
         # laws without force jumps: looked at by `settle_exits` after the next drift). A
         # particle touches at most 12 others: 6 contacts per particle; a dry gas keeps one
@@ -190,7 +189,6 @@ class MDEngine:
         contacts = PAIRS_PER_PARTICLE * self.n if self.kernels.settle_exits is not None else 1
         self.event_i = wp.zeros(events, dtype=wp.int32, device=dev)
         self.event_j = wp.zeros(events, dtype=wp.int32, device=dev)
-        self.event_dr = wp.zeros(events if self.kernels.detect_well is not None else 1, dtype=V, device=dev)
         self.event_de = wp.zeros(events, dtype=T, device=dev)
         self.event_dv = wp.zeros(events, dtype=V, device=dev)
         self.event_count = wp.zeros(1, dtype=wp.int32, device=dev)
@@ -201,16 +199,12 @@ class MDEngine:
         self.contact_count = wp.zeros(1, dtype=wp.int32, device=dev)
         # what a step owes to the closing half kick (a dry gas owes nothing: one slot, unread)
         self.paid = wp.zeros(self.n if self.kernels.apply_jumps is not None else 1, dtype=V, device=dev)
-        # the well law: a bound on each particle's speed after the next first half kick (the
-        # closing kick writes it); unknown (no pair skipped) until a step has run
-        self.speed_bound = wp.full(self.n if self.kernels.detect_well is not None else 1, UNBOUNDED, dtype=T,
-                                   device=dev)
-        # the well law's shift of each particle in the step's drift (`resolve_well`), read by the force
-        # kernel and cleared by the closing kick: a reorder between them moves it (zero for the other laws)
+        # the well law's shift of each particle in the step's drift (`wetmd.kernels.well_events`), read by
+        # the force kernel and cleared by the closing kick: a reorder between them moves it (zero for the
+        # other laws)
         self.shift = wp.zeros(self.n, dtype=V, device=dev)
-        if self.kernels.detect_well is not None:
-            self.impulse = wp.zeros(self.n, dtype=V, device=dev)
         self.ids = wp.array(np.arange(self.n, dtype=np.int32), dtype=wp.int32, device=dev)
+        self.well_events = self._well_buffers(well_struct(self.model.precision), T, V)
         self.flags = wp.zeros(FLAG_COUNT, dtype=wp.int32, device=dev)
         self._force_threads = 1 if self.device.is_cpu else self.n
         self.bridge_table = BridgeTable(wp, self.kernels, dev, self.params, self.n, md["max_bridges"], self.model.wet,
@@ -243,7 +237,7 @@ class MDEngine:
 
         self._kick_drift = record(k.kick_drift, [self.x, self.v, self.f, nl.x_ref, self.dt, nl.rebuild_flag,
                                                  self.params])
-        self._kick = record(k.kick, [self.v, self.f, self.paid, self.speed_bound, self.shift, self.dt])
+        self._kick = record(k.kick, [self.v, self.f, self.paid, self.well_events, self.dt])
         force_inputs = [
             nl.active, nl.active_count, self.x, nl.neighbors, nl.neighbor_count, bt.bridged_slots, bt.bridges_now,
             nl.latches, self.f, self.potential, self.ruptures, self.overlap, self.params, self.v, self.event_i,
@@ -252,17 +246,7 @@ class MDEngine:
         ]
         self._force_launch = record(k.forces, force_inputs, dim=self._force_threads)
         self._energy_launch = record(k.forces_and_energy, force_inputs, dim=self._force_threads)
-        self._well_launches = None if k.detect_well is None else (
-            record(k.detect_well, [nl.active, nl.active_count, self.x, self.v, self.f, self.speed_bound,
-                                   nl.neighbors, bt.bridged_slots,
-                                   self.event_i, self.event_j, self.event_dr, self.event_count, self.dt, self.params,
-                                   self._force_threads], dim=self._force_threads),
-            record(k.resolve_well, [self.event_i, self.event_j, self.event_dr, self.event_count, self.v, self.impulse,
-                                    self.shift, nl.neighbors, bt.bridged_slots, nl.latches, self.ruptures, self.flags,
-                                    self.f, self.event_de, self.event_dv, self.dt, self.params], dim=1),
-            record(k.drift, [self.x, self.v, self.f, self.impulse, self.shift, nl.x_ref, self.dt,
-                             nl.rebuild_flag, self.params]),
-        )
+        self._well_launches = None if k.well is None else self._record_well(record)
         threads = self._force_threads
 
         def then_cleared(count):
@@ -281,6 +265,59 @@ class MDEngine:
             *then_cleared(self.contact_count)]
         nl.record_build()
         self._clear_idle = record(k.clear_idle, [nl.reach_count, self.f, self.potential])
+        self._bound_launch = None if k.bound_speeds is None else record(k.bound_speeds,
+                                                                          [self.v, self.f, self.well_events, self.dt])
+
+    def _well_buffers(self, struct, T, V):
+        """The well's event buffers (`wetmd.kernels.well_events.well_struct`): over the event
+        list and per particle; one-slot stubs for the other laws, whose kick takes them unread."""
+        from ..kernels.well_events import GROWING, LOOP_FLAGS, PENDING, TALLIES
+
+        wp, dev = self.wp, self.device
+        well = self.kernels.well is not None
+        n = self.n if well else 1
+        entries = len(self.event_i) if well else 1
+        w = struct()
+        w.pair_i, w.pair_j, w.de, w.dv, w.count = self.event_i, self.event_j, self.event_de, self.event_dv, \
+            self.event_count
+        w.start = wp.zeros(entries, dtype=V, device=dev)
+        w.time = wp.zeros(entries, dtype=T, device=dev)
+        w.bridged = wp.zeros(entries, dtype=wp.int32, device=dev)
+        w.impulse = wp.zeros(n, dtype=V, device=dev)
+        w.shift = self.shift
+        w.clock = wp.zeros(n, dtype=T, device=dev)
+        w.label = wp.full(n, -1, dtype=wp.int32, device=dev)
+        for name in ("bound_prev", "bound_now", "energy", "best_time", "speed_bound"):
+            setattr(w, name, wp.zeros(n, dtype=T, device=dev))
+        w.best_tie = wp.zeros(n, dtype=wp.int64, device=dev)
+        w.best_code = wp.zeros(n, dtype=wp.int64, device=dev)
+        w.ids = self.ids
+        w.loops = wp.zeros(LOOP_FLAGS, dtype=wp.int32, device=dev)
+        w.tally = wp.zeros(TALLIES, dtype=wp.int64, device=dev)
+        self._growing, self._pending = w.loops[GROWING:GROWING + 1], w.loops[PENDING:PENDING + 1]
+        return w
+
+    def _record_well(self, record):
+        """The well's recorded launches: (the candidates, the closure pass, one round, the drift)."""
+        from ..kernels.well_events import CHANGED, JOINS_PER_PASS, SCRATCH
+
+        k, nl, bt, w, threads = self.kernels, self.neighbor_list, self.bridge_table, self.well_events, \
+            self._force_threads
+        rows = [nl.active, nl.active_count, self.x, nl.neighbors, bt.bridged_slots, w, self.dt, self.params, threads]
+        on_list = [w, self.flags, threads]
+        joins = [record(k.well.join_labels, [w, self.flags, CHANGED if last else SCRATCH, threads], dim=threads)
+                 for last in [False] * (JOINS_PER_PASS - 1) + [True]]
+        closure = joins + [record(kernel, rows if kernel is k.well.list_more else on_list, dim=threads)
+                           for kernel in k.well.closure()]
+        rounds = [record(k.well.reset_best, on_list, dim=threads),
+                  record(k.well.crossing_times, [self.v, self.f, w, self.flags, self.dt, self.params, threads],
+                         dim=threads),
+                  record(k.well.break_ties, [self.x, w, self.flags, self.params, threads], dim=threads),
+                  record(k.well.break_codes, [self.x, w, self.flags, self.params, threads], dim=threads),
+                  record(k.well.apply_events, [self.x, self.v, self.f, w, nl.neighbors, bt.bridged_slots, nl.latches,
+                                               self.ruptures, self.flags, self.dt, self.params, threads], dim=threads)]
+        drift = record(k.drift, [self.x, self.v, self.f, w, nl.x_ref, self.dt, nl.rebuild_flag, self.params])
+        return record(k.well.list_candidates, rows, dim=threads), closure, rounds, drift
 
     def _rebuild_on_device(self, forced: bool = False, collect: bool = True) -> None:
         """The list rebuild (`NeighborList.rebuild_on_device`), then zero force and energy
@@ -303,14 +340,22 @@ class MDEngine:
         (the well law's events belong to a step's drift, not here) and lists the same
         contacts (a restored run finds its contacts as the run it continues left them)."""
         self.contact_count.zero_()
-        self.speed_bound.fill_(UNBOUNDED)  # a read-out may follow a reorder or a change of dt
         self._energy_launch.launch()
+        if self._bound_launch is not None:  # a read-out may follow a reorder or a change of dt
+            self._bound_launch.launch()
 
     def _kick_and_drift(self) -> None:
         """The first half kick and the drift; with the well law its events at d_c between
-        them (`wetmd.kernels.forces.well_kernels`)."""
-        for launch in self._well_launches or [self._kick_drift]:
-            launch.launch()
+        them (`wetmd.kernels.well_events`): the candidates, their closure and the rounds,
+        each loop on the device (``wp.capture_while``; read on the host in eager steps)."""
+        if self._well_launches is None:
+            self._kick_drift.launch()
+        else:
+            listing, closure, rounds, drift = self._well_launches
+            listing.launch()
+            self.wp.capture_while(self._growing, lambda: [launch.launch() for launch in closure])
+            self.wp.capture_while(self._pending, lambda: [launch.launch() for launch in rounds])
+            drift.launch()
         for launch in self._exit_launches:
             launch.launch()
 
@@ -532,6 +577,19 @@ class MDEngine:
             "stiffness": self.model.stiffness,
             "time_step": self.dt,
         }
+
+    def event_tally(self, clear: bool = False) -> dict[str, int]:
+        """The well law's events at d_c since the engine began (or the last `clear`): events
+        applied, rounds that applied one, steps with candidates, closure passes, candidates
+        listed (`wetmd.kernels.well_events`; all 0 for the other laws). A host read."""
+        from ..kernels.well_events import CANDIDATES, EMPTY_ROUNDS, EVENTS, PASSES, ROUNDS
+
+        counts = self.well_events.tally.numpy() if self.kernels.well is not None else np.zeros(5, dtype=np.int64)
+        if clear and self.kernels.well is not None:
+            self.well_events.tally.zero_()
+        return {"events": int(counts[EVENTS]), "rounds": int(counts[ROUNDS] - counts[EMPTY_ROUNDS]),
+                "steps_with_candidates": int(counts[EMPTY_ROUNDS]), "closure_passes": int(counts[PASSES]),
+                "candidates": int(counts[CANDIDATES])}
 
     def _potential_energy(self) -> float:
         """E_pot now [dE], summed in particle order (a host read). The steps compute

@@ -1,0 +1,486 @@
+"""The square well's events at d_c inside a step: found, ordered in time and applied in
+parallel, before the drift (`wetmd.kernels.integrator`: ``drift`` then carries each
+particle to where the event-driven flight puts it).
+
+The contract. Within a drift of length dt every particle flies straight with its
+half-kicked velocity, ``v + f dt / 2m``. A bridged pair whose flight reaches d_c moving
+apart has an event there: it ruptures if its normal relative speed v_n > (2 dE / mu)^(1/2)
+(v_n' = (v_n^2 - 2 dE / mu)^(1/2): exactly dE taken from the normal motion, none from the
+tangential) and is otherwise reflected (v_n' = -v_n). A step's events are taken in the
+order of their times, each from the positions and velocities the earlier ones left, and
+a pair that an earlier event sends to d_c within the step is an event of that step; a
+particle may have any number of events. For force-free flights the outcome is the
+event-driven model's to rounding, and it depends neither on the particles' numbering nor
+on the order in which the threads fill the lists.
+
+How. Each particle p keeps, for the drift, ``impulse`` (its velocity change so far),
+``shift`` (minus the sum of each change times its event's time) and ``clock`` (the time of
+its last event): from ``clock`` on, p is at x + (v + impulse) t + shift. A pair's next
+crossing of d_c from max(clock_i, clock_j) on is the outward root of that straight line.
+
+1. `list_candidates`: every bridged pair (once) that could reach d_c in the drift by the
+   particles' speed bounds (``speed_bound``: |v| + |f| dt / 2m, at least the half-kicked
+   speed) goes into the step's event list (the list the payments use too).
+2. The candidates are closed under what events can do (`join_labels` JOINS_PER_PASS
+   times, `reset_energy`, `gather_energy`, `raise_bounds`, `list_more`, repeated while
+   anything changes):
+   events move kinetic energy only within a connected component of candidate pairs, so
+   no particle of a component is faster in the drift than the root of the sum of its
+   members' squared speed bounds; a bridged pair that this larger bound lets reach d_c
+   joins the candidates, and the components are formed again. Each component is labelled
+   by one of its particles (``label``, -1 for a particle in no candidate).
+3. Rounds (`reset_best`, `crossing_times`, `break_ties`, `break_codes`, `apply_events`),
+   repeated while an event is pending: every candidate computes its next crossing within
+   the drift; the earliest of each component is applied. No component holds two events of
+   a round, no event outside a component can reach it within the drift, so every event is
+   applied in time order of its own component. Ties in time are broken by the pair's
+   midpoint in the box (quantised), then by the pair's particle ids, never by a slot or a
+   thread.
+
+Where a core force acts in the event's step the present second-order treatment stays:
+the normal speed at the crossing is the half-kicked one carried from the step's middle to
+s by the start-of-step forces (a pair they turn back before d_c has no event), and each
+event is owed half . [(F_j - F_i)_now - (F_j - F_i)_end] s / 2 (``de``, ``dv`` of its
+entry, summed over the pair's events; paid by `wetmd.kernels.forces.payment_kernels`).
+
+Loops run on the device under ``wp.capture_while`` on ``loops`` (``GROWING``: the
+candidates or their labels changed; ``PENDING``: a round found an event), so a step reads
+nothing on the host. Every kernel over the list is a grid-stride loop.
+"""
+
+from dataclasses import dataclass
+from functools import lru_cache
+
+import warp as wp
+
+from ..units import MASS
+from .features import Features
+from .flags import EVENT_OVERFLOW
+from .geometry import INDEX_MASK
+from .params import kernel_types, scalar_type, vector_type
+
+GROWING, CHANGED, PENDING, SCRATCH = range(4)
+"""Indices of the device flags ``loops``: the candidates or their labels changed in the
+last closure pass (the closure loop's condition), the labels changed in the pass's last
+propagation, an event is pending (the rounds' condition), and a flag no one reads (the
+pass's earlier propagations)."""
+LOOP_FLAGS = 4
+JOINS_PER_PASS = 3
+"""Label propagations per closure pass: the last one's change decides whether the labels
+were still moving (the pass then repeats)."""
+EVENTS, ROUNDS, EMPTY_ROUNDS, PASSES, CANDIDATES = range(5)
+"""Indices of the device tally ``tally`` (int64, summed over the steps since it was
+cleared): events applied, rounds (each step with candidates ends on one that finds none:
+``EMPTY_ROUNDS``, which is also the count of such steps), closure passes, candidates."""
+TALLIES = 5
+NEVER = 1e30
+"""A candidate's crossing time [time] when it has none within the drift."""
+NO_KEY_BITS = 62
+"""A tie key larger than every real one: 2^62."""
+TIE_BITS = 29
+"""Quantisation of a pair's midpoint: 2^29 cells per box edge in the first tie key."""
+TIE_CELLS = float(2**TIE_BITS)
+
+
+@lru_cache(maxsize=None)
+def well_struct(precision: str):
+    """The `@wp.struct` of the well's event buffers in `precision`: per list entry (a
+    candidate pair) and per particle. Filled once by the engine (`wetmd.md.engine`)."""
+    T, V = scalar_type(precision), vector_type(precision)
+
+    @wp.struct
+    class WellEvents:
+        pair_i: wp.array(dtype=wp.int32)    # entry: the pair's row slot (the smaller slot)
+        pair_j: wp.array(dtype=wp.int32)    # entry: its partner
+        start: wp.array(dtype=V)            # entry: x_j - x_i at the drift's start [d]
+        time: wp.array(dtype=T)             # entry: its next crossing this round [time into the drift]
+        bridged: wp.array(dtype=wp.int32)   # entry: 1 while its bridge holds
+        de: wp.array(dtype=T)               # entry: work owed (the event list's, `payment_kernels`)
+        dv: wp.array(dtype=V)               # entry: owed . (F_j - F_i)_end, likewise
+        count: wp.array(dtype=wp.int32)     # entries listed (the event list's count)
+        impulse: wp.array(dtype=V)          # particle: velocity change in the drift so far
+        shift: wp.array(dtype=V)            # particle: -sum of change * event time [d]
+        clock: wp.array(dtype=T)            # particle: its last event's time in the drift
+        label: wp.array(dtype=wp.int32)     # particle: its component's label, -1 if in no candidate
+        bound_prev: wp.array(dtype=T)       # particle: the speed bound of the last closure pass
+        bound_now: wp.array(dtype=T)        # particle: the speed bound now
+        energy: wp.array(dtype=T)           # component root: sum of its members' squared speed bounds
+        best_time: wp.array(dtype=T)        # component root: earliest crossing this round
+        best_tie: wp.array(dtype=wp.int64)  # component root: smallest midpoint key at that time
+        best_code: wp.array(dtype=wp.int64)  # component root: smallest id code at that key
+        speed_bound: wp.array(dtype=T)      # particle: |v| + |f| dt / 2m, at least its half-kicked speed
+        ids: wp.array(dtype=wp.int32)       # particle: its id (slot -> particle)
+        loops: wp.array(dtype=wp.int32)     # GROWING, CHANGED, PENDING
+        tally: wp.array(dtype=wp.int64)     # EVENTS, ROUNDS, EMPTY_ROUNDS, PASSES, CANDIDATES
+
+    return WellEvents
+
+
+@dataclass(frozen=True)
+class WellKernels:
+    """The well law's event kernels of one feature set, in the order a step runs them."""
+
+    list_candidates: object
+    join_labels: object
+    reset_energy: object
+    gather_energy: object
+    raise_bounds: object
+    list_more: object
+    reset_best: object
+    crossing_times: object
+    break_ties: object
+    break_codes: object
+    apply_events: object
+
+    def closure(self):
+        """The closure pass after its label propagations (`join_labels`), in order."""
+        return (self.reset_energy, self.gather_energy, self.raise_bounds, self.list_more)
+
+
+def well_kernels(features: Features, module: str, slot_displacement, move_slot) -> WellKernels:
+    """The well law's event kernels of `features`, in Warp module `module`."""
+    T, V, P = kernel_types(features.precision)
+    HALF = features.layout == "half"
+    HALF_DT_OVER_M = 0.5 / MASS
+    INV_M = 1.0 / MASS
+
+    @wp.func
+    def kicked(v: wp.array(dtype=V), f: wp.array(dtype=V), i: int, dt: T):
+        """Particle i's velocity after the step's first half kick, as `drift` computes it."""
+        return v[i] + f[i] * (T(HALF_DT_OVER_M) * dt)
+
+    WellEvents = well_struct(features.precision)
+
+    @wp.func
+    def listed(w: WellEvents, flags: wp.array(dtype=wp.int32), k: int):
+        """Entries to visit: the count, or the capacity where it overflowed (flagged once)."""
+        n = w.count[0]
+        if n > w.pair_i.shape[0]:
+            if k == 0:
+                wp.atomic_max(flags, EVENT_OVERFLOW, n)
+            n = w.pair_i.shape[0]
+        return n
+
+    @wp.func
+    def may_leave(r2: T, bound: T, dt: T, p: P):
+        """Whether a pair at squared distance r2 whose relative speed is at most `bound` can
+        be at d_c within the drift (beyond d_c already: yes)."""
+        reach = p.rupture_distance - bound * dt
+        return not (r2 < p.rupture_distance * p.rupture_distance and reach > T(0.0) and r2 < reach * reach)
+
+    @wp.func
+    def join(w: WellEvents, i: int):
+        """Particle i into the candidates' components, as a component of its own."""
+        if w.label[i] < 0:
+            w.label[i] = i
+
+    @wp.func
+    def append(w: WellEvents, i: int, j: int, dr: V):
+        """Pair (i, j), x_j - x_i = dr, into the candidates; both loops to run."""
+        e = wp.atomic_add(w.count, 0, 1)
+        if e < w.pair_i.shape[0]:
+            w.pair_i[e] = i
+            w.pair_j[e] = j
+            w.start[e] = dr
+            w.time[e] = T(NEVER)
+            w.bridged[e] = 1
+            w.de[e] = T(0.0)
+            w.dv[e] = V()
+        wp.atomic_add(w.tally, CANDIDATES, wp.int64(1))
+        join(w, i)
+        join(w, j)
+        w.loops[GROWING] = 1
+        w.loops[PENDING] = 1
+
+    @wp.kernel(module=module, enable_backward=False)
+    def list_candidates(active: wp.array(dtype=wp.int32), active_count: wp.array(dtype=wp.int32),
+                        x: wp.array(dtype=V), neighbors: wp.array2d(dtype=wp.int32),
+                        bridged_slots: wp.array(dtype=wp.int32), w: WellEvents,
+                        dt: T, p: P, stride: int):
+        """Every bridged pair, once, that its particles' speed bounds let reach d_c in the drift."""
+        k = wp.tid()
+        while k < active_count[0]:
+            i = active[k]
+            xi = x[i]
+            for n in range(bridged_slots[i]):
+                slot = neighbors[i, n]
+                j = slot & INDEX_MASK
+                if i < j:  # once per pair (the full list holds it in both rows)
+                    dr = slot_displacement(slot, x, xi, p.length)
+                    if may_leave(wp.dot(dr, dr), w.speed_bound[i] + w.speed_bound[j], dt, p):
+                        append(w, i, j, dr)
+            k += stride
+
+    @wp.func
+    def root(w: WellEvents, i: int):
+        return w.label[w.label[i]]
+
+    @wp.kernel(module=module, enable_backward=False)
+    def join_labels(w: WellEvents, flags: wp.array(dtype=wp.int32), changed: int, stride: int):
+        """Min-label propagation over the candidate pairs, with a jump through each label's own
+        label; ``loops[changed]`` if a label fell. At its fixed point each component carries
+        one label, a member whose label is itself."""
+        e = wp.tid()
+        count = listed(w, flags, e)
+        while e < count:
+            i = w.pair_i[e]
+            j = w.pair_j[e]
+            a = w.label[i]
+            b = w.label[j]
+            la = w.label[a]
+            lb = w.label[b]
+            m = wp.min(wp.min(a, b), wp.min(la, lb))
+            if m < a or m < b or m < la or m < lb:
+                wp.atomic_min(w.label, i, m)
+                wp.atomic_min(w.label, j, m)
+                wp.atomic_min(w.label, a, m)
+                wp.atomic_min(w.label, b, m)
+                w.loops[changed] = 1
+            e += stride
+
+    @wp.kernel(module=module, enable_backward=False)
+    def reset_energy(w: WellEvents, flags: wp.array(dtype=wp.int32), stride: int):
+        """Each component's energy to zero and each member's bound kept as the previous one;
+        the closure loop goes on if the labels changed (``loops[GROWING]`` =
+        ``loops[CHANGED]``; `list_more` may set it too)."""
+        e = wp.tid()
+        if e == 0:
+            w.loops[GROWING] = w.loops[CHANGED]
+            w.loops[CHANGED] = 0
+            w.tally[PASSES] = w.tally[PASSES] + wp.int64(1)
+        count = listed(w, flags, e)
+        while e < count:
+            i = w.pair_i[e]
+            j = w.pair_j[e]
+            w.energy[w.label[i]] = T(0.0)
+            w.bound_prev[i] = w.bound_now[i]
+            w.bound_prev[j] = w.bound_now[j]
+            e += stride
+
+    @wp.kernel(module=module, enable_backward=False)
+    def gather_energy(w: WellEvents, flags: wp.array(dtype=wp.int32), stride: int):
+        """Each component's sum of its members' squared speed bounds (a member counted once
+        per pair it is in: an upper bound all the same)."""
+        e = wp.tid()
+        count = listed(w, flags, e)
+        while e < count:
+            i = w.pair_i[e]
+            j = w.pair_j[e]
+            wp.atomic_add(w.energy, w.label[i], w.speed_bound[i] * w.speed_bound[i] + w.speed_bound[j] * w.speed_bound[j])
+            e += stride
+
+    @wp.kernel(module=module, enable_backward=False)
+    def raise_bounds(w: WellEvents, flags: wp.array(dtype=wp.int32), stride: int):
+        """Each member's speed bound: the root of its component's energy (never lowered)."""
+        e = wp.tid()
+        count = listed(w, flags, e)
+        while e < count:
+            i = w.pair_i[e]
+            j = w.pair_j[e]
+            bound = wp.sqrt(w.energy[w.label[i]])
+            w.bound_now[i] = wp.max(w.bound_now[i], bound)
+            w.bound_now[j] = wp.max(w.bound_now[j], bound)
+            e += stride
+
+    @wp.kernel(module=module, enable_backward=False)
+    def list_more(active: wp.array(dtype=wp.int32), active_count: wp.array(dtype=wp.int32), x: wp.array(dtype=V),
+                  neighbors: wp.array2d(dtype=wp.int32), bridged_slots: wp.array(dtype=wp.int32), w: WellEvents,
+                  dt: T, p: P, stride: int):
+        """The bridged pairs, once, that the raised bounds let reach d_c and the previous ones
+        did not (each pair joins once: the bounds only grow)."""
+        k = wp.tid()
+        while k < active_count[0]:
+            i = active[k]
+            xi = x[i]
+            for n in range(bridged_slots[i]):
+                slot = neighbors[i, n]
+                j = slot & INDEX_MASK
+                if i < j and (w.bound_now[i] > w.bound_prev[i] or w.bound_now[j] > w.bound_prev[j]):
+                    dr = slot_displacement(slot, x, xi, p.length)
+                    r2 = wp.dot(dr, dr)
+                    if may_leave(r2, w.bound_now[i] + w.bound_now[j], dt, p) and not may_leave(
+                            r2, w.bound_prev[i] + w.bound_prev[j], dt, p):
+                        append(w, i, j, dr)
+            k += stride
+
+    @wp.func
+    def relative_velocity(w: WellEvents, v: wp.array(dtype=V), f: wp.array(dtype=V), i: int, j: int, dt: T):
+        """v_j - v_i of the pair's present straight flight in the drift."""
+        return (kicked(v, f, j, dt) + w.impulse[j]) - (kicked(v, f, i, dt) + w.impulse[i])
+
+    @wp.func
+    def crossing(w: WellEvents, v: wp.array(dtype=V), f: wp.array(dtype=V), e: int, dt: T, p: P):
+        """Entry e's next event in the drift: its time, or NEVER. From t0 = max(clock_i,
+        clock_j) the pair flies straight; beyond d_c at t0 and moving apart: t0; inside: the
+        outward root of |a + vrel (t - t0)| = d_c, if within the drift and the start-of-step
+        forces do not turn it back before (its normal speed there positive)."""
+        i = w.pair_i[e]
+        j = w.pair_j[e]
+        vrel = relative_velocity(w, v, f, i, j, dt)
+        t0 = wp.max(w.clock[i], w.clock[j])
+        a = w.start[e] + (w.shift[j] - w.shift[i]) + vrel * t0
+        dc = p.rupture_distance
+        over = wp.dot(a, a) - dc * dc
+        b = wp.dot(a, vrel)
+        vv = wp.dot(vrel, vrel)
+        s = T(NEVER)
+        if over >= T(0.0):
+            if b > T(0.0):
+                s = t0
+        elif vv > T(0.0):
+            root = wp.sqrt(b * b - vv * over)  # the form without cancellation
+            if b > T(0.0):
+                s = t0 - over / (b + root)
+            else:
+                s = t0 + (root - b) / vv
+        if s <= dt:
+            point = a + vrel * (s - t0)
+            normal = point / wp.length(point)
+            vn = wp.dot(vrel + (f[j] - f[i]) * (T(INV_M) * (s - T(0.5) * dt)), normal)
+            if vn <= T(0.0):
+                s = T(NEVER)
+        else:
+            s = T(NEVER)
+        return s
+
+    @wp.func
+    def midpoint_key(q: V, p: P):
+        """The quantised (x, y) of a point, as one int64 ordered by x, then y."""
+        cells = T(TIE_CELLS)
+        qx = wp.int64(wp.floor((q[0] / p.length + T(1.0)) * cells))
+        qy = wp.int64(wp.floor((q[1] / p.length + T(1.0)) * cells))
+        return (qx << wp.int64(TIE_BITS + 2)) + qy
+
+    @wp.func
+    def tie_key(w: WellEvents, x: wp.array(dtype=V), e: int, p: P):
+        """The pair's midpoint at the drift's start, seen from either particle (the smaller
+        key: the same whichever is i)."""
+        i = w.pair_i[e]
+        j = w.pair_j[e]
+        half = w.start[e] * T(0.5)
+        return wp.min(midpoint_key(x[i] + half, p), midpoint_key(x[j] - half, p))
+
+    @wp.func
+    def id_code(w: WellEvents, e: int):
+        a = wp.int64(w.ids[w.pair_i[e]])
+        b = wp.int64(w.ids[w.pair_j[e]])
+        return (wp.min(a, b) << wp.int64(31)) + wp.max(a, b)
+
+    @wp.kernel(module=module, enable_backward=False)
+    def reset_best(w: WellEvents, flags: wp.array(dtype=wp.int32), stride: int):
+        """A round's start: no event pending, each component's best keys unset."""
+        e = wp.tid()
+        if e == 0:
+            w.loops[PENDING] = 0
+            w.tally[ROUNDS] = w.tally[ROUNDS] + wp.int64(1)
+        count = listed(w, flags, e)
+        while e < count:
+            r = root(w, w.pair_i[e])
+            w.best_time[r] = T(NEVER)
+            w.best_tie[r] = (wp.int64(1) << wp.int64(NO_KEY_BITS))
+            w.best_code[r] = (wp.int64(1) << wp.int64(NO_KEY_BITS))
+            e += stride
+
+    @wp.kernel(module=module, enable_backward=False)
+    def crossing_times(v: wp.array(dtype=V), f: wp.array(dtype=V), w: WellEvents, flags: wp.array(dtype=wp.int32),
+                       dt: T, p: P, stride: int):
+        """Each bridged candidate's next crossing; each component's earliest."""
+        e = wp.tid()
+        count = listed(w, flags, e)
+        while e < count:
+            s = T(NEVER)
+            if w.bridged[e] == 1:
+                s = crossing(w, v, f, e, dt, p)
+            w.time[e] = s
+            if s <= dt:
+                wp.atomic_min(w.best_time, root(w, w.pair_i[e]), s)
+                w.loops[PENDING] = 1
+            e += stride
+
+    @wp.kernel(module=module, enable_backward=False)
+    def break_ties(x: wp.array(dtype=V), w: WellEvents, flags: wp.array(dtype=wp.int32), p: P, stride: int):
+        """Among each component's earliest: the smallest midpoint key."""
+        e = wp.tid()
+        if e == 0 and w.loops[PENDING] == 0:
+            w.tally[EMPTY_ROUNDS] = w.tally[EMPTY_ROUNDS] + wp.int64(1)
+        count = listed(w, flags, e)
+        while e < count:
+            r = root(w, w.pair_i[e])
+            if w.time[e] <= T(NEVER * 0.5) and w.time[e] == w.best_time[r]:
+                wp.atomic_min(w.best_tie, r, tie_key(w, x, e, p))
+            e += stride
+
+    @wp.kernel(module=module, enable_backward=False)
+    def break_codes(x: wp.array(dtype=V), w: WellEvents, flags: wp.array(dtype=wp.int32), p: P, stride: int):
+        """Among those: the smallest id code (unique per pair)."""
+        e = wp.tid()
+        count = listed(w, flags, e)
+        while e < count:
+            r = root(w, w.pair_i[e])
+            if w.time[e] <= T(NEVER * 0.5) and w.time[e] == w.best_time[r] and tie_key(w, x, e, p) == w.best_tie[r]:
+                wp.atomic_min(w.best_code, r, id_code(w, e))
+            e += stride
+
+    @wp.func
+    def unbond(neighbors: wp.array2d(dtype=wp.int32), latches: wp.array2d(dtype=wp.int32),
+               bridged_slots: wp.array(dtype=wp.int32), row: int, partner: int):
+        """Row `row`'s bridged slot of `partner` leaves the bridged block."""
+        nb = bridged_slots[row]
+        for n in range(nb):
+            if (neighbors[row, n] & INDEX_MASK) == partner:
+                latches[row, n] = 0
+                bridged_slots[row] = move_slot(neighbors, latches, row, n, nb, False)
+                return
+
+    @wp.kernel(module=module, enable_backward=False)
+    def apply_events(x: wp.array(dtype=V), v: wp.array(dtype=V), f: wp.array(dtype=V), w: WellEvents,
+                     neighbors: wp.array2d(dtype=wp.int32), bridged_slots: wp.array(dtype=wp.int32),
+                     latches: wp.array2d(dtype=wp.int32), ruptures: wp.array(dtype=wp.int64),
+                     flags: wp.array(dtype=wp.int32), dt: T, p: P, stride: int):
+        """Each component's earliest event: at its time s, with n the line of centres and v_n
+        > 0 the normal speed there, a rupture (v_n^2 > 2 dE / mu: v_n' = (v_n^2 - 2 dE /
+        mu)^(1/2), counted by the row's particle, the slot out of the bridged block) or a
+        reflection (v_n' = -v_n); half the change to each particle's ``impulse``, minus it
+        times s to its ``shift``, s to both clocks, and the work owed where a core force acts
+        to the entry (`wetmd.kernels.well_events`)."""
+        e = wp.tid()
+        count = listed(w, flags, e)
+        while e < count:
+            i = w.pair_i[e]
+            j = w.pair_j[e]
+            r = root(w, i)
+            s = w.time[e]
+            if (s <= T(NEVER * 0.5) and s == w.best_time[r] and tie_key(w, x, e, p) == w.best_tie[r]
+                    and id_code(w, e) == w.best_code[r]):
+                vrel = relative_velocity(w, v, f, i, j, dt)
+                point = w.start[e] + (w.shift[j] - w.shift[i]) + vrel * s
+                normal = point / wp.length(point)
+                vn = wp.dot(vrel + (f[j] - f[i]) * (T(INV_M) * (s - T(0.5) * dt)), normal)
+                after = -vn
+                broke = vn * vn > p.escape_speed_sq
+                if broke:
+                    after = wp.sqrt(vn * vn - p.escape_speed_sq)
+                half = normal * ((after - vn) * T(0.5))
+                w.impulse[i] = w.impulse[i] - half
+                w.impulse[j] = w.impulse[j] + half
+                w.shift[i] = w.shift[i] + half * s
+                w.shift[j] = w.shift[j] - half * s
+                w.clock[i] = s
+                w.clock[j] = s
+                wp.atomic_add(w.tally, EVENTS, wp.int64(1))
+                # the event turns the velocities of time s; velocity Verlet's kicks weigh the
+                # forces with the kicked ones: against the trapezoid over the path flown (forces
+                # linear along it) the step gains half . [(F_j - F_i)_end - (F_j - F_i)_now] s / 2,
+                # owed back (nonzero only where a core force acts on i or j)
+                w.de[e] = w.de[e] + wp.dot(half, f[j] - f[i]) * s * T(0.5)
+                w.dv[e] = w.dv[e] + half * (T(-0.5) * s)
+                if broke:
+                    w.bridged[e] = 0
+                    ruptures[i] = ruptures[i] + wp.int64(1)
+                    unbond(neighbors, latches, bridged_slots, i, j)
+                    if wp.static(not HALF):
+                        unbond(neighbors, latches, bridged_slots, j, i)
+            e += stride
+
+    return WellKernels(list_candidates, join_labels, reset_energy, gather_energy, raise_bounds, list_more,
+                       reset_best, crossing_times, break_ties, break_codes, apply_events)
