@@ -110,6 +110,9 @@ def test_bench_times_both_regimes(tmp_path, clustered_cache):
     assert clustered["wet_particle_steps_per_s"] > 0 and clustered["bare_particle_steps_per_s"] > 0
     assert clustered["active_fraction"] > 0.9 > 0.5 > dilute["active_fraction"]
     assert clustered["bridges_per_particle"] > 2.0 > 0.5 > dilute["bridges_per_particle"]
+    # the well law's events at d_c: each round applies at least one, a step with events has a round
+    events, rounds = clustered["wet_events_per_step"], clustered["wet_rounds_per_step"]
+    assert events >= rounds > 0 and clustered["wet_candidates_per_step"] >= events
     text = (out / "bench.md").read_text()
     assert "the dilute gas at t = 0" in text and "the clustered gas at 1.5 t0" in text
 

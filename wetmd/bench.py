@@ -117,13 +117,16 @@ def md_throughput(sizes, steps: int = 400, repeats: int = 3, precision: str = "f
         n = scene.n_particles
         steps_n = block_steps(n, steps, particle_steps)
         rates = {v: [] for v in engines}
+        for engine in engines.values():
+            engine.event_tally(clear=True)
         for _ in range(repeats):
             for variant, engine in engines.items():
                 rates[variant].append(timed_rate(engine, steps_n))
         row = {"regime": regime, "n": n, "steps_per_block": steps_n,
                **{f"{v}_particle_steps_per_s": statistics.median(r) for v, r in rates.items()},
                "active_fraction": split_active(engines), "bridges_per_particle": bridges_per_particle(engines),
-               "wet_dt": engines["wet"].dt if "wet" in engines else float("nan")}
+               "wet_dt": engines["wet"].dt if "wet" in engines else float("nan"),
+               **well_events_per_step(engines, repeats * steps_n)}
         split_engine = engines.get("wet") or next(iter(engines.values()))
         phases = split_engine.profile()
         for _ in range(steps_n):
@@ -143,6 +146,17 @@ def md_throughput(sizes, steps: int = 400, repeats: int = 3, precision: str = "f
         if announce:
             announce(json.dumps(row))
     return rows
+
+
+def well_events_per_step(engines: dict, steps: int) -> dict:
+    """The wet engine's events at d_c per step over its timed `steps` (`MDEngine.event_tally`:
+    the well law's; zeros for a force law): events, rounds, closure passes and candidates."""
+    engine = engines.get("wet")
+    if engine is None:
+        return {}
+    tally = engine.event_tally()
+    return {f"wet_{name}_per_step": tally[name] / steps
+            for name in ("events", "rounds", "closure_passes", "candidates")}
 
 
 def split_active(engines: dict) -> float:
@@ -373,13 +387,15 @@ def md_tables(regime: str, md_rows: list[dict]) -> list[str]:
     variants = [k[: -len("_particle_steps_per_s")] for k in md_rows[0] if k.endswith("_particle_steps_per_s")]
     lines = [f"## MD particle-steps per second [1e6]: {REGIME_TITLES[regime]}", "",
              "| N | " + " | ".join(variants) + " | Verlet list gain | with neighbours | bridges per particle | "
-             "wet dt [tau] |",
-             "|" + " --- |" * (len(variants) + 5)]
+             "wet dt [tau] | wet events / step | wet rounds / step |",
+             "|" + " --- |" * (len(variants) + 7)]
+    nan = float("nan")
     for row in md_rows:
         cells = [f"{row[f'{v}_particle_steps_per_s'] / 1e6:.2f}" for v in variants]
-        lines.append(f"| {row['n']} | " + " | ".join(cells) + f" | {row.get('verlet_list_gain', float('nan')):.2f} | "
-                     f"{row.get('active_fraction', float('nan')):.2f} | {row.get('bridges_per_particle', float('nan')):.2f} | "
-                     f"{row.get('wet_dt', float('nan')):.3g} |")
+        lines.append(f"| {row['n']} | " + " | ".join(cells) + f" | {row.get('verlet_list_gain', nan):.2f} | "
+                     f"{row.get('active_fraction', nan):.2f} | {row.get('bridges_per_particle', nan):.2f} | "
+                     f"{row.get('wet_dt', nan):.3g} | {row.get('wet_events_per_step', nan):.3g} | "
+                     f"{row.get('wet_rounds_per_step', nan):.3g} |")
     rate = lambda row, v: row.get(f"{v}_particle_steps_per_s")  # noqa: E731
     shown = [(a, b, why) for a, b, why in RATIOS if a in variants and b in variants]
     if shown:
