@@ -269,7 +269,8 @@ def forces_kernel(features: Features, module: str, slot_displacement, with_energ
         event_j: wp.array(dtype=wp.int32), event_de: wp.array(dtype=T), event_dv: wp.array(dtype=V),
         event_count: wp.array(dtype=wp.int32), contact_i: wp.array(dtype=wp.int32),
         contact_j: wp.array(dtype=wp.int32), contact_r: wp.array(dtype=T), contact_scale: wp.array(dtype=T),
-        contact_count: wp.array(dtype=wp.int32), shift: wp.array(dtype=V), dt: T, stride: int,
+        contact_count: wp.array(dtype=wp.int32), shift: wp.array(dtype=V), far_sq: wp.array(dtype=T), dt: T,
+        stride: int,
     ):
         """Forces, bridge formation and rupture (and with `with_energy` the potential
         energy, half per pair, and ``bridges_now``, each particle's bridges: the read-outs'
@@ -347,6 +348,7 @@ def forces_kernel(features: Features, module: str, slot_displacement, with_energ
             worst = overlap[i]
             now = int(0)
             row_count = neighbor_count[i]
+            far = T(0.0)  # the well: the row's largest squared bridged distance
             nb = int(0)
             if wp.static(WET):
                 nb = bridged_slots[i]
@@ -366,6 +368,8 @@ def forces_kernel(features: Features, module: str, slot_displacement, with_energ
                     reach_sq = p.bridged_reach_sq
                     flat = r2 > p.flat_low_sq and r2 < p.flat_high_sq
                 if flat:  # in the law's flat part: no force, no energy, stays bridged, cores apart
+                    if wp.static(WELL):
+                        far = wp.max(far, r2)
                     if wp.static(ENERGY):
                         now += 1
                         if wp.static(HALF):
@@ -398,6 +402,8 @@ def forces_kernel(features: Features, module: str, slot_displacement, with_energ
                         elif r < p.formation_distance:
                             bond = True
                         if bond:
+                            if wp.static(WELL):
+                                far = wp.max(far, r2)
                             magnitude = magnitude + bridge_force(r, p)
                             if wp.static(ENERGY):
                                 energy = energy + bridge_energy(r, p)
@@ -438,6 +444,8 @@ def forces_kernel(features: Features, module: str, slot_displacement, with_energ
                 n += step
             if wp.static(WET):
                 bridged_slots[i] = nb
+            if wp.static(WELL):
+                far_sq[i] = far
             if wp.static(HALF):
                 f[i] = f[i] + fi
                 if wp.static(ENERGY):

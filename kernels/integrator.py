@@ -4,9 +4,11 @@ Positions are wrapped into the periodic box at the rebuilds (`wetmd.kernels.neig
 not here: between rebuilds a particle may stand up to about half the skin outside it.
 
 With the well law the step's events at d_c are found and applied before the drift, from
-the velocities the first half kick will give (`wetmd.kernels.well_events`); its `drift`
-makes that kick and carries each particle to where the event-driven flight puts it, so
-that the step's forces are computed there."""
+the velocities the first half kick will give (`wetmd.kernels.well_events`); `kick_drift`
+then moves every particle that no candidate pair holds, and `drift_joined` the others, to
+where the event-driven flight puts them, so that the step's forces are computed there."""
+
+from dataclasses import dataclass
 
 import warp as wp
 
@@ -16,14 +18,27 @@ from .params import kernel_types
 from .well_events import well_struct
 
 
+@dataclass(frozen=True)
+class WellDrift:
+    """The well law's drift of the particles its events moved, the clearing of their shifts, and
+    the speed bounds outside a step."""
+
+    drift_joined: object
+    clear_shifts: object
+    bound_speeds: object
+
+
 def integrator_kernels(features: Features, module: str):
-    """(kick_drift, kick, drift, bound_speeds) of one feature set, in Warp module `module`;
-    the well law's step makes its first half kick in `drift`, after its events (drift and
-    bound_speeds are None for the other laws). ``w`` is the well's event buffers
-    (`wetmd.kernels.well_events.well_struct`; one-slot stubs for the other laws, unread)."""
+    """(kick_drift, kick, well_drift) of one feature set, in Warp module `module`; with the
+    well law `kick_drift` leaves the particles of the step's candidate pairs to
+    `WellDrift.drift_joined`, after the events (well_drift is None for the other laws). ``w`` is the well's event buffers
+    (`wetmd.kernels.well_events.well_struct`), taken whole only by the kernels that run
+    over the step's candidates; the per-particle kernels take its arrays (one-slot stubs
+    for the other laws, unread)."""
     precision, PERIODIC_Z, WET, LAW, core, layout = features  # a `Features`
     T, V, P = kernel_types(precision)
     W = well_struct(precision)
+    BOUND_MARGIN = 1.0 + (1e-9 if precision == "float64" else 1e-5)
     MODULE = module
     HALF_DT_OVER_M = 0.5 / MASS
     WELL = WET and LAW == "well"
@@ -58,66 +73,110 @@ def integrator_kernels(features: Features, module: str):
     @wp.kernel(module=MODULE, enable_backward=False)
     def kick_drift(
         x: wp.array(dtype=V), v: wp.array(dtype=V), f: wp.array(dtype=V), x_ref: wp.array(dtype=V), dt: T,
-        rebuild: wp.array(dtype=wp.int32), p: P,
+        rebuild: wp.array(dtype=wp.int32), p: P, label: wp.array(dtype=wp.int32),
     ):
-        """v += F dt / 2m; x += v dt; elastic walls; flag a rebuild if moved > skin/2."""
+        """v += F dt / 2m; x += v dt; elastic walls; flag a rebuild if moved > skin/2. With the
+        well law, the particles in the step's candidate pairs (``label`` >= 0) are left to
+        `drift_joined` (the label passed alone: a CPU thread takes its arguments by value)."""
         i = wp.tid()
+        if wp.static(WELL):
+            if label[i] >= 0:
+                return
         vi = v[i] + f[i] * (T(HALF_DT_OVER_M) * dt)
         store(x, v, x_ref, rebuild, i, x[i] + vi * dt, vi, p)
 
     @wp.func
-    def bound_speed(w: W, i: int, vi: V, fi: V, dt: T):
-        """Particle i's speed bound for the well's next drift, |v| + |F| dt / 2m (at least the
-        speed the next first half kick gives), as the closure's bounds too."""
-        bound = wp.length(vi) + wp.length(fi) * (T(HALF_DT_OVER_M) * dt)
-        w.speed_bound[i] = bound
-        w.bound_now[i] = bound
-        w.bound_prev[i] = bound
+    def bound_speed(vi: V, fi: V, dt: T):
+        """Particle i's speed bound for the well's next drift: its speed after the next first
+        half kick, |v + F dt / 2m|, the very value `wetmd.kernels.well_events` flies it with,
+        raised by BOUND_MARGIN against rounding."""
+        return wp.length(vi + fi * (T(HALF_DT_OVER_M) * dt)) * T(BOUND_MARGIN)
 
     @wp.kernel(module=MODULE, enable_backward=False)
-    def kick(v: wp.array(dtype=V), f: wp.array(dtype=V), paid: wp.array(dtype=V), w: W, dt: T):
+    def kick(v: wp.array(dtype=V), f: wp.array(dtype=V), paid: wp.array(dtype=V), speed_bound: wp.array(dtype=T),
+             fastest: wp.array(dtype=T), dt: T, stride: int):
         """v += F dt / 2m: the second half of velocity Verlet; in a wet gas also the step's
         payments of missed work (``paid``, `wetmd.kernels.forces.payment_kernels`), then
-        cleared. With the well law also the speed bounds of the next drift (`bound_speed`)
-        and the step's ``shift`` cleared (the force kernel has read it)."""
+        cleared. With the well law also the next drift's speed bounds (`bound_speed`) and
+        ``fastest``, their largest (one atomic per thread: a grid-stride loop, one thread on
+        the CPU)."""
         i = wp.tid()
-        fi = f[i]
-        vi = v[i] + fi * (T(HALF_DT_OVER_M) * dt)
-        if wp.static(PAYS):
-            owed = paid[i]
-            if wp.length_sq(owed) > T(0.0):
-                vi = vi + owed
-                paid[i] = V()
-        v[i] = vi
+        largest = T(0.0)
+        while i < v.shape[0]:
+            fi = f[i]
+            vi = v[i] + fi * (T(HALF_DT_OVER_M) * dt)
+            if wp.static(PAYS):
+                owed = paid[i]
+                if wp.length_sq(owed) > T(0.0):
+                    vi = vi + owed
+                    paid[i] = V()
+            v[i] = vi
+            if wp.static(WELL):
+                bound = bound_speed(vi, fi, dt)
+                speed_bound[i] = bound
+                largest = wp.max(largest, bound)
+            i += stride
         if wp.static(WELL):
-            bound_speed(w, i, vi, fi, dt)
-            w.shift[i] = V()
+            wp.atomic_max(fastest, 0, largest)
 
     if not WELL:
-        return kick_drift, kick, None, None
+        return kick_drift, kick, None
+
+    @wp.func
+    def drift_one(x: wp.array(dtype=V), v: wp.array(dtype=V), f: wp.array(dtype=V), impulse: wp.array(dtype=V),
+                  shift: wp.array(dtype=V), x_ref: wp.array(dtype=V), dt: T, rebuild: wp.array(dtype=wp.int32), p: P,
+                  i: int):
+        """Particle i's first half kick and drift after its events: v += F dt / 2m + impulse,
+        x += v dt + shift (the flight with the old velocity up to each event and the new one
+        after it), walls, rebuild flag; its impulse cleared."""
+        vi = (v[i] + f[i] * (T(HALF_DT_OVER_M) * dt)) + impulse[i]
+        store(x, v, x_ref, rebuild, i, x[i] + vi * dt + shift[i], vi, p)
+        impulse[i] = V()
 
     @wp.kernel(module=MODULE, enable_backward=False)
-    def drift(x: wp.array(dtype=V), v: wp.array(dtype=V), f: wp.array(dtype=V), w: W, x_ref: wp.array(dtype=V),
-              dt: T, rebuild: wp.array(dtype=wp.int32), p: P):
-        """The first half kick and the drift after the well's events: v += F dt / 2m +
-        impulse, x += v dt + shift (the flight with the old velocity up to each event and
-        the new one after it); impulse, the event clock and the component label then
-        cleared (``shift`` stays for the force kernel, which finds from it where a pair
-        began the drift; the closing kick clears it); elastic walls; flag a rebuild if
-        moved > skin/2."""
-        i = wp.tid()
-        vi = (v[i] + f[i] * (T(HALF_DT_OVER_M) * dt)) + w.impulse[i]
-        xi = x[i] + vi * dt + w.shift[i]
-        w.impulse[i] = V()
-        w.clock[i] = T(0.0)
-        w.label[i] = -1
-        store(x, v, x_ref, rebuild, i, xi, vi, p)
+    def drift_joined(x: wp.array(dtype=V), v: wp.array(dtype=V), f: wp.array(dtype=V), w: W,
+                     x_ref: wp.array(dtype=V), dt: T, rebuild: wp.array(dtype=wp.int32), p: P, stride: int):
+        """The drift of the particles `kick_drift` left (those of the step's candidate pairs,
+        `wetmd.kernels.well_events`): each once, by the entry that takes its label first (the
+        same values whichever does), with its event clock and closure bounds cleared;
+        ``fastest`` cleared for the closing kick to raise. ``shift`` stays for the force
+        kernel (`clear_shifts` clears it after)."""
+        e = wp.tid()
+        if e == 0:
+            w.fastest[0] = T(0.0)
+        count = wp.min(w.count[0], w.pair_i.shape[0])
+        while e < count:
+            for side in range(2):
+                i = w.pair_i[e]
+                if side == 1:
+                    i = w.pair_j[e]
+                if wp.atomic_exch(w.label, i, -1) >= 0:
+                    drift_one(x, v, f, w.impulse, w.shift, x_ref, dt, rebuild, p, i)
+                    w.clock[i] = T(0.0)
+                    w.bound_now[i] = T(0.0)
+                    w.bound_prev[i] = T(0.0)
+            e += stride
 
     @wp.kernel(module=MODULE, enable_backward=False)
-    def bound_speeds(v: wp.array(dtype=V), f: wp.array(dtype=V), w: W, dt: T):
-        """The speed bounds of the next drift from the velocities and forces now (a read-out,
-        a reorder or a change of dt between the kick and the next step)."""
-        i = wp.tid()
-        bound_speed(w, i, v[i], f[i], dt)
+    def clear_shifts(w: W, stride: int):
+        """The step's shifts cleared after the force kernel read them: those of the listed
+        pairs' particles, the only ones an event moved (the force kernel's entries after the
+        candidates are cleared too, at no harm)."""
+        e = wp.tid()
+        count = wp.min(w.count[0], w.pair_i.shape[0])
+        while e < count:
+            w.shift[w.pair_i[e]] = V()
+            w.shift[w.pair_j[e]] = V()
+            e += stride
 
-    return kick_drift, kick, drift, bound_speeds
+    @wp.kernel(module=MODULE, enable_backward=False)
+    def bound_speeds(v: wp.array(dtype=V), f: wp.array(dtype=V), speed_bound: wp.array(dtype=T),
+                     fastest: wp.array(dtype=T), dt: T):
+        """The next drift's speed bounds from the velocities and forces now, outside a step (a
+        read-out, a reorder, a change of dt; ``fastest`` zeroed before it)."""
+        i = wp.tid()
+        bound = bound_speed(v[i], f[i], dt)
+        speed_bound[i] = bound
+        wp.atomic_max(fastest, 0, bound)
+
+    return kick_drift, kick, WellDrift(drift_joined, clear_shifts, bound_speeds)

@@ -71,8 +71,7 @@ class Kernels:
     permute: object
     collect_bridges: object
     remap_bridges: object
-    drift: object  # the well law's step (kick_drift split around its events); None for the other laws
-    bound_speeds: object  # the well law: the next drift's speed bounds at a read-out; None for the other laws
+    well_drift: object  # the well law's drift of the particles its events moved (`WellDrift`); None otherwise
     well: WellKernels | None  # the well law's events at d_c (`wetmd.kernels.well_events`); None for the other laws
     apply_jumps: object  # a wet gas: the missed work of the step's crossings (force jumps, contacts begun); else None
     settle_exits: object  # the laws without force jumps: the missed work of the contacts ended; None otherwise
@@ -88,7 +87,7 @@ def build_kernels(features: Features) -> Kernels:
     module = "wetmd_md_" + hashlib.sha1(repr(tuple(features)).encode()).hexdigest()[:16]
     minimum_image, pack_slot, slot_displacement = geometry_funcs(
         scalar_type(precision), vector_type(precision), periodic_z)
-    kick_drift, kick, drift, bound_speeds = integrator_kernels(features, module)
+    kick_drift, kick, well_drift = integrator_kernels(features, module)
     plan_rebuild, wrap, build_neighbors, sort_keys, invert, permute = neighbor_kernels(
         features, module, minimum_image, pack_slot)
     forces = forces_kernel(features, module, slot_displacement, with_energy=False)
@@ -100,5 +99,5 @@ def build_kernels(features: Features) -> Kernels:
     apply_jumps, settle_exits, rename_events, clear_count = payment_kernels(features, module, minimum_image) \
         if features.wet else (None, None, None, None)  # every wet law pays: at its jumps or its contacts
     return Kernels(kick_drift, kick, plan_rebuild, wrap, build_neighbors, forces, forces_and_energy, clear_idle,
-                   sort_keys, invert, permute, collect_bridges, remap_bridges, drift, bound_speeds,
+                   sort_keys, invert, permute, collect_bridges, remap_bridges, well_drift,
                    well_events, apply_jumps, settle_exits, rename_events, clear_count)

@@ -19,8 +19,11 @@ its last event): from ``clock`` on, p is at x + (v + impulse) t + shift. A pair'
 crossing of d_c from max(clock_i, clock_j) on is the outward root of that straight line.
 
 1. `list_candidates`: every bridged pair (once) that could reach d_c in the drift by the
-   particles' speed bounds (``speed_bound``: |v| + |f| dt / 2m, at least the half-kicked
-   speed) goes into the step's event list (the list the payments use too).
+   particles' speed bounds (``speed_bound``: the half-kicked speed |v + f dt / 2m| with a
+   margin against rounding, written by the closing kick) goes into the step's event list (the list the
+   payments use too);
+   a particle's row is skipped whole where its farthest bridged pair (``far_sq``, written
+   by the force kernel) stays inside d_c even at its bound plus the fastest particle's.
 2. The candidates are closed under what events can do (`join_labels` JOINS_PER_PASS
    times, `reset_energy`, `gather_energy`, `raise_bounds`, `list_more`, repeated while
    anything changes):
@@ -59,12 +62,13 @@ from .flags import EVENT_OVERFLOW
 from .geometry import INDEX_MASK
 from .params import kernel_types, scalar_type, vector_type
 
-GROWING, CHANGED, PENDING, SCRATCH = range(4)
+GROWING, CHANGED, PENDING, SCRATCH, RAISED = range(5)
 """Indices of the device flags ``loops``: the candidates or their labels changed in the
 last closure pass (the closure loop's condition), the labels changed in the pass's last
-propagation, an event is pending (the rounds' condition), and a flag no one reads (the
-pass's earlier propagations)."""
-LOOP_FLAGS = 4
+propagation, an event is pending (the rounds' condition), a flag no one reads (the pass's
+earlier propagations), and a bound was raised in this pass (else `list_more` has nothing
+to find)."""
+LOOP_FLAGS = 5
 JOINS_PER_PASS = 3
 """Label propagations per closure pass: the last one's change decides whether the labels
 were still moving (the pass then repeats)."""
@@ -102,15 +106,19 @@ def well_struct(precision: str):
         shift: wp.array(dtype=V)            # particle: -sum of change * event time [d]
         clock: wp.array(dtype=T)            # particle: its last event's time in the drift
         label: wp.array(dtype=wp.int32)     # particle: its component's label, -1 if in no candidate
-        bound_prev: wp.array(dtype=T)       # particle: the speed bound of the last closure pass
-        bound_now: wp.array(dtype=T)        # particle: the speed bound now
+        bound_prev: wp.array(dtype=T)       # particle: the closure bound of the last pass (0: none)
+        bound_now: wp.array(dtype=T)        # particle: the closure bound now (0: none)
         energy: wp.array(dtype=T)           # component root: sum of its members' squared speed bounds
         best_time: wp.array(dtype=T)        # component root: earliest crossing this round
         best_tie: wp.array(dtype=wp.int64)  # component root: smallest midpoint key at that time
         best_code: wp.array(dtype=wp.int64)  # component root: smallest id code at that key
-        speed_bound: wp.array(dtype=T)      # particle: |v| + |f| dt / 2m, at least its half-kicked speed
+        speed_bound: wp.array(dtype=T)      # particle: its half-kicked speed |v + f dt / 2m|, with a margin
+        fastest: wp.array(dtype=T)          # [0]: the largest speed bound of the drift (the kick, the closure)
+        far_sq: wp.array(dtype=T)           # particle: its row's largest squared bridged distance (force kernel)
         ids: wp.array(dtype=wp.int32)       # particle: its id (slot -> particle)
-        loops: wp.array(dtype=wp.int32)     # GROWING, CHANGED, PENDING
+        counted: wp.array(dtype=wp.int64)   # particle: the closure pass that last counted it into its energy
+        epoch: wp.array(dtype=wp.int64)     # [0]: closure passes ever made (never cleared)
+        loops: wp.array(dtype=wp.int32)     # GROWING, CHANGED, PENDING, SCRATCH, RAISED
         tally: wp.array(dtype=wp.int64)     # EVENTS, ROUNDS, EMPTY_ROUNDS, PASSES, CANDIDATES
 
     return WellEvents
@@ -152,21 +160,21 @@ def well_kernels(features: Features, module: str, slot_displacement, move_slot) 
     WellEvents = well_struct(features.precision)
 
     @wp.func
-    def listed(w: WellEvents, flags: wp.array(dtype=wp.int32), k: int):
+    def listed(count: wp.array(dtype=wp.int32), capacity: int, flags: wp.array(dtype=wp.int32), k: int):
         """Entries to visit: the count, or the capacity where it overflowed (flagged once)."""
-        n = w.count[0]
-        if n > w.pair_i.shape[0]:
+        n = count[0]
+        if n > capacity:
             if k == 0:
                 wp.atomic_max(flags, EVENT_OVERFLOW, n)
-            n = w.pair_i.shape[0]
+            n = capacity
         return n
 
     @wp.func
-    def may_leave(r2: T, bound: T, dt: T, p: P):
+    def may_leave(r2: T, bound: T, dt: T, dc: T):
         """Whether a pair at squared distance r2 whose relative speed is at most `bound` can
         be at d_c within the drift (beyond d_c already: yes)."""
-        reach = p.rupture_distance - bound * dt
-        return not (r2 < p.rupture_distance * p.rupture_distance and reach > T(0.0) and r2 < reach * reach)
+        reach = dc - bound * dt
+        return not (r2 < dc * dc and reach > T(0.0) and r2 < reach * reach)
 
     @wp.func
     def join(w: WellEvents, i: int):
@@ -197,23 +205,31 @@ def well_kernels(features: Features, module: str, slot_displacement, move_slot) 
                         x: wp.array(dtype=V), neighbors: wp.array2d(dtype=wp.int32),
                         bridged_slots: wp.array(dtype=wp.int32), w: WellEvents,
                         dt: T, p: P, stride: int):
-        """Every bridged pair, once, that its particles' speed bounds let reach d_c in the drift."""
+        """Every bridged pair, once, that its particles' speed bounds let reach d_c in the
+        drift. A row whose farthest bridged pair (``far_sq``, from the force kernel) stays
+        inside d_c at its particle's bound plus the fastest particle's is skipped whole."""
         k = wp.tid()
+        dc = p.rupture_distance
+        speed_bound = w.speed_bound
+        far_sq = w.far_sq
+        fastest = w.fastest[0]
         while k < active_count[0]:
             i = active[k]
-            xi = x[i]
-            for n in range(bridged_slots[i]):
-                slot = neighbors[i, n]
-                j = slot & INDEX_MASK
-                if i < j:  # once per pair (the full list holds it in both rows)
-                    dr = slot_displacement(slot, x, xi, p.length)
-                    if may_leave(wp.dot(dr, dr), w.speed_bound[i] + w.speed_bound[j], dt, p):
-                        append(w, i, j, dr)
+            bound_i = speed_bound[i]
+            if may_leave(far_sq[i], bound_i + fastest, dt, dc):
+                xi = x[i]
+                for n in range(bridged_slots[i]):
+                    slot = neighbors[i, n]
+                    j = slot & INDEX_MASK
+                    if i < j:  # once per pair (the full list holds it in both rows)
+                        dr = slot_displacement(slot, x, xi, p.length)
+                        if may_leave(wp.dot(dr, dr), bound_i + speed_bound[j], dt, dc):
+                            append(w, i, j, dr)
             k += stride
 
     @wp.func
-    def root(w: WellEvents, i: int):
-        return w.label[w.label[i]]
+    def root(label: wp.array(dtype=wp.int32), i: int):
+        return label[label[i]]
 
     @wp.kernel(module=module, enable_backward=False)
     def join_labels(w: WellEvents, flags: wp.array(dtype=wp.int32), changed: int, stride: int):
@@ -221,20 +237,21 @@ def well_kernels(features: Features, module: str, slot_displacement, move_slot) 
         label; ``loops[changed]`` if a label fell. At its fixed point each component carries
         one label, a member whose label is itself."""
         e = wp.tid()
-        count = listed(w, flags, e)
+        count = listed(w.count, w.pair_i.shape[0], flags, e)
+        label = w.label
         while e < count:
             i = w.pair_i[e]
             j = w.pair_j[e]
-            a = w.label[i]
-            b = w.label[j]
-            la = w.label[a]
-            lb = w.label[b]
+            a = label[i]
+            b = label[j]
+            la = label[a]
+            lb = label[b]
             m = wp.min(wp.min(a, b), wp.min(la, lb))
             if m < a or m < b or m < la or m < lb:
-                wp.atomic_min(w.label, i, m)
-                wp.atomic_min(w.label, j, m)
-                wp.atomic_min(w.label, a, m)
-                wp.atomic_min(w.label, b, m)
+                wp.atomic_min(label, i, m)
+                wp.atomic_min(label, j, m)
+                wp.atomic_min(label, a, m)
+                wp.atomic_min(label, b, m)
                 w.loops[changed] = 1
             e += stride
 
@@ -247,39 +264,57 @@ def well_kernels(features: Features, module: str, slot_displacement, move_slot) 
         if e == 0:
             w.loops[GROWING] = w.loops[CHANGED]
             w.loops[CHANGED] = 0
+            w.loops[RAISED] = 0
             w.tally[PASSES] = w.tally[PASSES] + wp.int64(1)
-        count = listed(w, flags, e)
+            w.epoch[0] = w.epoch[0] + wp.int64(1)
+        count = listed(w.count, w.pair_i.shape[0], flags, e)
+        bound_now = w.bound_now
+        bound_prev = w.bound_prev
         while e < count:
             i = w.pair_i[e]
             j = w.pair_j[e]
             w.energy[w.label[i]] = T(0.0)
-            w.bound_prev[i] = w.bound_now[i]
-            w.bound_prev[j] = w.bound_now[j]
+            bound_prev[i] = bound_now[i]
+            bound_prev[j] = bound_now[j]
             e += stride
 
     @wp.kernel(module=module, enable_backward=False)
     def gather_energy(w: WellEvents, flags: wp.array(dtype=wp.int32), stride: int):
-        """Each component's sum of its members' squared speed bounds (a member counted once
-        per pair it is in: an upper bound all the same)."""
+        """Each component's sum of its members' squared speed bounds, each member counted once
+        (by the entry that marks it first in this pass: the same sum to rounding)."""
         e = wp.tid()
-        count = listed(w, flags, e)
+        count = listed(w.count, w.pair_i.shape[0], flags, e)
+        speed_bound = w.speed_bound
+        epoch = w.epoch[0]
         while e < count:
-            i = w.pair_i[e]
-            j = w.pair_j[e]
-            wp.atomic_add(w.energy, w.label[i], w.speed_bound[i] * w.speed_bound[i] + w.speed_bound[j] * w.speed_bound[j])
+            for side in range(2):
+                i = w.pair_i[e]
+                if side == 1:
+                    i = w.pair_j[e]
+                if wp.atomic_max(w.counted, i, epoch) < epoch:
+                    wp.atomic_add(w.energy, w.label[i], speed_bound[i] * speed_bound[i])
             e += stride
 
     @wp.kernel(module=module, enable_backward=False)
     def raise_bounds(w: WellEvents, flags: wp.array(dtype=wp.int32), stride: int):
-        """Each member's speed bound: the root of its component's energy (never lowered)."""
+        """Each member's speed bound: the root of its component's energy (never lowered);
+        ``fastest`` raised with them, ``loops[RAISED]`` if one rose above its member's speed
+        bound and its former closure bound (else `list_more` has nothing to do)."""
         e = wp.tid()
-        count = listed(w, flags, e)
+        count = listed(w.count, w.pair_i.shape[0], flags, e)
+        bound_now = w.bound_now
+        speed_bound = w.speed_bound
         while e < count:
-            i = w.pair_i[e]
-            j = w.pair_j[e]
-            bound = wp.sqrt(w.energy[w.label[i]])
-            w.bound_now[i] = wp.max(w.bound_now[i], bound)
-            w.bound_now[j] = wp.max(w.bound_now[j], bound)
+            bound = wp.sqrt(w.energy[w.label[w.pair_i[e]]])
+            for side in range(2):
+                i = w.pair_i[e]
+                if side == 1:
+                    i = w.pair_j[e]
+                if bound > bound_now[i]:
+                    if bound > speed_bound[i]:
+                        w.loops[RAISED] = 1
+                    bound_now[i] = bound
+            wp.atomic_max(w.fastest, 0, bound)
             e += stride
 
     @wp.kernel(module=module, enable_backward=False)
@@ -287,41 +322,45 @@ def well_kernels(features: Features, module: str, slot_displacement, move_slot) 
                   neighbors: wp.array2d(dtype=wp.int32), bridged_slots: wp.array(dtype=wp.int32), w: WellEvents,
                   dt: T, p: P, stride: int):
         """The bridged pairs, once, that the raised bounds let reach d_c and the previous ones
-        did not (each pair joins once: the bounds only grow)."""
+        did not (each pair joins once: the bounds only grow); a row skipped whole as in
+        `list_candidates`, at the raised bounds. A particle's bound is the larger of its
+        speed bound and its closure bound (0 until raised: `drift_joined` clears it)."""
         k = wp.tid()
+        if w.loops[RAISED] == 0:
+            return
+        dc = p.rupture_distance
+        speed_bound = w.speed_bound
+        bound_now = w.bound_now
+        bound_prev = w.bound_prev
+        fastest = w.fastest[0]
         while k < active_count[0]:
             i = active[k]
-            xi = x[i]
-            for n in range(bridged_slots[i]):
-                slot = neighbors[i, n]
-                j = slot & INDEX_MASK
-                if i < j and (w.bound_now[i] > w.bound_prev[i] or w.bound_now[j] > w.bound_prev[j]):
-                    dr = slot_displacement(slot, x, xi, p.length)
-                    r2 = wp.dot(dr, dr)
-                    if may_leave(r2, w.bound_now[i] + w.bound_now[j], dt, p) and not may_leave(
-                            r2, w.bound_prev[i] + w.bound_prev[j], dt, p):
-                        append(w, i, j, dr)
+            now_i = wp.max(speed_bound[i], bound_now[i])
+            if may_leave(w.far_sq[i], now_i + fastest, dt, dc):
+                xi = x[i]
+                prev_i = wp.max(speed_bound[i], bound_prev[i])
+                for n in range(bridged_slots[i]):
+                    slot = neighbors[i, n]
+                    j = slot & INDEX_MASK
+                    if i < j:
+                        now_j = wp.max(speed_bound[j], bound_now[j])
+                        prev_j = wp.max(speed_bound[j], bound_prev[j])
+                        if now_i > prev_i or now_j > prev_j:
+                            dr = slot_displacement(slot, x, xi, p.length)
+                            r2 = wp.dot(dr, dr)
+                            if may_leave(r2, now_i + now_j, dt, dc) and not may_leave(r2, prev_i + prev_j, dt, dc):
+                                append(w, i, j, dr)
             k += stride
 
     @wp.func
-    def relative_velocity(w: WellEvents, v: wp.array(dtype=V), f: wp.array(dtype=V), i: int, j: int, dt: T):
-        """v_j - v_i of the pair's present straight flight in the drift."""
-        return (kicked(v, f, j, dt) + w.impulse[j]) - (kicked(v, f, i, dt) + w.impulse[i])
-
-    @wp.func
-    def crossing(w: WellEvents, v: wp.array(dtype=V), f: wp.array(dtype=V), e: int, dt: T, p: P):
-        """Entry e's next event in the drift: its time, or NEVER. From t0 = max(clock_i,
-        clock_j) the pair flies straight; beyond d_c at t0 and moving apart: t0; inside: the
-        outward root of |a + vrel (t - t0)| = d_c, if within the drift and the start-of-step
-        forces do not turn it back before (its normal speed there positive)."""
-        i = w.pair_i[e]
-        j = w.pair_j[e]
-        vrel = relative_velocity(w, v, f, i, j, dt)
-        t0 = wp.max(w.clock[i], w.clock[j])
-        a = w.start[e] + (w.shift[j] - w.shift[i]) + vrel * t0
-        dc = p.rupture_distance
-        over = wp.dot(a, a) - dc * dc
-        b = wp.dot(a, vrel)
+    def crossing(start: V, vrel: V, t0: T, force_change: V, dt: T, dc: T):
+        """A candidate's next event in the drift: its time, or NEVER. From t0 = max(clock_i,
+        clock_j) the pair flies straight, x_j - x_i = `start` + vrel (t - t0); beyond d_c at
+        t0 and moving apart: t0; inside: the outward root of |x_j - x_i| = d_c, if within
+        the drift and the start-of-step forces (``force_change`` = (f_j - f_i) / m) do not
+        turn it back before (its normal speed there positive)."""
+        over = wp.dot(start, start) - dc * dc
+        b = wp.dot(start, vrel)
         vv = wp.dot(vrel, vrel)
         s = T(NEVER)
         if over >= T(0.0):
@@ -334,36 +373,32 @@ def well_kernels(features: Features, module: str, slot_displacement, move_slot) 
             else:
                 s = t0 + (root - b) / vv
         if s <= dt:
-            point = a + vrel * (s - t0)
-            normal = point / wp.length(point)
-            vn = wp.dot(vrel + (f[j] - f[i]) * (T(INV_M) * (s - T(0.5) * dt)), normal)
-            if vn <= T(0.0):
+            point = start + vrel * (s - t0)
+            if wp.dot(vrel + force_change * (s - T(0.5) * dt), point) <= T(0.0):
                 s = T(NEVER)
         else:
             s = T(NEVER)
         return s
 
     @wp.func
-    def midpoint_key(q: V, p: P):
+    def midpoint_key(q: V, length: T):
         """The quantised (x, y) of a point, as one int64 ordered by x, then y."""
         cells = T(TIE_CELLS)
-        qx = wp.int64(wp.floor((q[0] / p.length + T(1.0)) * cells))
-        qy = wp.int64(wp.floor((q[1] / p.length + T(1.0)) * cells))
+        qx = wp.int64(wp.floor((q[0] / length + T(1.0)) * cells))
+        qy = wp.int64(wp.floor((q[1] / length + T(1.0)) * cells))
         return (qx << wp.int64(TIE_BITS + 2)) + qy
 
     @wp.func
-    def tie_key(w: WellEvents, x: wp.array(dtype=V), e: int, p: P):
+    def tie_key(xi: V, xj: V, start: V, length: T):
         """The pair's midpoint at the drift's start, seen from either particle (the smaller
         key: the same whichever is i)."""
-        i = w.pair_i[e]
-        j = w.pair_j[e]
-        half = w.start[e] * T(0.5)
-        return wp.min(midpoint_key(x[i] + half, p), midpoint_key(x[j] - half, p))
+        half = start * T(0.5)
+        return wp.min(midpoint_key(xi + half, length), midpoint_key(xj - half, length))
 
     @wp.func
-    def id_code(w: WellEvents, e: int):
-        a = wp.int64(w.ids[w.pair_i[e]])
-        b = wp.int64(w.ids[w.pair_j[e]])
+    def id_code(id_i: int, id_j: int):
+        a = wp.int64(id_i)
+        b = wp.int64(id_j)
         return (wp.min(a, b) << wp.int64(31)) + wp.max(a, b)
 
     @wp.kernel(module=module, enable_backward=False)
@@ -373,28 +408,38 @@ def well_kernels(features: Features, module: str, slot_displacement, move_slot) 
         if e == 0:
             w.loops[PENDING] = 0
             w.tally[ROUNDS] = w.tally[ROUNDS] + wp.int64(1)
-        count = listed(w, flags, e)
+        count = listed(w.count, w.pair_i.shape[0], flags, e)
+        label = w.label
         while e < count:
-            r = root(w, w.pair_i[e])
+            r = root(label, w.pair_i[e])
             w.best_time[r] = T(NEVER)
-            w.best_tie[r] = (wp.int64(1) << wp.int64(NO_KEY_BITS))
-            w.best_code[r] = (wp.int64(1) << wp.int64(NO_KEY_BITS))
+            w.best_tie[r] = wp.int64(1) << wp.int64(NO_KEY_BITS)
+            w.best_code[r] = wp.int64(1) << wp.int64(NO_KEY_BITS)
             e += stride
 
     @wp.kernel(module=module, enable_backward=False)
     def crossing_times(v: wp.array(dtype=V), f: wp.array(dtype=V), w: WellEvents, flags: wp.array(dtype=wp.int32),
                        dt: T, p: P, stride: int):
-        """Each bridged candidate's next crossing; each component's earliest."""
+        """Each bridged candidate's next crossing (`crossing`); each component's earliest."""
         e = wp.tid()
-        count = listed(w, flags, e)
+        count = listed(w.count, w.pair_i.shape[0], flags, e)
+        dc = p.rupture_distance
+        impulse = w.impulse
+        shift = w.shift
+        clock = w.clock
         while e < count:
             s = T(NEVER)
             if w.bridged[e] == 1:
-                s = crossing(w, v, f, e, dt, p)
+                i = w.pair_i[e]
+                j = w.pair_j[e]
+                vrel = (kicked(v, f, j, dt) + impulse[j]) - (kicked(v, f, i, dt) + impulse[i])
+                t0 = wp.max(clock[i], clock[j])
+                start = w.start[e] + (shift[j] - shift[i]) + vrel * t0
+                s = crossing(start, vrel, t0, (f[j] - f[i]) * T(INV_M), dt, dc)
+                if s <= dt:
+                    wp.atomic_min(w.best_time, root(w.label, i), s)
+                    w.loops[PENDING] = 1
             w.time[e] = s
-            if s <= dt:
-                wp.atomic_min(w.best_time, root(w, w.pair_i[e]), s)
-                w.loops[PENDING] = 1
             e += stride
 
     @wp.kernel(module=module, enable_backward=False)
@@ -403,22 +448,30 @@ def well_kernels(features: Features, module: str, slot_displacement, move_slot) 
         e = wp.tid()
         if e == 0 and w.loops[PENDING] == 0:
             w.tally[EMPTY_ROUNDS] = w.tally[EMPTY_ROUNDS] + wp.int64(1)
-        count = listed(w, flags, e)
+        count = listed(w.count, w.pair_i.shape[0], flags, e)
         while e < count:
-            r = root(w, w.pair_i[e])
-            if w.time[e] <= T(NEVER * 0.5) and w.time[e] == w.best_time[r]:
-                wp.atomic_min(w.best_tie, r, tie_key(w, x, e, p))
+            s = w.time[e]
+            if s <= T(NEVER * 0.5):
+                i = w.pair_i[e]
+                r = root(w.label, i)
+                if s == w.best_time[r]:
+                    wp.atomic_min(w.best_tie, r, tie_key(x[i], x[w.pair_j[e]], w.start[e], p.length))
             e += stride
 
     @wp.kernel(module=module, enable_backward=False)
     def break_codes(x: wp.array(dtype=V), w: WellEvents, flags: wp.array(dtype=wp.int32), p: P, stride: int):
         """Among those: the smallest id code (unique per pair)."""
         e = wp.tid()
-        count = listed(w, flags, e)
+        count = listed(w.count, w.pair_i.shape[0], flags, e)
         while e < count:
-            r = root(w, w.pair_i[e])
-            if w.time[e] <= T(NEVER * 0.5) and w.time[e] == w.best_time[r] and tie_key(w, x, e, p) == w.best_tie[r]:
-                wp.atomic_min(w.best_code, r, id_code(w, e))
+            s = w.time[e]
+            if s <= T(NEVER * 0.5):
+                i = w.pair_i[e]
+                j = w.pair_j[e]
+                r = root(w.label, i)
+                if s == w.best_time[r]:
+                    if tie_key(x[i], x[j], w.start[e], p.length) == w.best_tie[r]:
+                        wp.atomic_min(w.best_code, r, id_code(w.ids[i], w.ids[j]))
             e += stride
 
     @wp.func
@@ -444,42 +497,43 @@ def well_kernels(features: Features, module: str, slot_displacement, move_slot) 
         times s to its ``shift``, s to both clocks, and the work owed where a core force acts
         to the entry (`wetmd.kernels.well_events`)."""
         e = wp.tid()
-        count = listed(w, flags, e)
+        count = listed(w.count, w.pair_i.shape[0], flags, e)
         while e < count:
-            i = w.pair_i[e]
-            j = w.pair_j[e]
-            r = root(w, i)
             s = w.time[e]
-            if (s <= T(NEVER * 0.5) and s == w.best_time[r] and tie_key(w, x, e, p) == w.best_tie[r]
-                    and id_code(w, e) == w.best_code[r]):
-                vrel = relative_velocity(w, v, f, i, j, dt)
-                point = w.start[e] + (w.shift[j] - w.shift[i]) + vrel * s
-                normal = point / wp.length(point)
-                vn = wp.dot(vrel + (f[j] - f[i]) * (T(INV_M) * (s - T(0.5) * dt)), normal)
-                after = -vn
-                broke = vn * vn > p.escape_speed_sq
-                if broke:
-                    after = wp.sqrt(vn * vn - p.escape_speed_sq)
-                half = normal * ((after - vn) * T(0.5))
-                w.impulse[i] = w.impulse[i] - half
-                w.impulse[j] = w.impulse[j] + half
-                w.shift[i] = w.shift[i] + half * s
-                w.shift[j] = w.shift[j] - half * s
-                w.clock[i] = s
-                w.clock[j] = s
-                wp.atomic_add(w.tally, EVENTS, wp.int64(1))
-                # the event turns the velocities of time s; velocity Verlet's kicks weigh the
-                # forces with the kicked ones: against the trapezoid over the path flown (forces
-                # linear along it) the step gains half . [(F_j - F_i)_end - (F_j - F_i)_now] s / 2,
-                # owed back (nonzero only where a core force acts on i or j)
-                w.de[e] = w.de[e] + wp.dot(half, f[j] - f[i]) * s * T(0.5)
-                w.dv[e] = w.dv[e] + half * (T(-0.5) * s)
-                if broke:
-                    w.bridged[e] = 0
-                    ruptures[i] = ruptures[i] + wp.int64(1)
-                    unbond(neighbors, latches, bridged_slots, i, j)
-                    if wp.static(not HALF):
-                        unbond(neighbors, latches, bridged_slots, j, i)
+            if s <= T(NEVER * 0.5):
+                i = w.pair_i[e]
+                j = w.pair_j[e]
+                r = root(w.label, i)
+                if s == w.best_time[r] and tie_key(x[i], x[j], w.start[e], p.length) == w.best_tie[r] \
+                        and id_code(w.ids[i], w.ids[j]) == w.best_code[r]:
+                    vrel = (kicked(v, f, j, dt) + w.impulse[j]) - (kicked(v, f, i, dt) + w.impulse[i])
+                    point = w.start[e] + (w.shift[j] - w.shift[i]) + vrel * s
+                    normal = point / wp.length(point)
+                    vn = wp.dot(vrel + (f[j] - f[i]) * (T(INV_M) * (s - T(0.5) * dt)), normal)
+                    after = -vn
+                    broke = vn * vn > p.escape_speed_sq
+                    if broke:
+                        after = wp.sqrt(vn * vn - p.escape_speed_sq)
+                    half = normal * ((after - vn) * T(0.5))
+                    w.impulse[i] = w.impulse[i] - half
+                    w.impulse[j] = w.impulse[j] + half
+                    w.shift[i] = w.shift[i] + half * s
+                    w.shift[j] = w.shift[j] - half * s
+                    w.clock[i] = s
+                    w.clock[j] = s
+                    wp.atomic_add(w.tally, EVENTS, wp.int64(1))
+                    # the event turns the velocities of time s; velocity Verlet's kicks weigh the
+                    # forces with the kicked ones: against the trapezoid over the path flown (forces
+                    # linear along it) the step gains half . [(F_j - F_i)_end - (F_j - F_i)_now] s / 2,
+                    # owed back (nonzero only where a core force acts on i or j)
+                    w.de[e] = w.de[e] + wp.dot(half, f[j] - f[i]) * s * T(0.5)
+                    w.dv[e] = w.dv[e] + half * (T(-0.5) * s)
+                    if broke:
+                        w.bridged[e] = 0
+                        ruptures[i] = ruptures[i] + wp.int64(1)
+                        unbond(neighbors, latches, bridged_slots, i, j)
+                        if wp.static(not HALF):
+                            unbond(neighbors, latches, bridged_slots, j, i)
             e += stride
 
     return WellKernels(list_candidates, join_labels, reset_energy, gather_energy, raise_bounds, list_more,

@@ -147,16 +147,17 @@ def test_a_rupture_sends_the_next_pair_to_dc_in_the_same_step():
 
 
 class PermutedListing:
-    """A recorded launch of `list_candidates` followed by a random permutation of the step's
-    candidate list (each pair's own order kept), as CUDA's threads might have filled it."""
+    """The recorded launches that list a step's candidates, followed by a random permutation
+    of the list (each pair's own order kept), as CUDA's threads might have filled it."""
 
     def __init__(self, engine, seed):
-        self.engine, self.launch_listing = engine, engine._well_launches[0]
+        self.engine, self.listing = engine, engine._well_launches[0]
         self.rng = np.random.default_rng(seed)
         self.largest = 0
 
     def launch(self):
-        self.launch_listing.launch()
+        for launch in self.listing:
+            launch.launch()
         w = self.engine.well_events
         count = int(w.count.numpy()[0])
         self.largest = max(self.largest, count)
@@ -178,7 +179,7 @@ def test_a_permuted_event_list_gives_bit_identical_states():
         engine = MDEngine(scene, state, graph=False)
         if seed is not None:
             shuffled = PermutedListing(engine, seed)
-            engine._well_launches = (shuffled, *engine._well_launches[1:])
+            engine._well_launches = ([shuffled], *engine._well_launches[1:])
         for _ in range(20):
             engine.step_once()
         runs.append(engine.state())

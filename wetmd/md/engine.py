@@ -235,14 +235,19 @@ class MDEngine:
         def record(kernel, inputs, dim=self.n):
             return wp.launch(kernel, dim, inputs=inputs, device=self.device, record_cmd=True)
 
+        w = self.well_events
         self._kick_drift = record(k.kick_drift, [self.x, self.v, self.f, nl.x_ref, self.dt, nl.rebuild_flag,
-                                                 self.params])
-        self._kick = record(k.kick, [self.v, self.f, self.paid, self.well_events, self.dt])
+                                                 self.params, w.label])
+        self._kick = record(k.kick, [self.v, self.f, self.paid, w.speed_bound, w.fastest, self.dt,
+                                     self._force_threads], dim=self._force_threads)
+        self._bound_launch = None if k.well_drift is None else record(
+            k.well_drift.bound_speeds, [self.v, self.f, w.speed_bound, w.fastest, self.dt])
         force_inputs = [
             nl.active, nl.active_count, self.x, nl.neighbors, nl.neighbor_count, bt.bridged_slots, bt.bridges_now,
             nl.latches, self.f, self.potential, self.ruptures, self.overlap, self.params, self.v, self.event_i,
             self.event_j, self.event_de, self.event_dv, self.event_count, self.contact_i, self.contact_j,
-            self.contact_r, self.contact_scale, self.contact_count, self.shift, self.dt, self._force_threads,
+            self.contact_r, self.contact_scale, self.contact_count, self.shift, self.well_events.far_sq, self.dt,
+            self._force_threads,
         ]
         self._force_launch = record(k.forces, force_inputs, dim=self._force_threads)
         self._energy_launch = record(k.forces_and_energy, force_inputs, dim=self._force_threads)
@@ -265,8 +270,7 @@ class MDEngine:
             *then_cleared(self.contact_count)]
         nl.record_build()
         self._clear_idle = record(k.clear_idle, [nl.reach_count, self.f, self.potential])
-        self._bound_launch = None if k.bound_speeds is None else record(k.bound_speeds,
-                                                                          [self.v, self.f, self.well_events, self.dt])
+
 
     def _well_buffers(self, struct, T, V):
         """The well's event buffers (`wetmd.kernels.well_events.well_struct`): over the event
@@ -287,9 +291,12 @@ class MDEngine:
         w.shift = self.shift
         w.clock = wp.zeros(n, dtype=T, device=dev)
         w.label = wp.full(n, -1, dtype=wp.int32, device=dev)
-        for name in ("bound_prev", "bound_now", "energy", "best_time", "speed_bound"):
+        for name in ("bound_prev", "bound_now", "energy", "best_time", "speed_bound", "far_sq"):
             setattr(w, name, wp.zeros(n, dtype=T, device=dev))
+        w.fastest = wp.zeros(1, dtype=T, device=dev)
         w.best_tie = wp.zeros(n, dtype=wp.int64, device=dev)
+        w.counted = wp.zeros(n, dtype=wp.int64, device=dev)
+        w.epoch = wp.zeros(1, dtype=wp.int64, device=dev)
         w.best_code = wp.zeros(n, dtype=wp.int64, device=dev)
         w.ids = self.ids
         w.loops = wp.zeros(LOOP_FLAGS, dtype=wp.int32, device=dev)
@@ -316,8 +323,10 @@ class MDEngine:
                   record(k.well.break_codes, [self.x, w, self.flags, self.params, threads], dim=threads),
                   record(k.well.apply_events, [self.x, self.v, self.f, w, nl.neighbors, bt.bridged_slots, nl.latches,
                                                self.ruptures, self.flags, self.dt, self.params, threads], dim=threads)]
-        drift = record(k.drift, [self.x, self.v, self.f, w, nl.x_ref, self.dt, nl.rebuild_flag, self.params])
-        return record(k.well.list_candidates, rows, dim=threads), closure, rounds, drift
+        drift = record(k.well_drift.drift_joined, [self.x, self.v, self.f, w, nl.x_ref, self.dt, nl.rebuild_flag,
+                                                   self.params, threads], dim=threads)
+        self._clear_shifts = record(k.well_drift.clear_shifts, [w, threads], dim=threads)
+        return [record(k.well.list_candidates, rows, dim=threads)], closure, rounds, drift
 
     def _rebuild_on_device(self, forced: bool = False, collect: bool = True) -> None:
         """The list rebuild (`NeighborList.rebuild_on_device`), then zero force and energy
@@ -341,7 +350,13 @@ class MDEngine:
         contacts (a restored run finds its contacts as the run it continues left them)."""
         self.contact_count.zero_()
         self._energy_launch.launch()
-        if self._bound_launch is not None:  # a read-out may follow a reorder or a change of dt
+        self._bound_speeds()
+
+    def _bound_speeds(self) -> None:
+        """The well law's speed bounds for the next drift, outside a step (the closing kick
+        writes them in a step): after a read-out, a reorder or a change of dt."""
+        if self._bound_launch is not None:
+            self.well_events.fastest.zero_()
             self._bound_launch.launch()
 
     def _kick_and_drift(self) -> None:
@@ -352,9 +367,11 @@ class MDEngine:
             self._kick_drift.launch()
         else:
             listing, closure, rounds, drift = self._well_launches
-            listing.launch()
+            for launch in listing:
+                launch.launch()
             self.wp.capture_while(self._growing, lambda: [launch.launch() for launch in closure])
             self.wp.capture_while(self._pending, lambda: [launch.launch() for launch in rounds])
+            self._kick_drift.launch()  # the particles no candidate pair holds
             drift.launch()
         for launch in self._exit_launches:
             launch.launch()
@@ -376,6 +393,8 @@ class MDEngine:
     def _close_step(self) -> None:
         """The closing half kick; in a wet gas, the missed work of the step's crossings owed
         before it (`wetmd.kernels.forces.payment_kernels`), which it pays."""
+        if self._well_launches is not None:
+            self._clear_shifts.launch()
         for launch in self._jump_launches:
             launch.launch()
         self._kick.launch()
@@ -480,6 +499,7 @@ class MDEngine:
         fill_params(self.model, into=self.params)  # the one value the list, the table and the launches hold
         self._graph = None
         self._record()
+        self._bound_speeds()  # they grow with dt
 
     def synchronize(self) -> None:
         """Rebuild the neighbour list and recompute the forces at the present positions.
