@@ -3,9 +3,10 @@
 One module per concept: `params` (the launch parameters), `geometry` (the minimum
 image, and the neighbour slot that keeps a pair's image), `forces` (force laws and the
 force kernel, which carries the bridge state in the order of the list rows: bridged
-pairs first), `integrator` (velocity Verlet), `well_events` (the square well's events at d_c), `neighbors` (rebuild plan, wrap into the
-box, Verlet list, reorder), `bridges` (the bridge table that carries bridges through
-rebuilds); this module puts one feature set's kernels together into one Warp module.
+pairs first), `integrator` (velocity Verlet), `well_events` (the square well's events at
+d_c, in time order), `neighbors` (rebuild plan, wrap into the box, Verlet list,
+reorder), `bridges` (the bridge table that carries bridges through rebuilds); this
+module puts one feature set's kernels together into one Warp module.
 Three layers (as in Newton's and jax-md's soft-sphere code): `@wp.func` force laws on scalars,
 `@wp.kernel` loops over particles and their neighbours, and the host launchers in
 `wetmd.md`, the only callers: `neighbors.NeighborList` (the list kernels and the

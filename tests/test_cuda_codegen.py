@@ -63,16 +63,17 @@ def test_kernels_compile_to_ptx(features, arch, ptx_folder):
 
     wp = init_warp()
     built = build_kernels(features)
-    kernels = {field.name: getattr(built, field.name) for field in fields(built) if field.name != "well"}
-    if built.well is not None:
-        kernels.update((field.name, getattr(built.well, field.name)) for field in fields(built.well))
+    groups = ("well", "well_drift")  # the well law's named groups of kernels
+    kernels = {field.name: getattr(built, field.name) for field in fields(built) if field.name not in groups}
+    for group in (getattr(built, name) for name in groups if getattr(built, name) is not None):
+        kernels.update((field.name, getattr(group, field.name)) for field in fields(group))
     names = [name for name, kernel in kernels.items() if kernel is not None]
     from wetmd.kernels.bridge_laws import law
 
     # a wet gas: the missed work (apply_jumps, rename_events, clear_count); the laws without
-    # force jumps: the contacts' ends (settle_exits); the well: drift, the speed bounds and
-    # its 11 event kernels
-    extra = 0 if not features.wet else 3 + int(not law(features.law).JUMPS) + 13 * (features.law == "well")
+    # force jumps: the contacts' ends (settle_exits); the well: its 11 event kernels and the
+    # 3 of its drift (drift_joined, clear_shifts, bound_speeds)
+    extra = 0 if not features.wet else 3 + int(not law(features.law).JUMPS) + 14 * (features.law == "well")
     assert len(names) == 13 + extra
     module = kernels["forces"].module
     assert all(kernels[name].module is module for name in names)  # one module per variant

@@ -103,6 +103,7 @@ def md_throughput(sizes, steps: int = 400, repeats: int = 3, precision: str = "f
     `repeats` blocks of `block_steps` steps); the clustered regime runs at the size nearest
     to each N that tiles its reference (`reference` particles, default 1024)."""
     from .md import MDEngine
+    from .md.engine import EAGER_STEPS, GRAPH_STEPS
 
     rows = []
     for regime, n in [(regime, n) for regime in regimes for n in sizes]:
@@ -112,7 +113,8 @@ def md_throughput(sizes, steps: int = 400, repeats: int = 3, precision: str = "f
                 continue
             scene, state = regime_start(n, variant, regime, precision, device, reference, announce)
             engine = MDEngine(scene, state)  # at the stiffness a run from this state takes
-            engine.advance_to(engine.time + 64 * engine.dt)  # compiled, graphs captured, caches warm
+            # compiled, past the eager start, graphs captured, caches warm
+            engine.advance_to(engine.time + (EAGER_STEPS + 2 * GRAPH_STEPS) * engine.dt)
             engines[variant] = engine
         n = scene.n_particles
         steps_n = block_steps(n, steps, particle_steps)

@@ -121,23 +121,25 @@ def cascade(scene, u, times):
     return line_state(scene, [0.0, x1, x2, x3], [0.0, u, 0.0, 0.0], [(0, 1), (0, 2), (2, 3)])
 
 
-def test_an_event_sends_the_next_pair_to_dc_in_the_same_step():
+@pytest.mark.parametrize("film", ["thin", "thick"])
+def test_an_event_sends_the_next_pair_to_dc_in_the_same_step(film):
     """u = 1.5: (0, 1) is reflected at 0.1 of the step (0 takes u, 1 stops), which sends
     (0, 2) to d_c at 0.4 (reflected: 2 takes u, 0 stops), which sends (2, 3) to d_c at 0.7
     (3 takes u). Pairs (0, 2) and (2, 3) are at rest at the step's start: only the first
     event brings them to d_c in this step. Every bridge holds; 3 ends moving at u."""
-    scene = well_scene(4)
+    scene = well_scene(4, film)
     md, ed = both_engines(scene, cascade(scene, 1.5, [0.1, 0.4, 0.7]), STEP + 1)
     np.testing.assert_allclose(md.velocities[:, 0], [0.0, 0.0, 0.0, 1.5], rtol=0, atol=1e-12)
     assert md.bridges.tolist() == [[0, 1], [0, 2], [2, 3]] and md.ruptures == 0
     assert_same_outcome(md, ed)
 
 
-def test_a_rupture_sends_the_next_pair_to_dc_in_the_same_step():
+@pytest.mark.parametrize("film", ["thin", "thick"])
+def test_a_rupture_sends_the_next_pair_to_dc_in_the_same_step(film):
     """u = 3: (0, 1) ruptures at 0.1 of the step, leaving at 5^(1/2): 0 takes (3 - 5^(1/2)) /
     2 = 0.382, 1 keeps 3 - 0.382; pair (0, 2), placed for a partner leaving at u, now
     separates at 0.382 only and still reaches d_c in the step; reflected, 2 takes 0.382."""
-    scene = well_scene(4)
+    scene = well_scene(4, film)
     state = cascade(scene, 3.0, [0.1, 0.15, 0.9])
     md, ed = both_engines(scene, state, STEP + 1)
     kick = (3.0 - np.sqrt(5.0)) / 2

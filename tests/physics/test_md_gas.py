@@ -175,14 +175,14 @@ def test_device_resident_blocks_repeat_the_eager_steps_bit_for_bit(film, law, bo
     reorder copied back) and the eager step with its host reads give the same trajectory,
     bridges, ruptures and rebuild count to the last bit, across several blocks, rebuilds and
     reorders; a step count that is not a multiple of the block ends with eager steps."""
-    from wetmd.md.engine import GRAPH_STEPS
+    from wetmd.md.engine import EAGER_STEPS, GRAPH_STEPS
 
     scene = Scene.from_dict({"system": {"n_particles": 400, "volume_fraction": 0.05, "boundaries": boundaries},
                              "capillary": {"film": film}, "md": {"force_law": law}})
     scene = md_scene(scene)  # dt = t_c / 30 for every law: the same motion per step, so several rebuilds
     state = initial_state(scene)
     graph, eager = MDEngine(scene, state, graph=True), MDEngine(scene, state, graph=False)
-    steps = 40 * GRAPH_STEPS + 7
+    steps = EAGER_STEPS + 40 * GRAPH_STEPS + 7
     graph.advance_to(steps * graph.dt)
     for _ in range(steps):
         eager.step_once()

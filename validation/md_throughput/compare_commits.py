@@ -50,7 +50,7 @@ if per_time and hasattr(engine, "adapt"):  # a revision that set the core's leve
     engine.adapt(state.temperature())
 steps = max(10, round(particle_steps / n))
 span = steps * MDEngine(scene, state).dt  # the same simulated time for both revisions: that of the T0 step
-engine.advance_to(engine.time + steps * engine.dt)  # warm-up (and graph capture, where there is one)
+engine.advance_to(engine.time + max(steps, 320) * engine.dt)  # warm-up, past the eager start, graph captured
 rates = []
 for _ in range(3):
     start = time.perf_counter()

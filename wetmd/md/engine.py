@@ -14,9 +14,10 @@ One velocity-Verlet step, in this order:
 
 1. ``kick_drift``: v += F dt/2m, x += v dt, elastic walls; sets the device flag
    ``rebuild`` if a particle moved more than half the skin since the last build. With
-   the well law its events at d_c first (`wetmd.kernels.well_events`: the candidates, closed
-   under what events can do, then rounds of each component's earliest event, from the
-   velocities the kick will give), then ``drift`` (the kick and the flight the
+   the well law its events at d_c first (`wetmd.kernels.well_events`: the candidates,
+   closed under what events can do, then rounds of each group's earliest event, from the
+   velocities the kick will give, in time order); ``kick_drift`` then moves the particles
+   no candidate pair holds and ``drift_joined`` the others (the kick and the flight the
    event-driven engine makes). In a wet gas whose law has no force
    jumps, ``settle_exits`` then lists the contacts the drift ended, with their missed work;
 2. if that flag is set: `plan_rebuild` counts the rebuild and decides the reorder (every
@@ -29,12 +30,14 @@ One velocity-Verlet step, in this order:
    bridge state of each list slot updated in place), the contacts that began and the
    crossings of a force jump, with their missed work; the potential energy only where
    it is read (``forces_and_energy``, at samples);
-4. in a wet gas ``apply_jumps`` (the step's missed work, `wetmd.kernels.forces.payment_kernels`),
-   then ``kick``: v += F dt/2m and the payments.
+4. with the well law ``clear_shifts`` (the events' position shifts, read by step 3); in a
+   wet gas ``apply_jumps`` (the step's missed work, `wetmd.kernels.forces.payment_kernels`),
+   then ``kick``: v += F dt/2m and the payments (with the well law also the next drift's
+   speed bounds).
 
 Two ways to run it, bit for bit the same trajectory: **eager** (`step_once`: recorded
 launches and one host read of the rebuild flag per step) and **device-resident**
-(`advance_to` with ``graph=True``, the default: blocks of `GRAPH_STEPS` steps captured
+(`advance_to` with ``graph=True``, the default, after `EAGER_STEPS` eager steps: blocks of `GRAPH_STEPS` steps captured
 once as a Warp graph, the rebuild under ``wp.capture_if``, no host read until the
 sample). The force kernel reads the count of particles with neighbours on the device
 (a grid-stride loop), so neither path reads it on the host. A host read per step would
@@ -77,6 +80,10 @@ PAIRS_PER_PARTICLE = 6
 most 12 others."""
 GRAPH_STEPS = 32
 """Steps per captured graph."""
+EAGER_STEPS = 8 * GRAPH_STEPS
+"""Steps an engine takes eagerly after its launches are recorded (at its start and at each
+change of the core's level) before it captures a graph: a capture costs about a
+millisecond per launch on the CPU, more than a short run gains from it."""
 ADAPT_STEPS = 1024
 """Steps between two looks of the adaptive core's rule (`MDEngine._adapt`): the engine's own
 clock, counted from its start, so that the trajectory does not depend on the sampling."""
@@ -231,6 +238,7 @@ class MDEngine:
         grid-stride loop): N threads on CUDA, one on the CPU, where threads run one after
         the other and each empty one would cost a call."""
         wp, k, nl, bt = self.wp, self.kernels, self.neighbor_list, self.bridge_table
+        self._recorded_at = self.steps_taken
 
         def record(kernel, inputs, dim=self.n):
             return wp.launch(kernel, dim, inputs=inputs, device=self.device, record_cmd=True)
@@ -444,6 +452,8 @@ class MDEngine:
             tick = (self.steps_taken // ADAPT_STEPS + 1) * ADAPT_STEPS
             stop = min(target, tick)
             blocks = self.graph and self._phase_time is None
+            while blocks and self.steps_taken < min(stop, self._recorded_at + EAGER_STEPS):
+                self.step_once()
             # eager steps only to reach a multiple of GRAPH_STEPS (which divides ADAPT_STEPS), so
             # that the blocks end on the rule's ticks: the same steps either way, bit for bit
             while blocks and self.steps_taken < stop and self.steps_taken % GRAPH_STEPS:
