@@ -7,6 +7,8 @@ and in Warp, are one module each in `wetmd.kernels.bridge_laws`; `wetmd.kernels.
 builds the bridge potential on them.
 """
 
+from functools import lru_cache
+
 import warp as wp
 
 from ..units import DIAMETER, MASS, REDUCED_MASS
@@ -38,6 +40,23 @@ def slot_funcs(WET: bool):
         return wp.where(bond, nb + 1, nb - 1)
 
     return move_slot
+
+
+@lru_cache(maxsize=None)
+def listed_func():
+    """`listed` as a `@wp.func`: the entries of a list to visit, its count or, where it
+    overflowed, its capacity (``flags[EVENT_OVERFLOW]`` raised once, by thread 0)."""
+
+    @wp.func
+    def listed(count: wp.array(dtype=wp.int32), capacity: int, flags: wp.array(dtype=wp.int32), k: int):
+        n = count[0]
+        if n > capacity:
+            if k == 0:
+                wp.atomic_max(flags, EVENT_OVERFLOW, n)
+            n = capacity
+        return n
+
+    return listed
 
 
 def has_jumps(features: Features) -> bool:
@@ -506,16 +525,7 @@ def payment_kernels(features: Features, module: str, minimum_image):
     D = DIAMETER
     *_, jump_work, pay_work = _pair_funcs(features)
     list_work = _list_func(features)
-
-    @wp.func
-    def listed(count: wp.array(dtype=wp.int32), capacity: int, flags: wp.array(dtype=wp.int32), k: int):
-        """The entries of a list to visit: its count, or its capacity where it overflowed (flagged once)."""
-        n = count[0]
-        if n > capacity:
-            if k == 0:
-                wp.atomic_max(flags, EVENT_OVERFLOW, n)
-            n = capacity
-        return n
+    listed = listed_func()
 
     @wp.kernel(module=module, enable_backward=False)
     def apply_jumps(event_i: wp.array(dtype=wp.int32), event_j: wp.array(dtype=wp.int32),

@@ -43,7 +43,7 @@ from functools import lru_cache
 from .bridges import bridge_kernels
 from .features import Features
 from .flags import FLAG_COUNT, flag_error
-from .forces import forces_kernel, idle_kernel, payment_kernels, slot_funcs
+from .forces import forces_kernel, idle_kernel, listed_func, payment_kernels, slot_funcs
 from .geometry import geometry_funcs
 from .integrator import integrator_kernels
 from .neighbors import REBUILDS, SINCE_SORT, SORT_INTERVAL, neighbor_kernels
@@ -95,7 +95,8 @@ def build_kernels(features: Features) -> Kernels:
     forces_and_energy = forces_kernel(features, module, slot_displacement, with_energy=True)
     collect_bridges, remap_bridges = bridge_kernels(features, module)
     well = features.wet and features.law == "well"
-    well_events = well_kernels(features, module, slot_displacement, slot_funcs(features.wet)) if well else None
+    well_events = well_kernels(features, module, slot_displacement, slot_funcs(features.wet),
+                               listed_func()) if well else None
     clear_idle = idle_kernel(features, module)
     apply_jumps, settle_exits, rename_events, clear_count = payment_kernels(features, module, minimum_image) \
         if features.wet else (None, None, None, None)  # every wet law pays: at its jumps or its contacts

@@ -58,7 +58,6 @@ import warp as wp
 
 from ..units import MASS
 from .features import Features
-from .flags import EVENT_OVERFLOW
 from .geometry import INDEX_MASK
 from .params import kernel_types, scalar_type, vector_type
 
@@ -145,8 +144,9 @@ class WellKernels:
         return (self.reset_energy, self.gather_energy, self.raise_bounds, self.list_more)
 
 
-def well_kernels(features: Features, module: str, slot_displacement, move_slot) -> WellKernels:
-    """The well law's event kernels of `features`, in Warp module `module`."""
+def well_kernels(features: Features, module: str, slot_displacement, move_slot, listed) -> WellKernels:
+    """The well law's event kernels of `features`, in Warp module `module`; `listed` is the
+    lists' bound with its overflow flag (`wetmd.kernels.forces.listed_func`)."""
     T, V, P = kernel_types(features.precision)
     HALF = features.layout == "half"
     HALF_DT_OVER_M = 0.5 / MASS
@@ -158,16 +158,6 @@ def well_kernels(features: Features, module: str, slot_displacement, move_slot) 
         return v[i] + f[i] * (T(HALF_DT_OVER_M) * dt)
 
     WellEvents = well_struct(features.precision)
-
-    @wp.func
-    def listed(count: wp.array(dtype=wp.int32), capacity: int, flags: wp.array(dtype=wp.int32), k: int):
-        """Entries to visit: the count, or the capacity where it overflowed (flagged once)."""
-        n = count[0]
-        if n > capacity:
-            if k == 0:
-                wp.atomic_max(flags, EVENT_OVERFLOW, n)
-            n = capacity
-        return n
 
     @wp.func
     def may_leave(r2: T, bound: T, dt: T, dc: T):
@@ -458,20 +448,29 @@ def well_kernels(features: Features, module: str, slot_displacement, move_slot) 
                     wp.atomic_min(w.best_tie, r, tie_key(x[i], x[w.pair_j[e]], w.start[e], p.length))
             e += stride
 
+    @wp.func
+    def at_best_tie(x: wp.array(dtype=V), pair_i: wp.array(dtype=wp.int32), pair_j: wp.array(dtype=wp.int32),
+                    start: wp.array(dtype=V), time: wp.array(dtype=T), label: wp.array(dtype=wp.int32),
+                    best_time: wp.array(dtype=T), best_tie: wp.array(dtype=wp.int64), e: int, length: T):
+        """Whether entry e has an event at its component's earliest time with its smallest
+        midpoint key (`break_ties` done)."""
+        s = time[e]
+        if s > T(NEVER * 0.5):
+            return False
+        i = pair_i[e]
+        r = root(label, i)
+        return s == best_time[r] and tie_key(x[i], x[pair_j[e]], start[e], length) == best_tie[r]
+
     @wp.kernel(module=module, enable_backward=False)
     def break_codes(x: wp.array(dtype=V), w: WellEvents, flags: wp.array(dtype=wp.int32), p: P, stride: int):
         """Among those: the smallest id code (unique per pair)."""
         e = wp.tid()
         count = listed(w.count, w.pair_i.shape[0], flags, e)
         while e < count:
-            s = w.time[e]
-            if s <= T(NEVER * 0.5):
+            if at_best_tie(x, w.pair_i, w.pair_j, w.start, w.time, w.label, w.best_time, w.best_tie, e, p.length):
                 i = w.pair_i[e]
                 j = w.pair_j[e]
-                r = root(w.label, i)
-                if s == w.best_time[r]:
-                    if tie_key(x[i], x[j], w.start[e], p.length) == w.best_tie[r]:
-                        wp.atomic_min(w.best_code, r, id_code(w.ids[i], w.ids[j]))
+                wp.atomic_min(w.best_code, root(w.label, i), id_code(w.ids[i], w.ids[j]))
             e += stride
 
     @wp.func
@@ -499,13 +498,11 @@ def well_kernels(features: Features, module: str, slot_displacement, move_slot) 
         e = wp.tid()
         count = listed(w.count, w.pair_i.shape[0], flags, e)
         while e < count:
-            s = w.time[e]
-            if s <= T(NEVER * 0.5):
-                i = w.pair_i[e]
-                j = w.pair_j[e]
-                r = root(w.label, i)
-                if s == w.best_time[r] and tie_key(x[i], x[j], w.start[e], p.length) == w.best_tie[r] \
-                        and id_code(w.ids[i], w.ids[j]) == w.best_code[r]:
+            i = w.pair_i[e]
+            j = w.pair_j[e]
+            if at_best_tie(x, w.pair_i, w.pair_j, w.start, w.time, w.label, w.best_time, w.best_tie, e, p.length):
+                if id_code(w.ids[i], w.ids[j]) == w.best_code[root(w.label, i)]:
+                    s = w.time[e]
                     vrel = (kicked(v, f, j, dt) + w.impulse[j]) - (kicked(v, f, i, dt) + w.impulse[i])
                     point = w.start[e] + (w.shift[j] - w.shift[i]) + vrel * s
                     normal = point / wp.length(point)

@@ -612,7 +612,13 @@ class MDEngine:
         """The well law's events at d_c since the engine began (or the last `clear`): events
         applied, rounds that applied one, steps with candidates, closure passes, candidates
         listed (`wetmd.kernels.well_events`; all 0 for the other laws). A host read."""
-        from ..kernels.well_events import CANDIDATES, EMPTY_ROUNDS, EVENTS, PASSES, ROUNDS
+        from ..kernels.well_events import (
+            CANDIDATES,
+            EMPTY_ROUNDS,
+            EVENTS,
+            PASSES,
+            ROUNDS,
+        )
 
         counts = self.well_events.tally.numpy() if self.kernels.well is not None else np.zeros(5, dtype=np.int64)
         if clear and self.kernels.well is not None:
