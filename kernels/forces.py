@@ -332,7 +332,9 @@ def forces_kernel(features: Features, module: str, slot_displacement, with_energ
 
         The well law (no bridge force): its events at d_c are found and applied before
         the drift (`wetmd.kernels.well_events`, which also ruptures its bridges); here a
-        bridged pair stays bridged at any distance.
+        bridged pair stays bridged at any distance, and ``far_sq[i]`` takes the largest
+        squared distance of row i's bridged pairs [d^2] (the next step's listing skips a
+        row whose pairs all stay inside d_c; unread for the other laws).
 
         The laws whose force jumps (`JUMPS`: where a bridge forms or ruptures, and at the
         thick film's formation distance; at contact the core's slope jumps and a thin-film
