@@ -207,8 +207,8 @@ class MDEngine:
         # what a step owes to the closing half kick (a dry gas owes nothing: one slot, unread)
         self.paid = wp.zeros(self.n if self.kernels.apply_jumps is not None else 1, dtype=V, device=dev)
         # the well law's shift of each particle in the step's drift (`wetmd.kernels.well_events`), read by
-        # the force kernel and cleared by the closing kick: a reorder between them moves it (zero for the
-        # other laws)
+        # the force kernel and cleared after it (`clear_shifts`): a reorder between them moves it (zero for
+        # the other laws)
         self.shift = wp.zeros(self.n, dtype=V, device=dev)
         self.ids = wp.array(np.arange(self.n, dtype=np.int32), dtype=wp.int32, device=dev)
         self.well_events = self._well_buffers(well_struct(self.model.precision), T, V)
@@ -282,7 +282,8 @@ class MDEngine:
 
     def _well_buffers(self, struct, T, V):
         """The well's event buffers (`wetmd.kernels.well_events.well_struct`): over the event
-        list and per particle; one-slot stubs for the other laws, whose kick takes them unread."""
+        list and per particle; one-slot stubs for the other laws, whose kick and drift take
+        some of them unread."""
         from ..kernels.well_events import GROWING, LOOP_FLAGS, PENDING, TALLIES
 
         wp, dev = self.wp, self.device
@@ -313,7 +314,9 @@ class MDEngine:
         return w
 
     def _record_well(self, record):
-        """The well's recorded launches: (the candidates, the closure pass, one round, the drift)."""
+        """The well's recorded launches: (the candidates' listing, the closure pass, one round,
+        the drift of the candidates' particles), each but the last a list in order; and
+        ``_clear_shifts``."""
         from ..kernels.well_events import CHANGED, JOINS_PER_PASS, SCRATCH
 
         k, nl, bt, w, threads = self.kernels, self.neighbor_list, self.bridge_table, self.well_events, \
