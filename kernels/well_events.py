@@ -343,12 +343,25 @@ def well_kernels(features: Features, module: str, slot_displacement, move_slot, 
             k += stride
 
     @wp.func
-    def crossing(start: V, vrel: V, t0: T, force_change: V, dt: T, dc: T):
+    def relative_velocity(v: wp.array(dtype=V), f: wp.array(dtype=V), impulse: wp.array(dtype=V), i: int, j: int,
+                          dt: T):
+        """v_j - v_i of the pair's present straight flight in the drift: the half-kicked
+        velocities and the step's events so far."""
+        return (kicked(v, f, j, dt) + impulse[j]) - (kicked(v, f, i, dt) + impulse[i])
+
+    @wp.func
+    def carried(vrel: V, fi: V, fj: V, s: T, dt: T):
+        """The relative velocity at time s into the drift: the half-kicked velocities are the
+        step's at its middle; the start-of-step forces f_i, f_j carry them back or on to s."""
+        return vrel + (fj - fi) * (T(INV_M) * (s - T(0.5) * dt))
+
+    @wp.func
+    def crossing(start: V, vrel: V, t0: T, fi: V, fj: V, dt: T, dc: T):
         """A candidate's next event in the drift: its time, or NEVER. From t0 = max(clock_i,
         clock_j) the pair flies straight, x_j - x_i = `start` + vrel (t - t0); beyond d_c at
         t0 and moving apart: t0; inside: the outward root of |x_j - x_i| = d_c, if within
-        the drift and the start-of-step forces (``force_change`` = (f_j - f_i) / m) do not
-        turn it back before (its normal speed there positive)."""
+        the drift and the start-of-step forces do not turn it back before (its normal speed
+        there, `carried`, positive)."""
         over = wp.dot(start, start) - dc * dc
         b = wp.dot(start, vrel)
         vv = wp.dot(vrel, vrel)
@@ -364,7 +377,7 @@ def well_kernels(features: Features, module: str, slot_displacement, move_slot, 
                 s = t0 + (root - b) / vv
         if s <= dt:
             point = start + vrel * (s - t0)
-            if wp.dot(vrel + force_change * (s - T(0.5) * dt), point) <= T(0.0):
+            if wp.dot(carried(vrel, fi, fj, s, dt), point) <= T(0.0):
                 s = T(NEVER)
         else:
             s = T(NEVER)
@@ -422,10 +435,10 @@ def well_kernels(features: Features, module: str, slot_displacement, move_slot, 
             if w.bridged[e] == 1:
                 i = w.pair_i[e]
                 j = w.pair_j[e]
-                vrel = (kicked(v, f, j, dt) + impulse[j]) - (kicked(v, f, i, dt) + impulse[i])
+                vrel = relative_velocity(v, f, impulse, i, j, dt)
                 t0 = wp.max(clock[i], clock[j])
                 start = w.start[e] + (shift[j] - shift[i]) + vrel * t0
-                s = crossing(start, vrel, t0, (f[j] - f[i]) * T(INV_M), dt, dc)
+                s = crossing(start, vrel, t0, f[i], f[j], dt, dc)
                 if s <= dt:
                     wp.atomic_min(w.best_time, root(w.label, i), s)
                     w.loops[PENDING] = 1
@@ -503,10 +516,10 @@ def well_kernels(features: Features, module: str, slot_displacement, move_slot, 
             if at_best_tie(x, w.pair_i, w.pair_j, w.start, w.time, w.label, w.best_time, w.best_tie, e, p.length):
                 if id_code(w.ids[i], w.ids[j]) == w.best_code[root(w.label, i)]:
                     s = w.time[e]
-                    vrel = (kicked(v, f, j, dt) + w.impulse[j]) - (kicked(v, f, i, dt) + w.impulse[i])
+                    vrel = relative_velocity(v, f, w.impulse, i, j, dt)
                     point = w.start[e] + (w.shift[j] - w.shift[i]) + vrel * s
                     normal = point / wp.length(point)
-                    vn = wp.dot(vrel + (f[j] - f[i]) * (T(INV_M) * (s - T(0.5) * dt)), normal)
+                    vn = wp.dot(carried(vrel, f[i], f[j], s, dt), normal)
                     after = -vn
                     broke = vn * vn > p.escape_speed_sq
                     if broke:

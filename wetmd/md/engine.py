@@ -623,8 +623,8 @@ class MDEngine:
             ROUNDS,
         )
 
-        counts = self.well_events.tally.numpy() if self.kernels.well is not None else np.zeros(5, dtype=np.int64)
-        if clear and self.kernels.well is not None:
+        counts = self.well_events.tally.numpy()  # the other laws' stub stays zero
+        if clear:
             self.well_events.tally.zero_()
         return {"events": int(counts[EVENTS]), "rounds": int(counts[ROUNDS] - counts[EMPTY_ROUNDS]),
                 "steps_with_candidates": int(counts[EMPTY_ROUNDS]), "closure_passes": int(counts[PASSES]),
