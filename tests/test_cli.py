@@ -27,7 +27,8 @@ def test_run_writes_file_and_summary(tmp_path, capsys, engine):
     out = tmp_path / f"{engine}.h5md"
     assert main(["run", "--engine", engine, "--out", str(out), *SMALL]) == 0
     captured = capsys.readouterr()
-    assert f"output written to {out}" in captured.out and "T / T0 =" in captured.out
+    assert f"output written to {out}" in captured.out and "T / T0 =" in captured.out and "(T0 = 45 dE)" in captured.out
+    assert "energy drift over the last 0.02 t0" in captured.out and "note:" not in captured.out  # a 0.02 t0 run
     assert "energy balance" in captured.out and "tau/s" in captured.err  # the progress bar's fixed unit
     with RunFile(out) as run:
         time, temperature = run.observable("temperature")
@@ -154,11 +155,59 @@ def test_md_from_an_event_driven_snapshot_points_to_match_temperature(tmp_path, 
         assert ("--match-temperature starts it at the snapshot's temperature" in capsys.readouterr().out) == hint
 
 
-def test_continuation_must_start_before_the_end(tmp_path, runs_to_continue, capsys):
-    assert main(["run", "--engine", "ed", "--out", str(tmp_path / "x.h5md"), "--initial",
-                 str(runs_to_continue["ed"]), "--initial-snapshot", "-1", *SMALL]) == 2
-    assert not (tmp_path / "x.h5md").exists()
-    assert "at or after the run's end run.t_end = 0.02 t0" in capsys.readouterr().err
+def test_continuation_must_start_before_the_end(tmp_path, runs_to_continue, capsys, monkeypatch):
+    """Refused before any work (the snapshot is not even made fit, the MD not relaxed for
+    --match-temperature), with the run.t_end that would run it."""
+    import wetmd.initial
+
+    def no_work(*args, **kwargs):
+        raise AssertionError("the state was prepared for a run that is refused")
+
+    monkeypatch.setattr(wetmd.initial, "snapshot_state", no_work)
+    for engine, extra in (("ed", []), ("md", ["--match-temperature"])):
+        assert main(["run", "--engine", engine, "--out", str(tmp_path / "x.h5md"), "--initial",
+                     str(runs_to_continue["ed"]), "--initial-snapshot", "-1", *extra, *SMALL]) == 2
+        err = capsys.readouterr().err
+        assert not (tmp_path / "x.h5md").exists()
+        assert "at or after the run's end run.t_end = 0.02 t0" in err and "e.g. --set run.t_end=1 " in err
+
+
+def test_a_foreign_state_sets_t0_by_its_own_temperature(tmp_path, capsys):
+    """Another program's state at T = 0.88 dE (no wetmd metadata): T0 is that temperature,
+    so the run's t0 is Eq. (6) at T0 = 0.88 and its first sample has T / T0 = 1; the run
+    says where T0 came from, and that the scene is far below the checked regime."""
+    source = tmp_path / "foreign.h5"
+    _, velocities = foreign_h5md(source, n=216, length=21.0, speed=0.94)
+    temperature = float(np.einsum("ij,ij->", velocities, velocities) / (3 * len(velocities)))
+    out = tmp_path / "run.h5md"
+    assert main(["run", "--engine", "ed", "--out", str(out), "--initial", str(source),
+                 "--set", "run.t_end=0.1", "--set", "run.sample_interval=0.05"]) == 0
+    printed = capsys.readouterr().out
+    assert f"system.temperature={temperature:.12g} (T0: the state's own temperature)" in printed
+    assert "note: T0 / dE = " in printed and "below 10" in printed
+    with RunFile(out) as run:
+        scene = run.scene
+        time, t_series = run.observable("temperature")
+    assert scene["system"]["temperature"] == pytest.approx(temperature, rel=1e-11)
+    expected = Scene.default().replace(system={"temperature": temperature, "n_particles": 216,
+                                               "volume_fraction": 216 * np.pi / (6 * 21.0**3)}).t0
+    assert scene.t0 == pytest.approx(expected, rel=1e-9) and time[-1] == pytest.approx(0.1 * expected, rel=1e-9)
+    assert t_series[0] / scene["system"]["temperature"] == pytest.approx(1.0, rel=1e-11)
+
+
+def test_a_wetmd_source_passes_on_its_recorded_t0(tmp_path, capsys):
+    """A run at T0 = 20 continued without --set: the continuation's T0 is the source's 20
+    (its t0 the unit of the continuation), not the default 45 nor the snapshot's cooler T."""
+    first = tmp_path / "warm.h5md"
+    assert main(["run", "--engine", "ed", "--out", str(first), "--quiet", *SMALL,
+                 "--set", "system.temperature=20.0"]) == 0
+    second = tmp_path / "continued.h5md"
+    assert main(["run", "--engine", "ed", "--out", str(second), "--initial", str(first), "--initial-snapshot", "-1",
+                 "--set", "run.t_end=0.04", "--set", "run.sample_interval=0.005"]) == 0
+    assert "system.temperature=20 (T0: the source run's recorded T0)" in capsys.readouterr().out
+    with RunFile(first) as a, RunFile(second) as b:
+        assert b.scene["system"]["temperature"] == 20.0 and b.scene.t0 == pytest.approx(a.scene.t0, rel=1e-12)
+        assert b.observable("temperature")[0][-1] == pytest.approx(0.04 * a.scene.t0, rel=1e-9)
 
 
 @pytest.mark.parametrize("argv, message", [
@@ -268,14 +317,15 @@ def test_untrustworthy_run_stops_with_exit_3_and_a_readable_file(tmp_path, capsy
         assert len(run.observable("temperature")[0]) >= 1
 
 
-def foreign_h5md(path, n=64, length=12.0, boundary=("periodic", "periodic", "none"), seed=3):
-    """An H5MD file as another program writes one: particles/all position, velocity and a
-    box, no /parameters/wetmd. Particles on a lattice (no overlaps, inside the walls)."""
+def foreign_h5md(path, n=64, length=12.0, boundary=("periodic", "periodic", "none"), seed=3, speed=3.0):
+    """An H5MD file as another program writes one: particles/all position, velocity (each
+    component normal, standard deviation `speed`) and a box, no /parameters/wetmd.
+    Particles on a lattice (no overlaps, inside the walls)."""
     import h5py
 
     side = round(n ** (1 / 3))
     grid = (np.indices((side,) * 3).reshape(3, -1).T + 0.5) * (length / side)
-    velocities = np.random.default_rng(seed).normal(0.0, 3.0, (n, 3))
+    velocities = np.random.default_rng(seed).normal(0.0, speed, (n, 3))
     with h5py.File(path, "w") as f:
         f.create_group("h5md").attrs["version"] = np.array([1, 1])
         particles = f.create_group("particles/all")

@@ -84,3 +84,19 @@ def test_scene_resolved_prints_the_dc_and_de_a_bridge_implies(capsys):
     assert f"# rupture_distance = {scene.rupture_distance:.6g}  (set by the physical bridge)" in out
     assert f"# rupture_energy = {scene.rupture_energy:.6g}  (set by the physical bridge)" in out
     assert f"rupture distance d_c [d] (the physical bridge's) = {scene.rupture_distance:.6g}" in out
+
+
+def test_a_physical_bridge_gives_t0_in_de_and_says_it_is_far_from_the_papers_regime(capsys):
+    """T0 = 45 in the unit gamma d^2 is 251 dE for this bridge: `scene --resolved` says so,
+    and that a run to t0 costs about 251 / 45 times the paper's gas."""
+    assert main(["scene", "--set", "capillary.bridge_volume=0.001", "--set", "capillary.surface_tension=2",
+                 "--set", "capillary.contact_angle=20", "--resolved"]) == 0
+    out = capsys.readouterr().out
+    scene = bridge_scene()
+    ratio = 45.0 / scene.rupture_energy
+    assert 250 < ratio < 252
+    assert f"#   T0 / dE = {ratio:.6g}" in out and "rupture energy dE [gamma d^2]" in out
+    assert f"# note: T0 / dE = {ratio:.4g}, above 200" in out and f"{ratio / 45:.2g} times the paper's gas" in out
+    assert scene.temperature_in_dE() == f"T0 = 45 gamma d^2 = {ratio:.4g} dE"
+    main(["scene", "--resolved"])
+    assert "note:" not in capsys.readouterr().out  # the paper's T0 = 45 dE

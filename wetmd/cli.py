@@ -73,7 +73,8 @@ def resolved_scene(scene: Scene) -> str:
     source = "the physical bridge's" if scene.physical_bridge else "the keys'"
     derived = [
         (f"rupture distance d_c [d] ({source})", scene.rupture_distance),
-        (f"rupture energy dE [energy] ({source})", scene.rupture_energy),
+        (f"rupture energy dE [{scene.energy_unit}] ({source})", scene.rupture_energy),
+        ("T0 / dE", scene["system"]["temperature"] / scene.rupture_energy if scene.rupture_energy else math.inf),
         ("box edge L [d]", scene.box_length),
         ("number density n [1/d^3]", scene.number_density),
         ("g(d)", scene.contact_value),
@@ -92,6 +93,9 @@ def resolved_scene(scene: Scene) -> str:
                      f"{math.ceil(steps / 2 ** (softest / 2))} (the adaptive core at its softest, level {softest})")
     else:
         lines.append(f"#   MD steps to t_end = {steps}")
+    note = scene.regime_note()
+    if note:
+        lines.append(f"# note: {note}")
     return text + "\n".join(lines) + "\n"
 
 
@@ -102,21 +106,6 @@ def fresh_output(stem: str, engine: str, folder: Path = Path("runs")) -> Path:
         if not path.exists():
             return path
     raise ValueError(f"no free output name under {folder}/; pass --out")
-
-
-def source_facts(path: str, index: int) -> tuple[str | None, list[str]]:
-    """The engine that wrote the H5MD file `path` (None for another program's file) and,
-    as ``--set`` assignments, the particle count, volume fraction and boundaries of its
-    snapshot `index`: what a run started from it takes unless the user sets them."""
-    from .io.h5md import RunFile
-
-    with RunFile(path) as run:
-        engine = run.metadata.get("engine")
-        n = run.snapshot(index).n_particles
-        box = run.box()
-    phi = math.pi * n / (6.0 * box.length**3)  # d = 1
-    return engine, [f"system.n_particles={n}", f"system.volume_fraction={phi!r}",
-                    f"system.boundaries={'periodic' if box.periodic_z else 'walls-z'}"]
 
 
 def given_keys(path: str | None, overrides: list[str]) -> set[str]:
@@ -135,7 +124,7 @@ def given_keys(path: str | None, overrides: list[str]) -> set[str]:
 
 def command_run(args) -> int:
     from .handoff import soft_sphere_state
-    from .initial import snapshot_state
+    from .initial import Source, snapshot_state
     from .runner import is_complete, resume_file, run_to_file
 
     announce = None if args.quiet else print
@@ -154,16 +143,16 @@ def command_run(args) -> int:
         if args.match_temperature and not (args.initial and args.engine == "md"):
             raise ValueError("--match-temperature: needs --initial and --engine md (it fits a hard-sphere state "
                              "to the MD's soft cores)")
-        taken = []  # the source's N, phi and boundaries the user leaves open
+        taken = []  # the source's N, phi, boundaries and T0 the user leaves open
         if args.initial:
-            source, facts = source_facts(args.initial, args.initial_snapshot)
-            given = given_keys(args.scene, args.set)
-            taken = [fact for fact in facts if fact.partition("=")[0] not in given]
+            source = Source.read(args.initial, args.initial_snapshot)
+            taken = source.taken(given_keys(args.scene, args.set))
         scene = load_scene(args.scene, taken + args.set, (args.engine,))  # one load, one check
         if args.initial:
+            scene.sample_times(source.time)  # a state at or after the run's end: refused before any work
             state, moved, ruptured = snapshot_state(args.initial, scene, args.engine, args.initial_snapshot)
             if announce and taken:
-                announce("wetmd: from --initial: " + ", ".join(taken))
+                announce("wetmd: from --initial: " + source.describe(taken))
             if announce and (moved or ruptured):
                 announce(f"wetmd: for the hard spheres, {moved} overlapping pair(s) moved apart to contact and "
                          f"{ruptured} bridge(s) beyond d_c ruptured (booked, dE each)")
@@ -174,7 +163,7 @@ def command_run(args) -> int:
                     announce(f"wetmd: velocities scaled by {factor:.5f} for T = {state.temperature():.6g} dE in the "
                              f"MD: {(factor**2 - 1) * kinetic:.6g} dE of kinetic energy added for its potential "
                              "energy")
-            elif announce and args.engine == "md" and source == "ed":
+            elif announce and args.engine == "md" and source.engine == "ed":
                 announce("wetmd: an event-driven snapshot holds no potential energy; the MD takes its share from "
                          "the kinetic energy (in a clustered gas up to a tenth): --match-temperature starts it at "
                          "the snapshot's temperature")

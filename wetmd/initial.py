@@ -9,11 +9,14 @@ seconds.
 
 from __future__ import annotations
 
+import math
+from dataclasses import dataclass
+
 import numpy as np
 from scipy.spatial import cKDTree
 
 from .box import Box
-from .io.h5md import read_initial_state
+from .io.h5md import RunFile, read_initial_state
 from .scene import Scene
 from .state import State
 from .units import DIAMETER, MASS
@@ -148,3 +151,53 @@ def snapshot_state(path, scene: Scene, engine: str, index: int = 0) -> tuple[Sta
     if engine == "ed":
         return hard_sphere_state(state, scene)
     return state, 0, 0
+
+
+SOURCE_KEYS = ("system.n_particles", "system.volume_fraction", "system.boundaries", "system.temperature")
+"""The scene keys a run started from another run's snapshot takes from its source unless
+the user gives them: the gas the state is (its particles, box and temperature scale)."""
+
+
+@dataclass(frozen=True)
+class Source:
+    """What a snapshot of an H5MD file says of the run that starts from it (`wetmd run --initial`).
+
+    Attributes:
+        engine: "md" or "ed" for a wetmd run file, None for another program's file.
+        time: the snapshot's time [tau].
+        settings: the `SOURCE_KEYS` as ``key=value`` assignments (``--set`` syntax):
+            N, the volume fraction pi N / (6 L^3) and the boundaries of the snapshot's box,
+            and T0: a wetmd run's recorded ``system.temperature`` (its t0 stays the unit
+            of the continuation), another program's state its own kinetic temperature
+            2 E_kin / (3 N) [dE].
+    """
+
+    engine: str | None
+    time: float
+    settings: tuple[str, ...]
+
+    @classmethod
+    def read(cls, path, index: int) -> "Source":
+        with RunFile(path) as run:
+            engine = run.metadata.get("engine")
+            recorded = run.scene
+            state = run.snapshot(index)
+            box = run.box()
+        phi = math.pi * state.n_particles * DIAMETER**3 / (6.0 * box.length**3)
+        temperature = recorded["system"]["temperature"] if recorded is not None else state.temperature()
+        return cls(engine, state.time, (
+            f"system.n_particles={state.n_particles}", f"system.volume_fraction={phi:.12g}",
+            f"system.boundaries={'periodic' if box.periodic_z else 'walls-z'}",
+            f"system.temperature={temperature:.12g}"))
+
+    def taken(self, given: set[str]) -> list[str]:
+        """The settings whose keys are not in `given` (the keys the user's scene or --set name)."""
+        return [item for item in self.settings if item.partition("=")[0] not in given]
+
+    def describe(self, taken: list[str]) -> str:
+        """One line saying what the run takes from the source, and whence T0 comes."""
+        shown = ", ".join(taken)
+        if any(item.startswith("system.temperature=") for item in taken):
+            origin = "the source run's recorded T0" if self.engine else "the state's own temperature"
+            shown += f" (T0: {origin})"
+        return shown

@@ -38,6 +38,11 @@ ENGINES = ("md", "ed")
 MAX_SAMPLES = 10**7
 """Most observable samples one run may ask for."""
 
+VALIDATED_TEMPERATURES = (10.0, 200.0)
+"""Range of T0 / dE about the paper's T0 = 45 dE in which the early cooling law (which
+takes T0 >> dE) holds and the studies' costs apply; a scene outside it says so
+(`Scene.regime_note`)."""
+
 RANDOM_INSERTION_LIMIT = 0.30
 """Largest volume fraction the random sequential insertion in `wetmd.initial` reaches
 quickly (its jamming limit is about 0.38)."""
@@ -341,6 +346,35 @@ class Scene:
         )
 
     @property
+    def energy_unit(self) -> str:
+        """The unit of the scene's energies and temperature: dE, or gamma d^2 for a physical bridge."""
+        return "gamma d^2" if self.physical_bridge else "dE"
+
+    def temperature_in_dE(self) -> str:
+        """T0 in the scene's energy unit and, for a physical bridge, in dE: one phrase."""
+        t_init = self["system"]["temperature"]
+        if not self.physical_bridge:
+            return f"T0 = {t_init:.6g} dE"
+        return f"T0 = {t_init:.6g} {self.energy_unit} = {t_init / self.rupture_energy:.4g} dE"
+
+    def regime_note(self) -> str | None:
+        """One line where T0 / dE lies outside `VALIDATED_TEMPERATURES` (None inside, and
+        for a dry scene). Below, the early cooling law's T0 >> dE fails; above, a run to t0
+        holds about T0 / dE collisions per particle (the collision rate goes as T^(1/2), t0
+        as T0^(1/2) / dE), far more than the paper's gas, and no study was run there."""
+        if self.rupture_energy == 0:
+            return None
+        ratio = self["system"]["temperature"] / self.rupture_energy
+        low, high = VALIDATED_TEMPERATURES
+        if ratio < low:
+            return (f"T0 / dE = {ratio:.4g}, below {low:g}: the early cooling law and its t0 take T0 >> dE (each "
+                    "collision's bridge ruptures); here many pairs stay bound, and t0, t_end and T/T0 read that law")
+        if ratio > high:
+            return (f"T0 / dE = {ratio:.4g}, above {high:g}: far from the paper's 45, where the model and its defaults "
+                    f"were checked; a run to t0 costs about {ratio / 45:.2g} times the paper's gas per particle")
+        return None
+
+    @property
     def time_unit(self) -> float:
         """Length of one `run.t_unit` in simulation time."""
         return self.t0 if self["run"]["t_unit"] == "t0" else 1.0
@@ -362,9 +396,11 @@ class Scene:
             return times
         later = [t for t in times if t > start + 1e-9 * self.t_end]
         if not later:
+            next_end = math.floor(start * (1 + 1e-9) / self.time_unit) + 1  # the next whole run.t_unit
             raise ValueError(
                 f"the initial state is at t = {start:.6g}, at or after the run's end run.t_end = "
-                f"{self['run']['t_end']:g} {self['run']['t_unit']} (t = {self.t_end:.6g}): raise run.t_end"
+                f"{self['run']['t_end']:g} {self['run']['t_unit']} (t = {self.t_end:.6g}): raise run.t_end, e.g. "
+                f"--set run.t_end={next_end:g} (to t = {next_end * self.time_unit:.6g})"
             )
         return [start] + later
 
