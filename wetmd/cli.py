@@ -185,7 +185,7 @@ def command_scene(args) -> int:
 
 
 def command_analyze(args) -> int:
-    from .analysis.run import SUMMARY_KEYS, describe_value, write_report
+    from .analysis.run import SUMMARY_KEYS, describe_value, status_note, write_report
 
     out = Path(args.out or (Path(args.runs[0]).with_suffix("").as_posix() + "-analysis"))
     if out.exists() and not out.is_dir():
@@ -197,6 +197,8 @@ def command_analyze(args) -> int:
     for run in summary["runs"]:
         values = ", ".join(f"{k} = {describe_value(run, k)}" for k in SUMMARY_KEYS)
         print(f"  {Path(run['file']).name}: {values}")
+        if status_note(run):
+            print(f"wetmd: warning: {Path(run['file']).name}: {status_note(run)}", file=sys.stderr)
     return 0
 
 

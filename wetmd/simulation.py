@@ -216,7 +216,7 @@ def run(engine: Engine, scene: Scene, writer: H5MDWriter, progress: bool = True,
                         f"wetmd run --resume {writer.path}"
                     )
     except SimulationError as err:
-        writer.set_metadata(status=f"failed: {err}", wall_time=wallclock.perf_counter() - start)
+        writer.set_metadata(status=f"failed: {err}", failed_at=engine.time, wall_time=wallclock.perf_counter() - start)
         raise
     finally:
         bar.close()

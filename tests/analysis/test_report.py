@@ -143,3 +143,43 @@ def test_a_saved_figure_carries_its_caption_beneath_it(tmp_path):
         fig.clf()
     assert heights["short.png"] > 3.0 * 110 and heights["long.png"] > heights["short.png"] + 2 * 0.16 * 110 - 2
     assert log.drawn == [("short.png", "one line"), ("long.png", "word " * (3 * CAPTION_CHARS_PER_INCH * 4 // 5))]
+
+
+def test_a_failed_run_is_named_and_its_samples_from_the_failure_on_left_out(tmp_path, capsys):
+    """A run stopped by its energy guard (as `wetmd run` leaves it: status "failed: ...",
+    the failing sample written): `analyze` names the failure on the console, in summary.md
+    and summary.json, fits only what came before it, and fits no t0 from a handful of
+    points."""
+    from wetmd.io.h5md import RunFile
+
+    run = tmp_path / "fail.h5md"
+    assert main(["run", "--quiet", "--out", str(run), "--set", "system.n_particles=200", "--set", "run.t_end=0.5",
+                 "--set", "run.sample_interval=0.01", "--set", "md.energy_tolerance=2e-4"]) == 3
+    with RunFile(run) as f:
+        written = f.observable("temperature")[0]
+        failed_at = float(f.metadata["failed_at"])
+    assert written[-1] == failed_at and len(written) >= 2
+    capsys.readouterr()
+    out = tmp_path / "analysis"
+    assert main(["analyze", str(run), "--out", str(out), "--starts", "2"]) == 0
+    captured = capsys.readouterr()
+    assert "fail.h5md: this run FAILED (failed: energy balance broken at t = " in captured.err
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["status"].startswith("failed: energy balance broken")
+    assert summary["time"] == written[:-1].tolist()  # the failing sample left out
+    assert "this run FAILED" in (out / "summary.md").read_text()
+    assert summary["t0_fit"] is None and summary["t0_fit_samples"] == len(written) - 2  # t = 0 is not fitted
+    assert f"t0_fit = not fitted ({len(written) - 2} points in 0 < t <= t0/2, fewer than 5)" in captured.out
+
+
+def test_a_complete_run_has_no_status_note_and_a_single_snapshot_value_says_so(run_file, tmp_path, capsys):
+    """The run ends at t0: its D_f from r_g(m) rests on the last snapshot alone, and says so."""
+    from wetmd.analysis.run import analyze_run, describe_value, status_note
+
+    run = analyze_run(run_file, starts=2)
+    assert run["status"] == "complete" and status_note(run) is None
+    assert run["fractal_snapshots"] == 1  # the snapshot at t0 itself
+    run["fractal_dimension_rg"], run["fractal_dimension_rg_ci"] = 2.1, [1.8, 2.5]
+    assert describe_value(run, "fractal_dimension_rg") == "2.1 [1.8, 2.5] (from 1 snapshot in t0 <= t < t_p)"
+    run["fractal_snapshots"] = 0
+    assert "(from the last snapshot alone, before t0" in describe_value(run, "fractal_dimension_rg")

@@ -19,16 +19,29 @@ def early_law(t, t_init: float, t0: float) -> np.ndarray:
     return t_init * np.clip(1.0 - np.asarray(t, dtype=float) / t0, 0.0, None) ** 2
 
 
+MIN_FIT_SAMPLES = 5
+"""Fewest samples in 0 < t <= t_max from which `fit_t0` fits t0."""
+
+
+def early_samples(time, t_max: float) -> int:
+    """How many of the samples `time` [time] the early fit takes: 0 < t <= t_max."""
+    time = np.asarray(time, dtype=float)
+    return int(np.count_nonzero((time > 0) & (time <= t_max)))
+
+
 def fit_t0(time, temperature, t_init: float, t_max: float) -> float:
     """t0 fitted to the early law on samples with t <= t_max [time].
 
     sqrt(T/T0) = 1 - t/t0 is linear in t through (0, 1): least squares for the slope.
+
+    Raises:
+        ValueError: with fewer than `MIN_FIT_SAMPLES` samples in 0 < t <= t_max, or no cooling.
     """
     time = np.asarray(time, dtype=float)
     root = np.sqrt(np.clip(np.asarray(temperature, dtype=float) / t_init, 0.0, None))
     use = (time > 0) & (time <= t_max)
-    if use.sum() < 2:
-        raise ValueError(f"fit_t0: fewer than 2 samples in 0 < t <= {t_max:.4g}")
+    if use.sum() < MIN_FIT_SAMPLES:
+        raise ValueError(f"fit_t0: {use.sum()} sample(s) in 0 < t <= {t_max:.4g}, fewer than {MIN_FIT_SAMPLES}")
     slope = np.sum(time[use] * (root[use] - 1.0)) / np.sum(time[use] ** 2)
     if slope >= 0:
         raise ValueError("fit_t0: the temperature does not decrease; no cooling to fit")

@@ -23,7 +23,7 @@ from .clusters import (
     fractal_dimension_interval,
     fractal_fit,
 )
-from .cooling import fit_gamma, fit_t0, gamma_interval
+from .cooling import MIN_FIT_SAMPLES, early_samples, fit_gamma, fit_t0, gamma_interval
 from .growth import fit_growth, fit_growth_from, growth_octaves
 from .partition import cluster_energies
 from .structure import (
@@ -57,7 +57,30 @@ def analyze_run(path: str | Path, starts: int = 100, seed: int = 0) -> dict:
             raise ValueError(f"{str(path)!r}: fewer than 2 samples of the temperature (truncated run?)")
         snapshot_times = run.snapshot_times()
         metadata = run.metadata
-        return _summarise(path, run, scene, box, time, temperature, snapshot_times, metadata, starts, seed)
+        status = metadata.get("status", "complete")
+        if status.startswith("failed"):  # the samples from the failure on are not to be trusted
+            failed_at = float(metadata.get("failed_at", time[-1]))  # files before failed_at: the last sample
+            time, temperature = time[time < failed_at], temperature[time < failed_at]
+            snapshot_times = snapshot_times[snapshot_times < failed_at]
+            if len(time) < 2:
+                raise ValueError(f"{str(path)!r}: {status}; fewer than 2 samples before it to analyse")
+        summary = _summarise(path, run, scene, box, time, temperature, snapshot_times, metadata, starts, seed)
+        summary["status"] = status
+        return summary
+
+
+def status_note(run: dict) -> str | None:
+    """One line naming a run that did not complete (failed, interrupted, still running),
+    and what the analysis left out; None for a complete run."""
+    status = run.get("status", "complete")
+    if status == "complete":
+        return None
+    t0 = run.get("t0_theory")
+    last = run["time"][-1]
+    upto = f"t = {last:.4g} tau" + (f" ({last / t0:.3g} t0)" if t0 else "")
+    if status.startswith("failed"):
+        return f"this run FAILED ({status}); the analysis uses its samples before the failure, up to {upto}"
+    return f"this run did not complete (status: {status}); the analysis covers it up to {upto}"
 
 
 def _summarise(path, run, scene, box, time, temperature, snapshot_times, metadata, starts, seed) -> dict:
@@ -111,6 +134,7 @@ def _summarise(path, run, scene, box, time, temperature, snapshot_times, metadat
     pooled_times = [float(snapshot_times[k]) for k in pooled_k]
     trend = _fractal_trend(pooled_m, pooled_rg, pooled_times, t0)
     pooled_group = [np.full(len(m), k) for m, k in zip(pooled_m, pooled_k)]
+    fractal_snapshots = len(pooled_m)
     if not pooled_m and last is not None:  # no snapshot in the regime: use the last one
         clusters = last[0]
         keep = ~clusters.percolating
@@ -128,6 +152,7 @@ def _summarise(path, run, scene, box, time, temperature, snapshot_times, metadat
         "t0_theory": _finite(t0), "t0_fit": None, "gamma_late": None, "late_start_time": None,
         "percolation_time": percolation_time, "reach_across_time": across_time,
         "fractal_time_window": [min(pooled_times), max(pooled_times)] if pooled_times else None,
+        "fractal_snapshots": fractal_snapshots,
         "fractal_dimension_rg_trend": trend,
         "fractal_dimension_rg": _finite(fractal.d_f),
         "fractal_dimension_rg_ci": [_finite(v) for v in fractal_dimension_interval(masses, radii, groups, seed=seed)],
@@ -138,6 +163,7 @@ def _summarise(path, run, scene, box, time, temperature, snapshot_times, metadat
         "rg_mass": {"mass": masses.tolist(), "radius": radii.tolist()},
     }
     if math.isfinite(t0):
+        summary["t0_fit_samples"] = early_samples(time, 0.5 * t0)
         try:
             summary["t0_fit"] = fit_t0(time, temperature, t_init, 0.5 * t0)
         except ValueError:
@@ -233,7 +259,12 @@ def describe_value(run: dict, key: str) -> str:
     if key == "fractal_dimension_rg" and value is not None:
         low, high = run.get("fractal_dimension_rg_ci") or (None, None)
         interval = f" [{low:.3g}, {high:.3g}]" if low is not None and high is not None else ""
-        return f"{value:.3g}{interval}"
+        pooled = run.get("fractal_snapshots", 0)
+        if pooled == 0:
+            where = "the last snapshot alone, before t0 (no snapshot in the aggregation regime)"
+        else:
+            where = f"{pooled} snapshot{'s' if pooled > 1 else ''} in t0 <= t < t_p"
+        return f"{value:.3g}{interval} (from {where})"
     if key == "coordination_final" and value is not None and not run.get("coordination_final_reached_threshold"):
         return f"{value:.3g} (last snapshot: T stays above {ASYMPTOTIC_TEMPERATURE} dE)"
     if key == "gamma_late" and value is not None:
@@ -257,7 +288,9 @@ def describe_value(run: dict, key: str) -> str:
         "growth_exponent_t0": growth_reason,
         "growth_exponent": growth_reason,
         "t0_theory": "none (dry gas: no early law)",
-        "t0_fit": "not fitted (fewer than 2 samples in 0 < t <= t0/2, or no cooling)",
+        "t0_fit": (f"not fitted ({run.get('t0_fit_samples', 0)} points in 0 < t <= t0/2, fewer than "
+                   f"{MIN_FIT_SAMPLES})" if run.get("t0_fit_samples", 0) < MIN_FIT_SAMPLES else
+                   "not fitted (the temperature does not fall)"),
         "gamma_late": f"not fitted: no late regime (T stays above 0.3 dE up to {ends})",
         "percolation_time": f"no percolating cluster up to {ends}",
         "fractal_dimension_rg": f"not fitted (fewer than 2 bins of {MIN_PER_BIN}+ clusters of mass >= "
@@ -296,6 +329,9 @@ def _write_summary(runs: list[dict], out: Path) -> dict:
 
     figures = draw_all(runs, out)
     lines = ["# wetmd analysis", ""]
+    notes = [(Path(run["file"]).name, status_note(run)) for run in runs]
+    lines += [f"**{name}: {note}.**" for name, note in notes if note]
+    lines += [""] if any(note for _, note in notes) else []
     header = "| run | " + " | ".join(SUMMARY_KEYS) + " |"
     lines += [header, "|" + " --- |" * (len(SUMMARY_KEYS) + 1)]
     for run in runs:
