@@ -25,6 +25,36 @@ def test_bench_reports_every_variant(tmp_path, capsys):
     assert abs(sum(row["wet_time_split"].values()) - 1) < 1e-9
     assert report["ed_throughput"][0]["events"] > 0
     assert "MD particle-steps per second" in (out / "bench.md").read_text()
+    # the tables on the console, one line per measured row before them, no raw records there
+    printed = capsys.readouterr().out
+    assert (out / "bench.md").read_text() in printed and "{" not in printed
+    assert "wetmd: dilute N = 300: wet " in printed and "wetmd: event-driven N = 200: " in printed
+    records = [json.loads(line) for line in (out / "records.jsonl").read_text().splitlines()]
+    assert records[0]["command"].startswith("wetmd bench") and records[1] == row and records[2] == \
+        report["ed_throughput"][0]
+
+
+def test_each_median_carries_its_spread_and_a_wide_one_is_flagged():
+    """The spread of the timed blocks, (max - min) / median, beside each median: a cell
+    "+-x %" and, above 10 %, a warning naming the variant and N."""
+    from wetmd.bench import md_tables, median_and_spread, spread_warnings
+
+    assert median_and_spread([1.0, 1.1, 0.8]) == (1.0, pytest.approx(0.3))
+    row = {"regime": "dilute", "n": 1000, "wet_particle_steps_per_s": 1e6, "wet_spread": 0.3,
+           "bare_particle_steps_per_s": 2e6, "bare_spread": 0.004, "wet_time_split": {"forces": 1.0},
+           "output_cost_in_steps": {"sample": 1.0, "snapshot": 1.0, "checkpoint": 1.0}}
+    warnings = spread_warnings([row])
+    assert len(warnings) == 1 and warnings[0].startswith("wet at N = 1000 (dilute): its blocks spread by 30 %")
+    table = "\n".join(md_tables("dilute", [row]))
+    assert "| 1000 | 1.00 ±30 % ! | 2.00 |" in table
+
+
+def test_one_name_per_law():
+    """No two variants run the same scene (`wet` is the default law; each other law has one name)."""
+    from wetmd.bench import VARIANTS, variant_scene
+
+    scenes = [variant_scene(100, v).to_dict() for v in VARIANTS]
+    assert all(scenes.count(scene) == 1 for scene in scenes)
 
 
 def test_rupture_error_sweep_shrinks_with_dt():
@@ -50,6 +80,14 @@ def test_bench_variants_ratios_and_output_cost(tmp_path):
 def test_unknown_variant_is_a_clear_error(capsys):
     assert main(["bench", "--sizes", "300", "--variants", "wet,fast"]) == 2
     assert "--variants 'wet,fast': allowed are wet," in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("flag, value", [("--sizes", "-5"), ("--sizes", "1000,x"), ("--ed-sizes", "1"),
+                                         ("--lammps-sizes", "2.5")])
+def test_bad_sizes_name_their_flag(flag, value, capsys):
+    assert main(["bench", flag, value]) == 2
+    err = capsys.readouterr().err
+    assert f"{flag} {value!r}: allowed are comma-separated particle counts >= 2" in err and "system." not in err
 
 
 def test_output_fraction_counts_samples_snapshots_checkpoints():

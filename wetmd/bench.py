@@ -7,7 +7,9 @@ cluster, about ten list neighbours and three bridges each), tiled for large N.
 
 Every figure is a ratio or a rate measured side by side in one process: variants are
 timed in alternating blocks, so they share the machine's load (these machines are
-shared and noisy). Results go to ``bench.json`` and ``bench.md``.
+shared and noisy), and each median comes with the spread of its blocks (`SPREAD_WARNING`).
+Each record is appended to ``records.jsonl`` as it is measured; at the end the records go
+to ``bench.json`` and the tables to ``bench.md`` and the console.
 """
 
 from __future__ import annotations
@@ -27,11 +29,9 @@ from .md.model import MDModel
 from .scene import Scene
 
 VARIANTS = {
-    "wet": {},
+    "wet": {},  # the default law (the well)
     "wet_thick": {"capillary": {"film": "thick"}},
-    # the two square-well laws by name, whichever is the default
-    "wet_shell": {"md": {"force_law": "shell"}},
-    "wet_well": {"md": {"force_law": "well"}},
+    "wet_shell": {"md": {"force_law": "shell"}},  # the smooth square well, a force law
     "dry": {"capillary": {"rupture_energy": 0.0}},
     # the floor of this design: core force only, no walls, no bridges
     "bare": {"capillary": {"rupture_energy": 0.0}, "system": {"boundaries": "periodic"}},
@@ -43,6 +43,10 @@ VARIANTS = {
     "wet_rebuild_every_step": {"md": {"skin": 0.01}},
 }
 
+
+SPREAD_WARNING = 0.10
+"""A median whose timed blocks spread by more than this fraction of it ((max - min) / median)
+is flagged: the machine's load changed while it was timed."""
 
 REGIMES = ("dilute", "clustered")
 CLUSTERED_SKIPS = {"dry"}
@@ -96,12 +100,19 @@ def timed_rate(engine, steps: int) -> float:
     return engine.n * steps / (time.perf_counter() - start)
 
 
+def median_and_spread(rates: list[float]) -> tuple[float, float]:
+    """The median of `rates` and their spread (max - min) / median (0 for one block)."""
+    median = statistics.median(rates)
+    return median, (max(rates) - min(rates)) / median if median > 0 else 0.0
+
+
 def md_throughput(sizes, steps: int = 400, repeats: int = 3, precision: str = "float64", device: str = "cpu",
                   variants=tuple(VARIANTS), announce=print, particle_steps: float | None = None,
-                  regimes=REGIMES, reference: int | None = None) -> list[dict]:
+                  regimes=REGIMES, reference: int | None = None, record=None) -> list[dict]:
     """Particle-steps per second of each variant at each size in each regime (median of
-    `repeats` blocks of `block_steps` steps); the clustered regime runs at the size nearest
-    to each N that tiles its reference (`reference` particles, default 1024)."""
+    `repeats` blocks of `block_steps` steps, with their spread); the clustered regime runs
+    at the size nearest to each N that tiles its reference (`reference` particles, default
+    1024). Each row goes to `record` (a callable) as it is measured, and a line to `announce`."""
     from .md import MDEngine
     from .md.engine import EAGER_STEPS, GRAPH_STEPS
 
@@ -125,7 +136,8 @@ def md_throughput(sizes, steps: int = 400, repeats: int = 3, precision: str = "f
             for variant, engine in engines.items():
                 rates[variant].append(timed_rate(engine, steps_n))
         row = {"regime": regime, "n": n, "steps_per_block": steps_n,
-               **{f"{v}_particle_steps_per_s": statistics.median(r) for v, r in rates.items()},
+               **{f"{v}_particle_steps_per_s": median_and_spread(r)[0] for v, r in rates.items()},
+               **{f"{v}_spread": median_and_spread(r)[1] for v, r in rates.items()},
                "active_fraction": split_active(engines), "bridges_per_particle": bridges_per_particle(engines),
                "wet_dt": engines["wet"].dt if "wet" in engines else float("nan"),
                **well_events_per_step(engines, repeats * steps_n)}
@@ -145,9 +157,29 @@ def md_throughput(sizes, steps: int = 400, repeats: int = 3, precision: str = "f
             row["verlet_list_gain"] = row["wet_particle_steps_per_s"] / row["wet_rebuild_every_step_particle_steps_per_s"]
             row["wet_steps_per_rebuild"] = engines["wet"].steps_taken / max(1, engines["wet"].rebuilds)
         rows.append(row)
-        if announce:
-            announce(json.dumps(row))
+        _report(row, record, announce, f"{regime} N = {n}: " + ", ".join(
+            f"{v} {row[f'{v}_particle_steps_per_s'] / 1e6:.3g}" for v in engines) + " [1e6 particle-steps/s]")
     return rows
+
+
+def _report(row: dict, record, announce, line: str) -> None:
+    """`row` to `record` and its one-line summary to `announce`, where given."""
+    if record:
+        record(row)
+    if announce:
+        announce(f"wetmd: {line}")
+
+
+def spread_warnings(md_rows: list[dict], lammps_rows=()) -> list[str]:
+    """One line per median whose blocks spread by more than `SPREAD_WARNING`."""
+    out = []
+    for row in [*md_rows, *lammps_rows]:
+        for key, spread in row.items():
+            if key.endswith("_spread") and spread > SPREAD_WARNING:
+                out.append(f"{key[: -len('_spread')]} at N = {row['n']} ({row['regime']}): its blocks spread by "
+                           f"{100 * spread:.0f} % of the median (over {100 * SPREAD_WARNING:.0f} %): the machine's "
+                           "load changed; the ratios of this row are uncertain by about as much")
+    return out
 
 
 def well_events_per_step(engines: dict, steps: int) -> dict:
@@ -210,7 +242,7 @@ def output_fraction(costs: dict, scene: Scene) -> float:
 
 
 def rupture_error(fractions=(15, 30, 60, 120, 240), laws=LAWS, films=("thin", "thick"),
-                  speeds=(2.1, 3.0, 4.0, 5.5, 7.5, 10.0), announce=print) -> list[dict]:
+                  speeds=(2.1, 3.0, 4.0, 5.5, 7.5, 10.0), announce=print, record=None) -> list[dict]:
     """Two-body work-precision: |energy lost per rupture - dE| against dt = t_c / fraction.
 
     Head-on pairs at each speed; reports the mean and largest error [dE] and the wall
@@ -247,12 +279,12 @@ def rupture_error(fractions=(15, 30, 60, 120, 240), laws=LAWS, films=("thin", "t
                        "mean_error_dE": float(np.mean(errors)), "max_error_dE": float(np.max(errors)),
                        "wall_s_per_time": wall / simulated}
                 rows.append(row)
-                if announce:
-                    announce(json.dumps(row))
+                _report(row, record, announce, f"rupture error, {film} film, {law}, dt = t_c / {fraction}: "
+                        f"max {row['max_error_dE']:.2e} dE")
     return rows
 
 
-def ed_throughput(sizes, t_end: float = 2.0, announce=print) -> list[dict]:
+def ed_throughput(sizes, t_end: float = 2.0, announce=print, record=None) -> list[dict]:
     """Events per second of the event-driven engine on the phi = 1.95 % gas, early phase."""
     from .ed import EventDrivenEngine
     from .initial import initial_state
@@ -265,8 +297,7 @@ def ed_throughput(sizes, t_end: float = 2.0, announce=print) -> list[dict]:
         row = {"n": n, "events": engine.events, "events_per_s": engine.events / engine.wall_time,
                "wall_s_per_time": engine.wall_time / t_end}
         rows.append(row)
-        if announce:
-            announce(json.dumps(row))
+        _report(row, record, announce, f"event-driven N = {n}: {row['events_per_s']:.0f} events/s")
     return rows
 
 
@@ -324,7 +355,7 @@ CHECK_STEPS = 300  # steps over which LAMMPS and wetmd must agree to rounding
 
 def lammps_throughput(sizes, steps: int = 400, repeats: int = 3, announce=print,
                       particle_steps: float | None = None, regimes=REGIMES,
-                      reference: int | None = None) -> tuple[list[dict], str]:
+                      reference: int | None = None, record=None) -> tuple[list[dict], str]:
     """LAMMPS' gran/hooke against wetmd's bare kernel on the same positions (each regime's),
     one core, timed in alternating blocks; first, the largest position difference between
     them after CHECK_STEPS steps (rounding only, if the scenes are the same). Returns
@@ -360,13 +391,14 @@ def lammps_throughput(sizes, steps: int = 400, repeats: int = 3, announce=print,
             rates["wetmd_bare"].append(timed_rate(engine, steps_n))
         lmp.close()
         row = {"regime": regime, "n": n, "steps_per_block": steps_n,
-               **{f"{k}_particle_steps_per_s": statistics.median(v) for k, v in rates.items()},
+               **{f"{k}_particle_steps_per_s": median_and_spread(v)[0] for k, v in rates.items()},
+               **{f"{k}_spread": median_and_spread(v)[1] for k, v in rates.items()},
                "check_steps": CHECK_STEPS, "max_position_difference": float(deviation),
                "particles_that_collided": collided}
         row["wetmd_bare_over_lammps"] = row["wetmd_bare_particle_steps_per_s"] / row["lammps_particle_steps_per_s"]
         rows.append(row)
-        if announce:
-            announce(json.dumps(row))
+        _report(row, record, announce, f"LAMMPS {regime} N = {n}: wetmd bare / LAMMPS "
+                f"{row['wetmd_bare_over_lammps']:.3g}")
     return rows, ""
 
 
@@ -388,12 +420,14 @@ def md_tables(regime: str, md_rows: list[dict]) -> list[str]:
     """The Markdown tables of one regime's MD rows: rates, ratios, time split and output cost."""
     variants = [k[: -len("_particle_steps_per_s")] for k in md_rows[0] if k.endswith("_particle_steps_per_s")]
     lines = [f"## MD particle-steps per second [1e6]: {REGIME_TITLES[regime]}", "",
+             "Medians of the timed blocks, with their spread (max - min) / median where it is 1 % or more; "
+             "`wet` is the default law (the well).", "",
              "| N | " + " | ".join(variants) + " | Verlet list gain | with neighbours | bridges per particle | "
              "wet dt [tau] | wet events / step | wet rounds / step |",
              "|" + " --- |" * (len(variants) + 7)]
     nan = float("nan")
     for row in md_rows:
-        cells = [f"{row[f'{v}_particle_steps_per_s'] / 1e6:.2f}" for v in variants]
+        cells = [f"{row[f'{v}_particle_steps_per_s'] / 1e6:.2f}" + _spread_note(row, v) for v in variants]
         lines.append(f"| {row['n']} | " + " | ".join(cells) + f" | {row.get('verlet_list_gain', nan):.2f} | "
                      f"{row.get('active_fraction', nan):.2f} | {row.get('bridges_per_particle', nan):.2f} | "
                      f"{row.get('wet_dt', nan):.3g} | {row.get('wet_events_per_step', nan):.3g} | "
@@ -421,7 +455,29 @@ def md_tables(regime: str, md_rows: list[dict]) -> list[str]:
     return lines + [""]
 
 
-def write(out: str | Path, command: str, md_rows, error_rows, ed_rows, lammps_rows=(), lammps_skipped="") -> None:
+def _spread_note(row: dict, variant: str) -> str:
+    """" +-x %" for a spread of 1 % or more ((max - min) / median of the blocks), with a "!" above
+    `SPREAD_WARNING`; "" below 1 %."""
+    spread = row.get(f"{variant}_spread", 0.0)
+    return f" ±{100 * spread:.0f} %" + (" !" if spread > SPREAD_WARNING else "") if spread >= 0.01 else ""
+
+
+class Records:
+    """``records.jsonl`` in the output folder: each measured row appended as one JSON line
+    (nothing lost where a long benchmark is killed)."""
+
+    def __init__(self, out: str | Path, command: str):
+        self.path = Path(out) / "records.jsonl"
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        self.path.write_text(json.dumps({"command": command}) + "\n")
+
+    def __call__(self, row: dict) -> None:
+        with self.path.open("a") as f:
+            f.write(json.dumps(row) + "\n")
+
+
+def write(out: str | Path, command: str, md_rows, error_rows, ed_rows, lammps_rows=(), lammps_skipped="") -> str:
+    """bench.json and bench.md in `out`; returns the text of bench.md (the tables)."""
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     (out / "bench.json").write_text(json.dumps(
@@ -429,6 +485,8 @@ def write(out: str | Path, command: str, md_rows, error_rows, ed_rows, lammps_ro
          "lammps": list(lammps_rows), "lammps_skipped": lammps_skipped},
         indent=1) + "\n")
     lines = ["# wetmd bench", "", f"Command: `{command}`", ""]
+    warnings = spread_warnings(md_rows, lammps_rows)
+    lines += [f"**Warning: {w}.**" for w in warnings] + ([""] if warnings else [])
     for regime in dict.fromkeys(row["regime"] for row in md_rows):
         lines += md_tables(regime, [row for row in md_rows if row["regime"] == regime])
     if lammps_rows or lammps_skipped:
@@ -438,8 +496,9 @@ def write(out: str | Path, command: str, md_rows, error_rows, ed_rows, lammps_ro
         else:
             lines += ["| regime | N | LAMMPS [1e6 particle-steps/s] | wetmd bare [1e6] | wetmd / LAMMPS | "
                       f"max position difference after {CHECK_STEPS} steps [d] |", "| --- | --- | --- | --- | --- | --- |"]
-            lines += [f"| {r['regime']} | {r['n']} | {r['lammps_particle_steps_per_s'] / 1e6:.2f} | "
-                      f"{r['wetmd_bare_particle_steps_per_s'] / 1e6:.2f} | {r['wetmd_bare_over_lammps']:.2f} | "
+            lines += [f"| {r['regime']} | {r['n']} | {r['lammps_particle_steps_per_s'] / 1e6:.2f}"
+                      f"{_spread_note(r, 'lammps')} | {r['wetmd_bare_particle_steps_per_s'] / 1e6:.2f}"
+                      f"{_spread_note(r, 'wetmd_bare')} | {r['wetmd_bare_over_lammps']:.2f} | "
                       f"{r['max_position_difference']:.1e} |" for r in lammps_rows]
             lines.append("")
     if error_rows:
@@ -452,4 +511,6 @@ def write(out: str | Path, command: str, md_rows, error_rows, ed_rows, lammps_ro
         lines += ["## Event-driven events per second (t < 2, dilute phase)", "", "| N | events/s |", "| --- | --- |"]
         lines += [f"| {r['n']} | {r['events_per_s']:.0f} |" for r in ed_rows]
         lines.append("")
-    (out / "bench.md").write_text("\n".join(lines))
+    text = "\n".join(lines)
+    (out / "bench.md").write_text(text)
+    return text

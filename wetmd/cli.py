@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import shlex
 import sys
 from importlib.metadata import version
 from pathlib import Path
@@ -236,10 +237,23 @@ def command_scan(args) -> int:
     return 1 if failed else 0
 
 
+def particle_counts(flag: str, text: str) -> list[int]:
+    """The comma-separated particle counts of `flag` (e.g. ``--sizes 1000,8192``); a ValueError
+    naming the flag for anything but integers >= 2."""
+    try:
+        counts = [int(x) for x in text.split(",") if x.strip()]
+    except ValueError:
+        counts = None
+    if counts is None or any(n < 2 for n in counts):
+        raise ValueError(f"{flag} {text!r}: allowed are comma-separated particle counts >= 2, e.g. 1000,8192")
+    return counts
+
+
 def command_bench(args) -> int:
     from . import bench
 
-    ints = lambda text: [int(x) for x in text.split(",") if x.strip()]  # noqa: E731
+    sizes, ed_sizes, lammps_sizes = (particle_counts(flag, text) for flag, text in (
+        ("--sizes", args.sizes), ("--ed-sizes", args.ed_sizes), ("--lammps-sizes", args.lammps_sizes)))
     variants = [v for v in args.variants.split(",") if v]
     unknown = set(variants) - set(bench.VARIANTS)
     if unknown or not variants:
@@ -247,20 +261,25 @@ def command_bench(args) -> int:
     regimes = [r for r in args.regimes.split(",") if r]
     if not regimes or set(regimes) - set(bench.REGIMES):
         raise ValueError(f"--regimes {args.regimes!r}: allowed are {', '.join(bench.REGIMES)} (comma-separated)")
-    md_rows = bench.md_throughput(ints(args.sizes), args.steps, args.repeats, args.precision, args.device,
+    out = Path(args.out)
+    command = "wetmd " + shlex.join(args.argv)
+    record = bench.Records(out, command)
+    md_rows = bench.md_throughput(sizes, args.steps, args.repeats, args.precision, args.device,
                                   variants, particle_steps=args.particle_steps, regimes=regimes,
-                                  reference=args.clustered_reference) if args.sizes else []
-    error_rows = bench.rupture_error() if args.rupture_error else []
-    ed_rows = bench.ed_throughput(ints(args.ed_sizes)) if args.ed_sizes else []
-    lammps_rows, skipped = bench.lammps_throughput(ints(args.lammps_sizes), args.steps, args.repeats,
+                                  reference=args.clustered_reference, record=record) if sizes else []
+    error_rows = bench.rupture_error(record=record) if args.rupture_error else []
+    ed_rows = bench.ed_throughput(ed_sizes, record=record) if ed_sizes else []
+    lammps_rows, skipped = bench.lammps_throughput(lammps_sizes, args.steps, args.repeats,
                                                     particle_steps=args.particle_steps, regimes=regimes,
-                                                    reference=args.clustered_reference) \
-        if args.lammps_sizes else ([], "")
+                                                    reference=args.clustered_reference, record=record) \
+        if lammps_sizes else ([], "")
     if skipped:
         print(f"wetmd: LAMMPS comparison skipped: {skipped}")
-    out = Path(args.out)
-    bench.write(out, "wetmd " + " ".join(sys.argv[1:]), md_rows, error_rows, ed_rows, lammps_rows, skipped)
-    print(f"wetmd: benchmark written to {out}/bench.md")
+    tables = bench.write(out, command, md_rows, error_rows, ed_rows, lammps_rows, skipped)
+    print("\n" + tables)
+    for warning in bench.spread_warnings(md_rows, lammps_rows):
+        print(f"wetmd: warning: {warning}", file=sys.stderr)
+    print(f"wetmd: benchmark written to {out}/bench.md (records in {out}/bench.json, {out}/records.jsonl)")
     return 0
 
 
@@ -407,7 +426,9 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv: list[str] | None = None) -> int:
     from .errors import Interrupted, SimulationError
 
+    argv = sys.argv[1:] if argv is None else list(argv)
     args = build_parser().parse_args(argv)
+    args.argv = argv  # the command line as given, for the reports that record it
     try:
         return args.handler(args)
     except SimulationError as err:

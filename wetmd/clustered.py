@@ -29,6 +29,8 @@ REFERENCE_PARTICLES = 1024
 """Particles of the cached reference: 8192 and 65536 are 2^3 and 4^3 copies of it."""
 REFERENCE_AGE = 1.5
 """Age of the reference state [t0]."""
+PROGRESS_STEPS = 150
+"""Stops of the reference run at which its progress is shown (every 0.01 t0 at the default age)."""
 
 
 def reference_scene(n_particles: int = REFERENCE_PARTICLES, film: str = "thin") -> Scene:
@@ -55,12 +57,21 @@ def reference_state(scene: Scene, age: float = REFERENCE_AGE, announce=None) -> 
                      float(saved["dissipated"]))
     from .ed import EventDrivenEngine
     from .initial import initial_state
+    from .progress import ProgressBar
 
     if announce:
         announce(f"wetmd: making the clustered reference state (N = {scene.n_particles}, event-driven to "
-                 f"{age:g} t0), cached in {path.parent}/")
+                 f"{age:g} t0, once; a few minutes), cached in {path.parent}/")
     engine = EventDrivenEngine(scene, initial_state(scene))
-    engine.advance_to(age * scene.t0)
+    end = age * scene.t0
+    bar = ProgressBar(end, 0.0, enabled=announce is not None)
+    try:
+        for k in range(1, PROGRESS_STEPS + 1):
+            engine.advance_to(end * k / PROGRESS_STEPS)
+            temperature = 2.0 * engine.observables()["kinetic_energy"] / (3.0 * scene.n_particles)
+            bar.update(engine.time, f"T/T0={temperature / scene['system']['temperature']:.4f}")
+    finally:
+        bar.close()
     state = engine.state()
     path.parent.mkdir(parents=True, exist_ok=True)
     partial = path.with_suffix(".partial.npz")

@@ -19,7 +19,7 @@ mkdir -p "$out"
     # the default well law against the shell law in the clustered gas: resolve_well and the
     # payments of missed work run their lists on one thread / with atomics on CUDA
     python3 -m wetmd.cli bench --device cuda --sizes 100000 --particle-steps 1e8 --repeats 3 \
-        --variants wet_well,wet_shell --regimes clustered --out "$out/cuda-clustered"
+        --variants wet,wet_shell --regimes clustered --out "$out/cuda-clustered"
     python3 validation/stress/run.py drift --device cuda --n 100000 --steps 20000 --out "$out"
     python3 validation/stress/run.py clusters --device cuda --steps 100000 --out "$out"
 } 2>&1 | tee "$out/log.txt"
