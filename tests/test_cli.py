@@ -204,7 +204,9 @@ def test_a_wetmd_source_passes_on_its_recorded_t0(tmp_path, capsys):
     second = tmp_path / "continued.h5md"
     assert main(["run", "--engine", "ed", "--out", str(second), "--initial", str(first), "--initial-snapshot", "-1",
                  "--set", "run.t_end=0.04", "--set", "run.sample_interval=0.005"]) == 0
-    assert "system.temperature=20 (T0: the source run's recorded T0)" in capsys.readouterr().out
+    printed = capsys.readouterr().out
+    assert "system.temperature=20 (T0: the source run's recorded T0)" in printed
+    assert "system.volume_fraction=0.0195," in printed  # not 0.01950000000000001
     with RunFile(first) as a, RunFile(second) as b:
         assert b.scene["system"]["temperature"] == 20.0 and b.scene.t0 == pytest.approx(a.scene.t0, rel=1e-12)
         assert b.observable("temperature")[0][-1] == pytest.approx(0.04 * a.scene.t0, rel=1e-9)
@@ -216,6 +218,8 @@ def test_a_wetmd_source_passes_on_its_recorded_t0(tmp_path, capsys):
     (["run", "--set", "capillary.film=wet"], "capillary.film = 'wet'"),
     (["run", "--initial", "nothing.h5"], "'nothing.h5': no such file"),
     (["run", "--match-temperature"], "--match-temperature: needs --initial and --engine md"),
+    (["export", "nothing.h5md", "--xyz", "/nonexistent/dir/x.xyz"],
+     "--xyz '/nonexistent/dir/x.xyz': the folder '/nonexistent/dir' does not exist"),
 ])
 def test_bad_input_is_one_line_exit_2(argv, message, capsys):
     assert main(argv) == 2
@@ -263,10 +267,18 @@ def test_quiet_still_prints_errors(capsys):
     assert captured.out == "" and "system.n_particles = 1" in captured.err
 
 
-def test_default_output_name_is_h5md(tmp_path, monkeypatch):
+def test_default_output_name_is_h5md_and_names_the_set_keys(tmp_path, monkeypatch):
+    """runs/<scene>-<each --set as key-value>-<engine>-NNN.h5md: a thick-film run is not
+    named as the default scene's."""
+    from wetmd.cli import run_stem
+
     monkeypatch.chdir(tmp_path)
-    assert main(["run", "--engine", "ed", "--quiet", *SMALL]) == 0
-    assert (tmp_path / "runs" / "default-ed-001.h5md").exists()
+    assert main(["run", "--engine", "ed", "--quiet", *SMALL, "--set", "capillary.film=thick"]) == 0
+    assert main(["run", "--engine", "ed", "--quiet", *SMALL, "--set", "capillary.film=thick"]) == 0
+    stem = "default-n_particles-200-t_end-0.02-sample_interval-0.005-film-thick"
+    assert sorted(p.name for p in (tmp_path / "runs").iterdir()) == [f"{stem}-ed-001.h5md", f"{stem}-ed-002.h5md"]
+    assert run_stem(None, []) == "default" and run_stem("scenes/my.toml", ["md.dt = 1e-4"]) == "my-dt-1e-4"
+    assert run_stem(None, ["run.t_unit=time/x y"]) == "default-t_unit-time_x_y"
 
 
 def test_scene_command_prints_a_scene_that_loads_back(tmp_path, capsys):
@@ -502,3 +514,10 @@ def test_scene_resolved_is_true_to_the_run(tmp_path, capsys):
     gaps = np.round(np.diff(snapshots) / np.diff(samples)[0]).astype(int)
     assert sorted(set(gaps.tolist())) == [1, 2]  # 15 samples over 10 gaps
     assert least <= steps <= most
+
+
+def test_run_help_does_not_promise_a_default_for_a_missing_scene_file(capsys):
+    with pytest.raises(SystemExit):
+        main(["run", "--help"])
+    text = " ".join(capsys.readouterr().out.split())
+    assert "it must exist" in text and "a missing file" not in text

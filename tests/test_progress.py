@@ -70,3 +70,17 @@ def test_the_last_line_is_written_when_a_run_stops_between_two_lines():
     assert log.getvalue() == ""
     bar.close()
     assert log.getvalue().startswith("wetmd: t = 9.99 of 10 tau (100 %)")
+
+
+@pytest.mark.parametrize("stream", [Terminal, io.StringIO])
+def test_a_run_that_ends_half_a_step_short_shows_a_full_bar(stream):
+    """The MD's last step lands within half a step of t_end; the run's last update says
+    `final`, and the bar (or the last plain line) reads 100 %, not 99.9 %."""
+    out = stream()
+    bar = ProgressBar(total=14.5106, initial=0.0, enabled=True, stream=out)
+    bar.update(7.0)
+    bar.update(14.5105, final=True)
+    bar.close()
+    text = out.getvalue()
+    assert ("100%|##########|" in text) if stream is Terminal else ("(100 %)" in text and "t = 14.51 of" in text)
+    assert "#9|" not in text

@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import re
 import shlex
 import sys
 from importlib.metadata import version
@@ -100,6 +101,17 @@ def resolved_scene(scene: Scene) -> str:
     return text + "\n".join(lines) + "\n"
 
 
+def run_stem(scene_path: str | None, overrides: list[str]) -> str:
+    """The name of a run's default output before its engine and number: the scene file's
+    stem (``default`` without one), then each ``--set`` as key-value, e.g.
+    ``default-film-thick`` for ``--set capillary.film=thick`` (at most 80 characters)."""
+    parts = [Path(scene_path).stem if scene_path else "default"]
+    for item in overrides:
+        name, _, value = item.partition("=")
+        parts.append(f"{name.strip().rpartition('.')[2]}-{value.strip()}")
+    return re.sub(r"[^A-Za-z0-9._=-]+", "_", "-".join(parts))[:80]
+
+
 def fresh_output(stem: str, engine: str, folder: Path = Path("runs")) -> Path:
     """runs/<stem>-<engine>-NNN.h5md, the first number not taken."""
     for k in range(1, 10_000):
@@ -168,8 +180,7 @@ def command_run(args) -> int:
                 announce("wetmd: an event-driven snapshot holds no potential energy; the MD takes its share from "
                          "the kinetic energy (in a clustered gas up to a tenth): --match-temperature starts it at "
                          "the snapshot's temperature")
-        stem = Path(args.scene).stem if args.scene else "default"
-        out = Path(args.out) if args.out else fresh_output(stem, args.engine)
+        out = Path(args.out) if args.out else fresh_output(run_stem(args.scene, args.set), args.engine)
         summary = run_to_file(scene, args.engine, out, state, progress=not args.quiet, overwrite=args.force,
                               announce=announce)
     if not args.quiet:
@@ -315,8 +326,9 @@ def _command(sub, name: str, summary: str, description: str, handler) -> argpars
 
 
 def _scene_arguments(command: argparse.ArgumentParser) -> None:
-    command.add_argument("scene", nargs="?", help="scene TOML file; keys it leaves out, and a missing "
-                                                  "file, take the default scene (`wetmd scene` prints it)")
+    command.add_argument("scene", nargs="?", help="scene TOML file (it must exist); the keys it leaves out take "
+                                                  "their values from the built-in scene, which runs without SCENE "
+                                                  "(`wetmd scene` prints it)")
     command.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                          help="override a scene key, e.g. --set system.n_particles=8192 (repeatable)")
 
@@ -442,7 +454,8 @@ def main(argv: list[str] | None = None) -> int:
     except (ValueError, FileExistsError, OSError) as err:
         if args.debug:
             raise
-        print(f"wetmd: error: {err}", file=sys.stderr)
+        named = isinstance(err, OSError) and err.filename and err.strerror
+        print(f"wetmd: error: {f'{err.filename!r}: {err.strerror}' if named else err}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print("wetmd: interrupted", file=sys.stderr)

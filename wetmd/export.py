@@ -32,7 +32,8 @@ SPECIES = "X"
 def export_xyz(path: str | Path, target: str | Path, overwrite: bool = False) -> int:
     """Write every snapshot of the run file `path` to `target`; returns the frame count.
 
-    Raises `FileExistsError` if `target` exists and `overwrite` is false.
+    Raises `FileExistsError` if `target` exists and `overwrite` is false, `ValueError`
+    if its folder does not exist.
     """
     from ase import Atoms
     from ase.io import write
@@ -40,6 +41,9 @@ def export_xyz(path: str | Path, target: str | Path, overwrite: bool = False) ->
     target = Path(target)
     if target.exists() and not overwrite:
         raise FileExistsError(f"{str(target)!r} exists; pass --force to overwrite it")
+    if not target.parent.is_dir():
+        raise ValueError(f"--xyz {str(target)!r}: the folder {str(target.parent)!r} does not exist; make it first, "
+                         "or name a file in an existing folder")
     frames = []
     with RunFile(path) as run:
         box = run.box()

@@ -82,8 +82,11 @@ class ProgressBar:
             bar_format="{l_bar}{bar}| t={n:.4g}/{total:.4g} tau [{elapsed}{postfix}]")
         self.recent.add(self.last_line, initial)
 
-    def update(self, time: float, note: str = "") -> None:
-        """Move to simulated time `time` [tau]; `note` (e.g. T/T0) is shown after the rate."""
+    def update(self, time: float, note: str = "", final: bool = False) -> None:
+        """Move to simulated time `time` [tau]; `note` (e.g. T/T0) is shown after the rate.
+        `final`: the run has reached its end (the MD's last step lands within half a step
+        of it), so the bar shows it full."""
+        time = self.total if final else time
         now = self.clock()
         self.recent.add(now, time)
         rate = self.recent.rate

@@ -208,7 +208,7 @@ def run(engine: Engine, scene: Scene, writer: H5MDWriter, progress: bool = True,
                               "drift_kinetic": np.array([k for _, _, k in history])}
                     driver.update({f"last_{key}": value for key, value in obs.items()})
                     write_checkpoint(checkpoint, scene, engine.name, engine.checkpoint(), driver)
-                bar.update(engine.time, f"T/T0={obs['temperature'] / scene['system']['temperature']:.4f}")
+                bar.update(engine.time, f"T/T0={obs['temperature'] / scene['system']['temperature']:.4f}", final=last)
                 if stop.requested and not last:
                     writer.set_metadata(status=f"interrupted at t = {engine.time:.6g}")
                     raise Interrupted(
