@@ -25,6 +25,12 @@ def plain_log_ticks(axis) -> None:
     axis.set_minor_formatter(NullFormatter())
 
 
+def empty_panel(ax, why: str) -> None:
+    """A panel with nothing to plot: no ticks or tick labels, `why` written in its middle."""
+    ax.tick_params(which="both", bottom=False, left=False, labelbottom=False, labelleft=False)
+    ax.text(0.5, 0.5, why, ha="center", va="center", transform=ax.transAxes, fontsize=8, wrap=True)
+
+
 CAPTION_FONT_SIZE = 7.5
 """[pt] of the caption printed beneath a figure."""
 CAPTION_CHARS_PER_INCH = 17
@@ -39,6 +45,11 @@ class FigureLog:
     def __init__(self, folder: str | Path):
         self.folder = Path(folder)
         self.drawn: list[tuple[str, str]] = []
+        self.skipped: list[tuple[str, str]] = []
+
+    def skip(self, name: str, why: str) -> None:
+        """Remember that figure `name` was not drawn, and why (nothing to show: no empty axes)."""
+        self.skipped.append((name, why))
 
     def save(self, fig, name: str, caption: str) -> None:
         """Write `fig` as `name` with `caption` printed beneath its axes (a figure read on its
@@ -60,4 +71,6 @@ class FigureLog:
         lines = []
         for name, caption in self.drawn:
             lines += [f"## {caption}", "", f"![{caption}]({name})", ""]
+        for name, why in self.skipped:
+            lines += [f"{name}: not drawn: {why}.", ""]
         return lines

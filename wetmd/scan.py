@@ -18,7 +18,7 @@ from pathlib import Path
 import numpy as np
 
 from .io.h5md import EXTENSION
-from .plotting import FigureLog, pyplot
+from .plotting import FigureLog, empty_panel, pyplot
 from .records import json_value
 from .scene import ENGINES, Scene
 
@@ -147,10 +147,10 @@ def _figures(out: Path, param: str, rows: list[dict], scene: Scene) -> None:
     axes[1].set_ylabel("coordination, largest cluster")
     axes[1].legend(fontsize=7)
     d_f = column("fractal_dimension_rg")
-    axes[2].plot(x, d_f, "o")
-    if not np.isfinite(d_f).any():
-        axes[2].text(0.5, 0.5, "not fitted in any run:\ntoo few clusters of mass >= 10", ha="center", va="center",
-                     transform=axes[2].transAxes, fontsize=8)
+    if np.isfinite(d_f).any():
+        axes[2].plot(x, d_f, "o")
+    else:
+        empty_panel(axes[2], "D_f not fitted in any run:\ntoo few clusters of mass >= 10")
     axes[2].set_ylabel(r"$D_f$ from $r_g(m)$")
     for ax in axes:
         ax.set_xlabel(param)

@@ -42,9 +42,16 @@ def test_analyze_writes_summary_and_figures(run_file, tmp_path, capsys):
     # T_int / T at the end: its parts' temperatures, weighted by their shares of the 3N, add up to T
     gas = sum(run[f"dof_fraction_{kind}"][-1] * (run[f"T_{kind}"][-1] or 0.0) for kind in ("tr", "rot", "int"))
     assert run["T_int"][-1] > 0 and run["T_int_over_T_end"] == pytest.approx(run["T_int"][-1] / gas, rel=1e-9)
-    for name in ("cooling", "partition", "mass_distribution", "growth", "rg_mass", "largest_cluster", "coordination"):
+    for name in ("cooling", "partition", "mass_distribution", "rg_mass", "largest_cluster", "coordination"):
         assert (out / f"{name}.png").stat().st_size > 1000
     assert "cooling.png" in (out / "summary.md").read_text()
+    # no empty axes: the run ends at t0, so there is no cluster growth to draw, and the report says why
+    assert not (out / "growth.png").exists()
+    assert "growth.png: not drawn: no snapshot after t0 in any run" in (out / "summary.md").read_text()
+    # a cluster of a few dozen particles gets no two-regime fit; the partition counts its clusters
+    assert run["largest_cluster_mass"] < 500 and run["fractal_dimension_box"] is None
+    assert run["fractal_dimension_partial_small"] is None and run["box_crossover_length"] is None
+    assert run["multi_particle_clusters"][0] == 0 and run["multi_particle_clusters"][-1] > 0
 
 
 def test_analyze_rejects_corrupt_files(tmp_path, capsys):
@@ -88,6 +95,8 @@ def test_missing_values_say_why(run_file, tmp_path, capsys):
     assert "fractal_dimension_rg = not fitted (fewer than 2 bins of 3+ clusters of mass >= 10)" in printed
     assert summary["growth_exponent_t0"] is None  # no snapshot after t0
     assert "growth_exponent_t0 = not fitted: fewer than 5 snapshots after t0" in printed
+    assert f"fractal_dimension_box = not fitted (largest cluster of {summary['largest_cluster_mass']} particles; " \
+        "the two-regime fit needs 500+)" in printed
 
 
 def test_fractal_interval_covers_a_known_dimension():
@@ -183,3 +192,17 @@ def test_a_complete_run_has_no_status_note_and_a_single_snapshot_value_says_so(r
     assert describe_value(run, "fractal_dimension_rg") == "2.1 [1.8, 2.5] (from 1 snapshot in t0 <= t < t_p)"
     run["fractal_snapshots"] = 0
     assert "(from the last snapshot alone, before t0" in describe_value(run, "fractal_dimension_rg")
+
+
+def test_an_empty_panel_has_no_ticks_and_says_why_and_a_skipped_figure_is_listed(tmp_path):
+    from wetmd.plotting import FigureLog, empty_panel, pyplot
+
+    fig, ax = pyplot().subplots()
+    empty_panel(ax, "nothing fitted")
+    fig.canvas.draw()
+    assert not any(label.get_visible() and label.get_text() for label in ax.get_xticklabels() + ax.get_yticklabels())
+    assert [text.get_text() for text in ax.texts] == ["nothing fitted"]
+    pyplot().close(fig)
+    log = FigureLog(tmp_path)
+    log.skip("growth.png", "no snapshot after t0")
+    assert log.markdown() == ["growth.png: not drawn: no snapshot after t0.", ""]

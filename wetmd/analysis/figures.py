@@ -10,9 +10,12 @@ from pathlib import Path
 
 import numpy as np
 
-from ..plotting import FigureLog, plain_log_ticks, pyplot
+from ..plotting import FigureLog, empty_panel, plain_log_ticks, pyplot
 from .cooling import early_law, late_law
 from .growth import ONSET_GAP
+
+FEW_CLUSTERS = 10
+"""Below this many clusters of two or more particles, partition.png writes the count beside T_int."""
 
 
 def _label(run) -> str:
@@ -91,7 +94,7 @@ def _partition(plt, log, runs, colours, xlabel):
             if len(positive):
                 floor = positive.min() if floor is None else min(floor, positive.min())
     floor = (floor or 1e-4) / 3
-    zeros = False
+    zeros = few = False
     styles = (("tr", "o", "-"), ("rot", "s", "--"), ("int", "^", ":"))
     for run in runs:
         c = colours[id(run)]
@@ -105,6 +108,12 @@ def _partition(plt, log, runs, colours, xlabel):
                 zeros = True
                 ax.semilogy(x[values <= 0], np.full((values <= 0).sum(), floor), marker=marker, ls="none",
                             mfc="none", ms=6, color=c)
+        t_int = np.asarray(run["T_int"], dtype=float) / run["T0"]
+        for k, count in enumerate(run.get("multi_particle_clusters", [])):
+            if 0 < count < FEW_CLUSTERS and t_int[k] > 0:  # a T_rot, T_int that rests on a handful of clusters
+                few = True
+                ax.annotate(str(count), (x[k], t_int[k]), textcoords="offset points", xytext=(0, -11), ha="center",
+                            fontsize=6.5, color=c)
     names = {"tr": "translation", "rot": "rotation", "int": "internal motion"}
     kinds = [Line2D([], [], color="k", marker=marker, ls=line, ms=4, label=f"{names[kind]}: T_{kind}, f_{kind}")
              for kind, marker, line in styles]
@@ -123,6 +132,9 @@ def _partition(plt, log, runs, colours, xlabel):
                "degrees of freedom)")
     if zeros:
         caption += "; open markers on the lower edge: zero"
+    if few:
+        caption += (f"; a number under a T_int point: the clusters of two or more particles it rests on, where "
+                    f"fewer than {FEW_CLUSTERS}")
     log.save(fig, "partition.png", caption)
 
 
@@ -168,6 +180,15 @@ def _power_law(t, count, xi, onset):
 def _growth(plt, log, runs, colours):
     """n_cl against t - t0 (the paper's onset t* = t0): the fit with t* = t0 drawn solid over
     its window, the fit with t* free dashed over its own."""
+    def after_onset(run):
+        t0 = run["t0_theory"] or 0.0
+        t = np.asarray(run["snapshot_time"], dtype=float)
+        return (t > t0) & (t >= t0 * (1 + ONSET_GAP))  # the snapshot at t0 lies 1e-6 t0 after it
+
+    if not any(after_onset(run).any() for run in runs):
+        log.skip("growth.png", "no snapshot after t0 in any run (cluster growth n_cl ~ (t - t0)^-xi is read after "
+                 "t0; run past t0, e.g. --set run.t_end=3)")
+        return
     fig, ax = plt.subplots(figsize=(5.8, 4.2))
     scaled = bool(runs[0]["t0_theory"])
     drawn = False
@@ -177,7 +198,7 @@ def _growth(plt, log, runs, colours):
         unit = run["t0_theory"] or 1.0
         t = np.asarray(run["snapshot_time"], dtype=float)
         count = np.asarray(run["cluster_count"], dtype=float)
-        after = (t > t0) & (t >= t0 * (1 + ONSET_GAP))  # the snapshot at t0 lies 1e-6 t0 after it
+        after = after_onset(run)
         label = _label(run)
         xi, window = run.get("growth_exponent_t0"), run.get("growth_window_t0")
         if xi is not None and window and None not in window:
@@ -194,7 +215,8 @@ def _growth(plt, log, runs, colours):
                 ax.loglog((t[inside] - t0) / unit, _power_law(t[inside], count[inside], free, t_star), "--", lw=0.8,
                           color=c)
         if xi is None and free is None:
-            label += ": not fitted (fewer than 5 snapshots after t0 before the largest cluster holds N/2)"
+            label += f": not fitted ({int(after.sum())} snapshots after t0; the fit needs 5 before the largest " \
+                     "cluster holds N/2)"
         ax.loglog((t[after] - t0) / unit, count[after], "o", ms=3, color=c, label=label)
     plain_log_ticks(ax.xaxis)
     ax.set_xlabel("(t - t0) / t0" if scaled else "t")
@@ -232,10 +254,10 @@ def _rg_mass(plt, log, runs, colours):
 
 
 def _largest_cluster(plt, log, runs, colours):
-    from .structure import TwoRegimes, partial_fit_points
+    from .structure import TWO_REGIME_MIN_MASS, TwoRegimes, partial_fit_points
 
     fig, (left, right) = plt.subplots(1, 2, figsize=(10, 4.2))
-    for row, run in enumerate(runs):
+    for run in runs:
         c = colours[id(run)]
         label = f"{_label(run)}, {_when(run, run['largest_cluster_time'])}"
         if "box_counting" in run:
@@ -244,7 +266,7 @@ def _largest_cluster(plt, log, runs, colours):
                           "box_crossover_count"):
                 fit = TwoRegimes(-run["fractal_dimension_box"], -run["fractal_dimension_box_large"],
                                  run["box_crossover_length"], run["box_crossover_count"])
-                _two_regimes(left, fit, run["box_counting_window"], c, "l", row)
+                _two_regimes(left, fit, run["box_counting_window"], c, "l")
         if "partial_clusters" in run:
             mass, radius = (np.asarray(run["partial_clusters"][key], dtype=float) for key in ("mass", "radius"))
             shown = partial_fit_points(mass, radius)
@@ -253,7 +275,9 @@ def _largest_cluster(plt, log, runs, colours):
                           "partial_crossover_mass", "partial_crossover_radius"):
                 fit = TwoRegimes(1 / run["fractal_dimension_partial_small"], 1 / run["fractal_dimension_partial_large"],
                                  run["partial_crossover_mass"], run["partial_crossover_radius"])
-                _two_regimes(right, fit, (mass[shown].min(), mass[shown].max()), c, "m", row)
+                _two_regimes(right, fit, (mass[shown].min(), mass[shown].max()), c, "m")
+    for axis in (left.xaxis, left.yaxis, right.xaxis, right.yaxis):
+        plain_log_ticks(axis)
     left.set_xlabel("box edge l [d]")
     left.set_ylabel(r"occupied boxes $N_{box}$")
     left.set_title(r"box counting: $N_{box} \sim l^{-D}$", fontsize=9)
@@ -263,9 +287,16 @@ def _largest_cluster(plt, log, runs, colours):
     right.set_title(r"partial clusters: $m \sim r_g^{D}$", fontsize=9)
     if right.lines:
         right.legend(fontsize=7)
-    log.save(fig, "largest_cluster.png", "Largest cluster at each run's last snapshot (time in the legend): "
-             "box counting (left) and partial clusters grown from random members (right), with the "
-             "two-regime fit (dashed, D of each regime written beside it) and its crossover (dotted)")
+    else:
+        empty_panel(right, "no partial clusters: the largest cluster has fewer than 8 particles")
+    small = [run for run in runs if run.get("largest_cluster_mass", 0) < TWO_REGIME_MIN_MASS]
+    caption = ("Largest cluster at each run's last snapshot (time in the legend): box counting (left) and partial "
+               "clusters grown from random members (right), with the two-regime fit (dashed; D of each regime in "
+               "the legend) and its crossover (dotted)")
+    if small:
+        caption += (f"; no two-regime fit for a largest cluster under {TWO_REGIME_MIN_MASS} particles ("
+                    + ", ".join(f"{Path(r['file']).stem}: {r.get('largest_cluster_mass', 0)}" for r in small) + ")")
+    log.save(fig, "largest_cluster.png", caption)
 
 
 def _all_given(run, *keys) -> bool:
@@ -273,24 +304,25 @@ def _all_given(run, *keys) -> bool:
     return all(run.get(key) is not None for key in keys)
 
 
-def _two_regimes(ax, fit, window, colour, variable: str, row: int) -> None:
-    """Draw a two-regime fit over `window` (x from, to): each regime's line labelled with its
-    D (the slope's magnitude for box counting, `variable` "l"; its inverse for partial
-    clusters, "m"), the crossover a dotted vertical line; the labels of the `row`-th run
-    set below those of the runs before it."""
+def _two_regimes(ax, fit, window, colour, variable: str) -> None:
+    """Draw a two-regime fit over `window` (x from, to), dashed, its D per regime (the
+    slope's magnitude for box counting, `variable` "l"; its inverse for partial clusters,
+    "m") and its crossover in the legend, the crossover a dotted vertical line: no label
+    sits on the data or the ticks."""
     low, high = window
+    dimensions = []
     for a, b, slope in ((low, min(fit.crossover, high), fit.slope_small), (max(fit.crossover, low), high, fit.slope_large)):
         if b <= a:
             continue
         x = np.geomspace(a, b, 20)
         ax.loglog(x, fit(x), "--", color=colour, lw=1.2)
-        dimension = -slope if variable == "l" else 1 / slope
-        ax.annotate(f"D = {dimension:.2f}", (np.sqrt(a * b), float(fit(np.sqrt(a * b)))), textcoords="offset points",
-                    xytext=(8, 4 - 11 * row), fontsize=8, color=colour)
+        dimensions.append(-slope if variable == "l" else 1 / slope)
     if low < fit.crossover < high and fit.slope_small != fit.slope_large:  # one line: no crossover to mark
         ax.axvline(fit.crossover, color=colour, ls=":", lw=1)
-        ax.annotate(f"{variable}_c = {fit.crossover:.3g}", (fit.crossover, 1), xycoords=("data", "axes fraction"),
-                    xytext=(3, -12 - 11 * row), textcoords="offset points", fontsize=8, color=colour)
+        label = f"D = {dimensions[0]:.2f} below, {dimensions[1]:.2f} above {variable}_c = {fit.crossover:.3g}"
+    else:
+        label = f"D = {dimensions[0]:.2f} (one regime)"
+    ax.plot([], [], "--", color=colour, label=label)
 
 
 def _coordination(plt, log, runs, colours, xlabel):

@@ -27,6 +27,7 @@ from .cooling import MIN_FIT_SAMPLES, early_samples, fit_gamma, fit_t0, gamma_in
 from .growth import fit_growth, fit_growth_from, growth_octaves
 from .partition import cluster_energies
 from .structure import (
+    TWO_REGIME_MIN_MASS,
     box_counting,
     box_counting_fit,
     partial_clusters,
@@ -94,7 +95,7 @@ def _summarise(path, run, scene, box, time, temperature, snapshot_times, metadat
                               "T_tr", "T_rot", "T_int", "dof_fraction_tr", "dof_fraction_rot", "dof_fraction_int",
                               "T_tr_without_percolating", "T_rot_without_percolating",
                               "T_int_without_percolating", "coordination_mean", "percolating",
-                              "reaches_across", "bound_pairs_left_out")}
+                              "reaches_across", "bound_pairs_left_out", "multi_particle_clusters")}
     pooled_m, pooled_rg, pooled_k, last = [], [], [], None  # per pooled snapshot k
     distributions, coordination_at = [], None
     state = None
@@ -106,6 +107,7 @@ def _summarise(path, run, scene, box, time, temperature, snapshot_times, metadat
         former = energies.partition(~clusters.percolating)  # percolating clusters left out
         coordination = clusters.coordination()[clusters.labels == clusters.largest]
         series["cluster_count"].append(int(clusters.count))
+        series["multi_particle_clusters"].append(int(np.count_nonzero(clusters.masses >= 2)))
         series["cluster_mass_mean"].append(clusters.mean_mass)
         series["largest_cluster_fraction"].append(clusters.largest_fraction)
         for kind in ("tr", "rot", "int"):
@@ -190,8 +192,10 @@ def _summarise(path, run, scene, box, time, temperature, snapshot_times, metadat
         t_int, t_gas = series["T_int"][-1], state.temperature()
         summary["T_int_over_T_end"] = t_int / t_gas if t_int is not None and t_gas > 0 else None
         members = np.flatnonzero(clusters.labels == clusters.largest)
+        summary["largest_cluster_mass"] = len(members)
+        fits = len(members) >= TWO_REGIME_MIN_MASS
         sizes, counts = box_counting(state.positions[members], box.length)
-        box_fit, window = box_counting_fit(sizes, counts, len(members), box.length)
+        box_fit, window = box_counting_fit(sizes, counts, len(members), box.length) if fits else (None, (None, None))
         summary["box_counting"] = {"size": sizes.tolist(), "count": counts.tolist()}
         summary["box_counting_window"] = [_finite(v) for v in window]
         summary["fractal_dimension_box"] = _finite(-box_fit.slope_small) if box_fit else None
@@ -201,7 +205,7 @@ def _summarise(path, run, scene, box, time, temperature, snapshot_times, metadat
         if len(members) >= 8:
             m, r = partial_clusters(clusters, clusters.largest, starts, rng)
             use = partial_fit_points(m, r)
-            fit = two_regime_fit(m[use], r[use]) if use.sum() >= 2 else None
+            fit = two_regime_fit(m[use], r[use]) if use.sum() >= 2 and fits else None
             summary["partial_clusters"] = {"mass": m.tolist(), "radius": r.tolist()}
             summary["fractal_dimension_partial_small"] = _finite(1 / fit.slope_small) if fit else None
             summary["fractal_dimension_partial_large"] = _finite(1 / fit.slope_large) if fit else None
@@ -295,7 +299,10 @@ def describe_value(run: dict, key: str) -> str:
         "percolation_time": f"no percolating cluster up to {ends}",
         "fractal_dimension_rg": f"not fitted (fewer than 2 bins of {MIN_PER_BIN}+ clusters of mass >= "
                                 f"{FRACTAL_MIN_MASS})",
-        "fractal_dimension_box": "not fitted (largest cluster too small for box counting)",
+        "fractal_dimension_box": (f"not fitted (largest cluster of {run.get('largest_cluster_mass')} particles; the "
+                                  f"two-regime fit needs {TWO_REGIME_MIN_MASS}+)"
+                                  if run.get("largest_cluster_mass", 0) < TWO_REGIME_MIN_MASS else
+                                  "not fitted (too few box sizes between the saturations)"),
         "coordination_final": "none (no snapshot)",
         "T_int_over_T_end": "none: no internal degrees of freedom at the last snapshot (every particle single) or T = 0",
     }

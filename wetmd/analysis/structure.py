@@ -83,6 +83,10 @@ def box_counting(positions: np.ndarray, length: float, sizes=None):
     return np.asarray(sizes, dtype=float), np.asarray(counts, dtype=float)
 
 
+TWO_REGIME_MIN_MASS = 500
+"""Fewest particles of the largest cluster for its two-regime fits (box counting, partial
+clusters): a smaller cluster spans too few length scales for two power laws and a crossover."""
+
 SATURATION = 0.9
 """Box counts above this fraction of M (the lower saturation) are left out."""
 MIN_BOXES = 8
