@@ -94,7 +94,8 @@ def test_missing_values_say_why(run_file, tmp_path, capsys):
     assert summary["fractal_dimension_rg"] is None and summary["fractal_dimension_rg_ci"] == [None, None]
     assert "fractal_dimension_rg = not fitted (fewer than 2 bins of 3+ clusters of mass >= 10)" in printed
     assert summary["growth_exponent_t0"] is None  # no snapshot after t0
-    assert "growth_exponent_t0 = not fitted: fewer than 5 snapshots after t0" in printed
+    assert "growth_exponent_t0 = not fitted: 0 snapshots after t0 before the largest cluster holds half the " \
+        "particles, fewer than 5" in printed
     assert f"fractal_dimension_box = not fitted (largest cluster of {summary['largest_cluster_mass']} particles; " \
         "the two-regime fit needs 500+)" in printed
 

@@ -19,6 +19,9 @@ def early_law(t, t_init: float, t0: float) -> np.ndarray:
     return t_init * np.clip(1.0 - np.asarray(t, dtype=float) / t0, 0.0, None) ** 2
 
 
+LATE_BELOW = 0.3
+"""[dE]: the late law is fitted from the first sample below this temperature on."""
+
 MIN_FIT_SAMPLES = 5
 """Fewest samples in 0 < t <= t_max from which `fit_t0` fits t0."""
 
@@ -60,7 +63,7 @@ def late_law_integral(temperature, t_start_temperature: float, rupture_energy: f
     return rupture_energy * (late_primitive(t_start_temperature / rupture_energy) - late_primitive(x))
 
 
-def fit_gamma(time, temperature, rupture_energy: float, below: float = 0.3) -> tuple[float, float]:
+def fit_gamma(time, temperature, rupture_energy: float, below: float = LATE_BELOW) -> tuple[float, float]:
     """Fit gamma of the late law on the samples after T first drops below `below` dE.
 
     Returns (gamma [energy/time], t_i [time]); NaN if fewer than 3 late samples.
@@ -85,7 +88,7 @@ def _late_window(time, temperature, rupture_energy: float, below: float, fewest:
     return time[start:] - time[start], y, float(time[start])
 
 
-def gamma_interval(time, temperature, rupture_energy: float, below: float = 0.3) -> tuple[float, float]:
+def gamma_interval(time, temperature, rupture_energy: float, below: float = LATE_BELOW) -> tuple[float, float]:
     """The 95 % interval of `fit_gamma`'s gamma from one run: gamma +- 1.96 standard errors
     of the slope of the linearised integral against t - t_i (fitted with an intercept, so
     that the first late sample's noise counts), the residuals' correlation from sample to

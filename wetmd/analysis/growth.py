@@ -60,6 +60,11 @@ def _after_onset(times, cluster_count, t0: float, t_star: float, largest_fractio
     return t[later], n[later]
 
 
+def onset_snapshots(times, cluster_count, t0: float, t_star: float, largest_fraction=None) -> int:
+    """How many snapshots `fit_growth_from` would fit with the onset `t_star` (it needs five)."""
+    return len(_after_onset(times, cluster_count, t0, t_star, largest_fraction)[0])
+
+
 def fit_growth_from(times, cluster_count, t0: float, t_star: float, largest_fraction=None) -> GrowthFit:
     """xi of log n_cl = log A - xi log(t - t*) with the onset `t_star` [time] given (the
     paper's t* = t0), by least squares over the window's snapshots from ONSET_GAP t0 after

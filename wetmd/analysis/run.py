@@ -23,8 +23,15 @@ from .clusters import (
     fractal_dimension_interval,
     fractal_fit,
 )
-from .cooling import MIN_FIT_SAMPLES, early_samples, fit_gamma, fit_t0, gamma_interval
-from .growth import fit_growth, fit_growth_from, growth_octaves
+from .cooling import (
+    LATE_BELOW,
+    MIN_FIT_SAMPLES,
+    early_samples,
+    fit_gamma,
+    fit_t0,
+    gamma_interval,
+)
+from .growth import fit_growth, fit_growth_from, growth_octaves, onset_snapshots
 from .partition import cluster_energies
 from .structure import (
     TWO_REGIME_MIN_MASS,
@@ -172,10 +179,13 @@ def _summarise(path, run, scene, box, time, temperature, snapshot_times, metadat
             pass
     gamma, t_late = fit_gamma(time, temperature, de) if de > 0 else (float("nan"), float("nan"))
     summary["gamma_late"], summary["late_start_time"] = _finite(gamma), _finite(t_late)
+    summary["late_samples"] = int(np.count_nonzero(np.asarray(temperature) < LATE_BELOW * de)) if de > 0 else 0
     interval = gamma_interval(time, temperature, de) if de > 0 else (float("nan"), float("nan"))
     summary["gamma_late_ci"] = [_finite(v) for v in interval]
     onset = fit_growth_from(snapshot_times, series["cluster_count"], t0, t0, series["largest_cluster_fraction"])
     summary["growth_exponent_t0"] = _finite(onset.xi)  # the paper's method: t* = t0
+    summary["growth_snapshots_t0"] = onset_snapshots(snapshot_times, series["cluster_count"], t0, t0,
+                                                     series["largest_cluster_fraction"])
     summary["growth_exponent_t0_ci"] = [_finite(v) for v in onset.xi_interval]
     summary["growth_window_t0"] = [_finite(v) for v in onset.window]
     summary["growth_octaves_t0"] = growth_octaves(snapshot_times, series["cluster_count"], t0, t0,
@@ -286,8 +296,8 @@ def describe_value(run: dict, key: str) -> str:
         return f"{value:.3g}{interval} ({onset}{local})"
     if value is not None:
         return f"{value:.4g}" if isinstance(value, float) else str(value)
-    growth_reason = (f"not fitted: fewer than 5 snapshots after t0 before the largest cluster holds half the "
-                     f"particles (up to {ends})")
+    growth_reason = (f"not fitted: {run.get('growth_snapshots_t0', 0)} snapshots after t0 before the largest "
+                     f"cluster holds half the particles, fewer than 5 (up to {ends})")
     reasons = {
         "growth_exponent_t0": growth_reason,
         "growth_exponent": growth_reason,
@@ -295,7 +305,9 @@ def describe_value(run: dict, key: str) -> str:
         "t0_fit": (f"not fitted ({run.get('t0_fit_samples', 0)} points in 0 < t <= t0/2, fewer than "
                    f"{MIN_FIT_SAMPLES})" if run.get("t0_fit_samples", 0) < MIN_FIT_SAMPLES else
                    "not fitted (the temperature does not fall)"),
-        "gamma_late": f"not fitted: no late regime (T stays above 0.3 dE up to {ends})",
+        "gamma_late": (f"not fitted: no late regime (T stays above {LATE_BELOW} dE up to {ends})"
+                       if not run.get("late_samples") else
+                       f"not fitted ({run['late_samples']} samples below {LATE_BELOW} dE, fewer than 3)"),
         "percolation_time": f"no percolating cluster up to {ends}",
         "fractal_dimension_rg": f"not fitted (fewer than 2 bins of {MIN_PER_BIN}+ clusters of mass >= "
                                 f"{FRACTAL_MIN_MASS})",
