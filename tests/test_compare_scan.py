@@ -19,11 +19,13 @@ def test_compare_writes_report_and_reuses_runs(tmp_path, capsys):
     scene = [*TINY, "--set", "system.n_particles=300"]
     assert main(["compare", "--seeds", "2", "--out", str(out), *scene]) == 0
     result = json.loads((out / "comparison.json").read_text())
-    for key in ("max_rel_dev_T", "t0_md", "t0_ed", "t0_theory", "noise_rel_T", "wall_time_s", "verdict",
-                "rel_dev_t0", "noise_rel_t0", "allowed_rel_dev_t0"):
+    for key in ("t0_md", "t0_ed", "t0_theory", "wall_time_s", "verdict", "checks", "excursion_tolerance"):
         assert key in result
-    assert result["verdict"] == "agree" and result["max_rel_dev_T"] < 0.03
-    assert abs(result["rel_dev_t0"]) <= result["allowed_rel_dev_t0"]
+    assert result["verdict"] == "agree", result["verdict_reason"]
+    names = [c["name"] for c in result["checks"]]
+    assert names == ["T, mean over the window", "T, largest excursion", "t0"]
+    assert all(c["ok"] and c["interval"][0] <= c["mean"] <= c["interval"][1] for c in result["checks"])
+    assert abs(result["checks"][0]["mean"]) < 0.03
     assert result["window_end_over_t0"] == 0.1  # the runs end at 0.1 t0: compared up to there, and said
     assert len(result["wall_time_s"]["md"]) == 2 and result["energy_error_max"]["ed"] < 1e-12
     for name in ("cooling", "deviation", "counts", "clusters"):
@@ -89,31 +91,19 @@ def test_compare_with_one_seed_gives_no_verdict(tmp_path, capsys):
     out = tmp_path / "one"
     assert main(["compare", "--seeds", "1", "--out", str(out), *TINY]) == 0
     result = json.loads((out / "comparison.json").read_text())
-    assert result["verdict"] is None and "noise is unknown" in result["verdict_reason"]
-    assert result["noise_rel_T"] is None and result["allowed_rel_dev_T"] is None
+    assert result["verdict"] is None and "with one seed there is no interval" in result["verdict_reason"]
+    assert all(c["ok"] is None for c in result["checks"])
     report = (out / "report.md").read_text()
-    assert "**none**" in report and "unknown (one seed)" in report
-    assert "no noise band" in report and "t <= 0.1 t0" in report
-
-
-def test_compare_verdict_rules():
-    from wetmd.compare import _check, _verdict
-
-    within, beyond = _check(0.04, 0.03, 0.02, 4), _check(0.07, 0.03, 0.02, 4)  # allowed 0.03 + 3 * 0.02 / 2
-    assert within == {"deviation": 0.04, "allowed": pytest.approx(0.06), "ok": True} and beyond["ok"] is False
-    assert _verdict({"T": within, "t0": within}, 4)[0] == "agree"
-    verdict, reason = _verdict({"T": within, "t0": beyond}, 4)
-    assert verdict == "differ" and reason.startswith("t0 beyond")
-    assert _verdict({"T": _check(0.5, 0.03, None, 1)}, 1)[0] is None
-    assert "t0 not judged" in _verdict({"T": within}, 4)[1]
+    assert "**Verdict: none**" in report and "none (one seed)" in report
+    assert "no interval: one seed" in report and "t <= 0.1 t0" in report
 
 
 @pytest.mark.parametrize("verdict, status", [("agree", 0), ("differ", 1), (None, 0)])
 def test_compare_exit_status_follows_the_verdict(verdict, status, monkeypatch, tmp_path):
     import wetmd.compare
 
-    result = {"verdict": verdict, "verdict_reason": "r", "rel_dev_t0": 0.1, "allowed_rel_dev_t0": 0.05,
-              "max_rel_dev_T": 0.1, "allowed_rel_dev_T": None}
+    result = {"verdict": verdict, "verdict_reason": "r", "checks": [
+        {"name": "t0", "mean": 0.1, "interval": [0.08, 0.12], "tolerance": 0.03, "seeds": 3, "where_t0": None}]}
     monkeypatch.setattr(wetmd.compare, "compare", lambda *a, **k: result)
     assert main(["compare", "--out", str(tmp_path), "--quiet"]) == status
 

@@ -376,16 +376,17 @@ def build_parser() -> argparse.ArgumentParser:
     analyze.add_argument("--force", action="store_true", help="overwrite an earlier analysis in --out")
 
     comp = _command(sub, "compare", "MD against event-driven from the same initial states",
-                    "Runs both engines from each seed's initial state and compares T(t) and the fitted t0.\n"
-                    "Verdict (needs --seeds >= 2, so that the event-driven seed-to-seed noise is known):\n"
-                    "'agree' if t0 and T differ by at most the tolerance plus three standard errors of\n"
-                    "that noise; exit status 1 on 'differ'. With one seed the noise is unknown and no\n"
-                    "verdict is given.", command_compare)
+                    "Runs both engines from each seed's initial state and compares T(t) and the fitted t0\n"
+                    "pair by pair (MD / ED - 1 per seed): the mean deviation of T over the window, its\n"
+                    "largest excursion, and t0, each with its Student-t 95 % interval on seeds - 1 degrees\n"
+                    "of freedom. 'differ' where an interval lies wholly beyond its tolerance (exit status\n"
+                    "1), else 'agree'; with one seed there is no interval and no verdict.", command_compare)
     _scene_arguments(comp)
-    comp.add_argument("--seeds", type=int, default=2, help="initial states (seeds) to compare")
+    comp.add_argument("--seeds", type=int, default=3, help="initial states (seeds) to compare")
     comp.add_argument("--out", default="compare", help="output folder")
-    comp.add_argument("--tolerance", type=float, default=0.03, help="allowed relative deviation of T beyond noise")
-    comp.add_argument("--t0-tolerance", type=float, default=0.03, help="allowed relative deviation of t0 beyond noise")
+    comp.add_argument("--tolerance", type=float, default=0.03,
+                      help="allowed relative deviation of T's window mean (its largest excursion: twice this)")
+    comp.add_argument("--t0-tolerance", type=float, default=0.03, help="allowed relative deviation of t0")
     comp.add_argument("--quiet", action="store_true", help="print nothing but errors")
 
     sc = _command(sub, "scan", "One run per parameter value (and seed), as Dask tasks",

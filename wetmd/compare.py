@@ -2,23 +2,23 @@
 
 For each seed the scene's initial state is built once and both engines run from it.
 Curves are compared on the scene's sample times (MD samples fall on the nearest step;
-they are interpolated onto the schedule). Per time: the relative deviation of the
-seed-averaged T_md from T_ed, and the seed-to-seed spread of T_ed (the noise band),
-so a systematic error can be told from noise.
+they are interpolated onto the schedule).
 
-Verdict, over the compared window t < min(2 t0, t_end):
+The verdict judges paired differences (`wetmd.paired`): for seed k, d_k(t) =
+T_md,k(t) / T_ed,k(t) - 1 over the compared window t <= min(2 t0, t_end), and
+r_k = t0_md,k / t0_ed,k - 1 of the early-law fits on t <= t0 / 2. The seeds' common
+scatter cancels in them; each criterion takes the Student-t 95 % interval on seeds - 1
+degrees of freedom and says "differ" when it lies wholly beyond its tolerance:
 
-* t0, fitted per seed to the early law on t <= t0 / 2: the engines agree if
-  |<t0_md> / <t0_ed> - 1| <= t0_tolerance + 3 s_t0 / sqrt(seeds), s_t0 the relative
-  seed-to-seed spread of the event-driven fits (skipped, and said, where the run is
-  too short to fit t0);
-* T: max |<T_md> / <T_ed> - 1| <= tolerance + 3 s_T / sqrt(seeds), s_T the largest
-  relative spread of T_ed in the window.
+* T, the window's mean deviation (each seed's mean of d_k over the window), against
+  `tolerance` (3 % by default);
+* T, the largest excursion: over the samples, |mean_k d_k(t)| less that sample's own
+  interval half-width, against twice `tolerance`;
+* t0, the mean of r_k, against `t0_tolerance` (3 %), where the runs reach t0 / 2.
 
-Both tolerances are 3 % by default: the MD's soft cores and finite shell shift
-rupture times a little (and with ``md.thick_shell = "inside"`` the thick film forms
-bridges at d_c - w rather than d_c).
-With one seed the noise is unknown: the report says so and gives no verdict
+The tolerances allow what the MD's soft cores and finite time step shift (and with
+``md.thick_shell = "inside"`` the thick film forms bridges at d_c - w rather than d_c).
+With one seed there is no interval: the report says so and gives no verdict
 (``verdict`` is None), rather than a false alarm.
 """
 
@@ -30,6 +30,7 @@ from pathlib import Path
 
 import numpy as np
 
+from . import paired
 from .analysis.cooling import early_law, fit_t0
 from .analysis.run import analyze_run
 from .initial import initial_state
@@ -39,6 +40,8 @@ from .runner import is_complete, run_to_file
 from .scene import Scene
 
 ENGINE_ORDER = ("ed", "md")
+EXCURSION_FACTOR = 2.0
+"""The largest excursion of T is allowed this many times the tolerance of its mean."""
 
 
 def _series(path: Path, times: np.ndarray) -> dict:
@@ -71,35 +74,39 @@ def compare(scene: Scene, seeds: int, out_dir: str | Path, tolerance: float = 0.
             if not is_complete(path, seeded):
                 run_to_file(seeded, engine, path, state, progress=progress, overwrite=True, announce=announce)
             paths[engine].append(path)
+    result, figures = judge(scene, paths, out, tolerance, t0_tolerance)
+    _report(out, result, figures)
+    return result
 
+
+def judge(scene: Scene, paths: dict, out: Path, tolerance: float = 0.03, t0_tolerance: float = 0.03):
+    """The comparison of the paired run files `paths` ({"ed": [...], "md": [...]}, seed by
+    seed from the same initial states): comparison.json and the figures in `out`; returns
+    (the comparison, the figures' log)."""
     times = np.asarray(scene.sample_times())
     t0 = scene.t0
     t_init = scene["system"]["temperature"]
+    seeds = len(paths["ed"])
     data = {e: [_series(p, times) for p in paths[e]] for e in ENGINE_ORDER}
     temps = {e: np.array([d["temperature"] for d in data[e]]) for e in ENGINE_ORDER}
     mean = {e: temps[e].mean(axis=0) for e in ENGINE_ORDER}
     window_end = min(2 * t0, times[-1])
-    window = (times <= window_end) & (mean["ed"] > 0)
-    deviation = mean["md"][window] / mean["ed"][window] - 1.0
-    noise = temps["ed"].std(axis=0, ddof=1)[window] / mean["ed"][window] if seeds > 1 else None
-    max_dev = float(np.max(np.abs(deviation)))
-    noise_max = float(np.max(noise)) if noise is not None else None
+    window = (times <= window_end) & (temps["ed"] > 0).all(axis=0)
+    differences = temps["md"][:, window] / temps["ed"][:, window] - 1.0
+    checks = paired.series_checks("T", differences, times[window] / t0, tolerance, EXCURSION_FACTOR * tolerance)
     fits = {e: _t0_fits(times, temps[e], t_init, t0) for e in ENGINE_ORDER}
-    t0_mean = {e: float(np.mean(fits[e])) if fits[e] else None for e in ENGINE_ORDER}
-    t0_dev = t0_mean["md"] / t0_mean["ed"] - 1.0 if t0_mean["md"] and t0_mean["ed"] else None
-    t0_noise = float(np.std(fits["ed"], ddof=1) / t0_mean["ed"]) if seeds > 1 and t0_dev is not None else None
-    checks = {"T": _check(max_dev, tolerance, noise_max, seeds)}
-    if t0_dev is not None:
-        checks["t0"] = _check(abs(t0_dev), t0_tolerance, t0_noise, seeds)
-    verdict, reason = _verdict(checks, seeds)
+    if fits["ed"] and fits["md"]:
+        checks.append(paired.check("t0", np.array(fits["md"]) / np.array(fits["ed"]) - 1.0, t0_tolerance))
+    verdict, reason = paired.verdict(checks)
+    if verdict and not (fits["ed"] and fits["md"]):
+        reason += " (t0 not judged: the runs are too short to fit it)"
     clusters = {e: [analyze_run(p, starts=10) for p in paths[e]] for e in ENGINE_ORDER}
+    t0_mean = {e: float(np.mean(fits[e])) if fits[e] else None for e in ENGINE_ORDER}
     result = {
         "scene": scene.to_dict(), "seeds": seeds, "t0_theory": t0, "t0_ed": t0_mean["ed"], "t0_md": t0_mean["md"],
-        "t0_fits": fits, "rel_dev_t0": t0_dev, "noise_rel_t0": t0_noise, "t0_tolerance": t0_tolerance,
-        "allowed_rel_dev_t0": checks["t0"]["allowed"] if "t0" in checks else None,
-        "window_end_over_t0": window_end / t0,
-        "max_rel_dev_T": max_dev, "noise_rel_T": noise_max, "tolerance": tolerance,
-        "allowed_rel_dev_T": checks["T"]["allowed"], "verdict": verdict, "verdict_reason": reason,
+        "t0_fits": fits, "tolerance": tolerance, "t0_tolerance": t0_tolerance,
+        "excursion_tolerance": EXCURSION_FACTOR * tolerance, "window_end_over_t0": window_end / t0,
+        "checks": [c.to_dict() for c in checks], "verdict": verdict, "verdict_reason": reason,
         "wall_time_s": {e: [d["wall_time"] for d in data[e]] for e in ENGINE_ORDER},
         "energy_error_max": {e: float(max(np.abs(d["energy_error"]).max() for d in data[e])) for e in ENGINE_ORDER},
         "ruptures_final": {e: [float(d["rupture_count"][-1]) for d in data[e]] for e in ENGINE_ORDER},
@@ -107,9 +114,8 @@ def compare(scene: Scene, seeds: int, out_dir: str | Path, tolerance: float = 0.
         "runs": {e: [str(p) for p in paths[e]] for e in ENGINE_ORDER},
     }
     (out / "comparison.json").write_text(json.dumps(result, indent=1) + "\n")
-    figures = _figures(out, times, t0, t_init, temps, data, clusters, window, deviation, noise)
-    _report(out, result, figures)
-    return result
+    figures = _figures(out, times, t0, t_init, temps, data, clusters, window, differences)
+    return result, figures
 
 
 def _t0_fits(times, temperatures, t_init: float, t0: float) -> list[float]:
@@ -120,41 +126,14 @@ def _t0_fits(times, temperatures, t_init: float, t0: float) -> list[float]:
         return []
 
 
-def _check(deviation: float, tolerance: float, noise: float | None, seeds: int) -> dict:
-    """One criterion: `deviation` against `tolerance` + 3 `noise` / sqrt(seeds) (None: noise unknown)."""
-    allowed = tolerance + 3 * noise / math.sqrt(seeds) if noise is not None else None
-    return {"deviation": deviation, "allowed": allowed, "ok": None if allowed is None else deviation <= allowed}
-
-
-def _verdict(checks: dict, seeds: int) -> tuple[str | None, str]:
-    """('agree' | 'differ' | None, why) from the criteria."""
-    if seeds < 2:
-        return None, "no verdict: with one seed the seed-to-seed noise is unknown (use --seeds 2 or more)"
-    failed = [name for name, check in checks.items() if not check["ok"]]
-    judged = " and ".join(checks)
-    if failed:
-        return "differ", f"{' and '.join(failed)} beyond tolerance + noise"
-    reason = f"{judged} within tolerance + noise"
-    if "t0" not in checks:
-        reason += " (t0 not judged: the runs are too short to fit it)"
-    return "agree", reason
-
-
 def verdict_line(result: dict) -> str:
-    """One line for the console: the verdict, why, and the deviations against what is allowed."""
-    def part(name, dev, allowed):
-        if dev is None:
-            return None
-        limit = "noise unknown" if allowed is None else f"allowed {allowed:.3g}"
-        return f"{name} {dev:+.3g} ({limit})"
-
-    parts = [part("t0", result["rel_dev_t0"], result["allowed_rel_dev_t0"]),
-             part("max T", result["max_rel_dev_T"], result["allowed_rel_dev_T"])]
-    head = result["verdict"] or "no verdict"
-    return f"{head}: {result['verdict_reason']}; relative deviations " + ", ".join(p for p in parts if p)
+    """One line for the console: the verdict, why, and each criterion's mean and interval."""
+    checks = "; ".join(paired.PairedCheck(c["name"], c["mean"], *c["interval"], c["tolerance"], c["seeds"],
+                                          c["where_t0"]).line() for c in result["checks"])
+    return f"{result['verdict'] or 'no verdict'}: {checks}"
 
 
-def _figures(out, times, t0, t_init, temps, data, clusters, window, deviation, noise):
+def _figures(out, times, t0, t_init, temps, data, clusters, window, differences):
     plt = pyplot()
     log = FigureLog(out)
     x = times / t0
@@ -175,17 +154,26 @@ def _figures(out, times, t0, t_init, temps, data, clusters, window, deviation, n
         ax.legend(fontsize=8)
     log.save(fig, "cooling.png", "T(t)/T0 of both engines and the early law")
 
+    seeds = len(differences)
     fig, ax = plt.subplots(figsize=(6, 4))
-    ax.plot(x[window], deviation, "C3-", label=r"$\langle T_{md}\rangle / \langle T_{ed}\rangle - 1$")
-    if noise is not None:
-        ax.fill_between(x[window], -noise, noise, color="0.8", label="seed-to-seed spread of T_ed")
+    for k, d in enumerate(differences):
+        ax.plot(x[window], d, "C3-", lw=0.5, alpha=0.5, label="each seed: T_md / T_ed - 1" if k == 0 else None)
+    ax.plot(x[window], differences.mean(axis=0), "C3-", lw=1.5, label="mean over seeds")
+    if seeds > 1:
+        half = paired.t_factor(seeds) * differences.std(axis=0, ddof=1) / np.sqrt(seeds)
+        mean = differences.mean(axis=0)
+        ax.fill_between(x[window], mean - half, mean + half, color="C3", alpha=0.2, lw=0,
+                        label=f"its {100 * paired.LEVEL:.0f} % interval (Student t, {seeds - 1} dof)")
+        spread = temps["ed"][:, window].std(axis=0, ddof=1) / temps["ed"][:, window].mean(axis=0)
+        ax.fill_between(x[window], -spread, spread, color="0.85", lw=0, zorder=0,
+                        label="seed-to-seed spread of T_ed (what pairing cancels)")
     ax.axhline(0, color="k", lw=0.5)
     ax.set_xlabel(r"$t/t_0$")
-    ax.set_ylabel("relative deviation of T")
-    ax.legend(fontsize=8)
-    band = ("the grey band is the relative seed-to-seed spread of T_ed" if noise is not None
-            else "no noise band: one seed, the seed-to-seed spread is unknown")
-    log.save(fig, "deviation.png", f"Relative deviation of the seed-averaged T, MD against ED ({band})")
+    ax.set_ylabel("relative deviation of T, paired")
+    ax.legend(fontsize=7)
+    band = ("the red band is the paired 95 % interval, the grey one the event-driven seeds' own scatter"
+            if seeds > 1 else "no interval: one seed")
+    log.save(fig, "deviation.png", f"Paired relative deviation of T, MD against ED from the same initial states ({band})")
 
     fig, axes = plt.subplots(1, 2, figsize=(10, 4))
     for e in ENGINE_ORDER:
@@ -225,25 +213,28 @@ def _report(out: Path, result: dict, figures) -> None:
     def fmt(v):
         return "-" if v is None else (f"{v:.4g}" if isinstance(v, float) else str(v))
 
-    def noise(v):
-        return "unknown (one seed)" if v is None and result["seeds"] < 2 else fmt(v)
-
     walls = {e: sum(result["wall_time_s"][e]) for e in ENGINE_ORDER}
     window = f"t <= {result['window_end_over_t0']:.3g} t0"
     lines = [
         "# MD against event-driven", "",
         f"Scene: N = {result['scene']['system'].get('n_particles')}, film = {result['scene']['capillary'].get('film')}, "
-        f"{result['seeds']} seed(s); compared over {window}.", "",
-        "| quantity | value |", "| --- | --- |",
-        f"| verdict | **{result['verdict'] or 'none'}**: {result['verdict_reason']} |",
+        f"{result['seeds']} seed(s), both engines from each seed's initial state; compared over {window}.", "",
+        f"**Verdict: {result['verdict'] or 'none'}** ({result['verdict_reason']}).", "",
+        "Paired differences, MD against event-driven, seed by seed; each interval is Student's t at 95 % on "
+        f"{result['seeds'] - 1} degrees of freedom; a criterion differs when its interval lies wholly beyond its "
+        "tolerance.", "",
+        "| criterion | mean | 95 % interval | tolerance | verdict |", "| --- | --- | --- | --- | --- |",
+    ]
+    for c in result["checks"]:
+        low, high = c["interval"]
+        where = f" (at {c['where_t0']:.3g} t0)" if c["where_t0"] is not None else ""
+        interval = f"[{low:+.4f}, {high:+.4f}]" if math.isfinite(low) else "none (one seed)"
+        verdict = {True: "agree", False: "differ", None: "-"}[c["ok"]]
+        lines.append(f"| {c['name']}{where} | {c['mean']:+.4f} | {interval} | {c['tolerance']:.3g} | {verdict} |")
+    lines += [
+        "", "| quantity | value |", "| --- | --- |",
         f"| t0 theory / ED fit / MD fit (seed means, fits on t <= t0/2) | {fmt(result['t0_theory'])} / "
         f"{fmt(result['t0_ed'])} / {fmt(result['t0_md'])} |",
-        f"| relative deviation of t0 | {fmt(result['rel_dev_t0'])} |",
-        f"| seed-to-seed noise of t0 (relative) | {noise(result['noise_rel_t0'])} |",
-        f"| allowed for t0: t0 tolerance + 3 noise / sqrt(seeds) | {fmt(result['allowed_rel_dev_t0'])} |",
-        f"| max relative deviation of T ({window}) | {fmt(result['max_rel_dev_T'])} |",
-        f"| seed-to-seed noise of T (max, relative) | {noise(result['noise_rel_T'])} |",
-        f"| allowed for T: tolerance + 3 noise / sqrt(seeds) | {fmt(result['allowed_rel_dev_T'])} |",
         f"| max energy-balance error ED / MD | {fmt(result['energy_error_max']['ed'])} / "
         f"{fmt(result['energy_error_max']['md'])} |",
         f"| wall time ED / MD [s] | {walls['ed']:.1f} / {walls['md']:.1f} |", "",
