@@ -1,5 +1,7 @@
 """Cooling-law fits recover the parameters of synthetic curves."""
 
+import math
+
 import numpy as np
 import pytest
 from scipy.integrate import quad
@@ -158,3 +160,24 @@ def test_growth_octaves_give_the_local_exponent_with_t_star_equal_to_t0():
     early = growth_octaves(t, 5e6 * (t - 80.0) ** -2.0, t0, t0)
     slopes = [w[2] for w in early]
     assert slopes == pytest.approx([0.76, 1.14, 1.46, 1.70, 1.83], abs=0.01)
+
+
+def test_the_scaling_regime_fit_reads_the_slope_from_2_t0_to_the_percolation_time():
+    """On n_cl = A (t - 0.8 t0)^-2 with t* = t0 the slope steepens with t: from t0 on the fit
+    reads about 1.52 (the onset's shallow octaves weigh in); over 2 t0 to the percolation time
+    (3.5 t0 here) it reads the scaling regime's 1.77, the exact slope of that window; the
+    snapshots at and after percolation are left out, and fewer than five is not fitted."""
+    from wetmd.analysis.growth import fit_growth_from, fit_growth_scaling
+
+    t0 = 100.0
+    t = t0 + 5.0 * np.arange(0, 81)  # every 0.05 t0 to 5 t0
+    counts = 5e6 * (t - 80.0) ** -2.0
+    whole = fit_growth_from(t, counts, t0, t0)
+    scaling = fit_growth_scaling(t, counts, t0, end=350.0)
+    inside = (t >= 200.0) & (t < 350.0)
+    expected = -np.polyfit(np.log(t[inside] - t0), np.log(counts[inside]), 1)[0]
+    assert scaling.xi == pytest.approx(expected, rel=1e-12) and scaling.xi == pytest.approx(1.77, abs=0.01)
+    assert scaling.window == (200.0, 345.0) and scaling.points == inside.sum()
+    assert whole.xi < scaling.xi - 0.2
+    assert math.isnan(fit_growth_scaling(t, counts, t0, end=215.0).xi)  # 200, 205, 210: three snapshots
+    assert fit_growth_scaling(t, counts, t0, end=None).window == (200.0, 500.0)  # no percolation: to the end

@@ -93,7 +93,8 @@ def test_missing_values_say_why(run_file, tmp_path, capsys):
     assert "no late-law fit" in (out / "summary.md").read_text()  # the cooling caption
     assert summary["fractal_dimension_rg"] is None and summary["fractal_dimension_rg_ci"] == [None, None]
     assert "fractal_dimension_rg = not fitted (fewer than 2 bins of 3+ clusters of mass >= 10)" in printed
-    assert summary["growth_exponent_t0"] is None  # no snapshot after t0
+    assert summary["growth_exponent_t0"] is None and summary["growth_exponent_scaling"] is None  # none after t0
+    assert "growth_exponent_scaling = not fitted: 0 snapshots from 2 t0 to the percolation time" in printed
     assert "growth_exponent_t0 = not fitted: 0 snapshots after t0 before the largest cluster holds half the " \
         "particles, fewer than 5" in printed
     assert f"fractal_dimension_box = not fitted (largest cluster of {summary['largest_cluster_mass']} particles; " \

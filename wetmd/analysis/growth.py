@@ -71,6 +71,35 @@ def fit_growth_from(times, cluster_count, t0: float, t_star: float, largest_frac
     t_star on; the interval is xi +- 1.96 of its standard error. `NOT_FITTED` with fewer
     than five."""
     t, n = _after_onset(times, cluster_count, t0, t_star, largest_fraction)
+    return _fit_from_onset(t, n, t_star)
+
+
+SCALING_START = 2.0
+"""[t0]: where the scaling regime of the cluster growth begins, the fit of
+`fit_growth_scaling` (the paper's Fig. 12 inset reads the slope after the onset, before
+the gel point)."""
+
+
+def scaling_snapshots(times, cluster_count, t0: float, end: float | None, largest_fraction=None):
+    """The snapshots of the scaling regime, (times, counts): those `fit_growth_from` takes
+    with t* = t0, from SCALING_START t0 on and before `end` [time] (the percolation time;
+    None: the run's end)."""
+    t, n = _after_onset(times, cluster_count, t0, t0, largest_fraction)
+    keep = (t >= SCALING_START * t0) & ((t < end) if end is not None else True)
+    return t[keep], n[keep]
+
+
+def fit_growth_scaling(times, cluster_count, t0: float, end: float | None, largest_fraction=None) -> GrowthFit:
+    """xi with t* = t0 over the scaling regime only (`scaling_snapshots`: from 2 t0 to the
+    percolation time `end`), the paper's reading of the exponent; `NOT_FITTED` with fewer
+    than five snapshots there. The fit from t0 on (`fit_growth_from`) also takes the
+    onset's shallower slope."""
+    t, n = scaling_snapshots(times, cluster_count, t0, end, largest_fraction)
+    return _fit_from_onset(t, n, t0)
+
+
+def _fit_from_onset(t, n, t_star: float) -> GrowthFit:
+    """Least squares of log n = log A - xi log(t - t*) over the snapshots (t, n) [time]."""
     if len(t) < 5 or not math.isfinite(t_star):
         return NOT_FITTED
     (slope, _), cov = np.polyfit(np.log(t - t_star), np.log(n), 1, cov=True)

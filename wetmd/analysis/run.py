@@ -31,7 +31,15 @@ from .cooling import (
     fit_t0,
     gamma_interval,
 )
-from .growth import fit_growth, fit_growth_from, growth_octaves, onset_snapshots
+from .growth import (
+    SCALING_START,
+    fit_growth,
+    fit_growth_from,
+    fit_growth_scaling,
+    growth_octaves,
+    onset_snapshots,
+    scaling_snapshots,
+)
 from .partition import cluster_energies
 from .structure import (
     TWO_REGIME_MIN_MASS,
@@ -184,6 +192,14 @@ def _summarise(path, run, scene, box, time, temperature, snapshot_times, metadat
     summary["gamma_late_ci"] = [_finite(v) for v in interval]
     onset = fit_growth_from(snapshot_times, series["cluster_count"], t0, t0, series["largest_cluster_fraction"])
     summary["growth_exponent_t0"] = _finite(onset.xi)  # the paper's method: t* = t0
+    scaling = fit_growth_scaling(snapshot_times, series["cluster_count"], t0, percolation_time,
+                                 series["largest_cluster_fraction"])  # the paper's reading: 2 t0 to t_p
+    summary["growth_exponent_scaling"] = _finite(scaling.xi)
+    summary["growth_exponent_scaling_ci"] = [_finite(v) for v in scaling.xi_interval]
+    summary["growth_window_scaling"] = [_finite(v) for v in scaling.window]
+    summary["growth_snapshots_scaling"] = len(scaling_snapshots(snapshot_times, series["cluster_count"], t0,
+                                                                percolation_time,
+                                                                series["largest_cluster_fraction"])[0])
     summary["growth_snapshots_t0"] = onset_snapshots(snapshot_times, series["cluster_count"], t0, t0,
                                                      series["largest_cluster_fraction"])
     summary["growth_exponent_t0_ci"] = [_finite(v) for v in onset.xi_interval]
@@ -260,8 +276,8 @@ def _fractal_trend(masses, radii, times, t0) -> list:
 
 
 SUMMARY_KEYS = ("t0_theory", "t0_fit", "gamma_late", "percolation_time", "fractal_dimension_rg",
-                "growth_exponent_t0", "growth_exponent", "fractal_dimension_box", "coordination_final",
-                "T_int_over_T_end")
+                "growth_exponent_scaling", "growth_exponent_t0", "growth_exponent", "fractal_dimension_box",
+                "coordination_final", "T_int_over_T_end")
 
 
 def describe_value(run: dict, key: str) -> str:
@@ -284,6 +300,11 @@ def describe_value(run: dict, key: str) -> str:
     if key == "gamma_late" and value is not None:
         low, high = run.get("gamma_late_ci") or (None, None)
         return f"{value:.4g}" + (f" [{low:.3g}, {high:.3g}]" if low is not None and high is not None else "")
+    if key == "growth_exponent_scaling" and value is not None:
+        low, high = run.get("growth_exponent_scaling_ci") or (None, None)
+        interval = f" [{low:.3g}, {high:.3g}]" if low is not None and high is not None else ""
+        start, end = run["growth_window_scaling"]
+        return f"{value:.3g}{interval} (t* = t0, snapshots {start / t0:.3g}-{end / t0:.3g} t0: the scaling regime)"
     if key in ("growth_exponent_t0", "growth_exponent") and value is not None:
         low, high = run.get(f"{key}_ci") or (None, None)
         interval = f" [{low:.3g}, {high:.3g}]" if low is not None and high is not None else ""
@@ -299,6 +320,8 @@ def describe_value(run: dict, key: str) -> str:
     growth_reason = (f"not fitted: {run.get('growth_snapshots_t0', 0)} snapshots after t0 before the largest "
                      f"cluster holds half the particles, fewer than 5 (up to {ends})")
     reasons = {
+        "growth_exponent_scaling": (f"not fitted: {run.get('growth_snapshots_scaling', 0)} snapshots from "
+                                    f"{SCALING_START:g} t0 to the percolation time, fewer than 5 (up to {ends})"),
         "growth_exponent_t0": growth_reason,
         "growth_exponent": growth_reason,
         "t0_theory": "none (dry gas: no early law)",
