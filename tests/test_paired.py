@@ -39,14 +39,16 @@ def test_a_time_series_is_judged_by_its_mean_and_its_largest_excursion_each_agai
     noise = rng.normal(0, 0.002, (3, 50))  # the engines' own paired noise
     cases = {"offset 1 %": 0.01 + noise, "offset 4 %": 0.04 + noise,
              "bump": np.where((times > 0.6) & (times < 0.7), 0.08, 0.0) + noise}
-    results = {name: paired.series_checks("T", d, times, 0.03, 0.06) for name, d in cases.items()}
+    reference = (1 - times / 1.2) ** 2  # a cooling curve: the early samples weigh most in the mean
+    results = {name: paired.series_checks("T", reference * (1 + d), reference * np.ones((3, 1)), times, 0.03, 0.06)
+               for name, d in cases.items()}
     assert [c.ok for c in results["offset 1 %"]] == [True, True]
     assert [c.ok for c in results["offset 4 %"]] == [False, True]
     mean, peak = results["bump"]
     assert mean.ok and not peak.ok and 0.6 < peak.where < 0.7
     assert paired.verdict(results["bump"])[0] == "differ" and "largest excursion" in paired.verdict(results["bump"])[1]
     assert paired.verdict(results["offset 1 %"])[0] == "agree"
-    one_seed = paired.series_checks("T", cases["offset 4 %"][:1], times, 0.03, 0.06)
+    one_seed = paired.series_checks("T", 1 + cases["offset 4 %"][:1], np.ones((1, 50)), times, 0.03, 0.06)
     assert paired.verdict(one_seed)[0] is None and "one seed" in paired.verdict(one_seed)[1]
 
 
@@ -60,3 +62,19 @@ def test_pairing_sees_an_offset_that_the_seed_scatter_would_hide():
     assert not paired.check("T", (t_md / t_ed - 1).mean(axis=1), 0.03).ok
     unpaired = t_md.mean(axis=1) - t_ed.mean(axis=1)[::-1]  # seeds matched at random: no pairing
     assert paired.check("T", unpaired, 0.03).ok
+
+
+def test_the_window_mean_weighs_the_hot_samples_where_the_pairs_noise_is_least():
+    """Late samples of a cooling run, at a few per cent of T0, scatter by +-8 % from pair to
+    pair; a mean of per-sample ratios takes that in full, the deviation of the time-mean
+    hardly: its interval stays narrow, and a 4 % offset throughout still differs."""
+    rng = np.random.default_rng(11)
+    times = np.linspace(0, 1, 101)
+    reference = np.tile(45 * (1 - times / 1.01) ** 2, (3, 1))
+    scatter = 0.002 + 0.08 * times**4  # the relative noise grows as the gas cools
+    md = reference * (1 + rng.normal(0, 1, reference.shape) * scatter)
+    mean, _ = paired.series_checks("T", md, reference, times, 0.03, 0.06)
+    ratios = paired.check("T", (md / reference - 1).mean(axis=1), 0.03)
+    assert mean.high - mean.low < (ratios.high - ratios.low) / 3 and mean.high - mean.low < 0.01
+    warm, _ = paired.series_checks("T", 1.04 * md, reference, times, 0.03, 0.06)
+    assert warm.ok is False

@@ -10,7 +10,8 @@ r_k = t0_md,k / t0_ed,k - 1 of the early-law fits on t <= t0 / 2. The seeds' com
 scatter cancels in them; each criterion takes the Student-t 95 % interval on seeds - 1
 degrees of freedom and says "differ" when it lies wholly beyond its tolerance:
 
-* T, the window's mean deviation (each seed's mean of d_k over the window), against
+* T, the window's mean deviation (each seed's time-mean T_md over its time-mean T_ed,
+  less 1: the hot early samples weigh most, where the pairs' noise is least), against
   `tolerance` (3 % by default);
 * T, the largest excursion: over the samples, |mean_k d_k(t)| less that sample's own
   interval half-width, against twice `tolerance`;
@@ -93,7 +94,8 @@ def judge(scene: Scene, paths: dict, out: Path, tolerance: float = 0.03, t0_tole
     window_end = min(2 * t0, times[-1])
     window = (times <= window_end) & (temps["ed"] > 0).all(axis=0)
     differences = temps["md"][:, window] / temps["ed"][:, window] - 1.0
-    checks = paired.series_checks("T", differences, times[window] / t0, tolerance, EXCURSION_FACTOR * tolerance)
+    checks = paired.series_checks("T", temps["md"][:, window], temps["ed"][:, window], times[window] / t0, tolerance,
+                                  EXCURSION_FACTOR * tolerance)
     fits = {e: _t0_fits(times, temps[e], t_init, t0) for e in ENGINE_ORDER}
     if fits["ed"] and fits["md"]:
         checks.append(paired.check("t0", np.array(fits["md"]) / np.array(fits["ed"]) - 1.0, t0_tolerance))

@@ -11,10 +11,10 @@ differ by more than `tolerance`, beyond the noise), "agree" otherwise:
 
     |mean| - t s / K^(1/2) > tolerance  ->  differ.
 
-Over a time series (T(t) at the shared sample times) two criteria are read: the window's
-mean deviation (each seed's mean over the window, then the interval over seeds) and the
-largest excursion, max over samples of |mean_i| - t s_i / K^(1/2), each sample against its
-own paired noise.
+Over a time series (T(t) at the shared sample times) two criteria are read
+(`series_checks`): the window's mean deviation (each seed's time-mean against the
+reference's, then the interval over seeds) and the largest excursion, max over samples of
+|mean_i| - t s_i / K^(1/2), each sample against its own paired noise.
 """
 
 from __future__ import annotations
@@ -96,17 +96,25 @@ def check(name: str, differences, tolerance: float) -> PairedCheck:
     return PairedCheck(name, mean, low, high, tolerance, len(np.asarray(differences)))
 
 
-def series_checks(name: str, differences, times_t0, tolerance: float, excursion_tolerance: float) -> list[PairedCheck]:
-    """The two criteria on a paired time series, `differences` of shape (seeds, samples) at
-    `times_t0` [t0]: the window's mean deviation against `tolerance`, and the largest
-    excursion beyond each sample's own paired interval against `excursion_tolerance`."""
-    d = np.asarray(differences, dtype=float)
+def series_checks(name: str, values, references, times_t0, tolerance: float,
+                  excursion_tolerance: float) -> list[PairedCheck]:
+    """The two criteria on a paired time series, `values` (the MD's) and `references` (the
+    event-driven engine's) of shape (seeds, samples) at `times_t0` [t0]:
+
+    * the window's mean: per seed, the relative deviation of the time-mean value,
+      sum values / sum references - 1, against `tolerance`. A cooling gas's early, hot
+      samples weigh most, where the pairs' noise is smallest; late samples, a few per cent
+      of T0 whose relative noise is ten times larger, would swamp a mean of ratios;
+    * the largest excursion: per sample the mean over seeds of values / references - 1 less
+      its own interval's half-width, the largest of these against `excursion_tolerance`
+      (a late departure that the first criterion does not weigh shows here)."""
+    values, references = np.asarray(values, dtype=float), np.asarray(references, dtype=float)
+    d = values / references - 1.0
     seeds = len(d)
-    mean_check = check(f"{name}, mean over the window", d.mean(axis=1), tolerance)
+    mean_check = check(f"{name}, mean over the window", values.sum(axis=1) / references.sum(axis=1) - 1.0, tolerance)
     means = d.mean(axis=0)
     half = (t_factor(seeds) * d.std(axis=0, ddof=1) / math.sqrt(seeds)) if seeds > 1 else np.full(d.shape[1], np.nan)
-    excess = np.abs(means) - half
-    k = int(np.nanargmax(excess)) if seeds > 1 else int(np.argmax(np.abs(means)))
+    k = int(np.nanargmax(np.abs(means) - half)) if seeds > 1 else int(np.argmax(np.abs(means)))
     peak = PairedCheck(f"{name}, largest excursion", float(means[k]), float(means[k] - half[k]),
                        float(means[k] + half[k]), excursion_tolerance, seeds, float(times_t0[k]))
     return [mean_check, peak]

@@ -20,7 +20,7 @@ def test_the_paired_verdict_agrees_for_the_default_and_differs_for_an_md_four_pe
     assert result["verdict"] == "agree", result["verdict_reason"]
     mean = next(c for c in result["checks"] if c["name"] == "T, mean over the window")
     low, high = mean["interval"]
-    assert high - low < 0.02  # the pairs' noise, not the gas's few per cent from seed to seed
+    assert high - low < 0.015  # the pairs' noise: narrow enough to tell 4 % from 3 %
 
     warm = []  # the same MD runs, their temperature 4 % high: an MD known to be off
     for path in result["runs"]["md"]:

@@ -1,11 +1,11 @@
 """MD against the event-driven reference from the same initial states, thin and thick film.
 
-    python validation/md_vs_ed/run.py [--n 1000] [--t-end 1.0] [--seeds 2] [--films thin,thick]
+    python validation/md_vs_ed/run.py [--n 1000] [--t-end 1.0] [--seeds 3] [--films thin,thick]
 
 `wetmd compare` per film, its runs in the run cache (`wetmd.study.runs_folder`, study
 "md_vs_ed/FILM"), reused when complete; its report, figures and provenance.json copied to
-report-FILM/. Exits 1 unless it says "agree" for every film (t0 and T within tolerance
-plus noise).
+report-FILM/. Exits 1 unless it says "agree" for every film (its paired Student-t
+intervals of T's window mean, T's largest excursion and t0 reach within their tolerances).
 """
 
 from __future__ import annotations
@@ -25,7 +25,7 @@ def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--n", type=int, default=1000)
     parser.add_argument("--t-end", type=float, default=1.0)
-    parser.add_argument("--seeds", type=int, default=2)
+    parser.add_argument("--seeds", type=int, default=3)
     parser.add_argument("--films", default="thin,thick")
     args = parser.parse_args(argv)
     failed = []
