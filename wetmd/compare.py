@@ -168,13 +168,14 @@ def _figures(out, times, t0, t_init, temps, data, clusters, window, differences)
                         label=f"its {100 * paired.LEVEL:.0f} % interval (Student t, {seeds - 1} dof)")
         spread = temps["ed"][:, window].std(axis=0, ddof=1) / temps["ed"][:, window].mean(axis=0)
         ax.fill_between(x[window], -spread, spread, color="0.85", lw=0, zorder=0,
-                        label="seed-to-seed spread of T_ed (what pairing cancels)")
+                        label="seed-to-seed spread of T_ed")
     ax.axhline(0, color="k", lw=0.5)
     ax.set_xlabel(r"$t/t_0$")
     ax.set_ylabel("relative deviation of T, paired")
     ax.legend(fontsize=7)
-    band = ("the red band is the paired 95 % interval, the grey one the event-driven seeds' own scatter"
-            if seeds > 1 else "no interval: one seed")
+    band = ("the red band is the paired 95 % interval, the grey one the event-driven seeds' own scatter: pairing "
+            "cancels that scatter while the two engines' trajectories stay close, and the pairs scatter like "
+            "independent runs once they have parted" if seeds > 1 else "no interval: one seed")
     log.save(fig, "deviation.png", f"Paired relative deviation of T, MD against ED from the same initial states ({band})")
 
     fig, axes = plt.subplots(1, 2, figsize=(10, 4))
