@@ -60,3 +60,21 @@ def test_studies_keep_their_runs_in_the_run_cache_not_a_temporary_folder():
         text = script.read_text()
         assert "/tmp" not in text and "sys.path.insert" not in text, script.relative_to(ROOT)
         assert 'matplotlib.use("Agg")' not in text, f"{script.relative_to(ROOT)}: use wetmd.study.pyplot"
+
+
+def test_the_readmes_md_against_event_driven_row_is_its_reports():
+    """The front page's numbers for md_vs_ed are those of its reports (each film's
+    comparison.json): T's window mean and t0 with their paired 95 % intervals, in per cent."""
+    import json
+
+    line = next(row for row in (ROOT / "README.md").read_text().splitlines()
+                if row.startswith("| MD against event-driven to t0"))
+    cells = []
+    for criterion in ("T, mean over the window", "t0"):
+        for film in ("thin", "thick"):
+            report = json.loads((ROOT / "validation" / "md_vs_ed" / f"report-{film}" / "comparison.json").read_text())
+            assert report["verdict"] == "agree"
+            check = next(c for c in report["checks"] if c["name"] == criterion)
+            low, high = (100 * v for v in check["interval"])
+            cells.append(f"{100 * check['mean']:+.1f} [{low:+.1f}, {high:+.1f}] %".replace("+0.0", "0.0"))
+    assert f"T {cells[0]} / {cells[1]}, t0 {cells[2]} / {cells[3]}" in line, cells
