@@ -193,7 +193,7 @@ def test_a_complete_run_has_no_status_note_and_a_single_snapshot_value_says_so(r
     run["fractal_dimension_rg"], run["fractal_dimension_rg_ci"] = 2.1, [1.8, 2.5]
     assert describe_value(run, "fractal_dimension_rg") == "2.1 [1.8, 2.5] (from 1 snapshot in t0 <= t < t_p)"
     run["fractal_snapshots"] = 0
-    assert "(from the last snapshot alone, before t0" in describe_value(run, "fractal_dimension_rg")
+    assert "(from the last snapshot alone, before t0: no snapshot" in describe_value(run, "fractal_dimension_rg")
 
 
 def test_an_empty_panel_has_no_ticks_and_says_why_and_a_skipped_figure_is_listed(tmp_path):
@@ -208,3 +208,18 @@ def test_an_empty_panel_has_no_ticks_and_says_why_and_a_skipped_figure_is_listed
     log = FigureLog(tmp_path)
     log.skip("growth.png", "no snapshot after t0")
     assert log.markdown() == ["growth.png: not drawn: no snapshot after t0.", ""]
+
+
+def test_a_snapshot_half_a_step_before_t0_counts_as_the_snapshot_at_t0(run_file, tmp_path):
+    """The MD's snapshot scheduled at t0 lands on the step nearest it, up to half a step
+    before: it is pooled for D_f as the event-driven engine's is, not taken as 'before t0'."""
+    import shutil
+
+    from wetmd.analysis.run import analyze_run
+
+    early = tmp_path / "early.h5"
+    shutil.copy(run_file, early)
+    with h5py.File(early, "r+") as f:
+        times = f["particles/all/position/time"]
+        times[-1] = times[-1] * (1 - 1e-6)
+    assert analyze_run(early, starts=2)["fractal_snapshots"] == analyze_run(run_file, starts=2)["fractal_snapshots"] == 1

@@ -50,6 +50,10 @@ from .structure import (
     two_regime_fit,
 )
 
+ON_SCHEDULE = 1e-4
+"""Relative tolerance of a snapshot's time against its schedule: the MD's snapshot at t0
+lands on the step nearest t0, up to half a step (about 1e-5 t0) before it."""
+
 ASYMPTOTIC_TEMPERATURE = 0.06
 """The coordination number's asymptotic value is taken when T first drops below this [dE] (Fig. 19)."""
 
@@ -134,7 +138,7 @@ def _summarise(path, run, scene, box, time, temperature, snapshot_times, metadat
         series["reaches_across"].append(bool(clusters.reaches_across.any()))
         series["bound_pairs_left_out"].append(clusters.bound_left_out)
         distributions.append(clusters.size_distribution.tolist())
-        if not math.isfinite(t0) or t >= t0:  # the aggregation regime (cut at percolation below)
+        if not math.isfinite(t0) or t >= t0 * (1 - ON_SCHEDULE):  # the aggregation regime (cut at percolation below)
             keep = ~clusters.percolating
             pooled_m.append(clusters.masses[keep])
             pooled_rg.append(clusters.radius_of_gyration()[keep])
@@ -291,7 +295,7 @@ def describe_value(run: dict, key: str) -> str:
         interval = f" [{low:.3g}, {high:.3g}]" if low is not None and high is not None else ""
         pooled = run.get("fractal_snapshots", 0)
         if pooled == 0:
-            where = "the last snapshot alone, before t0 (no snapshot in the aggregation regime)"
+            where = "the last snapshot alone, before t0: no snapshot in the aggregation regime"
         else:
             where = f"{pooled} snapshot{'s' if pooled > 1 else ''} in t0 <= t < t_p"
         return f"{value:.3g}{interval} (from {where})"
