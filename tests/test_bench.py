@@ -9,6 +9,7 @@ from wetmd.cli import main
 from wetmd.md.model import MDModel
 
 
+@pytest.mark.slow
 def test_bench_reports_every_variant(tmp_path, capsys):
     out = tmp_path / "bench"
     assert main(["bench", "--sizes", "300", "--steps", "10", "--repeats", "1", "--ed-sizes", "200", "--regimes", "dilute",
@@ -111,6 +112,7 @@ def test_lammps_comparison_skips_cleanly_when_absent(monkeypatch, tmp_path, caps
     assert "Skipped: LAMMPS not installed" in (out / "bench.md").read_text()
 
 
+@pytest.mark.slow
 def test_lammps_runs_the_same_scene(clustered_cache):
     """Where the `bench` extra is installed: LAMMPS' gran/hooke and the bare kernel follow
     the same trajectories (velocity Verlet, Hooke cores, same dt) to rounding, from the
@@ -130,6 +132,7 @@ def test_lammps_runs_the_same_scene(clustered_cache):
         assert row["max_position_difference"] < 1e-9
 
 
+@pytest.mark.slow
 def test_bench_times_both_regimes(tmp_path, clustered_cache):
     """The clustered regime starts from the clustered reference (here of 64 particles, tiled
     to 512 for N = 500): nearly every particle has list neighbours and bridges there, few

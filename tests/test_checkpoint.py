@@ -44,6 +44,7 @@ def run_until_crash(engine: str, crash_at: float, arguments: list, monkeypatch) 
     monkeypatch.undo()
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("engine", ["ed", "md"])
 def test_resume_after_a_crash_is_bit_for_bit(engine, tmp_path, monkeypatch, capsys):
     whole = tmp_path / "whole.h5"
@@ -117,6 +118,7 @@ def wait_for(path, timeout=120):
         time.sleep(0.2)
 
 
+@pytest.mark.slow
 def test_sigkill_leaves_a_readable_file_and_a_checkpoint(tmp_path):
     out = tmp_path / "killed.h5"
     proc = start(out)
@@ -141,6 +143,7 @@ def test_sigkill_leaves_a_readable_file_and_a_checkpoint(tmp_path):
         assert len(run.observable("temperature")[0]) > int(driver["next_sample"])
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
 def test_signal_stops_cleanly_with_a_checkpoint(tmp_path, sig):
     out = tmp_path / "stopped.h5"
@@ -162,6 +165,7 @@ ADAPTIVE = ["--set", "system.n_particles=200", "--set", "system.volume_fraction=
             "--set", "md.adaptive_stiffness=true"]
 
 
+@pytest.mark.slow
 def test_adaptive_stiffness_run_resumes_bit_for_bit(tmp_path, monkeypatch):
     """A dense gas cooling to a fraction of T0 by t0 softens its cores at samples; a
     run killed after the first softening continues bit for bit, at the stiffness and dt
@@ -188,6 +192,7 @@ def test_adaptive_stiffness_run_resumes_bit_for_bit(tmp_path, monkeypatch):
     np.testing.assert_array_equal(last_a.positions, last_b.positions)
 
 
+@pytest.mark.slow
 def test_a_finished_run_is_reused_whatever_the_other_engine_section_says(tmp_path):
     """An event-driven run reads no md key, an MD run no ed key: a change there (a new MD
     default, say) leaves a finished run reusable, while a key the engine reads does not."""
@@ -202,6 +207,7 @@ def test_a_finished_run_is_reused_whatever_the_other_engine_section_says(tmp_pat
         assert not is_complete(path, scene.replace(system={"seed": 2}))
 
 
+@pytest.mark.slow
 def test_a_run_stopped_by_a_guard_continues_under_a_looser_one(tmp_path):
     """The guards (energy and drift tolerances, max_overlap) decide whether a run stops,
     never its trajectory: a run stopped by a stricter max_overlap continues from its last

@@ -22,6 +22,7 @@ def test_default_scene_is_the_papers_thin_film_gas():
     assert scene.rupture_distance == 1.07
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("engine", ["ed", "md"])
 def test_run_writes_file_and_summary(tmp_path, capsys, engine):
     out = tmp_path / f"{engine}.h5md"
@@ -39,6 +40,7 @@ def test_run_writes_file_and_summary(tmp_path, capsys, engine):
             assert name in run.observable_names()
 
 
+@pytest.mark.slow
 def test_initial_from_another_run(tmp_path, capsys):
     first = tmp_path / "first.h5"
     assert main(["run", "--engine", "ed", "--out", str(first), "--quiet", *SMALL]) == 0
@@ -66,6 +68,7 @@ def runs_to_continue(tmp_path_factory):
     return paths
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("source", ["ed", "md"])
 @pytest.mark.parametrize("engine", ["ed", "md"])
 def test_continuation_from_a_snapshot_at_a_later_time(tmp_path, runs_to_continue, source, engine):
@@ -132,6 +135,7 @@ def test_extend_run_needs_a_finished_run(tmp_path, runs_to_continue):
         extend_run(unfinished, tmp_path / "late.h5md", ["run.t_end=0.04"])
 
 
+@pytest.mark.slow
 def test_match_temperature_scales_the_velocities_once(tmp_path, runs_to_continue, capsys):
     """The event-driven snapshot's velocities, all scaled by one factor above 1 (the MD's
     cores hold some potential energy even in the dilute gas), the positions as they were."""
@@ -147,6 +151,7 @@ def test_match_temperature_scales_the_velocities_once(tmp_path, runs_to_continue
         np.testing.assert_allclose(after.positions, before.positions, rtol=0, atol=1e-12)
 
 
+@pytest.mark.slow
 def test_md_from_an_event_driven_snapshot_points_to_match_temperature(tmp_path, runs_to_continue, capsys):
     for source, hint in (("ed", True), ("md", False)):
         assert main(["run", "--engine", "md", "--out", str(tmp_path / f"from-{source}.h5md"), "--initial",
@@ -235,6 +240,7 @@ def test_existing_output_needs_force(tmp_path, capsys):
     assert main(["run", "--engine", "ed", "--out", str(out), "--quiet", "--force", *SMALL]) == 0
 
 
+@pytest.mark.slow
 def test_entry_point_runs_in_a_fresh_process_without_warps_cuda_warning(tmp_path):
     """An MD run on a CPU machine (a fresh process, so that Warp starts inside it): the
     summary, plain progress lines on a piped stderr, and nothing of Warp's start-up."""
@@ -249,6 +255,7 @@ def test_entry_point_runs_in_a_fresh_process_without_warps_cuda_warning(tmp_path
     assert result.stderr.splitlines()[-1].startswith("wetmd: t = ")
 
 
+@pytest.mark.slow
 def test_quiet_prints_nothing_not_even_warps_messages(tmp_path):
     """--quiet: no progress, no summary, and none of the native Warp start-up lines
     (a fresh process, so that Warp initialises inside the run)."""
@@ -475,6 +482,7 @@ def test_resume_of_a_complete_run_says_so(tmp_path, capsys):
     assert f"{out} is already complete; nothing to resume" in capsys.readouterr().out
 
 
+@pytest.mark.slow
 def test_a_continuations_summary_counts_its_own_steps_with_units(tmp_path, capsys):
     first = tmp_path / "first.h5md"
     assert main(["run", "--engine", "ed", "--out", str(first), "--quiet", *SMALL]) == 0
@@ -492,6 +500,7 @@ def test_a_continuations_summary_counts_its_own_steps_with_units(tmp_path, capsy
     assert "s of wall time" in line and "dE of kinetic energy added" in out
 
 
+@pytest.mark.slow
 def test_scene_resolved_is_true_to_the_run(tmp_path, capsys):
     """The counts `scene --resolved` prints are the run's: its samples, its snapshots (S =
     15 samples into 11 snapshots: not evenly spaced, as docs/output.md says), and MD steps

@@ -9,6 +9,7 @@ from wetmd.box import Box
 from wetmd.clustered import clustered, clustered_size, reference_scene
 
 
+@pytest.mark.slow
 def test_reference_is_a_hard_sphere_state_at_one_and_a_half_t0(clustered_cache):
     scene, state = clustered(N_REF, reference=N_REF)
     assert state.time == pytest.approx(1.5 * scene.t0) and scene.periodic_z
@@ -27,6 +28,7 @@ def test_reference_is_a_hard_sphere_state_at_one_and_a_half_t0(clustered_cache):
     np.testing.assert_array_equal(again.bridges, state.bridges)
 
 
+@pytest.mark.slow
 def test_the_cached_reference_serves_any_md_keys(clustered_cache, monkeypatch):
     """The event-driven engine reads no md key: a scene that differs only there (a new MD
     default) takes the cached state, and one that differs in a key it reads does not."""
@@ -47,6 +49,7 @@ def test_the_cached_reference_serves_any_md_keys(clustered_cache, monkeypatch):
         reference_state(scene.replace(system={"seed": 2}))
 
 
+@pytest.mark.slow
 def test_tiling_copies_the_structure_per_particle(clustered_cache):
     """Two copies a side: 8 N particles in a box twice as wide (same phi); every bridge
     still shorter than d_c in the large box, each particle with as many bridges as its

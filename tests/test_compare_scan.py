@@ -12,6 +12,7 @@ from wetmd.cli import main
 TINY = small_run(150, 0.1, quiet=True, snapshots=2)
 
 
+@pytest.mark.slow
 def test_compare_writes_report_and_reuses_runs(tmp_path, capsys):
     out = tmp_path / "cmp"
     # N = 300: at 150 a rounding-level change of the MD moves its t0 fit over 0.1 t0 by 1-2 %,
@@ -36,6 +37,7 @@ def test_compare_writes_report_and_reuses_runs(tmp_path, capsys):
     assert (out / "runs" / "seed1-md.h5md").stat().st_mtime == stamp  # complete runs are not redone
 
 
+@pytest.mark.slow
 def test_scan_on_a_local_cluster_with_a_failing_run(tmp_path, capsys):
     out = tmp_path / "scan"
     argv = ["scan", "--engine", "md", "--param", "md.stiffness", "--values", "125000.0,100.0", "--workers", "2",
@@ -87,6 +89,7 @@ def test_reuse_only_a_run_of_the_same_scene(tmp_path):
     assert not is_complete(path, scene)
 
 
+@pytest.mark.slow
 def test_compare_with_one_seed_gives_no_verdict(tmp_path, capsys):
     out = tmp_path / "one"
     assert main(["compare", "--seeds", "1", "--out", str(out), *TINY]) == 0
@@ -108,6 +111,7 @@ def test_compare_exit_status_follows_the_verdict(verdict, status, monkeypatch, t
     assert main(["compare", "--out", str(tmp_path), "--quiet"]) == status
 
 
+@pytest.mark.slow
 def test_scan_task_resumes_a_killed_run_from_its_checkpoint(tmp_path, monkeypatch):
     """A worker killed mid-run leaves a file and a checkpoint: the retry continues from it
     (bit for bit, as `wetmd run --resume` does) instead of starting again at t = 0."""

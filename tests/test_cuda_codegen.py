@@ -17,7 +17,7 @@ from wetmd.kernels.features import Features
 
 from wetmd.scene import FORCE_LAWS as LAWS
 
-pytestmark = pytest.mark.cuda_codegen
+pytestmark = [pytest.mark.cuda_codegen, pytest.mark.slow]
 
 FEATURES = [  # CUDA runs the full list (the half list is the CPU's)
     Features(precision, periodic_z, wet, law if wet else "none", core, "full")

@@ -25,6 +25,7 @@ def test_example_scene_runs(path, tmp_path):
             assignments(SHORT))
 
 
+@pytest.mark.slow
 def test_python_example_runs(tmp_path, monkeypatch, capsys):
     monkeypatch.setattr(sys, "argv", ["scene_to_analysis.py"])
     module = runpy.run_path(str(EXAMPLES / "scene_to_analysis.py"))  # not as __main__: defines main only

@@ -5,6 +5,7 @@ from pathlib import Path
 
 import h5py
 import numpy as np
+import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
@@ -63,6 +64,7 @@ ELEMENTS = ["particles/all/position", "particles/all/velocity", "particles/all/b
             "parameters/wetmd"]
 
 
+@pytest.mark.slow
 @SETTINGS
 @given(st.dictionaries(st.sampled_from(ELEMENTS), arrays, max_size=6), st.booleans())
 def test_h5md_reader_on_any_structure(content, as_walls):

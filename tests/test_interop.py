@@ -19,6 +19,7 @@ def run_file(tmp_path_factory):
     return path
 
 
+@pytest.mark.slow
 def test_mdanalysis_reads_frames_positions_box_and_times(run_file):
     mda = pytest.importorskip("MDAnalysis")
     with h5py.File(run_file) as f:

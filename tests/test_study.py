@@ -87,6 +87,7 @@ def test_ensure_reuses_a_complete_run_and_reads_its_wall_time(tmp_path):
     assert again != first and same == wall == study.wall_time(path) and wall > 0
 
 
+@pytest.mark.slow
 def test_ensure_raises_a_stored_failure_again_without_rerunning_it(tmp_path, monkeypatch):
     """A run that stopped as untrustworthy stops the same way again: ensure raises its error
     from the file; the same scene with a looser guard runs."""

@@ -23,6 +23,7 @@ def run_file(tmp_path_factory):
     return path
 
 
+@pytest.mark.slow
 def test_analyze_writes_summary_and_figures(run_file, tmp_path, capsys):
     out = tmp_path / "analysis"
     assert main(["analyze", str(run_file), str(run_file), "--out", str(out), "--starts", "5"]) == 0
@@ -66,6 +67,7 @@ def test_analyze_rejects_corrupt_files(tmp_path, capsys):
     assert "not a wetmd run file" in capsys.readouterr().err
 
 
+@pytest.mark.slow
 def test_analyze_refuses_to_overwrite_and_names_a_file_out(run_file, tmp_path, capsys):
     out = tmp_path / "a"
     assert main(["analyze", str(run_file), "--out", str(out), "--starts", "2"]) == 0
@@ -79,6 +81,7 @@ def test_analyze_refuses_to_overwrite_and_names_a_file_out(run_file, tmp_path, c
     assert "is a file" in err and "Errno" not in err
 
 
+@pytest.mark.slow
 def test_missing_values_say_why(run_file, tmp_path, capsys):
     """The run ends at t0: no late regime, no percolation, too few clusters of mass >= 10
     for the binned D_f (one snapshot at t0, 300 particles), and the summary says so."""
@@ -136,6 +139,7 @@ def test_binned_fit_is_not_set_by_the_many_small_clusters():
     assert low < fit.d_f < high and high - low < 0.6
 
 
+@pytest.mark.slow
 def test_a_saved_figure_carries_its_caption_beneath_it(tmp_path):
     """A figure read on its own says what it shows: the caption is printed under the axes,
     the PNG growing by its wrapped lines (a short caption: one line; a long one: more)."""
@@ -156,6 +160,7 @@ def test_a_saved_figure_carries_its_caption_beneath_it(tmp_path):
     assert log.drawn == [("short.png", "one line"), ("long.png", "word " * (3 * CAPTION_CHARS_PER_INCH * 4 // 5))]
 
 
+@pytest.mark.slow
 def test_a_failed_run_is_named_and_its_samples_from_the_failure_on_left_out(tmp_path, capsys):
     """A run stopped by its energy guard (as `wetmd run` leaves it: status "failed: ...",
     the failing sample written): `analyze` names the failure on the console, in summary.md
@@ -183,6 +188,7 @@ def test_a_failed_run_is_named_and_its_samples_from_the_failure_on_left_out(tmp_
     assert f"t0_fit = not fitted ({len(written) - 2} points in 0 < t <= t0/2, fewer than 5)" in captured.out
 
 
+@pytest.mark.slow
 def test_a_complete_run_has_no_status_note_and_a_single_snapshot_value_says_so(run_file, tmp_path, capsys):
     """The run ends at t0: its D_f from r_g(m) rests on the last snapshot alone, and says so."""
     from wetmd.analysis.run import analyze_run, describe_value, status_note
@@ -210,6 +216,7 @@ def test_an_empty_panel_has_no_ticks_and_says_why_and_a_skipped_figure_is_listed
     assert log.markdown() == ["growth.png: not drawn: no snapshot after t0.", ""]
 
 
+@pytest.mark.slow
 def test_a_snapshot_half_a_step_before_t0_counts_as_the_snapshot_at_t0(run_file, tmp_path):
     """The MD's snapshot scheduled at t0 lands on the step nearest it, up to half a step
     before: it is pooled for D_f as the event-driven engine's is, not taken as 'before t0'."""

@@ -17,6 +17,7 @@ def gas_scene(n, film="thin", boundaries="walls-z", phi=0.0195, **sections):
     return Scene.from_dict(data)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(
     "film, boundaries, phi", [("thin", "walls-z", 0.0195), ("thick", "periodic", 0.0195), ("thin", "periodic", 0.156)]
 )
@@ -39,6 +40,7 @@ def test_invariants_over_many_events(film, boundaries, phi):
         np.testing.assert_allclose(final.velocities[:, :2].sum(axis=0), momentum[:2], atol=1e-9)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("film", ["thin", "thick"])
 def test_early_cooling_law(film):
     """T(t) = T0 (1 - t/t0)^2 for t < t0/2 at N = 2000, phi = 1.95 %, T0 = 45.

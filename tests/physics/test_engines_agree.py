@@ -29,6 +29,7 @@ def cooling(engine_type, scene, state):
     return np.array(out)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("law", ["shell", "well"])
 @pytest.mark.parametrize("film, tolerance", [("thin", 0.015), ("thick", 0.03)])
 def test_md_follows_event_driven_cooling(film, tolerance, law):
@@ -44,6 +45,7 @@ def test_md_follows_event_driven_cooling(film, tolerance, law):
     np.testing.assert_allclose(ed, [(1 - f) ** 2 for f in FRACTIONS], rtol=0.02)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("film", ["thin", "thick"])
 def test_md_at_its_defaults_follows_event_driven_to_t0(film):
     """The MD at every default (the well law, the adaptive core, which softens to its floor,

@@ -35,6 +35,7 @@ def mean_temperature(scene, state, samples=40, skip=8, interval=0.25) -> float:
     return float(np.mean(temperatures[skip:]))
 
 
+@pytest.mark.slow
 def test_soft_sphere_state_keeps_a_bridged_clusters_temperature():
     """A bridged fcc cluster at T = 0.05 dE with every pair mid-well holds no MD potential
     energy. As it is, the MD moves 8 % of its kinetic energy into core overlaps and
@@ -55,6 +56,7 @@ def test_soft_sphere_state_keeps_a_bridged_clusters_temperature():
     np.testing.assert_array_equal(matched.bridges, cluster.bridges)
 
 
+@pytest.mark.slow
 def test_soft_sphere_state_refuses_a_state_the_md_holds_more_energy_in():
     """Bridged pairs at 1.06 d lie in the thin-film shell inside d_c ([1.05, 1.07]), each
     holding part of dE in the MD: far more than the cluster's kinetic energy."""
@@ -66,6 +68,7 @@ def test_soft_sphere_state_refuses_a_state_the_md_holds_more_energy_in():
         soft_sphere_state(probe, scene)
 
 
+@pytest.mark.slow
 def test_soft_sphere_state_adds_nothing_to_a_state_the_md_has_relaxed():
     """An MD state already carries the potential energy its cores and shells hold at its
     temperature: the factor is 1 to within the fluctuation of that energy at one instant

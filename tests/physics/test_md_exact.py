@@ -104,6 +104,7 @@ def collision_error(scene, speed, impact):
     return abs(state.kinetic_energy() - final.kinetic_energy() - 1.0), state.kinetic_energy()
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("film", ["thin", "thick"])
 def test_collisions_at_the_defaults_lose_exactly_dE(film):
     """Head-on and oblique pairs at the defaults (the well law, the adaptive core, dt = t_c /
@@ -120,6 +121,7 @@ def test_collisions_at_the_defaults_lose_exactly_dE(film):
     assert max(errors) < 1e-7, errors
 
 
+@pytest.mark.slow
 def test_an_event_beside_a_core_contact_keeps_the_books():
     """Three particles: 0 bridged to 1 and 2 at 1.03 d, 1 and 2 driven at it from either side
     at 0.2-1 d/tau with sideways offsets, at the softest level (5): a pair's event at d_c
@@ -163,6 +165,7 @@ def three_body_books(x, v, duration=0.15):
     return abs(books[1] - books[0])
 
 
+@pytest.mark.slow
 def test_a_contact_begun_in_a_step_with_an_event_is_paid_from_where_it_began():
     """Pair (0, 1) bridged, leaving at 0.3 d/tau toward d_c; 2 hits 0 head-on from the other
     side at 1 d/tau, the crossing swept over 60 phases of the contact. Where 0's event at d_c
@@ -181,6 +184,7 @@ def test_a_contact_begun_in_a_step_with_an_event_is_paid_from_where_it_began():
     assert len(errors) >= 50 and max(errors) < 1e-5, (len(errors), max(errors))
 
 
+@pytest.mark.slow
 def test_a_slow_event_beside_a_core_push_keeps_the_books():
     """Pair (0, 1) bridged, leaving slowly (0.002-0.01 d/tau) as 2 hits 0 at 65 degrees to the
     line of centres (its push opens the pair), the crossing swept over 21 phases around the
@@ -202,6 +206,7 @@ def test_a_slow_event_beside_a_core_push_keeps_the_books():
     assert len(errors) >= 50 and max(errors) < 3e-5, (len(errors), max(errors))
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("film", ["thin", "thick"])
 def test_bound_pair_at_the_defaults_keeps_its_energy_and_runs_to_the_end(film, tmp_path):
     """Head-on at 0.5 dE, bound: 3 time units through the run loop at the defaults (the drift
@@ -293,6 +298,7 @@ def test_a_continuation_keeps_its_source_level(tmp_path):
     assert MDEngine(scene, continued).model.level == source.model.level
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("seed", [5, 6])
 def test_a_cold_bridged_cluster_keeps_its_energy_at_the_defaults(seed):
     """141 particles of a bridged fcc cluster at 1.035 d (mid-well), T = 0.05 dE: no bridge

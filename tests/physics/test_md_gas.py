@@ -33,6 +33,7 @@ def energy_deviations(scene, state, times):
     return np.abs(out), engine, overlap
 
 
+@pytest.mark.slow
 def test_dry_collision_energy_error_shrinks_as_dt_squared():
     """Elastic head-on pairs (dE = 0): the kinetic energy error after the collision,
     averaged over impact speeds, drops by at least 3 per halving of dt (dt^2: 4)."""
@@ -77,6 +78,7 @@ def test_elastic_walls():
     np.testing.assert_allclose(final.velocities, [[0.3, 0.0, 1.0], [0.0, 0.0, -2.0]], rtol=1e-14)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("film", ["thin", "thick"])
 def test_wet_gas_energy_bookkeeping(film):
     """E_kin + E_pot + E_diss stays at E_0 (to 1e-3) while hundreds of bridges rupture, and
@@ -138,6 +140,7 @@ def test_neighbour_list_matches_brute_force(boundaries, layout, skin, cells, rng
     assert crossing > 5  # pairs across the periodic faces were tested
 
 
+@pytest.mark.slow
 def test_spatial_sort_moves_particles_not_physics():
     """Reordering slots by cell renames nothing: the run with and without the sort gives
     the same particles' trajectories (to rounding: only force sums are reordered), the
@@ -247,6 +250,7 @@ def test_restitution_below_one_is_refused():
         MDEngine(scene, pair_state(scene, gap=1.5, speed=1.0))
 
 
+@pytest.mark.slow
 def test_float32_follows_float64_on_a_short_run():
     """From one state, float32 and float64 follow the same trajectory until chaos amplifies
     the rounding: at t = 0.25 (about 1200 steps, 68 ruptures) positions agree to 0.05 d (measured
@@ -278,6 +282,7 @@ def test_missing_device_is_a_clear_error():
 
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("film", ["thin", "thick"])
 def test_half_and_full_lists_give_the_same_gas(film):
     """The CPU's half list computes each pair once and applies it to both particles; the

@@ -63,6 +63,7 @@ def test_time_step_sweep_passes_or_fails_loudly(tmp_path, capsys, fraction, tole
             assert "lower md.dt" in capsys.readouterr().err
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("phi, ruptures", [(0.156, 300), (0.30, 1000)])
 def test_dense_gas_keeps_its_books(phi, ruptures):
     """The paper's densest gas and the random-insertion limit beyond it: E_kin + E_pot +

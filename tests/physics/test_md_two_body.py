@@ -46,6 +46,7 @@ def energy_lost(film, law, speed, dt_fraction, **md):
     return state.kinetic_energy() - final.kinetic_energy(), final.ruptures, len(final.bridges)
 
 
+@pytest.mark.slow
 def test_thick_shell_outside_forms_the_bridge_at_dc():
     """With the shell outside d_c a thick-film pair closing from beyond d_c is bridged as
     soon as it crosses d_c (the event-driven formation distance), not at d_c - w, and its
@@ -65,6 +66,7 @@ def test_thick_shell_outside_forms_the_bridge_at_dc():
     assert model.rupture_distance == pytest.approx(1.08)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("film", ["thin", "thick"])
 @pytest.mark.parametrize("law", LAWS)
 def test_rupture_costs_dE_and_error_shrinks_with_dt(film, law):
@@ -88,6 +90,7 @@ def test_rupture_costs_dE_and_error_shrinks_with_dt(film, law):
     assert coarse < (2e-3 if law == "shell" else 1e-3) and fine < (2e-4 if law == "shell" else 2e-5), (coarse, fine)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("film", ["thin", "thick"])
 @pytest.mark.parametrize("law, dc", [("shell", 1.01), ("willett", 1.01), ("willett", 1.035), ("rabinovich", 1.01),
                                      ("rabinovich", 1.035)])
