@@ -46,6 +46,9 @@ def test_heating_of_a_cold_gas_is_caught_by_the_drift_not_by_the_balance(tmp_pat
                                               r"mean kinetic energy over the last 0\.25 t0"):
         late_gas(0.10, tmp_path)
     with RunFile(tmp_path / "late.h5md") as result:
+        status = result.metadata["status"]
+        # the event-driven engine's own advice: no md key mends an exact engine
+        assert "no key of the scene mends this" in status and "md.dt" not in status
         time, error = result.observable("energy_error")
         _, drift = result.observable("energy_drift")
         _, kinetic = result.observable("kinetic_energy")

@@ -62,6 +62,8 @@ class Engine(Protocol):
     """Largest relative error of E_kin + E_pot + E_diss against E_0 before the run stops."""
     drift_tolerance: float
     """Largest change of that balance over `DRIFT_WINDOW` t0, over the mean E_kin there."""
+    guard_advice: str
+    """What to change when a guard trips, in the engine's own keys (e.g. "lower md.dt")."""
     wall_time: float
     """Seconds of wall time spent advancing, over the run's whole life (resumes included)."""
 
@@ -243,15 +245,15 @@ def drift_of(window) -> float:
 def _check(obs: dict, engine) -> None:
     bad = [k for k, v in obs.items() if not math.isfinite(v)]
     if bad:
-        raise SimulationError(f"non-finite {', '.join(bad)} at t = {engine.time:.6g}: lower md.dt")
+        raise SimulationError(f"non-finite {', '.join(bad)} at t = {engine.time:.6g}: {engine.guard_advice}")
     if abs(obs["energy_error"]) > engine.energy_tolerance:
         raise SimulationError(
             f"energy balance broken at t = {engine.time:.6g}: relative error {obs['energy_error']:.3g} "
-            f"exceeds the tolerance {engine.energy_tolerance:.3g}; lower md.dt or raise md.stiffness"
+            f"exceeds the tolerance {engine.energy_tolerance:.3g}; {engine.guard_advice}"
         )
     if abs(obs["energy_drift"]) > engine.drift_tolerance:
         raise SimulationError(
             f"energy drift at t = {engine.time:.6g}: the balance changed by {obs['energy_drift']:.3g} times the "
-            f"mean kinetic energy over the last {DRIFT_WINDOW} t0, more than md.drift_tolerance = "
-            f"{engine.drift_tolerance:.3g}; lower md.dt or raise md.stiffness"
+            f"mean kinetic energy over the last {DRIFT_WINDOW} t0, more than the tolerance "
+            f"{engine.drift_tolerance:.3g}; {engine.guard_advice}"
         )

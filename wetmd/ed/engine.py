@@ -430,6 +430,9 @@ class EventDrivenEngine:
     """Relative tolerance on E_kin + E_diss = E_kin(0): rounding only."""
     drift_tolerance = 1e-6
     """Tolerance on the balance's change over 0.25 t0 against the mean kinetic energy there: rounding only."""
+    guard_advice = ("the event-driven engine is exact to rounding, so no key of the scene mends this: a state "
+                    "that breaks its invariants (see EventDrivenEngine.validate) or a defect to report")
+    """What a tripped guard tells the user (`wetmd.simulation.Engine`)."""
 
     def metadata(self) -> dict:
         """The device and the scene's resolved model, field by field (`EDModel.metadata`)."""

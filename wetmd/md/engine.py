@@ -157,6 +157,7 @@ class MDEngine:
         self.dt = self.model.dt
         self.energy_tolerance = self.model.energy_tolerance
         self.drift_tolerance = self.model.drift_tolerance
+        self.guard_advice = "lower md.dt or raise md.stiffness"  # what a tripped guard tells the user
         self.max_overlap = md["max_overlap"]
         self.rupture_energy = scene.rupture_energy
         restored = clock is not None
