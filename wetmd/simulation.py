@@ -81,6 +81,12 @@ class Engine(Protocol):
     def observables(self) -> dict[str, float]:
         """kinetic_energy, potential_energy, dissipated_energy, bridge_count, rupture_count, ..."""
 
+    def rupture_count(self) -> int:
+        """Bridges ruptured since the run's origin."""
+
+    def dissipated_energy(self) -> float:
+        """Energy dissipated since the run's origin [dE]."""
+
     def state(self) -> State:
         """The state now, in particle order."""
 

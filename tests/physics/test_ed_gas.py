@@ -32,7 +32,7 @@ def test_invariants_over_many_events(film, boundaries, phi):
         engine.advance_to(t)
         assert abs(engine.energy_error()) < 1e-9
     assert engine.validate() == []
-    assert engine.ruptures > 1000
+    assert engine.rupture_count() > 1000
     final = engine.state()
     if boundaries == "periodic":  # walls exchange momentum in z
         np.testing.assert_allclose(final.velocities.sum(axis=0), momentum, atol=1e-9)

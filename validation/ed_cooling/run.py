@@ -66,7 +66,7 @@ def main(argv=None):
         **study.provenance(__file__, argv), "scene": scene.to_dict(), "verdict": "pass" if not failures else "fail", "failures": failures,
         "early_tolerance": EARLY_TOLERANCE, "n": args.n, "film": args.film, "t0": t0,
         "wall_time_s": time.perf_counter() - start, "events": engine.events,
-        "events_per_s": engine.events / engine.wall_time, "ruptures": engine.ruptures,
+        "events_per_s": engine.events / engine.wall_time, "ruptures": engine.rupture_count(),
         "energy_error": engine.energy_error(), "validate": problems, "marks": marks, "series": series,
     }
     lines = [f"# Event-driven cooling against the early law (N = {args.n}, {args.film} film)", "",

@@ -398,16 +398,19 @@ class EventDrivenEngine:
         x, images = self.box.wrap(x, np.array(self.images))
         pairs = [(i, j) for i, ps in enumerate(self.partners) for j in ps if i < j]
         return State(
-            x, v, self.length, images, pairs, self.time, self.events, self.ruptures, self.dissipated_energy,
+            x, v, self.length, images, pairs, self.time, self.events, self.ruptures, self.dissipated_energy(),
         )
 
     @property
     def step(self) -> int:
         return self.events
 
-    @property
+    def rupture_count(self) -> int:
+        """Bridges ruptured since the run's origin (the source's, for a continuation)."""
+        return self.ruptures
+
     def dissipated_energy(self) -> float:
-        """Energy lost so far [energy]: dE per rupture plus the core losses (e < 1)."""
+        """Energy dissipated since the run's origin [dE]: dE per rupture plus the cores' losses (e < 1)."""
         return self.rupture_energy * self.ruptures + self.core_losses
 
     def kinetic_energy(self) -> float:
@@ -419,9 +422,9 @@ class EventDrivenEngine:
         return {
             "kinetic_energy": self.kinetic_energy(),
             "potential_energy": 0.0,
-            "dissipated_energy": self.dissipated_energy,
+            "dissipated_energy": self.dissipated_energy(),
             "bridge_count": sum(len(p) for p in self.partners) // 2,
-            "rupture_count": self.ruptures,
+            "rupture_count": self.rupture_count(),
             "events": self.events,
             "events_per_second": self.events / self.wall_time if self.wall_time > 0 else 0.0,
         }
@@ -473,4 +476,4 @@ class EventDrivenEngine:
 
     def energy_error(self) -> float:
         """(E_kin + E_diss - E_initial) / E_initial, rounding only."""
-        return (self.kinetic_energy() + self.dissipated_energy - self.initial_energy) / self.initial_energy
+        return (self.kinetic_energy() + self.dissipated_energy() - self.initial_energy) / self.initial_energy
