@@ -106,6 +106,15 @@ def median_and_spread(rates: list[float]) -> tuple[float, float]:
     return median, (max(rates) - min(rates)) / median if median > 0 else 0.0
 
 
+def rate_columns(rates: dict[str, list[float]]) -> dict:
+    """The row's columns of each timed name's blocks `rates[name]`: ``<name>_particle_steps_per_s``
+    (the median) and ``<name>_spread`` (`median_and_spread`)."""
+    columns = {}
+    for name, blocks in rates.items():
+        columns[f"{name}_particle_steps_per_s"], columns[f"{name}_spread"] = median_and_spread(blocks)
+    return columns
+
+
 def md_throughput(sizes, steps: int = 400, repeats: int = 3, precision: str = "float64", device: str = "cpu",
                   variants=tuple(VARIANTS), announce=print, particle_steps: float | None = None,
                   regimes=REGIMES, reference: int | None = None, record=None) -> list[dict]:
@@ -135,9 +144,7 @@ def md_throughput(sizes, steps: int = 400, repeats: int = 3, precision: str = "f
         for _ in range(repeats):
             for variant, engine in engines.items():
                 rates[variant].append(timed_rate(engine, steps_n))
-        row = {"regime": regime, "n": n, "steps_per_block": steps_n,
-               **{f"{v}_particle_steps_per_s": median_and_spread(r)[0] for v, r in rates.items()},
-               **{f"{v}_spread": median_and_spread(r)[1] for v, r in rates.items()},
+        row = {"regime": regime, "n": n, "steps_per_block": steps_n, **rate_columns(rates),
                "active_fraction": split_active(engines), "bridges_per_particle": bridges_per_particle(engines),
                "wet_dt": engines["wet"].dt if "wet" in engines else float("nan"),
                **well_events_per_step(engines, repeats * steps_n)}
@@ -390,9 +397,7 @@ def lammps_throughput(sizes, steps: int = 400, repeats: int = 3, announce=print,
             rates["lammps"].append(n * steps_n / (time.perf_counter() - start))
             rates["wetmd_bare"].append(timed_rate(engine, steps_n))
         lmp.close()
-        row = {"regime": regime, "n": n, "steps_per_block": steps_n,
-               **{f"{k}_particle_steps_per_s": median_and_spread(v)[0] for k, v in rates.items()},
-               **{f"{k}_spread": median_and_spread(v)[1] for k, v in rates.items()},
+        row = {"regime": regime, "n": n, "steps_per_block": steps_n, **rate_columns(rates),
                "check_steps": CHECK_STEPS, "max_position_difference": float(deviation),
                "particles_that_collided": collided}
         row["wetmd_bare_over_lammps"] = row["wetmd_bare_particle_steps_per_s"] / row["lammps_particle_steps_per_s"]

@@ -209,8 +209,9 @@ def command_analyze(args) -> int:
     for run in summary["runs"]:
         values = ", ".join(f"{k} = {describe_value(run, k)}" for k in SUMMARY_KEYS)
         print(f"  {Path(run['file']).name}: {values}")
-        if status_note(run):
-            print(f"wetmd: warning: {Path(run['file']).name}: {status_note(run)}", file=sys.stderr)
+        note = status_note(run)
+        if note:
+            print(f"wetmd: warning: {Path(run['file']).name}: {note}", file=sys.stderr)
     return 0
 
 

@@ -68,7 +68,7 @@ def reference_state(scene: Scene, age: float = REFERENCE_AGE, announce=None) -> 
     try:
         for k in range(1, PROGRESS_STEPS + 1):
             engine.advance_to(end * k / PROGRESS_STEPS)
-            temperature = 2.0 * engine.observables()["kinetic_energy"] / (3.0 * scene.n_particles)
+            temperature = 2.0 * engine.kinetic_energy() / (3.0 * scene.n_particles)
             bar.update(engine.time, f"T/T0={temperature / scene['system']['temperature']:.4f}",
                        final=k == PROGRESS_STEPS)
     finally:

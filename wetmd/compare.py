@@ -130,8 +130,7 @@ def _t0_fits(times, temperatures, t_init: float, t0: float) -> list[float]:
 
 def verdict_line(result: dict) -> str:
     """One line for the console: the verdict, why, and each criterion's mean and interval."""
-    checks = "; ".join(paired.PairedCheck(c["name"], c["mean"], *c["interval"], c["tolerance"], c["seeds"],
-                                          c["where_t0"]).line() for c in result["checks"])
+    checks = "; ".join(paired.PairedCheck.from_dict(c).line() for c in result["checks"])
     return f"{result['verdict'] or 'no verdict'}: {checks}"
 
 
@@ -160,10 +159,9 @@ def _figures(out, times, t0, t_init, temps, data, clusters, window, differences)
     fig, ax = plt.subplots(figsize=(6, 4))
     for k, d in enumerate(differences):
         ax.plot(x[window], d, "C3-", lw=0.5, alpha=0.5, label="each seed: T_md / T_ed - 1" if k == 0 else None)
-    ax.plot(x[window], differences.mean(axis=0), "C3-", lw=1.5, label="mean over seeds")
+    mean, half = paired.sample_intervals(differences)
+    ax.plot(x[window], mean, "C3-", lw=1.5, label="mean over seeds")
     if seeds > 1:
-        half = paired.t_factor(seeds) * differences.std(axis=0, ddof=1) / np.sqrt(seeds)
-        mean = differences.mean(axis=0)
         ax.fill_between(x[window], mean - half, mean + half, color="C3", alpha=0.2, lw=0,
                         label=f"its {100 * paired.LEVEL:.0f} % interval (Student t, {seeds - 1} dof)")
         spread = temps["ed"][:, window].std(axis=0, ddof=1) / temps["ed"][:, window].mean(axis=0)

@@ -50,9 +50,16 @@ class PairedCheck:
     seeds: int
     where: float | None = None
 
+    @classmethod
+    def from_dict(cls, saved: dict) -> "PairedCheck":
+        """The check as `to_dict` wrote it."""
+        return cls(saved["name"], saved["mean"], *saved["interval"], saved["tolerance"], saved["seeds"],
+                   saved["where_t0"])
+
     @property
     def beyond(self) -> float:
-        """How far the interval lies beyond the tolerance (> 0: differ); NaN with one seed."""
+        """How far the interval lies beyond the tolerance (> 0: differ); -tolerance where it
+        holds 0 (or, with one seed, where there is none: `ok` is None then)."""
         return min(abs(self.low), abs(self.high)) - self.tolerance if self.low * self.high > 0 else -self.tolerance
 
     @property
@@ -90,6 +97,16 @@ def interval(differences, level: float = LEVEL) -> tuple[float, float, float]:
     return mean, mean - half, mean + half
 
 
+def sample_intervals(differences) -> tuple[np.ndarray, np.ndarray]:
+    """Per sample of `differences` (shape (seeds, samples)): the mean over seeds and the
+    half-width of its Student-t `LEVEL` interval (NaN with one seed)."""
+    d = np.asarray(differences, dtype=float)
+    seeds = len(d)
+    if seeds < 2:
+        return d.mean(axis=0), np.full(d.shape[1], np.nan)
+    return d.mean(axis=0), t_factor(seeds) * d.std(axis=0, ddof=1) / math.sqrt(seeds)
+
+
 def check(name: str, differences, tolerance: float) -> PairedCheck:
     """The criterion on one paired difference per seed."""
     mean, low, high = interval(differences)
@@ -109,11 +126,9 @@ def series_checks(name: str, values, references, times_t0, tolerance: float,
       its own interval's half-width, the largest of these against `excursion_tolerance`
       (a late departure that the first criterion does not weigh shows here)."""
     values, references = np.asarray(values, dtype=float), np.asarray(references, dtype=float)
-    d = values / references - 1.0
-    seeds = len(d)
+    seeds = len(values)
     mean_check = check(f"{name}, mean over the window", values.sum(axis=1) / references.sum(axis=1) - 1.0, tolerance)
-    means = d.mean(axis=0)
-    half = (t_factor(seeds) * d.std(axis=0, ddof=1) / math.sqrt(seeds)) if seeds > 1 else np.full(d.shape[1], np.nan)
+    means, half = sample_intervals(values / references - 1.0)
     k = int(np.nanargmax(np.abs(means) - half)) if seeds > 1 else int(np.argmax(np.abs(means)))
     peak = PairedCheck(f"{name}, largest excursion", float(means[k]), float(means[k] - half[k]),
                        float(means[k] + half[k]), excursion_tolerance, seeds, float(times_t0[k]))

@@ -44,8 +44,9 @@ def run_to_file(scene: Scene, engine: str, out: str | Path, state: State | None 
         if announce:
             announce(f"wetmd: {engine} run of {scene!r} to t = {scene.t_end:.6g} (t0 = {scene.t0:.6g}, "
                      f"{scene.temperature_in_dE()}), output {out}")
-            if scene.regime_note():
-                announce(f"wetmd: note: {scene.regime_note()}")
+            note = scene.regime_note()
+            if note:
+                announce(f"wetmd: note: {note}")
         return simulation.run(sim, scene, writer, progress=progress, checkpoint=checkpoint_path(out))
 
 

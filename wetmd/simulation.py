@@ -121,26 +121,23 @@ class Summary:
     energy_drift: float
     wall_time: float
     steps: int
-    temperature_scale: str
-    """T0 in the scene's energy unit and in dE (`Scene.temperature_in_dE`)."""
-    regime_note: str | None
-    """`Scene.regime_note`: a scene outside the range the model was checked in, else None."""
     drift_window: float
     """The span [tau] the energy drift was taken over: `DRIFT_WINDOW` t0, or the run's own length if shorter."""
-    t0: float
-    """The scene's t0 [tau] (infinite for a dry scene)."""
+    scene: Scene
+    """The run's scene: its T0 in dE (`Scene.temperature_in_dE`), t0 and `Scene.regime_note`."""
 
     def lines(self) -> list[str]:
         run = f"t = {self.start_time:.6g} to {self.time:.6g} tau" if self.start_time else f"t = {self.time:.6g} tau"
-        span = f"{self.drift_window / self.t0:.3g} t0" if math.isfinite(self.t0) else f"{self.drift_window:.3g} tau"
+        t0, note = self.scene.t0, self.scene.regime_note()
+        span = f"{self.drift_window / t0:.3g} t0" if math.isfinite(t0) else f"{self.drift_window:.3g} tau"
         return [
             f"engine {self.engine}: {run}, {self.steps} {'events' if self.engine == 'ed' else 'steps'} "
             f"in {self.wall_time:.1f} s of wall time",
-            f"T / T0 = {self.temperature_ratio:.6g} ({self.temperature_scale})",
+            f"T / T0 = {self.temperature_ratio:.6g} ({self.scene.temperature_in_dE()})",
             f"bridge ruptures since t = 0: {self.ruptures}; bridges now: {self.bridges}",
             f"energy balance (E_kin + E_pot + E_diss - E_0) / E_0 = {self.energy_error:.3g}",
             f"energy drift over the last {span} / mean E_kin there = {self.energy_drift:.3g}",
-        ] + ([f"note: {self.regime_note}"] if self.regime_note else [])
+        ] + ([f"note: {note}"] if note else [])
 
 
 class _StopRequest:
@@ -235,8 +232,8 @@ def run(engine: Engine, scene: Scene, writer: H5MDWriter, progress: bool = True,
         engine=engine.name, start_time=start_time, time=engine.time,
         temperature_ratio=obs["temperature"] / scene["system"]["temperature"], ruptures=int(obs["rupture_count"]),
         bridges=int(obs["bridge_count"]), energy_error=obs["energy_error"], energy_drift=obs["energy_drift"],
-        wall_time=engine.wall_time, steps=engine.step - start_step, temperature_scale=scene.temperature_in_dE(),
-        regime_note=scene.regime_note(), drift_window=history[-1][0] - history[0][0], t0=scene.t0,
+        wall_time=engine.wall_time, steps=engine.step - start_step, drift_window=history[-1][0] - history[0][0],
+        scene=scene,
     )
 
 

@@ -26,10 +26,15 @@ MIN_FIT_SAMPLES = 5
 """Fewest samples in 0 < t <= t_max from which `fit_t0` fits t0."""
 
 
+def _early(time, t_max: float) -> np.ndarray:
+    """The mask of the samples `time` [time] the early fit takes: 0 < t <= t_max."""
+    time = np.asarray(time, dtype=float)
+    return (time > 0) & (time <= t_max)
+
+
 def early_samples(time, t_max: float) -> int:
     """How many of the samples `time` [time] the early fit takes: 0 < t <= t_max."""
-    time = np.asarray(time, dtype=float)
-    return int(np.count_nonzero((time > 0) & (time <= t_max)))
+    return int(np.count_nonzero(_early(time, t_max)))
 
 
 def fit_t0(time, temperature, t_init: float, t_max: float) -> float:
@@ -42,7 +47,7 @@ def fit_t0(time, temperature, t_init: float, t_max: float) -> float:
     """
     time = np.asarray(time, dtype=float)
     root = np.sqrt(np.clip(np.asarray(temperature, dtype=float) / t_init, 0.0, None))
-    use = (time > 0) & (time <= t_max)
+    use = _early(time, t_max)
     if use.sum() < MIN_FIT_SAMPLES:
         raise ValueError(f"fit_t0: {use.sum()} sample(s) in 0 < t <= {t_max:.4g}, fewer than {MIN_FIT_SAMPLES}")
     slope = np.sum(time[use] * (root[use] - 1.0)) / np.sum(time[use] ** 2)
@@ -75,12 +80,22 @@ def fit_gamma(time, temperature, rupture_energy: float, below: float = LATE_BELO
     return float(np.sum(t * y) / np.sum(t * t)), start_time
 
 
+def _late(temperature, rupture_energy: float, below: float = LATE_BELOW) -> np.ndarray:
+    """The mask of the late samples: T < `below` dE."""
+    return np.asarray(temperature, dtype=float) < below * rupture_energy
+
+
+def late_samples(temperature, rupture_energy: float, below: float = LATE_BELOW) -> int:
+    """How many samples lie below `below` dE, of which `fit_gamma` needs three."""
+    return int(np.count_nonzero(_late(temperature, rupture_energy, below)))
+
+
 def _late_window(time, temperature, rupture_energy: float, below: float, fewest: int):
     """(t - t_i, the linearised integral, t_i [time]) of the samples from the first with
     T < `below` dE on, or None with fewer than `fewest` of them."""
     time = np.asarray(time, dtype=float)
     temperature = np.asarray(temperature, dtype=float)
-    late = np.flatnonzero(temperature < below * rupture_energy)
+    late = np.flatnonzero(_late(temperature, rupture_energy, below))
     if len(late) < fewest:
         return None
     start = late[0]

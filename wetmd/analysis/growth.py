@@ -12,7 +12,7 @@ finite size).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 from scipy.optimize import curve_fit
@@ -28,7 +28,8 @@ its log(t - t*) of about -9 outweighed every other point and pulled xi from abou
 
 @dataclass(frozen=True)
 class GrowthFit:
-    """xi and t* [time] of n_cl = A (t - t*)^(-xi), with xi's 95 % interval and the window."""
+    """xi and t* [time] of n_cl = A (t - t*)^(-xi), with xi's 95 % interval and the window;
+    `points` the snapshots the fit took (where it is not fitted, the snapshots it had)."""
 
     xi: float
     t_star: float
@@ -60,11 +61,6 @@ def _after_onset(times, cluster_count, t0: float, t_star: float, largest_fractio
     return t[later], n[later]
 
 
-def onset_snapshots(times, cluster_count, t0: float, t_star: float, largest_fraction=None) -> int:
-    """How many snapshots `fit_growth_from` would fit with the onset `t_star` (it needs five)."""
-    return len(_after_onset(times, cluster_count, t0, t_star, largest_fraction)[0])
-
-
 def fit_growth_from(times, cluster_count, t0: float, t_star: float, largest_fraction=None) -> GrowthFit:
     """xi of log n_cl = log A - xi log(t - t*) with the onset `t_star` [time] given (the
     paper's t* = t0), by least squares over the window's snapshots from ONSET_GAP t0 after
@@ -80,28 +76,21 @@ SCALING_START = 2.0
 the gel point)."""
 
 
-def scaling_snapshots(times, cluster_count, t0: float, end: float | None, largest_fraction=None):
-    """The snapshots of the scaling regime, (times, counts): those `fit_growth_from` takes
+def fit_growth_scaling(times, cluster_count, t0: float, end: float | None, largest_fraction=None) -> GrowthFit:
+    """xi with t* = t0 over the scaling regime only: the snapshots `fit_growth_from` takes
     with t* = t0, from SCALING_START t0 on and before `end` [time] (the percolation time;
-    None: the run's end)."""
+    None: the run's end), the paper's reading of the exponent; not fitted with fewer than
+    five there. The fit from t0 on (`fit_growth_from`) also takes the onset's shallower slope."""
     t, n = _after_onset(times, cluster_count, t0, t0, largest_fraction)
     keep = (t >= SCALING_START * t0) & ((t < end) if end is not None else True)
-    return t[keep], n[keep]
-
-
-def fit_growth_scaling(times, cluster_count, t0: float, end: float | None, largest_fraction=None) -> GrowthFit:
-    """xi with t* = t0 over the scaling regime only (`scaling_snapshots`: from 2 t0 to the
-    percolation time `end`), the paper's reading of the exponent; `NOT_FITTED` with fewer
-    than five snapshots there. The fit from t0 on (`fit_growth_from`) also takes the
-    onset's shallower slope."""
-    t, n = scaling_snapshots(times, cluster_count, t0, end, largest_fraction)
-    return _fit_from_onset(t, n, t0)
+    return _fit_from_onset(t[keep], n[keep], t0)
 
 
 def _fit_from_onset(t, n, t_star: float) -> GrowthFit:
-    """Least squares of log n = log A - xi log(t - t*) over the snapshots (t, n) [time]."""
+    """Least squares of log n = log A - xi log(t - t*) over the snapshots (t, n) [time];
+    `NOT_FITTED`, with the count of snapshots it had, with fewer than five."""
     if len(t) < 5 or not math.isfinite(t_star):
-        return NOT_FITTED
+        return replace(NOT_FITTED, points=len(t))
     (slope, _), cov = np.polyfit(np.log(t - t_star), np.log(n), 1, cov=True)
     error = math.sqrt(cov[0, 0]) if np.isfinite(cov[0, 0]) else math.nan
     xi = -float(slope)

@@ -30,6 +30,7 @@ from .cooling import (
     fit_gamma,
     fit_t0,
     gamma_interval,
+    late_samples,
 )
 from .growth import (
     SCALING_START,
@@ -37,8 +38,6 @@ from .growth import (
     fit_growth_from,
     fit_growth_scaling,
     growth_octaves,
-    onset_snapshots,
-    scaling_snapshots,
 )
 from .partition import cluster_energies
 from .structure import (
@@ -191,7 +190,7 @@ def _summarise(path, run, scene, box, time, temperature, snapshot_times, metadat
             pass
     gamma, t_late = fit_gamma(time, temperature, de) if de > 0 else (float("nan"), float("nan"))
     summary["gamma_late"], summary["late_start_time"] = _finite(gamma), _finite(t_late)
-    summary["late_samples"] = int(np.count_nonzero(np.asarray(temperature) < LATE_BELOW * de)) if de > 0 else 0
+    summary["late_samples"] = late_samples(temperature, de) if de > 0 else 0
     interval = gamma_interval(time, temperature, de) if de > 0 else (float("nan"), float("nan"))
     summary["gamma_late_ci"] = [_finite(v) for v in interval]
     onset = fit_growth_from(snapshot_times, series["cluster_count"], t0, t0, series["largest_cluster_fraction"])
@@ -201,11 +200,8 @@ def _summarise(path, run, scene, box, time, temperature, snapshot_times, metadat
     summary["growth_exponent_scaling"] = _finite(scaling.xi)
     summary["growth_exponent_scaling_ci"] = [_finite(v) for v in scaling.xi_interval]
     summary["growth_window_scaling"] = [_finite(v) for v in scaling.window]
-    summary["growth_snapshots_scaling"] = len(scaling_snapshots(snapshot_times, series["cluster_count"], t0,
-                                                                percolation_time,
-                                                                series["largest_cluster_fraction"])[0])
-    summary["growth_snapshots_t0"] = onset_snapshots(snapshot_times, series["cluster_count"], t0, t0,
-                                                     series["largest_cluster_fraction"])
+    summary["growth_snapshots_scaling"] = scaling.points
+    summary["growth_snapshots_t0"] = onset.points
     summary["growth_exponent_t0_ci"] = [_finite(v) for v in onset.xi_interval]
     summary["growth_window_t0"] = [_finite(v) for v in onset.window]
     summary["growth_octaves_t0"] = growth_octaves(snapshot_times, series["cluster_count"], t0, t0,
