@@ -13,6 +13,7 @@ import warp as wp
 
 from ..units import DIAMETER, MASS, REDUCED_MASS
 from .bridge_laws import law as bridge_law
+from .buffers import buffer_structs
 from .features import Features
 from .flags import EVENT_OVERFLOW
 from .geometry import INDEX_MASK
@@ -76,20 +77,20 @@ def lists_contacts(features: Features) -> bool:
 
 def _list_func(features: Features):
     """`list_work` as a `@wp.func`: a pair and the work its step missed into the step's
-    events, which `apply_jumps` pays."""
+    pairs owed work (`wetmd.kernels.buffers`), which `apply_jumps` pays."""
     T, V, P = kernel_types(features.precision)
+    PAIRS = buffer_structs(features.precision).pairs
 
     @wp.func
-    def list_work(i: int, j: int, work: T, event_i: wp.array(dtype=wp.int32), event_j: wp.array(dtype=wp.int32),
-                  event_de: wp.array(dtype=T), event_dv: wp.array(dtype=V), event_count: wp.array(dtype=wp.int32)):
-        """Pair (i, j) into the step's events, owed the work `work` (and nothing that depends
-        on the end-of-step forces: ``event_dv`` 0)."""
-        e = wp.atomic_add(event_count, 0, 1)
-        if e < event_i.shape[0]:
-            event_i[e] = i
-            event_j[e] = j
-            event_de[e] = work
-            event_dv[e] = V()
+    def list_work(i: int, j: int, work: T, owed: PAIRS):
+        """Pair (i, j) into the step's pairs owed work, owed `work` (and nothing that depends
+        on the end-of-step forces: ``dv`` 0)."""
+        e = wp.atomic_add(owed.count, 0, 1)
+        if e < owed.i.shape[0]:
+            owed.i[e] = i
+            owed.j[e] = j
+            owed.de[e] = work
+            owed.dv[e] = V()
 
     return list_work
 
@@ -98,9 +99,9 @@ def _pair_funcs(features: Features):
     """The pair functions of one feature set as `@wp.func` (core force, latched stiffness,
     bridge force and energy, the missed work of a step, its payment), shared by the force
     kernel and the kernels that pay missed work."""
-    precision, PERIODIC_Z, WET, LAW, core, layout = features  # a `Features`
+    precision, WET, LAW = features.precision, features.wet, features.law
     T, V, P = kernel_types(precision)
-    HERTZ = core == "hertz"
+    HERTZ = features.core == "hertz"
     D = DIAMETER
     TWO_OVER_MU = 2.0 / REDUCED_MASS
     HALF_DT_OVER_M = 0.5 / MASS
@@ -210,7 +211,7 @@ def _pair_funcs(features: Features):
 def forces_kernel(features: Features, module: str, slot_displacement, with_energy: bool):
     """The force kernel of one feature set, in Warp module `module`; `with_energy` adds the
     potential energy (the kernel of the read-outs: the steps need only the forces)."""
-    precision, PERIODIC_Z, WET, LAW, core, layout = features  # a `Features`
+    precision, WET, LAW = features.precision, features.wet, features.law
     if WET:
         bridge_law(LAW)  # an unknown name: a ValueError that lists the laws
     ENERGY = with_energy
@@ -220,13 +221,13 @@ def forces_kernel(features: Features, module: str, slot_displacement, with_energ
     STARTS = CONTACTS and not ENERGY
     T, V, P = kernel_types(precision)
     MODULE = module
-    HALF = layout == "half"
+    HALF = features.layout == "half"
     D = DIAMETER
     core_force, latched_scale, bridge_force, bridge_energy, jump_work, pay_work = _pair_funcs(features)
 
     move_slot = slot_funcs(WET)
-
     list_work = _list_func(features)
+    PARTICLES, ROWS, BRIDGES, PAIRS, CONTACTS_LIST = buffer_structs(precision)
 
     @wp.func
     def old_displacement(i: int, j: int, dr: V, v: wp.array(dtype=V), shift: wp.array(dtype=V), dt: T):
@@ -240,9 +241,7 @@ def forces_kernel(features: Features, module: str, slot_displacement, with_energ
 
     @wp.func
     def list_jump(i: int, j: int, dr: V, r: T, was: bool, bond: bool, scale: T, v: wp.array(dtype=V),
-                  shift: wp.array(dtype=V), dt: T, p: P,
-                  event_i: wp.array(dtype=wp.int32), event_j: wp.array(dtype=wp.int32),
-                  event_de: wp.array(dtype=T), event_dv: wp.array(dtype=V), event_count: wp.array(dtype=wp.int32)):
+                  shift: wp.array(dtype=V), dt: T, p: P, owed: PAIRS):
         """List pair (i, j), displacement dr at distance r after the drift, if its bridge
         formed or ruptured in this step, or (bridged) it crossed the formation distance or
         the cores' contact, with the work its step missed (`jump_work`) from its distance
@@ -250,47 +249,29 @@ def forces_kernel(features: Features, module: str, slot_displacement, with_energ
         r_old = wp.length(old_displacement(i, j, dr, v, shift, dt))
         rf = p.formation_distance
         if was != bond or (r_old - rf) * (r - rf) < T(0.0) or (r_old - T(D)) * (r - T(D)) < T(0.0):
-            list_work(i, j, jump_work(r_old, r, was, bond, scale, p), event_i, event_j, event_de, event_dv,
-                      event_count)
+            list_work(i, j, jump_work(r_old, r, was, bond, scale, p), owed)
 
     @wp.func
     def list_contact(i: int, j: int, dr: V, r: T, was: bool, scale: T, v: wp.array(dtype=V),
-                     shift: wp.array(dtype=V), dt: T, p: P,
-                     contact_i: wp.array(dtype=wp.int32), contact_j: wp.array(dtype=wp.int32),
-                     contact_r: wp.array(dtype=T), contact_scale: wp.array(dtype=T),
-                     contact_count: wp.array(dtype=wp.int32), event_i: wp.array(dtype=wp.int32),
-                     event_j: wp.array(dtype=wp.int32), event_de: wp.array(dtype=T), event_dv: wp.array(dtype=V),
-                     event_count: wp.array(dtype=wp.int32)):
+                     shift: wp.array(dtype=V), dt: T, p: P, contacts: CONTACTS_LIST, owed: PAIRS):
         """A bridged pair (i, j) whose cores touch at distance r < d after the drift (laws
         without force jumps): into the list of contacts, with r and its stiffness `scale`
         (`settle_exits` looks at it after the next drift); in the steps' kernel, if the
         contact began in this step (its distance before the drift, `old_displacement`, at
         least d), with the work the step missed at the cores' contact."""
-        c = wp.atomic_add(contact_count, 0, 1)
-        if c < contact_i.shape[0]:
-            contact_i[c] = i
-            contact_j[c] = j
-            contact_r[c] = r
-            contact_scale[c] = scale
+        c = wp.atomic_add(contacts.count, 0, 1)
+        if c < contacts.i.shape[0]:
+            contacts.i[c] = i
+            contacts.j[c] = j
+            contacts.r[c] = r
+            contacts.scale[c] = scale
         if wp.static(STARTS):
             r_old = wp.length(old_displacement(i, j, dr, v, shift, dt))
             if r_old >= T(D):
-                list_work(i, j, jump_work(r_old, r, was, True, scale, p), event_i, event_j, event_de, event_dv,
-                          event_count)
+                list_work(i, j, jump_work(r_old, r, was, True, scale, p), owed)
 
-    def forces(
-        active: wp.array(dtype=wp.int32), active_count: wp.array(dtype=wp.int32),
-        x: wp.array(dtype=V), neighbors: wp.array2d(dtype=wp.int32), neighbor_count: wp.array(dtype=wp.int32),
-        bridged_slots: wp.array(dtype=wp.int32), bridges_now: wp.array(dtype=wp.int32),
-        latches: wp.array2d(dtype=wp.int32),
-        f: wp.array(dtype=V), potential: wp.array(dtype=T), ruptures: wp.array(dtype=wp.int64),
-        overlap: wp.array(dtype=T), p: P, v: wp.array(dtype=V), event_i: wp.array(dtype=wp.int32),
-        event_j: wp.array(dtype=wp.int32), event_de: wp.array(dtype=T), event_dv: wp.array(dtype=V),
-        event_count: wp.array(dtype=wp.int32), contact_i: wp.array(dtype=wp.int32),
-        contact_j: wp.array(dtype=wp.int32), contact_r: wp.array(dtype=T), contact_scale: wp.array(dtype=T),
-        contact_count: wp.array(dtype=wp.int32), shift: wp.array(dtype=V), far_sq: wp.array(dtype=T), dt: T,
-        stride: int,
-    ):
+    def forces(rows: ROWS, bridges: BRIDGES, particles: PARTICLES, potential: wp.array(dtype=T), owed: PAIRS,
+               contacts: CONTACTS_LIST, far_sq: wp.array(dtype=T), p: P, dt: T, stride: int):
         """Forces, bridge formation and rupture (and with `with_energy` the potential
         energy, half per pair, and ``bridges_now``, each particle's bridges: the read-outs'
         quantities) of the particles with neighbours, i = active[k] for
@@ -349,8 +330,12 @@ def forces_kernel(features: Features, module: str, slot_displacement, with_energ
         began in this one. ``v`` holds the half-kicked velocities of the drift just made;
         ``dt`` is its length.
         """
+        active, neighbors, neighbor_count, latches = rows.active, rows.neighbors, rows.neighbor_count, rows.latches
+        bridged_slots, bridges_now = bridges.bridged_slots, bridges.bridges_now
+        x, v, f, shift = particles.x, particles.v, particles.f, particles.shift
+        ruptures, overlap = particles.ruptures, particles.overlap
         k = wp.tid()
-        count = active_count[0]
+        count = rows.active_count[0]
         if wp.static(HALF):
             c = k
             while c < count:
@@ -433,13 +418,10 @@ def forces_kernel(features: Features, module: str, slot_displacement, with_energ
                                     bridges_now[j] = bridges_now[j] + 1
                         if wp.static(JUMPS):
                             if (was or bond) and (wp.static(HALF) or i < j):
-                                list_jump(i, j, dr, r, was, bond, scale, v, shift, dt, p, event_i, event_j, event_de,
-                                          event_dv, event_count)
+                                list_jump(i, j, dr, r, was, bond, scale, v, shift, dt, p, owed)
                         if wp.static(CONTACTS):
                             if bond and r < T(D) and (wp.static(HALF) or i < j):
-                                list_contact(i, j, dr, r, was, scale, v, shift, dt, p, contact_i, contact_j, contact_r,
-                                             contact_scale, contact_count, event_i, event_j, event_de, event_dv,
-                                             event_count)
+                                list_contact(i, j, dr, r, was, scale, v, shift, dt, p, contacts, owed)
                         if bond != was:
                             nb = move_slot(neighbors, latches, i, n, nb, bond)
                             step = int(bond)  # a rupture brings an unvisited bridged pair into slot n
@@ -460,8 +442,7 @@ def forces_kernel(features: Features, module: str, slot_displacement, with_energ
                         ruptures[i] = ruptures[i] + wp.int64(1)
                     if wp.static(JUMPS):
                         if wp.static(HALF) or i < j:
-                            list_jump(i, j, dr, wp.sqrt(r2), True, False, T(1.0), v, shift, dt, p, event_i, event_j,
-                                      event_de, event_dv, event_count)
+                            list_jump(i, j, dr, wp.sqrt(r2), True, False, T(1.0), v, shift, dt, p, owed)
                 n += step
             if wp.static(WET):
                 bridged_slots[i] = nb
@@ -508,10 +489,10 @@ def payment_kernels(features: Features, module: str, minimum_image):
     step's missed work, each a grid-stride loop over its list (one thread on the CPU, which
     also clears the list's count; on CUDA `clear_count` does after it).
 
-    The step's events (``event_*``) are pairs owed work: where the force jumps
+    The step's pairs owed work (``owed``, `wetmd.kernels.buffers`): where the force jumps
     (`list_jump`), where a contact begins (`list_contact`) or ends (`settle_exits`), and,
     with the well law, where an event at d_c fell in a step in which a core force acts on
-    one of the pair (`wetmd.kernels.well_events`). Each owes ``event_de`` plus ``event_dv`` . (f_j -
+    one of the pair (`wetmd.kernels.well_events`). Each owes ``de`` plus ``dv`` . (f_j -
     f_i) with the end-of-step forces f, and is paid by `apply_jumps` after the force
     kernel, before the closing half kick, along the pair's line of centres then
     (`pay_work`: momentum kept). A list rebuild may renumber the particles in between
@@ -528,57 +509,52 @@ def payment_kernels(features: Features, module: str, minimum_image):
     *_, jump_work, pay_work = _pair_funcs(features)
     list_work = _list_func(features)
     listed = listed_func()
+    structs = buffer_structs(features.precision)
+    PAIRS, CONTACTS_LIST = structs.pairs, structs.contacts
 
     @wp.kernel(module=module, enable_backward=False)
-    def apply_jumps(event_i: wp.array(dtype=wp.int32), event_j: wp.array(dtype=wp.int32),
-                    event_de: wp.array(dtype=T), event_dv: wp.array(dtype=V), event_count: wp.array(dtype=wp.int32),
-                    x: wp.array(dtype=V), v: wp.array(dtype=V), f: wp.array(dtype=V), paid: wp.array(dtype=V), dt: T,
-                    flags: wp.array(dtype=wp.int32), p: P, stride: int):
+    def apply_jumps(owed: PAIRS, x: wp.array(dtype=V), v: wp.array(dtype=V), f: wp.array(dtype=V),
+                    paid: wp.array(dtype=V), dt: T, flags: wp.array(dtype=wp.int32), p: P, stride: int):
         e = wp.tid()
-        count = listed(event_count, event_i.shape[0], flags, e)
+        count = listed(owed.count, owed.i.shape[0], flags, e)
         while e < count:
-            i = event_i[e]
-            j = event_j[e]
-            work = event_de[e] + wp.dot(event_dv[e], f[j] - f[i])
+            i = owed.i[e]
+            j = owed.j[e]
+            work = owed.de[e] + wp.dot(owed.dv[e], f[j] - f[i])
             if work != T(0.0):
                 pay_work(v, f, paid, i, j, minimum_image(x[j] - x[i], p.length), work, dt)
             e += stride
         if stride == 1:
-            event_count[0] = 0
+            owed.count[0] = 0
 
     @wp.kernel(module=module, enable_backward=False)
-    def rename_events(inverse: wp.array(dtype=wp.int32), event_i: wp.array(dtype=wp.int32),
-                      event_j: wp.array(dtype=wp.int32), event_count: wp.array(dtype=wp.int32), stride: int):
+    def rename_events(inverse: wp.array(dtype=wp.int32), owed: PAIRS, stride: int):
         """The listed pairs' particles renamed by a reorder (``inverse``: old slot -> new)."""
         e = wp.tid()
-        count = wp.min(event_count[0], event_i.shape[0])
+        count = wp.min(owed.count[0], owed.i.shape[0])
         while e < count:
-            event_i[e] = inverse[event_i[e]]
-            event_j[e] = inverse[event_j[e]]
+            owed.i[e] = inverse[owed.i[e]]
+            owed.j[e] = inverse[owed.j[e]]
             e += stride
 
     settle_exits = None
     if lists_contacts(features):
 
         @wp.kernel(module=module, enable_backward=False)
-        def settle_exits(contact_i: wp.array(dtype=wp.int32), contact_j: wp.array(dtype=wp.int32),
-                         contact_r: wp.array(dtype=T), contact_scale: wp.array(dtype=T),
-                         contact_count: wp.array(dtype=wp.int32), x: wp.array(dtype=V),
-                         event_i: wp.array(dtype=wp.int32), event_j: wp.array(dtype=wp.int32),
-                         event_de: wp.array(dtype=T), event_dv: wp.array(dtype=V),
-                         event_count: wp.array(dtype=wp.int32), flags: wp.array(dtype=wp.int32), p: P, stride: int):
+        def settle_exits(contacts: CONTACTS_LIST, x: wp.array(dtype=V), owed: PAIRS, flags: wp.array(dtype=wp.int32),
+                         p: P, stride: int):
             c = wp.tid()
-            count = listed(contact_count, contact_i.shape[0], flags, c)
+            count = listed(contacts.count, contacts.i.shape[0], flags, c)
             while c < count:
-                i = contact_i[c]
-                j = contact_j[c]
+                i = contacts.i[c]
+                j = contacts.j[c]
                 r = wp.length(minimum_image(x[j] - x[i], p.length))
                 if r >= T(D):
-                    work = jump_work(contact_r[c], r, True, r < p.rupture_distance, contact_scale[c], p)
-                    list_work(i, j, work, event_i, event_j, event_de, event_dv, event_count)
+                    work = jump_work(contacts.r[c], r, True, r < p.rupture_distance, contacts.scale[c], p)
+                    list_work(i, j, work, owed)
                 c += stride
             if stride == 1:
-                contact_count[0] = 0
+                contacts.count[0] = 0
 
     @wp.kernel(module=module, enable_backward=False)
     def clear_count(count: wp.array(dtype=wp.int32)):

@@ -35,7 +35,7 @@ def integrator_kernels(features: Features, module: str):
     (`wetmd.kernels.well_events.well_struct`), taken whole only by the kernels that run
     over the step's candidates; the per-particle kernels take its arrays (one-slot stubs
     for the other laws, unread)."""
-    precision, PERIODIC_Z, WET, LAW, core, layout = features  # a `Features`
+    precision, PERIODIC_Z, WET, LAW = features.precision, features.periodic_z, features.wet, features.law
     T, V, P = kernel_types(precision)
     W = well_struct(precision)
     BOUND_MARGIN = 1.0 + (1e-9 if precision == "float64" else 1e-5)

@@ -7,6 +7,7 @@ the inverse permutation, the permuted arrays). Launched by
 import warp as wp
 
 from ..units import DIAMETER
+from .buffers import buffer_structs
 from .features import Features
 from .flags import BRIDGE_LOST, NEIGHBOR_OVERFLOW
 from .geometry import INDEX_BITS, INDEX_MASK
@@ -22,11 +23,12 @@ decays over many rebuilds, while a reorder costs about a rebuild."""
 def neighbor_kernels(features: Features, module: str, minimum_image, pack_slot):
     """(plan_rebuild, wrap, build_neighbors, sort_keys, invert, permute) of one feature
     set, in Warp module `module`."""
-    precision, PERIODIC_Z, WET, LAW, core, layout = features  # a `Features`
+    precision, PERIODIC_Z, WET = features.precision, features.periodic_z, features.wet
     T, V, P = kernel_types(precision)
+    PARTICLES, ROWS, BRIDGES = buffer_structs(precision)[:3]
     D = DIAMETER
     MODULE = module
-    HALF = layout == "half"
+    HALF = features.layout == "half"
 
     @wp.kernel(module=MODULE, enable_backward=False)
     def plan_rebuild(
@@ -63,16 +65,8 @@ def neighbor_kernels(features: Features, module: str, minimum_image, pack_slot):
         image[i] = img
 
     @wp.kernel(module=MODULE, enable_backward=False)
-    def build_neighbors(
-        grid: wp.uint64, x: wp.array(dtype=V), x_ref: wp.array(dtype=V),
-        neighbors: wp.array2d(dtype=wp.int32), neighbor_count: wp.array(dtype=wp.int32),
-        bridged_slots: wp.array(dtype=wp.int32), bridges_now: wp.array(dtype=wp.int32),
-        latches: wp.array2d(dtype=wp.int32),
-        active: wp.array(dtype=wp.int32), active_count: wp.array(dtype=wp.int32),
-        reach_count: wp.array(dtype=wp.int32),
-        bridge_rows: wp.array2d(dtype=wp.int32), bridge_count: wp.array(dtype=wp.int32),
-        flags: wp.array(dtype=wp.int32), p: P,
-    ):
+    def build_neighbors(grid: wp.uint64, x: wp.array(dtype=V), rows: ROWS, bridges: BRIDGES,
+                        flags: wp.array(dtype=wp.int32), p: P):
         """Verlet list: every j != i within the list radius (minimum image) — with the
         half layout only j > i — each slot holding j with the image of the pair
         (`pack_slot`; positions just wrapped); the pairs bridged in the bridge table first
@@ -84,6 +78,8 @@ def neighbor_kernels(features: Features, module: str, minimum_image, pack_slot):
         energy, no bridge (a bridge partner is always within the list radius: a partner
         of the table not found here is counted as lost).
         """
+        neighbors, latches = rows.neighbors, rows.latches
+        bridge_rows, bridge_count = bridges.table, bridges.table_count
         i = wp.tid()
         xi = x[i]
         count = int(0)
@@ -134,16 +130,16 @@ def neighbor_kernels(features: Features, module: str, minimum_image, pack_slot):
                         count += 1
         if total > p.max_neighbors:  # all neighbours, in either layout: a scene that runs on the CPU runs on CUDA
             wp.atomic_max(flags, NEIGHBOR_OVERFLOW, total)
-        neighbor_count[i] = wp.min(count, p.max_neighbors)
-        x_ref[i] = xi
+        rows.neighbor_count[i] = wp.min(count, p.max_neighbors)
+        rows.x_ref[i] = xi
         if wp.static(WET):
             if found < expected:
                 wp.atomic_add(flags, BRIDGE_LOST, expected - found)
-            bridges_now[i] = found
-            bridged_slots[i] = found
-        reach_count[i] = total
+            bridges.bridges_now[i] = found
+            bridges.bridged_slots[i] = found
+        rows.reach_count[i] = total
         if total > 0:
-            active[wp.atomic_add(active_count, 0, 1)] = i
+            rows.active[wp.atomic_add(rows.active_count, 0, 1)] = i
 
     @wp.kernel(module=MODULE, enable_backward=False)
     def sort_keys(
@@ -168,25 +164,17 @@ def neighbor_kernels(features: Features, module: str, minimum_image, pack_slot):
         inverse[order[k]] = k
 
     @wp.kernel(module=MODULE, enable_backward=False)
-    def permute(
-        order: wp.array(dtype=wp.int32),
-        x: wp.array(dtype=V), v: wp.array(dtype=V), f: wp.array(dtype=V), image: wp.array(dtype=wp.vec3i),
-        ruptures: wp.array(dtype=wp.int64), overlap: wp.array(dtype=T), ids: wp.array(dtype=wp.int32),
-        shift: wp.array(dtype=V),
-        x_out: wp.array(dtype=V), v_out: wp.array(dtype=V), f_out: wp.array(dtype=V),
-        image_out: wp.array(dtype=wp.vec3i), ruptures_out: wp.array(dtype=wp.int64),
-        overlap_out: wp.array(dtype=T), ids_out: wp.array(dtype=wp.int32), shift_out: wp.array(dtype=V),
-    ):
-        """Slot k of the output takes the particle in slot order[k]."""
+    def permute(order: wp.array(dtype=wp.int32), particles: PARTICLES, out: PARTICLES):
+        """Slot k of ``out`` takes the particle in slot order[k]."""
         k = wp.tid()
         i = order[k]
-        x_out[k] = x[i]
-        v_out[k] = v[i]
-        f_out[k] = f[i]
-        image_out[k] = image[i]
-        ruptures_out[k] = ruptures[i]
-        overlap_out[k] = overlap[i]
-        ids_out[k] = ids[i]
-        shift_out[k] = shift[i]
+        out.x[k] = particles.x[i]
+        out.v[k] = particles.v[i]
+        out.f[k] = particles.f[i]
+        out.image[k] = particles.image[i]
+        out.ruptures[k] = particles.ruptures[i]
+        out.overlap[k] = particles.overlap[i]
+        out.ids[k] = particles.ids[i]
+        out.shift[k] = particles.shift[i]
 
     return plan_rebuild, wrap, build_neighbors, sort_keys, invert, permute

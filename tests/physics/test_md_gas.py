@@ -127,7 +127,7 @@ def test_neighbour_list_matches_brute_force(boundaries, layout, skin, cells, rng
     box = Box.of(scene)
     dr = box.minimum_image(state.positions[None, :, :] - state.positions[:, None, :])
     close = (np.einsum("ijk,ijk->ij", dr, dr) < radius**2) & ~np.eye(scene.n_particles, dtype=bool)
-    neighbors, count, ids = *engine.neighbor_list.lists(), engine.ids.numpy()
+    neighbors, count, ids = *engine.neighbor_list.lists(), engine.data.particles.ids.numpy()
     slot_of = np.argsort(ids)
     crossing = 0
     for slot in range(scene.n_particles):  # slots hold particles in cell order: ids names them
@@ -189,7 +189,7 @@ def test_device_resident_blocks_repeat_the_eager_steps_bit_for_bit(film, law, bo
     graph.advance_to(steps * graph.dt)
     for _ in range(steps):
         eager.step_once()
-    assert graph.steps_taken == eager.steps_taken == steps and graph._graph is not None and eager._graph is None
+    assert graph.steps_taken == eager.steps_taken == steps and graph.stepper.graph is not None and eager.stepper.graph is None
     a, b = graph.state(), eager.state()
     assert np.array_equal(a.positions, b.positions) and np.array_equal(a.velocities, b.velocities)
     assert np.array_equal(a.bridges, b.bridges) and a.ruptures == b.ruptures > 10

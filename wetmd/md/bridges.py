@@ -22,18 +22,24 @@ class BridgeTable:
         wp: the Warp module. kernels: the feature set's `Kernels`. device: Warp device.
         params: the launch parameters. n: particles. capacity: ``md.max_bridges``.
         wet: False keeps 1 x 1 stubs.
-        half: the list holds each pair once (`MDModel.half_list`).
+        half: the list holds each pair once (`MDModel.half_list`). precision: the kernels'.
+
+    ``slots`` is the `Bridges` struct of its arrays (`wetmd.kernels.buffers`).
     """
 
-    def __init__(self, wp, kernels, device, params, n: int, capacity: int, wet: bool, half: bool):
+    def __init__(self, wp, kernels, device, params, n: int, capacity: int, wet: bool, half: bool, precision: str):
+        from ..kernels.buffers import buffer_structs, filled
+
         self.wp, self.kernels, self.device, self.params = wp, kernels, device, params
         self.n, self.capacity, self.wet, self.half = n, capacity, wet, half
         rows = n if wet else 1
-        self.rows = wp.zeros((rows, capacity if wet else 1), dtype=wp.int32, device=device)
-        self.counts = wp.zeros(rows, dtype=wp.int32, device=device)
+        self.slots = filled(buffer_structs(precision).bridges,
+                            table=wp.zeros((rows, capacity if wet else 1), dtype=wp.int32, device=device),
+                            table_count=wp.zeros(rows, dtype=wp.int32, device=device),
+                            bridged_slots=wp.zeros(rows, dtype=wp.int32, device=device),
+                            bridges_now=wp.zeros(rows, dtype=wp.int32, device=device))
+        self.rows, self.counts = self.slots.table, self.slots.table_count
         self._spare_rows, self._spare_counts = wp.empty_like(self.rows), wp.empty_like(self.counts)
-        self.bridged_slots = wp.zeros(rows, dtype=wp.int32, device=device)
-        self.bridges_now = wp.zeros(rows, dtype=wp.int32, device=device)
 
     def load(self, pairs: np.ndarray, latches: np.ndarray | None = None) -> None:
         """Fill the table with `pairs` (particle ids = slots: call before any reorder) and
@@ -59,14 +65,14 @@ class BridgeTable:
         self.rows.assign(table)
         self.counts.assign(count)
 
-    def collect(self, neighbors, latches, flags) -> None:
-        """Write the list slots' bridge state and stiffness latches into the table (before a
-        rebuild, for a read-out)."""
+    def collect(self, rows, flags) -> None:
+        """Write the list slots' bridge state and stiffness latches (`rows`, the list's `Rows`)
+        into the table (before a rebuild, for a read-out)."""
         if self.wet:
             if self.half:
                 self.counts.zero_()  # the half list's slots add to both rows
             self.wp.launch(self.kernels.collect_bridges, self.n, inputs=[
-                neighbors, self.bridged_slots, latches, self.rows, self.counts, flags, self.params,
+                rows.neighbors, self.slots.bridged_slots, rows.latches, self.rows, self.counts, flags, self.params,
             ], device=self.device)
 
     def remap(self, order, inverse) -> None:
@@ -96,4 +102,4 @@ class BridgeTable:
 
     def bridge_count(self) -> int:
         """Bridges now (a host read of the per-particle counts)."""
-        return int(self.bridges_now.numpy().sum()) // 2 if self.wet else 0
+        return int(self.slots.bridges_now.numpy().sum()) // 2 if self.wet else 0

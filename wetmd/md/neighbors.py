@@ -23,31 +23,34 @@ class NeighborList:
     Args:
         wp: the Warp module. kernels: the feature set's `Kernels`. model: the `MDModel`.
         device: Warp device. params: the launch parameters. particles: the engine's
-            per-particle arrays a reorder moves, by name (``x`` among them, and ``ids``).
+            `Particles` struct (`wetmd.kernels.buffers`): what a reorder moves.
         bridges: the `BridgeTable`: the list's slots carry its state between rebuilds.
         flags: the engine's error flags (overflow, lost bridges).
+
+    ``rows`` is the `Rows` struct of the list's arrays (`wetmd.kernels.buffers`).
     """
 
-    def __init__(self, wp, kernels, model, device, params, particles: dict, bridges, flags):
+    def __init__(self, wp, kernels, model, device, params, particles, bridges, flags):
+        from ..kernels.buffers import buffer_structs, empty_like, filled
         from ..kernels.md import scalar_type
 
         self.wp, self.kernels, self.model, self.device, self.params = wp, kernels, model, device, params
         self.particles, self.bridges, self.flags = particles, bridges, flags
         self.on_reorder = []  # callables of the new slots of the old (``inverse``): lists that name particles
-        self.n = n = len(particles["x"])
-        self.neighbors = wp.zeros((n, model.max_neighbors), dtype=wp.int32, device=device)
-        self.neighbor_count = wp.zeros(n, dtype=wp.int32, device=device)
-        # the stiffness latch of each slot's contact (`wetmd.kernels.forces`); wet gases only
-        self.latches = wp.zeros((n, model.max_neighbors) if model.wet else (1, 1), dtype=wp.int32, device=device)
-        self.active = wp.zeros(n, dtype=wp.int32, device=device)  # particles with neighbours, any order
-        self.reach_count = wp.zeros(n, dtype=wp.int32, device=device)  # neighbours in either row: 0 flies free
-        self.active_count = wp.zeros(1, dtype=wp.int32, device=device)
-        self.x_ref = wp.zeros_like(particles["x"])  # positions at the last build
+        self.n = n = len(particles.x)
+        self.particles_struct = buffer_structs(model.precision).particles
+        width = model.max_neighbors
+        self.rows = filled(
+            buffer_structs(model.precision).rows, neighbors=wp.zeros((n, width), dtype=wp.int32, device=device),
+            neighbor_count=wp.zeros(n, dtype=wp.int32, device=device),
+            latches=wp.zeros((n, width) if model.wet else (1, 1), dtype=wp.int32, device=device),  # wet gases only
+            active=wp.zeros(n, dtype=wp.int32, device=device), active_count=wp.zeros(1, dtype=wp.int32, device=device),
+            reach_count=wp.zeros(n, dtype=wp.int32, device=device), x_ref=wp.zeros_like(particles.x))
         self.rebuild_flag = wp.zeros(1, dtype=wp.int32, device=device)  # set by the drift
         self.counters = wp.zeros(2, dtype=wp.int32, device=device)  # rebuilds, rebuilds since the last reorder
         self.sort_due = wp.zeros(1, dtype=wp.int32, device=device)
         if model.spatial_sort:
-            self._spare = {name: wp.empty_like(array) for name, array in particles.items()}
+            self._spare = empty_like(self.particles_struct, particles, wp)
             self._keys = wp.empty(2 * n, dtype=wp.int64, device=device)  # the radix sort's scratch: 2 n
             self._order = wp.empty(2 * n, dtype=wp.int32, device=device)
             self._inverse = wp.empty(n, dtype=wp.int32, device=device)
@@ -56,12 +59,8 @@ class NeighborList:
 
     def record_build(self) -> None:
         """Record the list launch (packing its arguments costs more than a small kernel)."""
-        bridges = self.bridges
         self._build = self.wp.launch(self.kernels.build_neighbors, self.n, inputs=[
-            self.grid.id, self.particles["x"], self.x_ref, self.neighbors, self.neighbor_count, bridges.bridged_slots,
-            bridges.bridges_now, self.latches, self.active, self.active_count, self.reach_count, bridges.rows,
-            bridges.counts, self.flags,
-            self.params,
+            self.grid.id, self.particles.x, self.rows, self.bridges.slots, self.flags, self.params,
         ], device=self.device, record_cmd=True)
 
     def rebuild_on_device(self, forced: bool = False, collect: bool = True) -> None:
@@ -72,13 +71,13 @@ class NeighborList:
         wp.launch(self.kernels.plan_rebuild, 1, inputs=[self.rebuild_flag, self.counters, self.sort_due,
                                                         int(forced), int(self.model.spatial_sort)], device=self.device)
         if collect:
-            self.bridges.collect(self.neighbors, self.latches, self.flags)
-        wp.launch(self.kernels.wrap, self.n, inputs=[self.particles["x"], self.particles["image"], self.params],
+            self.bridges.collect(self.rows, self.flags)
+        wp.launch(self.kernels.wrap, self.n, inputs=[self.particles.x, self.particles.image, self.params],
                   device=self.device)
         if self.model.spatial_sort:
             wp.capture_if(self.sort_due, on_true=self._reorder)
-        self.grid.build(self.particles["x"], self.model.cell_width)
-        self.active_count.zero_()
+        self.grid.build(self.particles.x, self.model.cell_width)
+        self.rows.active_count.zero_()
         self._build.launch()
 
     def _reorder(self) -> None:
@@ -88,15 +87,14 @@ class NeighborList:
         captured graphs stay valid.
         """
         wp, k, n, device = self.wp, self.kernels, self.n, self.device
-        x, ids = self.particles["x"], self.particles["ids"]
-        wp.launch(k.sort_keys, n, inputs=[x, ids, n, self._keys, self._order, self.params], device=device)
+        particles = self.particles
+        wp.launch(k.sort_keys, n, inputs=[particles.x, particles.ids, n, self._keys, self._order, self.params],
+                  device=device)
         wp.utils.radix_sort_pairs(self._keys, self._order, n)
         wp.launch(k.invert, n, inputs=[self._order, self._inverse], device=device)
-        current = list(self.particles.values())
-        spare = [self._spare[name] for name in self.particles]
-        wp.launch(k.permute, n, inputs=[self._order, *current, *spare], device=device)
-        for target, source in zip(current, spare):
-            wp.copy(target, source)
+        wp.launch(k.permute, n, inputs=[self._order, particles, self._spare], device=device)
+        for name in self.particles_struct.vars:
+            wp.copy(getattr(particles, name), getattr(self._spare, name))
         self.bridges.remap(self._order, self._inverse)
         for rename in self.on_reorder:
             rename(self._inverse)
@@ -119,11 +117,11 @@ class NeighborList:
     @property
     def n_active(self) -> int:
         """Particles with a non-empty list since the last rebuild (a host read)."""
-        return int(self.active_count.numpy()[0])
+        return int(self.rows.active_count.numpy()[0])
 
     def lists(self) -> tuple[np.ndarray, np.ndarray]:
         """(partners' slots per list slot, shape (N, max_neighbors); counts, shape (N,)) on
         the host (the pairs' images stripped: `wetmd.kernels.geometry`)."""
         from ..kernels.geometry import INDEX_MASK
 
-        return self.neighbors.numpy() & INDEX_MASK, self.neighbor_count.numpy()
+        return self.rows.neighbors.numpy() & INDEX_MASK, self.rows.neighbor_count.numpy()

@@ -1,0 +1,110 @@
+"""The MD engine's device state: the particles' arrays and the lists a step fills, as the
+structs the kernels take (`wetmd.kernels.buffers`), with the well law's event buffers.
+
+Every array is allocated here once, in slot order (``particles.ids[slot]`` names the
+particle in each slot); a reorder copies values back into the same arrays, so the recorded
+launches and a captured graph stay valid. Units: positions [d], velocities [d / tau],
+forces [dE / d], energies [dE].
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..box import Box
+from ..kernels.buffers import buffer_structs, filled
+from ..state import State
+
+PAIRS_PER_PARTICLE = 6
+"""Slots per particle of the lists of contacts and of pairs owed work: a sphere touches at
+most 12 others."""
+
+
+class MDState:
+    """The device arrays of one engine's particles and of its step's lists.
+
+    Args:
+        wp: the Warp module. model: the `MDModel`. kernels: its `Kernels` (which lists the
+            feature set needs). device: the Warp device. box: the `Box`. state: the initial
+            state (positions wrapped into the box here).
+
+    Attributes: ``particles`` (what a reorder moves), ``potential`` (per particle, at
+    read-outs), ``paid`` (what the closing half kick adds), ``owed`` (the step's pairs owed
+    missed work), ``contacts`` (the bridged contacts at the step's end), ``flags`` (the
+    error flags, `wetmd.kernels.flags`), ``well`` (the well law's event buffers,
+    `wetmd.kernels.well_events.well_struct`; one-slot stubs for the other laws).
+    """
+
+    def __init__(self, wp, model, kernels, device, box: Box, state: State):
+        from ..kernels.md import FLAG_COUNT, scalar_type, vector_type
+
+        self.wp, self.device = wp, device
+        self.n = n = state.n_particles
+        self.np_dtype = np.float64 if model.precision == "float64" else np.float32
+        T, V = scalar_type(model.precision), vector_type(model.precision)
+        structs = buffer_structs(model.precision)
+        positions, images = box.wrap(state.positions, state.images)
+        self.particles = filled(
+            structs.particles, x=self._array(positions, V), v=self._array(state.velocities, V),
+            f=wp.zeros(n, dtype=V, device=device), image=wp.array(images.astype(np.int32), dtype=wp.vec3i, device=device),
+            ruptures=wp.zeros(n, dtype=wp.int64, device=device), overlap=wp.zeros(n, dtype=T, device=device),
+            ids=wp.array(np.arange(n, dtype=np.int32), dtype=wp.int32, device=device),
+            shift=wp.zeros(n, dtype=V, device=device))
+        self.potential = wp.zeros(n, dtype=T, device=device)
+        # the pairs owed missed work (force jumps, contacts begun and ended, the well's events beside
+        # a core force), and with the well law its candidates at d_c; the contacts at a step's end (the
+        # laws without force jumps). A dry gas keeps one slot of each, which its kernels take unread
+        owed = PAIRS_PER_PARTICLE * n if kernels.apply_jumps is not None else 1
+        contacts = PAIRS_PER_PARTICLE * n if kernels.settle_exits is not None else 1
+        self.owed = filled(structs.pairs, i=wp.zeros(owed, dtype=wp.int32, device=device),
+                           j=wp.zeros(owed, dtype=wp.int32, device=device), de=wp.zeros(owed, dtype=T, device=device),
+                           dv=wp.zeros(owed, dtype=V, device=device), count=wp.zeros(1, dtype=wp.int32, device=device))
+        self.contacts = filled(structs.contacts, i=wp.zeros(contacts, dtype=wp.int32, device=device),
+                               j=wp.zeros(contacts, dtype=wp.int32, device=device),
+                               r=wp.zeros(contacts, dtype=T, device=device),
+                               scale=wp.zeros(contacts, dtype=T, device=device),
+                               count=wp.zeros(1, dtype=wp.int32, device=device))
+        self.paid = wp.zeros(n if kernels.apply_jumps is not None else 1, dtype=V, device=device)
+        self.flags = wp.zeros(FLAG_COUNT, dtype=wp.int32, device=device)
+        self.well = self._well_buffers(model, kernels, T, V)
+
+    def _array(self, values: np.ndarray, dtype):
+        return self.wp.array(values.astype(self.np_dtype), dtype=dtype, device=self.device)
+
+    def _well_buffers(self, model, kernels, T, V):
+        """The well's event buffers: over the list of pairs owed work (its candidates) and per
+        particle; one-slot stubs for the other laws, whose kick and drift take some of them
+        unread."""
+        from ..kernels.well_events import LOOP_FLAGS, TALLIES, well_struct
+
+        wp, dev = self.wp, self.device
+        well = kernels.well is not None
+        n = self.n if well else 1
+        entries = len(self.owed.i) if well else 1
+        w = well_struct(model.precision)()
+        w.pair_i, w.pair_j, w.de, w.dv, w.count = self.owed.i, self.owed.j, self.owed.de, self.owed.dv, self.owed.count
+        w.start = wp.zeros(entries, dtype=V, device=dev)
+        w.time = wp.zeros(entries, dtype=T, device=dev)
+        w.bridged = wp.zeros(entries, dtype=wp.int32, device=dev)
+        w.impulse = wp.zeros(n, dtype=V, device=dev)
+        w.shift = self.particles.shift
+        w.clock = wp.zeros(n, dtype=T, device=dev)
+        w.label = wp.full(n, -1, dtype=wp.int32, device=dev)
+        for name in ("bound_prev", "bound_now", "energy", "best_time", "speed_bound", "far_sq"):
+            setattr(w, name, wp.zeros(n, dtype=T, device=dev))
+        w.fastest = wp.zeros(1, dtype=T, device=dev)
+        w.best_tie = wp.zeros(n, dtype=wp.int64, device=dev)
+        w.counted = wp.zeros(n, dtype=wp.int64, device=dev)
+        w.epoch = wp.zeros(1, dtype=wp.int64, device=dev)
+        w.best_code = wp.zeros(n, dtype=wp.int64, device=dev)
+        w.ids = self.particles.ids
+        w.loops = wp.zeros(LOOP_FLAGS, dtype=wp.int32, device=dev)
+        w.tally = wp.zeros(TALLIES, dtype=wp.int64, device=dev)
+        return w
+
+    def by_id(self, array) -> np.ndarray:
+        """`array` on the host, row p for particle p (slots hold particles in cell order)."""
+        values = array.numpy()
+        out = np.empty_like(values)
+        out[self.particles.ids.numpy()] = values
+        return out
