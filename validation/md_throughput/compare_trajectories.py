@@ -20,7 +20,6 @@ import tempfile
 from pathlib import Path
 
 import numpy as np
-
 from compare_commits import ROOT, checkout
 
 RUNNER = """

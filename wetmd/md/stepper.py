@@ -98,7 +98,13 @@ class Stepper:
         """The well's recorded launches: (the candidates' listing, the closure pass, one round,
         the drift of the candidates' particles), each but the last a list in order; and
         ``_clear_shifts``."""
-        from ..kernels.well_events import CHANGED, GROWING, JOINS_PER_PASS, PENDING, SCRATCH
+        from ..kernels.well_events import (
+            CHANGED,
+            GROWING,
+            JOINS_PER_PASS,
+            PENDING,
+            SCRATCH,
+        )
 
         k, nl, bt, data, threads = self.kernels, self.neighbor_list, self.bridge_table, self.data, self.threads
         x, v, f, w, flags = data.particles.x, data.particles.v, data.particles.f, data.well, data.flags
