@@ -16,8 +16,8 @@ from .params import kernel_types
 
 def bridge_kernels(features: Features, module: str):
     """(collect_bridges, remap_bridges) of one feature set, in Warp module `module`."""
-    precision, layout = features.precision, features.layout
-    T, V, P = kernel_types(precision)
+    layout = features.layout
+    T, V, P = kernel_types(features)
     MODULE = module
     HALF = layout == "half"
     LATCH_MASK = ~INDEX_MASK

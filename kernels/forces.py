@@ -12,7 +12,7 @@ from functools import lru_cache
 import warp as wp
 
 from ..units import DIAMETER, MASS, REDUCED_MASS
-from .bridge_laws import law as bridge_law
+from .bridge_laws import compiled_law, has_events
 from .buffers import buffer_structs
 from .features import Features
 from .flags import EVENT_OVERFLOW
@@ -63,7 +63,7 @@ def listed_func():
 def has_jumps(features: Features) -> bool:
     """Whether the variant's bridge force jumps (a wet gas with a `JUMPS` law): its step
     lists the crossings' missed work and `apply_jumps` pays it."""
-    return features.wet and bridge_law(features.law).JUMPS
+    return features.wet and compiled_law(features).JUMPS
 
 
 def lists_contacts(features: Features) -> bool:
@@ -72,13 +72,13 @@ def lists_contacts(features: Features) -> bool:
     its flat part, so a pair whose cores part is not seen there; `settle_exits` pays the
     work the step missed where the cores' slope jumps, from the contacts of the step
     before, and the force kernel lists the contacts that begin."""
-    return features.wet and not bridge_law(features.law).JUMPS
+    return features.wet and not compiled_law(features).JUMPS
 
 
 def _list_func(features: Features):
     """`list_work` as a `@wp.func`: a pair and the work its step missed into the step's
     pairs owed work (`wetmd.kernels.buffers`), which `apply_jumps` pays."""
-    T, V, P = kernel_types(features.precision)
+    T, V, P = kernel_types(features)
     PAIRS = buffer_structs(features.precision).pairs
 
     @wp.func
@@ -99,8 +99,7 @@ def _pair_funcs(features: Features):
     """The pair functions of one feature set as `@wp.func` (core force, latched stiffness,
     bridge force and energy, the missed work of a step, its payment), shared by the force
     kernel and the kernels that pay missed work."""
-    precision, WET, LAW = features.precision, features.wet, features.law
-    T, V, P = kernel_types(precision)
+    T, V, P = kernel_types(features)
     HERTZ = features.core == "hertz"
     D = DIAMETER
     TWO_OVER_MU = 2.0 / REDUCED_MASS
@@ -124,7 +123,7 @@ def _pair_funcs(features: Features):
             return T(1.0)
         return wp.pow(T(2.0), T(p.level + 1 - latch))
 
-    law_profile, law_cumulative = bridge_law(LAW if WET else "constant").warp_functions(T, P, D)
+    law_profile, law_cumulative = compiled_law(features).warp_functions(T, P, D)
 
     @wp.func
     def cumulative(r: T, p: P):
@@ -211,15 +210,14 @@ def _pair_funcs(features: Features):
 def forces_kernel(features: Features, module: str, slot_displacement, with_energy: bool):
     """The force kernel of one feature set, in Warp module `module`; `with_energy` adds the
     potential energy (the kernel of the read-outs: the steps need only the forces)."""
-    precision, WET, LAW = features.precision, features.wet, features.law
-    if WET:
-        bridge_law(LAW)  # an unknown name: a ValueError that lists the laws
+    precision, WET = features.precision, features.wet
+    compiled_law(features)  # an unknown name: a ValueError that lists the laws
     ENERGY = with_energy
-    WELL = LAW == "well"
+    AT_DC = has_events(features)  # the law acts by events at d_c (`wetmd.kernels.well_events`)
     JUMPS = has_jumps(features) and not ENERGY  # the step's kernel lists the jumps' crossings
     CONTACTS = lists_contacts(features)  # both kernels list the contacts; the step's also their starts
     STARTS = CONTACTS and not ENERGY
-    T, V, P = kernel_types(precision)
+    T, V, P = kernel_types(features)
     MODULE = module
     HALF = features.layout == "half"
     D = DIAMETER
@@ -235,7 +233,7 @@ def forces_kernel(features: Features, module: str, slot_displacement, with_energ
         and, with the well law, by the step's ``shift`` (`wetmd.kernels.well_events`: the flight with the
         velocity before an event up to it)."""
         before = dr - (v[j] - v[i]) * dt
-        if wp.static(WELL):
+        if wp.static(AT_DC):
             before = before - (shift[j] - shift[i])
         return before
 
@@ -374,7 +372,7 @@ def forces_kernel(features: Features, module: str, slot_displacement, with_energ
                     reach_sq = p.bridged_reach_sq
                     flat = r2 > p.flat_low_sq and r2 < p.flat_high_sq
                 if flat:  # in the law's flat part: no force, no energy, stays bridged, cores apart
-                    if wp.static(WELL):
+                    if wp.static(AT_DC):
                         far = wp.max(far, r2)
                     if wp.static(ENERGY):
                         now += 1
@@ -401,14 +399,14 @@ def forces_kernel(features: Features, module: str, slot_displacement, with_energ
                         if was:
                             if r < p.rupture_distance:
                                 bond = True
-                            elif wp.static(WELL):
+                            elif wp.static(AT_DC):
                                 bond = True  # the well's events are decided before the drift (`wetmd.kernels.well_events`)
                             elif i < j:
                                 ruptures[i] = ruptures[i] + wp.int64(1)
                         elif r < p.formation_distance:
                             bond = True
                         if bond:
-                            if wp.static(WELL):
+                            if wp.static(AT_DC):
                                 far = wp.max(far, r2)
                             magnitude = magnitude + bridge_force(r, p)
                             if wp.static(ENERGY):
@@ -446,7 +444,7 @@ def forces_kernel(features: Features, module: str, slot_displacement, with_energ
                 n += step
             if wp.static(WET):
                 bridged_slots[i] = nb
-            if wp.static(WELL):
+            if wp.static(AT_DC):
                 far_sq[i] = far
             if wp.static(HALF):
                 f[i] = f[i] + fi
@@ -472,7 +470,7 @@ def idle_kernel(features: Features, module: str):
     """`clear_idle`: zero force and energy of the particles with no neighbour within the
     list radius (``reach_count`` 0, written by the list build), which the force kernel,
     visiting only the active particles, leaves as they were; run after every list build."""
-    T, V, P = kernel_types(features.precision)
+    T, V, P = kernel_types(features)
 
     @wp.kernel(module=module, enable_backward=False)
     def clear_idle(reach_count: wp.array(dtype=wp.int32), f: wp.array(dtype=V), potential: wp.array(dtype=T)):
@@ -504,7 +502,7 @@ def payment_kernels(features: Features, module: str, minimum_image):
     the work the step missed from its distance then to its distance now, both from the
     positions (exact: walls and the well's events included). More events or contacts
     than the lists hold raise ``flags[EVENT_OVERFLOW]``."""
-    T, V, P = kernel_types(features.precision)
+    T, V, P = kernel_types(features)
     D = DIAMETER
     *_, jump_work, pay_work = _pair_funcs(features)
     list_work = _list_func(features)

@@ -13,6 +13,7 @@ from dataclasses import dataclass
 import warp as wp
 
 from ..units import MASS
+from .bridge_laws import has_events
 from .features import Features
 from .params import kernel_types
 from .well_events import well_struct
@@ -35,13 +36,13 @@ def integrator_kernels(features: Features, module: str):
     (`wetmd.kernels.well_events.well_struct`), taken whole only by the kernels that run
     over the step's candidates; the per-particle kernels take its arrays (one-slot stubs
     for the other laws, unread)."""
-    precision, PERIODIC_Z, WET, LAW = features.precision, features.periodic_z, features.wet, features.law
-    T, V, P = kernel_types(precision)
+    precision, PERIODIC_Z, WET = features.precision, features.periodic_z, features.wet
+    T, V, P = kernel_types(features)
     W = well_struct(precision)
     BOUND_MARGIN = 1.0 + (1e-9 if precision == "float64" else 1e-5)
     MODULE = module
     HALF_DT_OVER_M = 0.5 / MASS
-    WELL = WET and LAW == "well"
+    AT_DC = has_events(features)  # the law acts by events at d_c (`wetmd.kernels.well_events`)
     PAYS = WET  # every wet law pays missed work, at its force jumps or its contacts (`wetmd.kernels.forces`)
 
     @wp.func
@@ -79,7 +80,7 @@ def integrator_kernels(features: Features, module: str):
         well law, the particles in the step's candidate pairs (``label`` >= 0) are left to
         `drift_joined` (the label passed alone: a CPU thread takes its arguments by value)."""
         i = wp.tid()
-        if wp.static(WELL):
+        if wp.static(AT_DC):
             if label[i] >= 0:
                 return
         vi = v[i] + f[i] * (T(HALF_DT_OVER_M) * dt)
@@ -111,15 +112,15 @@ def integrator_kernels(features: Features, module: str):
                     vi = vi + owed
                     paid[i] = V()
             v[i] = vi
-            if wp.static(WELL):
+            if wp.static(AT_DC):
                 bound = bound_speed(vi, fi, dt)
                 speed_bound[i] = bound
                 largest = wp.max(largest, bound)
             i += stride
-        if wp.static(WELL):
+        if wp.static(AT_DC):
             wp.atomic_max(fastest, 0, largest)
 
-    if not WELL:
+    if not AT_DC:
         return kick_drift, kick, None
 
     @wp.func

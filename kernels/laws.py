@@ -37,6 +37,7 @@ from __future__ import annotations
 import math
 
 from ..units import DIAMETER, REDUCED_MASS
+from .bridge_laws import EVENTS
 from .bridge_laws import law as bridge_law
 
 
@@ -58,8 +59,8 @@ def cumulative(law: str, r: float, rupture_distance: float, shell_width: float, 
 def bridge_constants(law: str, rupture_distance: float, shell_width: float, formation_distance: float,
                      rupture_energy: float, contact_angle: float = 0.0) -> tuple[float, float]:
     """(Phi(r_f), dE / (Phi(d_c) - Phi(r_f))) of `law` for a bridge formed at `formation_distance`;
-    (0, 0) for the well, whose dE is taken by the impulse at d_c, not by a force."""
-    if law == "well":
+    (0, 0) for a law of events at d_c, whose dE is taken by the impulse there, not by a force."""
+    if bridge_law(law).KIND == EVENTS:
         return 0.0, 0.0
     at_formation = cumulative(law, formation_distance, rupture_distance, shell_width, contact_angle)
     return at_formation, rupture_energy / (cumulative(law, rupture_distance, rupture_distance, shell_width,
@@ -91,11 +92,6 @@ def contact_time(stiffness: float, core: str) -> float:
 
 
 def default_shell_width(film: str, law: str, rupture_distance: float) -> float:
-    """The shell width w [d] when `md.shell_width` is not given: min(w0, (d_c - d) / 2), w0 = 0.01
-    for the thick film with the shell law, else 0.02. With the shell inside d_c, thick-film
-    bridges formed at d_c - w, a t0 bias that w = 0.02 made +3.5 % and w = 0.01 +1.5 %
-    (validation/work_precision); with the shell outside d_c (the default) 0.01 still beats
-    0.02 (validation/md_defaults); the laws with force jumps (dE / w in the shell) lose more
-    than they gain from a narrow shell."""
-    widest = 0.01 if film == "thick" and law == "shell" else 0.02
-    return min(widest, (rupture_distance - DIAMETER) / 2.0)
+    """The shell width w [d] when `md.shell_width` is not given: the law's
+    `DEFAULT_SHELL_WIDTH` for the film, at most (d_c - d) / 2."""
+    return min(bridge_law(law).DEFAULT_SHELL_WIDTH[film], (rupture_distance - DIAMETER) / 2.0)

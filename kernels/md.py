@@ -40,6 +40,7 @@ import hashlib
 from dataclasses import dataclass
 from functools import lru_cache
 
+from .bridge_laws import has_events
 from .bridges import bridge_kernels
 from .features import Features
 from .flags import FLAG_COUNT, flag_error
@@ -94,7 +95,7 @@ def build_kernels(features: Features) -> Kernels:
     forces = forces_kernel(features, module, slot_displacement, with_energy=False)
     forces_and_energy = forces_kernel(features, module, slot_displacement, with_energy=True)
     collect_bridges, remap_bridges = bridge_kernels(features, module)
-    well = features.wet and features.law == "well"
+    well = has_events(features)
     well_events = well_kernels(features, module, slot_displacement, slot_funcs(features.wet),
                                listed_func()) if well else None
     clear_idle = idle_kernel(features, module)

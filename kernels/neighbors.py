@@ -24,7 +24,7 @@ def neighbor_kernels(features: Features, module: str, minimum_image, pack_slot):
     """(plan_rebuild, wrap, build_neighbors, sort_keys, invert, permute) of one feature
     set, in Warp module `module`."""
     precision, PERIODIC_Z, WET = features.precision, features.periodic_z, features.wet
-    T, V, P = kernel_types(precision)
+    T, V, P = kernel_types(features)
     PARTICLES, ROWS, BRIDGES = buffer_structs(precision)[:3]
     D = DIAMETER
     MODULE = module

@@ -12,7 +12,7 @@ from functools import lru_cache
 import warp as wp
 
 from ..units import DIAMETER, REDUCED_MASS
-from .bridge_laws import law as bridge_law
+from .bridge_laws import EVENTS, compiled_law, constants_struct
 
 REACH_MARGIN = 1.0 + 1e-5
 """Relative margin of the squared reaches: a pair skipped on r^2 is beyond its reach even
@@ -32,18 +32,22 @@ def vector_type(precision: str):
     return wp.vec3d if precision == "float64" else wp.vec3f
 
 
-def kernel_types(precision: str):
-    """(scalar, vector, params struct) of the kernels in `precision`."""
-    return scalar_type(precision), vector_type(precision), params_struct(precision)
+def kernel_types(features):
+    """(scalar, vector, params struct) of the kernels of a `Features`."""
+    precision = features.precision
+    return scalar_type(precision), vector_type(precision), params_struct(precision, compiled_law(features).NAME)
 
 
 @lru_cache(maxsize=None)
-def params_struct(precision: str):
-    """The `@wp.struct` of launch parameters in `precision` (one class per precision).
+def params_struct(precision: str, law: str):
+    """The `@wp.struct` of launch parameters in `precision` for bridge law `law` (one class
+    per pair): the shared fields, and the law's own constants as ``law``
+    (`wetmd.kernels.bridge_laws.constants_struct`).
 
     Lengths [d], stiffness [dE/d^2], energies [dE]; `fill_params` fills it from a model.
     """
     T = scalar_type(precision)
+    L = constants_struct(law, precision)
 
     @wp.struct
     class Params:
@@ -62,8 +66,6 @@ def params_struct(precision: str):
         phi_formation: T         # Phi(r_f)
         capillary_scale: T       # dE / (Phi(d_c) - Phi(r_f))
         escape_speed_sq: T       # 2 dE / mu: the well's bridged pair ruptures if v_n^2 at d_c exceeds it
-        law_length: T            # the force law's own two constants (`wetmd.kernels.bridge_laws`:
-        law_scale: T             # launch_constants), e.g. Willett's lambda and 2 lambda / q
         free_reach_sq: T         # beyond sqrt of this (with a margin) an unbridged pair does nothing
         bridged_reach_sq: T      # beyond sqrt of this (with a margin) a bridged pair ruptures (the well: never
                                  # by position alone, its velocity decides)
@@ -78,6 +80,7 @@ def params_struct(precision: str):
         max_neighbors: int
         max_bridges: int
         level: int               # the adaptive core's level now: k = the scene's / 2^level
+        law: L                   # the law's own constants (its CONSTANTS, e.g. Willett's lambda)
 
     return Params
 
@@ -86,13 +89,14 @@ def fill_params(model, into=None):
     """The `params_struct` value of a `wetmd.md.model.MDModel`: a new one, or `into` (an
     existing value, filled in place, so that every holder of it sees the new values)."""
 
-    p = params_struct(model.precision)() if into is None else into
+    law = compiled_law(model.features)
+    p = params_struct(model.precision, law.NAME)() if into is None else into
     low, high = 0.5 * DIAMETER, model.length - 0.5 * DIAMETER
     free_reach = max(DIAMETER, model.formation_distance) if model.wet else DIAMETER
     shell_start = model.rupture_distance - model.shell_width
-    well = model.wet and model.force_law == "well"
-    flat = model.wet and bridge_law(model.force_law).FLAT and (well or shell_start > DIAMETER)
-    bridged_reach_sq = WELL_REACH_SQ if well else model.rupture_distance**2 * REACH_MARGIN
+    events = model.wet and law.KIND == EVENTS
+    flat = model.wet and law.FLAT and (events or shell_start > DIAMETER)
+    bridged_reach_sq = WELL_REACH_SQ if events else model.rupture_distance**2 * REACH_MARGIN
     values = {
         "length": model.length, "half_low": low, "two_low": 2.0 * low, "high": high, "two_high": 2.0 * high,
         "stiffness": model.stiffness, "half_stiffness": 0.5 * model.stiffness,
@@ -108,9 +112,8 @@ def fill_params(model, into=None):
         "sort_cell_width": model.sort_cell_width, "sort_grid_dim": model.sort_grid_dim,
         "max_neighbors": model.max_neighbors, "max_bridges": model.max_bridges, "level": model.level,
     }
-    law_length, law_scale = bridge_law(model.force_law if model.wet else "constant").launch_constants(
-        model.rupture_distance, model.contact_angle)
-    values.update(law_length=law_length, law_scale=law_scale)
     for name, value in values.items():
         setattr(p, name, value)
+    for name, value in law.launch_constants(model.rupture_distance, model.contact_angle).items():
+        setattr(p.law, name, value)
     return p

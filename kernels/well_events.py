@@ -147,7 +147,7 @@ class WellKernels:
 def well_kernels(features: Features, module: str, slot_displacement, move_slot, listed) -> WellKernels:
     """The well law's event kernels of `features`, in Warp module `module`; `listed` is the
     lists' bound with its overflow flag (`wetmd.kernels.forces.listed_func`)."""
-    T, V, P = kernel_types(features.precision)
+    T, V, P = kernel_types(features)
     HALF = features.layout == "half"
     HALF_DT_OVER_M = 0.5 / MASS
     INV_M = 1.0 / MASS

@@ -1,12 +1,17 @@
 """The constant law: f = 1, a constant force dE / (r_r - r_f) from formation to rupture."""
 
 from ...units import DIAMETER
+from .films import formation_inside
 
 NAME = "constant"
 SUMMARY = "f = 1: a constant force dE / (r_r - r_f)"
 USES_WIDTH = False
 FLAT = False
 JUMPS = True
+KIND = "force"
+CONSTANTS = ()
+DEFAULT_SHELL_WIDTH = {"thin": 0.02, "thick": 0.02}
+"""w [d] without md.shell_width, at most (d_c - d) / 2: the thick film's pull starts at d_c - w."""
 STEPS_PER_CONTACT = 30
 """The default step, dt = t_c / 30: the cheapest of t_c / 30, 60, 120, 240 whose two-body
 rupture error stays within 3e-4 dE at six speeds from the threshold to 10 (head-on, both
@@ -31,9 +36,15 @@ def steep_length(rupture_distance: float, formation_distance: float, shell_width
     return rupture_distance - formation_distance
 
 
-def launch_constants(rupture_distance: float, contact_angle: float) -> tuple[float, float]:
-    """The law's two launch constants (``p.law_length``, ``p.law_scale``): none."""
-    return 0.0, 0.0
+def distances(film: str, rupture_distance: float, shell_width: float, md: dict) -> tuple[float, float, float]:
+    """(formation, rupture distance, shell width) [d] for `film` at the scene's d_c: the
+    attraction below d_c, the thick film's bridge formed at d_c - w."""
+    return formation_inside(film, rupture_distance, shell_width), rupture_distance, shell_width
+
+
+def launch_constants(rupture_distance: float, contact_angle: float) -> dict[str, float]:
+    """The law's launch constants (``p.law``, `CONSTANTS`): none."""
+    return {}
 
 
 def warp_functions(T, P, D: float):

@@ -23,6 +23,7 @@ pull a bridge formed at contact apart: the event-driven square well of the same 
 import math
 
 from ...units import DIAMETER
+from .films import formation_inside
 
 NAME = "rabinovich"
 SUMMARY = ("f = 1 - D / (D^2 + a^2)^(1/2), D = r - d, a^2 = 2 V / (pi R): Rabinovich et al.'s force, "
@@ -30,6 +31,11 @@ SUMMARY = ("f = 1 - D / (D^2 + a^2)^(1/2), D = r - d, a^2 = 2 V / (pi R): Rabino
 USES_WIDTH = False
 FLAT = False
 JUMPS = True
+KIND = "force"
+CONSTANTS = ("length",)
+"""a [d], ``p.law.length`` at launch."""
+DEFAULT_SHELL_WIDTH = {"thin": 0.02, "thick": 0.02}
+"""w [d] without md.shell_width, at most (d_c - d) / 2: the thick film's pull starts at d_c - w."""
 STEPS_PER_CONTACT = 120
 """The default step, dt = t_c / 120: the cheapest of t_c / 30, 60, 120, 240 whose two-body
 rupture error stays within 3e-4 dE at six speeds from the threshold to 10 (head-on, both
@@ -70,9 +76,15 @@ def steep_length(rupture_distance: float, formation_distance: float, shell_width
     return length(rupture_distance, contact_angle)
 
 
-def launch_constants(rupture_distance: float, contact_angle: float) -> tuple[float, float]:
-    """The law's two launch constants: a [d] (``p.law_length``) and none (``p.law_scale``)."""
-    return length(rupture_distance, contact_angle), 0.0
+def distances(film: str, rupture_distance: float, shell_width: float, md: dict) -> tuple[float, float, float]:
+    """(formation, rupture distance, shell width) [d] for `film` at the scene's d_c: the
+    attraction below d_c, the thick film's bridge formed at d_c - w."""
+    return formation_inside(film, rupture_distance, shell_width), rupture_distance, shell_width
+
+
+def launch_constants(rupture_distance: float, contact_angle: float) -> dict[str, float]:
+    """The law's launch constants (`CONSTANTS`): a [d]."""
+    return {"length": length(rupture_distance, contact_angle)}
 
 
 def physical_bridge(bridge_volume: float, surface_tension: float, contact_angle: float) -> tuple[float, float]:
@@ -87,17 +99,17 @@ def physical_bridge(bridge_volume: float, surface_tension: float, contact_angle:
 
 def warp_functions(T, P, D: float):
     """(profile, cumulative) as Warp functions of (r, p), r within [r_f, r_r]; a reaches
-    them as ``p.law_length``."""
+    them as ``p.law.length``."""
     import warp as wp
 
     @wp.func
     def rabinovich_profile(rc: T, p: P):
         gap = rc - T(D)
-        return T(1.0) - gap / wp.sqrt(gap * gap + p.law_length * p.law_length)
+        return T(1.0) - gap / wp.sqrt(gap * gap + p.law.length * p.law.length)
 
     @wp.func
     def rabinovich_cumulative(rc: T, p: P):
         gap = rc - T(D)
-        return gap - wp.sqrt(gap * gap + p.law_length * p.law_length) + p.law_length
+        return gap - wp.sqrt(gap * gap + p.law.length * p.law.length) + p.law.length
 
     return rabinovich_profile, rabinovich_cumulative

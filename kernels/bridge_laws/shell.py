@@ -7,11 +7,20 @@ scene's d_c, r_r = d_c + w (`wetmd.md.model.MDModel`).
 
 import math
 
+from ...units import DIAMETER
+from .films import formation_inside
+
 NAME = "shell"
 SUMMARY = "f = sin^2(pi x) on the shell [r_r - w, r_r] (outside d_c by default); the square well as w -> 0"
 USES_WIDTH = True
 FLAT = True
 JUMPS = False
+KIND = "force"
+CONSTANTS = ()
+DEFAULT_SHELL_WIDTH = {"thin": 0.02, "thick": 0.01}
+"""w [d] without md.shell_width, at most (d_c - d) / 2: with the shell inside d_c, thick-film
+bridges formed at d_c - w, a t0 bias that w = 0.02 made +3.5 % and w = 0.01 +1.5 %; with the
+shell outside d_c (the default) 0.01 still beats 0.02 (validation/md_defaults)."""
 STEPS_PER_CONTACT = 120
 """The default step, dt = t_c / 120: the cheapest of t_c / 30, 60, 120, 240 whose two-body
 rupture error stays within 3e-4 dE at six speeds from the threshold to 10 (head-on, both
@@ -40,9 +49,22 @@ def steep_length(rupture_distance: float, formation_distance: float, shell_width
     return shell_width
 
 
-def launch_constants(rupture_distance: float, contact_angle: float) -> tuple[float, float]:
-    """The law's two launch constants (``p.law_length``, ``p.law_scale``): none."""
-    return 0.0, 0.0
+def distances(film: str, rupture_distance: float, shell_width: float, md: dict) -> tuple[float, float, float]:
+    """(formation, rupture distance, shell width) [d] for `film` at the scene's d_c. With
+    ``md.thick_shell`` / ``md.thin_shell`` = "outside" (the defaults) the shell lies beyond
+    d_c, rupture at d_c + w: the thick film forms at d_c as the event-driven model does, and
+    every pair of an event-driven state (all within d_c) lies in the flat part, so a
+    continuation from such a state holds no bridge energy the event-driven one does not.
+    "inside": the shell ends at d_c, the thick film forming at d_c - w."""
+    if md[f"{film}_shell"] == "outside":
+        formation = rupture_distance if film == "thick" else DIAMETER
+        return formation, rupture_distance + shell_width, shell_width
+    return formation_inside(film, rupture_distance, shell_width), rupture_distance, shell_width
+
+
+def launch_constants(rupture_distance: float, contact_angle: float) -> dict[str, float]:
+    """The law's launch constants (``p.law``, `CONSTANTS`): none."""
+    return {}
 
 
 def warp_functions(T, P, D: float):

@@ -6,11 +6,17 @@ and applied by `wetmd.kernels.forces.well_kernels`. Its profile and cumulative w
 zero (`wetmd.kernels.laws.bridge_constants` gives it no force scale).
 """
 
+from ...units import DIAMETER
+
 NAME = "well"
 SUMMARY = "no force: the square well's rule at d_c inside the step (radial energy decides, exactly dE)"
 USES_WIDTH = False
 FLAT = True
 JUMPS = False
+KIND = "events"
+CONSTANTS = ()
+DEFAULT_SHELL_WIDTH = {"thin": 0.0, "thick": 0.0}
+"""No shell: the rule acts at d_c itself."""
 STEPS_PER_CONTACT = 30
 """The default step, dt = t_c / 30: the cheapest of t_c / 30, 60, 120, 240 whose two-body
 rupture error stays within 3e-4 dE at six speeds from the threshold to 10 (head-on, both
@@ -34,9 +40,15 @@ def steep_length(rupture_distance: float, formation_distance: float, shell_width
     return None
 
 
-def launch_constants(rupture_distance: float, contact_angle: float) -> tuple[float, float]:
-    """The law's two launch constants (``p.law_length``, ``p.law_scale``): none."""
-    return 0.0, 0.0
+def distances(film: str, rupture_distance: float, shell_width: float, md: dict) -> tuple[float, float, float]:
+    """(formation, rupture distance, shell width) [d]: the event-driven square well's, no
+    shell; the thin film forms its bridges at contact, the thick film at d_c."""
+    return (DIAMETER if film == "thin" else rupture_distance), rupture_distance, 0.0
+
+
+def launch_constants(rupture_distance: float, contact_angle: float) -> dict[str, float]:
+    """The law's launch constants (``p.law``, `CONSTANTS`): none."""
+    return {}
 
 
 def warp_functions(T, P, D: float):

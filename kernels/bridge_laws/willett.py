@@ -9,12 +9,18 @@ contact angle).
 import math
 
 from ...units import DIAMETER
+from .films import formation_inside
 
 NAME = "willett"
 SUMMARY = "f = 1 / (1 + 1.05 S + 2.5 S^2), S = (r - d) / lambda: Willett's shape, V^(1/3) = d_c - d"
 USES_WIDTH = False
 FLAT = False
 JUMPS = True
+KIND = "force"
+CONSTANTS = ("length", "scale")
+"""lambda [d] and 2 lambda / q, ``p.law.length`` and ``p.law.scale`` at launch."""
+DEFAULT_SHELL_WIDTH = {"thin": 0.02, "thick": 0.02}
+"""w [d] without md.shell_width, at most (d_c - d) / 2: the thick film's pull starts at d_c - w."""
 STEPS_PER_CONTACT = 120
 """The default step, dt = t_c / 120: the cheapest of t_c / 30, 60, 120, 240 whose two-body
 rupture error stays within 3e-4 dE at six speeds from the threshold to 10 (head-on, both
@@ -54,28 +60,33 @@ def steep_length(rupture_distance: float, formation_distance: float, shell_width
     return length(rupture_distance)
 
 
-def launch_constants(rupture_distance: float, contact_angle: float) -> tuple[float, float]:
-    """The law's two launch constants: lambda [d] and 2 lambda / q (``p.law_length``,
-    ``p.law_scale``)."""
+def distances(film: str, rupture_distance: float, shell_width: float, md: dict) -> tuple[float, float, float]:
+    """(formation, rupture distance, shell width) [d] for `film` at the scene's d_c: the
+    attraction below d_c, the thick film's bridge formed at d_c - w."""
+    return formation_inside(film, rupture_distance, shell_width), rupture_distance, shell_width
+
+
+def launch_constants(rupture_distance: float, contact_angle: float) -> dict[str, float]:
+    """The law's launch constants (`CONSTANTS`): lambda [d] and 2 lambda / q."""
     lam = length(rupture_distance)
-    return lam, lam * 2.0 / Q
+    return {"length": lam, "scale": lam * 2.0 / Q}
 
 
 def warp_functions(T, P, D: float):
     """(profile, cumulative) as Warp functions of (r, p), r within [r_f, r_r]; lambda and
-    2 lambda / q reach them as ``p.law_length`` and ``p.law_scale``."""
+    2 lambda / q reach them as ``p.law.length`` and ``p.law.scale``."""
     import warp as wp
 
     SLOPE, OFFSET = 2.0 * B, math.atan(A / Q)
 
     @wp.func
     def willett_profile(rc: T, p: P):
-        s = (rc - T(D)) / p.law_length
+        s = (rc - T(D)) / p.law.length
         return T(1.0) / (T(1.0) + T(A) * s + T(B) * s * s)
 
     @wp.func
     def willett_cumulative(rc: T, p: P):
-        s = (rc - T(D)) / p.law_length
-        return p.law_scale * (wp.atan((T(SLOPE) * s + T(A)) / T(Q)) - T(OFFSET))
+        s = (rc - T(D)) / p.law.length
+        return p.law.scale * (wp.atan((T(SLOPE) * s + T(A)) / T(Q)) - T(OFFSET))
 
     return willett_profile, willett_cumulative

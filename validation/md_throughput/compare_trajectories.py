@@ -7,7 +7,7 @@ one process per revision and case runs the same scene from the same initial stat
 captured graphs, synchronising (list rebuilt, particles reordered) twice on the way as the
 run loop does at samples, and saves positions, velocities, images, bridges and the rupture
 count. The cases: every bridge law in both films, a dry gas, the periodic box and float32
-with the default law, and the default scene's own size. Prints one line per case and
+with the default law. Prints one line per case and
 exits 1 if any differs. For a refactor that leaves the physics alone.
 """
 
@@ -47,7 +47,7 @@ np.savez(out, positions=state.positions, velocities=state.velocities, images=sta
 LAWS = ("well", "shell", "constant", "willett", "rabinovich")
 CASES = {
     **{f"{law} {film}": {"md.force_law": law, "capillary.film": film} for law in LAWS for film in ("thin", "thick")},
-    "dry": {"capillary.rupture_energy": 0.0},
+    "dry": {"capillary.rupture_energy": 0.0, "run.t_unit": "time"},
     "well periodic": {"system.boundaries": "periodic"},
     "well float32": {"md.precision": "float32"},
 }
@@ -69,12 +69,14 @@ def main(argv=None) -> int:
     parser.add_argument("new")
     parser.add_argument("--n", type=int, default=400, help="particles (phi = 0.2)")
     parser.add_argument("--steps", type=int, default=3000)
+    parser.add_argument("--cases", default=",".join(CASES), help="a comma-separated subset of: " + ", ".join(CASES))
     args = parser.parse_args(argv)
     differ = []
     with tempfile.TemporaryDirectory() as tmp:
         trees = [checkout(rev, Path(tmp) / f"tree{k}") for k, rev in enumerate((args.old, args.new))]
         try:
-            for name, overrides in CASES.items():
+            for name in args.cases.split(","):
+                overrides = CASES[name]
                 old, new = (run(tree, args.n, args.steps, overrides, Path(tmp) / f"{name}-{k}.npz".replace(" ", "-"))
                             for k, tree in enumerate(trees))
                 same = all(np.array_equal(old[key], new[key]) for key in old)

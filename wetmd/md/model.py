@@ -157,19 +157,7 @@ class MDModel(FileRecord):
         dc = scene.rupture_distance
         width = md["shell_width"] if md["shell_width"] is not None else default_shell_width(
             capillary["film"], md["force_law"], dc)
-        formation = DIAMETER if capillary["film"] == "thin" else dc - width
-        if md["force_law"] == "well":
-            # the event-driven square well: no shell; the thick film forms its bridges at d_c
-            width = 0.0
-            formation = DIAMETER if capillary["film"] == "thin" else dc
-        elif capillary["film"] == "thick" and md["force_law"] == "shell" and md["thick_shell"] == "outside":
-            # the default (validation/md_defaults): form at d_c as the event-driven model does, rupture
-            # at d_c + w; the laws with force jumps keep their attraction below d_c
-            formation, dc = dc, dc + width
-        elif capillary["film"] == "thin" and md["force_law"] == "shell" and md["thin_shell"] == "outside":
-            # every pair of an event-driven state (all within d_c) then lies in the law's flat part:
-            # a continuation from such a state holds no bridge energy the event-driven one does not
-            dc = dc + width
+        formation, dc, width = bridge_law(md["force_law"]).distances(capillary["film"], dc, width, md)
         angle = math.radians(capillary["contact_angle"])
         phi_f, scale = bridge_constants(md["force_law"], dc, width, formation, scene.rupture_energy, angle) if wet \
             else (0.0, 0.0)

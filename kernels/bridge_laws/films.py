@@ -1,0 +1,10 @@
+"""Where a law's bridge forms and ruptures for a film, shared by the laws that keep the
+scene's d_c as their rupture distance."""
+
+from ...units import DIAMETER
+
+
+def formation_inside(film: str, rupture_distance: float, shell_width: float) -> float:
+    """The formation distance r_f [d] of a law whose attraction lies below its rupture
+    distance r_r: at contact, d, for the thin film; at r_r - w for the thick film."""
+    return DIAMETER if film == "thin" else rupture_distance - shell_width
