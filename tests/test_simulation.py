@@ -1,10 +1,13 @@
 """The run loop's energy checks: against E_0, and the drift against the window's mean kinetic energy."""
 
+import math
+
 import numpy as np
 import pytest
 
 from wetmd.ed import EventDrivenEngine
 from wetmd.errors import SimulationError
+from wetmd.guards import Guards
 from wetmd.initial import initial_state
 from wetmd.io.h5md import H5MDWriter, RunFile
 from wetmd.scene import Scene
@@ -21,7 +24,6 @@ def late_gas(heating: float, tmp_path):
     state = initial_state(scene)
     state.dissipated = 1000.0 * state.kinetic_energy()
     engine = EventDrivenEngine(scene, state)
-    engine.energy_tolerance, engine.drift_tolerance = 0.02, 0.05  # the MD's defaults
     honest = engine.observables
     extra = heating * state.kinetic_energy()
 
@@ -34,7 +36,7 @@ def late_gas(heating: float, tmp_path):
     engine.observables = observables
     path = tmp_path / "late.h5md"
     with H5MDWriter(path, scene, "ed") as writer:
-        run(engine, scene, writer, progress=False)
+        run(engine, scene, writer, progress=False, guards=Guards(0.02, 0.05, math.inf))  # the MD's defaults
     return scene, path, extra
 
 

@@ -6,13 +6,11 @@ from collections.abc import Callable
 from pathlib import Path
 
 from .errors import SimulationError
+from .guards import GUARD_KEYS, Guards
 from .io.checkpoint import checkpoint_path, read_checkpoint
 from .io.h5md import H5MDWriter, RunFile
 from .scene import ENGINES, Scene
 from .state import State
-
-GUARDS = ("energy_tolerance", "drift_tolerance", "max_overlap")
-"""The md keys that decide only whether a run stops with an error, never its trajectory."""
 
 
 def engine_class(name: str):
@@ -52,11 +50,11 @@ def run_to_file(scene: Scene, engine: str, out: str | Path, state: State | None 
 
 def covers(made: Scene, wanted: Scene, engine: str) -> bool:
     """True if a run of `engine` made (or begun) with scene `made` is a run of `wanted`: the
-    same keys that `engine` reads (`Scene.read_by`) but for the MD's `GUARDS`, and the
+    same keys that `engine` reads (`Scene.read_by`) but for the MD's guards (`GUARD_KEYS`), and the
     guards of `made` no looser than `wanted`'s (a run that kept within a stricter guard
     keeps within the looser one)."""
     a, b = made.read_by(engine), wanted.read_by(engine)
-    looser = [a["md"].pop(key) > b["md"].pop(key) for key in GUARDS] if "md" in a else []
+    looser = [a["md"].pop(key) > b["md"].pop(key) for key in GUARD_KEYS] if "md" in a else []
     return not any(looser) and a == b
 
 
@@ -134,7 +132,7 @@ def resumable(out: str | Path, scene: Scene, engine: str) -> bool:
 def is_complete(path: str | Path, scene: Scene | None = None) -> bool:
     """True if `path` is a readable run file whose status says it finished — and, given
     `scene`, was made with it (`covers`: the same keys the engine reads, guards no looser)
-    and the same resolved model but for the guards (`model_class`: defaults can change
+    and the same resolved model (`model_class`, which holds no guard: defaults can change
     between versions; an event-driven file from before its model was recorded counts as
     made with the scene's). A rerun reuses only such files."""
     return _status_of(path, scene) == "complete"
@@ -163,7 +161,7 @@ def _status_of(path: str | Path, scene: Scene | None, same_guards: bool = False)
             if made is None:
                 return status if engine == "ed" else None
             wanted = model.of(scene)
-            same = made == wanted if same_guards else _unguarded(made) == _unguarded(wanted)
+            same = made == wanted and (not same_guards or Guards.of(run.scene, engine) == Guards.of(scene, engine))
             return status if same else None
     except ValueError:
         return None
@@ -178,11 +176,3 @@ def model_class(engine: str):
     from .ed.model import EDModel
 
     return EDModel
-
-
-def _unguarded(model):
-    """`model` with the MD's guards zeroed (they decide whether a run stops, not its path)."""
-    from dataclasses import fields, replace
-
-    names = {f.name for f in fields(model)}
-    return replace(model, **{key: 0.0 for key in GUARDS if key in names})

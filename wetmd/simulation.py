@@ -18,9 +18,9 @@ samples there):
    clusters heat up; ``energy_drift`` does, and does not carry the integration error
    of the early, fast collisions (which stays in ``energy_error``);
 3. the row written (and flushed), and a snapshot where t is a snapshot time;
-4. the run stopped with `SimulationError` if ``energy_error`` exceeds the engine's
-   ``energy_tolerance``, ``energy_drift`` its ``drift_tolerance``, or a value is not
-   finite; the file stays readable;
+4. the run stopped with `SimulationError` where a guard trips (`wetmd.guards.Guards`:
+   ``energy_error``, ``energy_drift``, the MD's core overlap, a value not finite), with
+   the engine's ``guard_advice``; the file stays readable;
 5. ``engine.synchronize()`` (the MD's adaptive core runs on the engine's own clock, not
    here), so that every sample is a point the run can be restored to bit for bit; a
    checkpoint every ``run.checkpoint_every`` samples and when SIGINT or SIGTERM asked the
@@ -42,6 +42,7 @@ from typing import Protocol, runtime_checkable
 import numpy as np
 
 from .errors import Interrupted, SimulationError
+from .guards import Guards
 from .io.checkpoint import write_checkpoint
 from .io.h5md import H5MDWriter
 from .progress import ProgressBar
@@ -58,10 +59,6 @@ class Engine(Protocol):
 
     name: str
     """"md" or "ed": the scene section the engine reads (`wetmd.scene.ENGINES`)."""
-    energy_tolerance: float
-    """Largest relative error of E_kin + E_pot + E_diss against E_0 before the run stops."""
-    drift_tolerance: float
-    """Largest change of that balance over `DRIFT_WINDOW` t0, over the mean E_kin there."""
     guard_advice: str
     """What to change when a guard trips, in the engine's own keys (e.g. "lower md.dt")."""
     wall_time: float
@@ -164,13 +161,16 @@ class _StopRequest:
 
 
 def run(engine: Engine, scene: Scene, writer: H5MDWriter, progress: bool = True, checkpoint=None,
-        resume: dict | None = None) -> Summary:
+        resume: dict | None = None, guards: Guards | None = None) -> Summary:
     """Advance `engine` to the scene's end, writing every sample and snapshot.
 
     Args:
         checkpoint: path of the checkpoint file, or None for no checkpoints.
         resume: the driver record of a checkpoint (``next_sample``, ``e0``) to continue from.
+        guards: the checks of every sample; by default the scene's for the engine (`Guards.of`).
     """
+    guards = guards if guards is not None else Guards.of(scene, engine.name)
+    window_name = f"{DRIFT_WINDOW} t0" if math.isfinite(scene.t0) else f"{DRIFT_WINDOW} t_end"
     start_time = float(resume.get("start_time", 0.0)) if resume else engine.time
     start_step = int(resume.get("start_step", 0)) if resume else engine.step
     window = DRIFT_WINDOW * (scene.t0 if math.isfinite(scene.t0) else scene.t_end)
@@ -202,7 +202,7 @@ def run(engine: Engine, scene: Scene, writer: H5MDWriter, progress: bool = True,
                 writer.write_sample(engine.step, engine.time, obs)
                 if times[k] in snapshots:
                     writer.write_snapshot(engine.state())
-                _check(obs, engine)
+                guards.check(obs, engine, window_name)
                 engine.synchronize()
                 last = k == len(times) - 1
                 if checkpoint is not None and not last and (stop.requested or (every and k % every == 0)):
@@ -243,20 +243,3 @@ def drift_of(window) -> float:
     energy (0 where that is 0: a gas at rest)."""
     kinetic = sum(k for _, _, k in window) / len(window)
     return (window[-1][1] - window[0][1]) / kinetic if kinetic > 0 else 0.0
-
-
-def _check(obs: dict, engine) -> None:
-    bad = [k for k, v in obs.items() if not math.isfinite(v)]
-    if bad:
-        raise SimulationError(f"non-finite {', '.join(bad)} at t = {engine.time:.6g}: {engine.guard_advice}")
-    if abs(obs["energy_error"]) > engine.energy_tolerance:
-        raise SimulationError(
-            f"energy balance broken at t = {engine.time:.6g}: relative error {obs['energy_error']:.3g} "
-            f"exceeds the tolerance {engine.energy_tolerance:.3g}; {engine.guard_advice}"
-        )
-    if abs(obs["energy_drift"]) > engine.drift_tolerance:
-        raise SimulationError(
-            f"energy drift at t = {engine.time:.6g}: the balance changed by {obs['energy_drift']:.3g} times the "
-            f"mean kinetic energy over the last {DRIFT_WINDOW} t0, more than the tolerance "
-            f"{engine.drift_tolerance:.3g}; {engine.guard_advice}"
-        )

@@ -155,10 +155,10 @@ def test_spatial_sort_moves_particles_not_physics():
         engine.synchronize()  # reorders now (otherwise at every tenth list rebuild)
         runs[sort] = engine
     (sorted_run, plain) = runs[True], runs[False]
-    ids = sorted_run.ids.numpy()
+    ids = sorted_run.data.particles.ids.numpy()
     assert not np.array_equal(ids, np.arange(scene.n_particles))  # the sort did move particles
     assert np.array_equal(np.sort(ids), np.arange(scene.n_particles))
-    cell = np.floor(sorted_run.x.numpy() / sorted_run.model.sort_cell_width).astype(np.int64)
+    cell = np.floor(sorted_run.data.particles.x.numpy() / sorted_run.model.sort_cell_width).astype(np.int64)
     dim = sorted_run.model.sort_grid_dim
     keys = (cell[:, 0] * dim + cell[:, 1]) * dim + cell[:, 2]
     assert np.all(np.diff(keys) >= 0)  # slots in cell order
@@ -237,11 +237,19 @@ def test_neighbour_overflow_is_reported():
 
 
 def test_soft_core_overlap_is_reported():
-    # k = 1000, fixed: a head-on pair at v = 15 overlaps by v sqrt(mu / k) = 0.34 d > max_overlap = 0.2
+    """k = 1000, fixed: a head-on pair at v = 15 overlaps by v sqrt(mu / k) = 0.34 d, which
+    the run loop's guard refuses at max_overlap = 0.2 and lets pass at 0.4."""
+    from wetmd.guards import Guards
+
     scene = md_scene(few_body_scene(md={"stiffness": 1000.0, "adaptive_stiffness": False}))
     engine = MDEngine(scene, pair_state(scene, gap=1.05, speed=15.0))
-    with pytest.raises(SimulationError, match=r"cores overlap by 0\.3\d* d"):
-        engine.advance_to(0.2)
+    engine.advance_to(0.2)
+    obs = {**engine.observables(), "energy_error": 0.0, "energy_drift": 0.0}
+    assert obs["max_overlap"] == pytest.approx(15.0 * (0.5 / 1000.0) ** 0.5, rel=0.05)
+    with pytest.raises(SimulationError, match=r"cores overlap by 0\.3\d* d at t = 0\.\d+.*md.max_overlap = 0\.2.*"
+                                              r"lower md.dt or raise md.stiffness"):
+        Guards.of(scene, "md").check(obs, engine, "0.25 t0")
+    Guards.of(scene.replace(md={"max_overlap": 0.4}), "md").check(obs, engine, "0.25 t0")
 
 
 def test_restitution_below_one_is_refused():

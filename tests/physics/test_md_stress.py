@@ -14,11 +14,16 @@ from wetmd.scene import Scene
 
 
 def test_impact_at_ten_times_the_thermal_speed_is_stopped():
-    # thermal relative speed at T0 = 45 is about 15; at 150 the default core overlaps by 0.3 d
+    """The thermal relative speed at T0 = 45 is about 15; at 150 the default core overlaps
+    by 0.3 d, which the run loop's guard (max_overlap = 0.2) stops."""
+    from wetmd.guards import Guards
+
     scene = md_scene(few_body_scene())
     engine = MDEngine(scene, pair_state(scene, gap=1.5, speed=150.0))
+    engine.advance_to(0.05)
+    obs = {**engine.observables(), "energy_error": 0.0, "energy_drift": 0.0}
     with pytest.raises(SimulationError, match=r"cores overlap by 0\.[23]\d* d .* raise md.stiffness"):
-        engine.advance_to(0.05)
+        Guards.of(scene, "md").check(obs, engine, "0.25 t0")
 
 
 @pytest.mark.parametrize("law, fraction, tolerance", [("well", 30, 1e-9), ("well", 120, 1e-9),

@@ -25,6 +25,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..box import Box
+from ..guards import EVENT_DRIVEN_ENERGY_TOLERANCE
 from ..records import from_flat, to_flat
 from ..scene import Scene
 from ..state import State, normalise_pairs
@@ -429,10 +430,6 @@ class EventDrivenEngine:
             "events_per_second": self.events / self.wall_time if self.wall_time > 0 else 0.0,
         }
 
-    energy_tolerance = 1e-9
-    """Relative tolerance on E_kin + E_diss = E_kin(0): rounding only."""
-    drift_tolerance = 1e-6
-    """Tolerance on the balance's change over 0.25 t0 against the mean kinetic energy there: rounding only."""
     guard_advice = ("the event-driven engine is exact to rounding, so no key of the scene mends this: a state "
                     "that breaks its invariants (see EventDrivenEngine.validate) or a defect to report")
     """What a tripped guard tells the user (`wetmd.simulation.Engine`)."""
@@ -470,7 +467,7 @@ class EventDrivenEngine:
             if (z < self.box.wall_low - tol).any() or (z > self.box.wall_high + tol).any():
                 problems.append("particle(s) beyond the walls")
         error = abs(self.energy_error())
-        if error > self.energy_tolerance:
+        if error > EVENT_DRIVEN_ENERGY_TOLERANCE:
             problems.append(f"energy bookkeeping off by {error:.3g} (relative)")
         return problems
 

@@ -23,7 +23,6 @@ fix.
 
 from __future__ import annotations
 
-import math
 import time
 from dataclasses import dataclass, replace
 
@@ -34,7 +33,7 @@ from ..errors import SimulationError
 from ..records import from_flat, to_flat
 from ..scene import Scene
 from ..state import State
-from ..units import DIAMETER, MASS
+from ..units import MASS
 from .bridges import BridgeTable
 from .device_state import MDState
 from .model import MDModel
@@ -108,8 +107,6 @@ class MDEngine:
         self.kernels = build_kernels(self.model.features)
         self.params = fill_params(self.model)
         self.device = device(wp, self.model.device)
-        self.energy_tolerance = self.model.energy_tolerance
-        self.drift_tolerance = self.model.drift_tolerance
         restored = clock is not None
         if not restored:  # a new run from `state`
             clock = MDClock(t_start=state.time, steps_taken=0, steps_base=0, step_offset=state.step,
@@ -197,13 +194,6 @@ class MDEngine:
         message = flag_error(self.data.flags.numpy(), where, self.scene["md"], self.model.list_radius)
         if message:
             raise SimulationError(message)
-        worst = float(self.data.particles.overlap.numpy().max())
-        limit = self.model.max_overlap
-        if not math.isfinite(worst) or worst > limit * DIAMETER:
-            raise SimulationError(
-                f"cores overlap by {worst:.3g} d {where}, more than md.max_overlap = "
-                f"{limit}: the time step {self.dt:.3g} is too large or the core too soft; {self.guard_advice}"
-            )
 
     def _adapt(self) -> None:
         """The adaptive core's rule, on the engine's clock (`ADAPT_STEPS`): the level

@@ -140,9 +140,6 @@ class MDModel(FileRecord):
     max_bridges: int
     spatial_sort: bool
     half_list: bool  # each pair once, in its smaller slot's row (the CPU); CUDA's threads need the full list
-    energy_tolerance: float
-    drift_tolerance: float
-    max_overlap: float
     adaptive_stiffness: bool
     adaptive_floor: float  # [dE]
     reference_temperature: float  # T0 [dE]: the stiffness and dt above are set for it
@@ -173,7 +170,6 @@ class MDModel(FileRecord):
             list_radius=(dc if wet else DIAMETER) + md["skin"], max_neighbors=md["max_neighbors"],
             max_bridges=md["max_bridges"], spatial_sort=md["spatial_sort"],
             half_list=half_list(md["neighbor_list"], md["device"]),
-            energy_tolerance=md["energy_tolerance"], drift_tolerance=md["drift_tolerance"], max_overlap=md["max_overlap"],
             adaptive_stiffness=md["adaptive_stiffness"], adaptive_floor=md["adaptive_floor"],
             reference_temperature=scene["system"]["temperature"],
         )
