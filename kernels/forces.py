@@ -304,8 +304,7 @@ def forces_kernel(features: Features, module: str, slot_displacement, with_energ
         core) never acts on a contact in progress: every collision stays elastic. Every
         core contact of a wet gas is bridged (the thin film forms at contact, the thick
         film before it); the dry gas has one level. A latch is cleared at the list builds,
-        which keep latches only for pairs in contact (reading every bridged pair's latch
-        every step cost 7 % of the clustered step); a pair that touches again before the
+        which keep latches only for pairs in contact; a pair that touches again before the
         next build, after a change of level, keeps its former stiffness, elastic all the
         same.
 

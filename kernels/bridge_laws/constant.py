@@ -14,9 +14,8 @@ DEFAULT_SHELL_WIDTH = {"thin": 0.02, "thick": 0.02}
 """w [d] without md.shell_width, at most (d_c - d) / 2: the thick film's pull starts at d_c - w."""
 STEPS_PER_CONTACT = 30
 """The default step, dt = t_c / 30: the cheapest of t_c / 30, 60, 120, 240 whose two-body
-rupture error stays within 3e-4 dE at six speeds from the threshold to 10 (head-on, both
-films; validation/work_precision/two_body.md): exact at any step: piecewise quadratic, its
-jumps and contacts paid."""
+rupture error stays within 3e-4 dE from the threshold to the speed 10, head-on, both films
+(validation/work_precision/two_body.md)."""
 STEEP_STEPS = None
 """Exact at any step (piecewise quadratic): no steep part for the default step to resolve."""
 

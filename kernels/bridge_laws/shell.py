@@ -18,19 +18,16 @@ JUMPS = False
 KIND = "force"
 CONSTANTS = ()
 DEFAULT_SHELL_WIDTH = {"thin": 0.02, "thick": 0.01}
-"""w [d] without md.shell_width, at most (d_c - d) / 2: with the shell inside d_c, thick-film
-bridges formed at d_c - w, a t0 bias that w = 0.02 made +3.5 % and w = 0.01 +1.5 %; with the
-shell outside d_c (the default) 0.01 still beats 0.02 (validation/md_defaults)."""
+"""w [d] without md.shell_width, at most (d_c - d) / 2; the thick film's narrower shell
+keeps the cross-section near the square well's (validation/md_defaults)."""
 STEPS_PER_CONTACT = 120
 """The default step, dt = t_c / 120: the cheapest of t_c / 30, 60, 120, 240 whose two-body
-rupture error stays within 3e-4 dE at six speeds from the threshold to 10 (head-on, both
-films; validation/work_precision/two_body.md): the bump's error: 6.7e-3 / 4.2e-2 dE (thin /
-thick) at t_c / 30, 6.6e-5 / 2.9e-4 at t_c / 120."""
+rupture error stays within 3e-4 dE from the threshold to the speed 10, head-on, both films
+(validation/work_precision/two_body.md)."""
 STEEP_STEPS = 16
-"""The default step crosses the bump, w, in at least 16 steps at the impact speed 10
-(`wetmd.md.model.IMPACT_SPEED`) where t_c / 120 would not (the narrow shells of short
-bridges: w = 0.005 at d_c = 1.01, 5.6e-4 dE at t_c / 120, 9.5 steps; the default thick
-film's 0.01, 19 steps at t_c / 120, stays at 2.9e-4)."""
+"""The default step crosses `steep_length` in at least 16 steps at the impact speed 10
+(`wetmd.md.model.IMPACT_SPEED`): the error grows as (v dt / steep_length)^2, and the
+shorter bridges are steeper (validation/work_precision)."""
 
 
 def profile(r: float, rupture_distance: float, shell_width: float, contact_angle: float) -> float:

@@ -19,9 +19,8 @@ DEFAULT_SHELL_WIDTH = {"thin": 0.0, "thick": 0.0}
 """No shell: the rule acts at d_c itself."""
 STEPS_PER_CONTACT = 30
 """The default step, dt = t_c / 30: the cheapest of t_c / 30, 60, 120, 240 whose two-body
-rupture error stays within 3e-4 dE at six speeds from the threshold to 10 (head-on, both
-films; validation/work_precision/two_body.md): exact at any step: no bridge force, the
-core's contacts paid their missed work."""
+rupture error stays within 3e-4 dE from the threshold to the speed 10, head-on, both films
+(validation/work_precision/two_body.md)."""
 STEEP_STEPS = None
 """No force: no steep part for the step to resolve."""
 

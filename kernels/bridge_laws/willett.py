@@ -23,15 +23,12 @@ DEFAULT_SHELL_WIDTH = {"thin": 0.02, "thick": 0.02}
 """w [d] without md.shell_width, at most (d_c - d) / 2: the thick film's pull starts at d_c - w."""
 STEPS_PER_CONTACT = 120
 """The default step, dt = t_c / 120: the cheapest of t_c / 30, 60, 120, 240 whose two-body
-rupture error stays within 3e-4 dE at six speeds from the threshold to 10 (head-on, both
-films; validation/work_precision/two_body.md): 4.1e-3 / 1.8e-3 dE (thin / thick) at t_c /
-30, 2.3e-4 / 1.3e-4 at t_c / 120."""
+rupture error stays within 3e-4 dE from the threshold to the speed 10, head-on, both films
+(validation/work_precision/two_body.md)."""
 STEEP_STEPS = 25
-"""The default step crosses lambda in at least 25 steps at the impact speed 10
-(`wetmd.md.model.IMPACT_SPEED`) where t_c / 120 would not: the error grows as (v dt /
-lambda)^2, and lambda falls as (d_c - d)^(3/2) (0.026 d at d_c = 1.07, 50 steps at t_c /
-120; 0.0093 at 1.035, 3.9e-4 dE there; 0.0014 at 1.01, 1.8e-2 dE: t_c / 1110 at 25 steps,
-1.9e-4)."""
+"""The default step crosses `steep_length` in at least 25 steps at the impact speed 10
+(`wetmd.md.model.IMPACT_SPEED`): the error grows as (v dt / steep_length)^2, and the
+shorter bridges are steeper (validation/work_precision)."""
 
 A = 1.05
 B = 2.5

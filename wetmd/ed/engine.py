@@ -267,9 +267,8 @@ class EventDrivenEngine:
                 dx = pj[0] + vj[0] * tj - px
                 dy = pj[1] + vj[1] * tj - py
                 dz = pj[2] + vj[2] * tj - pz
-                # `Box.nearest_image`, inlined (positions lie in [0, L), so one fold suffices): a
-                # call per pair costs a third of the loop, and taking the neighbours at their cell's
-                # image instead (no fold) measured 21 % slower; tests hold the two folds together
+                # `Box.nearest_image`, inlined (positions lie in [0, L), so one fold suffices; a
+                # call per pair is the loop's largest cost); tests hold the two folds together
                 if dx > half:
                     dx -= length
                 elif dx < -half:

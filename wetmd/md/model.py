@@ -41,14 +41,8 @@ NO_LIMIT = 1 << 30
 """The level limit of a law that sets none (`law_level_limit`)."""
 MIN_SHELL_STEPS = 8
 """The adaptive stiffness never lengthens dt beyond what lets a pair escaping its bridge,
-at (2 dE / mu)^(1/2), cross the law's steepest part (`MDModel.law_level_limit`; the shell
-law's shell w) in this many steps: the bump's own
-time scale, (mu w^2 / dE)^(1/2) = 2^(1/2) w / (2 dE / mu)^(1/2), in 11.3 steps, which a
-bound pair turning in the bump needs. With 4 (before) the thick film's dimer at 0.9 dE
-wandered by 2.5e-2 dE at level 5 and a bound pair broke the energy tolerance; at the
-level 8 allows (3) by 6e-3, against 2.7e-3 with the scene's core. The thin film keeps
-the floor's level 5 (9.4e-3; 4.7e-3 at level 4, which 11 would have imposed at 0.70 of
-the clustered gas's simulated time per second). Drift per time unit: at most 1e-5 dE."""
+at (2 dE / mu)^(1/2), cross the law's steepest part (`MDModel.law_level_limit`) in this
+many steps (the measurements that set it: validation/work_precision)."""
 
 
 def default_dt(force_law: str, wet: bool, contact_time: float, steep_length: float | None) -> float:
@@ -186,9 +180,8 @@ class MDModel(FileRecord):
     def grid_dim(self) -> int:
         """Cells per edge of the hash grid: the largest count whose cells are at least twice
         the list radius, so that a query visits 2^3 cells rather than 3^3 (a cell visit costs
-        more than the distance tests it saves: the dilute gas's list build is twice as fast,
-        the clustered gas's no slower); in a box under six list radii, cells of one radius
-        (a query must not visit a cell twice)."""
+        more than the distance tests it saves); in a box under six list radii, cells of one
+        radius (a query must not visit a cell twice)."""
         coarse = self._cells_per_edge(2.0 * self.list_radius)
         return coarse if coarse >= 3 else self._cells_per_edge(self.list_radius)
 
@@ -256,14 +249,9 @@ class MDModel(FileRecord):
         return self.stiffness_level(state.temperature())
 
     def law_level_limit(self) -> int:
-        """The deepest level at which the law's steepest part, its `steep_length` (the shell
-        law's w, the constant law's r_r - r_f, Willett's lambda, Rabinovich's a), is still
-        crossed in MIN_SHELL_STEPS steps at the escape speed (2 dE / mu)^(1/2), the speed
-        at which bound pairs reach d_c (at dt = t_c / 30 the thin film's w = 0.02 allows
-        level 5, the floor's, the thick film's 0.01 level 3, w = 0.005 at d_c = 1.01
-        level 1; the constant law's thick film at d_c = 1.01, 0.005, level 1, where at level
-        5 its gas heated by 6 % of its kinetic energy in 0.25 t0). No limit for the well law
-        (no force)."""
+        """The deepest level at which the law's steepest part, its `steep_length`, is still
+        crossed in MIN_SHELL_STEPS steps at the escape speed (2 dE / mu)^(1/2), the speed at
+        which bound pairs reach d_c; no limit for a law without a force."""
         length = bridge_law(self.force_law).steep_length(self.rupture_distance, self.formation_distance,
                                                          self.shell_width, self.contact_angle)
         if length is None:
