@@ -217,6 +217,7 @@ def forces_kernel(features: Features, module: str, slot_displacement, with_energ
     JUMPS = has_jumps(features) and not ENERGY  # the step's kernel lists the jumps' crossings
     CONTACTS = lists_contacts(features)  # both kernels list the contacts; the step's also their starts
     STARTS = CONTACTS and not ENERGY
+    COUNTS = WET and (ENERGY or AT_DC)  # ``bridges_now``: the read-outs', and the well's speed bounds (every step)
     T, V, P = kernel_types(features)
     MODULE = module
     HALF = features.layout == "half"
@@ -272,7 +273,8 @@ def forces_kernel(features: Features, module: str, slot_displacement, with_energ
                contacts: CONTACTS_LIST, far_sq: wp.array(dtype=T), p: P, dt: T, stride: int):
         """Forces, bridge formation and rupture (and with `with_energy` the potential
         energy, half per pair, and ``bridges_now``, each particle's bridges: the read-outs'
-        quantities) of the particles with neighbours, i = active[k] for
+        quantities; with the well law ``bridges_now`` in every step, for the speed bounds
+        of its particles with bridges) of the particles with neighbours, i = active[k] for
         k < active_count[0]: thread t takes k = t, t + stride, ... (stride = the launch
         dimension), so the count need not be read on the host.
 
@@ -340,8 +342,8 @@ def forces_kernel(features: Features, module: str, slot_displacement, with_energ
                 f[i] = V()
                 if wp.static(ENERGY):
                     potential[i] = T(0.0)
-                    if wp.static(WET):
-                        bridges_now[i] = 0
+                if wp.static(COUNTS):
+                    bridges_now[i] = 0
                 c += stride
         while k < count:  # a grid-stride loop: one thread per particle on CUDA, one for all on the CPU
             i = active[k]
@@ -373,7 +375,7 @@ def forces_kernel(features: Features, module: str, slot_displacement, with_energ
                 if flat:  # in the law's flat part: no force, no energy, stays bridged, cores apart
                     if wp.static(AT_DC):
                         far = wp.max(far, r2)
-                    if wp.static(ENERGY):
+                    if wp.static(COUNTS):
                         now += 1
                         if wp.static(HALF):
                             bridges_now[j] = bridges_now[j] + 1
@@ -410,6 +412,7 @@ def forces_kernel(features: Features, module: str, slot_displacement, with_energ
                             magnitude = magnitude + bridge_force(r, p)
                             if wp.static(ENERGY):
                                 energy = energy + bridge_energy(r, p)
+                            if wp.static(COUNTS):
                                 now += 1
                                 if wp.static(HALF):
                                     bridges_now[j] = bridges_now[j] + 1
@@ -449,14 +452,14 @@ def forces_kernel(features: Features, module: str, slot_displacement, with_energ
                 f[i] = f[i] + fi
                 if wp.static(ENERGY):
                     potential[i] = potential[i] + ui
-                    if wp.static(WET):
-                        bridges_now[i] = bridges_now[i] + now
+                if wp.static(COUNTS):
+                    bridges_now[i] = bridges_now[i] + now
             else:
                 f[i] = fi
                 if wp.static(ENERGY):
                     potential[i] = ui
-                    if wp.static(WET):
-                        bridges_now[i] = now
+                if wp.static(COUNTS):
+                    bridges_now[i] = now
             overlap[i] = worst
             k += stride
 

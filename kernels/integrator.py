@@ -74,17 +74,21 @@ def integrator_kernels(features: Features, module: str):
     @wp.kernel(module=MODULE, enable_backward=False)
     def kick_drift(
         x: wp.array(dtype=V), v: wp.array(dtype=V), f: wp.array(dtype=V), x_ref: wp.array(dtype=V), dt: T,
-        rebuild: wp.array(dtype=wp.int32), p: P, label: wp.array(dtype=wp.int32),
+        rebuild: wp.array(dtype=wp.int32), p: P, label: wp.array(dtype=wp.int32), stride: int,
     ):
         """v += F dt / 2m; x += v dt; elastic walls; flag a rebuild if moved > skin/2. With the
         well law, the particles in the step's candidate pairs (``label`` >= 0) are left to
-        `drift_joined` (the label passed alone: a CPU thread takes its arguments by value)."""
+        `drift_joined`. A grid-stride loop (stride = the launch dimension: one thread per
+        particle on CUDA, one for all on the CPU, whose threads each copy their arguments)."""
         i = wp.tid()
-        if wp.static(AT_DC):
-            if label[i] >= 0:
-                return
-        vi = v[i] + f[i] * (T(HALF_DT_OVER_M) * dt)
-        store(x, v, x_ref, rebuild, i, x[i] + vi * dt, vi, p)
+        while i < x.shape[0]:
+            free = True
+            if wp.static(AT_DC):
+                free = label[i] < 0
+            if free:
+                vi = v[i] + f[i] * (T(HALF_DT_OVER_M) * dt)
+                store(x, v, x_ref, rebuild, i, x[i] + vi * dt, vi, p)
+            i += stride
 
     @wp.func
     def bound_speed(vi: V, fi: V, dt: T):
@@ -95,12 +99,13 @@ def integrator_kernels(features: Features, module: str):
 
     @wp.kernel(module=MODULE, enable_backward=False)
     def kick(v: wp.array(dtype=V), f: wp.array(dtype=V), paid: wp.array(dtype=V), speed_bound: wp.array(dtype=T),
-             fastest: wp.array(dtype=T), dt: T, stride: int):
+             fastest: wp.array(dtype=T), bridges_now: wp.array(dtype=wp.int32), dt: T, stride: int):
         """v += F dt / 2m: the second half of velocity Verlet; in a wet gas also the step's
         payments of missed work (``paid``, `wetmd.kernels.forces.payment_kernels`), then
-        cleared. With the well law also the next drift's speed bounds (`bound_speed`) and
-        ``fastest``, their largest (one atomic per thread: a grid-stride loop, one thread on
-        the CPU)."""
+        cleared. With the well law also the next drift's speed bounds (`bound_speed`) of
+        the particles with bridges (``bridges_now``, counted by the force kernel: only they
+        take part in events) and ``fastest``, their largest (one atomic per thread: a
+        grid-stride loop, one thread on the CPU)."""
         i = wp.tid()
         largest = T(0.0)
         while i < v.shape[0]:
@@ -113,9 +118,10 @@ def integrator_kernels(features: Features, module: str):
                     paid[i] = V()
             v[i] = vi
             if wp.static(AT_DC):
-                bound = bound_speed(vi, fi, dt)
-                speed_bound[i] = bound
-                largest = wp.max(largest, bound)
+                if bridges_now[i] > 0:
+                    bound = bound_speed(vi, fi, dt)
+                    speed_bound[i] = bound
+                    largest = wp.max(largest, bound)
             i += stride
         if wp.static(AT_DC):
             wp.atomic_max(fastest, 0, largest)
@@ -172,12 +178,14 @@ def integrator_kernels(features: Features, module: str):
 
     @wp.kernel(module=MODULE, enable_backward=False)
     def bound_speeds(v: wp.array(dtype=V), f: wp.array(dtype=V), speed_bound: wp.array(dtype=T),
-                     fastest: wp.array(dtype=T), dt: T):
-        """The next drift's speed bounds from the velocities and forces now, outside a step (a
-        read-out, a reorder, a change of dt; ``fastest`` zeroed before it)."""
+                     fastest: wp.array(dtype=T), bridges_now: wp.array(dtype=wp.int32), dt: T):
+        """The next drift's speed bounds of the particles with bridges from the velocities and
+        forces now, outside a step (a read-out, a reorder, a change of dt; ``fastest``
+        zeroed before it)."""
         i = wp.tid()
-        bound = bound_speed(v[i], f[i], dt)
-        speed_bound[i] = bound
-        wp.atomic_max(fastest, 0, bound)
+        if bridges_now[i] > 0:
+            bound = bound_speed(v[i], f[i], dt)
+            speed_bound[i] = bound
+            wp.atomic_max(fastest, 0, bound)
 
     return kick_drift, kick, WellDrift(drift_joined, clear_shifts, bound_speeds)

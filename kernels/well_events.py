@@ -115,6 +115,7 @@ def well_struct(precision: str):
         fastest: wp.array(dtype=T)          # [0]: the largest speed bound of the drift (the kick, the closure)
         far_sq: wp.array(dtype=T)           # particle: its row's largest squared bridged distance (force kernel)
         ids: wp.array(dtype=wp.int32)       # particle: its id (slot -> particle)
+        bridge_count: wp.array(dtype=wp.int32)  # particle: its bridges (the force kernel's ``bridges_now``)
         counted: wp.array(dtype=wp.int64)   # particle: the closure pass that last counted it into its energy
         epoch: wp.array(dtype=wp.int64)     # [0]: closure passes ever made (never cleared)
         loops: wp.array(dtype=wp.int32)     # GROWING, CHANGED, PENDING, SCRATCH, RAISED
@@ -205,10 +206,11 @@ def well_kernels(features: Features, module: str, slot_displacement, move_slot, 
         fastest = w.fastest[0]
         while k < active_count[0]:
             i = active[k]
-            bound_i = speed_bound[i]
-            if may_leave(far_sq[i], bound_i + fastest, dt, dc):
+            bridged = bridged_slots[i]
+            if bridged > 0 and may_leave(far_sq[i], speed_bound[i] + fastest, dt, dc):
                 xi = x[i]
-                for n in range(bridged_slots[i]):
+                bound_i = speed_bound[i]
+                for n in range(bridged):
                     slot = neighbors[i, n]
                     j = slot & INDEX_MASK
                     if i < j:  # once per pair (the full list holds it in both rows)
@@ -289,7 +291,8 @@ def well_kernels(features: Features, module: str, slot_displacement, move_slot, 
     def raise_bounds(w: WellEvents, flags: wp.array(dtype=wp.int32), stride: int):
         """Each member's speed bound: the root of its component's energy (never lowered);
         ``fastest`` raised with them, ``loops[RAISED]`` if one rose above its member's speed
-        bound and its former closure bound (else `list_more` has nothing to do)."""
+        bound and its former closure bound for a member with another bridge (else no pair
+        can join and `list_more` has nothing to do)."""
         e = wp.tid()
         count = listed(w.count, w.pair_i.shape[0], flags, e)
         bound_now = w.bound_now
@@ -301,7 +304,7 @@ def well_kernels(features: Features, module: str, slot_displacement, move_slot, 
                 if side == 1:
                     i = w.pair_j[e]
                 if bound > bound_now[i]:
-                    if bound > speed_bound[i]:
+                    if bound > speed_bound[i] and w.bridge_count[i] > 1:
                         w.loops[RAISED] = 1
                     bound_now[i] = bound
             wp.atomic_max(w.fastest, 0, bound)
@@ -325,11 +328,12 @@ def well_kernels(features: Features, module: str, slot_displacement, move_slot, 
         fastest = w.fastest[0]
         while k < active_count[0]:
             i = active[k]
+            bridged = bridged_slots[i]
             now_i = wp.max(speed_bound[i], bound_now[i])
-            if may_leave(w.far_sq[i], now_i + fastest, dt, dc):
+            if bridged > 0 and may_leave(w.far_sq[i], now_i + fastest, dt, dc):
                 xi = x[i]
                 prev_i = wp.max(speed_bound[i], bound_prev[i])
-                for n in range(bridged_slots[i]):
+                for n in range(bridged):
                     slot = neighbors[i, n]
                     j = slot & INDEX_MASK
                     if i < j:

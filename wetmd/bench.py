@@ -31,7 +31,8 @@ from .scene import Scene
 VARIANTS = {
     "wet": {},  # the default law (the well)
     "wet_thick": {"capillary": {"film": "thick"}},
-    "wet_shell": {"md": {"force_law": "shell"}},  # the smooth square well, a force law
+    "wet_shell": {"md": {"force_law": "shell"}},  # the smooth square well, a force law, at its own step (t_c / 120)
+    "wet_shell_same_step": {"md": {"force_law": "shell", "dt": MDModel.of(Scene.default()).dt}},  # at the well's step
     "dry": {"capillary": {"rupture_energy": 0.0}},
     # the floor of this design: core force only, no walls, no bridges
     "bare": {"capillary": {"rupture_energy": 0.0}, "system": {"boundaries": "periodic"}},
