@@ -18,6 +18,7 @@ from .features import Features
 from .flags import EVENT_OVERFLOW
 from .geometry import INDEX_MASK
 from .params import kernel_types
+from .well_events import well_struct
 
 
 def slot_funcs(WET: bool):
@@ -226,6 +227,17 @@ def forces_kernel(features: Features, module: str, slot_displacement, with_energ
 
     move_slot = slot_funcs(WET)
     list_work = _list_func(features)
+    WELL = well_struct(precision)
+
+    @wp.func
+    def behind(reverse: wp.array2d(dtype=wp.int32), reverse_count: wp.array(dtype=wp.int32), j: int, i: int):
+        """The half list's bridged pair (i, j), i < j, in row i: i into j's ``reverse``
+        partners (the well's closure walks them); the count goes on past the capacity, which
+        the closure flags."""
+        r = reverse_count[j]
+        if r < reverse.shape[1]:
+            reverse[j, r] = i
+        reverse_count[j] = r + 1
     PARTICLES, ROWS, BRIDGES, PAIRS, CONTACTS_LIST = buffer_structs(precision)
 
     @wp.func
@@ -270,7 +282,7 @@ def forces_kernel(features: Features, module: str, slot_displacement, with_energ
                 list_work(i, j, jump_work(r_old, r, was, True, scale, p), owed)
 
     def forces(rows: ROWS, bridges: BRIDGES, particles: PARTICLES, potential: wp.array(dtype=T), owed: PAIRS,
-               contacts: CONTACTS_LIST, far_sq: wp.array(dtype=T), p: P, dt: T, stride: int):
+               contacts: CONTACTS_LIST, well: WELL, p: P, dt: T, stride: int):
         """Forces, bridge formation and rupture (and with `with_energy` the potential
         energy, half per pair, and ``bridges_now``, each particle's bridges: the read-outs'
         quantities; with the well law ``bridges_now`` in every step, for the speed bounds
@@ -333,6 +345,7 @@ def forces_kernel(features: Features, module: str, slot_displacement, with_energ
         bridged_slots, bridges_now = bridges.bridged_slots, bridges.bridges_now
         x, v, f, shift = particles.x, particles.v, particles.f, particles.shift
         ruptures, overlap = particles.ruptures, particles.overlap
+        far_sq, reverse, reverse_count = well.far_sq, well.reverse, well.reverse_count
         k = wp.tid()
         count = rows.active_count[0]
         if wp.static(HALF):
@@ -344,6 +357,8 @@ def forces_kernel(features: Features, module: str, slot_displacement, with_energ
                     potential[i] = T(0.0)
                 if wp.static(COUNTS):
                     bridges_now[i] = 0
+                if wp.static(AT_DC):
+                    reverse_count[i] = 0
                 c += stride
         while k < count:  # a grid-stride loop: one thread per particle on CUDA, one for all on the CPU
             i = active[k]
@@ -375,6 +390,8 @@ def forces_kernel(features: Features, module: str, slot_displacement, with_energ
                 if flat:  # in the law's flat part: no force, no energy, stays bridged, cores apart
                     if wp.static(AT_DC):
                         far = wp.max(far, r2)
+                        if wp.static(HALF):
+                            behind(reverse, reverse_count, j, i)
                     if wp.static(COUNTS):
                         now += 1
                         if wp.static(HALF):
@@ -409,6 +426,8 @@ def forces_kernel(features: Features, module: str, slot_displacement, with_energ
                         if bond:
                             if wp.static(AT_DC):
                                 far = wp.max(far, r2)
+                                if wp.static(HALF):
+                                    behind(reverse, reverse_count, j, i)
                             magnitude = magnitude + bridge_force(r, p)
                             if wp.static(ENERGY):
                                 energy = energy + bridge_energy(r, p)

@@ -96,7 +96,7 @@ def build_kernels(features: Features) -> Kernels:
     forces_and_energy = forces_kernel(features, module, slot_displacement, with_energy=True)
     collect_bridges, remap_bridges = bridge_kernels(features, module)
     well = has_events(features)
-    well_events = well_kernels(features, module, slot_displacement, slot_funcs(features.wet),
+    well_events = well_kernels(features, module, minimum_image, slot_displacement, slot_funcs(features.wet),
                                listed_func()) if well else None
     clear_idle = idle_kernel(features, module)
     apply_jumps, settle_exits, rename_events, clear_count = payment_kernels(features, module, minimum_image) \

@@ -30,8 +30,11 @@ crossing of d_c from max(clock_i, clock_j) on is the outward root of that straig
    events move kinetic energy only within a connected component of candidate pairs, so
    no particle of a component is faster in the drift than the root of the sum of its
    members' squared speed bounds; a bridged pair that this larger bound lets reach d_c
-   joins the candidates, and the components are formed again. Each component is labelled
-   by one of its particles (``label``, -1 for a particle in no candidate).
+   joins the candidates, and the components are formed again; it is found from the
+   members whose bound rose, through their bridged partners (their rows' bridged slots
+   and, with the half list, the ``reverse`` partners the force kernel lists). Each
+   component is labelled by one of its particles (``label``, -1 for a particle in no
+   candidate).
 3. Rounds (`reset_best`, `crossing_times`, `break_ties`, `break_codes`, `apply_events`),
    repeated while an event is pending: every candidate computes its next crossing within
    the drift; the earliest of each component is applied. No component holds two events of
@@ -58,6 +61,7 @@ import warp as wp
 
 from ..units import MASS
 from .features import Features
+from .flags import BRIDGE_OVERFLOW
 from .geometry import INDEX_MASK
 from .params import kernel_types, scalar_type, vector_type
 
@@ -116,6 +120,9 @@ def well_struct(precision: str):
         far_sq: wp.array(dtype=T)           # particle: its row's largest squared bridged distance (force kernel)
         ids: wp.array(dtype=wp.int32)       # particle: its id (slot -> particle)
         bridge_count: wp.array(dtype=wp.int32)  # particle: its bridges (the force kernel's ``bridges_now``)
+        reverse: wp.array2d(dtype=wp.int32)  # particle j: its bridged partners k < j (half list: in row k)
+        reverse_count: wp.array(dtype=wp.int32)  # particle: how many (the force kernel fills both)
+        visited: wp.array(dtype=wp.int64)   # particle: the closure pass that last walked its bridges
         counted: wp.array(dtype=wp.int64)   # particle: the closure pass that last counted it into its energy
         epoch: wp.array(dtype=wp.int64)     # [0]: closure passes ever made (never cleared)
         loops: wp.array(dtype=wp.int32)     # GROWING, CHANGED, PENDING, SCRATCH, RAISED
@@ -145,7 +152,8 @@ class WellKernels:
         return (self.reset_energy, self.gather_energy, self.raise_bounds, self.list_more)
 
 
-def well_kernels(features: Features, module: str, slot_displacement, move_slot, listed) -> WellKernels:
+def well_kernels(features: Features, module: str, minimum_image, slot_displacement, move_slot,
+                 listed) -> WellKernels:
     """The well law's event kernels of `features`, in Warp module `module`; `listed` is the
     lists' bound with its overflow flag (`wetmd.kernels.forces.listed_func`)."""
     T, V, P = kernel_types(features)
@@ -310,41 +318,59 @@ def well_kernels(features: Features, module: str, slot_displacement, move_slot, 
             wp.atomic_max(w.fastest, 0, bound)
             e += stride
 
+    @wp.func
+    def consider(i: int, j: int, x: wp.array(dtype=V), w: WellEvents, dt: T, p: P):
+        """Bridged pair (i, j) of a particle i whose bound rose in this pass: into the
+        candidates if the raised bounds let it reach d_c and the previous ones did not (each
+        pair joins once: the bounds only grow); left to j where j rose too and is the smaller
+        (each pair looked at once)."""
+        speed_bound = w.speed_bound
+        now_j = wp.max(speed_bound[j], w.bound_now[j])
+        prev_j = wp.max(speed_bound[j], w.bound_prev[j])
+        if now_j > prev_j and j < i:
+            return
+        now_i = wp.max(speed_bound[i], w.bound_now[i])
+        prev_i = wp.max(speed_bound[i], w.bound_prev[i])
+        a = wp.min(i, j)
+        b = wp.max(i, j)
+        dr = minimum_image(x[b] - x[a], p.length)
+        r2 = wp.dot(dr, dr)
+        dc = p.rupture_distance
+        if may_leave(r2, now_i + now_j, dt, dc) and not may_leave(r2, prev_i + prev_j, dt, dc):
+            append(w, a, b, dr)
+
     @wp.kernel(module=module, enable_backward=False)
-    def list_more(active: wp.array(dtype=wp.int32), active_count: wp.array(dtype=wp.int32), x: wp.array(dtype=V),
-                  neighbors: wp.array2d(dtype=wp.int32), bridged_slots: wp.array(dtype=wp.int32), w: WellEvents,
-                  dt: T, p: P, stride: int):
-        """The bridged pairs, once, that the raised bounds let reach d_c and the previous ones
-        did not (each pair joins once: the bounds only grow); a row skipped whole as in
-        `list_candidates`, at the raised bounds. A particle's bound is the larger of its
-        speed bound and its closure bound (0 until raised: `drift_joined` clears it)."""
-        k = wp.tid()
+    def list_more(x: wp.array(dtype=V), neighbors: wp.array2d(dtype=wp.int32), bridged_slots: wp.array(dtype=wp.int32),
+                  w: WellEvents, flags: wp.array(dtype=wp.int32), dt: T, p: P, stride: int):
+        """The bridged pairs that the raised bounds let reach d_c and the previous ones did
+        not, found from the candidates' members whose bound rose (each walked once per pass,
+        `consider`): a new candidate has such a member. A member's bridged partners are the
+        bridged slots of its row and, with the half list, its ``reverse`` partners (the rows
+        that hold it). A particle's bound is the larger of its speed bound and its closure
+        bound (0 until raised: `drift_joined` clears it)."""
+        e = wp.tid()
         if w.loops[RAISED] == 0:
             return
-        dc = p.rupture_distance
-        speed_bound = w.speed_bound
-        bound_now = w.bound_now
-        bound_prev = w.bound_prev
-        fastest = w.fastest[0]
-        while k < active_count[0]:
-            i = active[k]
-            bridged = bridged_slots[i]
-            now_i = wp.max(speed_bound[i], bound_now[i])
-            if bridged > 0 and may_leave(w.far_sq[i], now_i + fastest, dt, dc):
-                xi = x[i]
-                prev_i = wp.max(speed_bound[i], bound_prev[i])
-                for n in range(bridged):
-                    slot = neighbors[i, n]
-                    j = slot & INDEX_MASK
-                    if i < j:
-                        now_j = wp.max(speed_bound[j], bound_now[j])
-                        prev_j = wp.max(speed_bound[j], bound_prev[j])
-                        if now_i > prev_i or now_j > prev_j:
-                            dr = slot_displacement(slot, x, xi, p.length)
-                            r2 = wp.dot(dr, dr)
-                            if may_leave(r2, now_i + now_j, dt, dc) and not may_leave(r2, prev_i + prev_j, dt, dc):
-                                append(w, i, j, dr)
-            k += stride
+        count = listed(w.count, w.pair_i.shape[0], flags, e)
+        epoch = w.epoch[0]
+        capacity = w.reverse.shape[1]
+        while e < count:
+            for side in range(2):
+                i = w.pair_i[e]
+                if side == 1:
+                    i = w.pair_j[e]
+                raised = wp.max(w.speed_bound[i], w.bound_now[i]) > wp.max(w.speed_bound[i], w.bound_prev[i])
+                if raised and w.bridge_count[i] > 1 and wp.atomic_max(w.visited, i, epoch) < epoch:
+                    for n in range(bridged_slots[i]):
+                        consider(i, neighbors[i, n] & INDEX_MASK, x, w, dt, p)
+                    if wp.static(HALF):
+                        behind = w.reverse_count[i]
+                        if behind > capacity:
+                            wp.atomic_max(flags, BRIDGE_OVERFLOW, behind)
+                            behind = capacity
+                        for r in range(behind):
+                            consider(i, w.reverse[i, r], x, w, dt, p)
+            e += stride
 
     @wp.func
     def relative_velocity(v: wp.array(dtype=V), f: wp.array(dtype=V), impulse: wp.array(dtype=V), i: int, j: int,

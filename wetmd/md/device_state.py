@@ -98,6 +98,11 @@ class MDState:
         w.epoch = wp.zeros(1, dtype=wp.int64, device=dev)
         w.best_code = wp.zeros(n, dtype=wp.int64, device=dev)
         w.ids = self.particles.ids
+        w.bridge_count = wp.zeros(1, dtype=wp.int32, device=dev)  # the engine's ``bridges_now`` in its place
+        behind = model.max_bridges if well and model.half_list else 1
+        w.reverse = wp.zeros((n, behind), dtype=wp.int32, device=dev)
+        w.reverse_count = wp.zeros(n, dtype=wp.int32, device=dev)
+        w.visited = wp.zeros(n, dtype=wp.int64, device=dev)
         w.loops = wp.zeros(LOOP_FLAGS, dtype=wp.int32, device=dev)
         w.tally = wp.zeros(TALLIES, dtype=wp.int64, device=dev)
         return w

@@ -76,8 +76,8 @@ class Stepper:
                             dim=threads)
         self._bound_launch = None if k.well_drift is None else record(
             k.well_drift.bound_speeds, [v, f, w.speed_bound, w.fastest, bt.slots.bridges_now, dt])
-        force_inputs = [nl.rows, bt.slots, particles, data.potential, data.owed, data.contacts, w.far_sq, self.params,
-                        dt, threads]
+        force_inputs = [nl.rows, bt.slots, particles, data.potential, data.owed, data.contacts, w, self.params, dt,
+                        threads]
         self._force_launch = record(k.forces, force_inputs, dim=threads)
         self._energy_launch = record(k.forces_and_energy, force_inputs, dim=threads)
         self.well_launches = None if k.well is None else self._record_well(record, dt)
@@ -116,7 +116,8 @@ class Stepper:
         self._loop_flags = w.loops[GROWING:GROWING + 1], w.loops[PENDING:PENDING + 1]  # the loops' conditions
         joins = [record(k.well.join_labels, [w, flags, CHANGED if last else SCRATCH, threads], dim=threads)
                  for last in [False] * (JOINS_PER_PASS - 1) + [True]]
-        closure = joins + [record(kernel, rows if kernel is k.well.list_more else on_list, dim=threads)
+        more = [x, nl.rows.neighbors, bt.slots.bridged_slots, w, flags, dt, self.params, threads]
+        closure = joins + [record(kernel, more if kernel is k.well.list_more else on_list, dim=threads)
                            for kernel in k.well.closure()]
         rounds = [record(k.well.reset_best, on_list, dim=threads),
                   record(k.well.crossing_times, [v, f, w, flags, dt, self.params, threads], dim=threads),
