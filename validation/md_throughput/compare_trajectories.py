@@ -7,7 +7,8 @@ one process per revision and case runs the same scene from the same initial stat
 captured graphs, synchronising (list rebuilt, particles reordered) twice on the way as the
 run loop does at samples, and saves positions, velocities, images, bridges and the rupture
 count. The cases: every bridge law in both films, a dry gas, the periodic box and float32
-with the default law. Prints one line per case and
+with the default law, and a cold gas (T0 = 2 dE) whose bridges form a network at
+once, many events per step, in both films. Prints one line per case and
 exits 1 if any differs. For a refactor that leaves the physics alone.
 """
 
@@ -50,6 +51,8 @@ CASES = {
     "dry": {"capillary.rupture_energy": 0.0, "run.t_unit": "time"},
     "well periodic": {"system.boundaries": "periodic"},
     "well float32": {"md.precision": "float32"},
+    "well cold": {"system.temperature": 2.0},  # T0 = 2 dE: a bridged network at once, many events per step
+    "well cold thick": {"system.temperature": 2.0, "capillary.film": "thick"},
 }
 
 
