@@ -6,6 +6,8 @@ are the bridged pairs); `collect_bridges` writes them into the table before each
 and `remap_bridges` renames partners after a reorder. Launched by
 `wetmd.md.bridges.BridgeTable`."""
 
+from typing import NamedTuple
+
 import warp as wp
 
 from .features import Features
@@ -14,8 +16,15 @@ from .geometry import INDEX_BITS, INDEX_MASK
 from .params import kernel_types
 
 
-def bridge_kernels(features: Features, module: str):
-    """(collect_bridges, remap_bridges) of one feature set, in Warp module `module`."""
+class BridgeKernels(NamedTuple):
+    """The bridge table's kernels of one feature set."""
+
+    collect_bridges: object
+    remap_bridges: object
+
+
+def bridge_kernels(features: Features, module: str) -> BridgeKernels:
+    """The `BridgeKernels` of one feature set, in Warp module `module`."""
     layout = features.layout
     T, V, P = kernel_types(features)
     MODULE = module
@@ -76,4 +85,4 @@ def bridge_kernels(features: Features, module: str):
             bridges_out[k, b] = inverse[entry & INDEX_MASK] | (entry & LATCH_MASK)
         bridge_count_out[k] = count
 
-    return collect_bridges, remap_bridges
+    return BridgeKernels(collect_bridges, remap_bridges)

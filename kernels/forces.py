@@ -8,6 +8,7 @@ builds the bridge potential on them.
 """
 
 from functools import lru_cache
+from typing import NamedTuple
 
 import warp as wp
 
@@ -96,7 +97,27 @@ def _list_func(features: Features):
     return list_work
 
 
-def _pair_funcs(features: Features):
+class PairFuncs(NamedTuple):
+    """The pair functions of one feature set (`@wp.func`s)."""
+
+    core_force: object
+    latched_scale: object
+    bridge_force: object
+    bridge_energy: object
+    jump_work: object
+    pay_work: object
+
+
+class Payments(NamedTuple):
+    """The kernels of a step's missed work (`payment_kernels`); all None in a dry gas."""
+
+    apply_jumps: object
+    settle_exits: object  # None for the laws with force jumps
+    rename_events: object
+    clear_count: object
+
+
+def _pair_funcs(features: Features) -> PairFuncs:
     """The pair functions of one feature set as `@wp.func` (core force, latched stiffness,
     bridge force and energy, the missed work of a step, its payment), shared by the force
     kernel and the kernels that pay missed work."""
@@ -205,7 +226,7 @@ def _pair_funcs(features: Features):
         wp.atomic_sub(paid, i, half)
         wp.atomic_add(paid, j, half)
 
-    return core_force, latched_scale, bridge_force, bridge_energy, jump_work, pay_work
+    return PairFuncs(core_force, latched_scale, bridge_force, bridge_energy, jump_work, pay_work)
 
 
 def forces_kernel(features: Features, module: str, slot_displacement, with_energy: bool):
@@ -223,7 +244,9 @@ def forces_kernel(features: Features, module: str, slot_displacement, with_energ
     MODULE = module
     HALF = features.layout == "half"
     D = DIAMETER
-    core_force, latched_scale, bridge_force, bridge_energy, jump_work, pay_work = _pair_funcs(features)
+    pair = _pair_funcs(features)
+    core_force, latched_scale, bridge_force, bridge_energy, jump_work = (
+        pair.core_force, pair.latched_scale, pair.bridge_force, pair.bridge_energy, pair.jump_work)
 
     move_slot = slot_funcs(WET)
     list_work = _list_func(features)
@@ -503,7 +526,7 @@ def idle_kernel(features: Features, module: str):
     return clear_idle
 
 
-def payment_kernels(features: Features, module: str, minimum_image):
+def payment_kernels(features: Features, module: str, minimum_image) -> Payments:
     """(`apply_jumps`, `settle_exits`, `rename_events`, `clear_count`): the kernels of a
     step's missed work, each a grid-stride loop over its list (one thread on the CPU, which
     also clears the list's count; on CUDA `clear_count` does after it).
@@ -525,7 +548,8 @@ def payment_kernels(features: Features, module: str, minimum_image):
     than the lists hold raise ``flags[EVENT_OVERFLOW]``."""
     T, V, P = kernel_types(features)
     D = DIAMETER
-    *_, jump_work, pay_work = _pair_funcs(features)
+    pair = _pair_funcs(features)
+    jump_work, pay_work = pair.jump_work, pair.pay_work
     list_work = _list_func(features)
     listed = listed_func()
     structs = buffer_structs(features.precision)
@@ -579,4 +603,4 @@ def payment_kernels(features: Features, module: str, minimum_image):
     def clear_count(count: wp.array(dtype=wp.int32)):
         count[0] = 0
 
-    return apply_jumps, settle_exits, rename_events, clear_count
+    return Payments(apply_jumps, settle_exits, rename_events, clear_count)

@@ -13,6 +13,8 @@ and step.
 The slot constants are importable without Warp (`wetmd.md.model` checks N against them).
 """
 
+from typing import NamedTuple
+
 INDEX_BITS = 26
 """Low bits of a neighbour slot: the partner's index; above them, two bits per axis say
 whether the pair's displacement takes +L (1) or -L (2) on that axis."""
@@ -21,9 +23,16 @@ MAX_PARTICLES = INDEX_MASK + 1
 """Particles an MD engine holds at most (the slot's index bits)."""
 
 
-def geometry_funcs(T, V, PERIODIC_Z: bool):
-    """(minimum_image, pack_slot, slot_displacement) as `@wp.func` for scalar `T`, vector
-    `V` and the boundaries."""
+class Geometry(NamedTuple):
+    """The geometry's `@wp.func`s of one precision and boundary."""
+
+    minimum_image: object  # (delta, L) -> the minimum-image displacement
+    pack_slot: object  # (j, delta, L) -> the neighbour slot of partner j with the pair's image
+    slot_displacement: object  # (slot, x, xi, L) -> x_j - x_i as of the last rebuild
+
+
+def geometry_funcs(T, V, PERIODIC_Z: bool) -> Geometry:
+    """The `Geometry` for scalar `T`, vector `V` and the boundaries."""
     import warp as wp
 
     @wp.func
@@ -87,4 +96,4 @@ def geometry_funcs(T, V, PERIODIC_Z: bool):
             delta[2] = shifted(delta[2], (code >> 4) & 3, length)
         return delta
 
-    return minimum_image, pack_slot, slot_displacement
+    return Geometry(minimum_image, pack_slot, slot_displacement)

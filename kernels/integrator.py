@@ -9,6 +9,7 @@ then moves every particle that no candidate pair holds, and `drift_joined` the o
 where the event-driven flight puts them, so that the step's forces are computed there."""
 
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import warp as wp
 
@@ -29,7 +30,15 @@ class WellDrift:
     bound_speeds: object
 
 
-def integrator_kernels(features: Features, module: str):
+class Integrator(NamedTuple):
+    """The integrator's kernels of one feature set."""
+
+    kick_drift: object
+    kick: object
+    well_drift: WellDrift | None
+
+
+def integrator_kernels(features: Features, module: str) -> Integrator:
     """(kick_drift, kick, well_drift) of one feature set, in Warp module `module`; with the
     well law `kick_drift` leaves the particles of the step's candidate pairs to
     `WellDrift.drift_joined`, after the events (well_drift is None for the other laws). ``w`` is the well's event buffers
@@ -127,7 +136,7 @@ def integrator_kernels(features: Features, module: str):
             wp.atomic_max(fastest, 0, largest)
 
     if not AT_DC:
-        return kick_drift, kick, None
+        return Integrator(kick_drift, kick, None)
 
     @wp.func
     def drift_one(x: wp.array(dtype=V), v: wp.array(dtype=V), f: wp.array(dtype=V), impulse: wp.array(dtype=V),
@@ -188,4 +197,4 @@ def integrator_kernels(features: Features, module: str):
             speed_bound[i] = bound
             wp.atomic_max(fastest, 0, bound)
 
-    return kick_drift, kick, WellDrift(drift_joined, clear_shifts, bound_speeds)
+    return Integrator(kick_drift, kick, WellDrift(drift_joined, clear_shifts, bound_speeds))

@@ -44,7 +44,14 @@ from .bridge_laws import has_events
 from .bridges import bridge_kernels
 from .features import Features
 from .flags import FLAG_COUNT, flag_error
-from .forces import forces_kernel, idle_kernel, listed_func, payment_kernels, slot_funcs
+from .forces import (
+    Payments,
+    forces_kernel,
+    idle_kernel,
+    listed_func,
+    payment_kernels,
+    slot_funcs,
+)
 from .geometry import geometry_funcs
 from .integrator import integrator_kernels
 from .neighbors import REBUILDS, SINCE_SORT, SORT_INTERVAL, neighbor_kernels
@@ -87,20 +94,21 @@ def build_kernels(features: Features) -> Kernels:
     one Warp module named by a digest of the features (Warp's disk cache finds it again)."""
     precision, periodic_z = features.precision, features.periodic_z
     module = "wetmd_md_" + hashlib.sha1(repr(tuple(features)).encode()).hexdigest()[:16]
-    minimum_image, pack_slot, slot_displacement = geometry_funcs(
-        scalar_type(precision), vector_type(precision), periodic_z)
-    kick_drift, kick, well_drift = integrator_kernels(features, module)
-    plan_rebuild, wrap, build_neighbors, sort_keys, invert, permute = neighbor_kernels(
-        features, module, minimum_image, pack_slot)
-    forces = forces_kernel(features, module, slot_displacement, with_energy=False)
-    forces_and_energy = forces_kernel(features, module, slot_displacement, with_energy=True)
-    collect_bridges, remap_bridges = bridge_kernels(features, module)
-    well = has_events(features)
-    well_events = well_kernels(features, module, minimum_image, slot_displacement, slot_funcs(features.wet),
-                               listed_func()) if well else None
-    clear_idle = idle_kernel(features, module)
-    apply_jumps, settle_exits, rename_events, clear_count = payment_kernels(features, module, minimum_image) \
-        if features.wet else (None, None, None, None)  # every wet law pays: at its jumps or its contacts
-    return Kernels(kick_drift, kick, plan_rebuild, wrap, build_neighbors, forces, forces_and_energy, clear_idle,
-                   sort_keys, invert, permute, collect_bridges, remap_bridges, well_drift,
-                   well_events, apply_jumps, settle_exits, rename_events, clear_count)
+    geometry = geometry_funcs(scalar_type(precision), vector_type(precision), periodic_z)
+    integrator = integrator_kernels(features, module)
+    lists = neighbor_kernels(features, module, geometry.minimum_image, geometry.pack_slot)
+    table = bridge_kernels(features, module)
+    well_events = well_kernels(features, module, geometry.minimum_image, geometry.slot_displacement,
+                               slot_funcs(features.wet), listed_func()) if has_events(features) else None
+    # every wet law pays missed work: at its jumps or its contacts
+    payments = payment_kernels(features, module, geometry.minimum_image) if features.wet else Payments(
+        None, None, None, None)
+    return Kernels(
+        kick_drift=integrator.kick_drift, kick=integrator.kick, plan_rebuild=lists.plan_rebuild, wrap=lists.wrap,
+        build_neighbors=lists.build_neighbors,
+        forces=forces_kernel(features, module, geometry.slot_displacement, with_energy=False),
+        forces_and_energy=forces_kernel(features, module, geometry.slot_displacement, with_energy=True),
+        clear_idle=idle_kernel(features, module), sort_keys=lists.sort_keys, invert=lists.invert,
+        permute=lists.permute, collect_bridges=table.collect_bridges, remap_bridges=table.remap_bridges,
+        well_drift=integrator.well_drift, well=well_events, apply_jumps=payments.apply_jumps,
+        settle_exits=payments.settle_exits, rename_events=payments.rename_events, clear_count=payments.clear_count)

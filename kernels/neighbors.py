@@ -4,6 +4,8 @@ list of particles that have neighbours, and the reorder of the particles by cell
 the inverse permutation, the permuted arrays). Launched by
 `wetmd.md.neighbors.NeighborList`."""
 
+from typing import NamedTuple
+
 import warp as wp
 
 from ..units import DIAMETER
@@ -20,9 +22,19 @@ SORT_INTERVAL = 10
 decays over many rebuilds, while a reorder costs about a rebuild."""
 
 
-def neighbor_kernels(features: Features, module: str, minimum_image, pack_slot):
-    """(plan_rebuild, wrap, build_neighbors, sort_keys, invert, permute) of one feature
-    set, in Warp module `module`."""
+class NeighborKernels(NamedTuple):
+    """The neighbour list's kernels of one feature set."""
+
+    plan_rebuild: object
+    wrap: object
+    build_neighbors: object
+    sort_keys: object
+    invert: object
+    permute: object
+
+
+def neighbor_kernels(features: Features, module: str, minimum_image, pack_slot) -> NeighborKernels:
+    """The `NeighborKernels` of one feature set, in Warp module `module`."""
     precision, PERIODIC_Z, WET = features.precision, features.periodic_z, features.wet
     T, V, P = kernel_types(features)
     PARTICLES, ROWS, BRIDGES = buffer_structs(precision)[:3]
@@ -177,4 +189,4 @@ def neighbor_kernels(features: Features, module: str, minimum_image, pack_slot):
         out.ids[k] = particles.ids[i]
         out.shift[k] = particles.shift[i]
 
-    return plan_rebuild, wrap, build_neighbors, sort_keys, invert, permute
+    return NeighborKernels(plan_rebuild, wrap, build_neighbors, sort_keys, invert, permute)

@@ -189,7 +189,7 @@ def test_device_resident_blocks_repeat_the_eager_steps_bit_for_bit(film, law, bo
     graph.advance_to(steps * graph.dt)
     for _ in range(steps):
         eager.step_once()
-    assert graph.steps_taken == eager.steps_taken == steps and graph.stepper.graph is not None and eager.stepper.graph is None
+    assert graph.steps_taken == eager.steps_taken == steps and graph.stepper.captured is not None and eager.stepper.captured is None
     a, b = graph.state(), eager.state()
     assert np.array_equal(a.positions, b.positions) and np.array_equal(a.velocities, b.velocities)
     assert np.array_equal(a.bridges, b.bridges) and a.ruptures == b.ruptures > 10

@@ -98,7 +98,7 @@ class MDEngine:
         wp = init_warp()
         from ..kernels.md import build_kernels, fill_params
 
-        self.wp, self.scene, self.graph = wp, scene, graph
+        self.wp, self.scene, self.use_graph = wp, scene, graph
         self.box = Box.of(scene)
         self.base_model = MDModel.of(scene)
         if clock is not None:
@@ -170,7 +170,7 @@ class MDEngine:
         while (target := clock.steps_base + round((t - clock.t_start) / self.dt)) > clock.steps_taken:
             tick = (clock.steps_taken // ADAPT_STEPS + 1) * ADAPT_STEPS
             stop = min(target, tick)
-            blocks = self.graph and stepper.phase_time is None
+            blocks = self.use_graph and stepper.phase_time is None
             while blocks and clock.steps_taken < min(stop, stepper.recorded_at + EAGER_STEPS):
                 self.step_once()
             # eager steps only to reach a multiple of GRAPH_STEPS (which divides ADAPT_STEPS), so

@@ -51,7 +51,7 @@ class Stepper:
         self.wp, self.kernels, self.device, self.params = wp, kernels, device, params
         self.data, self.neighbor_list, self.bridge_table = data, neighbor_list, bridge_table
         self.threads = 1 if device.is_cpu else data.n  # the grid-stride kernels' launch dimension
-        self.graph = None
+        self.captured = None
         self.recorded_at = 0  # the engine's step count at the last `record`
         self.phase_time = None  # seconds per phase while profiling
         self._phase_start = 0.0
@@ -63,7 +63,7 @@ class Stepper:
         """Record the per-step launches for the time step `dt` [tau], at the engine's step
         `steps_taken`; the graph is captured again at its next use."""
         wp, k, nl, bt, data = self.wp, self.kernels, self.neighbor_list, self.bridge_table, self.data
-        self.graph, self.recorded_at = None, steps_taken
+        self.captured, self.recorded_at = None, steps_taken
         particles, w, threads = data.particles, data.well, self.threads
 
         def record(kernel, inputs, dim=data.n):
@@ -196,7 +196,7 @@ class Stepper:
     def step_block(self) -> None:
         """GRAPH_STEPS device-resident steps: one graph launch (captured at the first call)."""
         wp = self.wp
-        if self.graph is None:
+        if self.captured is None:
             wp.capture_begin(device=self.device, force_module_load=False)
             try:
                 for _ in range(GRAPH_STEPS):
@@ -205,8 +205,8 @@ class Stepper:
                     self._force_launch.launch()
                     self._close_step()
             finally:
-                self.graph = wp.capture_end(device=self.device)
-        wp.capture_launch(self.graph)
+                self.captured = wp.capture_end(device=self.device)
+        wp.capture_launch(self.captured)
 
     def profile(self, enabled: bool = True) -> dict | None:
         """Start (or stop) timing the phases of `step_once`; returns the seconds per phase so
