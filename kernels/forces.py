@@ -261,6 +261,7 @@ def forces_kernel(features: Features, module: str, slot_displacement, with_energ
         if r < reverse.shape[1]:
             reverse[j, r] = i
         reverse_count[j] = r + 1
+
     PARTICLES, ROWS, BRIDGES, PAIRS, CONTACTS_LIST = buffer_structs(precision)
 
     @wp.func

@@ -160,12 +160,12 @@ def integrator_kernels(features: Features, module: str) -> Integrator:
         e = wp.tid()
         if e == 0:
             w.fastest[0] = T(0.0)
-        count = wp.min(w.count[0], w.pair_i.shape[0])
+        count = wp.min(w.pairs.count[0], w.pairs.i.shape[0])
         while e < count:
             for side in range(2):
-                i = w.pair_i[e]
+                i = w.pairs.i[e]
                 if side == 1:
-                    i = w.pair_j[e]
+                    i = w.pairs.j[e]
                 if wp.atomic_exch(w.label, i, -1) >= 0:
                     drift_one(x, v, f, w.impulse, w.shift, x_ref, dt, rebuild, p, i)
                     w.clock[i] = T(0.0)
@@ -179,10 +179,10 @@ def integrator_kernels(features: Features, module: str) -> Integrator:
         pairs' particles, the only ones an event moved (the force kernel's entries after the
         candidates are cleared too, at no harm)."""
         e = wp.tid()
-        count = wp.min(w.count[0], w.pair_i.shape[0])
+        count = wp.min(w.pairs.count[0], w.pairs.i.shape[0])
         while e < count:
-            w.shift[w.pair_i[e]] = V()
-            w.shift[w.pair_j[e]] = V()
+            w.shift[w.pairs.i[e]] = V()
+            w.shift[w.pairs.j[e]] = V()
             e += stride
 
     @wp.kernel(module=MODULE, enable_backward=False)

@@ -60,6 +60,7 @@ from functools import lru_cache
 import warp as wp
 
 from ..units import MASS
+from .buffers import buffer_structs
 from .features import Features
 from .flags import BRIDGE_OVERFLOW
 from .geometry import INDEX_MASK
@@ -94,17 +95,15 @@ def well_struct(precision: str):
     """The `@wp.struct` of the well's event buffers in `precision`: per list entry (a
     candidate pair) and per particle. Filled once by the engine (`wetmd.md.engine`)."""
     T, V = scalar_type(precision), vector_type(precision)
+    PAIRS = buffer_structs(precision).pairs
 
     @wp.struct
     class WellEvents:
-        pair_i: wp.array(dtype=wp.int32)    # entry: the pair's row slot (the smaller slot)
-        pair_j: wp.array(dtype=wp.int32)    # entry: its partner
+        pairs: PAIRS                        # entries: the step's pairs owed work (i the smaller slot, j
+                                            # its partner; ``de``, ``dv`` the work owed, `payment_kernels`)
         start: wp.array(dtype=V)            # entry: x_j - x_i at the drift's start [d]
         time: wp.array(dtype=T)             # entry: its next crossing this round [time into the drift]
         bridged: wp.array(dtype=wp.int32)   # entry: 1 while its bridge holds
-        de: wp.array(dtype=T)               # entry: work owed (the event list's, `payment_kernels`)
-        dv: wp.array(dtype=V)               # entry: owed . (F_j - F_i)_end, likewise
-        count: wp.array(dtype=wp.int32)     # entries listed (the event list's count)
         impulse: wp.array(dtype=V)          # particle: velocity change in the drift so far
         shift: wp.array(dtype=V)            # particle: -sum of change * event time [d]
         clock: wp.array(dtype=T)            # particle: its last event's time in the drift
@@ -116,7 +115,7 @@ def well_struct(precision: str):
         best_tie: wp.array(dtype=wp.int64)  # component root: smallest midpoint key at that time
         best_code: wp.array(dtype=wp.int64)  # component root: smallest id code at that key
         speed_bound: wp.array(dtype=T)      # particle: its half-kicked speed |v + f dt / 2m|, with a margin
-        fastest: wp.array(dtype=T)          # [0]: the largest speed bound of the drift (the kick, the closure)
+        fastest: wp.array(dtype=T)          # [0]: the largest speed bound of the drift (the closing kick's)
         far_sq: wp.array(dtype=T)           # particle: its row's largest squared bridged distance (force kernel)
         ids: wp.array(dtype=wp.int32)       # particle: its id (slot -> particle)
         bridge_count: wp.array(dtype=wp.int32)  # particle: its bridges (the force kernel's ``bridges_now``)
@@ -184,15 +183,15 @@ def well_kernels(features: Features, module: str, minimum_image, slot_displaceme
     @wp.func
     def append(w: WellEvents, i: int, j: int, dr: V):
         """Pair (i, j), x_j - x_i = dr, into the candidates; both loops to run."""
-        e = wp.atomic_add(w.count, 0, 1)
-        if e < w.pair_i.shape[0]:
-            w.pair_i[e] = i
-            w.pair_j[e] = j
+        e = wp.atomic_add(w.pairs.count, 0, 1)
+        if e < w.pairs.i.shape[0]:
+            w.pairs.i[e] = i
+            w.pairs.j[e] = j
             w.start[e] = dr
             w.time[e] = T(NEVER)
             w.bridged[e] = 1
-            w.de[e] = T(0.0)
-            w.dv[e] = V()
+            w.pairs.de[e] = T(0.0)
+            w.pairs.dv[e] = V()
         wp.atomic_add(w.tally, CANDIDATES, wp.int64(1))
         join(w, i)
         join(w, j)
@@ -237,11 +236,11 @@ def well_kernels(features: Features, module: str, minimum_image, slot_displaceme
         label; ``loops[changed]`` if a label fell. At its fixed point each component carries
         one label, a member whose label is itself."""
         e = wp.tid()
-        count = listed(w.count, w.pair_i.shape[0], flags, e)
+        count = listed(w.pairs.count, w.pairs.i.shape[0], flags, e)
         label = w.label
         while e < count:
-            i = w.pair_i[e]
-            j = w.pair_j[e]
+            i = w.pairs.i[e]
+            j = w.pairs.j[e]
             a = label[i]
             b = label[j]
             la = label[a]
@@ -267,12 +266,12 @@ def well_kernels(features: Features, module: str, minimum_image, slot_displaceme
             w.loops[RAISED] = 0
             w.tally[PASSES] = w.tally[PASSES] + wp.int64(1)
             w.epoch[0] = w.epoch[0] + wp.int64(1)
-        count = listed(w.count, w.pair_i.shape[0], flags, e)
+        count = listed(w.pairs.count, w.pairs.i.shape[0], flags, e)
         bound_now = w.bound_now
         bound_prev = w.bound_prev
         while e < count:
-            i = w.pair_i[e]
-            j = w.pair_j[e]
+            i = w.pairs.i[e]
+            j = w.pairs.j[e]
             w.energy[w.label[i]] = T(0.0)
             bound_prev[i] = bound_now[i]
             bound_prev[j] = bound_now[j]
@@ -283,14 +282,14 @@ def well_kernels(features: Features, module: str, minimum_image, slot_displaceme
         """Each component's sum of its members' squared speed bounds, each member counted once
         (by the entry that marks it first in this pass: the same sum to rounding)."""
         e = wp.tid()
-        count = listed(w.count, w.pair_i.shape[0], flags, e)
+        count = listed(w.pairs.count, w.pairs.i.shape[0], flags, e)
         speed_bound = w.speed_bound
         epoch = w.epoch[0]
         while e < count:
             for side in range(2):
-                i = w.pair_i[e]
+                i = w.pairs.i[e]
                 if side == 1:
-                    i = w.pair_j[e]
+                    i = w.pairs.j[e]
                 if wp.atomic_max(w.counted, i, epoch) < epoch:
                     wp.atomic_add(w.energy, w.label[i], speed_bound[i] * speed_bound[i])
             e += stride
@@ -298,25 +297,30 @@ def well_kernels(features: Features, module: str, minimum_image, slot_displaceme
     @wp.kernel(module=module, enable_backward=False)
     def raise_bounds(w: WellEvents, flags: wp.array(dtype=wp.int32), stride: int):
         """Each member's speed bound: the root of its component's energy (never lowered);
-        ``fastest`` raised with them, ``loops[RAISED]`` if one rose above its member's speed
-        bound and its former closure bound for a member with another bridge (else no pair
-        can join and `list_more` has nothing to do)."""
+        ``loops[RAISED]`` if one rose above its member's speed bound and its former closure
+        bound for a member with another bridge (else no pair can join and `list_more` has
+        nothing to do)."""
         e = wp.tid()
-        count = listed(w.count, w.pair_i.shape[0], flags, e)
+        count = listed(w.pairs.count, w.pairs.i.shape[0], flags, e)
         bound_now = w.bound_now
         speed_bound = w.speed_bound
         while e < count:
-            bound = wp.sqrt(w.energy[w.label[w.pair_i[e]]])
+            bound = wp.sqrt(w.energy[w.label[w.pairs.i[e]]])
             for side in range(2):
-                i = w.pair_i[e]
+                i = w.pairs.i[e]
                 if side == 1:
-                    i = w.pair_j[e]
+                    i = w.pairs.j[e]
                 if bound > bound_now[i]:
                     if bound > speed_bound[i] and w.bridge_count[i] > 1:
                         w.loops[RAISED] = 1
                     bound_now[i] = bound
-            wp.atomic_max(w.fastest, 0, bound)
             e += stride
+
+    @wp.func
+    def closure_bounds(w: WellEvents, i: int):
+        """Particle i's bound in the drift now and as of the previous closure pass: the larger
+        of its speed bound and its closure bound (0 until raised: `drift_joined` clears it)."""
+        return wp.max(w.speed_bound[i], w.bound_now[i]), wp.max(w.speed_bound[i], w.bound_prev[i])
 
     @wp.func
     def consider(i: int, j: int, x: wp.array(dtype=V), w: WellEvents, dt: T, p: P):
@@ -324,13 +328,10 @@ def well_kernels(features: Features, module: str, minimum_image, slot_displaceme
         candidates if the raised bounds let it reach d_c and the previous ones did not (each
         pair joins once: the bounds only grow); left to j where j rose too and is the smaller
         (each pair looked at once)."""
-        speed_bound = w.speed_bound
-        now_j = wp.max(speed_bound[j], w.bound_now[j])
-        prev_j = wp.max(speed_bound[j], w.bound_prev[j])
+        now_j, prev_j = closure_bounds(w, j)
         if now_j > prev_j and j < i:
             return
-        now_i = wp.max(speed_bound[i], w.bound_now[i])
-        prev_i = wp.max(speed_bound[i], w.bound_prev[i])
+        now_i, prev_i = closure_bounds(w, i)
         a = wp.min(i, j)
         b = wp.max(i, j)
         dr = minimum_image(x[b] - x[a], p.length)
@@ -346,21 +347,20 @@ def well_kernels(features: Features, module: str, minimum_image, slot_displaceme
         not, found from the candidates' members whose bound rose (each walked once per pass,
         `consider`): a new candidate has such a member. A member's bridged partners are the
         bridged slots of its row and, with the half list, its ``reverse`` partners (the rows
-        that hold it). A particle's bound is the larger of its speed bound and its closure
-        bound (0 until raised: `drift_joined` clears it)."""
+        that hold it); a particle's bounds are its `closure_bounds`."""
         e = wp.tid()
         if w.loops[RAISED] == 0:
             return
-        count = listed(w.count, w.pair_i.shape[0], flags, e)
+        count = listed(w.pairs.count, w.pairs.i.shape[0], flags, e)
         epoch = w.epoch[0]
         capacity = w.reverse.shape[1]
         while e < count:
             for side in range(2):
-                i = w.pair_i[e]
+                i = w.pairs.i[e]
                 if side == 1:
-                    i = w.pair_j[e]
-                raised = wp.max(w.speed_bound[i], w.bound_now[i]) > wp.max(w.speed_bound[i], w.bound_prev[i])
-                if raised and w.bridge_count[i] > 1 and wp.atomic_max(w.visited, i, epoch) < epoch:
+                    i = w.pairs.j[e]
+                now_i, prev_i = closure_bounds(w, i)
+                if now_i > prev_i and w.bridge_count[i] > 1 and wp.atomic_max(w.visited, i, epoch) < epoch:
                     for n in range(bridged_slots[i]):
                         consider(i, neighbors[i, n] & INDEX_MASK, x, w, dt, p)
                     if wp.static(HALF):
@@ -441,10 +441,10 @@ def well_kernels(features: Features, module: str, minimum_image, slot_displaceme
         if e == 0:
             w.loops[PENDING] = 0
             w.tally[ROUNDS] = w.tally[ROUNDS] + wp.int64(1)
-        count = listed(w.count, w.pair_i.shape[0], flags, e)
+        count = listed(w.pairs.count, w.pairs.i.shape[0], flags, e)
         label = w.label
         while e < count:
-            r = root(label, w.pair_i[e])
+            r = root(label, w.pairs.i[e])
             w.best_time[r] = T(NEVER)
             w.best_tie[r] = wp.int64(1) << wp.int64(NO_KEY_BITS)
             w.best_code[r] = wp.int64(1) << wp.int64(NO_KEY_BITS)
@@ -455,7 +455,7 @@ def well_kernels(features: Features, module: str, minimum_image, slot_displaceme
                        dt: T, p: P, stride: int):
         """Each bridged candidate's next crossing (`crossing`); each component's earliest."""
         e = wp.tid()
-        count = listed(w.count, w.pair_i.shape[0], flags, e)
+        count = listed(w.pairs.count, w.pairs.i.shape[0], flags, e)
         dc = p.rupture_distance
         impulse = w.impulse
         shift = w.shift
@@ -463,8 +463,8 @@ def well_kernels(features: Features, module: str, minimum_image, slot_displaceme
         while e < count:
             s = T(NEVER)
             if w.bridged[e] == 1:
-                i = w.pair_i[e]
-                j = w.pair_j[e]
+                i = w.pairs.i[e]
+                j = w.pairs.j[e]
                 vrel = relative_velocity(v, f, impulse, i, j, dt)
                 t0 = wp.max(clock[i], clock[j])
                 start = w.start[e] + (shift[j] - shift[i]) + vrel * t0
@@ -481,14 +481,14 @@ def well_kernels(features: Features, module: str, minimum_image, slot_displaceme
         e = wp.tid()
         if e == 0 and w.loops[PENDING] == 0:
             w.tally[EMPTY_ROUNDS] = w.tally[EMPTY_ROUNDS] + wp.int64(1)
-        count = listed(w.count, w.pair_i.shape[0], flags, e)
+        count = listed(w.pairs.count, w.pairs.i.shape[0], flags, e)
         while e < count:
             s = w.time[e]
             if s <= T(NEVER * 0.5):
-                i = w.pair_i[e]
+                i = w.pairs.i[e]
                 r = root(w.label, i)
                 if s == w.best_time[r]:
-                    wp.atomic_min(w.best_tie, r, tie_key(x[i], x[w.pair_j[e]], w.start[e], p.length))
+                    wp.atomic_min(w.best_tie, r, tie_key(x[i], x[w.pairs.j[e]], w.start[e], p.length))
             e += stride
 
     @wp.func
@@ -508,11 +508,11 @@ def well_kernels(features: Features, module: str, minimum_image, slot_displaceme
     def break_codes(x: wp.array(dtype=V), w: WellEvents, flags: wp.array(dtype=wp.int32), p: P, stride: int):
         """Among those: the smallest id code (unique per pair)."""
         e = wp.tid()
-        count = listed(w.count, w.pair_i.shape[0], flags, e)
+        count = listed(w.pairs.count, w.pairs.i.shape[0], flags, e)
         while e < count:
-            if at_best_tie(x, w.pair_i, w.pair_j, w.start, w.time, w.label, w.best_time, w.best_tie, e, p.length):
-                i = w.pair_i[e]
-                j = w.pair_j[e]
+            if at_best_tie(x, w.pairs.i, w.pairs.j, w.start, w.time, w.label, w.best_time, w.best_tie, e, p.length):
+                i = w.pairs.i[e]
+                j = w.pairs.j[e]
                 wp.atomic_min(w.best_code, root(w.label, i), id_code(w.ids[i], w.ids[j]))
             e += stride
 
@@ -539,11 +539,11 @@ def well_kernels(features: Features, module: str, minimum_image, slot_displaceme
         times s to its ``shift``, s to both clocks, and the work owed where a core force acts
         to the entry (`wetmd.kernels.well_events`)."""
         e = wp.tid()
-        count = listed(w.count, w.pair_i.shape[0], flags, e)
+        count = listed(w.pairs.count, w.pairs.i.shape[0], flags, e)
         while e < count:
-            i = w.pair_i[e]
-            j = w.pair_j[e]
-            if at_best_tie(x, w.pair_i, w.pair_j, w.start, w.time, w.label, w.best_time, w.best_tie, e, p.length):
+            i = w.pairs.i[e]
+            j = w.pairs.j[e]
+            if at_best_tie(x, w.pairs.i, w.pairs.j, w.start, w.time, w.label, w.best_time, w.best_tie, e, p.length):
                 if id_code(w.ids[i], w.ids[j]) == w.best_code[root(w.label, i)]:
                     s = w.time[e]
                     vrel = relative_velocity(v, f, w.impulse, i, j, dt)
@@ -566,8 +566,8 @@ def well_kernels(features: Features, module: str, minimum_image, slot_displaceme
                     # forces with the kicked ones: against the trapezoid over the path flown (forces
                     # linear along it) the step gains half . [(F_j - F_i)_end - (F_j - F_i)_now] s / 2,
                     # owed back (nonzero only where a core force acts on i or j)
-                    w.de[e] = w.de[e] + wp.dot(half, f[j] - f[i]) * s * T(0.5)
-                    w.dv[e] = w.dv[e] + half * (T(-0.5) * s)
+                    w.pairs.de[e] = w.pairs.de[e] + wp.dot(half, f[j] - f[i]) * s * T(0.5)
+                    w.pairs.dv[e] = w.pairs.dv[e] + half * (T(-0.5) * s)
                     if broke:
                         w.bridged[e] = 0
                         ruptures[i] = ruptures[i] + wp.int64(1)

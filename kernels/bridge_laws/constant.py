@@ -1,7 +1,7 @@
 """The constant law: f = 1, a constant force dE / (r_r - r_f) from formation to rupture."""
 
 from ...units import DIAMETER
-from .films import formation_inside
+from .films import distances_below_rupture
 
 NAME = "constant"
 SUMMARY = "f = 1: a constant force dE / (r_r - r_f)"
@@ -10,6 +10,7 @@ FLAT = False
 JUMPS = True
 KIND = "force"
 CONSTANTS = ()
+distances = distances_below_rupture
 DEFAULT_SHELL_WIDTH = {"thin": 0.02, "thick": 0.02}
 """w [d] without md.shell_width, at most (d_c - d) / 2: the thick film's pull starts at d_c - w."""
 STEPS_PER_CONTACT = 30
@@ -33,12 +34,6 @@ def steep_length(rupture_distance: float, formation_distance: float, shell_width
     """The shortest length over which the law's force changes [d]: the length it pulls
     over, r_r - r_f (0.005 in the thick film at d_c = 1.01)."""
     return rupture_distance - formation_distance
-
-
-def distances(film: str, rupture_distance: float, shell_width: float, md: dict) -> tuple[float, float, float]:
-    """(formation, rupture distance, shell width) [d] for `film` at the scene's d_c: the
-    attraction below d_c, the thick film's bridge formed at d_c - w."""
-    return formation_inside(film, rupture_distance, shell_width), rupture_distance, shell_width
 
 
 def launch_constants(rupture_distance: float, contact_angle: float) -> dict[str, float]:

@@ -23,7 +23,7 @@ pull a bridge formed at contact apart: the event-driven square well of the same 
 import math
 
 from ...units import DIAMETER
-from .films import formation_inside
+from .films import distances_below_rupture
 
 NAME = "rabinovich"
 SUMMARY = ("f = 1 - D / (D^2 + a^2)^(1/2), D = r - d, a^2 = 2 V / (pi R): Rabinovich et al.'s force, "
@@ -34,6 +34,7 @@ JUMPS = True
 KIND = "force"
 CONSTANTS = ("length",)
 """a [d], ``p.law.length`` at launch."""
+distances = distances_below_rupture
 DEFAULT_SHELL_WIDTH = {"thin": 0.02, "thick": 0.02}
 """w [d] without md.shell_width, at most (d_c - d) / 2: the thick film's pull starts at d_c - w."""
 STEPS_PER_CONTACT = 120
@@ -73,12 +74,6 @@ def steep_length(rupture_distance: float, formation_distance: float, shell_width
                  contact_angle: float) -> float | None:
     """The shortest length over which the law's force changes [d]: a = (2 V / (pi R))^(1/2)."""
     return length(rupture_distance, contact_angle)
-
-
-def distances(film: str, rupture_distance: float, shell_width: float, md: dict) -> tuple[float, float, float]:
-    """(formation, rupture distance, shell width) [d] for `film` at the scene's d_c: the
-    attraction below d_c, the thick film's bridge formed at d_c - w."""
-    return formation_inside(film, rupture_distance, shell_width), rupture_distance, shell_width
 
 
 def launch_constants(rupture_distance: float, contact_angle: float) -> dict[str, float]:

@@ -9,7 +9,7 @@ contact angle).
 import math
 
 from ...units import DIAMETER
-from .films import formation_inside
+from .films import distances_below_rupture
 
 NAME = "willett"
 SUMMARY = "f = 1 / (1 + 1.05 S + 2.5 S^2), S = (r - d) / lambda: Willett's shape, V^(1/3) = d_c - d"
@@ -19,6 +19,7 @@ JUMPS = True
 KIND = "force"
 CONSTANTS = ("length", "scale")
 """lambda [d] and 2 lambda / q, ``p.law.length`` and ``p.law.scale`` at launch."""
+distances = distances_below_rupture
 DEFAULT_SHELL_WIDTH = {"thin": 0.02, "thick": 0.02}
 """w [d] without md.shell_width, at most (d_c - d) / 2: the thick film's pull starts at d_c - w."""
 STEPS_PER_CONTACT = 120
@@ -55,12 +56,6 @@ def steep_length(rupture_distance: float, formation_distance: float, shell_width
                  contact_angle: float) -> float | None:
     """The shortest length over which the law's force changes [d]: lambda."""
     return length(rupture_distance)
-
-
-def distances(film: str, rupture_distance: float, shell_width: float, md: dict) -> tuple[float, float, float]:
-    """(formation, rupture distance, shell width) [d] for `film` at the scene's d_c: the
-    attraction below d_c, the thick film's bridge formed at d_c - w."""
-    return formation_inside(film, rupture_distance, shell_width), rupture_distance, shell_width
 
 
 def launch_constants(rupture_distance: float, contact_angle: float) -> dict[str, float]:

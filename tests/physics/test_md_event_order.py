@@ -161,10 +161,10 @@ class PermutedListing:
         for launch in self.listing:
             launch.launch()
         w = self.engine.data.well
-        count = int(w.count.numpy()[0])
+        count = int(w.pairs.count.numpy()[0])
         self.largest = max(self.largest, count)
         order = self.rng.permutation(count)
-        for array in (w.pair_i, w.pair_j, w.start):
+        for array in (w.pairs.i, w.pairs.j, w.start):
             values = array.numpy()
             values[:count] = values[:count][order]
             array.assign(values)

@@ -114,11 +114,12 @@ class MDEngine:
                             dissipated_before=state.dissipated - state.ruptures * scene.rupture_energy,
                             wall_time=0.0)
         self._clock = clock  # its level, rebuilds and ruptures are read live by `clock`
-        self.data = MDState(wp, self.model, self.kernels, self.device, self.box, state)
-        self.bridge_table = BridgeTable(wp, self.kernels, self.device, self.params, self.n, self.model.max_bridges,
-                                        self.model.wet, self.model.half_list, self.model.precision)
+        self.bridge_table = BridgeTable(wp, self.kernels, self.device, self.params, state.n_particles,
+                                        self.model.max_bridges, self.model.wet, self.model.half_list,
+                                        self.model.precision)
         self.bridge_table.load(state.bridges, latches)
-        self.data.well.bridge_count = self.bridge_table.slots.bridges_now  # read by the well's closure
+        self.data = MDState(wp, self.model, self.kernels, self.device, self.box, state,
+                            self.bridge_table.slots.bridges_now)
         self.neighbor_list = NeighborList(wp, self.kernels, self.model, self.device, self.params,
                                           self.data.particles, self.bridge_table, self.data.flags)
         self.stepper = Stepper(wp, self.kernels, self.device, self.params, self.data, self.neighbor_list,
