@@ -44,11 +44,11 @@ def main(particles: int = 500, out: str = "example", t_end: float = 1.0) -> dict
     print(f"velocities scaled by {factor:.5f} at the handoff for the MD's potential energy")
     run_to_file(later, "md", folder / "md.h5md", state=handoff, overwrite=True)
 
-    result = analyze_run(folder / "ed.h5md")
-    print(f"t0 fitted {result['t0_fit']:.1f} against {result['t0_theory']:.1f} from theory; "
-          f"mean cluster mass per snapshot {result['cluster_mass_mean']}")
+    result = analyze_run(folder / "ed.h5md")  # a RunSummary: its fits and series as attributes
+    print(f"t0 fitted {result.cooling.t0:.1f} against {result.t0_theory:.1f} from theory; "
+          f"mean cluster mass per snapshot {result.series.cluster_mass_mean}")
     write_report([folder / "ed.h5md", folder / "md.h5md"], folder / "analysis")  # figures + summary.md
-    return {**result, "handoff_factor": factor, "handoff_kinetic_energy": middle.kinetic_energy()}
+    return {"summary": result, "handoff_factor": factor, "handoff_kinetic_energy": middle.kinetic_energy()}
 
 
 if __name__ == "__main__":

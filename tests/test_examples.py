@@ -30,7 +30,7 @@ def test_python_example_runs(tmp_path, monkeypatch, capsys):
     monkeypatch.setattr(sys, "argv", ["scene_to_analysis.py"])
     module = runpy.run_path(str(EXAMPLES / "scene_to_analysis.py"))  # not as __main__: defines main only
     result = module["main"](particles=150, out=str(tmp_path / "example"), t_end=0.05)
-    assert result["n_particles"] == 150
+    assert result["summary"].n_particles == 150
     assert (tmp_path / "example" / "analysis" / "summary.md").exists()
     with RunFile(tmp_path / "example" / "md.h5md") as run:
         assert run.metadata["status"] == "complete"

@@ -197,21 +197,21 @@ def command_scene(args) -> int:
 
 
 def command_analyze(args) -> int:
-    from .analysis.run import SUMMARY_KEYS, describe_value, status_note, write_report
+    from .analysis.run import SUMMARY_KEYS, write_report
 
     out = Path(args.out or (Path(args.runs[0]).with_suffix("").as_posix() + "-analysis"))
     if out.exists() and not out.is_dir():
         raise ValueError(f"--out {str(out)!r} is a file; the analysis needs a folder: name another --out")
     if (out / "summary.json").exists() and not args.force:
         raise FileExistsError(f"{str(out)!r} already holds an analysis; pass --force to overwrite it")
-    summary = write_report(args.runs, out, starts=args.starts)
+    runs = write_report(args.runs, out, starts=args.starts)
     print(f"wetmd: analysis of {len(args.runs)} run(s) written to {out}/summary.md")
-    for run in summary["runs"]:
-        values = ", ".join(f"{k} = {describe_value(run, k)}" for k in SUMMARY_KEYS)
-        print(f"  {Path(run['file']).name}: {values}")
-        note = status_note(run)
+    for run in runs:
+        values = ", ".join(f"{k} = {run.describe(k)}" for k in SUMMARY_KEYS)
+        print(f"  {run.name}: {values}")
+        note = run.status_note()
         if note:
-            print(f"wetmd: warning: {Path(run['file']).name}: {note}", file=sys.stderr)
+            print(f"wetmd: warning: {run.name}: {note}", file=sys.stderr)
     return 0
 
 

@@ -193,9 +193,9 @@ def _figures(out, times, t0, t_init, temps, data, clusters, window, differences)
     for e in ENGINE_ORDER:
         for k, summary in enumerate(clusters[e]):
             label = e if k == 0 else None
-            st = np.asarray(summary["snapshot_time"]) / t0
-            axes[0].semilogy(st, summary["cluster_mass_mean"], "o-", color=colours[e], ms=3, label=label)
-            axes[1].plot(st, summary["largest_cluster_fraction"], "o-", color=colours[e], ms=3, label=label)
+            st = summary.snapshot_time / t0
+            axes[0].semilogy(st, summary.series.cluster_mass_mean, "o-", color=colours[e], ms=3, label=label)
+            axes[1].plot(st, summary.series.largest_cluster_fraction, "o-", color=colours[e], ms=3, label=label)
     from matplotlib.ticker import FuncFormatter, NullFormatter
 
     axes[0].set_ylabel(r"mean cluster mass $\bar m$")

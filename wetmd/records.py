@@ -4,6 +4,7 @@ type (h5py returns numpy scalars)."""
 
 from __future__ import annotations
 
+import math
 from dataclasses import asdict, fields
 from typing import ClassVar
 
@@ -15,6 +16,11 @@ def json_value(value):
     if hasattr(value, "tolist"):
         return value.tolist()
     raise TypeError(f"{type(value).__name__} is not JSON serialisable")
+
+
+def finite_or_none(value):
+    """A number for a JSON record: None where it is None, NaN or infinite."""
+    return None if value is None or (isinstance(value, float) and not math.isfinite(value)) else value
 
 
 def to_flat(record, prefix: str = "") -> dict:

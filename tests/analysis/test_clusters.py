@@ -320,16 +320,16 @@ def test_fractal_trend_fits_each_half_t0_window_on_its_own(rng):
     """Clusters with r_g = m^(1/2) for t < 1.5 t0 and m^(1/3) after: the windows of 0.5 t0
     give D_f = 2, 3 and 3, each from its own snapshots, the last ending at the last snapshot,
     not past it; a window of a few clusters gives None."""
-    from wetmd.analysis.run import _fractal_trend
+    from wetmd.analysis.clusters import PooledFractal
 
     t0 = 100.0
     times = [100.0, 125.0, 150.0, 175.0, 200.0, 225.0]
     masses = [rng.integers(10, 2000, 300).astype(float) for _ in times]
     radii = [m ** (0.5 if t < 150.0 else 1 / 3) for m, t in zip(masses, times)]
-    trend = _fractal_trend(masses, radii, times, t0)
+    trend = PooledFractal(t0).compute(masses, radii, times).trend
     assert [w[:2] for w in trend] == [[100.0, 150.0], [150.0, 200.0], [200.0, 225.0]]
     assert [w[2] for w in trend] == pytest.approx([2.0, 3.0, 3.0], abs=1e-9)
-    few = _fractal_trend([np.array([10.0, 20.0])], [np.array([3.0, 4.0])], [100.0], t0)
+    few = PooledFractal(t0).compute([np.array([10.0, 20.0])], [np.array([3.0, 4.0])], [100.0]).trend
     assert few == [[100.0, 100.0, None]]
 
 
@@ -337,13 +337,13 @@ def test_fractal_trend_joins_a_lone_end_snapshot_to_the_window_before(rng):
     """Snapshots every 0.1 t0 from t0 to 2 t0, D_f = 2 before 1.5 t0 and 3 after: the last
     snapshot, on the edge of a third window, joins the second (a window of one end
     snapshot with few clusters gave D_f = 4.7 beside 2.0 in a run of the structure study)."""
-    from wetmd.analysis.run import _fractal_trend
+    from wetmd.analysis.clusters import PooledFractal
 
     t0 = 100.0
     times = [100.0 + 10.0 * k for k in range(11)]
     masses = [rng.integers(10, 2000, 300).astype(float) for _ in times]
     radii = [m ** (0.5 if t < 150.0 else 1 / 3) for m, t in zip(masses, times)]
-    trend = _fractal_trend(masses, radii, times, t0)
+    trend = PooledFractal(t0).compute(masses, radii, times).trend
     assert [w[:2] for w in trend] == [[100.0, 150.0], [150.0, 200.0]]
     assert [w[2] for w in trend] == pytest.approx([2.0, 3.0], abs=1e-9)
 

@@ -191,15 +191,17 @@ def test_a_failed_run_is_named_and_its_samples_from_the_failure_on_left_out(tmp_
 @pytest.mark.slow
 def test_a_complete_run_has_no_status_note_and_a_single_snapshot_value_says_so(run_file, tmp_path, capsys):
     """The run ends at t0: its D_f from r_g(m) rests on the last snapshot alone, and says so."""
-    from wetmd.analysis.run import analyze_run, describe_value, status_note
+    from dataclasses import replace
+
+    from wetmd.analysis.run import analyze_run
 
     run = analyze_run(run_file, starts=2)
-    assert run["status"] == "complete" and status_note(run) is None
-    assert run["fractal_snapshots"] == 1  # the snapshot at t0 itself
-    run["fractal_dimension_rg"], run["fractal_dimension_rg_ci"] = 2.1, [1.8, 2.5]
-    assert describe_value(run, "fractal_dimension_rg") == "2.1 [1.8, 2.5] (from 1 snapshot in t0 <= t < t_p)"
-    run["fractal_snapshots"] = 0
-    assert "(from the last snapshot alone, before t0: no snapshot" in describe_value(run, "fractal_dimension_rg")
+    assert run.status == "complete" and run.status_note() is None
+    assert run.fractal.snapshots == 1  # the snapshot at t0 itself
+    run.fractal.fit, run.fractal.interval = replace(run.fractal.fit, d_f=2.1), (1.8, 2.5)
+    assert run.describe("fractal_dimension_rg") == "2.1 [1.8, 2.5] (from 1 snapshot in t0 <= t < t_p)"
+    run.fractal.snapshots = 0
+    assert "(from the last snapshot alone, before t0: no snapshot" in run.describe("fractal_dimension_rg")
 
 
 def test_an_empty_panel_has_no_ticks_and_says_why_and_a_skipped_figure_is_listed(tmp_path):
@@ -229,4 +231,4 @@ def test_a_snapshot_half_a_step_before_t0_counts_as_the_snapshot_at_t0(run_file,
     with h5py.File(early, "r+") as f:
         times = f["particles/all/position/time"]
         times[-1] = times[-1] * (1 - 1e-6)
-    assert analyze_run(early, starts=2)["fractal_snapshots"] == analyze_run(run_file, starts=2)["fractal_snapshots"] == 1
+    assert analyze_run(early, starts=2).fractal.snapshots == analyze_run(run_file, starts=2).fractal.snapshots == 1

@@ -82,9 +82,9 @@ def percolation_times(path) -> list:
     from wetmd.analysis.run import analyze_run
 
     summary = analyze_run(path)
-    t0 = summary["t0_theory"]
-    return [summary[key] / t0 if summary[key] is not None else None for key in ("percolation_time",
-                                                                                "reach_across_time")]
+    t0 = summary.t0_theory
+    return [time / t0 if time is not None else None for time in (summary.percolation_time,
+                                                                 summary.reach_across_time)]
 
 
 def earlier_fraction(times: list, x) -> float:

@@ -311,21 +311,22 @@ def cross_check(entries: list[dict]) -> list[str]:
                 "(make the first two with `python validation/clustered/reference_gas.py`, then rerun this "
                 "script).", ""]
     runs = {engine: [analyze_run(p) for p in pair] for engine, pair in paths.items()}
-    t0 = runs["ed"][0]["t0_theory"]
+    t0 = runs["ed"][0].t0_theory
     end = T_END[0.0195]
     lines = ["## Event-driven cross-check: the reference gas, N = 4000, phi = 1.95 %, thin film, periodic, seed 1", "",
              f"Both engines from the same initial state to 3 t0 (the MD with the settings above), "
              f"each continued from its own last snapshot to {end:g} t0. Per snapshot, event-driven / MD:", "",
              "| t / t0 | " + " | ".join(CROSS_CHECK_KEYS) + " |", "|" + " --- |" * (len(CROSS_CHECK_KEYS) + 1)]
-    rows = [(0, k) for k in range(len(runs["ed"][0]["snapshot_time"]))]
-    rows += [(1, k) for k in range(CROSS_CHECK_EVERY, len(runs["ed"][1]["snapshot_time"]), CROSS_CHECK_EVERY)]
+    rows = [(0, k) for k in range(len(runs["ed"][0].snapshot_time))]
+    rows += [(1, k) for k in range(CROSS_CHECK_EVERY, len(runs["ed"][1].snapshot_time), CROSS_CHECK_EVERY)]
     for part, k in rows:
-        cells = [f"{runs['ed'][part][key][k]:.4g} / {runs['md'][part][key][k]:.4g}" for key in CROSS_CHECK_KEYS]
-        lines.append(f"| {runs['ed'][part]['snapshot_time'][k] / t0:.2f} | " + " | ".join(cells) + " |")
+        ed, md = runs["ed"][part].series, runs["md"][part].series
+        cells = [f"{getattr(ed, key)[k]:.4g} / {getattr(md, key)[k]:.4g}" for key in CROSS_CHECK_KEYS]
+        lines.append(f"| {runs['ed'][part].snapshot_time[k] / t0:.2f} | " + " | ".join(cells) + " |")
     lines += ["", "| engine | percolation time / t0 (wrap-around) | reach-across time / t0 |", "| --- | --- | --- |"]
     for engine, (base, late) in runs.items():
-        times = [next((s[key] for s in (base, late) if s[key] is not None), None)
-                 for key in ("percolation_time", "reach_across_time")]
+        times = [next((t for t in (base.percolation_time, late.percolation_time) if t is not None), None),
+                 next((t for t in (base.reach_across_time, late.reach_across_time) if t is not None), None)]
         cells = [f"{t / t0:.2f}" if t is not None else f"none by {end:g}" for t in times]
         lines.append(f"| {'event-driven' if engine == 'ed' else 'MD'} | {cells[0]} | {cells[1]} |")
     seeds = [e for e in entries if e["volume_fraction"] == 0.0195 and e["film"] == "thin"

@@ -89,12 +89,12 @@ def run_one(job, engine: str = "md"):
     n, phi, film, seed, boundaries = job
     path = run_path(engine, n, phi, film, seed, boundaries)
     _, wall = study.ensure(scene_of(n, phi, film, seed, boundaries), engine, path, label="structure")
-    summary = analyze_run(path)
+    summary = analyze_run(path).to_json()  # the study's row: the summary.json record, with its own keys
     summary["wall_s"] = wall
     summary["continued_to_over_t0"] = None
     if summary["percolation_time"] is None and phi in LATE_END and engine == "md":
         late = continued(path, T_END[phi], LATE_END[phi])
-        later = analyze_run(late)
+        later = analyze_run(late).to_json()
         summary["continuation_wall_s"] = study.wall_time(late)
         summary["continued_to_over_t0"] = LATE_END[phi]
         for key in ("percolation_time", "reach_across_time"):
@@ -153,10 +153,11 @@ def continued_coordination(job) -> dict:
 
     path, start, end = job
     summary = analyze_run(continued(Path(path), start, end))
-    keys = ("coordination_final", "coordination_final_time", "coordination_final_reached_threshold")
-    return {key: summary.get(key) for key in keys} | {
-        "continued_to_over_t0": end, "continued_snapshot_time": summary["snapshot_time"],
-        "continued_coordination_mean": summary["coordination_mean"]}
+    coordination = summary.coordination
+    return {"coordination_final": coordination.mean, "coordination_final_time": coordination.time,
+            "coordination_final_reached_threshold": coordination.reached_threshold,
+            "continued_to_over_t0": end, "continued_snapshot_time": summary.snapshot_time.tolist(),
+            "continued_coordination_mean": summary.series.coordination_mean}
 
 
 def nan(value) -> float:

@@ -205,6 +205,11 @@ class FractalFit:
     window: tuple[float, float]
     bins: int
 
+    @property
+    def fitted(self) -> bool:
+        """Whether D_f was fitted (NaN where not)."""
+        return math.isfinite(self.d_f)
+
 
 def fractal_fit(masses, radii, min_mass: int = FRACTAL_MIN_MASS, bins_per_decade: int = BINS_PER_DECADE,
                 min_per_bin: int = MIN_PER_BIN) -> FractalFit:
@@ -258,3 +263,66 @@ def fractal_dimension_interval(masses, radii, groups=None, resamples: int = 400,
         return float("nan"), float("nan")
     low, high = np.quantile(draws, [(1 - level) / 2, (1 + level) / 2])
     return float(low), float(high)
+
+
+TREND_WINDOW = 0.5
+"""[t0]: the width of the windows of `PooledFractal.trend`."""
+
+
+class PooledFractal:
+    """D_f from r_g(m) over the clusters of several snapshots (percolating ones left out
+    by the caller); call `compute`, then read.
+
+    Args:
+        t0: t0 of the early law [time], the unit of the trend's windows (NaN: no trend).
+        seed: of the bootstrap interval.
+
+    Results: `fit` (`fractal_fit` of the pooled clusters) and its 95 % bootstrap
+    `interval` over snapshots, then clusters (`fractal_dimension_interval`; NaNs where
+    not fitted); `masses` and `radii` [d] pooled; `snapshots`, how many snapshots of the
+    regime they come from (0: a fallback snapshot alone), and `time_window`, their first
+    and last time [time] (None with none); `trend`, D_f in successive windows of
+    TREND_WINDOW t0 as [[t_from, t_to, D_f], ...] [time], D_f None where a window has too
+    few clusters.
+    """
+
+    def __init__(self, t0: float, seed: int = 0):
+        self.t0, self.seed = t0, seed
+
+    def compute(self, masses: list, radii: list, times: list, fallback: tuple | None = None) -> "PooledFractal":
+        """`masses[k]`, `radii[k]` of the clusters of the snapshot at `times[k]`; with no
+        snapshot, the clusters of `fallback` (masses, radii), if given, alone."""
+        self.snapshots = len(times)
+        self.time_window = (min(times), max(times)) if times else None
+        self.trend = self._trend(masses, radii, times)
+        groups = [np.full(len(m), k) for k, m in enumerate(masses)]
+        if not times and fallback is not None:
+            masses, radii, groups = [fallback[0]], [fallback[1]], [np.zeros(len(fallback[0]), dtype=int)]
+        self.masses = np.concatenate(masses) if masses else np.zeros(0)
+        self.radii = np.concatenate(radii) if radii else np.zeros(0)
+        labels = np.concatenate(groups) if groups else np.zeros(0, dtype=int)
+        self.fit = fractal_fit(self.masses, self.radii)
+        self.interval = fractal_dimension_interval(self.masses, self.radii, labels, seed=self.seed)
+        return self
+
+    def _trend(self, masses, radii, times) -> list:
+        """D_f per window of TREND_WINDOW t0, the last one ending at the last snapshot. A last
+        window holding under half the snapshots of the one before it joins that one, so
+        that no D_f rests on a lone end snapshot."""
+        if not times or not math.isfinite(self.t0):
+            return []
+        width, windows = TREND_WINDOW * self.t0, []
+        start = min(times)
+        while start <= max(times):
+            inside = [k for k, t in enumerate(times) if start <= t < start + width]
+            if inside:
+                windows.append([start, start + width, inside])
+            start += width
+        if len(windows) >= 2 and 2 * len(windows[-1][2]) < len(windows[-2][2]):
+            last = windows.pop()
+            windows[-1] = [windows[-1][0], last[1], windows[-1][2] + last[2]]
+        out = []
+        for start, end, inside in windows:
+            fit = fractal_fit(np.concatenate([masses[k] for k in inside]), np.concatenate([radii[k] for k in inside]))
+            out.append([float(start), float(min(end, max(times))), fit.d_f if fit.fitted else None])
+        return out

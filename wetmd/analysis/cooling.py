@@ -142,3 +142,39 @@ def late_law(t, gamma: float, t_start: float, t_start_temperature: float, ruptur
 
         out.append(brentq(f, 0.02 * rupture_energy, t_start_temperature))  # exp(1/x) overflows below
     return np.array(out)
+
+
+class CoolingFit:
+    """The paper's two cooling laws fitted to one run's T(t); call `compute`, then read.
+
+    Args:
+        t_init: T0 [energy].
+        rupture_energy: dE [energy]; 0 for a dry gas, which has no late law.
+        t0_theory: t0 of the early law from theory [time]; None for a dry gas (no early law).
+
+    Results, None where not fitted: `t0` [time], fitted on 0 < t <= t0_theory / 2, and the
+    `early_samples` it had there; `gamma` [energy / time] of the late law with its 95 %
+    `gamma_interval` (low, high), `late_start_time` t_i [time] and the `late_samples`
+    below LATE_BELOW dE.
+    """
+
+    def __init__(self, t_init: float, rupture_energy: float, t0_theory: float | None):
+        self.t_init, self.rupture_energy, self.t0_theory = t_init, rupture_energy, t0_theory
+
+    def compute(self, time, temperature) -> "CoolingFit":
+        from ..records import finite_or_none
+
+        self.t0, self.early_samples = None, None
+        if self.t0_theory is not None:
+            self.early_samples = early_samples(time, 0.5 * self.t0_theory)
+            try:
+                self.t0 = fit_t0(time, temperature, self.t_init, 0.5 * self.t0_theory)
+            except ValueError:
+                pass
+        wet = self.rupture_energy > 0
+        gamma, start = fit_gamma(time, temperature, self.rupture_energy) if wet else (math.nan, math.nan)
+        interval = gamma_interval(time, temperature, self.rupture_energy) if wet else (math.nan, math.nan)
+        self.gamma, self.late_start_time = finite_or_none(gamma), finite_or_none(start)
+        self.gamma_interval = tuple(finite_or_none(v) for v in interval)
+        self.late_samples = late_samples(temperature, self.rupture_energy) if wet else 0
+        return self

@@ -13,36 +13,32 @@ import numpy as np
 from ..plotting import FigureLog, empty_panel, plain_log_ticks, pyplot
 from .cooling import early_law, late_law
 from .growth import ONSET_GAP
+from .summary import KINDS, RunSummary
 
 FEW_CLUSTERS = 10
 """Below this many clusters of two or more particles, partition.png writes the count beside T_int."""
 
 
-def _label(run) -> str:
-    return f"{Path(run['file']).stem} ({run['engine']}, {run['film']})"
+def _label(run: RunSummary) -> str:
+    return f"{Path(run.file).stem} ({run.engine}, {run.film})"
 
 
-def _scaled_time(run, key="time"):
-    t = np.asarray(run[key], dtype=float)
-    return t / run["t0_theory"] if run["t0_theory"] else t
+def _when(run: RunSummary, time: float) -> str:
+    return f"t = {time / run.t0_theory:.3g} t0" if run.t0_theory else f"t = {time:.4g}"
 
 
-def _when(run, time: float) -> str:
-    return f"t = {time / run['t0_theory']:.3g} t0" if run["t0_theory"] else f"t = {time:.4g}"
-
-
-def draw_all(runs, out: Path) -> FigureLog:
-    """Draw every figure into `out`; returns the log of what was drawn."""
+def draw_all(runs: list[RunSummary], out: Path) -> FigureLog:
+    """Draw every figure of the runs' summaries into `out`; returns the log of what was drawn."""
     plt = pyplot()
     log = FigureLog(out)
     colours = {id(run): f"C{k % 10}" for k, run in enumerate(runs)}
-    xlabel = r"$t / t_0$" if all(r["t0_theory"] for r in runs) else "t [tau]"
+    xlabel = r"$t / t_0$" if all(r.t0_theory for r in runs) else "t [tau]"
     _cooling(plt, log, runs, colours, xlabel)
     _partition(plt, log, runs, colours, xlabel)
     _mass_distribution(plt, log, runs)
     _growth(plt, log, runs, colours)
     _rg_mass(plt, log, runs, colours)
-    if any("box_counting" in r for r in runs):
+    if any(r.largest is not None for r in runs):
         _largest_cluster(plt, log, runs, colours)
         _coordination(plt, log, runs, colours, xlabel)
     return log
@@ -53,24 +49,24 @@ def _cooling(plt, log, runs, colours, xlabel):
     early = late = False
     for run in runs:
         c = colours[id(run)]
-        x = _scaled_time(run)
-        ax.semilogy(x, np.asarray(run["temperature"]) / run["T0"], ".", ms=3, color=c, label=_label(run))
-        if run["t0_theory"]:
+        x = run.in_t0(run.time)
+        ax.semilogy(x, run.temperature / run.T0, ".", ms=3, color=c, label=_label(run))
+        if run.t0_theory:
             grid = np.linspace(0, min(1.0, x.max()), 200)
             ax.semilogy(grid, early_law(grid, 1.0, 1.0) + 1e-300, "-", color=c, lw=0.8)
             early = True
-        if run["gamma_late"]:
-            t = np.asarray(run["time"])
-            start = run["late_start_time"]
+        gamma = run.cooling.gamma
+        if gamma:
+            t, start = run.time, run.cooling.late_start_time
             late_t = t[t >= start]
-            t_i = float(np.interp(start, t, run["temperature"]))
-            fit = late_law(late_t, run["gamma_late"], start, t_i, run["rupture_energy"])
-            ax.semilogy(late_t / (run["t0_theory"] or 1.0), fit / run["T0"], "--", color=c, lw=1.0,
-                        label=rf"late-law fit, $\gamma$ = {run['gamma_late']:.3g}")
+            t_i = float(np.interp(start, t, run.temperature))
+            fit = late_law(late_t, gamma, start, t_i, run.rupture_energy)
+            ax.semilogy(run.in_t0(late_t), fit / run.T0, "--", color=c, lw=1.0,
+                        label=rf"late-law fit, $\gamma$ = {gamma:.3g}")
             late = True
     ax.set_xlabel(xlabel)
     ax.set_ylabel(r"$T / T_0$")
-    ax.set_ylim(max(1e-4, min(np.min(r["temperature"]) / r["T0"] for r in runs) / 2), 1.5)
+    ax.set_ylim(max(1e-4, min(np.min(r.temperature) / r.T0 for r in runs) / 2), 1.5)
     title = []
     if early:
         title.append(r"solid: early law $T_0(1 - t/t_0)^2$, $t_0$ from theory")
@@ -88,8 +84,8 @@ def _partition(plt, log, runs, colours, xlabel):
     fig, (top, ax) = plt.subplots(2, 1, figsize=(6.5, 7.0), sharex=True, gridspec_kw={"height_ratios": [1, 1.6]})
     floor = None
     for run in runs:
-        for key in ("T_tr", "T_rot", "T_int"):
-            values = np.asarray(run[key], dtype=float) / run["T0"]
+        for kind in KINDS:
+            values = np.asarray(run.series.temperature(kind), dtype=float) / run.T0
             positive = values[values > 0]
             if len(positive):
                 floor = positive.min() if floor is None else min(floor, positive.min())
@@ -98,18 +94,17 @@ def _partition(plt, log, runs, colours, xlabel):
     styles = (("tr", "o", "-"), ("rot", "s", "--"), ("int", "^", ":"))
     for run in runs:
         c = colours[id(run)]
-        x = _scaled_time(run, "snapshot_time")
+        x = run.in_t0(run.snapshot_time)
         for kind, marker, line in styles:
-            if f"dof_fraction_{kind}" in run:
-                top.plot(x, run[f"dof_fraction_{kind}"], marker=marker, ls=line, ms=4, color=c)
-            values = np.asarray(run[f"T_{kind}"], dtype=float) / run["T0"]
+            top.plot(x, run.series.dof_fraction(kind), marker=marker, ls=line, ms=4, color=c)
+            values = np.asarray(run.series.temperature(kind), dtype=float) / run.T0
             ax.semilogy(x, np.where(values > 0, values, np.nan), marker=marker, ls=line, ms=4, color=c)
             if (values <= 0).any():
                 zeros = True
                 ax.semilogy(x[values <= 0], np.full((values <= 0).sum(), floor), marker=marker, ls="none",
                             mfc="none", ms=6, color=c)
-        t_int = np.asarray(run["T_int"], dtype=float) / run["T0"]
-        for k, count in enumerate(run.get("multi_particle_clusters", [])):
+        t_int = np.asarray(run.series.T_int, dtype=float) / run.T0
+        for k, count in enumerate(run.series.multi_particle_clusters):
             if 0 < count < FEW_CLUSTERS and t_int[k] > 0:  # a T_rot, T_int that rests on a handful of clusters
                 few = True
                 ax.annotate(str(count), (x[k], t_int[k]), textcoords="offset points", xytext=(0, -11), ha="center",
@@ -145,12 +140,12 @@ def _mass_distribution(plt, log, runs):
     fig, (left, right) = plt.subplots(1, 2, figsize=(11, 4.2))
     markers = "osv^D<>p*h"
     cmap = pyplot().get_cmap("viridis")
-    span = max(max(_scaled_time(run, "snapshot_time").max() for run in runs), 1e-12)  # one time scale for all runs
+    span = max(max(run.in_t0(run.snapshot_time).max() for run in runs), 1e-12)  # one time scale for all runs
     norm = Normalize(0.0, span)
     for k, run in enumerate(runs):
-        times = _scaled_time(run, "snapshot_time")
+        times = run.in_t0(run.snapshot_time)
         marker = markers[k % len(markers)]
-        for t, dist, m_bar in zip(times, run["size_distributions"], run["cluster_mass_mean"]):
+        for t, dist, m_bar in zip(times, run.series.size_distributions, run.series.cluster_mass_mean):
             dist = np.asarray(dist, dtype=float)
             m = np.flatnonzero(dist)
             if len(m) == 0:
@@ -165,7 +160,7 @@ def _mass_distribution(plt, log, runs):
     right.set_xlabel(r"$m / \bar m$")
     right.set_ylabel(r"$m^2 N_m$")
     bar = fig.colorbar(ScalarMappable(norm=norm, cmap=cmap), ax=right, pad=0.02)
-    bar.set_label("t / t0" if runs[0]["t0_theory"] else "t")
+    bar.set_label("t / t0" if runs[0].t0_theory else "t")
     caption = "Cluster mass distribution per snapshot (left) and its scaling collapse (right); colour: time"
     caption += ", marker: run" if len(runs) > 1 else ""
     log.save(fig, "mass_distribution.png", caption)
@@ -181,8 +176,8 @@ def _growth(plt, log, runs, colours):
     """n_cl against t - t0 (the paper's onset t* = t0): the fit with t* = t0 drawn solid over
     its window, the fit with t* free dashed over its own."""
     def after_onset(run):
-        t0 = run["t0_theory"] or 0.0
-        t = np.asarray(run["snapshot_time"], dtype=float)
+        t0 = run.t0_theory or 0.0
+        t = run.snapshot_time
         return (t > t0) & (t >= t0 * (1 + ONSET_GAP))  # the snapshot at t0 lies 1e-6 t0 after it
 
     if not any(after_onset(run).any() for run in runs):
@@ -190,31 +185,32 @@ def _growth(plt, log, runs, colours):
                  "t0; run past t0, e.g. --set run.t_end=3)")
         return
     fig, ax = plt.subplots(figsize=(5.8, 4.2))
-    scaled = bool(runs[0]["t0_theory"])
+    scaled = bool(runs[0].t0_theory)
     drawn = False
     for run in runs:
         c = colours[id(run)]
-        t0 = run["t0_theory"] or 0.0
-        unit = run["t0_theory"] or 1.0
-        t = np.asarray(run["snapshot_time"], dtype=float)
-        count = np.asarray(run["cluster_count"], dtype=float)
+        t0 = run.t0_theory or 0.0
+        unit = run.t0_theory or 1.0
+        t = run.snapshot_time
+        count = np.asarray(run.series.cluster_count, dtype=float)
         after = after_onset(run)
         label = _label(run)
-        xi, window = run.get("growth_exponent_t0"), run.get("growth_window_t0")
-        if xi is not None and window and None not in window:
-            low, high = run["growth_exponent_t0_ci"]
-            label += f": xi = {xi:.3g} [{low:.3g}, {high:.3g}] with t* = t0"
-            inside = (t >= window[0]) & (t <= window[1])
-            ax.loglog((t[inside] - t0) / unit, _power_law(t[inside], count[inside], xi, t0), "-", lw=1.0, color=c)
+        onset, free = run.growth.onset, run.growth.free
+        if onset.fitted:
+            low, high = onset.xi_interval
+            label += f": xi = {onset.xi:.3g} [{low:.3g}, {high:.3g}] with t* = t0"
+            inside = (t >= onset.window[0]) & (t <= onset.window[1])
+            ax.loglog((t[inside] - t0) / unit, _power_law(t[inside], count[inside], onset.xi, t0), "-", lw=1.0,
+                      color=c)
             drawn = True
-        free, t_star, free_window = run.get("growth_exponent"), run.get("growth_t_star"), run.get("growth_window")
-        if free is not None and free_window and None not in free_window:
-            label += f"\n{free:.3g} with t* = {t_star / unit:.3g}" + (" t0" if scaled else "") + " fitted (dashed)"
-            inside = (t >= free_window[0]) & (t <= free_window[1]) & after
+        if free.fitted:
+            label += f"\n{free.xi:.3g} with t* = {free.t_star / unit:.3g}" + (" t0" if scaled else "") + \
+                " fitted (dashed)"
+            inside = (t >= free.window[0]) & (t <= free.window[1]) & after
             if inside.any():
-                ax.loglog((t[inside] - t0) / unit, _power_law(t[inside], count[inside], free, t_star), "--", lw=0.8,
-                          color=c)
-        if xi is None and free is None:
+                ax.loglog((t[inside] - t0) / unit, _power_law(t[inside], count[inside], free.xi, free.t_star), "--",
+                          lw=0.8, color=c)
+        if not onset.fitted and not free.fitted:
             label += f": not fitted ({int(after.sum())} snapshots after t0; the fit needs 5 before the largest " \
                      "cluster holds N/2)"
         ax.loglog((t[after] - t0) / unit, count[after], "o", ms=3, color=c, label=label)
@@ -231,18 +227,19 @@ def _rg_mass(plt, log, runs, colours):
     fig, ax = plt.subplots(figsize=(5.5, 4.2))
     for run in runs:
         c = colours[id(run)]
-        m, r = np.asarray(run["rg_mass"]["mass"]), np.asarray(run["rg_mass"]["radius"])
+        fractal = run.fractal
+        m, r = fractal.masses, fractal.radii
         use = (m >= 2) & (r > 0)
         ax.loglog(m[use], r[use], ".", ms=2, alpha=0.4, color=c)
-        d_f = run["fractal_dimension_rg"]
-        if d_f is None:
+        fit = fractal.fit
+        if not fit.fitted:
             ax.plot([], [], ".", color=c, label=f"{_label(run)}: D_f not fitted")
             continue
-        low, high = run.get("fractal_dimension_rg_ci") or (None, None)
-        interval = f" [{low:.2f}, {high:.2f}]" if low is not None and high is not None else ""
-        grid = np.geomspace(*run["fractal_fit_window"], 50)
-        ax.loglog(grid, np.exp(run["rg_log_prefactor"]) * grid ** (1 / d_f), "-", color=c, lw=1.2,
-                  label=f"{_label(run)}: D_f = {d_f:.2f}{interval}")
+        low, high = fractal.interval
+        interval = f" [{low:.2f}, {high:.2f}]" if np.isfinite(low) and np.isfinite(high) else ""
+        grid = np.geomspace(*fit.window, 50)
+        ax.loglog(grid, np.exp(fit.log_prefactor) * grid ** (1 / fit.d_f), "-", color=c, lw=1.2,
+                  label=f"{_label(run)}: D_f = {fit.d_f:.2f}{interval}")
     plain_log_ticks(ax.xaxis)
     plain_log_ticks(ax.yaxis)
     ax.set_xlabel("cluster mass m")
@@ -254,28 +251,23 @@ def _rg_mass(plt, log, runs, colours):
 
 
 def _largest_cluster(plt, log, runs, colours):
-    from .structure import TWO_REGIME_MIN_MASS, TwoRegimes, partial_fit_points
+    from .structure import TWO_REGIME_MIN_MASS, partial_fit_points
 
     fig, (left, right) = plt.subplots(1, 2, figsize=(10, 4.2))
     for run in runs:
-        c = colours[id(run)]
-        label = f"{_label(run)}, {_when(run, run['largest_cluster_time'])}"
-        if "box_counting" in run:
-            left.loglog(run["box_counting"]["size"], run["box_counting"]["count"], "o", ms=3, color=c, label=label)
-            if _all_given(run, "fractal_dimension_box", "fractal_dimension_box_large", "box_crossover_length",
-                          "box_crossover_count"):
-                fit = TwoRegimes(-run["fractal_dimension_box"], -run["fractal_dimension_box_large"],
-                                 run["box_crossover_length"], run["box_crossover_count"])
-                _two_regimes(left, fit, run["box_counting_window"], c, "l")
-        if "partial_clusters" in run:
-            mass, radius = (np.asarray(run["partial_clusters"][key], dtype=float) for key in ("mass", "radius"))
+        largest, c = run.largest, colours[id(run)]
+        if largest is None:
+            continue
+        label = f"{_label(run)}, {_when(run, run.largest_cluster_time)}"
+        left.loglog(largest.box_sizes, largest.box_counts, "o", ms=3, color=c, label=label)
+        if _finite_fit(largest.box_fit):
+            _two_regimes(left, largest.box_fit, largest.box_window, c, "l")
+        if largest.partial_mass is not None:
+            mass, radius = largest.partial_mass, largest.partial_radius
             shown = partial_fit_points(mass, radius)
             right.loglog(mass[shown], radius[shown], "o", ms=3, color=c, label=label)
-            if _all_given(run, "fractal_dimension_partial_small", "fractal_dimension_partial_large",
-                          "partial_crossover_mass", "partial_crossover_radius"):
-                fit = TwoRegimes(1 / run["fractal_dimension_partial_small"], 1 / run["fractal_dimension_partial_large"],
-                                 run["partial_crossover_mass"], run["partial_crossover_radius"])
-                _two_regimes(right, fit, (mass[shown].min(), mass[shown].max()), c, "m")
+            if _finite_fit(largest.partial_fit):
+                _two_regimes(right, largest.partial_fit, (mass[shown].min(), mass[shown].max()), c, "m")
     for axis in (left.xaxis, left.yaxis, right.xaxis, right.yaxis):
         plain_log_ticks(axis)
     left.set_xlabel("box edge l [d]")
@@ -289,19 +281,20 @@ def _largest_cluster(plt, log, runs, colours):
         right.legend(fontsize=7)
     else:
         empty_panel(right, "no partial clusters: the largest cluster has fewer than 8 particles")
-    small = [run for run in runs if run.get("largest_cluster_mass", 0) < TWO_REGIME_MIN_MASS]
+    small = [run for run in runs if run.largest is None or run.largest.mass < TWO_REGIME_MIN_MASS]
     caption = ("Largest cluster at each run's last snapshot (time in the legend): box counting (left) and partial "
                "clusters grown from random members (right), with the two-regime fit (dashed; D of each regime in "
                "the legend) and its crossover (dotted)")
     if small:
         caption += (f"; no two-regime fit for a largest cluster under {TWO_REGIME_MIN_MASS} particles ("
-                    + ", ".join(f"{Path(r['file']).stem}: {r.get('largest_cluster_mass', 0)}" for r in small) + ")")
+                    + ", ".join(f"{Path(r.file).stem}: {r.largest.mass if r.largest else 0}" for r in small) + ")")
     log.save(fig, "largest_cluster.png", caption)
 
 
-def _all_given(run, *keys) -> bool:
-    """Whether every key of `run` holds a number (a fit not made, or not finite, is None)."""
-    return all(run.get(key) is not None for key in keys)
+def _finite_fit(fit) -> bool:
+    """Whether a two-regime fit was made and every number of it is finite."""
+    return fit is not None and all(np.isfinite(v) for v in (fit.slope_small, fit.slope_large, fit.crossover,
+                                                                fit.at_crossover))
 
 
 def _two_regimes(ax, fit, window, colour, variable: str) -> None:
@@ -329,11 +322,12 @@ def _coordination(plt, log, runs, colours, xlabel):
     fig, (left, right) = plt.subplots(1, 2, figsize=(10, 4.2))
     for run in runs:
         c = colours[id(run)]
-        hist = np.asarray(run.get("coordination_histogram", []), dtype=float)
+        coordination = run.coordination
+        hist = np.asarray(coordination.histogram if coordination else [], dtype=float)
         if hist.sum():
             left.bar(np.arange(len(hist)), hist / hist.sum(), alpha=0.5, color=c,
-                     label=f"{_label(run)}, {_when(run, run['coordination_final_time'])}")
-        right.plot(_scaled_time(run, "snapshot_time"), run["coordination_mean"], "o-", ms=3, color=c,
+                     label=f"{_label(run)}, {_when(run, coordination.time)}")
+        right.plot(run.in_t0(run.snapshot_time), run.series.coordination_mean, "o-", ms=3, color=c,
                    label=_label(run))
     left.set_xlabel("coordination number")
     left.set_ylabel("fraction of particles")

@@ -37,6 +37,11 @@ class GrowthFit:
     window: tuple[float, float]
     points: int
 
+    @property
+    def fitted(self) -> bool:
+        """Whether xi was fitted (NaN where not)."""
+        return math.isfinite(self.xi)
+
 
 NOT_FITTED = GrowthFit(math.nan, math.nan, (math.nan, math.nan), (math.nan, math.nan), 0)
 
@@ -144,6 +149,30 @@ def fit_growth(times, cluster_count, t0: float, largest_fraction=None) -> Growth
     error = math.sqrt(cov[1, 1]) if np.isfinite(cov[1, 1]) else math.nan
     return GrowthFit(float(xi), float(t_star), (float(xi - 1.96 * error), float(xi + 1.96 * error)),
                      (first, float(t.max())), int(len(t)))
+
+
+class GrowthFits:
+    """The readings of one run's cluster growth n_cl(t); call `compute`, then read.
+
+    Args:
+        t0: t0 of the early law [time] (NaN for a dry gas: nothing is fitted).
+
+    Results, each a `GrowthFit`: `onset` with t* = t0 over every snapshot after it (the
+    paper's method, `fit_growth_from`), `scaling` with t* = t0 from SCALING_START t0 to the
+    percolation time (the paper's reading, `fit_growth_scaling`) and `free` with t* fitted
+    (`fit_growth`); `octaves` the local xi with t* = t0 (`growth_octaves`).
+    """
+
+    def __init__(self, t0: float):
+        self.t0 = t0
+
+    def compute(self, times, cluster_count, largest_fraction, percolation_time: float | None) -> "GrowthFits":
+        t0 = self.t0
+        self.onset = fit_growth_from(times, cluster_count, t0, t0, largest_fraction)
+        self.scaling = fit_growth_scaling(times, cluster_count, t0, percolation_time, largest_fraction)
+        self.free = fit_growth(times, cluster_count, t0, largest_fraction)
+        self.octaves = growth_octaves(times, cluster_count, t0, t0, largest_fraction)
+        return self
 
 
 COLLAPSE_BINS = 12

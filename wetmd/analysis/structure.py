@@ -145,3 +145,51 @@ def two_regime_fit(x, y, min_points: int = 3) -> TwoRegimes:
             best_residual, best = res, TwoRegimes(float(coef[1]), float(coef[2]), float(np.exp(b)),
                                                   float(np.exp(coef[0])))
     return best
+
+
+PARTIAL_MIN_MASS = 8
+"""Partial clusters are grown only in a largest cluster of at least this many particles."""
+
+
+class LargestCluster:
+    """The structure of a snapshot's largest cluster; call `compute`, then read.
+
+    Args:
+        length: the box edge L [d].
+        starts: the random members partial clusters are grown from (`partial_clusters`).
+        rng: their generator.
+
+    Results: `mass`, its particles; `box_sizes` [d] and `box_counts` (`box_counting`),
+    `box_fit` (a `TwoRegimes` of N_box(l), None below TWO_REGIME_MIN_MASS particles) over
+    `box_window` (l_min, l_max) [d]; `partial_mass` and `partial_radius` [d] (None below
+    PARTIAL_MIN_MASS particles) with their `partial_fit` (a `TwoRegimes` of r_g(m), None
+    where not fitted).
+    """
+
+    def __init__(self, length: float, starts: int, rng: np.random.Generator):
+        self.length, self.starts, self.rng = length, starts, rng
+
+    def compute(self, clusters: Clusters) -> "LargestCluster":
+        members = np.flatnonzero(clusters.labels == clusters.largest)
+        self.mass = len(members)
+        fits = self.mass >= TWO_REGIME_MIN_MASS
+        self.box_sizes, self.box_counts = box_counting(clusters.state.positions[members], self.length)
+        self.box_fit, self.box_window = (box_counting_fit(self.box_sizes, self.box_counts, self.mass, self.length)
+                                         if fits else (None, (None, None)))
+        self.partial_mass = self.partial_radius = self.partial_fit = None
+        if self.mass >= PARTIAL_MIN_MASS:
+            self.partial_mass, self.partial_radius = partial_clusters(clusters, clusters.largest, self.starts, self.rng)
+            use = partial_fit_points(self.partial_mass, self.partial_radius)
+            if use.sum() >= 2 and fits:
+                self.partial_fit = two_regime_fit(self.partial_mass[use], self.partial_radius[use])
+        return self
+
+    @property
+    def box_dimensions(self) -> tuple[float, float] | None:
+        """D below and above the crossover from box counting (N_box ~ l^-D); None where not fitted."""
+        return (-self.box_fit.slope_small, -self.box_fit.slope_large) if self.box_fit else None
+
+    @property
+    def partial_dimensions(self) -> tuple[float, float] | None:
+        """D below and above the crossover from partial clusters (m ~ r_g^D); None where not fitted."""
+        return (1 / self.partial_fit.slope_small, 1 / self.partial_fit.slope_large) if self.partial_fit else None
