@@ -181,3 +181,25 @@ def test_the_scaling_regime_fit_reads_the_slope_from_2_t0_to_the_percolation_tim
     assert whole.xi < scaling.xi - 0.2
     assert math.isnan(fit_growth_scaling(t, counts, t0, end=215.0).xi)  # 200, 205, 210: three snapshots
     assert fit_growth_scaling(t, counts, t0, end=None).window == (200.0, 500.0)  # no percolation: to the end
+
+
+def test_the_fit_objects_read_back_laws_made_exactly():
+    """CoolingFit on T0 (1 - t/t0)^2 gives t0 to rounding and no late law above 0.3 dE;
+    GrowthFits on n = A (t - t0)^-2 gives xi = 2 with t* = t0, over every snapshot after
+    t0 and over the scaling regime from 2 t0 on."""
+    from wetmd.analysis.cooling import CoolingFit
+    from wetmd.analysis.growth import GrowthFits
+
+    t0, t_init = 150.0, 45.0
+    time = np.linspace(0.0, 0.9 * t0, 40)
+    cooling = CoolingFit(t_init, 1.0, t0).compute(time, t_init * (1 - time / t0) ** 2)
+    assert cooling.t0 == pytest.approx(t0, rel=1e-12) and cooling.early_samples == 21  # 0 < 3.46 k <= 75
+    assert cooling.gamma is None and cooling.late_samples == 0 and cooling.gamma_interval == (None, None)
+    dry = CoolingFit(t_init, 0.0, None).compute(time, np.full(40, t_init))
+    assert dry.t0 is None and dry.early_samples is None and dry.late_samples == 0
+    times = t0 * np.linspace(1.0, 4.0, 31)
+    counts = 1e6 * np.maximum(times - t0, 1e-9) ** -2.0
+    growth = GrowthFits(t0).compute(times, counts, np.zeros(31), None)
+    assert growth.onset.xi == pytest.approx(2.0, rel=1e-9) and growth.onset.points == 30  # t0 itself left out
+    assert growth.scaling.xi == pytest.approx(2.0, rel=1e-9) and growth.scaling.window[0] >= 2 * t0
+    assert [xi for _, _, xi in growth.octaves] == pytest.approx([2.0] * len(growth.octaves), rel=1e-9)
