@@ -8,7 +8,7 @@ from helpers import few_body_scene, pair_state
 from wetmd.ed import EventDrivenEngine
 from wetmd.ed.model import EDModel
 from wetmd.md import MDEngine
-from wetmd.md.engine import MDClock
+from wetmd.md.clock import MDClock
 from wetmd.simulation import Engine
 
 

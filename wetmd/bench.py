@@ -124,7 +124,7 @@ def md_throughput(sizes, steps: int = 400, repeats: int = 3, precision: str = "f
     at the size nearest to each N that tiles its reference (`reference` particles, default
     1024). Each row goes to `record` (a callable) as it is measured, and a line to `announce`."""
     from .md import MDEngine
-    from .md.engine import EAGER_STEPS, GRAPH_STEPS
+    from .md.stepper import EAGER_STEPS, GRAPH_STEPS
 
     rows = []
     for regime, n in [(regime, n) for regime in regimes for n in sizes]:
@@ -234,7 +234,7 @@ def output_cost(engine, seconds_per_step: float) -> dict:
         ]:
             start = time.perf_counter()
             action()
-            engine.wp.synchronize_device(engine.device)
+            engine.wait()
             costs[name] = (time.perf_counter() - start) / seconds_per_step
         writer.close()
     return costs

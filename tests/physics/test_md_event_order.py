@@ -153,14 +153,14 @@ class PermutedListing:
     of the list (each pair's own order kept), as CUDA's threads might have filled it."""
 
     def __init__(self, engine, seed):
-        self.engine, self.listing = engine, engine.stepper.well_launches[0]
+        self.engine, self.listing = engine, engine._layer.stepper.well_launches[0]
         self.rng = np.random.default_rng(seed)
         self.largest = 0
 
     def launch(self):
         for launch in self.listing:
             launch.launch()
-        w = self.engine.data.well
+        w = self.engine._layer.arrays.well
         count = int(w.pairs.count.numpy()[0])
         self.largest = max(self.largest, count)
         order = self.rng.permutation(count)
@@ -181,7 +181,7 @@ def test_a_permuted_event_list_gives_bit_identical_states():
         engine = MDEngine(scene, state, graph=False)
         if seed is not None:
             shuffled = PermutedListing(engine, seed)
-            engine.stepper.well_launches = ([shuffled], *engine.stepper.well_launches[1:])
+            engine._layer.stepper.well_launches = ([shuffled], *engine._layer.stepper.well_launches[1:])
         for _ in range(20):
             engine.step_once()
         runs.append(engine.state())

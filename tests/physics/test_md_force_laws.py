@@ -25,9 +25,9 @@ def core(model, r):
 def kernel_pair(scene, r, bridged):
     """(U, force on the right particle along +x) from the engine's first force evaluation."""
     engine = MDEngine(scene, pair_state(scene, gap=r, speed=0.0, bridged=bridged), level=0)
-    forces = engine.data.by_id(engine.data.particles.f)
+    forces = engine.forces()
     assert forces[0, 0] == -forces[1, 0] and not forces[:, 1:].any()  # opposite, along the line
-    return engine._potential_energy(), float(forces[1, 0])
+    return engine.observables()["potential_energy"], float(forces[1, 0])
 
 
 @pytest.mark.parametrize("core_law", ["linear", "hertz"])

@@ -127,7 +127,7 @@ def test_neighbour_list_matches_brute_force(boundaries, layout, skin, cells, rng
     box = Box.of(scene)
     dr = box.minimum_image(state.positions[None, :, :] - state.positions[:, None, :])
     close = (np.einsum("ijk,ijk->ij", dr, dr) < radius**2) & ~np.eye(scene.n_particles, dtype=bool)
-    neighbors, count, ids = *engine.neighbor_list.lists(), engine.data.particles.ids.numpy()
+    neighbors, count, ids = *engine._layer.neighbors.lists(), engine._layer.arrays.particles.ids.numpy()
     slot_of = np.argsort(ids)
     crossing = 0
     for slot in range(scene.n_particles):  # slots hold particles in cell order: ids names them
@@ -155,10 +155,10 @@ def test_spatial_sort_moves_particles_not_physics():
         engine.synchronize()  # reorders now (otherwise at every tenth list rebuild)
         runs[sort] = engine
     (sorted_run, plain) = runs[True], runs[False]
-    ids = sorted_run.data.particles.ids.numpy()
+    ids = sorted_run._layer.arrays.particles.ids.numpy()
     assert not np.array_equal(ids, np.arange(scene.n_particles))  # the sort did move particles
     assert np.array_equal(np.sort(ids), np.arange(scene.n_particles))
-    cell = np.floor(sorted_run.data.particles.x.numpy() / sorted_run.model.sort_cell_width).astype(np.int64)
+    cell = np.floor(sorted_run._layer.arrays.particles.x.numpy() / sorted_run.model.sort_cell_width).astype(np.int64)
     dim = sorted_run.model.sort_grid_dim
     keys = (cell[:, 0] * dim + cell[:, 1]) * dim + cell[:, 2]
     assert np.all(np.diff(keys) >= 0)  # slots in cell order
@@ -178,7 +178,7 @@ def test_device_resident_blocks_repeat_the_eager_steps_bit_for_bit(film, law, bo
     reorder copied back) and the eager step with its host reads give the same trajectory,
     bridges, ruptures and rebuild count to the last bit, across several blocks, rebuilds and
     reorders; a step count that is not a multiple of the block ends with eager steps."""
-    from wetmd.md.engine import EAGER_STEPS, GRAPH_STEPS
+    from wetmd.md.stepper import EAGER_STEPS, GRAPH_STEPS
 
     scene = Scene.from_dict({"system": {"n_particles": 400, "volume_fraction": 0.05, "boundaries": boundaries},
                              "capillary": {"film": film}, "md": {"force_law": law}})
@@ -189,7 +189,7 @@ def test_device_resident_blocks_repeat_the_eager_steps_bit_for_bit(film, law, bo
     graph.advance_to(steps * graph.dt)
     for _ in range(steps):
         eager.step_once()
-    assert graph.steps_taken == eager.steps_taken == steps and graph.stepper.captured is not None and eager.stepper.captured is None
+    assert graph.steps_taken == eager.steps_taken == steps and graph._layer.stepper.captured is not None and eager._layer.stepper.captured is None
     a, b = graph.state(), eager.state()
     assert np.array_equal(a.positions, b.positions) and np.array_equal(a.velocities, b.velocities)
     assert np.array_equal(a.bridges, b.bridges) and a.ruptures == b.ruptures > 10

@@ -301,7 +301,7 @@ def test_ruptured_pair_leaves_no_bridge_behind_when_it_flies_free():
     for _ in range(3):  # both buffers, as they alternate
         engine.step_once()
         assert len(engine.state().bridges) == 0
-    assert not np.any(engine.data.particles.f.numpy())
+    assert not np.any(engine.forces())
 
 
 def test_bridge_jumping_out_of_the_list_is_reported():
@@ -352,7 +352,7 @@ def test_rupture_beside_another_bridge_of_the_same_particle(order, factor, offse
     middle, beyond, near = order
     state = State(x, np.zeros((3, 3)), scene.box_length, bridges=[(middle, beyond), (middle, near)])
     engine = MDEngine(scene, state)
-    force = engine.data.by_id(engine.data.particles.f)
+    force = engine.forces()
     after = engine.state()
     assert after.ruptures == 1 and after.bridges.tolist() == [sorted([middle, near])]
     push = model.stiffness * 0.02 - bridge_force(model, 0.98)

@@ -40,12 +40,12 @@ def measure(engine, steps: int) -> dict:
     free_steps, forced, empty, unlisted_with_force = 0, [], [], 0
     for _ in range(steps):
         engine.step_once()
-        force = np.any(engine.data.particles.f.numpy() != 0, axis=1)
+        force = np.any(engine._layer.arrays.particles.f.numpy() != 0, axis=1)
         free_steps += not force.any()
         forced.append(force.mean())
         empty.append(1.0 - engine.n_active / engine.n)  # no neighbour in the list radius, either layout
         listed = np.zeros(engine.n, dtype=bool)
-        listed[engine.neighbor_list.rows.active.numpy()[: engine.n_active]] = True
+        listed[engine._layer.neighbors.rows.active.numpy()[: engine.n_active]] = True
         unlisted_with_force += int(np.count_nonzero(force & ~listed))
     return {"steps_without_interaction": free_steps / steps, "particles_with_force": float(np.mean(forced)),
             "particles_with_empty_list": float(np.mean(empty)),

@@ -110,10 +110,10 @@ def c_walk(folder: Path):
 
 def make_up(engine) -> dict:
     """Per particle: list pairs, bridged, bridged in the flat part, in the shell, in contact."""
-    nl, model = engine.neighbor_list, engine.model
+    nl, model = engine._layer.neighbors, engine.model
     neighbors, count = nl.lists()
-    bridged = engine.bridge_table.slots.bridged_slots.numpy()  # each row's first slots: its bridged pairs
-    x = engine.data.particles.x.numpy()
+    bridged = engine._layer.table.slots.bridged_slots.numpy()  # each row's first slots: its bridged pairs
+    x = engine._layer.arrays.particles.x.numpy()
     rows = np.repeat(np.arange(engine.n), count)
     slots = np.concatenate([np.arange(c) for c in count])
     r = np.linalg.norm(engine.box.minimum_image(x[neighbors[rows, slots]] - x[rows]), axis=1)
@@ -135,15 +135,15 @@ def main(argv=None):
     wp = init_warp()
     by_variant = engines(args.n)
     wet = by_variant["wet"]
-    nl = wet.neighbor_list
+    nl = wet._layer.neighbors
     n_active = nl.n_active
     pairs = int(nl.rows.neighbor_count.numpy().sum())
-    out = wp.zeros(1, dtype=wp.float64, device=wet.device)
+    out = wp.zeros(1, dtype=wp.float64, device=wet._layer.device)
     walk = warp_walk(wp)
-    listed = (wet.data.particles.x, nl.rows.neighbors, nl.rows.neighbor_count, nl.rows.active)
+    listed = (wet._layer.arrays.particles.x, nl.rows.neighbors, nl.rows.neighbor_count, nl.rows.active)
     walk_args = [*listed, n_active, wp.float64(wet.model.length), out]
-    loops = {"warp walk": lambda: wp.launch(walk, 1, inputs=walk_args, device=wet.device),
-             "bare forces": by_variant["bare"].stepper.read_out_forces, "wet forces": wet.stepper.read_out_forces}
+    loops = {"warp walk": lambda: wp.launch(walk, 1, inputs=walk_args, device=wet._layer.device),
+             "bare forces": by_variant["bare"]._layer.stepper.read_out_forces, "wet forces": wet._layer.stepper.read_out_forces}
     with tempfile.TemporaryDirectory() as folder:
         c = c_walk(Path(folder))
         if c is not None:
@@ -162,7 +162,7 @@ def main(argv=None):
                     loop()
                 wp.synchronize()
                 times[name].append((time.perf_counter() - start) / args.launches)
-    pairs_bare = int(by_variant["bare"].neighbor_list.rows.neighbor_count.numpy().sum())
+    pairs_bare = int(by_variant["bare"]._layer.neighbors.rows.neighbor_count.numpy().sum())
     lines = [f"Clustered gas, N = {wet.n}, one CPU core, median of {args.repeats} rounds of {args.launches} launches",
              "", "| loop | ns per particle | ns per list pair | / C walk |", "| --- | --- | --- | --- |"]
     floor = statistics.median(times["C"]) if "C" in times else None

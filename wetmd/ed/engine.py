@@ -78,53 +78,53 @@ class EventDrivenEngine:
         if not np.isclose(state.box_length, self.box.length, rtol=1e-12):
             raise ValueError(f"state box {state.box_length} differs from the scene's {self.box.length}")
         self.n = state.n_particles
-        self.length = self.box.length
-        self.half = 0.5 * self.length
-        self.dc = model.rupture_distance
-        self.dc2 = self.dc**2
-        self.d2 = DIAMETER**2
-        self.rupture_energy = model.rupture_energy
-        self.restitution = model.restitution
-        self.thick = model.film == "thick"
-        self.walls = not model.periodic_z
+        self._length = self.box.length
+        self._half = 0.5 * self._length
+        self._dc = model.rupture_distance
+        self._dc2 = self._dc**2
+        self._d2 = DIAMETER**2
+        self._rupture_energy = model.rupture_energy
+        self._restitution = model.restitution
+        self._thick = model.film == "thick"
+        self._walls = not model.periodic_z
 
         if clock is None:  # a new run from `state`
             clock = EDClock(time=state.time, events=state.step, ruptures=state.ruptures,
-                            core_losses=state.dissipated - state.ruptures * self.rupture_energy,
+                            core_losses=state.dissipated - state.ruptures * self._rupture_energy,
                             initial_energy=state.kinetic_energy() + state.dissipated, wall_time=0.0)
-        self.v = state.velocities.tolist()
+        self._v = state.velocities.tolist()
         self.events = clock.events
-        self.ruptures = clock.ruptures
-        self.core_losses = clock.core_losses
-        self.partners: list[set[int]] = [set() for _ in range(self.n)]
+        self._ruptures = clock.ruptures
+        self._core_losses = clock.core_losses
+        self._partners: list[set[int]] = [set() for _ in range(self.n)]
         for i, j in normalise_pairs(state.bridges).tolist():
             self._bond(i, j)
-        if self.thick and form_inside:
-            for i, j in self.box.pairs_within(state.positions, self.dc).tolist():
+        if self._thick and form_inside:
+            for i, j in self.box.pairs_within(state.positions, self._dc).tolist():
                 self._bond(i, j)
-        self.initial_energy = clock.initial_energy
+        self._initial_energy = clock.initial_energy
         self.wall_time = clock.wall_time
 
-        self.n_cells = model.cells
-        self.cell_width = self.length / self.n_cells
+        self._n_cells = model.cells
+        self._cell_width = self._length / self._n_cells
         self._stencils: dict[tuple[int, int, int], tuple] = {}
         self._start_from(state.positions, state.images, clock.time)
 
     def _start_from(self, positions: np.ndarray, images: np.ndarray, time: float) -> None:
         """(Re)start the schedule: all particles at `time`, cells from the positions, a fresh heap."""
         positions, images = self.box.wrap(positions, images)
-        self.x = positions.tolist()
-        self.images = images.tolist()
-        self.t_last = [time] * self.n
+        self._x = positions.tolist()
+        self._images = images.tolist()
+        self._t_last = [time] * self.n
         self.time = time
-        self.counter = [0] * self.n
-        self.cells: dict[tuple[int, int, int], set[int]] = {}
-        self.cell_of: list[list[int]] = []
-        for i, p in enumerate(self.x):
-            c = [min(int(p[k] // self.cell_width), self.n_cells - 1) for k in range(3)]
-            self.cell_of.append(c)
-            self.cells.setdefault(tuple(c), set()).add(i)
-        self.heap: list = []
+        self._counter = [0] * self.n
+        self._cells: dict[tuple[int, int, int], set[int]] = {}
+        self._cell_of: list[list[int]] = []
+        for i, p in enumerate(self._x):
+            c = [min(int(p[k] // self._cell_width), self._n_cells - 1) for k in range(3)]
+            self._cell_of.append(c)
+            self._cells.setdefault(tuple(c), set()).add(i)
+        self._heap: list = []
         for i in range(self.n):
             self._predict(i)
 
@@ -139,8 +139,8 @@ class EventDrivenEngine:
 
     def clock(self) -> EDClock:
         """The engine's clock and ledger now."""
-        return EDClock(time=self.time, events=self.events, ruptures=self.ruptures, core_losses=self.core_losses,
-                       initial_energy=self.initial_energy, wall_time=self.wall_time)
+        return EDClock(time=self.time, events=self.events, ruptures=self._ruptures, core_losses=self._core_losses,
+                       initial_energy=self._initial_energy, wall_time=self.wall_time)
 
     def checkpoint(self) -> dict:
         """Everything `restore` needs (call right after `synchronize`): the particles and
@@ -158,28 +158,28 @@ class EventDrivenEngine:
 
     # ------------------------------------------------------------------ bonds
     def _bond(self, i: int, j: int) -> None:
-        self.partners[i].add(j)
-        self.partners[j].add(i)
+        self._partners[i].add(j)
+        self._partners[j].add(i)
 
     def _unbond(self, i: int, j: int) -> None:
-        self.partners[i].discard(j)
-        self.partners[j].discard(i)
+        self._partners[i].discard(j)
+        self._partners[j].discard(i)
 
     # ------------------------------------------------------------------ motion
     def _stream(self, i: int) -> None:
         """Move particle i along its free flight to the present time."""
-        dt = self.time - self.t_last[i]
+        dt = self.time - self._t_last[i]
         if dt != 0.0:
-            p, v = self.x[i], self.v[i]
+            p, v = self._x[i], self._v[i]
             p[0] += v[0] * dt
             p[1] += v[1] * dt
             p[2] += v[2] * dt
-            self.t_last[i] = self.time
+            self._t_last[i] = self.time
 
     def _relative(self, i: int, j: int, now: float):
         """Minimum-image dr = r_j - r_i and dv = v_j - v_i at time `now` (`Box.nearest_image`)."""
-        pi, pj, vi, vj = self.x[i], self.x[j], self.v[i], self.v[j]
-        ti, tj = now - self.t_last[i], now - self.t_last[j]
+        pi, pj, vi, vj = self._x[i], self._x[j], self._v[i], self._v[j]
+        ti, tj = now - self._t_last[i], now - self._t_last[j]
         dx, dy, dz = self.box.nearest_image(
             pj[0] + vj[0] * tj - pi[0] - vi[0] * ti,
             pj[1] + vj[1] * tj - pi[1] - vi[1] * ti,
@@ -193,13 +193,13 @@ class EventDrivenEngine:
         keys = self._stencils.get(cell)
         if keys is None:
             cx, cy, cz = cell
-            n = self.n_cells
+            n = self._n_cells
             found = []
             for ox in (-1, 0, 1):
                 for oy in (-1, 0, 1):
                     for oz in (-1, 0, 1):
                         z = cz + oz
-                        if self.walls and not 0 <= z < n:
+                        if self._walls and not 0 <= z < n:
                             continue
                         key = ((cx + ox) % n, (cy + oy) % n, z % n)
                         if key not in found:
@@ -209,8 +209,8 @@ class EventDrivenEngine:
 
     def _boundary_event(self, i: int) -> tuple[float, int, int]:
         """(time from the particle's own time stamp, kind, code) of its next wall or cell crossing."""
-        p, v, c = self.x[i], self.v[i], self.cell_of[i]
-        w = self.cell_width
+        p, v, c = self._x[i], self._v[i], self._cell_of[i]
+        w = self._cell_width
         best, kind, code = INF, CELL, 0
         for k in range(3):
             vk = v[k]
@@ -222,12 +222,12 @@ class EventDrivenEngine:
                 axis_code = 2 * k
             else:
                 continue
-            if k == 2 and self.walls:
-                if (vk > 0.0 and c[k] == self.n_cells - 1) or (vk < 0.0 and c[k] == 0):
+            if k == 2 and self._walls:
+                if (vk > 0.0 and c[k] == self._n_cells - 1) or (vk < 0.0 and c[k] == 0):
                     continue  # the wall comes first
             if t < best:
                 best, code = t, axis_code
-        if self.walls and v[2] != 0.0:
+        if self._walls and v[2] != 0.0:
             wall = (self.box.wall_high - p[2]) / v[2] if v[2] > 0.0 else (self.box.wall_low - p[2]) / v[2]
             if wall < best:
                 best, kind, code = wall, WALL, 0
@@ -243,18 +243,18 @@ class EventDrivenEngine:
         """
         now = self.time
         t_own, kind, code = self._boundary_event(i)
-        best = self.t_last[i] + t_own
+        best = self._t_last[i] + t_own
         partner = -1 - code
-        x, v, t_last = self.x, self.v, self.t_last
-        half, length, walls = self.half, self.length, self.walls
-        d2, dc2, thick = self.d2, self.dc2, self.thick
-        bonded = self.partners[i]
+        x, v, t_last = self._x, self._v, self._t_last
+        half, length, walls = self._half, self._length, self._walls
+        d2, dc2, thick = self._d2, self._dc2, self._thick
+        bonded = self._partners[i]
         xi, vi = x[i], v[i]
         ti = now - t_last[i]
         px, py, pz = xi[0] + vi[0] * ti, xi[1] + vi[1] * ti, xi[2] + vi[2] * ti
         vx, vy, vz = vi
-        cells = self.cells
-        for key in self._stencil(tuple(self.cell_of[i])):
+        cells = self._cells
+        for key in self._stencil(tuple(self._cell_of[i])):
             members = cells.get(key)
             if not members:
                 continue
@@ -298,8 +298,8 @@ class EventDrivenEngine:
                         dt, pair_kind = form, FORM
                 if now + dt < best:
                     best, kind, partner = now + dt, pair_kind, j
-        count_j = self.counter[partner] if partner >= 0 else 0
-        heapq.heappush(self.heap, (best, i, partner, kind, self.counter[i], count_j))
+        count_j = self._counter[partner] if partner >= 0 else 0
+        heapq.heappush(self._heap, (best, i, partner, kind, self._counter[i], count_j))
 
     # ------------------------------------------------------------------ events
     def _pair(self, i: int, j: int, kind: int) -> None:
@@ -311,23 +311,23 @@ class EventDrivenEngine:
         vn = dvx * nx + dvy * ny + dvz * nz
         # every pair event changes the pair's future (velocities or bridge), so both
         # particles' other predictions involving them are invalidated
-        self.counter[i] += 1
-        self.counter[j] += 1
+        self._counter[i] += 1
+        self._counter[j] += 1
         if kind == FORM:
             self._bond(i, j)
             return
         if kind == CORE:
-            dvn = core_collision(vn, self.restitution)
-            self.core_losses += 0.5 * REDUCED_MASS * vn * vn * (1.0 - self.restitution**2)
-            if j not in self.partners[i]:
+            dvn = core_collision(vn, self._restitution)
+            self._core_losses += 0.5 * REDUCED_MASS * vn * vn * (1.0 - self._restitution**2)
+            if j not in self._partners[i]:
                 self._bond(i, j)  # thin film: the bridge forms at contact
         else:
-            dvn, ruptured = well_edge(vn, self.rupture_energy)
+            dvn, ruptured = well_edge(vn, self._rupture_energy)
             if ruptured:
                 self._unbond(i, j)
-                self.ruptures += 1
+                self._ruptures += 1
         half = 0.5 * dvn
-        vi, vj = self.v[i], self.v[j]
+        vi, vj = self._v[i], self._v[j]
         vi[0] -= half * nx
         vi[1] -= half * ny
         vi[2] -= half * nz
@@ -338,32 +338,32 @@ class EventDrivenEngine:
     def _cross_cell(self, i: int, code: int) -> None:
         self._stream(i)
         axis, up = divmod(code, 2)
-        c = self.cell_of[i]
-        members = self.cells[tuple(c)]
+        c = self._cell_of[i]
+        members = self._cells[tuple(c)]
         members.discard(i)
         if not members:
-            del self.cells[tuple(c)]
+            del self._cells[tuple(c)]
         c[axis] += 1 if up else -1
-        periodic_axis = axis < 2 or not self.walls
-        if periodic_axis and c[axis] == self.n_cells:
+        periodic_axis = axis < 2 or not self._walls
+        if periodic_axis and c[axis] == self._n_cells:
             c[axis] = 0
-            self.x[i][axis] -= self.length
-            self.images[i][axis] += 1
+            self._x[i][axis] -= self._length
+            self._images[i][axis] += 1
         elif periodic_axis and c[axis] < 0:
-            c[axis] = self.n_cells - 1
-            self.x[i][axis] += self.length
-            self.images[i][axis] -= 1
-        self.cells.setdefault(tuple(c), set()).add(i)
+            c[axis] = self._n_cells - 1
+            self._x[i][axis] += self._length
+            self._images[i][axis] -= 1
+        self._cells.setdefault(tuple(c), set()).add(i)
 
     def _process_until(self, limit: float) -> None:
         """Process, in time order, every valid event at or before time `limit`."""
-        heap = self.heap
+        heap = self._heap
         while heap and heap[0][0] <= limit:
             t, i, j, kind, count_i, count_j = heapq.heappop(heap)
-            if count_i != self.counter[i]:
+            if count_i != self._counter[i]:
                 continue  # i changed velocity since: a newer entry of i exists
             self.time = t
-            if j >= 0 and count_j != self.counter[j]:
+            if j >= 0 and count_j != self._counter[j]:
                 self._predict(i)  # the partner changed: predict i anew
                 continue
             self.events += 1
@@ -372,8 +372,8 @@ class EventDrivenEngine:
                 self._predict(i)
             elif kind == WALL:
                 self._stream(i)
-                self.v[i][2] = -self.v[i][2]
-                self.counter[i] += 1
+                self._v[i][2] = -self._v[i][2]
+                self._counter[i] += 1
                 self._predict(i)
             else:
                 self._pair(i, j, kind)
@@ -392,13 +392,13 @@ class EventDrivenEngine:
 
     def state(self) -> State:
         """The current state (all particles streamed to the present time)."""
-        x = np.array(self.x)
-        v = np.array(self.v)
-        x += v * (self.time - np.array(self.t_last))[:, None]
-        x, images = self.box.wrap(x, np.array(self.images))
-        pairs = [(i, j) for i, ps in enumerate(self.partners) for j in ps if i < j]
+        x = np.array(self._x)
+        v = np.array(self._v)
+        x += v * (self.time - np.array(self._t_last))[:, None]
+        x, images = self.box.wrap(x, np.array(self._images))
+        pairs = [(i, j) for i, ps in enumerate(self._partners) for j in ps if i < j]
         return State(
-            x, v, self.length, images, pairs, self.time, self.events, self.ruptures, self.dissipated_energy(),
+            x, v, self._length, images, pairs, self.time, self.events, self._ruptures, self.dissipated_energy(),
         )
 
     @property
@@ -407,14 +407,14 @@ class EventDrivenEngine:
 
     def rupture_count(self) -> int:
         """Bridges ruptured since the run's origin (the source's, for a continuation)."""
-        return self.ruptures
+        return self._ruptures
 
     def dissipated_energy(self) -> float:
         """Energy dissipated since the run's origin [dE]: dE per rupture plus the cores' losses (e < 1)."""
-        return self.rupture_energy * self.ruptures + self.core_losses
+        return self._rupture_energy * self._ruptures + self._core_losses
 
     def kinetic_energy(self) -> float:
-        v = np.array(self.v)
+        v = np.array(self._v)
         return 0.5 * MASS * float(np.einsum("ij,ij->", v, v))
 
     def observables(self) -> dict[str, float]:
@@ -423,7 +423,7 @@ class EventDrivenEngine:
             "kinetic_energy": self.kinetic_energy(),
             "potential_energy": 0.0,
             "dissipated_energy": self.dissipated_energy(),
-            "bridge_count": sum(len(p) for p in self.partners) // 2,
+            "bridge_count": sum(len(p) for p in self._partners) // 2,
             "rupture_count": self.rupture_count(),
             "events": self.events,
             "events_per_second": self.events / self.wall_time if self.wall_time > 0 else 0.0,
@@ -435,7 +435,7 @@ class EventDrivenEngine:
 
     def metadata(self) -> dict:
         """The device and the scene's resolved model, field by field (`EDModel.metadata`)."""
-        return {"device": "python", "cell_width": self.cell_width, **self.model.metadata()}
+        return {"device": "python", "cell_width": self._cell_width, **self.model.metadata()}
 
     def validate(self) -> list[str]:
         """Invariants of the model at the present time; returns the violations found (empty if clean).
@@ -451,18 +451,18 @@ class EventDrivenEngine:
             problems.append(f"{len(close)} overlapping pair(s), e.g. {close[0].tolist()}")
         if len(state.bridges):
             dr = self.box.minimum_image(state.positions[state.bridges[:, 1]] - state.positions[state.bridges[:, 0]])
-            far = np.linalg.norm(dr, axis=1) > self.dc * (1 + OVERLAP_TOLERANCE)
+            far = np.linalg.norm(dr, axis=1) > self._dc * (1 + OVERLAP_TOLERANCE)
             if far.any():
                 problems.append(f"{int(far.sum())} bridged pair(s) beyond d_c, e.g. {state.bridges[far][0].tolist()}")
-        if self.thick:
-            inside = self.box.pairs_within(state.positions, self.dc * (1 - OVERLAP_TOLERANCE))
+        if self._thick:
+            inside = self.box.pairs_within(state.positions, self._dc * (1 - OVERLAP_TOLERANCE))
             bridged = {tuple(p) for p in state.bridges.tolist()}
             loose = [p for p in inside.tolist() if tuple(sorted(p)) not in bridged]
             if loose:
                 problems.append(f"{len(loose)} unbridged pair(s) inside d_c (thick film), e.g. {loose[0]}")
-        if self.walls:
+        if self._walls:
             z = state.positions[:, 2]
-            tol = OVERLAP_TOLERANCE * self.length
+            tol = OVERLAP_TOLERANCE * self._length
             if (z < self.box.wall_low - tol).any() or (z > self.box.wall_high + tol).any():
                 problems.append("particle(s) beyond the walls")
         error = abs(self.energy_error())
@@ -472,4 +472,4 @@ class EventDrivenEngine:
 
     def energy_error(self) -> float:
         """(E_kin + E_diss - E_initial) / E_initial, rounding only."""
-        return (self.kinetic_energy() + self.dissipated_energy() - self.initial_energy) / self.initial_energy
+        return (self.kinetic_energy() + self.dissipated_energy() - self._initial_energy) / self._initial_energy

@@ -14,6 +14,7 @@ import numpy as np
 from ..box import Box
 from ..kernels.buffers import buffer_structs, filled
 from ..state import State
+from ..units import MASS
 
 PAIRS_PER_PARTICLE = 6
 """Slots per particle of the lists of contacts and of pairs owed work: a sphere touches at
@@ -114,3 +115,29 @@ class MDState:
         out = np.empty_like(values)
         out[self.particles.ids.numpy()] = values
         return out
+
+    def kinetic_energy(self, in_particle_order: bool = True) -> float:
+        """E_kin [dE], summed in float64 in particle order (the run's observable) or in slot
+        order (the adaptive rule's, which reads no ids)."""
+        v = self.by_id(self.particles.v) if in_particle_order else self.particles.v.numpy()
+        v = v.astype(np.float64)
+        return 0.5 * MASS * float(np.einsum("ij,ij->", v, v))
+
+    def event_tally(self, clear: bool = False) -> dict[str, int]:
+        """The well law's events at d_c since the start (or the last `clear`): events applied,
+        rounds that applied one, steps with candidates, closure passes, candidates listed
+        (`wetmd.kernels.well_events`; all 0 for the other laws). A host read."""
+        from ..kernels.well_events import (
+            CANDIDATES,
+            EMPTY_ROUNDS,
+            EVENTS,
+            PASSES,
+            ROUNDS,
+        )
+
+        counts = self.well.tally.numpy()  # the other laws' stub stays zero
+        if clear:
+            self.well.tally.zero_()
+        return {"events": int(counts[EVENTS]), "rounds": int(counts[ROUNDS] - counts[EMPTY_ROUNDS]),
+                "steps_with_candidates": int(counts[EMPTY_ROUNDS]), "closure_passes": int(counts[PASSES]),
+                "candidates": int(counts[CANDIDATES])}

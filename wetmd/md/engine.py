@@ -1,86 +1,46 @@
-"""The Warp MD engine: the `wetmd.simulation.Engine` facade over the device layer.
+"""The Warp MD engine: the `wetmd.simulation.Engine` facade over its `DeviceLayer`
+(`wetmd.md.device_layer`: the arrays, neighbour list, bridge table and step).
 
-Where each part lives: the resolved parameters in `wetmd.md.model` (`MDModel`); the device
-arrays in `wetmd.md.device_state` (`MDState`); the step, its recorded launches and the
-captured graph in `wetmd.md.stepper` (`Stepper`); the neighbour list in
-`wetmd.md.neighbors` and the bridge table in `wetmd.md.bridges`; the Warp kernels one
-module per concept under `wetmd.kernels`, composed per feature set by `wetmd.kernels.md`,
-with the bridge laws one module each in `wetmd.kernels.bridge_laws`. This module owns
-the clock, the adaptive core's rule and the read-outs.
-
-Two ways to run, bit for bit the same trajectory: eager steps and, with ``graph=True``
-(the default), blocks of `GRAPH_STEPS` steps captured once as a Warp graph, after
-`EAGER_STEPS` eager steps. The reorder of the particles by cell (at list rebuilds) keeps
-neighbours close in memory; its order is canonical (by cell, ties by particle id) and it
-runs at every `synchronize`, so a restored run continues bit for bit. ``ids[slot]``
-names the particle in each slot; every read-out is in particle order.
-
-The adaptive core's rule runs every `ADAPT_STEPS` steps on the engine's clock; the graph
-blocks end on its ticks. Observables are gathered only at sample times. Error flags
-(`wetmd.kernels.flags`) are checked at every sample and raise `SimulationError` with the
-fix.
+This module owns the clock (`MDClock`), the adaptive core's rule, which looks every
+`ADAPT_STEPS` steps of the engine's own clock (the trajectory does not depend on the
+sampling), and the read-outs, in particle order. The error flags (`wetmd.kernels.flags`)
+are read after every `advance_to` and raise `SimulationError` with the fix.
 """
 
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, replace
+from dataclasses import replace
 
 import numpy as np
 
 from ..box import Box
 from ..errors import SimulationError
-from ..records import from_flat, to_flat
+from ..records import to_flat
 from ..scene import Scene
 from ..state import State
-from ..units import MASS
-from .bridges import BridgeTable
-from .device_state import MDState
+from .clock import MDClock
+from .device_layer import DeviceLayer
 from .model import MDModel
-from .neighbors import NeighborList
-from .stepper import GRAPH_STEPS, Stepper
-from .warp_runtime import device, init_warp
+from .warp_runtime import init_warp
 
-EAGER_STEPS = 8 * GRAPH_STEPS
-"""Steps an engine takes eagerly after its launches are recorded (at its start and at each
-change of the core's level) before it captures a graph: a capture costs about a
-millisecond per launch on the CPU, more than a short run gains from it."""
 ADAPT_STEPS = 1024
-"""Steps between two looks of the adaptive core's rule (`MDEngine._adapt`): the engine's own
-clock, counted from its start, so that the trajectory does not depend on the sampling."""
-
-
-@dataclass
-class MDClock:
-    """The MD engine's clock and ledger, saved and restored whole (its fields are the
-    checkpoint's scalars). `t_start` is the time at step `steps_base` (the last change of
-    dt), `steps_taken` this engine's steps, `step_offset` those of the state it began
-    from, `ruptures` and `dissipated_before` [dE] what its device counters add to."""
-
-    t_start: float
-    steps_taken: int
-    steps_base: int
-    step_offset: int
-    level: int
-    rebuilds: int
-    ruptures: int
-    dissipated_before: float
-    wall_time: float
-
-    @classmethod
-    def from_saved(cls, saved: dict) -> "MDClock":
-        """The clock of a checkpoint's scalars (older checkpoints lack `steps_base`, `level`)."""
-        return from_flat(cls, saved, defaults={"steps_base": 0, "level": 0})
+"""Steps between two looks of the adaptive core's rule (`MDEngine._adapt`); a multiple of
+`wetmd.md.stepper.GRAPH_STEPS`, so that the graph blocks end on its ticks."""
 
 
 class MDEngine:
     """Soft-sphere MD with hysteretic capillary bridges, on Warp's CPU or CUDA device.
 
+    Attributes: ``scene``, ``box`` and ``model``, the `MDModel` in force (the adaptive
+    core's level sets its stiffness and dt); the device side is private (`DeviceLayer`).
+
     Args:
         scene: validated parameters; `md.*` keys choose the force laws, precision,
             time step, skin, table capacities and device.
         state: initial state; its bridges are loaded into the bridge table.
-        graph: run blocks of steps as captured graphs (`advance_to`), else every step eagerly.
+        graph: run blocks of steps as captured graphs (`advance_to`), else every step
+            eagerly: bit for bit the same trajectory.
         level: the adaptive core's level to start at (`MDModel.at_level`); by default the
             level of the state's core stiffness where it records one (a continuation keeps
             its source's core), else the rule's at the state's temperature.
@@ -95,44 +55,19 @@ class MDEngine:
 
     def __init__(self, scene: Scene, state: State, graph: bool = True, level: int | None = None,
                  latches=None, clock: MDClock | None = None):
-        wp = init_warp()
-        from ..kernels.md import build_kernels, fill_params
-
-        self.wp, self.scene, self.use_graph = wp, scene, graph
-        self.box = Box.of(scene)
-        self.base_model = MDModel.of(scene)
+        self.scene, self.box, self._graph = scene, Box.of(scene), graph
+        self._base_model = MDModel.of(scene)
         if clock is not None:
             level = clock.level
-        self.model = self.base_model.at_level(self.base_model.start_level(state) if level is None else level)
-        self.kernels = build_kernels(self.model.features)
-        self.params = fill_params(self.model)
-        self.device = device(wp, self.model.device)
-        restored = clock is not None
-        if not restored:  # a new run from `state`
-            clock = MDClock(t_start=state.time, steps_taken=0, steps_base=0, step_offset=state.step,
-                            level=self.model.level, rebuilds=0, ruptures=state.ruptures,
-                            dissipated_before=state.dissipated - state.ruptures * scene.rupture_energy,
-                            wall_time=0.0)
-        self._clock = clock  # its level, rebuilds and ruptures are read live by `clock`
-        self.bridge_table = BridgeTable(wp, self.kernels, self.device, self.params, state.n_particles,
-                                        self.model.max_bridges, self.model.wet, self.model.half_list,
-                                        self.model.precision)
-        self.bridge_table.load(state.bridges, latches)
-        self.data = MDState(wp, self.model, self.kernels, self.device, self.box, state,
-                            self.bridge_table.slots.bridges_now)
-        self.neighbor_list = NeighborList(wp, self.kernels, self.model, self.device, self.params,
-                                          self.data.particles, self.bridge_table, self.data.flags)
-        self.stepper = Stepper(wp, self.kernels, self.device, self.params, self.data, self.neighbor_list,
-                               self.bridge_table)
-        self.stepper.record(self.dt, self.steps_taken)
-        self.stepper.rebuild(forced=True, collect=False)  # the table holds the initial bridges
-        if restored:
-            self.neighbor_list.rebuilds = clock.rebuilds  # its count, the start-up rebuild not counted
-        self.stepper.read_out_forces()
+        self.model = self._base_model.at_level(self._base_model.start_level(state) if level is None else level)
+        self._clock = clock or MDClock.starting_from(state, self.model.level, scene.rupture_energy)
+        self._layer = DeviceLayer(init_warp(), self.model, self.box, state, latches)
+        self._layer.start(self.dt, self.steps_taken, clock.rebuilds if clock is not None else None)
 
     @property
     def n(self) -> int:
-        return self.data.n
+        """The number of particles."""
+        return self._layer.arrays.n
 
     @property
     def dt(self) -> float:
@@ -152,48 +87,42 @@ class MDEngine:
     @property
     def n_active(self) -> int:
         """Particles with a non-empty neighbour list since the last rebuild (a host read)."""
-        return self.neighbor_list.n_active
+        return self._layer.neighbors.n_active
 
     def step_once(self) -> None:
         """One eager velocity-Verlet step of length dt (`wetmd.md.stepper.Stepper.step_once`)."""
-        self.stepper.step_once()
+        self._layer.stepper.step_once()
         self._clock.steps_taken += 1
 
     def profile(self, enabled: bool = True) -> dict | None:
         """Start (or stop) timing the phases of the eager steps; the seconds per phase so far."""
-        return self.stepper.profile(enabled)
+        return self._layer.stepper.profile(enabled)
 
     def advance_to(self, t: float) -> None:
         """Step until the step nearest to time `t` [time], looking at the adaptive rule every
         `ADAPT_STEPS` steps on the way; then check the error flags."""
         start = time.perf_counter()
-        clock, stepper = self._clock, self.stepper
+        clock = self._clock
         while (target := clock.steps_base + round((t - clock.t_start) / self.dt)) > clock.steps_taken:
             tick = (clock.steps_taken // ADAPT_STEPS + 1) * ADAPT_STEPS
             stop = min(target, tick)
-            blocks = self.use_graph and stepper.phase_time is None
-            while blocks and clock.steps_taken < min(stop, stepper.recorded_at + EAGER_STEPS):
-                self.step_once()
-            # eager steps only to reach a multiple of GRAPH_STEPS (which divides ADAPT_STEPS), so
-            # that the blocks end on the rule's ticks: the same steps either way, bit for bit
-            while blocks and clock.steps_taken < stop and clock.steps_taken % GRAPH_STEPS:
-                self.step_once()
-            while blocks and stop - clock.steps_taken >= GRAPH_STEPS:
-                stepper.step_block()
-                clock.steps_taken += GRAPH_STEPS
-            while clock.steps_taken < stop:
-                self.step_once()
-            if clock.steps_taken == tick:
+            self._layer.stepper.take(clock.steps_taken, stop, self._graph)
+            clock.steps_taken = stop
+            if stop == tick:
                 self._adapt()
-        self.wp.synchronize_device(self.device)
+        self._layer.wait()
         clock.wall_time += time.perf_counter() - start
         self._check()
+
+    def wait(self) -> None:
+        """Wait until the device has done the work launched so far (a CUDA launch returns at once)."""
+        self._layer.wait()
 
     def _check(self) -> None:
         from ..kernels.md import flag_error
 
         where = f"at step {self.step} (t = {self.time:.6g}), or in the sample interval before it"
-        message = flag_error(self.data.flags.numpy(), where, self.scene["md"], self.model.list_radius)
+        message = flag_error(self._layer.flags(), where, self.scene["md"], self.model.list_radius)
         if message:
             raise SimulationError(message)
 
@@ -206,22 +135,16 @@ class MDEngine:
         collision gains or loses energy by it and nothing is booked."""
         if not self.model.adaptive_stiffness or not self.model.wet:
             return
-        v = self.data.particles.v.numpy().astype(np.float64)
-        kinetic = 0.5 * MASS * float(np.einsum("ij,ij->", v, v))
-        level = self.model.stiffness_level(2.0 * (kinetic + self._potential_energy()) / (3.0 * self.n))
+        kinetic = self._layer.arrays.kinetic_energy(in_particle_order=False)
+        level = self.model.stiffness_level(2.0 * (kinetic + self._layer.potential_energy()) / (3.0 * self.n))
         if level != self.model.level:
             self._clock.t_start, self._clock.steps_base = self.time, self.steps_taken
             self._set_level(level)
 
     def _set_level(self, level: int) -> None:
-        """Softened `level` times (`MDModel.at_level`): new launch parameters and dt, the
-        launches recorded again and the graph captured again at its next use."""
-        from ..kernels.md import fill_params
-
-        self.model = self.base_model.at_level(level)
-        fill_params(self.model, into=self.params)  # the one value the list, the table and the launches hold
-        self.stepper.record(self.dt, self.steps_taken)
-        self.stepper.bound_speeds()  # they grow with dt
+        """Softened `level` times (`MDModel.at_level`): the new model's launch parameters and dt."""
+        self.model = self._base_model.at_level(level)
+        self._layer.set_model(self.model, self.steps_taken)
 
     def synchronize(self) -> None:
         """Rebuild the neighbour list and recompute the forces at the present positions.
@@ -231,8 +154,7 @@ class MDEngine:
         sums, is reset. The driver does this at every sample, so a run restored from
         any sample's checkpoint continues bit for bit on the same device and precision.
         """
-        self.stepper.rebuild(forced=True)
-        self.stepper.read_out_forces()
+        self._layer.refresh()
 
     def clock(self) -> MDClock:
         """The engine's clock and ledger now."""
@@ -242,11 +164,9 @@ class MDEngine:
         """Everything `restore` needs (call right after `synchronize`), in native precision:
         the particles' arrays, the bridges with their latches, and the `clock` whole."""
         bridges, latches = self._bridges()
-        particles, by_id = self.data.particles, self.data.by_id
-        return {
-            "positions": by_id(particles.x), "velocities": by_id(particles.v), "images": by_id(particles.image),
-            "bridges": bridges, "latches": latches, **to_flat(self.clock()),
-        }
+        positions, velocities, images = self._layer.particles()
+        return {"positions": positions, "velocities": velocities, "images": images, "bridges": bridges,
+                "latches": latches, **to_flat(self.clock())}
 
     @classmethod
     def restore(cls, scene: Scene, saved: dict) -> "MDEngine":
@@ -258,11 +178,12 @@ class MDEngine:
     @property
     def rebuilds(self) -> int:
         """Neighbour-list rebuilds so far (a device counter: read at samples)."""
-        return self.neighbor_list.rebuilds
+        return self._layer.neighbors.rebuilds
 
     @property
     def time(self) -> float:
-        return self._clock.t_start + (self._clock.steps_taken - self._clock.steps_base) * self.dt
+        """The time now [time]."""
+        return self._clock.time(self.dt)
 
     @property
     def step(self) -> int:
@@ -273,22 +194,21 @@ class MDEngine:
         """The current state as host arrays (float64), in particle order, positions in the
         box (the device wraps them only at list rebuilds: here the host does)."""
         pairs, _ = self._bridges()
-        particles, by_id = self.data.particles, self.data.by_id
-        positions, images = self.box.wrap(by_id(particles.x).astype(np.float64), by_id(particles.image))
-        return State(
-            positions, by_id(particles.v).astype(np.float64), self.box.length, images, pairs, self.time,
-            self.step, self.rupture_count(), self.dissipated_energy(), self.model.stiffness,
-        )
+        positions, velocities, images = self._layer.particles()
+        positions, images = self.box.wrap(positions.astype(np.float64), images)
+        return State(positions, velocities.astype(np.float64), self.box.length, images, pairs, self.time, self.step,
+                     self.rupture_count(), self.dissipated_energy(), self.model.stiffness)
 
     def _bridges(self) -> tuple[np.ndarray, np.ndarray]:
         """(the bridged pairs in particle ids, their stiffness latches), collected from the
         list slots into the table now."""
-        self.bridge_table.collect(self.neighbor_list.rows, self.data.flags)
+        pairs = self._layer.bridges()
         self._check()  # a table overflow is flagged where the table is written: at a rebuild, and here
-        return self.bridge_table.pairs_and_latches(self.data.particles.ids.numpy())
+        return pairs
 
     def rupture_count(self) -> int:
-        return self._clock.ruptures + int(self.data.particles.ruptures.numpy().sum())
+        """Bridges ruptured since the run's origin."""
+        return self._clock.ruptures + self._layer.ruptures()
 
     def dissipated_energy(self) -> float:
         """E_diss = dE * ruptures [energy] (bridged potential at d_c, removed at rupture)."""
@@ -297,15 +217,12 @@ class MDEngine:
     def observables(self) -> dict[str, float]:
         """Scalar observables now; ``max_overlap`` is the deepest core overlap [d] since the
         previous call (the call starts a new interval)."""
-        overlap = self.data.particles.overlap
-        v = self.data.by_id(self.data.particles.v).astype(np.float64)
-        worst = float(overlap.numpy().max())
-        overlap.zero_()  # the maximum is per sample interval
+        worst = self._layer.take_max_overlap()
         return {
-            "kinetic_energy": 0.5 * MASS * float(np.einsum("ij,ij->", v, v)),
-            "potential_energy": self._potential_energy(),
+            "kinetic_energy": self._layer.arrays.kinetic_energy(),
+            "potential_energy": self._layer.potential_energy(),
             "dissipated_energy": self.dissipated_energy(),
-            "bridge_count": self.bridge_table.bridge_count(),
+            "bridge_count": self._layer.table.bridge_count(),
             "rupture_count": self.rupture_count(),
             "max_overlap": worst,
             "neighbor_rebuilds": self.rebuilds,
@@ -314,33 +231,14 @@ class MDEngine:
         }
 
     def event_tally(self, clear: bool = False) -> dict[str, int]:
-        """The well law's events at d_c since the engine began (or the last `clear`): events
-        applied, rounds that applied one, steps with candidates, closure passes, candidates
-        listed (`wetmd.kernels.well_events`; all 0 for the other laws). A host read."""
-        from ..kernels.well_events import (
-            CANDIDATES,
-            EMPTY_ROUNDS,
-            EVENTS,
-            PASSES,
-            ROUNDS,
-        )
+        """The well law's events at d_c since the start, or the last `clear` (`MDState.event_tally`)."""
+        return self._layer.arrays.event_tally(clear)
 
-        tally = self.data.well.tally
-        counts = tally.numpy()  # the other laws' stub stays zero
-        if clear:
-            tally.zero_()
-        return {"events": int(counts[EVENTS]), "rounds": int(counts[ROUNDS] - counts[EMPTY_ROUNDS]),
-                "steps_with_candidates": int(counts[EMPTY_ROUNDS]), "closure_passes": int(counts[PASSES]),
-                "candidates": int(counts[CANDIDATES])}
-
-    def _potential_energy(self) -> float:
-        """E_pot now [dE], summed in particle order (a host read). The steps compute
-        forces only; the energy kernel runs here, at the positions of the last step's
-        forces, which it leaves as they are (the force kernel is idempotent there)."""
-        self.stepper.read_out_forces()
-        return float(self.data.by_id(self.data.potential).astype(np.float64).sum())
+    def forces(self) -> np.ndarray:
+        """The force on each particle from the last force evaluation [dE / d], in particle order."""
+        return self._layer.arrays.by_id(self._layer.arrays.particles.f)
 
     def metadata(self) -> dict:
         """The device and the scene's resolved model, field by field (`MDModel.metadata`; with
         the adaptive stiffness the stiffness and dt in force are observables, per sample)."""
-        return {"device": str(self.device), **self.base_model.metadata()}
+        return {"device": str(self._layer.device), **self._base_model.metadata()}

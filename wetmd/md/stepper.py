@@ -34,6 +34,10 @@ import time
 
 GRAPH_STEPS = 32
 """Steps per captured graph."""
+EAGER_STEPS = 8 * GRAPH_STEPS
+"""Steps taken eagerly after the launches are recorded (at the start and at each change of
+dt) before a graph is captured: a capture costs about a millisecond per launch on the CPU,
+more than a short run gains from it."""
 
 
 class Stepper:
@@ -192,6 +196,26 @@ class Stepper:
         mark("forces")
         self._close_step()
         mark("integration")
+
+    def take(self, steps: int, stop: int, blocks: bool) -> None:
+        """The steps from the engine's step count `steps` to `stop`: eagerly for EAGER_STEPS
+        after the last `record` and up to a multiple of GRAPH_STEPS, then in captured blocks
+        (`step_block`), the rest eagerly; every step eagerly where `blocks` is False or while
+        profiling. The same steps either way, bit for bit; blocks end on multiples of
+        GRAPH_STEPS, so a `stop` on one ends a block."""
+        blocks = blocks and self.phase_time is None
+        while blocks and steps < min(stop, self.recorded_at + EAGER_STEPS):
+            self.step_once()
+            steps += 1
+        while blocks and steps < stop and steps % GRAPH_STEPS:
+            self.step_once()
+            steps += 1
+        while blocks and stop - steps >= GRAPH_STEPS:
+            self.step_block()
+            steps += GRAPH_STEPS
+        while steps < stop:
+            self.step_once()
+            steps += 1
 
     def step_block(self) -> None:
         """GRAPH_STEPS device-resident steps: one graph launch (captured at the first call)."""
