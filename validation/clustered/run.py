@@ -16,8 +16,9 @@ the mean coordination in the largest cluster, as the seed mean of MD / event-dri
 it, the event-driven seed-to-seed spread of the statistic (relative standard deviation
 over seeds / sqrt(seeds)); and the wall time of the continuation. Writes report.json,
 report.md and clustered.png beside this file; exits 1 unless the chosen default
-(`CHOSEN`) is within TOLERANCE of the event-driven value in every statistic at 3 t0, and
-the MD is at least SPEEDUP_GOAL times faster than the event-driven engine there.
+(`CHOSEN`) agrees with the event-driven engine (`checks`: paired Student-t intervals on
+seeds - 1 degrees of freedom, each statistic at 3 t0 and T(t) over the continuation, none
+wholly beyond TOLERANCE) and the MD is at least SPEEDUP_GOAL times faster there.
 """
 
 from __future__ import annotations
@@ -28,7 +29,7 @@ from pathlib import Path
 
 import numpy as np
 
-from wetmd import study
+from wetmd import paired, study
 
 HERE = Path(__file__).parent
 START, END = 1.5, 3.0  # [t0]
@@ -63,8 +64,9 @@ CHOSEN = "today's default, T matched"
 STATISTICS = ("temperature", "bridges_per_particle", "ruptures_per_particle", "mean_cluster_mass",
               "largest_cluster_coordination")
 TOLERANCE = 0.05
-"""Allowed |MD / event-driven - 1| of the seed means at 3 t0, per statistic, plus twice
-the paired standard error (the seeds' own scatter of the difference)."""
+"""Allowed MD / event-driven - 1 at 3 t0 per statistic, and of T(t)'s mean over the
+continuation (its largest excursion twice this): a verdict differs where a paired
+interval lies wholly beyond it (`wetmd.paired`)."""
 SPEEDUP_GOAL = 5.0
 
 
@@ -143,15 +145,27 @@ def compare(results, seeds):
                 row[f"{stat}@{time}"] = {"md": paired["ours"], "ed": paired["reference"],
                                          "relative_difference": paired["difference"], "paired_sem": paired["paired_se"],
                                          "ed_spread": paired["reference_noise"]}
+        row["checks"] = [c.to_dict() for c in checks(by, name, seeds)]
         rows.append(row)
     return rows
 
 
+def checks(by: dict, name: str, seeds: list[int]) -> list:
+    """The paired criteria of variant `name` against the event-driven runs (`by[(variant,
+    seed)]`: times [t0], T, wall s, statistics per check time): each of STATISTICS at END t0,
+    and T(t) over the continuation, the MD's samples at the event-driven ones' times."""
+    out = [paired.check(f"{stat} at {END:g} t0", [by[(name, s)][3][END][stat] / by[("event-driven", s)][3][END][stat]
+                                                  - 1.0 for s in seeds], TOLERANCE) for stat in STATISTICS]
+    times = np.asarray(by[("event-driven", seeds[0])][0], dtype=float)
+    ours = np.array([np.interp(times, by[(name, s)][0], by[(name, s)][1]) for s in seeds])
+    theirs = np.array([np.interp(times, by[("event-driven", s)][0], by[("event-driven", s)][1]) for s in seeds])
+    return out + paired.series_checks("T", ours, theirs, times, TOLERANCE, 2 * TOLERANCE)
+
+
 def passes(row) -> list[str]:
-    """The statistics at 3 t0 outside the tolerance, and a missed speed goal."""
-    failed = [stat for stat in STATISTICS
-              if abs(row[f"{stat}@{END}"]["relative_difference"]) > TOLERANCE + 2 * np.nan_to_num(
-                  row[f"{stat}@{END}"]["paired_sem"])]
+    """The criteria of `row` that differ or give no verdict (one seed), and a missed speed goal."""
+    failed = [c["name"] + ("" if c["ok"] is False else " (no verdict: one seed)") for c in row["checks"]
+              if c["ok"] is not True]
     if row["speedup"] < SPEEDUP_GOAL:
         failed.append(f"speed-up {row['speedup']:.1f} < {SPEEDUP_GOAL}")
     return failed
@@ -228,8 +242,11 @@ def main(argv=None):
         for time in CHECK_TIMES))
     chosen = next(r for r in rows if r["variant"] == CHOSEN)
     line, status = study.verdict(passes(chosen), f" by the chosen default ({CHOSEN})")
-    lines += ["", f"Checks: every statistic within {TOLERANCE} + 2 paired standard errors at {END} t0, speed-up "
-                  f">= {SPEEDUP_GOAL}. {line}"]
+    lines += ["", f"Checks (the chosen default): paired Student-t {100 * paired.LEVEL:.0f} % intervals over the seeds, "
+                  f"every statistic at {END:g} t0 and T(t)'s mean over the continuation within {TOLERANCE}, its "
+                  f"largest excursion within {2 * TOLERANCE} (a criterion differs where its interval lies wholly "
+                  f"beyond), speed-up >= {SPEEDUP_GOAL}: "
+                  + "; ".join(paired.PairedCheck.from_dict(c).line() for c in chosen["checks"]) + f". {line}"]
     study.write_report(HERE, "report", report, lines, {"clustered.png": figure(results, rows, seeds)})
     return status
 

@@ -19,10 +19,11 @@ Per (law, N, film, d_c): t0 fitted on t <= t0/2 (seed by seed, `wetmd.analysis.c
 as the paired ratio MD / event-driven; ruptures per particle at t_end (paired difference);
 the rms over samples of T_md / T_ed - 1; the MD's energy error per particle (its books'
 change over the run, seed mean: the integrator's own share); past t0 also PAST_STATISTICS at t_end; each with
-its paired standard error beside the event-driven seed noise. A square-well law agrees
-when its t0 ratio is within T0_TOLERANCE, its ruptures within RUPTURE_TOLERANCE (relative)
-and, past t0, its T at t_end within T_TOLERANCE of the event-driven engine's, each plus two
-paired standard errors; the realistic laws are reported (``agrees`` null). Writes
+its paired standard error beside the event-driven seed noise. A square-well law's verdict
+(`verdict_checks`) judges paired Student-t intervals on seeds - 1 degrees of freedom: t0,
+T(t) over the run and, past t0, T, bridges, coordination and ruptures since t0 at t_end;
+it differs where an interval lies wholly beyond its tolerance. The realistic laws are
+reported (``agrees`` null). Writes
 report.json (a list of rows), report.md and full_md.png beside this file; exits 1 when the
 default law (`well`) disagrees anywhere. With ``--cached`` it runs nothing and reports every
 case asked for whose runs, all seeds and the event-driven ones, are complete in the run
@@ -38,7 +39,7 @@ from pathlib import Path
 import numpy as np
 from wetmd.kernels.bridge_laws import LAWS
 
-from wetmd import study
+from wetmd import paired, study
 
 HERE = Path(__file__).parent
 STUDY = "full_md"
@@ -47,14 +48,20 @@ SQUARE_WELL_LAWS = ("shell", "well")
 CHECKED = LAWS[0]
 """The law whose disagreement sets the exit status: the default (the registry's first)."""
 T0_TOLERANCE = 0.02
-"""Allowed |t0_md / t0_ed - 1| of a square-well law, beside two paired standard errors
-(validation/md_defaults holds the default to 1 % at N = 2000)."""
-RUPTURE_TOLERANCE = 0.01
-"""Allowed |ruptures_md / ruptures_ed - 1| at t_end of a square-well law, beside two paired
-standard errors."""
-T_TOLERANCE = 0.05
-"""Allowed |T_md / T_ed - 1| at t_end of a square-well law past t0, beside two paired
-standard errors (validation/clustered's tolerance at 3 t0)."""
+"""Allowed t0_md / t0_ed - 1 of a square-well law (validation/md_defaults holds the default
+to 1 % at N = 2000)."""
+T_SERIES_TOLERANCE = 0.03
+"""Allowed deviation of T_md / T_ed over the run, the window's mean (`wetmd.paired.series_checks`;
+`wetmd compare`'s default); its largest excursion is allowed twice this."""
+PAST_TOLERANCE = 0.05
+"""Allowed MD / ED - 1 at t_end past t0 of a square-well law, in T, bridges per particle,
+coordination in the largest cluster and ruptures since t0 (validation/clustered's tolerance
+at 3 t0)."""
+PAST_CHECKS = {"temperature": "T", "bridges_per_particle": "bridges per particle",
+               "largest_cluster_coordination": "coordination in the largest cluster"}
+"""The statistics at t_end past t0 that a square-well law's verdict judges, with their names
+in it; with the ruptures counted since t0. Not the ruptures since t = 0: the energy books
+fix those to within the kinetic energy left."""
 SETS = {  # name: (N, t_end [t0], the (film, d_c) cases)
     "to-t0": (4096, 1.0, [(film, dc) for film in ("thin", "thick") for dc in (1.01, 1.035, 1.07)]),
     "past-t0": (2000, 3.0, [("thin", 1.07), ("thick", 1.07), ("thin", 1.035)]),
@@ -122,8 +129,9 @@ def one(job) -> tuple:
         past = past_statistics(run, scene) if t_end > 1.0 else None
         books = energy_error(run, n) if law else None  # the event-driven engine's books are exact
     t0 = fit_t0(t, temperature, scene["system"]["temperature"], 0.5 * scene.t0)
+    since_t0 = float(ruptures[-1] - np.interp(scene.t0, t, ruptures)) / n
     return job, {"time": t, "temperature": temperature, "ruptures_per_particle": float(ruptures[-1]) / n,
-                 "t0": t0, "wall_s": wall, "past": past, "energy_error": books}
+                 "ruptures_since_t0": since_t0, "t0": t0, "wall_s": wall, "past": past, "energy_error": books}
 
 
 def energy_error(run, n: int) -> float:
@@ -160,21 +168,19 @@ def row(law: str, film: str, dc: float, n: int, t_end: float, runs: dict, seeds:
         return {"force_law": law, "film": film, "rupture_distance": dc, "n_particles": n, "boundaries": "walls-z",
                 "seeds": len(seeds), "t_end_t0": t_end, "stopped": "; ".join(stops),
                 **{key: None for key in ROW_NUMBERS}, **{key: None for key in past_rows(None, None)},
-                "agrees": False if law in SQUARE_WELL_LAWS else None, "commit": commit}
+                "checks": [], "verdict_reason": "stopped", "agrees": False if law in SQUARE_WELL_LAWS else None,
+                "commit": commit}
     t0 = study.paired_difference([m["t0"] for m in md], [e["t0"] for e in ed])
     ruptures = study.paired_difference([m["ruptures_per_particle"] for m in md],
                                        [e["ruptures_per_particle"] for e in ed], relative=False)
-    ruptures_relative = study.paired_difference([m["ruptures_per_particle"] for m in md],
-                                                [e["ruptures_per_particle"] for e in ed])
     rms = [float(np.sqrt(np.mean((np.interp(e["time"], m["time"], m["temperature"]) / e["temperature"] - 1) ** 2)))
            for m, e in zip(md, ed)]
     past = past_rows(md, ed)
-    agrees = None
+    agrees, checks, reason = None, [], "reported: a realistic bridge carries no tolerance"
     if law in SQUARE_WELL_LAWS:
-        agrees = bool(within(t0["difference"], t0["paired_se"], T0_TOLERANCE)
-                      and within(ruptures_relative["difference"], ruptures_relative["paired_se"], RUPTURE_TOLERANCE)
-                      and (past["T_diff_3t0"] is None or within(past["T_diff_3t0"], past["T_diff_3t0_se"],
-                                                                T_TOLERANCE)))
+        checks = verdict_checks(md, ed, scene_of(n, film, dc, seeds[0], t_end).t0, t_end)
+        decided, reason = paired.verdict(checks)
+        agrees = None if decided is None else decided == "agree"
     return {"force_law": law, "film": film, "rupture_distance": dc, "n_particles": n, "boundaries": "walls-z",
             "seeds": len(seeds), "t0_md_over_ed": 1.0 + t0["difference"], "t0_md_over_ed_se": t0["paired_se"],
             "t0_ed_noise": t0["reference_noise"], "ruptures_per_particle_diff": ruptures["difference"],
@@ -184,12 +190,31 @@ def row(law: str, film: str, dc: float, n: int, t_end: float, runs: dict, seeds:
             "energy_error_per_particle": float(np.mean([m["energy_error"] for m in md])),
             "md_wall_s": float(np.mean([m["wall_s"] for m in md])),
             "ed_wall_s": float(np.mean([e["wall_s"] for e in ed])), "t_end_t0": t_end, "stopped": None,
-            **past, "agrees": agrees, "commit": commit}
+            **past, "checks": [c.to_dict() for c in checks], "verdict_reason": reason, "agrees": agrees,
+            "commit": commit}
 
 
-def within(difference: float, paired_se: float, tolerance: float) -> bool:
-    """|difference| within `tolerance` plus two paired standard errors."""
-    return abs(difference) <= tolerance + 2 * np.nan_to_num(paired_se)
+def verdict_checks(md: list[dict], ed: list[dict], t0: float, t_end: float) -> list:
+    """The paired criteria of a square-well law (`wetmd.paired`: Student-t intervals on
+    seeds - 1 degrees of freedom, "differ" where one lies wholly beyond its tolerance):
+    t0; T(t) over the run, the MD's samples at the event-driven ones' times [tau] (`t0` the
+    theory's, the unit of where an excursion lies); past t0 (`t_end` > 1) PAST_CHECKS at
+    t_end and the ruptures since t0. Statistics the energy books do not fix."""
+    checks = [paired.check("t0", [m["t0"] / e["t0"] - 1.0 for m, e in zip(md, ed)], T0_TOLERANCE)]
+    times = np.asarray(ed[0]["time"], dtype=float)
+    ours = np.array([np.interp(times, m["time"], m["temperature"]) for m in md])
+    theirs = np.array([np.interp(times, e["time"], e["temperature"]) for e in ed])
+    use = (theirs > 0).all(axis=0)
+    checks += paired.series_checks("T", ours[:, use], theirs[:, use], times[use] / t0, T_SERIES_TOLERANCE,
+                                   2 * T_SERIES_TOLERANCE)
+    if t_end > 1.0:
+        for stat, name in PAST_CHECKS.items():
+            checks.append(paired.check(f"{name} at {t_end:g} t0",
+                                       [m["past"][stat] / e["past"][stat] - 1.0 for m, e in zip(md, ed)],
+                                       PAST_TOLERANCE))
+        checks.append(paired.check("ruptures since t0", [m["ruptures_since_t0"] / e["ruptures_since_t0"] - 1.0
+                                                         for m, e in zip(md, ed)], PAST_TOLERANCE))
+    return checks
 
 
 def past_rows(md: list[dict], ed: list[dict]) -> dict:
@@ -320,10 +345,14 @@ def main(argv=None):
     failed = [f"{r['force_law']} {r['film']} d_c = {r['rupture_distance']} N = {r['n_particles']}" for r in rows
               if r["force_law"] == CHECKED and r["agrees"] is False]
     line, status = study.verdict(failed, f" by the {CHECKED} law")
-    lines += ["", f"Square-well laws: t0 within {T0_TOLERANCE:.0%} and ruptures within {RUPTURE_TOLERANCE:.0%} of the "
-                  f"event-driven engine's, past t0 also T at t_end within {T_TOLERANCE:.0%}, each beside two paired "
-                  f"standard errors. Past t0 the statistics are at t_end (relative: T, cluster count, mean mass; "
-                  f"absolute: the rest); D_f pools the snapshots from {FRACTAL_FROM:g} t0 on. {line}"]
+    lines += ["", f"Square-well laws, judged on paired Student-t {100 * paired.LEVEL:.0f} % intervals over the seeds "
+                  f"(they differ where an interval lies wholly beyond its tolerance): t0 within "
+                  f"{T0_TOLERANCE:.0%}; T(t) over the run, its mean within {T_SERIES_TOLERANCE:.0%} and its largest "
+                  f"excursion within {2 * T_SERIES_TOLERANCE:.0%}; past t0 also T, bridges per particle, the "
+                  f"largest cluster's coordination and the ruptures since t0, each within {PAST_TOLERANCE:.0%} at "
+                  f"t_end. The ruptures since t = 0 are reported, not judged: the energy books fix them. Past t0 the "
+                  f"table's statistics are at t_end (relative: T, cluster count, mean mass; absolute: the rest); D_f "
+                  f"pools the snapshots from {FRACTAL_FROM:g} t0 on. {line}"]
     study.write_report(HERE, "report", [{**r, "scene": scene_of(r["n_particles"], r["film"], r["rupture_distance"], 1,
                                                                  r["t_end_t0"], r["force_law"]).to_dict()}
                                         for r in rows], lines, {"full_md.png": figure(rows)})
