@@ -78,3 +78,34 @@ def test_the_readmes_md_against_event_driven_row_is_its_reports():
             low, high = (100 * v for v in check["interval"])
             cells.append(f"{100 * check['mean']:+.1f} [{low:+.1f}, {high:+.1f}] %".replace("+0.0", "0.0"))
     assert f"T {cells[0]} / {cells[1]}, t0 {cells[2]} / {cells[3]}" in line, cells
+
+
+def test_the_readmes_full_md_past_t0_row_is_its_report():
+    """The front page's past-t0 numbers for full_md are those of its report.json: the
+    default law's T at 3 t0 with its paired standard error per (film, d_c) and its extra
+    bridges, the realistic laws' ranges of T per film and of their missing bridges, in per cent."""
+    import json
+
+    line = next(row for row in (ROOT / "README.md").read_text().splitlines()
+                if row.startswith("| the same past t0"))
+    rows = [r for r in json.loads((ROOT / "validation" / "full_md" / "report.json").read_text()) if r["t_end_t0"] > 1]
+    well = {(r["film"], r["rupture_distance"]): r for r in rows if r["force_law"] == "well"}
+    realistic = [r for r in rows if r["force_law"] in ("constant", "willett", "rabinovich")]
+
+    def bridges(r):
+        return 100 * r["bridges_per_particle_diff"] / r["bridges_per_particle_diff_ed"]
+
+    def temperature(r):
+        return 100 * r["T_diff_3t0"]
+
+    cases = [(("thin", 1.07), "thin"), (("thick", 1.07), "thick"), (("thin", 1.035), "at 1.035")]
+    default = ", ".join(f"{temperature(well[key]):+.1f} ± {100 * well[key]['T_diff_3t0_se']:.1f} % {name}"
+                        for key, name in cases)
+    more = sorted(bridges(r) for r in well.values())
+    assert f"T at 3 t0 {default}, {more[0]:.1f}-{more[-1]:.1f} % more bridges" in line
+    ranges = []
+    for film in ("thin", "thick"):
+        t = sorted(temperature(r) for r in realistic if r["film"] == film)
+        ranges.append(f"{t[-1]:.1f} to {t[0]:.1f} % {film}")
+    fewer = sorted(-bridges(r) for r in realistic)
+    assert f"T {', '.join(ranges)}, {fewer[0]:.1f}-{fewer[-1]:.1f} % fewer bridges" in line, (ranges, fewer)
