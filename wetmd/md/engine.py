@@ -55,7 +55,7 @@ class MDEngine:
 
     def __init__(self, scene: Scene, state: State, graph: bool = True, level: int | None = None,
                  latches=None, clock: MDClock | None = None):
-        self.scene, self.box, self._graph = scene, Box.of(scene), graph
+        self.scene, self.box, self._use_graph = scene, Box.of(scene), graph
         self._base_model = MDModel.of(scene)
         if clock is not None:
             level = clock.level
@@ -106,7 +106,7 @@ class MDEngine:
         while (target := clock.steps_base + round((t - clock.t_start) / self.dt)) > clock.steps_taken:
             tick = (clock.steps_taken // ADAPT_STEPS + 1) * ADAPT_STEPS
             stop = min(target, tick)
-            self._layer.stepper.take(clock.steps_taken, stop, self._graph)
+            self._layer.stepper.take(clock.steps_taken, stop, self._use_graph)
             clock.steps_taken = stop
             if stop == tick:
                 self._adapt()
