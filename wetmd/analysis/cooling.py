@@ -13,6 +13,8 @@ import math
 import numpy as np
 from scipy.special import expi
 
+from ..records import finite_or_none
+
 
 def early_law(t, t_init: float, t0: float) -> np.ndarray:
     """T0 (1 - t/t0)^2 for t <= t0, zero after [energy]."""
@@ -162,8 +164,6 @@ class CoolingFit:
         self.t_init, self.rupture_energy, self.t0_theory = t_init, rupture_energy, t0_theory
 
     def compute(self, time, temperature) -> "CoolingFit":
-        from ..records import finite_or_none
-
         self.t0, self.early_samples = None, None
         if self.t0_theory is not None:
             self.early_samples = early_samples(time, 0.5 * self.t0_theory)

@@ -78,7 +78,7 @@ def _summarise(path, run, scene, time, temperature, snapshot_times, engine, stat
     if percolation_time is not None:  # D_f of the aggregates: t0 <= t < t_p (Fig. 9)
         pooled = [p for p in pooled if p[0] < percolation_time]
     fallback = None
-    if clusters is not None:  # with no snapshot in the regime, the last one
+    if clusters is not None and not pooled:  # with no snapshot in the regime, the last one
         keep = ~clusters.percolating
         fallback = (clusters.masses[keep], clusters.radius_of_gyration()[keep])
     fractal = PooledFractal(t0, seed).compute([p[1] for p in pooled], [p[2] for p in pooled],

@@ -167,13 +167,11 @@ class RunSummary:
         out = {
             "file": self.file, "engine": self.engine, "n_particles": self.n_particles, "film": self.film,
             "rupture_distance": self.rupture_distance, "volume_fraction": self.volume_fraction, "T0": self.T0,
-            "rupture_energy": self.rupture_energy, "t0_theory": self.t0_theory, "t0_fit": cooling.t0,
-            "gamma_late": cooling.gamma, "gamma_late_ci": list(cooling.gamma_interval),
+            "rupture_energy": self.rupture_energy, "gamma_late_ci": list(cooling.gamma_interval),
             "late_start_time": cooling.late_start_time, "late_samples": cooling.late_samples,
-            "percolation_time": self.percolation_time, "reach_across_time": self.reach_across_time,
+            "reach_across_time": self.reach_across_time,
             "fractal_time_window": list(fractal.time_window) if fractal.time_window else None,
             "fractal_snapshots": fractal.snapshots, "fractal_dimension_rg_trend": fractal.trend,
-            "fractal_dimension_rg": finite_or_none(fractal.fit.d_f),
             "fractal_dimension_rg_ci": [finite_or_none(v) for v in fractal.interval],
             "fractal_fit_window": [finite_or_none(v) for v in fractal.fit.window], "fractal_fit_bins": fractal.fit.bins,
             "rg_log_prefactor": finite_or_none(fractal.fit.log_prefactor),
@@ -185,25 +183,42 @@ class RunSummary:
         }
         if cooling.early_samples is not None:
             out["t0_fit_samples"] = cooling.early_samples
-        for suffix, fit in (("_t0", growth.onset), ("_scaling", growth.scaling), ("", growth.free)):
+        for suffix, fit in self._growth_fits():
             out.update(_growth_record(fit, suffix))
         if self.largest is not None:
             out.update(self._largest_record())
+        out.update(self.headline())
         return out
+
+    def headline(self) -> dict:
+        """The SUMMARY_KEYS values of `to_json` (those at the last snapshot only where there
+        is one), without building the rest of the record."""
+        out = {"t0_theory": self.t0_theory, "t0_fit": self.cooling.t0, "gamma_late": self.cooling.gamma,
+               "percolation_time": self.percolation_time,
+               "fractal_dimension_rg": finite_or_none(self.fractal.fit.d_f),
+               **{f"growth_exponent{suffix}": finite_or_none(fit.xi) for suffix, fit in self._growth_fits()}}
+        if self.largest is not None:
+            box = self.largest.box_dimensions
+            out.update({"fractal_dimension_box": finite_or_none(box[0]) if box else None,
+                        "coordination_final": self.coordination.mean, "T_int_over_T_end": self.T_int_over_T_end})
+        return out
+
+    def _growth_fits(self) -> tuple:
+        """(key suffix, `GrowthFit`) of the growth fits in summary.json."""
+        growth = self.growth
+        return ("_t0", growth.onset), ("_scaling", growth.scaling), ("", growth.free)
 
     def _largest_record(self) -> dict:
         largest, coordination = self.largest, self.coordination
         box, fit = largest.box_dimensions, largest.box_fit
         out = {
-            "largest_cluster_time": self.largest_cluster_time, "T_int_over_T_end": self.T_int_over_T_end,
-            "largest_cluster_mass": largest.mass,
+            "largest_cluster_time": self.largest_cluster_time, "largest_cluster_mass": largest.mass,
             "box_counting": {"size": largest.box_sizes.tolist(), "count": largest.box_counts.tolist()},
             "box_counting_window": [finite_or_none(v) for v in largest.box_window],
-            "fractal_dimension_box": finite_or_none(box[0]) if box else None,
             "fractal_dimension_box_large": finite_or_none(box[1]) if box else None,
             "box_crossover_length": finite_or_none(fit.crossover) if fit else None,
             "box_crossover_count": finite_or_none(fit.at_crossover) if fit else None,
-            "coordination_final": coordination.mean, "coordination_final_time": coordination.time,
+            "coordination_final_time": coordination.time,
             "coordination_final_reached_threshold": coordination.reached_threshold,
             "coordination_histogram": coordination.histogram,
         }
@@ -221,7 +236,7 @@ class RunSummary:
     def describe(self, key: str) -> str:
         """The ``summary.json`` value `key` (one of SUMMARY_KEYS) for people: the number with
         its interval and window, or why there is none (e.g. no late regime)."""
-        value = self.to_json().get(key)
+        value = self.headline().get(key)
         t0 = self.t0_theory
         ends = f"t = {self.time[-1] / t0:.3g} t0" if t0 else f"t = {self.time[-1]:.4g}"
         if value is None:
@@ -290,8 +305,8 @@ SUMMARY_KEYS = ("t0_theory", "t0_fit", "gamma_late", "percolation_time", "fracta
 
 
 def _growth_record(fit: GrowthFit, suffix: str) -> dict:
-    out = {f"growth_exponent{suffix}": finite_or_none(fit.xi),
-           f"growth_exponent{suffix}_ci": [finite_or_none(v) for v in fit.xi_interval],
+    """A growth fit's interval, window and snapshots in summary.json (its xi: `RunSummary.headline`)."""
+    out = {f"growth_exponent{suffix}_ci": [finite_or_none(v) for v in fit.xi_interval],
            f"growth_window{suffix}": [finite_or_none(v) for v in fit.window]}
     if suffix:
         out[f"growth_snapshots{suffix}"] = fit.points
