@@ -30,7 +30,6 @@ def run_one(scene_toml: str, engine: str, path: str) -> dict:
     """Worker task: run (unless complete) and analyse one scene; never raises."""
     from .analysis.run import analyze_run
     from .io.h5md import RunFile
-    from .records import finite_or_none
     from .runner import ensure_run
 
     try:
@@ -39,13 +38,12 @@ def run_one(scene_toml: str, engine: str, path: str) -> dict:
         summary = analyze_run(path, starts=20)
         with RunFile(path) as run:
             wall = float(run.metadata.get("wall_time", float("nan")))
-        coordination = summary.coordination
-        return {"status": status, "wall_time_s": wall, "t0_theory": summary.t0_theory, "t0_fit": summary.cooling.t0,
-                "coordination_final": coordination.mean if coordination else None,
+        head, coordination = summary.headline(), summary.coordination
+        return {"status": status, "wall_time_s": wall,
+                **{key: head.get(key) for key in ("t0_theory", "t0_fit", "coordination_final", "fractal_dimension_rg",
+                                                  "percolation_time", "gamma_late")},
                 "coordination_final_time": coordination.time if coordination else None,
                 "coordination_final_reached_threshold": coordination.reached_threshold if coordination else None,
-                "fractal_dimension_rg": finite_or_none(summary.fractal.fit.d_f),
-                "percolation_time": summary.percolation_time, "gamma_late": summary.cooling.gamma,
                 "snapshot_time": summary.snapshot_time.tolist(), "coordination_mean": summary.series.coordination_mean}
     except Exception as err:  # a failed run is a row of the table, not the end of the scan
         return {"status": "failed", "error": f"{type(err).__name__}: {err}"}
