@@ -71,6 +71,8 @@ class Kernels:
     kick: object
     plan_rebuild: object
     wrap: object
+    bin_cells: object
+    mark_cells: object
     build_neighbors: object
     forces: object
     forces_and_energy: object
@@ -105,7 +107,7 @@ def build_kernels(features: Features) -> Kernels:
         None, None, None, None)
     return Kernels(
         kick_drift=integrator.kick_drift, kick=integrator.kick, plan_rebuild=lists.plan_rebuild, wrap=lists.wrap,
-        build_neighbors=lists.build_neighbors,
+        bin_cells=lists.bin_cells, mark_cells=lists.mark_cells, build_neighbors=lists.build_neighbors,
         forces=forces_kernel(features, module, geometry.slot_displacement, with_energy=False),
         forces_and_energy=forces_kernel(features, module, geometry.slot_displacement, with_energy=True),
         clear_idle=idle_kernel(features, module), sort_keys=lists.sort_keys, invert=lists.invert,

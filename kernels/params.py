@@ -75,7 +75,9 @@ def params_struct(precision: str, law: str):
         list_radius: T
         list_radius_sq: T
         rebuild_sq: T            # (skin / 2)^2
-        sort_cell_width: T       # the reorder's cells (`MDModel.sort_grid_dim`), not the hash grid's
+        cell_width_inv: T        # 1 / the list's cell edge (`MDModel.cell_width`)
+        grid_dim: int            # the list's cells per box edge (`MDModel.grid_dim`)
+        sort_cell_width: T       # the reorder's cells (`MDModel.sort_grid_dim`), not the list's
         sort_grid_dim: int
         max_neighbors: int
         max_bridges: int
@@ -109,6 +111,7 @@ def fill_params(model, into=None):
         "free_reach_sq": free_reach**2 * REACH_MARGIN, "bridged_reach_sq": bridged_reach_sq,
         "flat_low_sq": DIAMETER**2 * REACH_MARGIN, "flat_high_sq": shell_start**2 / REACH_MARGIN if flat else 0.0,
         "list_radius_sq": model.list_radius * model.list_radius, "rebuild_sq": model.rebuild_distance ** 2,
+        "cell_width_inv": model.cell_width_inv, "grid_dim": model.grid_dim,
         "sort_cell_width": model.sort_cell_width, "sort_grid_dim": model.sort_grid_dim,
         "max_neighbors": model.max_neighbors, "max_bridges": model.max_bridges, "level": model.level,
     }

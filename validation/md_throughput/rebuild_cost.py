@@ -51,7 +51,7 @@ def measure(n: int, regime: str, variant: str) -> dict:
         "rebuild with reorder": lambda: stepper.rebuild(forced=True),
         "rebuild": lambda: stepper.rebuild(forced=False),
         "bridge collect": lambda: lists.bridges.collect(lists.rows, lists.flags),
-        "hash grid build": lambda: lists.grid.build(lists.particles.x, lists.model.cell_width),
+        "cell grid": lists._bin,
         "build_neighbors": lambda: (lists.rows.active_count.zero_(), lists._build.launch()),
         "reorder": lists._reorder,
         "forces": stepper._force_launch.launch,

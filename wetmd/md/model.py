@@ -21,6 +21,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, replace
 
+import numpy as np
+
 from ..kernels.bridge_laws import law as bridge_law
 from ..kernels.features import Features
 from ..kernels.geometry import MAX_PARTICLES
@@ -178,17 +180,25 @@ class MDModel(FileRecord):
 
     @property
     def grid_dim(self) -> int:
-        """Cells per edge of the hash grid: the largest count whose cells are at least twice
-        the list radius, so that a query visits 2^3 cells rather than 3^3 (a cell visit costs
-        more than the distance tests it saves); in a box under six list radii, cells of one
-        radius (a query must not visit a cell twice)."""
+        """Cells per edge of the list's cell grid: the largest count whose cells are at least
+        twice the list radius, so that a particle's search visits 2^3 cells rather than 3^3
+        (a cell visit costs more than the distance tests it saves); in a box under six list
+        radii, cells of one radius (a search must not visit a cell twice)."""
         coarse = self._cells_per_edge(2.0 * self.list_radius)
         return coarse if coarse >= 3 else self._cells_per_edge(self.list_radius)
 
     @property
     def cell_width(self) -> float:
-        """Hash-grid cell edge [d]: dim * width == L, so the grid tiles the periodic box."""
+        """The list's cell edge [d]: dim * width == L, so the grid tiles the periodic box."""
         return self.length / self.grid_dim
+
+    @property
+    def cell_width_inv(self) -> float:
+        """1 / `cell_width` [1/d], rounded in the model's precision (the cells' index is
+        floor(x * this), as a hash grid of that precision computes it)."""
+        if self.precision == "float32":
+            return float(np.float32(1.0) / np.float32(self.cell_width))
+        return 1.0 / self.cell_width
 
     @property
     def sort_grid_dim(self) -> int:

@@ -1,4 +1,4 @@
-"""The neighbour list on the device, host side: the hash grid, the Verlet list with the
+"""The neighbour list on the device, host side: the cell grid, the Verlet list with the
 list of particles that have neighbours, the rebuild plan and the reorder of the particles
 by cell; the launcher of the kernels in `wetmd.kernels.neighbors`.
 
@@ -7,7 +7,7 @@ flag that the drift set, counts the rebuild and decides the reorder (every
 `SORT_INTERVAL`-th rebuild, or when forced); the list slots' bridge state goes into the
 bridge table, the positions are wrapped into the box (only here: the list's slots keep
 each pair's periodic image until the next rebuild), the reorder runs under
-``wp.capture_if``, then the grid and the list are rebuilt and the new slots take their
+``wp.capture_if``, then the cell grid and the list are rebuilt and the new slots take their
 bridge state from the table. Inside a captured graph nothing here reads the device from
 the host.
 """
@@ -32,7 +32,6 @@ class NeighborList:
 
     def __init__(self, wp, kernels, model, device, params, particles, bridges, flags):
         from ..kernels.buffers import buffer_structs, empty_like, filled
-        from ..kernels.md import scalar_type
 
         self.wp, self.kernels, self.model, self.device, self.params = wp, kernels, model, device, params
         self.particles, self.bridges, self.flags = particles, bridges, flags
@@ -54,13 +53,14 @@ class NeighborList:
             self._keys = wp.empty(2 * n, dtype=wp.int64, device=device)  # the radix sort's scratch: 2 n
             self._order = wp.empty(2 * n, dtype=wp.int32, device=device)
             self._inverse = wp.empty(n, dtype=wp.int32, device=device)
-        dim = model.grid_dim
-        self.grid = wp.HashGrid(dim, dim, dim, device=device, dtype=scalar_type(model.precision))
+        self._cells = wp.empty(2 * n, dtype=wp.int32, device=device)  # the radix sort's keys and scratch: 2 n
+        self._cell_ids = wp.empty(2 * n, dtype=wp.int32, device=device)  # the particles in cell order
+        self._cell_start = wp.empty(model.grid_dim**3 + 1, dtype=wp.int32, device=device)
 
     def record_build(self) -> None:
         """Record the list launch (packing its arguments costs more than a small kernel)."""
         self._build = self.wp.launch(self.kernels.build_neighbors, self.n, inputs=[
-            self.grid.id, self.particles.x, self.rows, self.bridges.slots, self.flags, self.params,
+            self._cell_ids, self._cell_start, self.particles.x, self.rows, self.bridges.slots, self.flags, self.params,
         ], device=self.device, record_cmd=True)
 
     def rebuild_on_device(self, forced: bool = False, collect: bool = True) -> None:
@@ -76,9 +76,17 @@ class NeighborList:
                   device=self.device)
         if self.model.spatial_sort:
             wp.capture_if(self.sort_due, on_true=self._reorder)
-        self.grid.build(self.particles.x, self.model.cell_width)
+        self._bin()
         self.rows.active_count.zero_()
         self._build.launch()
+
+    def _bin(self) -> None:
+        """The cell grid of the positions: each particle's cell, the particles sorted by it
+        (stable: slot order within a cell), each cell's first place."""
+        wp, k, n, device = self.wp, self.kernels, self.n, self.device
+        wp.launch(k.bin_cells, n, inputs=[self.particles.x, self._cells, self._cell_ids, self.params], device=device)
+        wp.utils.radix_sort_pairs(self._cells, self._cell_ids, n)
+        wp.launch(k.mark_cells, n + 1, inputs=[self._cells, self._cell_start, n], device=device)
 
     def _reorder(self) -> None:
         """Reorder the particles by (cell, id); bridge partners are renamed to their new slots.
