@@ -140,6 +140,75 @@ def test_neighbour_list_matches_brute_force(boundaries, layout, skin, cells, rng
     assert crossing > 5  # pairs across the periodic faces were tested
 
 
+def hash_grid_rows(positions, model, half: bool):
+    """The rows Warp's own hash grid gives: per slot, the partners' slots within the list
+    radius in the order its query meets them (cells of `model.cell_width`)."""
+    from wetmd.kernels.md import scalar_type, vector_type
+    from wetmd.md.warp_runtime import init_warp
+
+    wp = init_warp()
+    T, V = scalar_type(model.precision), vector_type(model.precision)
+    n, periodic_z = len(positions), model.periodic_z
+
+    @wp.kernel(enable_backward=False)
+    def query(grid: wp.uint64, x: wp.array(dtype=V), rows: wp.array2d(dtype=wp.int32), count: wp.array(dtype=wp.int32),
+              radius: T, length: T, half: int):
+        i = wp.tid()
+        found = int(0)
+        j = int(0)
+        search = wp.hash_grid_query(grid, x[i], radius)
+        while wp.hash_grid_query_next(search, j):
+            d = x[j] - x[i]
+            for k in range(3):
+                if k < 2 or periodic_z:
+                    if d[k] >= T(0.5) * length:
+                        d[k] = d[k] - length
+                    elif d[k] <= T(-0.5) * length:
+                        d[k] = d[k] + length
+            if j != i and wp.dot(d, d) < radius * radius and (half == 0 or j > i):
+                rows[i, found] = j
+                found += 1
+        count[i] = found
+
+    x = wp.array(positions, dtype=V)
+    dim = model.grid_dim
+    grid = wp.HashGrid(dim, dim, dim, dtype=T)
+    grid.build(x, model.cell_width)
+    rows, count = wp.zeros((n, model.max_neighbors), dtype=wp.int32), wp.zeros(n, dtype=wp.int32)
+    wp.launch(query, n, inputs=[grid.id, x, rows, count, model.list_radius, model.length, int(half)])
+    return rows.numpy(), count.numpy()
+
+
+@pytest.mark.parametrize("precision", ["float64", "float32"])
+@pytest.mark.parametrize("skin, cells", [(0.5, 4), (1.2, 5)])
+@pytest.mark.parametrize("layout", ["full", "half"])
+@pytest.mark.parametrize("boundaries", ["walls-z", "periodic"])
+def test_neighbour_rows_are_the_hash_grids_slot_for_slot(boundaries, layout, skin, cells, precision):
+    """The list's own cell grid walks the cells as Warp's hash grid query does (same cells,
+    the same periodic hash, z then y then x, slot order within a cell): each row holds its
+    partners in the order the hash grid's query meets them, on faces and walls too (a dry
+    gas: no bridge forms to move a slot). Both grids of the test above."""
+    scene = Scene.from_dict({
+        "system": {"n_particles": 400, "volume_fraction": 0.1, "boundaries": boundaries},
+        "capillary": {"rupture_energy": 0.0}, "run": {"t_unit": "time"},
+        "md": {"skin": skin, "neighbor_list": layout, "precision": precision},
+    })
+    state = initial_state(scene)
+    length = scene.box_length
+    state.positions[:8, 0] = [0.0, 1e-9, length - 1e-9, 0.2, length - 0.2, 0.1, 0.3, length - 0.4]
+    state.positions[:8, 2] = np.clip(state.positions[:8, 2], 0.5, length - 0.5)
+    engine = MDEngine(scene, state)
+    assert engine.model.grid_dim == cells
+    lists = engine._layer.neighbors
+    neighbors, count = lists.lists()
+    expected, expected_count = hash_grid_rows(engine._layer.arrays.particles.x.numpy(), engine.model,
+                                              layout == "half")
+    np.testing.assert_array_equal(count, expected_count)
+    assert count.sum() > 300  # pairs to order: about 2 per row in the half list, 4 in the full
+    for slot in range(scene.n_particles):
+        np.testing.assert_array_equal(neighbors[slot, :count[slot]], expected[slot, :count[slot]], err_msg=str(slot))
+
+
 @pytest.mark.slow
 def test_spatial_sort_moves_particles_not_physics():
     """Reordering slots by cell renames nothing: the run with and without the sort gives

@@ -6,7 +6,7 @@ Per variant (`wetmd bench`'s names) on the regime's start (`wetmd.bench.regime_s
 dilute gas at t = 0, or the clustered reference gas) after 600 steps: the step in captured
 graph blocks [us per step] with the rebuilds it made per step, then each part of a rebuild
 timed eagerly (median of 7): the whole rebuild with the reorder of the particles by cell
-and without, the bridge table's collect, Warp's hash grid build, the list kernel
+and without, the bridge table's collect, the cell grid (`NeighborList._bin`), the list kernel
 (`build_neighbors`), the reorder alone, and one force kernel for scale. A rebuild's share
 of the step is its cost times the rebuilds per step. The device side is private to the
 engine (`MDEngine._layer`): this script measures it from outside, as a white-box test does.
