@@ -108,16 +108,24 @@ def integrator_kernels(features: Features, module: str) -> Integrator:
 
     @wp.kernel(module=MODULE, enable_backward=False)
     def kick(v: wp.array(dtype=V), f: wp.array(dtype=V), paid: wp.array(dtype=V), speed_bound: wp.array(dtype=T),
-             fastest: wp.array(dtype=T), bridges_now: wp.array(dtype=wp.int32), dt: T, stride: int):
+             fastest: wp.array(dtype=T), bridges_now: wp.array(dtype=wp.int32), active: wp.array(dtype=wp.int32),
+             active_count: wp.array(dtype=wp.int32), dt: T, stride: int):
         """v += F dt / 2m: the second half of velocity Verlet; in a wet gas also the step's
         payments of missed work (``paid``, `wetmd.kernels.forces.payment_kernels`), then
         cleared. With the well law also the next drift's speed bounds (`bound_speed`) of
         the particles with bridges (``bridges_now``, counted by the force kernel: only they
         take part in events) and ``fastest``, their largest (one atomic per thread: a
-        grid-stride loop, one thread on the CPU)."""
-        i = wp.tid()
+        grid-stride loop, one thread on the CPU).
+
+        Only the particles with neighbours (``active``, the force kernel's): the others
+        carry no force (cleared at the rebuild that left them alone), no payment (paid to
+        the pairs of the list) and no bridge, so their kick would add zeros (in the dilute
+        gas four particles in five)."""
+        k = wp.tid()
         largest = T(0.0)
-        while i < v.shape[0]:
+        count = active_count[0]
+        while k < count:
+            i = active[k]
             fi = f[i]
             vi = v[i] + fi * (T(HALF_DT_OVER_M) * dt)
             if wp.static(PAYS):
@@ -131,7 +139,7 @@ def integrator_kernels(features: Features, module: str) -> Integrator:
                     bound = bound_speed(vi, fi, dt)
                     speed_bound[i] = bound
                     largest = wp.max(largest, bound)
-            i += stride
+            k += stride
         if wp.static(AT_DC):
             wp.atomic_max(fastest, 0, largest)
 

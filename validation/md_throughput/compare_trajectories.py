@@ -7,8 +7,9 @@ one process per revision and case runs the same scene from the same initial stat
 captured graphs, synchronising (list rebuilt, particles reordered) twice on the way as the
 run loop does at samples, and saves positions, velocities, images, bridges and the rupture
 count. The cases: every bridge law in both films, a dry gas, the periodic box and float32
-with the default law, and a cold gas (T0 = 2 dE) whose bridges form a network at
-once, many events per step, in both films. Prints one line per case and
+with the default law, a cold gas (T0 = 2 dE) whose bridges form a network at
+once, many events per step, in both films, and the paper's dilute gas (phi = 1.95 %, four
+particles in five without neighbours) with the well law, the shell law and dry. Prints one line per case and
 exits 1 if any differs. For a refactor that leaves the physics alone.
 """
 
@@ -53,6 +54,9 @@ CASES = {
     "well float32": {"md.precision": "float32"},
     "well cold": {"system.temperature": 2.0},  # T0 = 2 dE: a bridged network at once, many events per step
     "well cold thick": {"system.temperature": 2.0, "capillary.film": "thick"},
+    **{f"{name} dilute": {**overrides, "system.volume_fraction": 0.0195} for name, overrides in (
+        ("well", {}), ("shell", {"md.force_law": "shell"}),
+        ("dry", {"capillary.rupture_energy": 0.0, "run.t_unit": "time"}))},  # most particles without neighbours
 }
 
 
@@ -70,7 +74,7 @@ def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("old")
     parser.add_argument("new")
-    parser.add_argument("--n", type=int, default=400, help="particles (phi = 0.2)")
+    parser.add_argument("--n", type=int, default=400, help="particles (phi = 0.2, the dilute cases 0.0195)")
     parser.add_argument("--steps", type=int, default=3000)
     parser.add_argument("--cases", default=",".join(CASES), help="a comma-separated subset of: " + ", ".join(CASES))
     args = parser.parse_args(argv)
