@@ -108,3 +108,51 @@ def test_clustered_agrees_for_a_faithful_md_and_differs_for_one_seven_per_cent_o
                if r["variant"] == clustered.CHOSEN)
     failed = clustered.passes(off)
     assert "T, mean over the window" in failed and f"temperature at {clustered.END:g} t0" in failed
+
+
+@pytest.fixture(scope="module")
+def many_body():
+    return load("many_body")
+
+
+def many_body_results(many_body, offsets: dict, seeds, rng):
+    """Synthetic continuations: per seed the event-driven statistics at 3 t0 (the N = 500
+    gas's: T 0.09, 6.6 bridges and coordination 6.7 per particle, seed spread 5 %) and, per
+    row, the MD's: the seed's values plus `offsets[row]` (T relative, the others per
+    particle) and a paired noise (0.5 % in T, 0.02 per particle)."""
+    reference, results = {}, []
+    for s in seeds:
+        spread = 1 + 0.05 * rng.standard_normal()
+        ed = {"temperature": 0.09 * spread, "bridges_per_particle": 6.6 * spread,
+              "largest_cluster_coordination": 6.7 * spread}
+        reference[s] = {"stats": ed, "wrap": 2.5}
+        for row in many_body.ROWS:
+            off = offsets.get(row, {})
+            md = {"temperature": ed["temperature"] * (1 + off.get("T", 0.0) + 0.005 * rng.standard_normal()),
+                  "bridges_per_particle": ed["bridges_per_particle"] + off.get("bridges", 0.0)
+                  + 0.02 * rng.standard_normal(),
+                  "largest_cluster_coordination": ed["largest_cluster_coordination"] + off.get("bridges", 0.0)
+                  + 0.02 * rng.standard_normal()}
+            results.append((row, s, 0, md, 0.05, 3.0 if row == "default" else None))
+    return results, reference
+
+
+def test_many_body_holds_zero_for_a_faithful_md_and_fails_one_off_by_two_per_cent(many_body):
+    """The default's and the stiffest row's intervals must hold 0: they do for an MD within its
+    pairs' noise (six seeds), and not for a default 2 % warm or with 0.1 more bridges per
+    particle; a coarse row off by 3 % alone does not fail the study (it is measured, not
+    held)."""
+    rng, seeds = np.random.default_rng(3), list(range(1, 7))
+    for offsets in ({}, {"k1": {"T": 0.03}}):
+        rows = many_body.rows_of(*many_body_results(many_body, offsets, seeds, rng), seeds, ["default"], "x")
+        assert many_body.failures(rows) == [], offsets
+    by_name = {r["row"]: r for r in rows}
+    low, high = by_name["k1"]["T_diff_3t0_ci"]
+    assert low > 0.0 and by_name["k1"]["T_diff_3t0"] == pytest.approx(0.03, abs=0.005)
+    assert by_name["default"]["wrap_before_fraction"] == 0.0 and by_name["k1"]["wrap_before_fraction"] is None
+    assert by_name["default"]["is_default"] and by_name["k16"]["core_stiffness_factor"] == 16
+    for offsets, failing in (({"default": {"T": 0.02}}, "default: T_diff_3t0"),
+                             ({"k16": {"bridges": 0.1}}, "k16: bridges_diff")):
+        rows = many_body.rows_of(*many_body_results(many_body, offsets, seeds, rng), seeds, ["default"], "x")
+        failed = many_body.failures(rows)
+        assert any(f.startswith(failing) for f in failed), failed

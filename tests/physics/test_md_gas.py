@@ -144,6 +144,7 @@ def hash_grid_rows(positions, model, half: bool):
     """The rows Warp's own hash grid gives: per slot, the partners' slots within the list
     radius in the order its query meets them (cells of `model.cell_width`)."""
     from wetmd.kernels.md import scalar_type, vector_type
+
     from wetmd.md.warp_runtime import init_warp
 
     wp = init_warp()
