@@ -18,12 +18,14 @@ How. Each particle p keeps, for the drift, ``impulse`` (its velocity change so f
 its last event): from ``clock`` on, p is at x + (v + impulse) t + shift. A pair's next
 crossing of d_c from max(clock_i, clock_j) on is the outward root of that straight line.
 
-1. `list_candidates`: every bridged pair (once) that could reach d_c in the drift by the
-   particles' speed bounds (``speed_bound``: the half-kicked speed |v + f dt / 2m| with a
-   margin against rounding, written by the closing kick) goes into the step's event list (the list the
-   payments use too);
-   a particle's row is skipped whole where its farthest bridged pair (``far_sq``, written
-   by the force kernel) stays inside d_c even at its bound plus the fastest particle's.
+1. `list_candidates`: every bridged pair (once) whose own straight flight in the drift,
+   with the half-kicked velocities, reaches d_c goes into the step's event list (the list
+   the payments use too): a pair whose particles keep their velocities flies just that
+   line. Rows are skipped by the particles' speed bounds (``speed_bound``: the half-kicked
+   speed |v + f dt / 2m| with a margin against rounding, written by the closing kick): a
+   particle's row whole where its farthest bridged pair (``far_sq``, written by the force
+   kernel) stays inside d_c even at its bound plus the fastest particle's, a pair where
+   the two bounds keep it inside.
 2. The candidates are closed under what events can do (`join_labels` JOINS_PER_PASS
    times, `reset_energy`, `gather_energy`, `raise_bounds`, `list_more`, repeated while
    anything changes):
@@ -174,6 +176,26 @@ def well_kernels(features: Features, module: str, minimum_image, slot_displaceme
         reach = dc - bound * dt
         return not (r2 < dc * dc and reach > T(0.0) and r2 < reach * reach)
 
+    REACH_MARGIN = 1.0 - (1e-9 if features.precision == "float64" else 1e-5)
+
+    @wp.func
+    def flies_out(start: V, vrel: V, dt: T, dc: T):
+        """Whether the straight flight start + vrel t (0 <= t <= dt) of a pair reaches d_c
+        (beyond it already: yes): a straight flight is farthest from the origin at one of its
+        ends; d_c lowered by REACH_MARGIN against rounding."""
+        end = start + vrel * dt
+        reach = dc * T(REACH_MARGIN)
+        return wp.dot(start, start) >= reach * reach or wp.dot(end, end) >= reach * reach
+
+    @wp.func
+    def listed_first(r2: T, bound: T, start: V, vrel: V, dt: T, dc: T):
+        """Whether `list_candidates` lists a bridged pair at squared distance r2, x_j - x_i =
+        `start`, with speed bounds summing to `bound` and relative half-kicked velocity
+        `vrel`: its bounds let it reach d_c and its own straight flight does. A pair whose
+        particles keep their velocities (no event of their components) flies that straight
+        line, so no other pair can have an event before the closure raises a bound."""
+        return may_leave(r2, bound, dt, dc) and flies_out(start, vrel, dt, dc)
+
     @wp.func
     def join(w: WellEvents, i: int):
         """Particle i into the candidates' components, as a component of its own."""
@@ -200,12 +222,13 @@ def well_kernels(features: Features, module: str, minimum_image, slot_displaceme
 
     @wp.kernel(module=module, enable_backward=False)
     def list_candidates(active: wp.array(dtype=wp.int32), active_count: wp.array(dtype=wp.int32),
-                        x: wp.array(dtype=V), neighbors: wp.array2d(dtype=wp.int32),
-                        bridged_slots: wp.array(dtype=wp.int32), w: WellEvents,
-                        dt: T, p: P, stride: int):
-        """Every bridged pair, once, that its particles' speed bounds let reach d_c in the
-        drift. A row whose farthest bridged pair (``far_sq``, from the force kernel) stays
-        inside d_c at its particle's bound plus the fastest particle's is skipped whole."""
+                        x: wp.array(dtype=V), v: wp.array(dtype=V), f: wp.array(dtype=V),
+                        neighbors: wp.array2d(dtype=wp.int32), bridged_slots: wp.array(dtype=wp.int32),
+                        w: WellEvents, dt: T, p: P, stride: int):
+        """Every bridged pair, once, whose straight flight in the drift reaches d_c
+        (`listed_first`). A row whose farthest bridged pair (``far_sq``, from the force
+        kernel) stays inside d_c at its particle's bound plus the fastest particle's is
+        skipped whole."""
         k = wp.tid()
         dc = p.rupture_distance
         speed_bound = w.speed_bound
@@ -217,12 +240,14 @@ def well_kernels(features: Features, module: str, minimum_image, slot_displaceme
             if bridged > 0 and may_leave(far_sq[i], speed_bound[i] + fastest, dt, dc):
                 xi = x[i]
                 bound_i = speed_bound[i]
+                vi = kicked(v, f, i, dt)
                 for n in range(bridged):
                     slot = neighbors[i, n]
                     j = slot & INDEX_MASK
                     if i < j:  # once per pair (the full list holds it in both rows)
                         dr = slot_displacement(slot, x, xi, p.length)
-                        if may_leave(wp.dot(dr, dr), bound_i + speed_bound[j], dt, dc):
+                        if listed_first(wp.dot(dr, dr), bound_i + speed_bound[j], dr, kicked(v, f, j, dt) - vi, dt,
+                                        dc):
                             append(w, i, j, dr)
             k += stride
 
@@ -323,11 +348,13 @@ def well_kernels(features: Features, module: str, minimum_image, slot_displaceme
         return wp.max(w.speed_bound[i], w.bound_now[i]), wp.max(w.speed_bound[i], w.bound_prev[i])
 
     @wp.func
-    def consider(i: int, j: int, x: wp.array(dtype=V), w: WellEvents, dt: T, p: P):
+    def consider(i: int, j: int, x: wp.array(dtype=V), v: wp.array(dtype=V), f: wp.array(dtype=V), w: WellEvents,
+                 dt: T, p: P):
         """Bridged pair (i, j) of a particle i whose bound rose in this pass: into the
-        candidates if the raised bounds let it reach d_c and the previous ones did not (each
-        pair joins once: the bounds only grow); left to j where j rose too and is the smaller
-        (each pair looked at once)."""
+        candidates if the raised bounds let it reach d_c and it is not listed yet: neither
+        by `list_candidates` (`listed_first`) nor by an earlier pass (a bound of its raised
+        before and those bounds let it reach d_c). Each pair joins once (the bounds only
+        grow); left to j where j rose too and is the smaller (each pair looked at once)."""
         now_j, prev_j = closure_bounds(w, j)
         if now_j > prev_j and j < i:
             return
@@ -337,12 +364,16 @@ def well_kernels(features: Features, module: str, minimum_image, slot_displaceme
         dr = minimum_image(x[b] - x[a], p.length)
         r2 = wp.dot(dr, dr)
         dc = p.rupture_distance
-        if may_leave(r2, now_i + now_j, dt, dc) and not may_leave(r2, prev_i + prev_j, dt, dc):
-            append(w, a, b, dr)
+        if may_leave(r2, now_i + now_j, dt, dc):
+            raised_before = w.bound_prev[a] > T(0.0) or w.bound_prev[b] > T(0.0)
+            if not (listed_first(r2, w.speed_bound[a] + w.speed_bound[b], dr, kicked(v, f, b, dt) - kicked(v, f, a, dt),
+                                 dt, dc) or (raised_before and may_leave(r2, prev_i + prev_j, dt, dc))):
+                append(w, a, b, dr)
 
     @wp.kernel(module=module, enable_backward=False)
-    def list_more(x: wp.array(dtype=V), neighbors: wp.array2d(dtype=wp.int32), bridged_slots: wp.array(dtype=wp.int32),
-                  w: WellEvents, flags: wp.array(dtype=wp.int32), dt: T, p: P, stride: int):
+    def list_more(x: wp.array(dtype=V), v: wp.array(dtype=V), f: wp.array(dtype=V),
+                  neighbors: wp.array2d(dtype=wp.int32), bridged_slots: wp.array(dtype=wp.int32), w: WellEvents,
+                  flags: wp.array(dtype=wp.int32), dt: T, p: P, stride: int):
         """The bridged pairs that the raised bounds let reach d_c and the previous ones did
         not, found from the candidates' members whose bound rose (each walked once per pass,
         `consider`): a new candidate has such a member. A member's bridged partners are the
@@ -362,14 +393,14 @@ def well_kernels(features: Features, module: str, minimum_image, slot_displaceme
                 now_i, prev_i = closure_bounds(w, i)
                 if now_i > prev_i and w.bridge_count[i] > 1 and wp.atomic_max(w.visited, i, epoch) < epoch:
                     for n in range(bridged_slots[i]):
-                        consider(i, neighbors[i, n] & INDEX_MASK, x, w, dt, p)
+                        consider(i, neighbors[i, n] & INDEX_MASK, x, v, f, w, dt, p)
                     if wp.static(HALF):
                         behind = w.reverse_count[i]
                         if behind > capacity:
                             wp.atomic_max(flags, BRIDGE_OVERFLOW, behind)
                             behind = capacity
                         for r in range(behind):
-                            consider(i, w.reverse[i, r], x, w, dt, p)
+                            consider(i, w.reverse[i, r], x, v, f, w, dt, p)
             e += stride
 
     @wp.func

@@ -171,11 +171,12 @@ class PermutedListing:
 
 
 def test_a_permuted_event_list_gives_bit_identical_states():
-    """A hot bridged fcc cluster (T about 3 dE, every pair at 1.065 d, just inside d_c):
-    about a hundred candidates a step, particles with several events in one step. Twenty
-    steps with each step's list shuffled give the same positions, velocities and bridges,
-    bit for bit, as with the list as filled."""
-    scene, state = cluster_scene(2.2, 1.065, 150.0, seed=3, force_law="well")
+    """A hot bridged fcc cluster (T about 2 dE, every pair at 1.068 d, just inside d_c):
+    up to 39 pairs listed at a step's start and about a hundred more in its closure,
+    particles with several events in one step. Twenty steps with each step's list shuffled
+    give the same positions, velocities and bridges, bit for bit, as with the list as
+    filled."""
+    scene, state = cluster_scene(2.2, 1.068, 150.0, seed=3, force_law="well")
     runs = []
     for seed in (None, 1, 2):
         engine = MDEngine(scene, state, graph=False)

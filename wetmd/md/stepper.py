@@ -114,13 +114,13 @@ class Stepper:
 
         k, nl, bt, data, threads = self.kernels, self.neighbor_list, self.bridge_table, self.data, self.threads
         x, v, f, w, flags = data.particles.x, data.particles.v, data.particles.f, data.well, data.flags
-        rows = [nl.rows.active, nl.rows.active_count, x, nl.rows.neighbors, bt.slots.bridged_slots, w, dt, self.params,
-                threads]
+        rows = [nl.rows.active, nl.rows.active_count, x, v, f, nl.rows.neighbors, bt.slots.bridged_slots, w, dt,
+                self.params, threads]
         on_list = [w, flags, threads]
         self._loop_flags = w.loops[GROWING:GROWING + 1], w.loops[PENDING:PENDING + 1]  # the loops' conditions
         joins = [record(k.well.join_labels, [w, flags, CHANGED if last else SCRATCH, threads], dim=threads)
                  for last in [False] * (JOINS_PER_PASS - 1) + [True]]
-        more = [x, nl.rows.neighbors, bt.slots.bridged_slots, w, flags, dt, self.params, threads]
+        more = [x, v, f, nl.rows.neighbors, bt.slots.bridged_slots, w, flags, dt, self.params, threads]
         closure = joins + [record(kernel, more if kernel is k.well.list_more else on_list, dim=threads)
                            for kernel in k.well.closure()]
         rounds = [record(k.well.reset_best, on_list, dim=threads),
