@@ -239,7 +239,7 @@ def forces_kernel(features: Features, module: str, slot_displacement, with_energ
     JUMPS = has_jumps(features) and not ENERGY  # the step's kernel lists the jumps' crossings
     CONTACTS = lists_contacts(features)  # both kernels list the contacts; the step's also their starts
     STARTS = CONTACTS and not ENERGY
-    COUNTS = WET and (ENERGY or AT_DC)  # ``bridges_now``: the read-outs', and the well's speed bounds (every step)
+    COUNTS = WET and ENERGY  # ``bridges_now``: the read-outs' (the well's steps count by slots and ``reverse_count``)
     T, V, P = kernel_types(features)
     MODULE = module
     HALF = features.layout == "half"
@@ -309,8 +309,7 @@ def forces_kernel(features: Features, module: str, slot_displacement, with_energ
                contacts: CONTACTS_LIST, well: WELL, p: P, dt: T, stride: int):
         """Forces, bridge formation and rupture (and with `with_energy` the potential
         energy, half per pair, and ``bridges_now``, each particle's bridges: the read-outs'
-        quantities; with the well law ``bridges_now`` in every step, for the speed bounds
-        of its particles with bridges) of the particles with neighbours, i = active[k] for
+        quantities) of the particles with neighbours, i = active[k] for
         k < active_count[0]: thread t takes k = t, t + stride, ... (stride = the launch
         dimension), so the count need not be read on the host.
 
@@ -350,7 +349,10 @@ def forces_kernel(features: Features, module: str, slot_displacement, with_energ
         the drift (`wetmd.kernels.well_events`, which also ruptures its bridges); here a
         bridged pair stays bridged at any distance, and ``far_sq[i]`` takes the largest
         squared distance of row i's bridged pairs [d^2] (the next step's listing skips a
-        row whose pairs all stay inside d_c; unread for the other laws).
+        row whose pairs all stay inside d_c; unread for the other laws); with the half
+        list each bridged pair (i, j) of row i also goes into j's ``reverse`` partners, so
+        that a particle's bridges are its row's bridged slots and its ``reverse_count``
+        (the speed bounds and the closure count them so).
 
         The laws whose force jumps (`JUMPS`: where a bridge forms or ruptures, and at the
         thick film's formation distance; at contact the core's slope jumps and a thin-film

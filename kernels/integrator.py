@@ -106,15 +106,21 @@ def integrator_kernels(features: Features, module: str) -> Integrator:
         raised by BOUND_MARGIN against rounding."""
         return wp.length(vi + fi * (T(HALF_DT_OVER_M) * dt)) * T(BOUND_MARGIN)
 
+    @wp.func
+    def bridged(bridged_slots: wp.array(dtype=wp.int32), reverse_count: wp.array(dtype=wp.int32), i: int):
+        """Whether particle i has a bridge: bridged slots in its row or, with the half list,
+        rows that hold it (``reverse_count``, which the force kernel fills for the well law;
+        0 with the full list)."""
+        return bridged_slots[i] + reverse_count[i] > 0
+
     @wp.kernel(module=MODULE, enable_backward=False)
     def kick(v: wp.array(dtype=V), f: wp.array(dtype=V), paid: wp.array(dtype=V), speed_bound: wp.array(dtype=T),
-             fastest: wp.array(dtype=T), bridges_now: wp.array(dtype=wp.int32), active: wp.array(dtype=wp.int32),
-             active_count: wp.array(dtype=wp.int32), dt: T, stride: int):
+             fastest: wp.array(dtype=T), bridged_slots: wp.array(dtype=wp.int32), reverse_count: wp.array(dtype=wp.int32),
+             active: wp.array(dtype=wp.int32), active_count: wp.array(dtype=wp.int32), dt: T, stride: int):
         """v += F dt / 2m: the second half of velocity Verlet; in a wet gas also the step's
         payments of missed work (``paid``, `wetmd.kernels.forces.payment_kernels`), then
         cleared. With the well law also the next drift's speed bounds (`bound_speed`) of
-        the particles with bridges (``bridges_now``, counted by the force kernel: only they
-        take part in events) and ``fastest``, their largest (one atomic per thread: a
+        the particles with bridges (`bridged`: only they take part in events) and ``fastest``, their largest (one atomic per thread: a
         grid-stride loop, one thread on the CPU).
 
         Only the particles with neighbours (``active``, the force kernel's): the others
@@ -135,7 +141,7 @@ def integrator_kernels(features: Features, module: str) -> Integrator:
                     paid[i] = V()
             v[i] = vi
             if wp.static(AT_DC):
-                if bridges_now[i] > 0:
+                if bridged(bridged_slots, reverse_count, i):
                     bound = bound_speed(vi, fi, dt)
                     speed_bound[i] = bound
                     largest = wp.max(largest, bound)
@@ -195,14 +201,21 @@ def integrator_kernels(features: Features, module: str) -> Integrator:
 
     @wp.kernel(module=MODULE, enable_backward=False)
     def bound_speeds(v: wp.array(dtype=V), f: wp.array(dtype=V), speed_bound: wp.array(dtype=T),
-                     fastest: wp.array(dtype=T), bridges_now: wp.array(dtype=wp.int32), dt: T):
+                     fastest: wp.array(dtype=T), bridged_slots: wp.array(dtype=wp.int32),
+                     reverse_count: wp.array(dtype=wp.int32), active: wp.array(dtype=wp.int32),
+                     active_count: wp.array(dtype=wp.int32), dt: T, stride: int):
         """The next drift's speed bounds of the particles with bridges from the velocities and
-        forces now, outside a step (a read-out, a reorder, a change of dt; ``fastest``
-        zeroed before it)."""
-        i = wp.tid()
-        if bridges_now[i] > 0:
-            bound = bound_speed(v[i], f[i], dt)
-            speed_bound[i] = bound
-            wp.atomic_max(fastest, 0, bound)
+        forces now, outside a step (a read-out, a change of dt; ``fastest`` zeroed before
+        it): among the particles with neighbours, as in `kick` (a grid-stride loop)."""
+        k = wp.tid()
+        largest = T(0.0)
+        while k < active_count[0]:
+            i = active[k]
+            if bridged(bridged_slots, reverse_count, i):
+                bound = bound_speed(v[i], f[i], dt)
+                speed_bound[i] = bound
+                largest = wp.max(largest, bound)
+            k += stride
+        wp.atomic_max(fastest, 0, largest)
 
     return Integrator(kick_drift, kick, WellDrift(drift_joined, clear_shifts, bound_speeds))

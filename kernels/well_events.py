@@ -120,7 +120,7 @@ def well_struct(precision: str):
         fastest: wp.array(dtype=T)          # [0]: the largest speed bound of the drift (the closing kick's)
         far_sq: wp.array(dtype=T)           # particle: its row's largest squared bridged distance (force kernel)
         ids: wp.array(dtype=wp.int32)       # particle: its id (slot -> particle)
-        bridge_count: wp.array(dtype=wp.int32)  # particle: its bridges (the force kernel's ``bridges_now``)
+        bridged_slots: wp.array(dtype=wp.int32)  # particle: its row's bridged slots (the bridge table's)
         reverse: wp.array2d(dtype=wp.int32)  # particle j: its bridged partners k < j (half list: in row k)
         reverse_count: wp.array(dtype=wp.int32)  # particle: how many (the force kernel fills both)
         visited: wp.array(dtype=wp.int64)   # particle: the closure pass that last walked its bridges
@@ -168,6 +168,12 @@ def well_kernels(features: Features, module: str, minimum_image, slot_displaceme
         return v[i] + f[i] * (T(HALF_DT_OVER_M) * dt)
 
     WellEvents = well_struct(features.precision)
+
+    @wp.func
+    def bridges_of(w: WellEvents, i: int):
+        """Particle i's bridges: its row's bridged slots and, with the half list, the rows
+        that hold it (the force kernel's ``reverse_count``; 0 with the full list)."""
+        return w.bridged_slots[i] + w.reverse_count[i]
 
     @wp.func
     def may_leave(r2: T, bound: T, dt: T, dc: T):
@@ -336,7 +342,7 @@ def well_kernels(features: Features, module: str, minimum_image, slot_displaceme
                 if side == 1:
                     i = w.pairs.j[e]
                 if bound > bound_now[i]:
-                    if bound > speed_bound[i] and w.bridge_count[i] > 1:
+                    if bound > speed_bound[i] and bridges_of(w, i) > 1:
                         w.loops[RAISED] = 1
                     bound_now[i] = bound
             e += stride
@@ -391,7 +397,7 @@ def well_kernels(features: Features, module: str, minimum_image, slot_displaceme
                 if side == 1:
                     i = w.pairs.j[e]
                 now_i, prev_i = closure_bounds(w, i)
-                if now_i > prev_i and w.bridge_count[i] > 1 and wp.atomic_max(w.visited, i, epoch) < epoch:
+                if now_i > prev_i and bridges_of(w, i) > 1 and wp.atomic_max(w.visited, i, epoch) < epoch:
                     for n in range(bridged_slots[i]):
                         consider(i, neighbors[i, n] & INDEX_MASK, x, v, f, w, dt, p)
                     if wp.static(HALF):

@@ -36,7 +36,7 @@ class DeviceLayer:
         self.table = BridgeTable(wp, kernels, self.device, self.params, state.n_particles, model.max_bridges,
                                  model.wet, model.half_list, model.precision)
         self.table.load(state.bridges, latches)
-        self.arrays = MDState(wp, model, kernels, self.device, box, state, self.table.slots.bridges_now)
+        self.arrays = MDState(wp, model, kernels, self.device, box, state, self.table.slots.bridged_slots)
         self.neighbors = NeighborList(wp, kernels, model, self.device, self.params, self.arrays.particles,
                                       self.table, self.arrays.flags)
         self.stepper = Stepper(wp, kernels, self.device, self.params, self.arrays, self.neighbors, self.table)

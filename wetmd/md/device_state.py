@@ -27,8 +27,8 @@ class MDState:
     Args:
         wp: the Warp module. model: the `MDModel`. kernels: its `Kernels` (which lists the
             feature set needs). device: the Warp device. box: the `Box`. state: the initial
-            state (positions wrapped into the box here). bridge_counts: each particle's
-            bridges (the bridge table's ``bridges_now``, which the well's closure reads).
+            state (positions wrapped into the box here). bridged_slots: each particle's
+            row's bridged slots (the bridge table's, which the well's closure reads).
 
     Attributes: ``particles`` (what a reorder moves), ``potential`` (per particle, at
     read-outs), ``paid`` (what the closing half kick adds), ``owed`` (the step's pairs owed
@@ -37,7 +37,7 @@ class MDState:
     `wetmd.kernels.well_events.well_struct`; one-slot stubs for the other laws).
     """
 
-    def __init__(self, wp, model, kernels, device, box: Box, state: State, bridge_counts):
+    def __init__(self, wp, model, kernels, device, box: Box, state: State, bridged_slots):
         from ..kernels.md import FLAG_COUNT, scalar_type, vector_type
 
         self.wp, self.device = wp, device
@@ -68,12 +68,12 @@ class MDState:
                                count=wp.zeros(1, dtype=wp.int32, device=device))
         self.paid = wp.zeros(n if kernels.apply_jumps is not None else 1, dtype=V, device=device)
         self.flags = wp.zeros(FLAG_COUNT, dtype=wp.int32, device=device)
-        self.well = self._well_buffers(model, kernels, T, V, bridge_counts)
+        self.well = self._well_buffers(model, kernels, T, V, bridged_slots)
 
     def _array(self, values: np.ndarray, dtype):
         return self.wp.array(values.astype(self.np_dtype), dtype=dtype, device=self.device)
 
-    def _well_buffers(self, model, kernels, T, V, bridge_counts):
+    def _well_buffers(self, model, kernels, T, V, bridged_slots):
         """The well's event buffers: over the list of pairs owed work (its candidates) and per
         particle; one-slot stubs for the other laws, whose kick and drift take some of them
         unread."""
@@ -100,7 +100,7 @@ class MDState:
         w.epoch = wp.zeros(1, dtype=wp.int64, device=dev)
         w.best_code = wp.zeros(n, dtype=wp.int64, device=dev)
         w.ids = self.particles.ids
-        w.bridge_count = bridge_counts
+        w.bridged_slots = bridged_slots
         behind = model.max_bridges if well and model.half_list else 1
         w.reverse = wp.zeros((n, behind), dtype=wp.int32, device=dev)
         w.reverse_count = wp.zeros(n, dtype=wp.int32, device=dev)

@@ -76,10 +76,11 @@ class Stepper:
         x, v, f = particles.x, particles.v, particles.f
         self._kick_drift = record(k.kick_drift, [x, v, f, nl.rows.x_ref, dt, nl.rebuild_flag, self.params, w.label,
                                                  threads], dim=threads)
-        self._kick = record(k.kick, [v, f, data.paid, w.speed_bound, w.fastest, bt.slots.bridges_now, nl.rows.active,
-                                     nl.rows.active_count, dt, threads], dim=threads)
+        self._kick = record(k.kick, [v, f, data.paid, w.speed_bound, w.fastest, bt.slots.bridged_slots,
+                                     w.reverse_count, nl.rows.active, nl.rows.active_count, dt, threads], dim=threads)
         self._bound_launch = None if k.well_drift is None else record(
-            k.well_drift.bound_speeds, [v, f, w.speed_bound, w.fastest, bt.slots.bridges_now, dt])
+            k.well_drift.bound_speeds, [v, f, w.speed_bound, w.fastest, bt.slots.bridged_slots, w.reverse_count,
+                                        nl.rows.active, nl.rows.active_count, dt, threads], dim=threads)
         force_inputs = [nl.rows, bt.slots, particles, data.potential, data.owed, data.contacts, w, self.params, dt,
                         threads]
         self._force_launch = record(k.forces, force_inputs, dim=threads)
