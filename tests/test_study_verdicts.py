@@ -137,6 +137,10 @@ def many_body_results(many_body, offsets: dict, seeds, rng):
     return results, reference
 
 
+ENDS = {"default": 3.0, "k1": 2.0, "k4": 3.0, "k16": 3.0, "fine": 3.0}
+"""Where each row's runs end [t0] in the synthetic study (k1's before the event-driven wrap-around)."""
+
+
 def test_many_body_holds_zero_for_a_faithful_md_and_fails_one_off_by_two_per_cent(many_body):
     """The default's and the stiffest row's intervals must hold 0: they do for an MD within its
     pairs' noise (six seeds), and not for a default 2 % warm or with 0.1 more bridges per
@@ -144,15 +148,17 @@ def test_many_body_holds_zero_for_a_faithful_md_and_fails_one_off_by_two_per_cen
     held)."""
     rng, seeds = np.random.default_rng(3), list(range(1, 7))
     for offsets in ({}, {"k1": {"T": 0.03}}):
-        rows = many_body.rows_of(*many_body_results(many_body, offsets, seeds, rng), seeds, ["default"], "x")
+        rows = many_body.rows_of(*many_body_results(many_body, offsets, seeds, rng), seeds, ENDS, "x")
         assert many_body.failures(rows) == [], offsets
     by_name = {r["row"]: r for r in rows}
     low, high = by_name["k1"]["T_diff_3t0_ci"]
     assert low > 0.0 and by_name["k1"]["T_diff_3t0"] == pytest.approx(0.03, abs=0.005)
-    assert by_name["default"]["wrap_before_fraction"] == 0.0 and by_name["k1"]["wrap_before_fraction"] is None
+    assert by_name["default"]["wrap_before_fraction"] == 0.0  # the MD at 3.0 t0, the event-driven run at 2.5
+    assert by_name["k1"]["wrap_before_fraction"] == 0.5  # neither by 2 t0, where k1 ends here: a tie
+    assert by_name["fine"]["wrap_before_fraction"] == 0.0  # not by its end, 3 t0; the reference at 2.5
     assert by_name["default"]["is_default"] and by_name["k16"]["core_stiffness_factor"] == 16
     for offsets, failing in (({"default": {"T": 0.02}}, "default: T_diff_3t0"),
                              ({"k16": {"bridges": 0.1}}, "k16: bridges_diff")):
-        rows = many_body.rows_of(*many_body_results(many_body, offsets, seeds, rng), seeds, ["default"], "x")
+        rows = many_body.rows_of(*many_body_results(many_body, offsets, seeds, rng), seeds, ENDS, "x")
         failed = many_body.failures(rows)
         assert any(f.startswith(failing) for f in failed), failed

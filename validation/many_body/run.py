@@ -14,10 +14,12 @@ paired differences MD minus event-driven over the seeds, with Student-t 95 % int
 on seeds - 1 degrees of freedom (`wetmd.paired`): T (relative), bridges per particle and
 the mean coordination of the largest cluster (per particle).
 
-The wrap-around (the largest cluster joining itself across the periodic box): for the
-`--replica-rows`, `--replicas` MD replicas per seed run to `--wrap-end` t0 (replica 0 is
-the row's own continuation, the others' velocities perturbed by 1 + 1e-9 xi at the
-handoff), and the fraction of them that wrap before the seed's event-driven run does.
+The wrap-around (the largest cluster joining itself across the periodic box): every MD
+run's time against its seed's event-driven run's, as the fraction of MD runs that wrap
+first; for the `--replica-rows`, `--replicas` MD replicas per seed (replica 0 is the
+row's own continuation, the others' velocities perturbed by 1 + 1e-9 xi at the handoff),
+the other rows their own continuation only. With `--wrap-end` beyond 3 t0 the event-driven
+runs and the replicas go on to it (the statistics are read at 3 t0 all the same).
 
 Writes report.json (a list of rows, README.md says which keys) and report.md beside this
 file; exits 1 unless the default row's and the convergence row's (`CONVERGED`: the
@@ -88,13 +90,12 @@ def event_driven(job):
 def continuation(job):
     """One MD run of `row` from the event-driven state of `seed` at START to `t_end` t0
     (replica `k`, perturbed unless 0): its statistics at END (replica 0), wall s per
-    simulated time [s / tau] and, where `wraps`, its wrap-around time [t0] (None: not by
-    its end, or not asked)."""
+    simulated time [s / tau] and its wrap-around time [t0] (None: not by its end)."""
     from wetmd.analysis.snapshot import snapshot_statistics
     from wetmd.handoff import soft_sphere_state
     from wetmd.io.h5md import RunFile
 
-    row, seed, k, n, t_end, wraps, source, folder = job
+    row, seed, k, n, t_end, source, folder = job
     with RunFile(source) as run:
         ed_scene = run.scene
         start = snapshot_near(run, ed_scene, START)
@@ -111,7 +112,7 @@ def continuation(job):
     with RunFile(path) as run:
         stats = snapshot_statistics(snapshot_near(run, scene, END), scene) if k == 0 else None
         simulated = float(run.snapshot_times()[-1]) - start.time
-    return row, seed, k, stats, wall / simulated, wrap_time(path) if wraps else None
+    return row, seed, k, stats, wall / simulated, wrap_time(path)
 
 
 def wrap_time(path):
@@ -120,6 +121,16 @@ def wrap_time(path):
 
     summary = analyze_run(path)
     return summary.percolation_time / summary.t0_theory if summary.percolation_time is not None else None
+
+
+def censored(time, end: float):
+    """A wrap-around time [t0] as a run that ends at `end` [t0] would see it (None: not by then)."""
+    return time if time is not None and time <= end else None
+
+
+def fmt(time) -> str:
+    """A wrap-around time [t0] for the table ('none': not by the run's end)."""
+    return f"{time:.2f}" if time is not None else "none"
 
 
 def fraction_before(times: list, reference) -> float:
@@ -132,9 +143,10 @@ def fraction_before(times: list, reference) -> float:
                           for t in times]))
 
 
-def rows_of(results, reference, seeds, replica_rows, commit: str) -> list[dict]:
+def rows_of(results, reference, seeds, ends: dict, commit: str) -> list[dict]:
     """report.json's rows: per MD row the paired differences at END with their intervals,
-    the wrap-around fraction (None where no replicas ran) and the cost."""
+    the fraction of its runs that wrap before their event-driven run (which counts as not
+    wrapped where it wraps after the row's runs end, `ends[row]` [t0]), and the cost."""
     rows = []
     for name, spec in ROWS.items():
         mine = {(seed, k): r for row, seed, k, *r in results if row == name}
@@ -148,10 +160,11 @@ def rows_of(results, reference, seeds, replica_rows, commit: str) -> list[dict]:
             check = paired.check(key, differences, 0.0)
             record[key], record[f"{key}_ci"] = check.mean, [check.low, check.high]
         wraps = {s: [mine[key][2] for key in sorted(mine) if key[0] == s] for s in seeds}
-        replicated = name in replica_rows
-        record["wrap_before_fraction"] = float(np.mean([fraction_before(wraps[s], reference[s]["wrap"])
-                                                        for s in seeds])) if replicated else None
-        record["md_wrap_t0"] = {str(s): wraps[s] for s in seeds} if replicated else None
+        record["replicas"] = len(wraps[seeds[0]])
+        record["wrap_before_fraction"] = float(np.mean([fraction_before(wraps[s], censored(reference[s]["wrap"],
+                                                                                              ends[name]))
+                                                        for s in seeds]))
+        record["md_wrap_t0"] = {str(s): wraps[s] for s in seeds}
         record["wall_s_per_time"] = float(np.mean([mine[(s, 0)][1] for s in seeds]))
         record["commit"] = commit
         rows.append(record)
@@ -176,7 +189,7 @@ def main(argv=None):
     parser.add_argument("--seeds", type=int, default=6)
     parser.add_argument("--rows", default=",".join(ROWS), help=f"comma-separated, of {', '.join(ROWS)}")
     parser.add_argument("--replicas", type=int, default=4, help="MD replicas per seed for the wrap-around (0: none)")
-    parser.add_argument("--replica-rows", default="default,k16")
+    parser.add_argument("--replica-rows", default="default,k16", help="the rows given --replicas runs per seed")
     parser.add_argument("--wrap-end", type=float, default=8.0,
                         help="where the replicas and the event-driven runs end [t0], at least 3")
     parser.add_argument("--workers", type=int, default=2)
@@ -193,32 +206,33 @@ def main(argv=None):
     folder = str(study.runs_folder("many_body"))
     with ProcessPoolExecutor(args.workers) as pool:
         sources = dict(pool.map(event_driven, [(s, args.n, ed_end, folder) for s in seeds]))
-        jobs = [(row, s, k, args.n, ed_end if row in replica_rows else END, row in replica_rows, sources[s], folder)
+        jobs = [(row, s, k, args.n, ed_end if row in replica_rows else END, sources[s], folder)
                 for row in rows for s in seeds for k in range(args.replicas if row in replica_rows else 1)]
         results = list(pool.map(continuation, sorted(jobs, key=job_cost, reverse=True)))
         reference = {s: {"stats": stats, "wrap": wrap} for s, stats, wrap in pool.map(
-            reference_of, [(s, sources[s], bool(replica_rows)) for s in seeds])}
+            reference_of, [(s, sources[s]) for s in seeds])}
     made = study.provenance(__file__, argv)
-    report = rows_of(results, reference, seeds, replica_rows, made["commit"])
+    report = rows_of(results, reference, seeds, {row: ed_end if row in replica_rows else END for row in rows},
+                     made["commit"])
     lines = ["# The MD's many-body limit: MD minus event-driven at 3 t0 from shared states at 1.5 t0", "",
              f"`{made['command']}`; commit {made['commit']}, wetmd {made['version']}. N = {args.n}, phi = 1.95 %, "
              f"thin film, d_c = 1.07, walls in z, {args.seeds} seeds; each cell the seed mean of the paired "
              f"difference [its Student-t {100 * paired.LEVEL:.0f} % interval]; T relative, the others per particle.",
              "", "| row | core stiffness / scene's | steps per contact | T | bridges per particle | "
-                 "coordination (largest cluster) | MD replicas wrapping before the event-driven run | wall s per tau |",
-             "| --- | --- | --- | --- | --- | --- | --- | --- |"]
+                 "coordination (largest cluster) | MD runs per seed | MD runs wrapping before the event-driven run | "
+                 "wall s per tau |",
+             "| --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
     for row in report:
         cells = [f"{row[k]:+.4f} [{row[k + '_ci'][0]:+.4f}, {row[k + '_ci'][1]:+.4f}]" for k in STATISTICS]
-        wrap = f"{row['wrap_before_fraction']:.2f}" if row["wrap_before_fraction"] is not None else "not run"
         factor = row["core_stiffness_factor"] or "adaptive (default)"
         lines.append(f"| {row['row']} | {factor} | {row['steps_per_contact']} | " + " | ".join(cells)
-                     + f" | {wrap} | {row['wall_s_per_time']:.3g} |")
+                     + f" | {row['replicas']} | {row['wrap_before_fraction']:.2f} | {row['wall_s_per_time']:.3g} |")
     lines += ["", "Event-driven values at 3 t0 (seed means): " + ", ".join(
         f"{stat} {np.mean([reference[s]['stats'][stat] for s in seeds]):.4g}" for stat, _ in STATISTICS.values())]
-    if replica_rows:
-        lines.append("Event-driven wrap-around [t0]: " + ", ".join(
-            f"seed {s} " + (f"{reference[s]['wrap']:.1f}" if reference[s]["wrap"] is not None else "none")
-            for s in seeds) + f" (runs to {args.wrap_end:g} t0)")
+    lines.append("Wrap-around [t0], event-driven / MD runs: " + "; ".join(
+        f"seed {s} {fmt(reference[s]['wrap'])} / " + ", ".join(
+            f"{row['row']} " + " ".join(fmt(t) for t in row["md_wrap_t0"][str(s)]) for row in report)
+        for s in seeds) + f" (none: not by {ed_end:g} t0; ties count half)")
     line, status = study.verdict(failures(report), f" (the default's and the {CONVERGED} row's intervals hold 0)")
     lines += ["", line]
     study.write_report(HERE, "report", report, lines)
@@ -230,11 +244,11 @@ def reference_of(job):
     from wetmd.analysis.snapshot import snapshot_statistics
     from wetmd.io.h5md import RunFile
 
-    seed, path, wraps = job
+    seed, path = job
     with RunFile(path) as run:
         scene = run.scene
         stats = snapshot_statistics(snapshot_near(run, scene, END), scene)
-    return seed, stats, wrap_time(path) if wraps else None
+    return seed, stats, wrap_time(path)
 
 
 def job_cost(job) -> float:
