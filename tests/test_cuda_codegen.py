@@ -74,7 +74,7 @@ def test_kernels_compile_to_ptx(features, arch, ptx_folder):
     # force jumps: the contacts' ends (settle_exits); the well: its 11 event kernels and the
     # 3 of its drift (drift_joined, clear_shifts, bound_speeds)
     extra = 0 if not features.wet else 3 + int(not law(features.law).JUMPS) + 14 * (features.law == "well")
-    assert len(names) == 13 + extra
+    assert len(names) == 15 + extra  # a dry gas: 15, the cell grid's bin_cells and mark_cells among them
     module = kernels["forces"].module
     assert all(kernels[name].module is module for name in names)  # one module per variant
     paths = [Path(p) for p in wp.compile_aot_module(module, arch=arch, module_dir=ptx_folder, use_ptx=True)]
