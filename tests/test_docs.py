@@ -109,3 +109,19 @@ def test_the_readmes_full_md_past_t0_row_is_its_report():
         ranges.append(f"{t[-1]:.1f} to {t[0]:.1f} % {film}")
     fewer = sorted(-bridges(r) for r in realistic)
     assert f"T {', '.join(ranges)}, {fewer[0]:.1f}-{fewer[-1]:.1f} % fewer bridges" in line, (ranges, fewer)
+
+
+def test_the_readmes_many_body_row_is_its_report():
+    """The front page's numbers for validation/many_body are its report's: the default's T
+    (per cent), bridges and coordination (per particle), each with its 95 % interval."""
+    import json
+
+    line = next(row for row in (ROOT / "README.md").read_text().splitlines()
+                if row.startswith("| the MD's many-body limit"))
+    rows = json.loads((ROOT / "validation" / "many_body" / "report.json").read_text())
+    default = next(r for r in rows if r["is_default"])
+    low, high = (100 * v for v in default["T_diff_3t0_ci"])
+    assert f"T {100 * default['T_diff_3t0']:+.1f} [{low:+.1f}, {high:+.1f}] %" in line
+    for key, what in (("bridges_diff", "bridges"), ("coordination_diff", "bonds per particle")):
+        low, high = default[f"{key}_ci"]
+        assert f"{default[key]:+.3f} [{low:+.3f}, {high:+.3f}] {what}" in line, key
