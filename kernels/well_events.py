@@ -252,9 +252,9 @@ def well_kernels(features: Features, module: str, minimum_image, slot_displaceme
                     j = slot & INDEX_MASK
                     if i < j:  # once per pair (the full list holds it in both rows)
                         dr = slot_displacement(slot, x, xi, p.length)
-                        if listed_first(wp.dot(dr, dr), bound_i + speed_bound[j], dr, kicked(v, f, j, dt) - vi, dt,
-                                        dc):
-                            append(w, i, j, dr)
+                        if may_leave(wp.dot(dr, dr), bound_i + speed_bound[j], dt, dc):  # `listed_first`, the
+                            if flies_out(dr, kicked(v, f, j, dt) - vi, dt, dc):  # velocities read only if needed
+                                append(w, i, j, dr)
             k += stride
 
     @wp.func
