@@ -102,6 +102,46 @@ def wall_time(path: str | Path) -> float:
         return float(run.metadata["wall_time"])
 
 
+def snapshot_near(run, time_t0: float):
+    """The snapshot of the open run file `run` nearest `time_t0` [t0 of its scene]."""
+    return run.snapshot(int(np.argmin(np.abs(run.snapshot_times() / run.scene.t0 - time_t0))))
+
+
+REPLICA_PERTURBATION = 1e-9
+"""The relative size of a replica's velocity perturbation (`replica_of`): a few collision
+times later the replicas of one state are independent trajectories."""
+
+
+def replica_of(state, seed: int, replica: int):
+    """`state` (changed in place, and returned) as replica `replica` of seed `seed`: its
+    velocities multiplied by 1 + REPLICA_PERTURBATION xi (xi standard normal, drawn from
+    1000 seed + replica); replica 0 unperturbed."""
+    noise = np.random.default_rng(1000 * seed + replica).normal(size=state.velocities.shape)
+    state.velocities = state.velocities * (1.0 + REPLICA_PERTURBATION * noise * (replica > 0))
+    return state
+
+
+def wrap_around_times(path: str | Path) -> list:
+    """[wrap-around time, reach-across time] of the run `path` [t0] (None: not by its end),
+    from its analysis (`wetmd.analysis.run.analyze_run`)."""
+    from wetmd.analysis.run import analyze_run
+
+    summary = analyze_run(path)
+    t0 = summary.t0_theory
+    return [time / t0 if time is not None else None for time in (summary.percolation_time,
+                                                                 summary.reach_across_time)]
+
+
+def fraction_before(times: list, reference) -> float:
+    """The fraction of `times` before `reference`, ties counted half; None (no wrap-around
+    by the run's end) is later than any time."""
+    def key(v):
+        return math.inf if v is None else v
+
+    return float(np.mean([1.0 if key(t) < key(reference) else 0.5 if key(t) == key(reference) else 0.0
+                          for t in times]))
+
+
 def seed_interval(values, own_interval=None, level: float = 0.95) -> tuple[float, list[float]]:
     """(mean, `level` interval) over seeds of the finite `values`: Student's t for two or
     more; for one, `own_interval` (the run's own) where given, else NaN bounds."""

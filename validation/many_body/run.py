@@ -39,7 +39,6 @@ from wetmd import paired, study
 HERE = Path(__file__).parent
 START, END = 1.5, 3.0  # [t0]
 SNAPSHOT_SPACING = 0.1  # [t0]: the wrap-around's resolution, and snapshots at START and END
-PERTURBATION = 1e-9
 STIFFNESS = 1.25e5
 """The scene's core stiffness [dE / d^2] (the scene's default): the fixed cores are multiples of it."""
 ROWS = {
@@ -74,11 +73,6 @@ def scene_of(n: int, seed: int, t_end: float, row: str | None = None):
     return scene
 
 
-def snapshot_near(run, scene, time_t0: float):
-    """The snapshot of `run` nearest `time_t0` [t0]."""
-    return run.snapshot(int(np.argmin(np.abs(run.snapshot_times() / scene.t0 - time_t0))))
-
-
 def event_driven(job):
     """One seed's event-driven run from t = 0 to `t_end` t0 (reused when complete)."""
     seed, n, t_end, folder = job
@@ -97,30 +91,18 @@ def continuation(job):
 
     row, seed, k, n, t_end, source, folder = job
     with RunFile(source) as run:
-        ed_scene = run.scene
-        start = snapshot_near(run, ed_scene, START)
+        start = study.snapshot_near(run, START)
     scene = scene_of(n, seed, t_end, row)
 
     def matched():
-        state = soft_sphere_state(start, scene)[0]
-        noise = np.random.default_rng(1000 * seed + k).normal(size=state.velocities.shape)
-        state.velocities = state.velocities * (1.0 + PERTURBATION * noise * (k > 0))
-        return state
+        return study.replica_of(soft_sphere_state(start, scene)[0], seed, k)
 
     path = Path(folder) / f"md-{row}-n{n}-seed{seed}-to{t_end:g}t0-replica{k}.h5md"
     _, wall = study.ensure(scene, "md", path, matched, label=f"many_body: {row}, seed {seed}, replica {k}")
     with RunFile(path) as run:
-        stats = snapshot_statistics(snapshot_near(run, scene, END), scene) if k == 0 else None
+        stats = snapshot_statistics(study.snapshot_near(run, END), scene) if k == 0 else None
         simulated = float(run.snapshot_times()[-1]) - start.time
-    return row, seed, k, stats, wall / simulated, wrap_time(path)
-
-
-def wrap_time(path):
-    """The wrap-around time [t0] of the run `path` (None: not by its end)."""
-    from wetmd.analysis.run import analyze_run
-
-    summary = analyze_run(path)
-    return summary.percolation_time / summary.t0_theory if summary.percolation_time is not None else None
+    return row, seed, k, stats, wall / simulated, study.wrap_around_times(path)[0]
 
 
 def censored(time, end: float):
@@ -131,16 +113,6 @@ def censored(time, end: float):
 def fmt(time) -> str:
     """A wrap-around time [t0] for the table ('none': not by the run's end)."""
     return f"{time:.2f}" if time is not None else "none"
-
-
-def fraction_before(times: list, reference) -> float:
-    """The fraction of `times` [t0] before `reference`, ties counted half; None (no
-    wrap-around by the end) is later than any time."""
-    def key(v):
-        return np.inf if v is None else v
-
-    return float(np.mean([1.0 if key(t) < key(reference) else 0.5 if key(t) == key(reference) else 0.0
-                          for t in times]))
 
 
 def rows_of(results, reference, seeds, ends: dict, commit: str) -> list[dict]:
@@ -161,9 +133,8 @@ def rows_of(results, reference, seeds, ends: dict, commit: str) -> list[dict]:
             record[key], record[f"{key}_ci"] = check.mean, [check.low, check.high]
         wraps = {s: [mine[key][2] for key in sorted(mine) if key[0] == s] for s in seeds}
         record["replicas"] = len(wraps[seeds[0]])
-        record["wrap_before_fraction"] = float(np.mean([fraction_before(wraps[s], censored(reference[s]["wrap"],
-                                                                                              ends[name]))
-                                                        for s in seeds]))
+        record["wrap_before_fraction"] = float(np.mean([
+            study.fraction_before(wraps[s], censored(reference[s]["wrap"], ends[name])) for s in seeds]))
         record["md_wrap_t0"] = {str(s): wraps[s] for s in seeds}
         record["wall_s_per_time"] = float(np.mean([mine[(s, 0)][1] for s in seeds]))
         record["commit"] = commit
@@ -247,8 +218,8 @@ def reference_of(job):
     seed, path = job
     with RunFile(path) as run:
         scene = run.scene
-        stats = snapshot_statistics(snapshot_near(run, scene, END), scene)
-    return seed, stats, wrap_time(path)
+        stats = snapshot_statistics(study.snapshot_near(run, END), scene)
+    return seed, stats, study.wrap_around_times(path)[0]
 
 
 def job_cost(job) -> float:

@@ -32,7 +32,6 @@ from structure_runs import BOXES, run_path
 from wetmd import study
 
 START = 1.5  # [t0]
-PERTURBATION = 1e-9
 KINDS = {"ed": {}, "md": {}, "md-fixed": {"adaptive_stiffness": False}}
 """Replica kinds: the md keys each sets over the study's scene. "md-fixed": the MD with
 its core at the scene's stiffness throughout (validation/clustered: the fewest extra bonds)."""
@@ -56,44 +55,21 @@ def replica(job, box: str):
     source = event_driven_path(seed, box)
     with RunFile(source) as run:
         scene = run.scene
-        index = int(np.argmin(np.abs(run.snapshot_times() / scene.t0 - START)))
-        start = run.snapshot(index)
+        start = study.snapshot_near(run, START)
     spacing = 0.1
     scene = scene.replace(run={"snapshots": round((scene["run"]["t_end"] - START) / spacing) + 1},
                           md=KINDS[kind])
 
     def perturbed():
-        state = soft_sphere_state(start, scene)[0] if engine == "md" else start.copy()
-        noise = np.random.default_rng(1000 * seed + k).normal(size=state.velocities.shape)
-        state.velocities = state.velocities * (1.0 + PERTURBATION * noise * (k > 0))
-        return state
+        return study.replica_of(soft_sphere_state(start, scene)[0] if engine == "md" else start.copy(), seed, k)
 
     path = source.parent / "replicas" / f"{kind}-n{N}-{box}-seed{seed}-from{START:g}t0-replica{k}.h5md"
     path.parent.mkdir(parents=True, exist_ok=True)
     _, wall = study.ensure(scene, engine, path, perturbed, label="replicas")
-    times = percolation_times(path)
+    times = study.wrap_around_times(path)
     print(f"replicas: {kind}, seed {seed}, replica {k}: wrap-around {times[0]}, reach-across {times[1]} "
           f"({wall:.0f} s)", flush=True)
     return kind, seed, k, *times, wall
-
-
-def percolation_times(path) -> list:
-    """The wrap-around and reach-across times [t0] of the run `path` (None: not by its end)."""
-    from wetmd.analysis.run import analyze_run
-
-    summary = analyze_run(path)
-    t0 = summary.t0_theory
-    return [time / t0 if time is not None else None for time in (summary.percolation_time,
-                                                                 summary.reach_across_time)]
-
-
-def earlier_fraction(times: list, x) -> float:
-    """The fraction of `times` before `x`, ties counted half; None (no wrap-around by the
-    end) is later than any time."""
-    def key(v):
-        return np.inf if v is None else v
-
-    return float(np.mean([1.0 if key(w) < key(x) else 0.5 if key(w) == key(x) else 0.0 for w in times]))
 
 
 def fmt(value) -> str:
@@ -118,7 +94,8 @@ def main(argv=None):
     jobs += [("md-fixed", seed, k) for seed in costly for k in range(args.fixed_core_replicas)]
     with ProcessPoolExecutor(args.workers) as pool:
         results = list(pool.map(partial(replica, box=args.box), jobs))
-        reference = dict(zip(seeds, pool.map(percolation_times, [event_driven_path(s, args.box) for s in seeds])))
+        reference = dict(zip(seeds, pool.map(study.wrap_around_times,
+                                             [event_driven_path(s, args.box) for s in seeds])))
     rows = []
     for seed in seeds:
         mine = [r for r in results if r[0] == "md" and r[1] == seed]
@@ -127,7 +104,7 @@ def main(argv=None):
         rows.append({"seed": seed, "event_driven_wrap_t0": ed_wrap, "event_driven_reach_t0": reference[seed][1],
                      "md_wrap_t0": wrap, "md_reach_t0": [r[4] for r in mine],
                      "md_wrapped_by_end": int(sum(w is not None for w in wrap)),
-                     "fraction_of_md_wrapping_before_event_driven": [earlier_fraction(wrap, x) for x in ed_wrap],
+                     "fraction_of_md_wrapping_before_event_driven": [study.fraction_before(wrap, x) for x in ed_wrap],
                      "md_wall_s": float(np.mean([r[5] for r in mine])),
                      "md_fixed_core_wrap_t0": [r[3] for r in results if r[0] == "md-fixed" and r[1] == seed]})
     from wetmd.io.h5md import RunFile
@@ -137,10 +114,10 @@ def main(argv=None):
         scene = run.scene.to_dict()
     made = study.provenance(__file__, argv)
     report = {**made, "scene": scene, "start_t0": START, "end_t0": end,
-              "perturbation": PERTURBATION, "seeds": rows}
+              "perturbation": study.REPLICA_PERTURBATION, "seeds": rows}
     lines = [f"# MD replicas from the event-driven states at {START} t0 (N = {N}, 1.95 %, thin film, {args.box})", "",
              f"`{made['command']}`; commit {made['commit']}, wetmd {made['version']}; {args.replicas} MD replicas per seed to {end} t0, "
-             f"T matched, velocities perturbed by {PERTURBATION:g} (replica 0: none); for seeds "
+             f"T matched, velocities perturbed by {study.REPLICA_PERTURBATION:g} (replica 0: none); for seeds "
              f"{', '.join(map(str, costly))}: {args.ed_replicas} event-driven replica(s) beside the event-driven "
              f"run itself, {args.fixed_core_replicas} fixed-core MD replica(s).", "",
              "| seed | event-driven wrap-around [t0] (the run; its replicas) / the run's reach-across | "
