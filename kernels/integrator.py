@@ -17,7 +17,7 @@ from ..units import MASS
 from .bridge_laws import has_events
 from .features import Features
 from .params import kernel_types
-from .well_events import well_struct
+from .well_events import bridges_func, well_struct
 
 
 @dataclass(frozen=True)
@@ -106,12 +106,7 @@ def integrator_kernels(features: Features, module: str) -> Integrator:
         raised by BOUND_MARGIN against rounding."""
         return wp.length(vi + fi * (T(HALF_DT_OVER_M) * dt)) * T(BOUND_MARGIN)
 
-    @wp.func
-    def bridged(bridged_slots: wp.array(dtype=wp.int32), reverse_count: wp.array(dtype=wp.int32), i: int):
-        """Whether particle i has a bridge: bridged slots in its row or, with the half list,
-        rows that hold it (``reverse_count``, which the force kernel fills for the well law;
-        0 with the full list)."""
-        return bridged_slots[i] + reverse_count[i] > 0
+    bridges_of = bridges_func()
 
     @wp.kernel(module=MODULE, enable_backward=False)
     def kick(v: wp.array(dtype=V), f: wp.array(dtype=V), paid: wp.array(dtype=V), speed_bound: wp.array(dtype=T),
@@ -120,7 +115,8 @@ def integrator_kernels(features: Features, module: str) -> Integrator:
         """v += F dt / 2m: the second half of velocity Verlet; in a wet gas also the step's
         payments of missed work (``paid``, `wetmd.kernels.forces.payment_kernels`), then
         cleared. With the well law also the next drift's speed bounds (`bound_speed`) of
-        the particles with bridges (`bridged`: only they take part in events) and ``fastest``, their largest (one atomic per thread: a
+        the particles with bridges (`wetmd.kernels.well_events.bridges_func`: only they
+        take part in events) and ``fastest``, their largest (one atomic per thread: a
         grid-stride loop, one thread on the CPU).
 
         Only the particles with neighbours (``active``, the force kernel's): the others
@@ -141,7 +137,7 @@ def integrator_kernels(features: Features, module: str) -> Integrator:
                     paid[i] = V()
             v[i] = vi
             if wp.static(AT_DC):
-                if bridged(bridged_slots, reverse_count, i):
+                if bridges_of(bridged_slots, reverse_count, i) > 0:
                     bound = bound_speed(vi, fi, dt)
                     speed_bound[i] = bound
                     largest = wp.max(largest, bound)
@@ -211,7 +207,7 @@ def integrator_kernels(features: Features, module: str) -> Integrator:
         largest = T(0.0)
         while k < active_count[0]:
             i = active[k]
-            if bridged(bridged_slots, reverse_count, i):
+            if bridges_of(bridged_slots, reverse_count, i) > 0:
                 bound = bound_speed(v[i], f[i], dt)
                 speed_bound[i] = bound
                 largest = wp.max(largest, bound)

@@ -132,6 +132,20 @@ def well_struct(precision: str):
     return WellEvents
 
 
+@lru_cache(maxsize=None)
+def bridges_func():
+    """`bridges_of` as a `@wp.func`: particle i's bridges in the well law's steps, its row's
+    bridged slots and, with the half list, the rows that hold it (the force kernel's
+    ``reverse_count``; 0 with the full list). The kick's speed bounds and the closure count
+    them so."""
+
+    @wp.func
+    def bridges_of(bridged_slots: wp.array(dtype=wp.int32), reverse_count: wp.array(dtype=wp.int32), i: int):
+        return bridged_slots[i] + reverse_count[i]
+
+    return bridges_of
+
+
 @dataclass(frozen=True)
 class WellKernels:
     """The well law's event kernels of one feature set, in the order a step runs them."""
@@ -168,12 +182,7 @@ def well_kernels(features: Features, module: str, minimum_image, slot_displaceme
         return v[i] + f[i] * (T(HALF_DT_OVER_M) * dt)
 
     WellEvents = well_struct(features.precision)
-
-    @wp.func
-    def bridges_of(w: WellEvents, i: int):
-        """Particle i's bridges: its row's bridged slots and, with the half list, the rows
-        that hold it (the force kernel's ``reverse_count``; 0 with the full list)."""
-        return w.bridged_slots[i] + w.reverse_count[i]
+    bridges_of = bridges_func()
 
     @wp.func
     def may_leave(r2: T, bound: T, dt: T, dc: T):
@@ -194,13 +203,17 @@ def well_kernels(features: Features, module: str, minimum_image, slot_displaceme
         return wp.dot(start, start) >= reach * reach or wp.dot(end, end) >= reach * reach
 
     @wp.func
-    def listed_first(r2: T, bound: T, start: V, vrel: V, dt: T, dc: T):
-        """Whether `list_candidates` lists a bridged pair at squared distance r2, x_j - x_i =
-        `start`, with speed bounds summing to `bound` and relative half-kicked velocity
-        `vrel`: its bounds let it reach d_c and its own straight flight does. A pair whose
-        particles keep their velocities (no event of their components) flies that straight
-        line, so no other pair can have an event before the closure raises a bound."""
-        return may_leave(r2, bound, dt, dc) and flies_out(start, vrel, dt, dc)
+    def listed_first(r2: T, bound: T, start: V, v: wp.array(dtype=V), f: wp.array(dtype=V), i: int, j: int, dt: T,
+                     dc: T):
+        """Whether `list_candidates` lists the bridged pair (i, j) at squared distance r2,
+        x_j - x_i = `start`, with speed bounds summing to `bound`: its bounds let it reach
+        d_c and its own straight flight with the half-kicked velocities does (those read only
+        where the bounds pass). A pair whose particles keep their velocities (no event of
+        their components) flies that straight line, so no other pair can have an event
+        before the closure raises a bound."""
+        if not may_leave(r2, bound, dt, dc):
+            return False
+        return flies_out(start, kicked(v, f, j, dt) - kicked(v, f, i, dt), dt, dc)
 
     @wp.func
     def join(w: WellEvents, i: int):
@@ -246,15 +259,13 @@ def well_kernels(features: Features, module: str, minimum_image, slot_displaceme
             if bridged > 0 and may_leave(far_sq[i], speed_bound[i] + fastest, dt, dc):
                 xi = x[i]
                 bound_i = speed_bound[i]
-                vi = kicked(v, f, i, dt)
                 for n in range(bridged):
                     slot = neighbors[i, n]
                     j = slot & INDEX_MASK
                     if i < j:  # once per pair (the full list holds it in both rows)
                         dr = slot_displacement(slot, x, xi, p.length)
-                        if may_leave(wp.dot(dr, dr), bound_i + speed_bound[j], dt, dc):  # `listed_first`, the
-                            if flies_out(dr, kicked(v, f, j, dt) - vi, dt, dc):  # velocities read only if needed
-                                append(w, i, j, dr)
+                        if listed_first(wp.dot(dr, dr), bound_i + speed_bound[j], dr, v, f, i, j, dt, dc):
+                            append(w, i, j, dr)
             k += stride
 
     @wp.func
@@ -342,7 +353,7 @@ def well_kernels(features: Features, module: str, minimum_image, slot_displaceme
                 if side == 1:
                     i = w.pairs.j[e]
                 if bound > bound_now[i]:
-                    if bound > speed_bound[i] and bridges_of(w, i) > 1:
+                    if bound > speed_bound[i] and bridges_of(w.bridged_slots, w.reverse_count, i) > 1:
                         w.loops[RAISED] = 1
                     bound_now[i] = bound
             e += stride
@@ -372,8 +383,8 @@ def well_kernels(features: Features, module: str, minimum_image, slot_displaceme
         dc = p.rupture_distance
         if may_leave(r2, now_i + now_j, dt, dc):
             raised_before = w.bound_prev[a] > T(0.0) or w.bound_prev[b] > T(0.0)
-            if not (listed_first(r2, w.speed_bound[a] + w.speed_bound[b], dr, kicked(v, f, b, dt) - kicked(v, f, a, dt),
-                                 dt, dc) or (raised_before and may_leave(r2, prev_i + prev_j, dt, dc))):
+            if not (listed_first(r2, w.speed_bound[a] + w.speed_bound[b], dr, v, f, a, b, dt, dc)
+                    or (raised_before and may_leave(r2, prev_i + prev_j, dt, dc))):
                 append(w, a, b, dr)
 
     @wp.kernel(module=module, enable_backward=False)
@@ -397,7 +408,8 @@ def well_kernels(features: Features, module: str, minimum_image, slot_displaceme
                 if side == 1:
                     i = w.pairs.j[e]
                 now_i, prev_i = closure_bounds(w, i)
-                if now_i > prev_i and bridges_of(w, i) > 1 and wp.atomic_max(w.visited, i, epoch) < epoch:
+                walks = now_i > prev_i and bridges_of(w.bridged_slots, w.reverse_count, i) > 1
+                if walks and wp.atomic_max(w.visited, i, epoch) < epoch:
                     for n in range(bridged_slots[i]):
                         consider(i, neighbors[i, n] & INDEX_MASK, x, v, f, w, dt, p)
                     if wp.static(HALF):
