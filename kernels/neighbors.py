@@ -123,8 +123,8 @@ def neighbor_kernels(features: Features, module: str, minimum_image, pack_slot) 
     @wp.kernel(module=MODULE, enable_backward=False)
     def mark_cells(cells: wp.array(dtype=wp.int32), cell_start: wp.array(dtype=wp.int32), n: int):
         """cell_start[c] = the first place in the sorted order whose cell is >= c, for every
-        cell c and c = cells (= n): thread k (of n + 1) marks the cells after the one
-        before place k up to its own."""
+        cell c, and cell_start[cells] = n (cells: the grid's count): thread k (of n + 1)
+        marks the cells after the one before place k, up to its own."""
         k = wp.tid()
         low = int(-1)
         if k > 0:
